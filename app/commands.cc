@@ -1,0 +1,416 @@
+#include "app/commands.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include "app/frame_io.h"
+#include "codec/checksum.h"
+#include "ibr/camera_path.h"
+#include "volume/phantom.h"
+#include "volume/ray_caster.h"
+#include "volume/transfer_function.h"
+#include "volume/volume_io.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The bundled default: the real MR head of Debian's mricron-data package.
+constexpr const char* kDefaultVolume = "/usr/share/mricron/templates/ch2.nii.gz";
+
+struct CommandError {
+  std::string message;
+};
+
+template <typename T>
+T Unwrap(ibr::StatusOr<T> v) {
+  if (!v.ok()) throw CommandError{v.status().message()};
+  return std::move(v).value();
+}
+void Check(const ibr::Status& s) {
+  if (!s.ok()) throw CommandError{s.message()};
+}
+
+double PeakRssMiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+bool ParseSize(const std::string& s, int* w, int* h) {
+  int a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X'))
+    return false;
+  if (a < 1 || b < 1 || a > ibr::kMaxImageSide || b > ibr::kMaxImageSide) return false;
+  *w = a;
+  *h = b;
+  return true;
+}
+
+bool ParseVec(const std::string& s, ibr::Vec3* v) {
+  char extra = 0;
+  return std::sscanf(s.c_str(), "%lf,%lf,%lf%c", &v->x, &v->y, &v->z, &extra) == 3;
+}
+
+vol::Volume LoadOrDie(const std::string& path, const std::string& series) {
+  vol::LoadOptions options;
+  options.seriesUid = series;
+  return Unwrap(vol::LoadVolume(path, options));
+}
+
+// ---- info ---------------------------------------------------------------------------------
+struct InfoOptions {
+  std::string volume;
+  std::string series;
+  bool json = false;
+};
+
+void RunInfo(const InfoOptions& o) {
+  vol::Volume v = LoadOrDie(o.volume, o.series);
+  const auto& g = v.geometry();
+  ibr::Box3 b = g.WorldBounds();
+  if (o.json) {
+    nlohmann::json j;
+    j["file"] = o.volume;
+    j["dims"] = {g.dims[0], g.dims[1], g.dims[2]};
+    j["spacing"] = {g.spacing.x, g.spacing.y, g.spacing.z};
+    j["origin"] = {g.origin.x, g.origin.y, g.origin.z};
+    j["direction"] = {{g.direction.m[0][0], g.direction.m[0][1], g.direction.m[0][2]},
+                      {g.direction.m[1][0], g.direction.m[1][1], g.direction.m[1][2]},
+                      {g.direction.m[2][0], g.direction.m[2][1], g.direction.m[2][2]}};
+    j["bounds"] = {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
+    j["scalarType"] = vol::ScalarTypeName(v.type());
+    j["range"] = {v.minValue(), v.maxValue()};
+    j["bytes"] = v.ByteSize();
+    j["fingerprint"] = fmt::format("{:016x}", v.Fingerprint());
+    std::cout << j.dump(1) << "\n";
+    return;
+  }
+  fmt::print("file        {}\n", o.volume);
+  fmt::print("dimensions  {} x {} x {}\n", g.dims[0], g.dims[1], g.dims[2]);
+  fmt::print("spacing     {:.6g} x {:.6g} x {:.6g} mm\n", g.spacing.x, g.spacing.y, g.spacing.z);
+  fmt::print("origin      ({:.6g}, {:.6g}, {:.6g}) mm, LPS\n", g.origin.x, g.origin.y, g.origin.z);
+  for (int r = 0; r < 3; ++r)
+    fmt::print("{}  [{:9.6f} {:9.6f} {:9.6f}]\n", r == 0 ? "direction " : "          ",
+               g.direction.m[r][0], g.direction.m[r][1], g.direction.m[r][2]);
+  fmt::print("bounds      ({:.6g}, {:.6g}, {:.6g}) .. ({:.6g}, {:.6g}, {:.6g}) mm\n", b.lo.x, b.lo.y,
+             b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  fmt::print("scalars     {}, range [{:.6g}, {:.6g}]\n", vol::ScalarTypeName(v.type()),
+             v.minValue(), v.maxValue());
+  fmt::print("size        {:.1f} MiB\n", v.ByteSize() / 1048576.0);
+}
+
+// ---- render -------------------------------------------------------------------------------
+struct RenderOptions {
+  std::string volume = kDefaultVolume;
+  std::string series;
+  std::string path;  // empty: a default orbit
+  int frames = 24;   // for the default orbit
+  std::string size;
+  std::string tf = "mr-skin";
+  std::string out;
+  double step = 0;
+  std::string light = "scene";
+  bool depth = true;
+  bool stats = false;
+};
+
+void RunRender(const RenderOptions& o) {
+  int w = 0, h = 0;
+  if (!o.size.empty() && !ParseSize(o.size, &w, &h))
+    throw CommandError{"--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide)};
+  if (o.light != "scene" && o.light != "camera")
+    throw CommandError{"--light must be scene or camera"};
+  auto t0 = Clock::now();
+  vol::Volume v = LoadOrDie(o.volume, o.series);
+  double loadMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  vol::TransferFunction tf = Unwrap(vol::LoadTransferFunction(o.tf));
+  ibr::Box3 bounds = v.geometry().WorldBounds();
+  ibr::CameraPath path;
+  if (o.path.empty()) {
+    ibr::OrbitParams orbit;
+    orbit.frames = o.frames;
+    path = Unwrap(ibr::GenerateOrbit(orbit, bounds, w ? w : 512, h ? h : 512));
+  } else {
+    path = Unwrap(ibr::LoadCameraPath(o.path, bounds, w, h));
+  }
+  vol::RenderSettings settings;
+  settings.sampleDistance = o.step;
+  settings.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+  auto t1 = Clock::now();
+  auto caster = Unwrap(vol::RayCaster::Create(v, tf, settings));
+  double setupMs = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) throw CommandError{"cannot create " + o.out + ": " + ec.message()};
+  fmt::print("volume {} ({}x{}x{} {}), loaded in {:.0f} ms; R_M set-up {:.0f} ms; "
+             "sample distance {:.4g} mm; {} frames\n",
+             o.volume, v.dims()[0], v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), loadMs,
+             setupMs, caster->sampleDistance(), path.poses.size());
+  double totalMs = 0;
+  for (size_t i = 0; i < path.poses.size(); ++i) {
+    ibr::Frame frame(Unwrap(ibr::Camera::FromPose(path.poses[i])));
+    caster->stats().Reset();
+    auto f0 = Clock::now();
+    caster->RenderFrame(&frame);
+    double ms = std::chrono::duration<double, std::milli>(Clock::now() - f0).count();
+    totalMs += ms;
+    std::string base = (fs::path(o.out) / fmt::format("frame_{:04d}", i)).string();
+    Check(WriteColorPng(frame, base + ".png"));
+    if (o.depth) Check(WriteDepthExr(frame, base + "_depth.exr"));
+    fmt::print("frame {:4d}  {:8.1f} ms  {}x{}  crc {:08x}", i, ms, frame.width(), frame.height(),
+               codec::FrameChecksum(frame));
+    if (o.stats) {
+      auto& s = caster->stats();
+      fmt::print("  samples/ray {:.1f}  shaded/ray {:.1f}  skipped cells/ray {:.1f}",
+                 double(s.samples) / s.rays, double(s.shadedSamples) / s.rays,
+                 double(s.skippedCells) / s.rays);
+    }
+    fmt::print("\n");
+    std::fflush(stdout);
+  }
+  fmt::print("mean {:.1f} ms per frame over {} frames; wrote {}\n", totalMs / path.poses.size(),
+             path.poses.size(), o.out);
+  if (o.stats)
+    fmt::print("peak memory {:.0f} MiB; volume {:.0f} MiB; acceleration structures {:.2f} MiB "
+               "({:.2f}% of the volume)\n",
+               PeakRssMiB(), v.ByteSize() / 1048576.0, caster->AccelerationBytes() / 1048576.0,
+               100.0 * caster->AccelerationBytes() / v.ByteSize());
+}
+
+// ---- path ---------------------------------------------------------------------------------
+struct PathOptions {
+  std::string kind;
+  std::string volume = kDefaultVolume;
+  std::string series;
+  int frames = 60;
+  std::string size = "512x512";
+  double fov = 30;
+  // orbit
+  double degrees = 360, elevation = 15, distance = 3.0;
+  std::string axis = "0,0,1";
+  // zoom
+  double start = 4.0, end = 1.5;
+  std::string direction = "0,-1,0", up = "0,0,1";
+  // keyframes: eye positions relative to the centre, in bounding radii
+  std::vector<std::string> keys;
+  std::string out;
+};
+
+void RunPath(const PathOptions& o) {
+  int w, h;
+  if (!ParseSize(o.size, &w, &h)) throw CommandError{"--size must be WxH"};
+  vol::Volume v = LoadOrDie(o.volume, o.series);
+  ibr::Box3 bounds = v.geometry().WorldBounds();
+  ibr::CameraPath path;
+  if (o.kind == "orbit") {
+    ibr::OrbitParams p;
+    p.frames = o.frames;
+    p.degrees = o.degrees;
+    p.elevationDegrees = o.elevation;
+    p.distance = o.distance;
+    p.fovYDegrees = o.fov;
+    if (!ParseVec(o.axis, &p.axis)) throw CommandError{"--axis must be x,y,z"};
+    path = Unwrap(ibr::GenerateOrbit(p, bounds, w, h));
+  } else if (o.kind == "zoom") {
+    ibr::ZoomParams p;
+    p.frames = o.frames;
+    p.start = o.start;
+    p.end = o.end;
+    p.fovYDegrees = o.fov;
+    if (!ParseVec(o.direction, &p.direction) || !ParseVec(o.up, &p.up))
+      throw CommandError{"--direction and --up must be x,y,z"};
+    path = Unwrap(ibr::GenerateZoom(p, bounds, w, h));
+  } else {
+    ibr::KeyframeParams p;
+    p.frames = o.frames;
+    p.fovYDegrees = o.fov;
+    for (const auto& k : o.keys) {
+      ibr::KeyframeParams::Key key;
+      if (!ParseVec(k, &key.eye)) throw CommandError{"--key must be x,y,z (bounding radii)"};
+      p.keys.push_back(key);
+    }
+    path = Unwrap(ibr::GenerateKeyframes(p, bounds, w, h));
+  }
+  std::string text = ibr::CameraPathToJson(path);
+  if (o.out.empty()) {
+    std::cout << text;
+  } else {
+    std::ofstream f(o.out, std::ios::binary);
+    f << text;
+    if (!f) throw CommandError{"cannot write " + o.out};
+  }
+}
+
+// ---- phantom ------------------------------------------------------------------------------
+struct PhantomOptions {
+  std::string kind;
+  std::string size;
+  std::string spacing;
+  bool oblique = false;
+  std::string out;
+  std::string dicomSeries = "1.2.826.0.1.3680043.2.1125.1";
+};
+
+void RunPhantom(const PhantomOptions& o) {
+  vol::PhantomSpec spec;
+  spec.kind = Unwrap(vol::ParsePhantomKind(o.kind));
+  if (spec.kind == vol::PhantomKind::kVisibleHumanCt) {
+    spec.dims = {512, 512, 1871};
+    spec.spacing = {0.9375, 0.9375, 1.0};
+  } else if (spec.kind == vol::PhantomKind::kHead) {
+    spec.dims = {128, 128, 128};
+    spec.spacing = {1.75, 1.75, 1.75};
+  }
+  if (!o.size.empty()) {
+    int a, b, c;
+    char x1, x2, extra;
+    int n = std::sscanf(o.size.c_str(), "%d%c%d%c%d%c", &a, &x1, &b, &x2, &c, &extra);
+    if (n == 1) {
+      spec.dims = {a, a, a};
+    } else if (n == 5 && x1 == 'x' && x2 == 'x') {
+      spec.dims = {a, b, c};
+    } else {
+      throw CommandError{"--size must be N or NXxNYxNZ"};
+    }
+  }
+  if (!o.spacing.empty() && !ParseVec(o.spacing, &spec.spacing))
+    throw CommandError{"--spacing must be x,y,z (mm)"};
+  if (o.oblique) spec.direction = vol::ObliqueDirection();
+  auto t0 = Clock::now();
+  vol::Volume v = Unwrap(vol::MakePhantom(spec));
+  double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (fs::path(o.out).extension().empty() || fs::is_directory(o.out))
+    Check(vol::WriteDicomSeries(v, o.out, o.dicomSeries, "ibrac " + o.kind + " phantom"));
+  else
+    Check(vol::WriteVolume(v, o.out));
+  fmt::print("phantom {} {}x{}x{} {} generated in {:.0f} ms, written to {}\n", o.kind, v.dims()[0],
+             v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), ms, o.out);
+}
+
+}  // namespace
+
+int RunIbrac(int argc, char** argv) {
+  CLI::App cli{"ibrac: image-based rendering acceleration and compression of medical volumes"};
+  cli.require_subcommand(1);
+  int threads = 0;
+  cli.add_option("--threads", threads, "worker threads (0: all cores); results do not depend on it")
+      ->check(CLI::Range(0, 1024));
+
+  InfoOptions info;
+  auto* infoCmd = cli.add_subcommand("info", "describe a volume: dimensions, spacing, bounds, range");
+  infoCmd->add_option("volume", info.volume, "volume file or DICOM folder")->required();
+  infoCmd->add_option("--series", info.series, "DICOM series UID when the folder holds several");
+  infoCmd->add_flag("--json", info.json, "print JSON");
+
+  RenderOptions render;
+  auto* renderCmd = cli.add_subcommand("render", "render a camera path with R_M to PNG + EXR depth");
+  renderCmd->add_option("volume", render.volume, "volume file or DICOM folder")->required();
+  renderCmd->add_option("--series", render.series, "DICOM series UID");
+  renderCmd->add_option("--path", render.path, "camera path JSON (default: an orbit)");
+  renderCmd->add_option("--frames", render.frames, "frames of the default orbit")
+      ->check(CLI::Range(1, 100000));
+  renderCmd->add_option("--size", render.size, "image size WxH (overrides the path's)");
+  renderCmd->add_option("--tf", render.tf, "transfer function: preset or JSON file");
+  renderCmd->add_option("--step", render.step, "sample distance in mm (0: half the smallest spacing)")
+      ->check(CLI::Range(0.0, 1e6));
+  renderCmd->add_option("--light", render.light, "light fixed to the scene or the camera");
+  renderCmd->add_flag("!--no-depth", render.depth, "skip the EXR depth files");
+  renderCmd->add_flag("--stats", render.stats, "print renderer counters and peak memory");
+  renderCmd->add_option("--out", render.out, "output folder")->required();
+
+  PathOptions path;
+  auto* pathCmd = cli.add_subcommand("path", "generate a camera path JSON");
+  pathCmd->add_option("kind", path.kind, "orbit, zoom or keyframes")
+      ->required()
+      ->check(CLI::IsMember({"orbit", "zoom", "keyframes"}));
+  pathCmd->add_option("--volume", path.volume, "volume whose bounds the path is relative to");
+  pathCmd->add_option("--series", path.series, "DICOM series UID");
+  pathCmd->add_option("--frames", path.frames, "number of frames")->check(CLI::Range(1, 1000000));
+  pathCmd->add_option("--size", path.size, "image size WxH");
+  pathCmd->add_option("--fov", path.fov, "vertical field of view, degrees");
+  pathCmd->add_option("--degrees", path.degrees, "orbit: total angle");
+  pathCmd->add_option("--axis", path.axis, "orbit: axis x,y,z (LPS)");
+  pathCmd->add_option("--elevation", path.elevation, "orbit: degrees above the orbit plane");
+  pathCmd->add_option("--distance", path.distance, "orbit: distance in bounding radii");
+  pathCmd->add_option("--start", path.start, "zoom: start distance in bounding radii");
+  pathCmd->add_option("--end", path.end, "zoom: end distance in bounding radii");
+  pathCmd->add_option("--direction", path.direction, "zoom: centre-to-eye direction x,y,z");
+  pathCmd->add_option("--up", path.up, "zoom: up x,y,z");
+  pathCmd->add_option("--key", path.keys, "keyframes: eye x,y,z relative to the centre in radii");
+  pathCmd->add_option("-o,--out", path.out, "output file (default: stdout)");
+
+  PhantomOptions phantom;
+  auto* phantomCmd = cli.add_subcommand("phantom", "generate a synthetic phantom volume");
+  phantomCmd->add_option("kind", phantom.kind, "sphere, slab, notch, head or vhct")->required();
+  phantomCmd->add_option("--size", phantom.size, "N or NXxNYxNZ voxels");
+  phantomCmd->add_option("--spacing", phantom.spacing, "voxel spacing x,y,z in mm");
+  phantomCmd->add_flag("--oblique", phantom.oblique, "rotate the grid (an oblique acquisition)");
+  phantomCmd->add_option("--dicom-series", phantom.dicomSeries, "series UID for a DICOM folder");
+  phantomCmd->add_option("--out", phantom.out, "file (.nii[.gz] .nrrd .mha .vti) or DICOM folder")
+      ->required();
+
+  std::string tfName;
+  std::string tfOut;
+  auto* tfCmd = cli.add_subcommand("tf", "print a transfer-function preset (or file) as JSON");
+  tfCmd->add_option("preset", tfName, "preset name or JSON file")->required();
+  tfCmd->add_option("-o,--out", tfOut, "output file (default: stdout)");
+
+  RenderOptions demo;
+  auto* demoCmd = cli.add_subcommand("demo", "the main job: render an orbit of the sample MR head");
+  demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
+  demoCmd->add_option("--frames", demo.frames, "frames")->default_val(24);
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  }
+  std::optional<tbb::global_control> limit;
+  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+  try {
+    if (*infoCmd) RunInfo(info);
+    if (*renderCmd) RunRender(render);
+    if (*pathCmd) RunPath(path);
+    if (*phantomCmd) RunPhantom(phantom);
+    if (*tfCmd) {
+      std::string text = vol::TransferFunctionToJson(Unwrap(vol::LoadTransferFunction(tfName)));
+      if (tfOut.empty()) {
+        std::cout << text;
+      } else {
+        std::ofstream f(tfOut, std::ios::binary);
+        f << text;
+        if (!f) throw CommandError{"cannot write " + tfOut};
+      }
+    }
+    if (*demoCmd) {
+      demo.size = "512x512";
+      demo.stats = true;
+      RunRender(demo);
+    }
+  } catch (const CommandError& e) {
+    std::fprintf(stderr, "ibrac: %s\n", e.message.c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ibrac: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace app

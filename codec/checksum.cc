@@ -1,0 +1,32 @@
+#include "codec/checksum.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace codec {
+
+uint32_t Crc32(const void* data, size_t size, uint32_t seed) {
+  uLong crc = seed;
+  const Bytef* p = static_cast<const Bytef*>(data);
+  while (size > 0) {
+    uInt chunk = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
+    crc = crc32(crc, p, chunk);
+    p += chunk;
+    size -= chunk;
+  }
+  return static_cast<uint32_t>(crc);
+}
+
+uint32_t FrameChecksum(const ibr::Frame& frame) {
+  std::vector<uint8_t> rgb(frame.PixelCount() * 3);
+  for (size_t i = 0; i < frame.PixelCount(); ++i) {
+    rgb[3 * i] = frame.color[i].r;
+    rgb[3 * i + 1] = frame.color[i].g;
+    rgb[3 * i + 2] = frame.color[i].b;
+  }
+  return Crc32(rgb.data(), rgb.size());
+}
+
+}  // namespace codec

@@ -1,0 +1,59 @@
+#include "ibr/camera.h"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace ibr {
+namespace {
+bool Finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+StatusOr<Camera> Camera::FromPose(const CameraPose& pose) {
+  if (!Finite(pose.eye) || !Finite(pose.target) || !Finite(pose.up) ||
+      !std::isfinite(pose.fovYDegrees))
+    return Status(StatusCode::kInvalidArgument, "camera has a non-finite value");
+  if (!(pose.fovYDegrees > 0.0 && pose.fovYDegrees < 180.0))
+    return Status(StatusCode::kInvalidArgument,
+                  "camera field of view must be in (0, 180) degrees, got " +
+                      std::to_string(pose.fovYDegrees));
+  if (pose.width < 1 || pose.height < 1 || pose.width > kMaxImageSide ||
+      pose.height > kMaxImageSide)
+    return Status(StatusCode::kInvalidArgument,
+                  "image size " + std::to_string(pose.width) + "x" + std::to_string(pose.height) +
+                      " is outside 1.." + std::to_string(kMaxImageSide));
+  Vec3 view = pose.target - pose.eye;
+  double viewLength = Length(view);
+  if (!(viewLength > 0)) return Status(StatusCode::kInvalidArgument, "camera eye equals target");
+  Camera c;
+  c.pose_ = pose;
+  c.forward_ = (1.0 / viewLength) * view;
+  Vec3 right = Cross(c.forward_, pose.up);
+  double rightLength = Length(right);
+  if (!(rightLength > 1e-9 * Length(pose.up)) || !(rightLength > 0))
+    return Status(StatusCode::kInvalidArgument, "camera up is parallel to the view direction");
+  c.right_ = (1.0 / rightLength) * right;
+  c.up_ = Cross(c.right_, c.forward_);
+  c.tanHalfFovY_ = std::tan(pose.fovYDegrees * (std::numbers::pi / 360.0));
+  c.tanHalfFovX_ = c.tanHalfFovY_ * static_cast<double>(pose.width) / pose.height;
+  return c;
+}
+
+Vec3 Camera::RayDirection(double px, double py) const {
+  double ndcX = 2.0 * px / pose_.width - 1.0;
+  double ndcY = 1.0 - 2.0 * py / pose_.height;
+  return forward_ + (ndcX * tanHalfFovX_) * right_ + (ndcY * tanHalfFovY_) * up_;
+}
+
+bool Camera::Project(Vec3 worldPoint, double* px, double* py) const {
+  Vec3 v = worldPoint - pose_.eye;
+  double z = Dot(v, forward_);
+  if (!(z > 0)) return false;
+  double ndcX = Dot(v, right_) / (z * tanHalfFovX_);
+  double ndcY = Dot(v, up_) / (z * tanHalfFovY_);
+  *px = (ndcX + 1.0) * 0.5 * pose_.width;
+  *py = (1.0 - ndcY) * 0.5 * pose_.height;
+  return true;
+}
+
+}  // namespace ibr

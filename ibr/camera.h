@@ -1,0 +1,59 @@
+// The pinhole camera shared by R_M and R_I: pose, derived orthonormal basis, rays and projection.
+#pragma once
+
+#include "ibr/status.h"
+#include "ibr/vec.h"
+
+namespace ibr {
+
+// What a user specifies: position, look-at target, up, vertical field of view, image size.
+struct CameraPose {
+  Vec3 eye;
+  Vec3 target;
+  Vec3 up{0, 0, 1};
+  double fovYDegrees = 30.0;
+  int width = 512;
+  int height = 512;
+  bool operator==(const CameraPose&) const = default;
+};
+
+inline constexpr int kMaxImageSide = 16384;
+
+// A validated camera with its derived basis. Pixel (i, j) has its centre at continuous
+// coordinates (i + 0.5, j + 0.5); row 0 is the top of the image.
+//
+// Every derived value is computed once, here, so a decoder that receives them as exact binary
+// numbers (DESIGN.md rule 4) never recomputes the tangent of the field of view itself.
+class Camera {
+ public:
+  // Fails (kInvalidArgument) when eye == target, up is parallel to the view direction, the field of
+  // view is outside (0, 180) degrees, a value is not finite, or a side is outside [1, 16384].
+  static StatusOr<Camera> FromPose(const CameraPose& pose);
+
+  const CameraPose& pose() const { return pose_; }
+  int width() const { return pose_.width; }
+  int height() const { return pose_.height; }
+  Vec3 eye() const { return pose_.eye; }
+  // Orthonormal basis: rows of cameraFromWorld's linear part.
+  Vec3 forward() const { return forward_; }
+  Vec3 right() const { return right_; }
+  Vec3 up() const { return up_; }
+  double tanHalfFovY() const { return tanHalfFovY_; }
+  double tanHalfFovX() const { return tanHalfFovX_; }
+
+  // World direction of the ray through continuous pixel coordinates (px, py). Its component along
+  // forward() is exactly 1, so the ray eye + t * dir reaches camera depth t.
+  Vec3 RayDirection(double px, double py) const;
+  // Camera depth (distance along forward()) of a world point; negative behind the camera.
+  double DepthOf(Vec3 worldPoint) const { return Dot(worldPoint - pose_.eye, forward_); }
+  // Continuous pixel coordinates of a world point. Returns false (outputs untouched) when the
+  // point is not strictly in front of the camera.
+  bool Project(Vec3 worldPoint, double* px, double* py) const;
+
+ private:
+  CameraPose pose_;
+  Vec3 forward_, right_, up_;
+  double tanHalfFovY_ = 0, tanHalfFovX_ = 0;
+};
+
+}  // namespace ibr

@@ -1,0 +1,78 @@
+// R_M, the model renderer: a CPU volume ray caster over all cores (docs/renderer.md).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <vector>
+
+#include "ibr/model_renderer.h"
+#include "volume/macro_cell_grid.h"
+#include "volume/transfer_function.h"
+#include "volume/volume.h"
+
+namespace vol {
+
+enum class LightMode { kScene, kCamera };
+
+struct RenderSettings {
+  // Distance between samples along a ray, mm; 0: half the smallest voxel spacing.
+  double sampleDistance = 0.0;
+  // The default light is fixed to the scene: prediction reuses colours across views, so
+  // view-dependent shading costs accuracy (DESIGN.md rule 6).
+  LightMode light = LightMode::kScene;
+  Vec3 sceneLight{0.4, -0.8, 0.45};  // world direction towards the light (LPS: anterior-superior)
+  Vec3 background{0, 0, 0};          // rgb in [0, 1]
+  double depthOpacity = 0.5;         // depth is where accumulated opacity first reaches this
+  double terminationOpacity = 0.99;  // early ray termination
+  bool emptySpaceSkipping = true;
+};
+
+struct RenderStats {
+  std::atomic<uint64_t> rays{0}, samples{0}, shadedSamples{0}, skippedCells{0};
+  void Reset() { rays = samples = shadedSamples = skippedCells = 0; }
+};
+
+class RayCaster final : public ibr::ModelRenderer {
+ public:
+  // Fails kInvalidArgument on an invalid transfer function or settings. The volume must outlive
+  // the renderer.
+  static ibr::StatusOr<std::unique_ptr<RayCaster>> Create(const Volume& volume,
+                                                          const TransferFunction& tf,
+                                                          const RenderSettings& settings);
+
+  void RenderFrame(ibr::Frame* frame) const override;
+  void RenderPixels(std::span<const ibr::PixelRequest> pixels, ibr::Frame* frame) const override;
+
+  const RenderSettings& settings() const { return settings_; }
+  double sampleDistance() const { return sampleDistance_; }
+  RenderStats& stats() const { return stats_; }
+  // Memory of the acceleration structures (macro-cell grid, empty flags, lookup table).
+  size_t AccelerationBytes() const;
+
+  struct Lut {
+    static constexpr int kSize = 4096;
+    float lo = 0, scale = 0;           // bin = (value - lo) * scale
+    std::vector<float> rgba;           // kSize entries of r, g, b, step-corrected alpha
+  };
+
+ private:
+  RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& settings);
+  template <typename T>
+  void RenderRows(const T* data, int y0, int y1, ibr::Frame* frame) const;
+  template <typename T>
+  void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
+               ibr::Rgba8* color, float* depth, uint64_t counters[3]) const;
+
+  const Volume& volume_;
+  TransferFunction tf_;  // resolved to data values
+  RenderSettings settings_;
+  double sampleDistance_;
+  Affine3 voxelFromWorld_;
+  Mat3 worldGradientFromVoxelGradient_;
+  MacroCellGrid grid_;
+  std::vector<uint8_t> emptyCell_;
+  Lut lut_;
+  mutable RenderStats stats_;
+};
+
+}  // namespace vol
