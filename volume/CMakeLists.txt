@@ -2,7 +2,7 @@
 add_library(volume STATIC
   volume.cc transfer_function.cc phantom.cc macro_cell_grid.cc ray_caster.cc
   volume_io.cc volume_io_itk.cc volume_io_vti.cc)
-target_link_libraries(volume PUBLIC ibr TBB::tbb
+target_link_libraries(volume PUBLIC ibr TBB::tbb ZLIB::ZLIB
   PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES}
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 # ITK's include directories and IO factory registration (ENVIRONMENT.md pitfall 5) only for

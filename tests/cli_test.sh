@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The ibrac command line on good and bad input: every error is one line on stderr and a
+# non-zero exit, never a crash. Usage: cli_test.sh IBRAC SCRATCH_DIR
+set -u
+ibrac=$1
+dir=$2
+rm -rf "$dir" && mkdir -p "$dir"
+fail=0
+
+expect_error() {  # expect_error NAME ARGS... : exit 1 or 2, one stderr line, no core
+  local name=$1
+  shift
+  "$ibrac" "$@" >"$dir/out" 2>"$dir/err"
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$dir/err")
+  if [ "$rc" -ne 1 ] && [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] && [ "$rc" -eq 1 ]; then
+    echo "FAIL $name: rc=$rc, $lines stderr lines:"
+    cat "$dir/err"
+    fail=1
+  else
+    echo "ok   $name: $(head -c 200 "$dir/err")"
+  fi
+}
+
+expect_ok() {
+  local name=$1
+  shift
+  if ! "$ibrac" "$@" >"$dir/out" 2>"$dir/err"; then
+    echo "FAIL $name"
+    cat "$dir/err"
+    fail=1
+  else
+    echo "ok   $name"
+  fi
+}
+
+printf 'not a volume\n' >"$dir/text.nii"
+head -c 3000 /dev/urandom >"$dir/random.nrrd"
+expect_error missing-file info "$dir/none.nii.gz"
+expect_error not-a-volume info "$dir/text.nii"
+expect_error random-bytes info "$dir/random.nrrd"
+expect_error unknown-preset render "$dir/none.nii.gz" --tf nosuch --out "$dir/r"
+expect_error bad-size path orbit --size 0x5
+expect_error unknown-subcommand frobnicate
+
+expect_ok phantom phantom head --size 40 --out "$dir/head.nrrd"
+expect_ok info info "$dir/head.nrrd" --json
+grep -q '"dims"' "$dir/out" || { echo "FAIL info --json prints no dims"; fail=1; }
+expect_ok path path orbit --volume "$dir/head.nrrd" --frames 3 --size 32x24 -o "$dir/p.json"
+expect_ok render render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/r"
+[ -f "$dir/r/frame_0002.png" ] && [ -f "$dir/r/frame_0002_depth.exr" ] ||
+  { echo "FAIL render wrote no frames"; fail=1; }
+expect_error bad-light render "$dir/head.nrrd" --light sideways --out "$dir/r"
+printf '{"frames": [{"eye": [0,0,0], "target": [0,0,0]}]}' >"$dir/bad.json"
+expect_error degenerate-path render "$dir/head.nrrd" --path "$dir/bad.json" --out "$dir/r"
+printf '{"opacity": [[0, 3]]}' >"$dir/bad_tf.json"
+expect_error bad-tf render "$dir/head.nrrd" --tf "$dir/bad_tf.json" --out "$dir/r"
+expect_ok tf-save tf ct-bone -o "$dir/bone.json"
+expect_ok tf-load render "$dir/head.nrrd" --tf "$dir/bone.json" --path "$dir/p.json" --out "$dir/r2"
+cmp -s "$dir/r/frame_0001.png" "$dir/r2/frame_0001.png" ||
+  { echo "FAIL a saved preset renders differently from the preset"; fail=1; }
+# Output is independent of the thread count.
+expect_ok threads1 --threads 1 render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/t1"
+expect_ok threads2 --threads 2 render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/t2"
+for f in "$dir"/t1/*; do
+  cmp -s "$f" "$dir/t2/$(basename "$f")" || { echo "FAIL $f differs by thread count"; fail=1; }
+done
+exit $fail

@@ -1,0 +1,286 @@
+#include "volume/ray_caster.h"
+
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "volume/phantom.h"
+
+namespace vol {
+namespace {
+
+using ibr::Camera;
+using ibr::CameraPose;
+using ibr::Frame;
+
+Camera LookAt(Vec3 eye, Vec3 target, int w, int h, double fov = 30, Vec3 up = {0, 0, 1}) {
+  CameraPose p;
+  p.eye = eye;
+  p.target = target;
+  p.up = up;
+  p.fovYDegrees = fov;
+  p.width = w;
+  p.height = h;
+  return Camera::FromPose(p).value();
+}
+
+TransferFunction Opaque(double threshold, bool shade) {
+  TransferFunction tf;
+  tf.opacity = {{threshold - 0.5, 0.0}, {threshold + 0.5, 1.0}};
+  tf.color = {{0, 1, 1, 1}};
+  tf.shading.enabled = shade;
+  return tf;
+}
+
+Frame Render(const Volume& v, const TransferFunction& tf, const Camera& cam,
+             RenderSettings s = {}) {
+  auto caster = RayCaster::Create(v, tf, s).value();
+  Frame f(cam);
+  caster->RenderFrame(&f);
+  return f;
+}
+
+bool SameFrame(const Frame& a, const Frame& b) {
+  return a.color == b.color &&
+         std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) == 0;
+}
+
+Volume Head(int n = 48) {
+  PhantomSpec spec;
+  spec.kind = PhantomKind::kHead;
+  spec.dims = {n, n, n};
+  spec.spacing = {220.0 / n, 220.0 / n, 220.0 / n};
+  return MakePhantom(spec).value();
+}
+
+TEST(RayCaster, EmptyVolumeGivesBackground) {
+  VolumeGeometry g;
+  g.dims = {16, 16, 16};
+  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
+  v.UpdateRange();
+  RenderSettings s;
+  s.background = {0.2, 0.4, 0.6};
+  Frame f = Render(v, Opaque(100, true), LookAt({8, -60, 8}, {8, 8, 8}, 32, 24), s);
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    ASSERT_EQ(f.color[i], (ibr::Rgba8{51, 102, 153, 0}));
+    ASSERT_EQ(f.depth[i], ibr::kBackgroundDepth);
+  }
+}
+
+TEST(RayCaster, ConstantSlabHasItsKnownOpacity) {
+  VolumeGeometry g;
+  g.dims = {8, 8, 20};
+  g.spacing = {1, 1, 1.5};
+  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
+  std::memset(v.raw(), 100, v.ByteSize());
+  v.UpdateRange();
+  TransferFunction tf;
+  const double a = 0.02;  // opacity per mm
+  tf.opacity = {{0, a}, {255, a}};
+  tf.color = {{0, 1, 0.5, 0.25}};
+  tf.shading.enabled = false;
+  RenderSettings s;
+  s.terminationOpacity = 1.0;
+  s.sampleDistance = 0.25;
+  auto caster = RayCaster::Create(v, tf, s).value();
+  // Look straight down +z through the slab's centre: the centre pixel's ray is the axis.
+  Vec3 c = g.WorldFromVoxel()(Vec3(3.5, 3.5, 9.5));
+  Camera cam = LookAt(c - Vec3(0, 0, 100), c, 5, 5, 10, {0, 1, 0});
+  Frame f(cam);
+  caster->RenderFrame(&f);
+  // Slab from z = -0.75 to 29.25 mm; the eye is at z = c.z - 100.
+  double t0 = 100 - 15.0, t1 = 100 + 15.0;
+  double dt = s.sampleDistance;
+  int64_t n = static_cast<int64_t>(std::floor(t1 / dt)) - static_cast<int64_t>(std::ceil(t0 / dt)) + 1;
+  double perSample = 1 - std::pow(1 - a, dt);
+  double expected = 1 - std::pow(1 - perSample, static_cast<double>(n));
+  const ibr::Rgba8 px = f.color[2 * 5 + 2];
+  EXPECT_NEAR(px.a, expected * 255, 1.0);
+  // The continuous answer for 30 mm: 1 - (1 - a)^30, within one sample's opacity.
+  EXPECT_NEAR(px.a / 255.0, 1 - std::pow(1 - a, 30.0), perSample + 1.0 / 255);
+  EXPECT_NEAR(px.r, expected * 255, 1.0);
+  EXPECT_NEAR(px.g, expected * 0.5 * 255, 1.0);
+  // Depth: where opacity reaches 0.5 is never (it stays below): the faint-pixel rule gives the
+  // first visible sample, the slab's front face.
+  ASSERT_LT(expected, 0.5);
+  EXPECT_NEAR(f.depth[2 * 5 + 2], t0, dt);
+}
+
+// Camera depth of the first intersection of the ray (eye + t dir) with a sphere, or -1.
+double SphereHit(Vec3 eye, Vec3 dir, Vec3 center, double r, double* margin) {
+  Vec3 oc = eye - center;
+  double a = Dot(dir, dir), b = 2 * Dot(oc, dir), c = Dot(oc, oc) - r * r;
+  double disc = b * b - 4 * a * c;
+  // How far the ray passes from the centre, relative to r.
+  double closest = ibr::Length(oc - (Dot(oc, dir) / a) * dir);
+  *margin = closest / r;
+  if (disc < 0) return -1;
+  return (-b - std::sqrt(disc)) / (2 * a);
+}
+
+void CheckSphereDepth(const PhantomSpec& spec, double tolerance) {
+  Volume v = MakePhantom(spec).value();
+  Vec3 center;
+  double r;
+  SpherePhantomGeometry(spec, &center, &r);
+  RenderSettings s;
+  auto caster = RayCaster::Create(v, Opaque(127.5, true), s).value();
+  Camera cam = LookAt(center + Vec3(20, -3.2 * r, 15), center, 64, 64, 55);
+  Frame f(cam);
+  caster->RenderFrame(&f);
+  int hits = 0, misses = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      Vec3 dir = cam.RayDirection(x + 0.5, y + 0.5);
+      double margin;
+      double t = SphereHit(cam.eye(), dir, center, r, &margin);
+      float depth = f.depth[y * 64 + x];
+      if (margin < 0.8) {
+        ++hits;
+        ASSERT_NEAR(depth, t, tolerance) << x << "," << y;
+      } else if (margin > 1.15) {
+        ++misses;
+        ASSERT_EQ(depth, ibr::kBackgroundDepth) << x << "," << y;
+      }
+    }
+  EXPECT_GT(hits, 300);
+  EXPECT_GT(misses, 300);
+}
+
+TEST(RayCaster, SphereDepthMatchesTheAnalyticDistance) {
+  PhantomSpec spec;
+  spec.dims = {64, 64, 64};
+  RenderSettings s;
+  // Half a step for the sample lattice, a tenth of a voxel for trilinear reconstruction.
+  CheckSphereDepth(spec, 0.5 * 0.5 + 0.1);
+}
+
+TEST(RayCaster, SphereDepthHoldsOnAnObliqueAnisotropicGrid) {
+  PhantomSpec spec;
+  spec.dims = {60, 50, 80};
+  spec.spacing = {1.0, 1.2, 0.75};
+  spec.direction = ObliqueDirection();
+  // The grid moves and stretches; the sphere stays where it is in world space.
+  CheckSphereDepth(spec, 0.5 * 0.375 + 0.5 * 1.2);
+}
+
+TEST(RayCaster, PixelListMatchesWholeFrameBitForBit) {
+  Volume v = Head();
+  TransferFunction tf = PresetTransferFunction("ct-skin").value();
+  auto caster = RayCaster::Create(v, tf, {}).value();
+  Camera cam = LookAt({40, -400, 60}, {0, 0, 0}, 96, 80);
+  Frame whole(cam);
+  caster->RenderFrame(&whole);
+  std::vector<ibr::PixelRequest> list;
+  for (uint32_t i = 3; i < whole.PixelCount(); i += 7) list.push_back({i, 0.0f});
+  Frame partial(cam);
+  caster->RenderPixels(list, &partial);
+  int visible = 0;
+  for (const auto& p : list) {
+    ASSERT_EQ(partial.color[p.index], whole.color[p.index]) << p.index;
+    ASSERT_EQ(std::memcmp(&partial.depth[p.index], &whole.depth[p.index], 4), 0) << p.index;
+    visible += whole.depth[p.index] != ibr::kBackgroundDepth;
+  }
+  EXPECT_GT(visible, 100);
+}
+
+TEST(RayCaster, SameFrameAtOneTwoAndEightThreads) {
+  Volume v = Head();
+  TransferFunction tf = PresetTransferFunction("ct-bone").value();
+  Camera cam = LookAt({300, -300, 100}, {0, 0, 0}, 80, 64);
+  std::vector<Frame> frames;
+  for (int threads : {1, 2, 8}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    frames.push_back(Render(v, tf, cam));
+  }
+  EXPECT_TRUE(SameFrame(frames[0], frames[1]));
+  EXPECT_TRUE(SameFrame(frames[0], frames[2]));
+}
+
+TEST(RayCaster, EmptySpaceSkippingChangesNoBitAndSavesSamples) {
+  Volume v = Head(64);
+  TransferFunction tf = PresetTransferFunction("ct-bone").value();
+  Camera cam = LookAt({0, -450, 80}, {0, 0, 0}, 64, 64);
+  RenderSettings on, off;
+  off.emptySpaceSkipping = false;
+  auto a = RayCaster::Create(v, tf, on).value();
+  auto b = RayCaster::Create(v, tf, off).value();
+  Frame fa(cam), fb(cam);
+  a->RenderFrame(&fa);
+  b->RenderFrame(&fb);
+  EXPECT_TRUE(SameFrame(fa, fb));
+  EXPECT_LT(a->stats().samples * 2, b->stats().samples);
+  EXPECT_GT(a->stats().skippedCells, 0u);
+}
+
+TEST(RayCaster, CameraInsideTheVolumeIsFinite) {
+  Volume v = Head();
+  TransferFunction tf = PresetTransferFunction("ct-bone").value();
+  Frame f = Render(v, tf, LookAt({0, 0, 0}, {0, -10, 0}, 48, 48, 90));
+  int hits = 0;
+  for (float d : f.depth) {
+    ASSERT_FALSE(std::isnan(d));
+    ASSERT_GT(d, 0);
+    hits += d != ibr::kBackgroundDepth;
+  }
+  EXPECT_GT(hits, 48 * 48 / 2);  // the skull surrounds the eye
+}
+
+TEST(RayCaster, OneVoxelVolumeIsACube) {
+  VolumeGeometry g;
+  g.dims = {1, 1, 1};
+  g.spacing = {2, 2, 2};
+  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
+  v.Set(0, 0, 0, 200);
+  v.UpdateRange();
+  TransferFunction tf;
+  tf.opacity = {{0, 1}, {255, 1}};
+  RenderSettings s;
+  s.sampleDistance = 0.01;
+  Frame f = Render(v, tf, LookAt({0, -10, 0}, {0, 0, 0}, 9, 9, 20), s);
+  // The cell spans [-1, 1] mm: the centre ray meets its face at depth 9.
+  EXPECT_NEAR(f.depth[4 * 9 + 4], 9.0, 0.01);
+  EXPECT_EQ(f.depth[0], ibr::kBackgroundDepth);
+}
+
+TEST(RayCaster, NanInFloatDataRendersFinite) {
+  VolumeGeometry g;
+  g.dims = {16, 16, 16};
+  Volume v = Volume::Allocate(g, ScalarType::kFloat32).value();
+  for (size_t i = 0; i < v.VoxelCount(); ++i)
+    v.data<float>()[i] = (i % 5 == 0) ? std::nanf("") : static_cast<float>(i % 100);
+  EXPECT_GT(v.UpdateRange(), 0u);
+  TransferFunction tf;
+  tf.relative = true;
+  tf.opacity = {{0, 0}, {1, 0.3}};
+  Frame f = Render(v, tf, LookAt({7.5, -40, 7.5}, {7.5, 7.5, 7.5}, 16, 16));
+  for (float d : f.depth) ASSERT_FALSE(std::isnan(d));
+  EXPECT_NE(f.depth[8 * 16 + 8], ibr::kBackgroundDepth);
+}
+
+TEST(RayCaster, SceneLightDiffersFromCameraLight) {
+  Volume v = Head();
+  TransferFunction tf = PresetTransferFunction("ct-skin").value();
+  Camera cam = LookAt({300, -300, 100}, {0, 0, 0}, 48, 48);
+  RenderSettings scene, camera;
+  camera.light = LightMode::kCamera;
+  EXPECT_FALSE(SameFrame(Render(v, tf, cam, scene), Render(v, tf, cam, camera)));
+}
+
+TEST(RayCaster, RejectsBadSettings) {
+  Volume v = Head(16);
+  TransferFunction tf = PresetTransferFunction("ct-skin").value();
+  RenderSettings s;
+  s.sampleDistance = -1;
+  EXPECT_FALSE(RayCaster::Create(v, tf, s).ok());
+  s = {};
+  s.depthOpacity = 0;
+  EXPECT_FALSE(RayCaster::Create(v, tf, s).ok());
+  tf.opacity.clear();
+  EXPECT_FALSE(RayCaster::Create(v, tf, {}).ok());
+}
+
+}  // namespace
+}  // namespace vol

@@ -1,0 +1,285 @@
+#include "volume/volume_io.h"
+
+#include <zlib.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <itkImage.h>
+#include <itkImageFileReader.h>
+
+#include "test_util.h"
+#include "volume/phantom.h"
+
+namespace vol {
+namespace {
+
+namespace fs = std::filesystem;
+
+Volume SmallHead(bool oblique) {
+  PhantomSpec spec;
+  spec.kind = PhantomKind::kHead;
+  spec.dims = {24, 20, 16};
+  spec.spacing = {2.0, 2.5, 3.0};  // anisotropic on purpose
+  if (oblique) spec.direction = ObliqueDirection();
+  return MakePhantom(spec).value();
+}
+
+void ExpectSameVoxels(const Volume& a, const Volume& b) {
+  ASSERT_EQ(a.dims(), b.dims());
+  ASSERT_EQ(a.type(), b.type());
+  EXPECT_EQ(std::memcmp(a.raw(), b.raw(), a.ByteSize()), 0);
+}
+
+void ExpectSameGeometry(const VolumeGeometry& a, const VolumeGeometry& b, double tol) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a.spacing[i], b.spacing[i], tol);
+    EXPECT_NEAR(a.origin[i], b.origin[i], tol);
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(a.direction.m[r][i], b.direction.m[r][i], tol);
+  }
+}
+
+class RoundTrip : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RoundTrip, VoxelsAndGeometrySurvive) {
+  std::string dir = TestDir();
+  Volume v = SmallHead(/*oblique=*/true);
+  std::string file = dir + "/head" + GetParam();
+  ASSERT_TRUE(WriteVolume(v, file).ok());
+  Volume back = LoadVolume(file).value();
+  ExpectSameVoxels(v, back);
+  // NIfTI stores the orientation as float quaternions: 1e-5 there, exact elsewhere.
+  double tol = std::string(GetParam()).find(".nii") != std::string::npos ? 1e-4 : 1e-12;
+  ExpectSameGeometry(v.geometry(), back.geometry(), tol);
+  EXPECT_EQ(back.minValue(), v.minValue());
+  EXPECT_EQ(back.maxValue(), v.maxValue());
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip,
+                         ::testing::Values(".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd",
+                                           ".vti"),
+                         [](const auto& info) {
+                           std::string s = info.param + 1;
+                           for (char& c : s)
+                             if (c == '.') c = '_';
+                           return s;
+                         });
+
+TEST(VolumeIo, EveryScalarTypeRoundTrips) {
+  std::string dir = TestDir();
+  for (ScalarType t : {ScalarType::kUInt8, ScalarType::kInt16, ScalarType::kUInt16,
+                       ScalarType::kFloat32}) {
+    VolumeGeometry g;
+    g.dims = {5, 4, 3};
+    Volume v = Volume::Allocate(g, t).value();
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 5; ++i) v.Set(i, j, k, i + 5 * j + 20 * k);
+    for (const char* ext : {".nrrd", ".vti"}) {
+      std::string file = dir + "/t" + ScalarTypeName(t) + ext;
+      ASSERT_TRUE(WriteVolume(v, file).ok());
+      ExpectSameVoxels(v, LoadVolume(file).value());
+    }
+  }
+}
+
+TEST(VolumeIo, ObliqueGeometryMatchesItk) {
+  std::string dir = TestDir();
+  Volume v = SmallHead(/*oblique=*/true);
+  std::string file = dir + "/oblique.nrrd";
+  ASSERT_TRUE(WriteVolume(v, file).ok());
+  Volume ours = LoadVolume(file).value();
+  using Image = itk::Image<int16_t, 3>;
+  auto reader = itk::ImageFileReader<Image>::New();
+  reader->SetFileName(file);
+  reader->Update();
+  Image::Pointer itkImage = reader->GetOutput();
+  Affine3 worldFromVoxel = ours.geometry().WorldFromVoxel();
+  for (int c = 0; c < 8; ++c) {
+    Image::IndexType idx;
+    idx[0] = (c & 1) ? 23 : 0;
+    idx[1] = (c & 2) ? 19 : 0;
+    idx[2] = (c & 4) ? 15 : 0;
+    Image::PointType p;
+    itkImage->TransformIndexToPhysicalPoint(idx, p);
+    Vec3 q = worldFromVoxel(Vec3(idx[0], idx[1], idx[2]));
+    EXPECT_NEAR(q.x, p[0], 1e-9);
+    EXPECT_NEAR(q.y, p[1], 1e-9);
+    EXPECT_NEAR(q.z, p[2], 1e-9);
+  }
+}
+
+TEST(VolumeIo, SampleHeadIsInLps) {
+  const char* ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+  if (!fs::exists(ch2)) GTEST_SKIP() << "mricron-data not installed";
+  Volume v = LoadVolume(ch2).value();
+  EXPECT_EQ(v.dims(), (std::array<int, 3>{181, 217, 181}));
+  EXPECT_EQ(v.type(), ScalarType::kUInt8);
+  // ITK's LPS view of ch2 (ENVIRONMENT.md pitfall 7): origin (90, 125, -71), diag(-1, -1, 1).
+  EXPECT_NEAR(v.geometry().origin.x, 90, 1e-6);
+  EXPECT_NEAR(v.geometry().origin.y, 125, 1e-6);
+  EXPECT_NEAR(v.geometry().origin.z, -71, 1e-6);
+  EXPECT_NEAR(v.geometry().direction.m[0][0], -1, 1e-9);
+  EXPECT_NEAR(v.geometry().direction.m[1][1], -1, 1e-9);
+  EXPECT_NEAR(v.geometry().direction.m[2][2], 1, 1e-9);
+}
+
+TEST(VolumeIo, DicomSeriesRoundTripAndSeriesChoice) {
+  std::string dir = TestDir();
+  Volume v = SmallHead(/*oblique=*/false);
+  ASSERT_TRUE(WriteDicomSeries(v, dir + "/one", "1.2.3.4.100", "head").ok());
+  Volume back = LoadVolume(dir + "/one").value();
+  ExpectSameVoxels(v, back);
+  ExpectSameGeometry(v.geometry(), back.geometry(), 1e-6);
+
+  // Two series in one folder: listed, refused without a choice, loaded with one.
+  ASSERT_TRUE(WriteDicomSeries(v, dir + "/two/a", "1.2.3.4.201", "first").ok());
+  ASSERT_TRUE(WriteDicomSeries(v, dir + "/two/b", "1.2.3.4.202", "second").ok());
+  for (const auto& e : fs::directory_iterator(dir + "/two/b"))
+    fs::rename(e.path(), dir + "/two/a/b_" + e.path().filename().string());
+  auto series = ListDicomSeries(dir + "/two/a").value();
+  ASSERT_EQ(series.size(), 2u);
+  auto refused = LoadVolume(dir + "/two/a");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("1.2.3.4.201"), std::string::npos);
+  EXPECT_NE(refused.status().message().find("1.2.3.4.202"), std::string::npos);
+  LoadOptions pick;
+  pick.seriesUid = "1.2.3.4.202";
+  ExpectSameVoxels(v, LoadVolume(dir + "/two/a", pick).value());
+  pick.seriesUid = "9.9.9";
+  EXPECT_FALSE(LoadVolume(dir + "/two/a", pick).ok());
+}
+
+// ---- bad input: one clear line and an error code, never a crash ---------------------------
+
+void WriteText(const std::string& file, const std::string& text) {
+  std::ofstream f(file, std::ios::binary);
+  f << text;
+}
+
+void ExpectError(const std::string& file, ibr::StatusCode code) {
+  auto r = LoadVolume(file);
+  ASSERT_FALSE(r.ok()) << file;
+  EXPECT_EQ(r.status().code(), code) << r.status().message();
+  EXPECT_EQ(r.status().message().find('\n'), std::string::npos) << r.status().message();
+  EXPECT_FALSE(r.status().message().empty());
+}
+
+TEST(VolumeIoBadInput, MissingFile) { ExpectError("/nonexistent/x.nii", ibr::StatusCode::kNotFound); }
+
+TEST(VolumeIoBadInput, NotAVolume) {
+  std::string dir = TestDir();
+  WriteText(dir + "/notes.txt", "hello, this is not a volume\n");
+  ExpectError(dir + "/notes.txt", ibr::StatusCode::kUnsupported);
+  WriteText(dir + "/fake.nii", "hello, this is not a volume either");
+  EXPECT_FALSE(LoadVolume(dir + "/fake.nii").ok());
+  WriteText(dir + "/fake.vti", "<VTKFile type=\"ImageData\"> broken");
+  EXPECT_FALSE(LoadVolume(dir + "/fake.vti").ok());
+  fs::create_directories(dir + "/emptydir");
+  EXPECT_FALSE(LoadVolume(dir + "/emptydir").ok());
+}
+
+TEST(VolumeIoBadInput, TruncatedAndCorruptGzip) {
+  std::string dir = TestDir();
+  Volume v = SmallHead(false);
+  ASSERT_TRUE(WriteVolume(v, dir + "/h.nii.gz").ok());
+  std::ifstream in(dir + "/h.nii.gz", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  WriteText(dir + "/truncated.nii.gz", bytes.substr(0, bytes.size() / 2));
+  EXPECT_FALSE(LoadVolume(dir + "/truncated.nii.gz").ok());
+  std::string corrupt = bytes;
+  for (size_t i = 100; i < corrupt.size() - 8; i += 97) corrupt[i] ^= 0x5a;
+  WriteText(dir + "/corrupt.nii.gz", corrupt);
+  EXPECT_FALSE(LoadVolume(dir + "/corrupt.nii.gz").ok());
+}
+
+TEST(VolumeIoBadInput, TwoDimensionalImage) {
+  std::string dir = TestDir();
+  WriteText(dir + "/flat.nrrd",
+            "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 4 4\nencoding: raw\n\n" +
+                std::string(16, 'x'));
+  ExpectError(dir + "/flat.nrrd", ibr::StatusCode::kUnsupported);
+}
+
+TEST(VolumeIoBadInput, FourDimensionalImage) {
+  std::string dir = TestDir();
+  WriteText(dir + "/t.nrrd",
+            "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 4 4 4 3\nencoding: raw\n\n" +
+                std::string(192, 'x'));
+  ExpectError(dir + "/t.nrrd", ibr::StatusCode::kUnsupported);
+}
+
+TEST(VolumeIoBadInput, MultiComponentImage) {
+  std::string dir = TestDir();
+  WriteText(dir + "/rgb.mha",
+            "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+            "ElementNumberOfChannels = 3\nElementDataFile = LOCAL\n" +
+                std::string(192, 'x'));
+  ExpectError(dir + "/rgb.mha", ibr::StatusCode::kUnsupported);
+}
+
+TEST(VolumeIoBadInput, HugeDimensionsRefusedBeforeAllocating) {
+  std::string dir = TestDir();
+  WriteText(dir + "/huge.mha",
+            "ObjectType = Image\nNDims = 3\nDimSize = 100000 100000 100000\n"
+            "ElementType = MET_SHORT\nElementDataFile = LOCAL\nxx");
+  ExpectError(dir + "/huge.mha", ibr::StatusCode::kTooLarge);
+  WriteText(dir + "/huge.nrrd",
+            "NRRD0004\ntype: float\ndimension: 3\nsizes: 50000 50000 50000\nendian: little\nencoding: raw\n\nxx");
+  ExpectError(dir + "/huge.nrrd", ibr::StatusCode::kTooLarge);
+  LoadOptions small;
+  small.maxBytes = 100;  // the limit is a parameter: a 1 KiB volume over a 100-byte budget
+  WriteText(dir + "/k.nrrd",
+            "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 8 8\nencoding: raw\n\n" +
+                std::string(1024, 'x'));
+  EXPECT_EQ(LoadVolume(dir + "/k.nrrd", small).status().code(), ibr::StatusCode::kTooLarge);
+  EXPECT_TRUE(LoadVolume(dir + "/k.nrrd").ok());
+}
+
+TEST(VolumeIoBadInput, TruncatedRawData) {
+  std::string dir = TestDir();
+  WriteText(dir + "/short.nrrd",
+            "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n\n" +
+                std::string(100, 'x'));
+  EXPECT_FALSE(LoadVolume(dir + "/short.nrrd").ok());
+}
+
+TEST(VolumeIo, NanAndInfInFloatDataAreReplacedAsDocumented) {
+  std::string dir = TestDir();
+  VolumeGeometry g;
+  g.dims = {4, 4, 4};
+  Volume v = Volume::Allocate(g, ScalarType::kFloat32).value();
+  for (size_t i = 0; i < v.VoxelCount(); ++i) v.data<float>()[i] = static_cast<float>(i);
+  v.data<float>()[3] = std::nanf("");
+  v.data<float>()[7] = std::numeric_limits<float>::infinity();
+  v.data<float>()[9] = -std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(WriteVolume(v, dir + "/nan.mha").ok());
+  Volume back = LoadVolume(dir + "/nan.mha").value();
+  EXPECT_EQ(back.data<float>()[3], 0.0f);    // NaN -> lowest finite value
+  EXPECT_EQ(back.data<float>()[7], 63.0f);   // +Inf -> highest finite value
+  EXPECT_EQ(back.data<float>()[9], 0.0f);    // -Inf -> lowest finite value
+  EXPECT_EQ(back.minValue(), 0.0);
+  EXPECT_EQ(back.maxValue(), 63.0);
+}
+
+TEST(VolumeIo, OtherTypesAreConverted) {
+  std::string dir = TestDir();
+  WriteText(dir + "/i32.nrrd",
+            "NRRD0004\ntype: int\ndimension: 3\nsizes: 2 1 1\nendian: little\nencoding: raw\n\n" +
+                std::string("\x05\x00\x00\x00\xfe\xff\xff\xff", 8));
+  Volume v = LoadVolume(dir + "/i32.nrrd").value();
+  EXPECT_EQ(v.type(), ScalarType::kFloat32);
+  EXPECT_EQ(v.At(0, 0, 0), 5.0);
+  EXPECT_EQ(v.At(1, 0, 0), -2.0);
+  WriteText(dir + "/i8.nrrd",
+            "NRRD0004\ntype: signed char\ndimension: 3\nsizes: 2 1 1\nencoding: raw\n\n" +
+                std::string("\x05\xfe", 2));
+  Volume c = LoadVolume(dir + "/i8.nrrd").value();
+  EXPECT_EQ(c.type(), ScalarType::kInt16);
+  EXPECT_EQ(c.At(1, 0, 0), -2.0);
+}
+
+}  // namespace
+}  // namespace vol
