@@ -1,1 +1,11 @@
-# bench
+# Benchmarks: macro tools that compare against a baseline in the same run (docs/benchmarks.md).
+add_executable(rm_vs_vtk rm_vs_vtk.cc)
+target_link_libraries(rm_vs_vtk PRIVATE volume CLI11::CLI11 fmt::fmt OpenImageIO::OpenImageIO
+  TBB::tbb VTK::RenderingCore VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
+  VTK::RenderingOpenGL2 VTK::CommonDataModel VTK::InteractionStyle)
+vtk_module_autoinit(TARGETS rm_vs_vtk MODULES VTK::RenderingCore VTK::RenderingVolume
+  VTK::RenderingVolumeOpenGL2 VTK::RenderingOpenGL2 VTK::InteractionStyle)
+
+find_package(benchmark REQUIRED)
+add_executable(ray_caster_bench ray_caster_bench.cc)
+target_link_libraries(ray_caster_bench PRIVATE volume benchmark::benchmark TBB::tbb)

@@ -6,8 +6,8 @@ ibrac=$1
 dir=$2
 rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" phantom vhct --out "$dir/vhct.mha"
-"$ibrac" path orbit --volume "$dir/vhct.mha" --frames 2 --distance 1.6 --elevation 10 \
-  --axis 0,1,0 --size 512x512 -o "$dir/p.json"
+"$ibrac" path orbit --volume "$dir/vhct.mha" --frames 2 --distance 1.2 --elevation 10 \
+  --size 512x512 -o "$dir/p.json"
 "$ibrac" render "$dir/vhct.mha" --tf ct-bone --path "$dir/p.json" --no-depth --stats \
   --out "$dir/frames" | tee "$dir/log"
 peak=$(sed -n 's/^peak memory \([0-9]*\) MiB; volume \([0-9]*\) MiB.*/\1/p' "$dir/log")

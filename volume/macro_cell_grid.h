@@ -12,7 +12,7 @@ namespace vol {
 // so a sample's interpolated value always lies within its cell's [min, max].
 class MacroCellGrid {
  public:
-  static constexpr int kSize = 8;
+  static constexpr int kSize = 4;
   explicit MacroCellGrid(const Volume& volume);
   const std::array<int, 3>& cells() const { return cells_; }
   size_t CellCount() const { return min_.size(); }

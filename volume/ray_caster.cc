@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <tbb/blocked_range.h>
+#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
 namespace vol {
@@ -108,6 +109,45 @@ inline float Trilinear(const T* data, const Sampler& s, double px, double py, do
   return c0 + fz * (c1 - c0);
 }
 
+// Gradient (in voxel units) of the trilinear field at p, by central differences one voxel
+// apart. Central differences commute with trilinear interpolation, so it equals the trilinear
+// interpolation of per-voxel differences: in the interior one pass over 32 voxels replaces six
+// separate trilinear samples.
+template <typename T>
+inline void Gradient(const T* data, const Sampler& s, double px, double py, double pz, float g[3]) {
+  float x = static_cast<float>(std::clamp(px, 0.0, static_cast<double>(s.n[0] - 1)));
+  float y = static_cast<float>(std::clamp(py, 0.0, static_cast<double>(s.n[1] - 1)));
+  float z = static_cast<float>(std::clamp(pz, 0.0, static_cast<double>(s.n[2] - 1)));
+  int i = static_cast<int>(x), j = static_cast<int>(y), k = static_cast<int>(z);
+  if (i < 1 || j < 1 || k < 1 || i + 2 > s.n[0] - 1 || j + 2 > s.n[1] - 1 || k + 2 > s.n[2] - 1) {
+    g[0] = 0.5f * (Trilinear(data, s, px + 1, py, pz) - Trilinear(data, s, px - 1, py, pz));
+    g[1] = 0.5f * (Trilinear(data, s, px, py + 1, pz) - Trilinear(data, s, px, py - 1, pz));
+    g[2] = 0.5f * (Trilinear(data, s, px, py, pz + 1) - Trilinear(data, s, px, py, pz - 1));
+    return;
+  }
+  const float fx = x - i, fy = y - j, fz = z - k;
+  const ptrdiff_t sy = static_cast<ptrdiff_t>(s.sy), sz = static_cast<ptrdiff_t>(s.sz);
+  const T* b = data + k * sz + j * sy + i;
+  auto V = [&](int dx, int dy, int dz) -> float { return b[dz * sz + dy * sy + dx]; };
+  auto lerp = [](float a, float c, float t) { return a + t * (c - a); };
+  auto bilerp = [&](float v00, float v10, float v01, float v11, float u, float w) {
+    return lerp(lerp(v00, v10, u), lerp(v01, v11, u), w);
+  };
+  float dx[2][2], dy[2][2], dz[2][2];
+  for (int c1 = 0; c1 < 2; ++c1)
+    for (int c0 = 0; c0 < 2; ++c0) {
+      // x differences on the (y, z) = (c0, c1) line, lerped by fx.
+      dx[c1][c0] = lerp(V(1, c0, c1) - V(-1, c0, c1), V(2, c0, c1) - V(0, c0, c1), fx);
+      // y differences on the (x, z) = (c0, c1) line, lerped by fy.
+      dy[c1][c0] = lerp(V(c0, 1, c1) - V(c0, -1, c1), V(c0, 2, c1) - V(c0, 0, c1), fy);
+      // z differences on the (x, y) = (c0, c1) line, lerped by fz.
+      dz[c1][c0] = lerp(V(c0, c1, 1) - V(c0, c1, -1), V(c0, c1, 2) - V(c0, c1, 0), fz);
+    }
+  g[0] = 0.5f * bilerp(dx[0][0], dx[0][1], dx[1][0], dx[1][1], fy, fz);
+  g[1] = 0.5f * bilerp(dy[0][0], dy[0][1], dy[1][0], dy[1][1], fx, fz);
+  g[2] = 0.5f * bilerp(dz[0][0], dz[0][1], dz[1][0], dz[1][1], fx, fy);
+}
+
 inline uint8_t ToByte(float v) {
   float s = v * 255.0f + 0.5f;
   if (!(s > 0.0f)) return 0;
@@ -171,59 +211,39 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   float R = 0, Gc = 0, B = 0, A = 0;
   double depth = -1.0, firstDepth = -1.0;
   uint64_t samples = 0, shaded = 0, skipped = 0;
-  for (; k <= kEnd; ++k) {
-    const double t = k * dt;
+  const float lutLo = lut_.lo, lutScale = lut_.scale;
+  const float depthOpacity = static_cast<float>(settings_.depthOpacity);
+  const float terminationOpacity = static_cast<float>(settings_.terminationOpacity);
+  const float G00 = G.m[0][0], G01 = G.m[0][1], G02 = G.m[0][2], G10 = G.m[1][0],
+              G11 = G.m[1][1], G12 = G.m[1][2], G20 = G.m[2][0], G21 = G.m[2][1],
+              G22 = G.m[2][2];
+  // One lattice sample; returns true when the ray is opaque enough to stop.
+  auto sampleAt = [&](int64_t kk) -> bool {
+    const double t = kk * dt;
     const double px = o.x + t * d.x, py = o.y + t * d.y, pz = o.z + t * d.z;
-    if (settings_.emptySpaceSkipping) {
-      int ix = std::clamp(static_cast<int>(std::max(px, 0.0)), 0, dims[0] - 1) / MacroCellGrid::kSize;
-      int iy = std::clamp(static_cast<int>(std::max(py, 0.0)), 0, dims[1] - 1) / MacroCellGrid::kSize;
-      int iz = std::clamp(static_cast<int>(std::max(pz, 0.0)), 0, dims[2] - 1) / MacroCellGrid::kSize;
-      size_t cell = (static_cast<size_t>(iz) * cells[1] + iy) * cells[0] + ix;
-      if (emptyCell_[cell]) {
-        // Leave the cell: the exit parameter over the three slabs of its (clamped) extent.
-        const int c[3] = {ix, iy, iz};
-        double tExit = 1e300;
-        for (int a = 0; a < 3; ++a) {
-          if (d[a] > 0) {
-            double hi = c[a] == cells[a] - 1 ? dims[a] - 0.5 : (c[a] + 1) * MacroCellGrid::kSize;
-            tExit = std::min(tExit, (hi - o[a]) / d[a]);
-          } else if (d[a] < 0) {
-            double lo = c[a] == 0 ? -0.5 : c[a] * MacroCellGrid::kSize;
-            tExit = std::min(tExit, (lo - o[a]) / d[a]);
-          }
-        }
-        ++skipped;
-        int64_t next = static_cast<int64_t>(std::ceil(tExit / dt));
-        k = std::max(k, next - 1);  // the loop's ++k makes it at least k + 1
-        continue;
-      }
-    }
     ++samples;
     float v = Trilinear(data, s, px, py, pz);
-    float f = std::clamp((v - lut_.lo) * lut_.scale, 0.0f, static_cast<float>(Lut::kSize - 1));
+    float f = std::clamp((v - lutLo) * lutScale, 0.0f, static_cast<float>(Lut::kSize - 1));
     int bin = std::min(static_cast<int>(f), Lut::kSize - 2);
     float fr = f - bin;
     const float* e = lut + 4 * bin;
     float alpha = e[3] + fr * (e[7] - e[3]);
-    if (!(alpha > 0.0f)) continue;
+    if (!(alpha > 0.0f)) return false;
     float cr = e[0] + fr * (e[4] - e[0]);
     float cg = e[1] + fr * (e[5] - e[1]);
     float cb = e[2] + fr * (e[6] - e[2]);
     if (needGradient) {
       ++shaded;
-      float gx = 0.5f * (Trilinear(data, s, px + 1, py, pz) - Trilinear(data, s, px - 1, py, pz));
-      float gy = 0.5f * (Trilinear(data, s, px, py + 1, pz) - Trilinear(data, s, px, py - 1, pz));
-      float gz = 0.5f * (Trilinear(data, s, px, py, pz + 1) - Trilinear(data, s, px, py, pz - 1));
-      float wx = static_cast<float>(G.m[0][0]) * gx + static_cast<float>(G.m[0][1]) * gy +
-                 static_cast<float>(G.m[0][2]) * gz;
-      float wy = static_cast<float>(G.m[1][0]) * gx + static_cast<float>(G.m[1][1]) * gy +
-                 static_cast<float>(G.m[1][2]) * gz;
-      float wz = static_cast<float>(G.m[2][0]) * gx + static_cast<float>(G.m[2][1]) * gy +
-                 static_cast<float>(G.m[2][2]) * gz;
+      float grad[3];
+      Gradient(data, s, px, py, pz, grad);
+      const float gx = grad[0], gy = grad[1], gz = grad[2];
+      float wx = G00 * gx + G01 * gy + G02 * gz;
+      float wy = G10 * gx + G11 * gy + G12 * gz;
+      float wz = G20 * gx + G21 * gy + G22 * gz;
       float gmag = std::sqrt(wx * wx + wy * wy + wz * wz);
       if (!tf_.gradientOpacity.empty()) {
         alpha *= static_cast<float>(EvalOpacity(tf_.gradientOpacity, gmag));
-        if (!(alpha > 0.0f)) continue;
+        if (!(alpha > 0.0f)) return false;
       }
       if (sh.enabled) {
         float intensity = ambient + diffuse;  // a flat region (no gradient) is lit fully
@@ -249,12 +269,68 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     B += w * cb;
     A += w;
     if (firstDepth < 0) firstDepth = t;
-    if (depth < 0 && A >= settings_.depthOpacity) {
+    if (depth < 0 && A >= depthOpacity) {
       // Linear in accumulated opacity between this sample and the previous lattice point.
-      const float tau = static_cast<float>(settings_.depthOpacity);
+      const float tau = depthOpacity;
       depth = t - dt * static_cast<double>((A - tau) / w);
     }
-    if (A >= settings_.terminationOpacity) break;
+    return A >= terminationOpacity;
+  };
+
+  if (!settings_.emptySpaceSkipping) {
+    for (; k <= kEnd; ++k)
+      if (sampleAt(k)) break;
+  } else {
+    // Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every
+    // lattice point before the exit, skip an empty cell's points. Cell boundaries are computed
+    // afresh for each cell (no accumulated error): interior faces at multiples of kSize, the
+    // outer faces at -0.5 and n - 0.5.
+    constexpr int kS = MacroCellGrid::kSize;
+    const double tStart = k * dt;
+    int c[3];
+    double invD[3], tNext[3];
+    int step[3];
+    for (int a = 0; a < 3; ++a) {
+      double pa = o[a] + tStart * d[a];
+      c[a] = std::clamp(static_cast<int>(std::max(pa, 0.0)), 0, dims[a] - 1) / kS;
+      step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
+      invD[a] = d[a] != 0 ? 1.0 / d[a] : 0.0;
+    }
+    auto face = [&](int a) -> double {  // parameter where the ray leaves cell c[a] along axis a
+      if (step[a] == 0) return 1e300;
+      double plane = step[a] > 0 ? (c[a] == cells[a] - 1 ? dims[a] - 0.5 : (c[a] + 1.0) * kS)
+                                 : (c[a] == 0 ? -0.5 : c[a] * static_cast<double>(kS));
+      return (plane - o[a]) * invD[a];
+    };
+    for (int a = 0; a < 3; ++a) tNext[a] = face(a);
+    const double invDt = 1.0 / dt;
+    while (k <= kEnd) {
+      int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+      const double tExit = tNext[a];
+      // Lattice points strictly before the exit belong to this cell.
+      const double q = tExit * invDt;
+      int64_t kExit = static_cast<int64_t>(q);
+      kExit += static_cast<double>(kExit) < q;  // ceil without a libm call
+      const int64_t kLast = std::min(kExit - 1, kEnd);
+      size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
+      if (emptyCell_[cell]) {
+        if (kLast >= k) {
+          ++skipped;
+          k = kLast + 1;
+        }
+      } else {
+        bool done = false;
+        for (; k <= kLast; ++k)
+          if (sampleAt(k)) {
+            done = true;
+            break;
+          }
+        if (done) break;
+      }
+      c[a] += step[a];
+      if (c[a] < 0 || c[a] >= cells[a]) break;
+      tNext[a] = face(a);
+    }
   }
   counters[0] += samples;
   counters[1] += shaded;
@@ -270,15 +346,15 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
 }
 
 template <typename T>
-void RayCaster::RenderRows(const T* data, int y0, int y1, Frame* frame) const {
+void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame* frame) const {
   uint64_t counters[3] = {0, 0, 0};
   const int w = frame->width();
   for (int y = y0; y < y1; ++y)
-    for (int x = 0; x < w; ++x) {
+    for (int x = x0; x < x1; ++x) {
       size_t i = static_cast<size_t>(y) * w + x;
       CastRay(data, frame->camera, x, y, 0.0f, &frame->color[i], &frame->depth[i], counters);
     }
-  stats_.rays += static_cast<uint64_t>(y1 - y0) * w;
+  stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
   stats_.shadedSamples += counters[1];
   stats_.skippedCells += counters[2];
@@ -286,9 +362,11 @@ void RayCaster::RenderRows(const T* data, int y0, int y1, Frame* frame) const {
 
 void RayCaster::RenderFrame(Frame* frame) const {
   DispatchScalar(volume_.type(), const_cast<void*>(volume_.raw()), [&](const auto* data) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, frame->height(), 2),
-                      [&](const tbb::blocked_range<int>& r) {
-                        RenderRows(data, r.begin(), r.end(), frame);
+    // Square tiles: neighbouring rays share cache lines of the volume.
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, frame->height(), 16, 0, frame->width(), 16),
+                      [&](const tbb::blocked_range2d<int>& r) {
+                        RenderTile(data, r.cols().begin(), r.cols().end(), r.rows().begin(),
+                                   r.rows().end(), frame);
                       });
   });
 }

@@ -58,7 +58,7 @@ class RayCaster final : public ibr::ModelRenderer {
  private:
   RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& settings);
   template <typename T>
-  void RenderRows(const T* data, int y0, int y1, ibr::Frame* frame) const;
+  void RenderTile(const T* data, int x0, int x1, int y0, int y1, ibr::Frame* frame) const;
   template <typename T>
   void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
                ibr::Rgba8* color, float* depth, uint64_t counters[3]) const;
