@@ -18,3 +18,4 @@ add_test(NAME cli_errors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGE
 add_test(NAME visible_human_scale COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scale_test.sh
   $<TARGET_FILE:ibrac> ${CMAKE_BINARY_DIR}/test_tmp/scale)
 set_tests_properties(visible_human_scale PROPERTIES TIMEOUT 900 RUN_SERIAL ON)
+add_subdirectory(fuzz)

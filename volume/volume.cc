@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -97,13 +98,12 @@ ibr::Status ValidateGeometry(const VolumeGeometry& g, ScalarType type, size_t ma
 ibr::StatusOr<Volume> Volume::Allocate(const VolumeGeometry& g, ScalarType type) {
   IBR_RETURN_IF_ERROR(ValidateGeometry(g, type));
   size_t bytes = g.VoxelCount() * ScalarSize(type);
-  // Value-initialised new[] zero-fills; the kernel maps zero pages lazily.
-  std::shared_ptr<uint8_t[]> buffer(new (std::nothrow) uint8_t[bytes]());
-  if (!buffer)
+  // calloc: large blocks come zeroed from the kernel, so untouched pages cost nothing.
+  void* data = std::calloc(bytes, 1);
+  if (!data)
     return ibr::Status(ibr::StatusCode::kTooLarge,
                        "cannot allocate " + std::to_string(bytes) + " bytes for the volume");
-  void* data = buffer.get();
-  return Wrap(g, type, std::shared_ptr<void>(buffer, buffer.get()), data);
+  return Wrap(g, type, std::shared_ptr<void>(data, std::free), data);
 }
 
 Volume Volume::Wrap(const VolumeGeometry& g, ScalarType type, std::shared_ptr<void> owner,

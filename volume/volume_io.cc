@@ -2,7 +2,10 @@
 
 #include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -58,6 +61,54 @@ Status CheckGzipIntegrity(const std::string& path) {
   return result;
 }
 
+// Reads up to n bytes from the start of a file, through gzip when it ends in .gz.
+std::vector<unsigned char> ReadPrefix(const std::string& path, size_t n) {
+  std::vector<unsigned char> buf(n);
+  gzFile f = gzopen(path.c_str(), "rb");  // reads plain files as they are, too
+  if (!f) return {};
+  int got = gzread(f, buf.data(), static_cast<unsigned>(n));
+  gzclose(f);
+  buf.resize(got > 0 ? static_cast<size_t>(got) : 0);
+  return buf;
+}
+
+template <typename T>
+bool AllFinite(const std::vector<unsigned char>& h, size_t begin, size_t end, bool swap) {
+  for (size_t off = begin; off + sizeof(T) <= end && off + sizeof(T) <= h.size(); off += sizeof(T)) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &h[off], sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+// ITK's NIfTI reader inverts the header's orientation with vnl, which calls abort() on a
+// non-finite matrix. So the spacing, scaling and orientation fields of a NIfTI-1 or NIfTI-2
+// header are checked for NaN/Inf here before ITK sees the file.
+Status CheckNiftiHeader(const std::string& path) {
+  std::vector<unsigned char> h = ReadPrefix(path, 540);
+  if (h.size() < 4) return Status::Ok();  // too short for NIfTI: ITK gives its own error
+  int32_t size;
+  std::memcpy(&size, h.data(), 4);
+  int32_t swapped = static_cast<int32_t>(__builtin_bswap32(static_cast<uint32_t>(size)));
+  bool ok = true;
+  if (size == 348 || swapped == 348) {
+    bool swap = size != 348;
+    ok = AllFinite<float>(h, 76, 124, swap) && AllFinite<float>(h, 256, 328, swap);
+  } else if (size == 540 || swapped == 540) {
+    bool swap = size != 540;
+    ok = AllFinite<double>(h, 104, 168, swap) && AllFinite<double>(h, 176, 192, swap) &&
+         AllFinite<double>(h, 352, 496, swap);
+  }
+  if (!ok)
+    return Status(StatusCode::kCorrupt,
+                  "NIfTI header has a non-finite spacing, scaling or orientation value");
+  return Status::Ok();
+}
+
 }  // namespace
 
 ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& options) {
@@ -66,6 +117,10 @@ ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& opt
   if (path.ends_with(".gz")) {
     Status gz = CheckGzipIntegrity(path);
     if (!gz.ok()) return Status(gz.code(), path + ": " + gz.message());
+  }
+  if (path.ends_with(".nii") || path.ends_with(".nii.gz")) {
+    Status nifti = CheckNiftiHeader(path);
+    if (!nifti.ok()) return Status(nifti.code(), path + ": " + nifti.message());
   }
   bool vti = path.ends_with(".vti");
   auto v = vti ? LoadVolumeVti(path, options) : LoadVolumeItk(path, options);

@@ -1,6 +1,10 @@
 // ITK side of volume I/O: every format but .vti. The only translation unit with ITK headers.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
@@ -27,6 +31,36 @@ using ibr::StatusOr;
 namespace fs = std::filesystem;
 
 namespace {
+
+// MetaIO and GDCM print to std::cerr, ITK warns through its output window: a user gets our one
+// line instead. Loading is single-threaded, so swapping cerr's buffer for the call is safe.
+// The NIfTI C library prints with fprintf(stderr), so file descriptor 2 is silenced too.
+class QuietItk {
+ public:
+  QuietItk() : saved_(std::cerr.rdbuf(sink_.rdbuf())) {
+    itk::Object::GlobalWarningDisplayOff();
+    std::fflush(stderr);
+    savedFd_ = dup(2);
+    int devNull = open("/dev/null", O_WRONLY);
+    if (devNull >= 0) {
+      dup2(devNull, 2);
+      close(devNull);
+    }
+  }
+  ~QuietItk() {
+    std::fflush(stderr);
+    if (savedFd_ >= 0) {
+      dup2(savedFd_, 2);
+      close(savedFd_);
+    }
+    std::cerr.rdbuf(saved_);
+  }
+
+ private:
+  std::ostringstream sink_;
+  std::streambuf* saved_;
+  int savedFd_ = -1;
+};
 
 std::string OneLine(const std::string& s) {
   std::string out;
@@ -316,6 +350,7 @@ Status WriteDicomTyped(const Volume& v, const std::string& folder, const std::st
 }  // namespace
 
 StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeries(const std::string& folder) {
+  QuietItk quiet;
   try {
     auto names = itk::GDCMSeriesFileNames::New();
     names->SetUseSeriesDetails(true);
@@ -339,6 +374,7 @@ StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeries(const std::string& folder
 }
 
 StatusOr<Volume> LoadVolumeItk(const std::string& path, const LoadOptions& options) {
+  QuietItk quiet;
   try {
     if (fs::is_directory(path)) return LoadDicomFolder(path, options);
     itk::ImageIOBase::Pointer io =

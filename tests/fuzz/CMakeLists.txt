@@ -1,0 +1,19 @@
+# Fuzz targets. In normal builds each links the plain corpus runner (fuzz_main.cc) and CI
+# replays the corpus plus deterministic mutants; with clang, configure with
+# -DIBRAC_LIBFUZZER=ON for coverage-guided fuzzing (docs/testing.md).
+option(IBRAC_LIBFUZZER "Build fuzz targets with libFuzzer (clang)" OFF)
+function(ibrac_fuzz name source corpus mutants)
+  if(IBRAC_LIBFUZZER)
+    add_executable(${name} ${source})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    add_executable(${name} ${source} fuzz_main.cc)
+  endif()
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}
+    --mutate ${mutants})
+endfunction()
+ibrac_fuzz(path_fuzz path_fuzz.cc path 400 ibr)
+ibrac_fuzz(tf_fuzz tf_fuzz.cc tf 400 volume)
+ibrac_fuzz(volume_fuzz volume_fuzz.cc volume 200 volume)

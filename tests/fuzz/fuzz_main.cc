@@ -1,0 +1,94 @@
+// The plain runner for fuzz targets, used in CI where libFuzzer is absent: replays every file
+// of the corpus folders given, then (with --mutate N) N deterministic mutants of each (bit flips,
+// truncations, byte insertions and duplications). A crash or a sanitizer report fails the run.
+// Built with clang's -fsanitize=fuzzer instead, the same target is a coverage-guided fuzzer.
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+
+namespace {
+
+std::vector<uint8_t> Mutate(const std::vector<uint8_t>& in, std::mt19937& rng) {
+  std::vector<uint8_t> out = in;
+  int edits = 1 + rng() % 4;
+  for (int e = 0; e < edits; ++e) {
+    size_t n = out.size();
+    switch (rng() % 5) {
+      case 0:  // flip a bit
+        if (n) out[rng() % n] ^= static_cast<uint8_t>(1u << (rng() % 8));
+        break;
+      case 1:  // truncate
+        if (n) out.resize(rng() % n);
+        break;
+      case 2:  // insert a random byte
+        out.insert(out.begin() + (n ? rng() % (n + 1) : 0), static_cast<uint8_t>(rng()));
+        break;
+      case 3:  // overwrite with an interesting byte
+        if (n) {
+          static const uint8_t interesting[] = {0, 1, 0x7f, 0x80, 0xff, '9', '-', '"', '[', '{'};
+          out[rng() % n] = interesting[rng() % sizeof(interesting)];
+        }
+        break;
+      case 4:  // duplicate a slice
+        if (n > 1) {
+          size_t a = rng() % n, len = 1 + rng() % std::min<size_t>(n - a, 64);
+          std::vector<uint8_t> slice(out.begin() + a, out.begin() + a + len);
+          out.insert(out.begin() + rng() % (out.size() + 1), slice.begin(), slice.end());
+        }
+        break;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int mutants = 0;
+  std::vector<std::string> dirs;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--mutate") == 0 && i + 1 < argc)
+      mutants = std::atoi(argv[++i]);
+    else
+      dirs.push_back(argv[i]);
+  }
+  // IBRAC_FUZZ_LAST=FILE keeps the input being run, so a crash leaves its reproducer behind.
+  const char* lastFile = std::getenv("IBRAC_FUZZ_LAST");
+  auto run = [&](const std::vector<uint8_t>& bytes) {
+    if (lastFile) {
+      std::ofstream last(lastFile, std::ios::binary | std::ios::trunc);
+      last.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    }
+    LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
+  };
+  size_t runs = 0;
+  std::mt19937 rng(12345);
+  for (const auto& dir : dirs) {
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.is_regular_file()) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      std::ifstream in(f, std::ios::binary);
+      std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+      run(bytes);
+      ++runs;
+      for (int m = 0; m < mutants; ++m) {
+        std::vector<uint8_t> mutant = Mutate(bytes, rng);
+        run(mutant);
+        ++runs;
+      }
+    }
+  }
+  std::printf("ran %zu inputs\n", runs);
+  return runs > 0 ? 0 : 1;
+}
