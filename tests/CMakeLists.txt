@@ -19,3 +19,13 @@ add_test(NAME visible_human_scale COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scale_test
   $<TARGET_FILE:ibrac> ${CMAKE_BINARY_DIR}/test_tmp/scale)
 set_tests_properties(visible_human_scale PROPERTIES TIMEOUT 900 RUN_SERIAL ON)
 add_subdirectory(fuzz)
+
+if(IBRAC_BUILD_UI)
+  add_executable(ui_tests frame_image_test.cc)
+  target_link_libraries(ui_tests PRIVATE ui GTest::gtest_main)
+  gtest_discover_tests(ui_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The decoder side links no VTK, ITK or Qt: checked on the libraries' link interfaces.
+add_test(NAME decoder_side_has_no_heavy_deps
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_deps.cmake)

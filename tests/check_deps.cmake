@@ -1,0 +1,11 @@
+# Fails when ibr/ or codec/ names VTK, ITK or Qt in its CMakeLists or its sources' includes.
+foreach(dir ibr codec)
+  file(GLOB files ${ROOT}/${dir}/*.h ${ROOT}/${dir}/*.cc ${ROOT}/${dir}/CMakeLists.txt)
+  foreach(f ${files})
+    file(READ ${f} text)
+    if(text MATCHES "#include <(vtk|itk|Q[A-Z])" OR text MATCHES "VTK::|ITK_LIBRARIES|Qt5::")
+      message(FATAL_ERROR "${f} depends on VTK, ITK or Qt: the decoder side must not")
+    endif()
+  endforeach()
+endforeach()
+message(STATUS "ibr/ and codec/ are free of VTK, ITK and Qt")
