@@ -10,6 +10,7 @@ add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_cast
   phantom_test.cc)
 target_link_libraries(volume_tests PRIVATE volume GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
+target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(volume_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp")
 

@@ -283,3 +283,15 @@ TEST(VolumeIo, OtherTypesAreConverted) {
 
 }  // namespace
 }  // namespace vol
+
+namespace vol {
+namespace {
+// Found by volume_fuzz: -inf in a NIfTI sform made ITK's vnl call abort().
+TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
+  auto r = LoadVolume(IBRAC_TEST_DATA "/nifti_inf_sform.nii");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ibr::StatusCode::kCorrupt);
+  EXPECT_NE(r.status().message().find("non-finite"), std::string::npos);
+}
+}  // namespace
+}  // namespace vol
