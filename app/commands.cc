@@ -16,7 +16,8 @@
 #include <tbb/global_control.h>
 
 #include "app/frame_io.h"
-#include "codec/checksum.h"
+#include "app/simulate.h"
+#include "ibr/checksum.h"
 #include "ibr/camera_path.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
@@ -174,7 +175,7 @@ void RunRender(const RenderOptions& o) {
     Check(WriteColorPng(frame, base + ".png"));
     if (o.depth) Check(WriteDepthExr(frame, base + "_depth.exr"));
     fmt::print("frame {:4d}  {:8.1f} ms  {}x{}  crc {:08x}", i, ms, frame.width(), frame.height(),
-               codec::FrameChecksum(frame));
+               ibr::FrameChecksum(frame));
     if (o.stats) {
       auto& s = caster->stats();
       fmt::print("  samples/ray {:.1f}  shaded/ray {:.1f}  skipped cells/ray {:.1f}",
@@ -371,6 +372,34 @@ int RunIbrac(int argc, char** argv) {
   tfCmd->add_option("preset", tfName, "preset name or JSON file")->required();
   tfCmd->add_option("-o,--out", tfOut, "output file (default: stdout)");
 
+  SimulateOptions sim;
+  sim.volume = kDefaultVolume;
+  auto* simCmd = cli.add_subcommand(
+      "simulate", "encode a path in memory, decode it without the volume, check bit-exactness, "
+                  "measure residual, PSNR and speed against full R_M renders");
+  simCmd->add_option("volume", sim.volume, "volume file or DICOM folder")->required();
+  simCmd->add_option("--series", sim.series, "DICOM series UID");
+  simCmd->add_option("--path", sim.path, "camera path JSON (default: a generated orbit or zoom)");
+  simCmd->add_option("--generator", sim.generator, "orbit or zoom, without --path")
+      ->check(CLI::IsMember({"orbit", "zoom"}));
+  simCmd->add_option("--frames", sim.frames, "frames of the generated path")->check(CLI::Range(1, 100000));
+  simCmd->add_option("--size", sim.size, "image size WxH");
+  simCmd->add_option("--tf", sim.tf, "transfer function: preset or JSON file");
+  simCmd->add_option("--step", sim.step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
+  simCmd->add_option("--light", sim.light, "scene or camera");
+  simCmd->add_option("--threshold", sim.threshold, "concavity threshold, mm (0: one voxel)")
+      ->check(CLI::Range(0.0, 1e9));
+  simCmd->add_option("--iframe-every", sim.iframeEvery, "a new I-frame every N frames")
+      ->check(CLI::Range(1, 1000000));
+  simCmd->add_option("--iframe-threshold", sim.iframeThreshold,
+                     "a new I-frame when the residual passes this fraction")
+      ->check(CLI::Range(0.0, 1.0));
+  simCmd->add_option("--hint-margin", sim.hintMargin,
+                     "start residual rays at the walk's hint minus this (mm); < 0: exact");
+  simCmd->add_option("--out", sim.out, "write final frames and plate1.png here");
+  simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
+  simCmd->add_flag("--quiet", sim.quiet, "summary only");
+
   RenderOptions demo;
   auto* demoCmd = cli.add_subcommand("demo", "the main job: render an orbit of the sample MR head");
   demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
@@ -398,6 +427,7 @@ int RunIbrac(int argc, char** argv) {
         if (!f) throw CommandError{"cannot write " + tfOut};
       }
     }
+    if (*simCmd) return RunSimulate(sim);
     if (*demoCmd) {
       demo.size = "512x512";
       demo.stats = true;

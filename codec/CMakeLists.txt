@@ -1,3 +1,3 @@
-# codec: bit-exact serialization and checksums. Depends on ibr types and zlib only.
-add_library(codec STATIC checksum.cc)
+# codec: bit-exact serialization. Depends on ibr types and zlib only.
+add_library(codec STATIC codec.cc)
 target_link_libraries(codec PUBLIC ibr PRIVATE ZLIB::ZLIB)

@@ -24,6 +24,8 @@ class ModelRenderer {
   // Renders only the listed pixels of frame->camera, writing color and depth at their indices.
   // A pixel renders bit-identically to the same pixel of RenderFrame when no hint is used.
   virtual void RenderPixels(std::span<const PixelRequest> pixels, Frame* frame) const = 0;
+  // The colour of a pixel that shows nothing (alpha 0), as RenderFrame writes it.
+  virtual Rgba8 background() const = 0;
 };
 
 }  // namespace ibr

@@ -1,5 +1,8 @@
 # Tests. Every ctest runs under `xvfb-run -a` in scripts/test.sh (VTK needs an X server).
 find_package(GTest REQUIRED)
+# Under IBRAC_SANITIZE, third-party leaks on error paths are suppressed (tests/lsan.supp).
+set(IBRAC_TEST_ENV "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp"
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 include(GoogleTest)
 
 add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc)
@@ -7,12 +10,12 @@ target_link_libraries(ibr_tests PRIVATE ibr codec GTest::gtest_main)
 gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
-  phantom_test.cc)
+  phantom_test.cc prediction_test.cc)
 target_link_libraries(volume_tests PRIVATE volume GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(volume_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp")
+  PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 
 add_test(NAME cli_errors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ibrac>
   ${CMAKE_BINARY_DIR}/test_tmp/cli)

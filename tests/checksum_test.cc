@@ -1,8 +1,8 @@
-#include "codec/checksum.h"
+#include "ibr/checksum.h"
 
 #include <gtest/gtest.h>
 
-namespace codec {
+namespace ibr {
 namespace {
 
 TEST(Checksum, KnownCrc32) {
@@ -11,11 +11,11 @@ TEST(Checksum, KnownCrc32) {
 }
 
 TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
-  ibr::CameraPose pose;
+  CameraPose pose;
   pose.eye = {0, -10, 0};
   pose.width = 4;
   pose.height = 3;
-  ibr::Frame f(ibr::Camera::FromPose(pose).value());
+  Frame f(Camera::FromPose(pose).value());
   uint32_t base = FrameChecksum(f);
   f.color[5].a = 200;
   EXPECT_EQ(FrameChecksum(f), base);  // alpha is not part of the final image
@@ -24,4 +24,4 @@ TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
 }
 
 }  // namespace
-}  // namespace codec
+}  // namespace ibr

@@ -65,7 +65,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   // A cell is empty when every lookup-table bin its [min, max] can reach has zero opacity, so
   // skipping it changes no result bit.
   emptyCell_.assign(grid_.CellCount(), 0);
-  if (s.emptySpaceSkipping) {
+  {
     for (size_t c = 0; c < grid_.CellCount(); ++c) {
       float f0 = (grid_.Min(c) - lut_.lo) * lut_.scale;
       float f1 = (grid_.Max(c) - lut_.lo) * lut_.scale;
@@ -75,6 +75,34 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
       for (int b = b0; b <= b1 && empty; ++b) empty = lut_.rgba[4 * b + 3] == 0.0f;
       emptyCell_[c] = empty;
     }
+  }
+  // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
+  // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
+  const auto& cells = grid_.cells();
+  const auto& dims = volume.dims();
+  constexpr int kS = MacroCellGrid::kSize;
+  int lo[3] = {cells[0], cells[1], cells[2]}, hi[3] = {-1, -1, -1};
+  for (int cz = 0; cz < cells[2]; ++cz)
+    for (int cy = 0; cy < cells[1]; ++cy)
+      for (int cx = 0; cx < cells[0]; ++cx)
+        if (!emptyCell_[(static_cast<size_t>(cz) * cells[1] + cy) * cells[0] + cx]) {
+          const int c[3] = {cx, cy, cz};
+          for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], c[a]);
+            hi[a] = std::max(hi[a], c[a]);
+          }
+        }
+  if (hi[0] >= 0) {
+    Vec3 vlo, vhi;
+    for (int a = 0; a < 3; ++a) {
+      vlo[a] = lo[a] == 0 ? -0.5 : lo[a] * kS;
+      vhi[a] = hi[a] == cells[a] - 1 ? dims[a] - 0.5 : (hi[a] + 1) * kS;
+    }
+    const Affine3 worldFromVoxel = g.WorldFromVoxel();
+    for (int corner = 0; corner < 8; ++corner)
+      visibleBounds_.Extend(worldFromVoxel(Vec3(corner & 1 ? vhi.x : vlo.x,
+                                                corner & 2 ? vhi.y : vlo.y,
+                                                corner & 4 ? vhi.z : vlo.z)));
   }
 }
 
@@ -156,6 +184,12 @@ inline uint8_t ToByte(float v) {
 }
 
 }  // namespace
+
+ibr::Rgba8 RayCaster::background() const {
+  const Vec3& bg = settings_.background;
+  return {ToByte(static_cast<float>(bg.x)), ToByte(static_cast<float>(bg.y)),
+          ToByte(static_cast<float>(bg.z)), 0};
+}
 
 template <typename T>
 void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,

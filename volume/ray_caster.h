@@ -42,10 +42,14 @@ class RayCaster final : public ibr::ModelRenderer {
 
   void RenderFrame(ibr::Frame* frame) const override;
   void RenderPixels(std::span<const ibr::PixelRequest> pixels, ibr::Frame* frame) const override;
+  ibr::Rgba8 background() const override;
 
   const RenderSettings& settings() const { return settings_; }
   double sampleDistance() const { return sampleDistance_; }
   RenderStats& stats() const { return stats_; }
+  // World box holding every sample that can contribute under this transfer function (empty
+  // when nothing is visible): the scene's bounding volume for R_I.
+  const Box3& visibleBounds() const { return visibleBounds_; }
   // Memory of the acceleration structures (macro-cell grid, empty flags, lookup table).
   size_t AccelerationBytes() const;
 
@@ -72,6 +76,7 @@ class RayCaster final : public ibr::ModelRenderer {
   MacroCellGrid grid_;
   std::vector<uint8_t> emptyCell_;
   Lut lut_;
+  Box3 visibleBounds_;
   mutable RenderStats stats_;
 };
 

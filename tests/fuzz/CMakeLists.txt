@@ -13,6 +13,7 @@ function(ibrac_fuzz name source corpus mutants)
   target_link_libraries(${name} PRIVATE ${ARGN})
   add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}
     --mutate ${mutants})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 endfunction()
 ibrac_fuzz(path_fuzz path_fuzz.cc path 400 ibr)
 ibrac_fuzz(tf_fuzz tf_fuzz.cc tf 400 volume)

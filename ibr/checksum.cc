@@ -1,11 +1,11 @@
-#include "codec/checksum.h"
+#include "ibr/checksum.h"
 
 #include <zlib.h>
 
 #include <algorithm>
 #include <vector>
 
-namespace codec {
+namespace ibr {
 
 uint32_t Crc32(const void* data, size_t size, uint32_t seed) {
   uLong crc = seed;
@@ -29,4 +29,4 @@ uint32_t FrameChecksum(const ibr::Frame& frame) {
   return Crc32(rgb.data(), rgb.size());
 }
 
-}  // namespace codec
+}  // namespace ibr

@@ -6,8 +6,8 @@
 
 #include "ibr/frame.h"
 
-namespace codec {
+namespace ibr {
 uint32_t Crc32(const void* data, size_t size, uint32_t seed = 0);
 // CRC-32 of the final image a viewer shows: the RGB bytes in scanline order.
 uint32_t FrameChecksum(const ibr::Frame& frame);
-}  // namespace codec
+}  // namespace ibr

@@ -1,0 +1,259 @@
+#include "app/simulate.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "app/frame_io.h"
+#include "ibr/camera_path.h"
+#include "ibr/checksum.h"
+#include "ibr/decoder.h"
+#include "ibr/encoder.h"
+#include "ibr/image_metrics.h"
+#include "volume/ray_caster.h"
+#include "volume/volume_io.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+int Fail(const std::string& m) {
+  std::fprintf(stderr, "ibrac: %s\n", m.c_str());
+  return 1;
+}
+
+// The paper's Plate 1 residual image: black where R_I decided, blue where a possible hit turned
+// out to show nothing, the rendered colour where it showed something.
+ibr::Frame ResidualImage(const ibr::EncodedFrame& f, const ibr::Frame& truth) {
+  ibr::Frame r(f.camera);
+  for (size_t i = 0; i < r.PixelCount(); ++i) {
+    if (f.classes.empty() || f.classes[i] != ibr::PixelClass::kPossibleHit) {
+      r.color[i] = {0, 0, 0, 255};
+    } else if (truth.color[i].a == 0) {
+      r.color[i] = {40, 60, 230, 255};
+    } else {
+      r.color[i] = f.finalImage.color[i];
+    }
+  }
+  return r;
+}
+
+// The extracted image I_E: R_I's hits and misses, possible hits marked magenta.
+ibr::Frame ExtractedImage(const ibr::EncodedFrame& f) {
+  ibr::Frame e = f.finalImage;
+  for (size_t i = 0; i < e.PixelCount(); ++i)
+    if (!f.classes.empty() && f.classes[i] == ibr::PixelClass::kPossibleHit)
+      e.color[i] = {255, 0, 255, 255};
+  return e;
+}
+
+}  // namespace
+
+int RunSimulate(const SimulateOptions& o) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(o.size.c_str(), "%d%c%d", &w, &x, &h) != 3 || w < 1 || h < 1 || w > 16384 ||
+      h > 16384)
+    return Fail("--size must be WxH");
+  vol::LoadOptions lo;
+  lo.seriesUid = o.series;
+  auto volume = vol::LoadVolume(o.volume, lo);
+  if (!volume.ok()) return Fail(volume.status().message());
+  auto tf = vol::LoadTransferFunction(o.tf);
+  if (!tf.ok()) return Fail(tf.status().message());
+  vol::RenderSettings rs;
+  rs.sampleDistance = o.step;
+  if (o.light != "scene" && o.light != "camera") return Fail("--light must be scene or camera");
+  rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+  auto caster = vol::RayCaster::Create(*volume, *tf, rs);
+  if (!caster.ok()) return Fail(caster.status().message());
+  const vol::RayCaster& rm = **caster;
+  const ibr::Box3 bounds = rm.visibleBounds();
+  const ibr::Box3 volumeBounds = volume->geometry().WorldBounds();
+  ibr::CameraPath path;
+  if (!o.path.empty()) {
+    auto p = ibr::LoadCameraPath(o.path, volumeBounds, w, h);
+    if (!p.ok()) return Fail(p.status().message());
+    path = *p;
+  } else if (o.generator == "zoom") {
+    ibr::ZoomParams zp;
+    zp.frames = o.frames;
+    auto p = ibr::GenerateZoom(zp, volumeBounds, w, h);
+    if (!p.ok()) return Fail(p.status().message());
+    path = *p;
+  } else {
+    ibr::OrbitParams op;
+    op.frames = o.frames;
+    auto p = ibr::GenerateOrbit(op, volumeBounds, w, h);
+    if (!p.ok()) return Fail(p.status().message());
+    path = *p;
+  }
+
+  const auto& sp = volume->geometry().spacing;
+  ibr::EncoderSettings es;
+  es.prediction.concavityThreshold =
+      o.threshold > 0 ? o.threshold : std::min({sp.x, sp.y, sp.z});
+  es.policy.iframeEvery = o.iframeEvery;
+  es.policy.residualThreshold = o.iframeThreshold;
+  es.hintMargin = o.hintMargin;
+  ibr::Encoder encoder(rm, bounds, es);
+  ibr::PredictionSettings ds = es.prediction;
+  ds.background = rm.background();
+  ibr::Decoder decoder(bounds, ds, es.policy.cachedIFrames);
+
+  if (!o.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
+  }
+  if (!o.quiet) {
+    fmt::print("{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
+               "every {} or above {:.0f}% residual\n",
+               path.poses.size(), w, h, o.volume, o.tf, o.light,
+               es.prediction.concavityThreshold, o.iframeEvery, 100 * o.iframeThreshold);
+    fmt::print("frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
+               "R_M)     dec_ms\n");
+  }
+  nlohmann::json perFrame = nlohmann::json::array();
+  double sumFull = 0, sumEnc = 0, sumDec = 0, sumPredict = 0, sumResidual = 0;
+  double sumFullP = 0, sumEncP = 0, sumDecP = 0;
+  double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity();
+  int psnrCount = 0, predicted = 0;
+  uint64_t residualTotal = 0, pixelsP = 0;
+  std::vector<ibr::Frame> sheet;  // I-frame | extracted | residual, for a few frames
+  std::shared_ptr<const ibr::Frame> currentIFrame;
+  for (size_t i = 0; i < path.poses.size(); ++i) {
+    auto cam = ibr::Camera::FromPose(path.poses[i]);
+    if (!cam.ok()) return Fail(cam.status().message());
+    ibr::Frame truth(*cam);
+    auto t0 = Clock::now();
+    rm.RenderFrame(&truth);
+    double fullMs = Ms(t0, Clock::now());
+    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    double decMs = 0;
+    const ibr::Frame* final = &enc.finalImage;
+    ibr::Frame decodedStore(*cam);
+    if (enc.type == ibr::FrameType::kIFrame) {
+      decoder.AddIFrame(enc.referenceId, enc.iframe);
+      currentIFrame = enc.iframe;
+    } else {
+      auto d0 = Clock::now();
+      auto decoded = decoder.DecodePredicted(enc.referenceId, *cam, enc.residual, enc.checksum);
+      decMs = Ms(d0, Clock::now());
+      if (!decoded.ok()) return Fail(fmt::format("frame {}: {}", i, decoded.status().message()));
+      if (decoded->color != enc.finalImage.color)
+        return Fail(fmt::format("frame {}: decoder and encoder final images differ", i));
+      decodedStore = std::move(decoded).value();
+      final = &decodedStore;
+    }
+    double psnr = ibr::Psnr(*final, truth);
+    double resid = static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h);
+    sumFull += fullMs;
+    sumEnc += enc.totalMs;
+    sumDec += enc.type == ibr::FrameType::kIFrame ? 0 : decMs;
+    if (enc.type == ibr::FrameType::kPredicted) {
+      ++predicted;
+      sumFullP += fullMs;
+      sumEncP += enc.totalMs;
+      sumDecP += decMs;
+      sumPredict += enc.predictMs;
+      sumResidual += enc.residualMs;
+      residualTotal += enc.residualPixels;
+      pixelsP += static_cast<uint64_t>(w) * h;
+      if (std::isfinite(psnr)) {
+        psnrSum += psnr;
+        ++psnrCount;
+      }
+      psnrMin = std::min(psnrMin, psnr);
+    }
+    if (!o.quiet)
+      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
+                 "{:5.1f})  {:6.1f}\n",
+                 i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
+                 enc.residualPixels, 100 * resid,
+                 static_cast<double>(enc.walkSteps) / (static_cast<double>(w) * h), psnr, fullMs,
+                 enc.totalMs, enc.predictMs, enc.residualMs, decMs);
+    std::fflush(stdout);
+    perFrame.push_back({{"frame", i},
+                        {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
+                        {"reference", enc.referenceId},
+                        {"residualPixels", enc.residualPixels},
+                        {"residualFraction", resid},
+                        {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
+                        {"fullMs", fullMs},
+                        {"encodeMs", enc.totalMs},
+                        {"predictMs", enc.predictMs},
+                        {"residualMs", enc.residualMs},
+                        {"decodeMs", decMs},
+                        {"checksum", enc.checksum}});
+    if (!o.out.empty()) {
+      std::string base = (fs::path(o.out) / fmt::format("frame_{:04d}", i)).string();
+      if (auto s = WriteColorPng(*final, base + "_final.png"); !s.ok()) return Fail(s.message());
+      if (enc.type == ibr::FrameType::kPredicted && sheet.size() < 12 && i % 4 == 2) {
+        sheet.push_back(*currentIFrame);
+        sheet.push_back(ExtractedImage(enc));
+        sheet.push_back(ResidualImage(enc, truth));
+      }
+    }
+  }
+  if (!o.out.empty() && !sheet.empty()) {
+    // Plate 1: rows of I-frame | extracted image | residual image.
+    const int rows = static_cast<int>(sheet.size() / 3);
+    ibr::CameraPose pose = path.poses[0];
+    pose.width = 3 * w;
+    pose.height = rows * h;
+    ibr::Frame contact(ibr::Camera::FromPose(pose).value());
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < 3; ++c) {
+        const ibr::Frame& f = sheet[r * 3 + c];
+        for (int y = 0; y < h; ++y)
+          for (int xx = 0; xx < w; ++xx)
+            contact.color[static_cast<size_t>(r * h + y) * 3 * w + c * w + xx] =
+                f.color[static_cast<size_t>(y) * w + xx];
+      }
+    if (auto s = WriteColorPng(contact, (fs::path(o.out) / "plate1.png").string()); !s.ok())
+      return Fail(s.message());
+  }
+  nlohmann::json summary = {
+      {"frames", path.poses.size()},
+      {"predictedFrames", predicted},
+      {"meanResidualFraction", pixelsP ? static_cast<double>(residualTotal) / pixelsP : 0.0},
+      {"psnrMean", psnrCount ? psnrSum / psnrCount : 0.0},
+      {"psnrMin", std::isfinite(psnrMin) ? psnrMin : 0.0},
+      {"encodeSpeedup", sumEnc > 0 ? sumFull / sumEnc : 0.0},
+      {"decodeSpeedupPredicted", sumDecP > 0 ? sumFullP / sumDecP : 0.0},
+      {"encodeSpeedupPredicted", sumEncP > 0 ? sumFullP / sumEncP : 0.0},
+      {"shareRI", sumEncP > 0 ? sumPredict / sumEncP : 0.0},
+      {"shareResidual", sumEncP > 0 ? sumResidual / sumEncP : 0.0}};
+  fmt::print("all {} frames decoded bit-exactly ({} predicted)\n", path.poses.size(), predicted);
+  fmt::print("residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
+             "frames: mean {:.2f} dB, min {:.2f} dB\n",
+             100.0 * summary["meanResidualFraction"].get<double>(), summary["psnrMean"].get<double>(),
+             summary["psnrMin"].get<double>());
+  fmt::print("speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
+             "predicted frames: R_I {:.0f}%, residual R_M {:.0f}% of encode time), decode {:.2f}x "
+             "on predicted frames\n",
+             summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
+             100 * summary["shareRI"].get<double>(), 100 * summary["shareResidual"].get<double>(),
+             summary["decodeSpeedupPredicted"].get<double>());
+  if (!o.json.empty()) {
+    std::ofstream f(o.json);
+    f << nlohmann::json{{"summary", summary}, {"frames", perFrame}}.dump(1) << "\n";
+    if (!f) return Fail("cannot write " + o.json);
+  }
+  (void)sumDec;
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,75 @@
+#include "ibr/decoder.h"
+
+#include <tbb/parallel_for.h>
+
+#include "ibr/checksum.h"
+
+namespace ibr {
+
+std::vector<uint32_t> PossibleHitsInScanlineOrder(const ExtractedImage& extracted) {
+  const int W = extracted.frame.width(), H = extracted.frame.height();
+  std::vector<uint32_t> perRow(H + 1, 0);
+  tbb::parallel_for(0, H, [&](int y) {
+    uint32_t n = 0;
+    for (int x = 0; x < W; ++x)
+      n += extracted.classes[static_cast<size_t>(y) * W + x] == PixelClass::kPossibleHit;
+    perRow[y + 1] = n;
+  });
+  for (int y = 0; y < H; ++y) perRow[y + 1] += perRow[y];  // exclusive prefix sum
+  std::vector<uint32_t> order(perRow[H]);
+  tbb::parallel_for(0, H, [&](int y) {
+    uint32_t n = perRow[y];
+    for (int x = 0; x < W; ++x) {
+      size_t i = static_cast<size_t>(y) * W + x;
+      if (extracted.classes[i] == PixelClass::kPossibleHit) order[n++] = static_cast<uint32_t>(i);
+    }
+  });
+  return order;
+}
+
+Decoder::Decoder(const Box3& bounds, const PredictionSettings& settings, int cachedIFrames)
+    : bounds_(bounds), settings_(settings), capacity_(std::max(1, cachedIFrames)) {}
+
+void Decoder::AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe) {
+  cache_.push_back({id, std::move(iframe)});
+  while (static_cast<int>(cache_.size()) > capacity_) cache_.pop_front();
+}
+
+bool Decoder::HasIFrame(uint32_t id) const {
+  for (const auto& c : cache_)
+    if (c.id == id) return true;
+  return false;
+}
+
+StatusOr<Frame> Decoder::DecodePredicted(uint32_t referenceId, const Camera& camera,
+                                         std::span<const uint8_t> residual, uint32_t checksum,
+                                         ExtractedImage* extractedOut) const {
+  const Frame* ref = nullptr;
+  for (const auto& c : cache_)
+    if (c.id == referenceId) ref = c.frame.get();
+  if (!ref)
+    return Status(StatusCode::kNotFound, "I-frame " + std::to_string(referenceId) + " is not cached");
+  ImageBasedRenderer ri(*ref, bounds_, settings_);
+  ExtractedImage local(camera);
+  ExtractedImage& extracted = extractedOut ? *extractedOut : local;
+  ri.Extract(&extracted);
+  std::vector<uint32_t> order = PossibleHitsInScanlineOrder(extracted);
+  if (residual.size() != order.size() * 3)
+    return Status(StatusCode::kCorrupt, "residual holds " + std::to_string(residual.size()) +
+                                            " bytes, the prediction needs " +
+                                            std::to_string(order.size() * 3));
+  Frame& f = extracted.frame;
+  tbb::parallel_for(size_t{0}, order.size(), size_t{4096}, [&](size_t begin) {
+    size_t end = std::min(order.size(), begin + 4096);
+    for (size_t n = begin; n < end; ++n) {
+      // A residual pixel is drawn opaque; its depth is not transmitted (nothing reads it).
+      f.color[order[n]] = {residual[3 * n], residual[3 * n + 1], residual[3 * n + 2], 255};
+      f.depth[order[n]] = kBackgroundDepth;
+    }
+  });
+  if (FrameChecksum(f) != checksum)
+    return Status(StatusCode::kCorrupt, "final image checksum differs: the decoder diverged");
+  return std::move(f);
+}
+
+}  // namespace ibr

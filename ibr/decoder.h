@@ -1,0 +1,44 @@
+// The decoder (client side): the same R_I on the same I-frame, taking residual samples in
+// order. Needs no volume and no model renderer.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <span>
+
+#include "ibr/image_based_renderer.h"
+#include "ibr/reference_policy.h"
+#include "ibr/status.h"
+
+namespace ibr {
+
+class Decoder {
+ public:
+  Decoder(const Box3& bounds, const PredictionSettings& settings, int cachedIFrames = 4);
+  // Keeps an I-frame (evicting the oldest beyond the cache size).
+  void AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe);
+  bool HasIFrame(uint32_t id) const;
+  // Rebuilds a predicted frame. Fails kNotFound for an unknown reference, kCorrupt when the
+  // residual does not hold exactly 3 bytes per possible hit or when the final image's checksum
+  // differs from `checksum` (the decoder diverged: it says so instead of showing a wrong picture).
+  StatusOr<Frame> DecodePredicted(uint32_t referenceId, const Camera& camera,
+                                  std::span<const uint8_t> residual, uint32_t checksum,
+                                  ExtractedImage* extracted = nullptr) const;
+
+ private:
+  Box3 bounds_;
+  PredictionSettings settings_;
+  int capacity_;
+  struct Cached {
+    uint32_t id;
+    std::shared_ptr<const Frame> frame;
+  };
+  std::deque<Cached> cache_;
+};
+
+// Shared by both sides: the possible-hit pixels of an extracted image in scanline order,
+// counted per row then prefix-summed, so the order never depends on scheduling.
+std::vector<uint32_t> PossibleHitsInScanlineOrder(const ExtractedImage& extracted);
+
+}  // namespace ibr

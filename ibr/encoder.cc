@@ -1,0 +1,97 @@
+#include "ibr/encoder.h"
+
+#include <chrono>
+
+#include <tbb/parallel_for.h>
+
+#include "ibr/checksum.h"
+#include "ibr/decoder.h"
+
+namespace ibr {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+}  // namespace
+
+Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings)
+    : renderer_(renderer), bounds_(bounds), settings_(settings) {
+  settings_.prediction.background = renderer.background();
+}
+
+EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
+  auto t0 = Clock::now();
+  auto frame = std::make_shared<Frame>(camera);
+  renderer_.RenderFrame(frame.get());
+  EncodedFrame out{.camera = camera, .finalImage = *frame};
+  out.type = FrameType::kIFrame;
+  out.referenceId = nextId_++;
+  out.iframe = frame;
+  out.checksum = FrameChecksum(*frame);
+  cache_.push_back({out.referenceId, frame});
+  while (static_cast<int>(cache_.size()) > std::max(1, settings_.policy.cachedIFrames))
+    cache_.pop_front();
+  sinceIFrame_ = 0;
+  out.totalMs = out.residualMs = Ms(t0, Clock::now());
+  return out;
+}
+
+EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
+  auto t0 = Clock::now();
+  const Cached& ref = cache_.back();
+  ImageBasedRenderer ri(*ref.frame, bounds_, settings_.prediction);
+  ExtractedImage extracted(camera);
+  PredictionStats stats;
+  ri.Extract(&extracted, &stats);
+  auto t1 = Clock::now();
+  std::vector<uint32_t> order = PossibleHitsInScanlineOrder(extracted);
+  std::vector<PixelRequest> requests(order.size());
+  const bool hints = settings_.hintMargin >= 0;
+  for (size_t n = 0; n < order.size(); ++n) {
+    float hint = hints ? std::max(0.0f, extracted.hints[order[n]] -
+                                            static_cast<float>(settings_.hintMargin))
+                       : 0.0f;
+    requests[n] = {order[n], hint};
+  }
+  renderer_.RenderPixels(requests, &extracted.frame);
+  EncodedFrame out{.camera = camera, .finalImage = extracted.frame};
+  out.type = FrameType::kPredicted;
+  out.referenceId = ref.id;
+  out.residual.resize(order.size() * 3);
+  for (size_t n = 0; n < order.size(); ++n) {
+    const Rgba8& c = extracted.frame.color[order[n]];
+    out.residual[3 * n] = c.r;
+    out.residual[3 * n + 1] = c.g;
+    out.residual[3 * n + 2] = c.b;
+    // The final image holds exactly what the decoder can rebuild (decoder.cc).
+    out.finalImage.color[order[n]].a = 255;
+    out.finalImage.depth[order[n]] = kBackgroundDepth;
+  }
+  out.checksum = FrameChecksum(out.finalImage);
+  out.classes = std::move(extracted.classes);
+  out.residualPixels = order.size();
+  out.walkSteps = stats.walkSteps;
+  auto t2 = Clock::now();
+  out.predictMs = Ms(t0, t1);
+  out.residualMs = Ms(t1, t2);
+  out.totalMs = Ms(t0, t2);
+  ++sinceIFrame_;
+  return out;
+}
+
+EncodedFrame Encoder::Encode(const Camera& camera) {
+  if (cache_.empty() || sinceIFrame_ + 1 >= std::max(1, settings_.policy.iframeEvery))
+    return EncodeIFrame(camera);
+  EncodedFrame predicted = EncodePredicted(camera);
+  double fraction = static_cast<double>(predicted.residualPixels) / camera.width() / camera.height();
+  if (fraction > settings_.policy.residualThreshold) {
+    EncodedFrame iframe = EncodeIFrame(camera);
+    iframe.totalMs += predicted.totalMs;  // the wasted prediction is part of the cost
+    return iframe;
+  }
+  return predicted;
+}
+
+}  // namespace ibr

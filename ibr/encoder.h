@@ -1,0 +1,66 @@
+// The encoder (server side): R_I predicts from the newest I-frame, R_M renders the possible-hit
+// pixels through its pixel-list path, and the residual is their colours in scanline order.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "ibr/image_based_renderer.h"
+#include "ibr/model_renderer.h"
+#include "ibr/reference_policy.h"
+
+namespace ibr {
+
+enum class FrameType : uint8_t { kIFrame = 0, kPredicted = 1 };
+
+struct EncoderSettings {
+  PredictionSettings prediction;
+  ReferencePolicy policy;
+  // Start R_M's search for a possible-hit pixel at the walk's hint minus this margin (mm);
+  // negative: exact path, search from the near end (bit-identical to a full render).
+  double hintMargin = -1.0;
+};
+
+// What the encoder produced for one frame. For an I-frame, `iframe` holds the full R_M render
+// and `residual` is empty; for a predicted frame, `residual` holds 3 bytes (RGB) per possible
+// hit pixel in scanline order: no addresses.
+struct EncodedFrame {
+  FrameType type = FrameType::kIFrame;
+  uint32_t referenceId = 0;  // the I-frame predicted from (an I-frame's own id)
+  Camera camera;
+  std::shared_ptr<const Frame> iframe;
+  std::vector<uint8_t> residual;
+  uint32_t checksum = 0;  // FrameChecksum of the final image
+  Frame finalImage;
+  std::vector<PixelClass> classes;  // empty for an I-frame
+  uint64_t residualPixels = 0;
+  uint64_t walkSteps = 0;
+  double predictMs = 0, residualMs = 0, totalMs = 0;
+};
+
+class Encoder {
+ public:
+  Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings);
+  // Encodes the next frame of a sequence, choosing I-frame or prediction by the policy.
+  EncodedFrame Encode(const Camera& camera);
+  // Encodes predicted from the newest I-frame regardless of the policy (there must be one).
+  EncodedFrame EncodePredicted(const Camera& camera);
+  EncodedFrame EncodeIFrame(const Camera& camera);
+  const EncoderSettings& settings() const { return settings_; }
+
+ private:
+  const ModelRenderer& renderer_;
+  Box3 bounds_;
+  EncoderSettings settings_;
+  struct Cached {
+    uint32_t id;
+    std::shared_ptr<const Frame> frame;
+  };
+  std::deque<Cached> cache_;
+  uint32_t nextId_ = 0;
+  int sinceIFrame_ = 0;
+};
+
+}  // namespace ibr

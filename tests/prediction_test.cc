@@ -1,0 +1,455 @@
+// R_I and the encoder/decoder pair on analytic scenes (issue 3, item 5).
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "ibr/camera_path.h"
+#include "ibr/checksum.h"
+#include "ibr/decoder.h"
+#include "ibr/encoder.h"
+#include "ibr/image_based_renderer.h"
+#include "volume/phantom.h"
+#include "volume/ray_caster.h"
+
+namespace {
+
+using ibr::Camera;
+using ibr::CameraPose;
+using ibr::Frame;
+using ibr::PixelClass;
+using ibr::Vec3;
+
+Camera LookAt(Vec3 eye, Vec3 target, int w, int h, double fov = 30, Vec3 up = {0, 0, 1}) {
+  CameraPose p;
+  p.eye = eye;
+  p.target = target;
+  p.up = up;
+  p.fovYDegrees = fov;
+  p.width = w;
+  p.height = h;
+  return Camera::FromPose(p).value();
+}
+
+vol::TransferFunction Opaque(double threshold) {
+  vol::TransferFunction tf;
+  tf.opacity = {{threshold - 0.5, 0.0}, {threshold + 0.5, 1.0}};
+  tf.color = {{0, 0.2, 0.5, 0.9}, {255, 1.0, 0.8, 0.3}};
+  return tf;
+}
+
+struct Scene {
+  vol::Volume volume;
+  std::unique_ptr<vol::RayCaster> caster;
+  ibr::Box3 bounds;
+  double voxel;
+  Scene(vol::Volume v, const vol::TransferFunction& tf, vol::RenderSettings s = {})
+      : volume(std::move(v)) {
+    caster = vol::RayCaster::Create(volume, tf, s).value();
+    bounds = caster->visibleBounds();
+    const auto& sp = volume.geometry().spacing;
+    voxel = std::min({sp.x, sp.y, sp.z});
+  }
+  Frame Render(const Camera& cam) const {
+    Frame f(cam);
+    caster->RenderFrame(&f);
+    return f;
+  }
+  ibr::ExtractedImage Predict(const Frame& iframe, const Camera& target, double threshold) const {
+    ibr::PredictionSettings ps;
+    ps.concavityThreshold = threshold;
+    ps.background = caster->background();
+    ibr::ImageBasedRenderer ri(iframe, bounds, ps);
+    ibr::ExtractedImage out(target);
+    ri.Extract(&out);
+    return out;
+  }
+};
+
+vol::Volume Sphere(int n = 64) {
+  vol::PhantomSpec spec;
+  spec.dims = {n, n, n};
+  return vol::MakePhantom(spec).value();
+}
+
+vol::Volume Head(int n = 64) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {n, n, n};
+  spec.spacing = {220.0 / n, 220.0 / n, 220.0 / n};
+  return vol::MakePhantom(spec).value();
+}
+
+int Count(const ibr::ExtractedImage& e, PixelClass c) {
+  int n = 0;
+  for (PixelClass k : e.classes) n += k == c;
+  return n;
+}
+
+TEST(Prediction, CameraThatDoesNotMoveGivesNoResidualAndTheIFrameItself) {
+  for (bool head : {false, true}) {
+    Scene scene(head ? Head() : Sphere(), head ? vol::PresetTransferFunction("ct-skin").value()
+                                               : Opaque(127.5));
+    Camera cam = LookAt(scene.bounds.Center() + Vec3(60, -250, 40), scene.bounds.Center(), 96, 80, 40);
+    Frame iframe = scene.Render(cam);
+    auto e = scene.Predict(iframe, cam, scene.voxel);
+    EXPECT_EQ(Count(e, PixelClass::kPossibleHit), 0) << head;
+    for (size_t i = 0; i < iframe.PixelCount(); ++i) {
+      ASSERT_EQ(e.frame.color[i].r, iframe.color[i].r) << i;
+      ASSERT_EQ(e.frame.color[i].g, iframe.color[i].g) << i;
+      ASSERT_EQ(e.frame.color[i].b, iframe.color[i].b) << i;
+    }
+  }
+}
+
+TEST(Prediction, PlaneUnderSmallTranslationGivesOnlyDefiniteHits) {
+  // A wide slab seen face-on from +z: its top surface at z = +2 mm fills the view.
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kSlab;
+  spec.dims = {300, 300, 8};
+  Scene scene(vol::MakePhantom(spec).value(), Opaque(50));
+  Camera ref = LookAt({0, 0, 60}, {0, 0, 0}, 64, 64, 30, {0, 1, 0});
+  // Dolly in 1.5 mm and slide 0.2 mm: the target's view stays inside the I-frame's.
+  Camera target = LookAt({0.2, 0.1, 58.5}, {0.2, 0.1, 0}, 64, 64, 30, {0, 1, 0});
+  auto e = scene.Predict(scene.Render(ref), target, scene.voxel);
+  EXPECT_EQ(Count(e, PixelClass::kDefiniteHit), 64 * 64)
+      << Count(e, PixelClass::kPossibleHit) << " possible, " << Count(e, PixelClass::kDefiniteMiss)
+      << " misses";
+  // Interpolated depth equals the plane's within the renderer's half step.
+  Frame truth = scene.Render(target);
+  for (size_t i = 0; i < truth.PixelCount(); ++i) ASSERT_NEAR(e.frame.depth[i], truth.depth[i], 0.55);
+}
+
+// Camera depth of the ray eye + t dir's first sphere hit, or -1; `margin` = closest approach / r.
+double SphereHit(Vec3 eye, Vec3 dir, Vec3 c, double r, double* margin) {
+  Vec3 oc = eye - c;
+  double a = Dot(dir, dir), b = 2 * Dot(oc, dir), cc = Dot(oc, oc) - r * r;
+  *margin = ibr::Length(oc - (Dot(oc, dir) / a) * dir) / r;
+  double disc = b * b - 4 * a * cc;
+  return disc < 0 ? -1 : (-b - std::sqrt(disc)) / (2 * a);
+}
+
+TEST(Prediction, RotatedSphereHasPossibleHitsOnlyInTheDisoccludedCrescent) {
+  vol::PhantomSpec spec;
+  spec.dims = {64, 64, 64};
+  Scene scene(vol::MakePhantom(spec).value(), Opaque(127.5));
+  Vec3 c;
+  double r;
+  vol::SpherePhantomGeometry(spec, &c, &r);
+  // 0.28 mm per pixel at the sphere: finer than the one-voxel concavity threshold.
+  const double dist = 200;
+  const int n = 256;
+  Camera ref = LookAt(c + Vec3(0, -dist, 0), c, n, n, 24);
+  const double a = 40.0 * 3.14159265358979 / 180;
+  Camera target = LookAt(c + Vec3(dist * std::sin(a), -dist * std::cos(a), 0), c, n, n, 24);
+  auto e = scene.Predict(scene.Render(ref), target, scene.voxel);
+  int crescent = 0, elsewhere = 0, hitsVisibleToBoth = 0, misses = 0, missWrong = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      double margin;
+      Vec3 dir = target.RayDirection(x + 0.5, y + 0.5);
+      double t = SphereHit(target.eye(), dir, c, r, &margin);
+      PixelClass k = e.classes[y * n + x];
+      if (margin > 1.05) {  // clearly misses the sphere: never painted with it
+        misses += k == PixelClass::kDefiniteMiss;
+        missWrong += k == PixelClass::kDefiniteHit;
+        continue;
+      }
+      if (t < 0 || margin > 0.95) continue;  // the silhouette band: not judged here
+      Vec3 p = target.eye() + t * dir;
+      // Cosine between the surface normal and the direction to the reference eye: < 0 hidden
+      // from the I-frame; > 0.5 seen by it at less than 60 degrees, so sampled finely enough.
+      double facing = Dot(ibr::Normalize(p - c), ibr::Normalize(ref.eye() - p));
+      if (facing < -0.03) {
+        crescent += k == PixelClass::kPossibleHit;
+        EXPECT_NE(k, PixelClass::kDefiniteMiss);
+      } else if (facing > 0.5) {
+        elsewhere += k == PixelClass::kPossibleHit;
+        hitsVisibleToBoth += k == PixelClass::kDefiniteHit;
+      }
+    }
+  EXPECT_GT(crescent, 500);
+  EXPECT_EQ(elsewhere, 0);
+  EXPECT_GT(hitsVisibleToBoth, 5000);
+  EXPECT_GT(misses, 20000);  // a possible hit where the ray passes behind the sphere is right
+  EXPECT_EQ(missWrong, 0);
+}
+
+TEST(Prediction, NotchDeeperThanTheThresholdGivesPossibleHitsThatARaisedThresholdRemoves) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kNotch;
+  spec.dims = {64, 64, 64};
+  Scene scene(vol::MakePhantom(spec).value(), Opaque(100));
+  // The groove runs along z in the anterior (-y) face, |x| <= 0.25 * 0.3 * 64 = 4.8 mm wide and
+  // 0.15 * 64 = 9.6 mm deep. Look at it from the front, then from 12 degrees to the side.
+  Camera ref = LookAt({0, -120, 0}, {0, 0, 0}, 96, 96, 30);
+  const double a = 12.0 * 3.14159265358979 / 180;
+  Camera target = LookAt({120 * std::sin(a), -120 * std::cos(a), 0}, {0, 0, 0}, 96, 96, 30);
+  Frame iframe = scene.Render(ref);
+  auto inGroove = [&](const ibr::ExtractedImage& e) {
+    int n = 0;
+    for (int y = 20; y < 76; ++y)  // away from the box's top and bottom silhouettes
+      for (int x = 0; x < 96; ++x) {
+        if (e.classes[y * 96 + x] != PixelClass::kPossibleHit) continue;
+        // Where does this pixel's ray meet the plane y = front face? Inside the groove's x range?
+        Vec3 d = target.RayDirection(x + 0.5, y + 0.5);
+        double t = (-19.2 - target.eye().y) / d.y;
+        double px = target.eye().x + t * d.x;
+        n += std::fabs(px) < 8.0;
+      }
+    return n;
+  };
+  const int tight = inGroove(scene.Predict(iframe, target, 1.0));
+  const int loose = inGroove(scene.Predict(iframe, target, 12.0));
+  EXPECT_GT(tight, 10);
+  EXPECT_EQ(loose, 0);
+}
+
+TEST(Prediction, RaysLeavingTheImageArePossibleHits) {
+  Scene scene(Sphere(), Opaque(127.5));
+  Vec3 c = scene.bounds.Center();
+  // The I-frame sees only the left part of the scene; the target sees all of it.
+  Camera ref = LookAt(c + Vec3(-25, -100, 0), c + Vec3(-25, 0, 0), 64, 64, 20);
+  Camera target = LookAt(c + Vec3(0, -200, 0), c, 64, 64, 30);
+  auto e = scene.Predict(scene.Render(ref), target, scene.voxel);
+  int rightPossible = 0, rightMiss = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 40; x < 64; ++x) {
+      Vec3 d = target.RayDirection(x + 0.5, y + 0.5);
+      double tA, margin;
+      tA = SphereHit(target.eye(), d, c, 22.4, &margin);
+      if (tA < 0) continue;
+      rightPossible += e.classes[y * 64 + x] == PixelClass::kPossibleHit;
+      rightMiss += e.classes[y * 64 + x] == PixelClass::kDefiniteMiss;
+    }
+  EXPECT_GT(rightPossible, 50);
+  EXPECT_EQ(rightMiss, 0);  // a visible pixel never becomes background by a shortcut
+}
+
+// ---- encoder and decoder ---------------------------------------------------------------
+
+struct Encoded {
+  std::vector<ibr::EncodedFrame> frames;
+};
+
+Encoded EncodePath(const Scene& scene, const std::vector<Camera>& cams, ibr::EncoderSettings s) {
+  s.prediction.concavityThreshold = scene.voxel;
+  ibr::Encoder enc(*scene.caster, scene.bounds, s);
+  Encoded out;
+  for (const Camera& c : cams) out.frames.push_back(enc.Encode(c));
+  return out;
+}
+
+// Decodes every frame and checks it equals the encoder's final image bit for bit.
+void ExpectDecodesExactly(const Scene& scene, const Encoded& enc) {
+  ibr::PredictionSettings ps;
+  ps.concavityThreshold = scene.voxel;
+  ps.background = scene.caster->background();
+  ibr::Decoder dec(scene.bounds, ps);
+  for (size_t i = 0; i < enc.frames.size(); ++i) {
+    const auto& f = enc.frames[i];
+    if (f.type == ibr::FrameType::kIFrame) {
+      dec.AddIFrame(f.referenceId, f.iframe);
+      continue;
+    }
+    auto decoded = dec.DecodePredicted(f.referenceId, f.camera, f.residual, f.checksum);
+    ASSERT_TRUE(decoded.ok()) << i << ": " << decoded.status().message();
+    ASSERT_EQ(decoded->color, f.finalImage.color) << i;
+    ASSERT_EQ(ibr::FrameChecksum(*decoded), f.checksum);
+  }
+}
+
+std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, double dist = 2.5) {
+  ibr::OrbitParams p;
+  p.frames = n;
+  p.degrees = degrees;
+  p.distance = dist;
+  auto path = ibr::GenerateOrbit(p, b, size, size).value();
+  std::vector<Camera> cams;
+  for (const auto& pose : path.poses) cams.push_back(Camera::FromPose(pose).value());
+  return cams;
+}
+
+TEST(EncoderDecoder, DecoderMatchesEncoderAtOneTwoAndEightThreads) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 8, 40, 96);
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 5;
+  s.policy.residualThreshold = 1.0;
+  std::vector<Encoded> runs;
+  for (int threads : {1, 2, 8}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    runs.push_back(EncodePath(scene, cams, s));
+    ExpectDecodesExactly(scene, runs.back());
+  }
+  for (size_t i = 0; i < cams.size(); ++i) {
+    EXPECT_EQ(runs[0].frames[i].residual, runs[1].frames[i].residual);
+    EXPECT_EQ(runs[0].frames[i].residual, runs[2].frames[i].residual);
+    EXPECT_EQ(runs[0].frames[i].checksum, runs[2].frames[i].checksum);
+  }
+  // Something was predicted (sparsity is measured at 512x512: docs/prediction.md).
+  int predicted = 0;
+  for (const auto& f : runs[0].frames) predicted += f.type == ibr::FrameType::kPredicted;
+  EXPECT_GE(predicted, 5);
+}
+
+TEST(EncoderDecoder, ResidualPixelsEqualTheFullRender) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-bone").value());
+  auto cams = Orbit(scene.bounds, 3, 10, 80);
+  ibr::EncoderSettings s;
+  s.policy.residualThreshold = 1.0;
+  Encoded enc = EncodePath(scene, cams, s);
+  int predicted = 0;
+  for (const auto& f : enc.frames) {
+    if (f.type != ibr::FrameType::kPredicted) continue;
+    ++predicted;
+    Frame truth = scene.Render(f.camera);
+    for (size_t i = 0; i < truth.PixelCount(); ++i)
+      if (f.classes[i] == PixelClass::kPossibleHit) {
+        ASSERT_EQ(f.finalImage.color[i].r, truth.color[i].r);
+        ASSERT_EQ(f.finalImage.color[i].g, truth.color[i].g);
+        ASSERT_EQ(f.finalImage.color[i].b, truth.color[i].b);
+      } else if (f.classes[i] == PixelClass::kDefiniteMiss) {
+        // A miss shows background; the full render agrees (nothing visible was dropped).
+        ASSERT_EQ(truth.color[i].a, 0) << i;
+      }
+  }
+  EXPECT_EQ(predicted, 2);
+}
+
+TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 9, 20, 48);
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 4;
+  s.policy.residualThreshold = 1.0;
+  Encoded enc = EncodePath(scene, cams, s);
+  for (size_t i = 0; i < enc.frames.size(); ++i)
+    EXPECT_EQ(enc.frames[i].type == ibr::FrameType::kIFrame, i % 4 == 0) << i;
+  // A 180-degree jump between frames makes the residual huge: an I-frame follows at once.
+  auto flip = Orbit(scene.bounds, 2, 360, 48);
+  s.policy.iframeEvery = 100;
+  s.policy.residualThreshold = 0.05;
+  Encoded jump = EncodePath(scene, flip, s);
+  EXPECT_EQ(jump.frames[1].type, ibr::FrameType::kIFrame);
+}
+
+TEST(EncoderDecoder, DecoderRefusesWrongResidualsAndUnknownReferences) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 2, 20, 48);
+  ibr::EncoderSettings s;
+  s.policy.residualThreshold = 1.0;
+  Encoded enc = EncodePath(scene, cams, s);
+  ASSERT_EQ(enc.frames[1].type, ibr::FrameType::kPredicted);
+  ASSERT_GT(enc.frames[1].residual.size(), 3u);
+  ibr::PredictionSettings ps;
+  ps.concavityThreshold = scene.voxel;
+  ps.background = scene.caster->background();
+  ibr::Decoder dec(scene.bounds, ps);
+  const auto& f = enc.frames[1];
+  EXPECT_EQ(dec.DecodePredicted(0, f.camera, f.residual, f.checksum).status().code(),
+            ibr::StatusCode::kNotFound);
+  dec.AddIFrame(0, enc.frames[0].iframe);
+  std::vector<uint8_t> shorter(f.residual.begin(), f.residual.end() - 3);
+  EXPECT_EQ(dec.DecodePredicted(0, f.camera, shorter, f.checksum).status().code(),
+            ibr::StatusCode::kCorrupt);
+  std::vector<uint8_t> flipped = f.residual;
+  flipped[0] ^= 1;
+  EXPECT_EQ(dec.DecodePredicted(0, f.camera, flipped, f.checksum).status().code(),
+            ibr::StatusCode::kCorrupt);  // the checksum catches a changed pixel
+  EXPECT_TRUE(dec.DecodePredicted(0, f.camera, f.residual, f.checksum).ok());
+}
+
+// ---- extremes: finite, and bit-exact between encoder and decoder ---------------------------
+
+void ExpectExtremeOk(const Scene& scene, const std::vector<Camera>& cams) {
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 100;
+  s.policy.residualThreshold = 1.0;  // always predict, however bad
+  Encoded enc = EncodePath(scene, cams, s);
+  for (const auto& f : enc.frames)
+    for (float d : f.finalImage.depth) ASSERT_FALSE(std::isnan(d));
+  ExpectDecodesExactly(scene, enc);
+}
+
+TEST(Extremes, CameraInsideTheVolume) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-bone").value());
+  ExpectExtremeOk(scene, {LookAt({0, 0, 0}, {0, -10, 0}, 48, 48, 90),
+                          LookAt({2, 1, 0}, {5, -10, 3}, 48, 48, 90)});
+}
+
+TEST(Extremes, TurnOf180Degrees) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  ExpectExtremeOk(scene, Orbit(scene.bounds, 2, 360, 48));
+}
+
+TEST(Extremes, EpipoleInsideTheImage) {
+  // Moving straight towards the target puts the epipole at the image centre.
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  ExpectExtremeOk(scene, {LookAt({0, -400, 0}, {0, 0, 0}, 64, 64), LookAt({0, -330, 0}, {0, 0, 0}, 64, 64),
+                          LookAt({0, -500, 0}, {0, 0, 0}, 64, 64)});
+}
+
+TEST(Extremes, TinyAndHugeFieldsOfView) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  ExpectExtremeOk(scene, {LookAt({0, -400, 0}, {0, 0, 0}, 32, 32, 0.5),
+                          LookAt({1, -400, 0}, {0, 0, 0}, 32, 32, 0.5)});
+  ExpectExtremeOk(scene, {LookAt({0, -120, 0}, {0, 0, 0}, 32, 32, 170),
+                          LookAt({3, -120, 2}, {0, 0, 0}, 32, 32, 170)});
+}
+
+TEST(Extremes, AnisotropicObliqueVoxels) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {40, 64, 24};
+  spec.spacing = {5.0, 3.4, 9.0};
+  spec.direction = vol::ObliqueDirection();
+  Scene scene(vol::MakePhantom(spec).value(), vol::PresetTransferFunction("ct-skin").value());
+  ExpectExtremeOk(scene, Orbit(scene.bounds, 4, 30, 48));
+}
+
+TEST(Extremes, OneVoxelVolume) {
+  vol::VolumeGeometry g;
+  g.dims = {1, 1, 1};
+  g.spacing = {10, 10, 10};
+  vol::Volume v = vol::Volume::Allocate(g, vol::ScalarType::kUInt8).value();
+  v.Set(0, 0, 0, 200);
+  v.UpdateRange();
+  vol::TransferFunction tf;
+  tf.opacity = {{0, 1}, {255, 1}};
+  Scene scene(std::move(v), tf);
+  ExpectExtremeOk(scene, Orbit(scene.bounds, 4, 40, 32, 4.0));
+}
+
+TEST(Extremes, NanInFloatData) {
+  vol::VolumeGeometry g;
+  g.dims = {24, 24, 24};
+  g.spacing = {2, 2, 2};
+  vol::Volume v = vol::Volume::Allocate(g, vol::ScalarType::kFloat32).value();
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 24; ++i) {
+        double r = std::hypot(i - 11.5, j - 11.5, k - 11.5);
+        v.Set(i, j, k, (i + j + k) % 7 == 0 ? std::nan("") : 100.0 - 8 * r);
+      }
+  v.UpdateRange();
+  vol::TransferFunction tf;
+  tf.opacity = {{0, 0}, {40, 0}, {50, 1}};
+  Scene scene(std::move(v), tf);
+  ExpectExtremeOk(scene, Orbit(scene.bounds, 4, 30, 40));
+}
+
+TEST(Extremes, CameraThatDoesNotMoveOverManyFrames) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  Camera c = LookAt({50, -300, 30}, {0, 0, 0}, 48, 48);
+  ibr::EncoderSettings s;
+  Encoded enc = EncodePath(scene, {c, c, c, c}, s);
+  for (size_t i = 1; i < 4; ++i) {
+    EXPECT_EQ(enc.frames[i].residualPixels, 0u);
+    EXPECT_EQ(enc.frames[i].checksum, enc.frames[0].checksum);
+  }
+  ExpectDecodesExactly(scene, enc);
+}
+
+}  // namespace
