@@ -399,6 +399,7 @@ int RunIbrac(int argc, char** argv) {
   simCmd->add_option("--out", sim.out, "write final frames and plate1.png here");
   simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
   simCmd->add_flag("--quiet", sim.quiet, "summary only");
+  simCmd->add_option("--dump", sim.dump, "write the encoded sequence as a raw dump (tests)");
 
   RenderOptions demo;
   auto* demoCmd = cli.add_subcommand("demo", "the main job: render an orbit of the sample MR head");

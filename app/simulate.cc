@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/frame_io.h"
+#include "codec/raw_sequence.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
@@ -133,6 +134,9 @@ int RunSimulate(const SimulateOptions& o) {
   uint64_t residualTotal = 0, pixelsP = 0;
   std::vector<ibr::Frame> sheet;  // I-frame | extracted | residual, for a few frames
   std::shared_ptr<const ibr::Frame> currentIFrame;
+  codec::RawSequence raw;
+  raw.bounds = bounds;
+  raw.prediction = ds;
   for (size_t i = 0; i < path.poses.size(); ++i) {
     auto cam = ibr::Camera::FromPose(path.poses[i]);
     if (!cam.ok()) return Fail(cam.status().message());
@@ -158,6 +162,7 @@ int RunSimulate(const SimulateOptions& o) {
       final = &decodedStore;
     }
     double psnr = ibr::Psnr(*final, truth);
+    if (!o.dump.empty()) raw.frames.push_back(codec::ToRawFrame(enc));
     double resid = static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h);
     sumFull += fullMs;
     sumEnc += enc.totalMs;
@@ -252,6 +257,8 @@ int RunSimulate(const SimulateOptions& o) {
     f << nlohmann::json{{"summary", summary}, {"frames", perFrame}}.dump(1) << "\n";
     if (!f) return Fail("cannot write " + o.json);
   }
+  if (!o.dump.empty())
+    if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());
   (void)sumDec;
   return 0;
 }

@@ -22,6 +22,7 @@ struct SimulateOptions {
   double hintMargin = -1;   // < 0: exact residual rendering
   std::string out;          // optional: frames and a Plate-1 contact sheet
   std::string json;         // optional: per-frame figures as JSON
+  std::string dump;         // optional: the encoded sequence as a raw dump (codec/raw_sequence.h)
   bool quiet = false;       // summary only
 };
 

@@ -39,6 +39,31 @@ StatusOr<Camera> Camera::FromPose(const CameraPose& pose) {
   return c;
 }
 
+StatusOr<Camera> Camera::FromExact(const CameraPose& pose, Vec3 forward, Vec3 right, Vec3 up,
+                                   double tanHalfFovY, double tanHalfFovX) {
+  auto bad = [](const char* m) { return Status(StatusCode::kCorrupt, m); };
+  if (!Finite(pose.eye) || !Finite(pose.target) || !Finite(pose.up) || !Finite(forward) ||
+      !Finite(right) || !Finite(up) || !std::isfinite(pose.fovYDegrees) ||
+      !std::isfinite(tanHalfFovY) || !std::isfinite(tanHalfFovX))
+    return bad("camera has a non-finite value");
+  if (pose.width < 1 || pose.height < 1 || pose.width > kMaxImageSide || pose.height > kMaxImageSide)
+    return bad("camera image size out of range");
+  if (!(tanHalfFovY > 0) || !(tanHalfFovX > 0)) return bad("camera field of view is not positive");
+  for (Vec3 v : {forward, right, up})
+    if (std::fabs(Dot(v, v) - 1.0) > 1e-9) return bad("camera basis is not unit length");
+  if (std::fabs(Dot(forward, right)) > 1e-9 || std::fabs(Dot(forward, up)) > 1e-9 ||
+      std::fabs(Dot(right, up)) > 1e-9)
+    return bad("camera basis is not orthogonal");
+  Camera c;
+  c.pose_ = pose;
+  c.forward_ = forward;
+  c.right_ = right;
+  c.up_ = up;
+  c.tanHalfFovY_ = tanHalfFovY;
+  c.tanHalfFovX_ = tanHalfFovX;
+  return c;
+}
+
 Vec3 Camera::RayDirection(double px, double py) const {
   double ndcX = 2.0 * px / pose_.width - 1.0;
   double ndcY = 1.0 - 2.0 * py / pose_.height;

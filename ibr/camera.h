@@ -29,6 +29,11 @@ class Camera {
   // Fails (kInvalidArgument) when eye == target, up is parallel to the view direction, the field of
   // view is outside (0, 180) degrees, a value is not finite, or a side is outside [1, 16384].
   static StatusOr<Camera> FromPose(const CameraPose& pose);
+  // Rebuilds a camera from exactly transmitted values (a decoder must not recompute the
+  // tangent of the field of view: DESIGN.md rule 4). Fails kCorrupt when a value is not finite,
+  // the basis is not orthonormal to 1e-9, a tangent is not positive or a side is out of range.
+  static StatusOr<Camera> FromExact(const CameraPose& pose, Vec3 forward, Vec3 right, Vec3 up,
+                                    double tanHalfFovY, double tanHalfFovX);
 
   const CameraPose& pose() const { return pose_; }
   int width() const { return pose_.width; }

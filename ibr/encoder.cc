@@ -25,7 +25,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   auto t0 = Clock::now();
   auto frame = std::make_shared<Frame>(camera);
   renderer_.RenderFrame(frame.get());
-  EncodedFrame out{.camera = camera, .finalImage = *frame};
+  EncodedFrame out(camera, *frame);
   out.type = FrameType::kIFrame;
   out.referenceId = nextId_++;
   out.iframe = frame;
@@ -56,7 +56,7 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
     requests[n] = {order[n], hint};
   }
   renderer_.RenderPixels(requests, &extracted.frame);
-  EncodedFrame out{.camera = camera, .finalImage = extracted.frame};
+  EncodedFrame out(camera, extracted.frame);
   out.type = FrameType::kPredicted;
   out.referenceId = ref.id;
   out.residual.resize(order.size() * 3);

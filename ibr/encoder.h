@@ -27,6 +27,7 @@ struct EncoderSettings {
 // and `residual` is empty; for a predicted frame, `residual` holds 3 bytes (RGB) per possible
 // hit pixel in scanline order: no addresses.
 struct EncodedFrame {
+  EncodedFrame(const Camera& c, Frame f) : camera(c), finalImage(std::move(f)) {}
   FrameType type = FrameType::kIFrame;
   uint32_t referenceId = 0;  // the I-frame predicted from (an I-frame's own id)
   Camera camera;

@@ -18,7 +18,8 @@ ImageBasedRenderer::ImageBasedRenderer(const Frame& iframe, const Box3& bounds,
   // the concavity threshold) the nearer surface may reach into this pixel between the centres,
   // so a walk that gets behind that neighbour's depth here is only a possible hit.
   const int W = iframe.width(), H = iframe.height();
-  guard_.assign(iframe.PixelCount(), kBackgroundDepth);
+  invDepth_.resize(iframe.PixelCount());
+  invGuard_.assign(iframe.PixelCount(), 0.0f);
   tbb::parallel_for(0, H, [&](int y) {
     for (int x = 0; x < W; ++x) {
       const size_t i = static_cast<size_t>(y) * W + x;
@@ -29,8 +30,10 @@ ImageBasedRenderer::ImageBasedRenderer(const Frame& iframe, const Box3& bounds,
           if (nx >= 0 && nx < W && ny >= 0 && ny < H)
             nearest = std::min(nearest, iframe.depth[static_cast<size_t>(ny) * W + nx]);
         }
+      // Inverse depths in float: both sides compute them identically from the same I-frame.
+      invDepth_[i] = std::isfinite(iframe.depth[i]) ? 1.0f / iframe.depth[i] : 0.0f;
       if (!(static_cast<double>(iframe.depth[i]) - nearest < settings.concavityThreshold))
-        guard_[i] = nearest;
+        invGuard_[i] = 1.0f / nearest;
     }
   });
 }
@@ -168,36 +171,42 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
   auto targetDepth = [&](double z) { return zD != 0.0 ? (z - zE) / zD : ta; };
 
   // 4. Walk the pixels whose areas the projected line crosses (a 2D DDA, 4-connected), from
-  // the near end. Within a pixel the ray's reference depth runs monotonically from its value
-  // where the line enters the pixel to where it leaves, so comparing both with the stored
-  // depth finds every pixel the ray passes behind, however the line is oriented.
+  // the near end. The ray's reference depth is monotonic along the line, so comparing it with
+  // the stored depth where the line enters and where it leaves each pixel finds every pixel
+  // the ray passes behind. Comparisons use inverse depth, which is linear in s: no division
+  // per step (1/z <= 1/D is z >= D for positive depths; background has 1/D = 0).
   const double threshold = settings_.concavityThreshold;
   const double lx = xb - xa, ly = yb - ya;
-  double qx = xa + s0 * lx, qy = ya + s0 * ly;
-  int ix = std::clamp(static_cast<int>(std::floor(qx)), 0, W - 1);
-  int iy = std::clamp(static_cast<int>(std::floor(qy)), 0, H - 1);
+  const double dInv = invZb - invZa;
+  auto invDepthAt = [&](double s) { return invZa + s * dInv; };
+  int ix = std::clamp(static_cast<int>(std::floor(xa + s0 * lx)), 0, W - 1);
+  int iy = std::clamp(static_cast<int>(std::floor(ya + s0 * ly)), 0, H - 1);
   const int stepX = lx > 0 ? 1 : (lx < 0 ? -1 : 0);
   const int stepY = ly > 0 ? 1 : (ly < 0 ? -1 : 0);
-  // Parameter s where the line crosses the next pixel border along x and along y.
+  const double invLx = stepX ? 1.0 / lx : 0.0, invLy = stepY ? 1.0 / ly : 0.0;
+  // Parameter s where the line crosses the next pixel border along x and along y, computed
+  // afresh from the border's coordinate at every step (no accumulated error).
   auto borderX = [&](int cx) {
-    return stepX == 0 ? 2.0 : ((stepX > 0 ? cx + 1.0 : static_cast<double>(cx)) - xa) / lx;
+    return stepX == 0 ? 2.0 : ((stepX > 0 ? cx + 1.0 : static_cast<double>(cx)) - xa) * invLx;
   };
   auto borderY = [&](int cy) {
-    return stepY == 0 ? 2.0 : ((stepY > 0 ? cy + 1.0 : static_cast<double>(cy)) - ya) / ly;
+    return stepY == 0 ? 2.0 : ((stepY > 0 ? cy + 1.0 : static_cast<double>(cy)) - ya) * invLy;
   };
   double nextX = borderX(ix), nextY = borderY(iy);
   int prevPixel = -1;
-  double sIn = s0;
+  double sIn = s0, invIn = invDepthAt(s0);
   const int64_t maxSteps = static_cast<int64_t>(W) + H + 4;
   bool reachedEnd = false;
+  const float* invStoredPlane = invDepth_.data();
+  const float* invGuardPlane = invGuard_.data();
   for (int64_t step = 0; step < maxSteps; ++step) {
     const int pixel = iy * W + ix;
     const double sOut = std::min({nextX, nextY, s1});
-    const double zIn = rayDepth(sIn), zOut = rayDepth(sOut);
-    const double stored = iframe_.depth[pixel];  // +inf for background: always in front
+    const double invOut = invDepthAt(sOut);
+    const double invStored = invStoredPlane[pixel];
     ++*steps;
-    const double guard = guard_[pixel];
-    if (guard < kBackgroundDepth && std::max(zIn, zOut) >= guard) {
+    const double invGuard = invGuardPlane[pixel];
+    if (invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
       const double cx = ix + 0.5, cy = iy + 0.5;
@@ -205,18 +214,19 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
         return std::fabs(xa + sv * lx - cx) > 1e-3 || std::fabs(ya + sv * ly - cy) > 1e-3;
       };
       if (offCentre(sIn) || offCentre(sOut)) {
-        possible.hint = static_cast<float>(targetDepth(std::min(zIn, guard)));
+        possible.hint = static_cast<float>(targetDepth(1.0 / std::max(invIn, invGuard)));
         return possible;
       }
     }
-    if (zIn >= stored) {
+    if (invIn <= invStored) {
       // Behind this pixel's surface where the line enters it.
+      const double zIn = 1.0 / invIn;
       if (prevPixel < 0) {
         // Behind a surface it was never in front of.
         possible.hint = static_cast<float>(targetDepth(zIn));
         return possible;
       }
-      const double prevStored = iframe_.depth[prevPixel];
+      const double stored = iframe_.depth[pixel], prevStored = iframe_.depth[prevPixel];
       if (!(std::isfinite(prevStored) && std::fabs(stored - prevStored) < threshold)) {
         // Crossing between unconnected samples: the surface between them is unknown.
         possible.hint = static_cast<float>(targetDepth(zIn));
@@ -225,7 +235,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
       // Definite hit on the border of two connected samples: interpolate where the ray meets
       // the surface linearly joining them.
       const double g0 = prevStored - zIn, g1 = stored - zIn;  // g0 > 0 >= g1
-      const double alpha = g0 / (g0 - g1);
+      const double alpha = g0 > g1 ? g0 / (g0 - g1) : 1.0;
       const Rgba8 c0 = iframe_.color[prevPixel], c1 = iframe_.color[pixel];
       Result hit;
       hit.cls = PixelClass::kDefiniteHit;
@@ -235,11 +245,10 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
       hit.hint = 0.0f;
       return hit;
     }
-    if (zOut >= stored) {
+    if (invOut <= invStored) {
       // Definite hit inside this pixel: the ray meets its surface sample. Colour and depth are
       // interpolated bilinearly at the crossing point from the neighbours connected to it.
-      const double invStored = 1.0 / stored;
-      const double sHit = invZb != invZa ? (invStored - invZa) / (invZb - invZa) : sIn;
+      const double sHit = dInv != 0 ? (invStored - invZa) / dInv : sIn;
       return InterpolateHit(pixel, xa + sHit * lx, ya + sHit * ly, threshold, targetDepth);
     }
     if (sOut >= s1) {
@@ -248,6 +257,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
     }
     prevPixel = pixel;
     sIn = sOut;
+    invIn = invOut;
     if (nextX <= nextY) {
       ix += stepX;
       nextX = borderX(ix);

@@ -69,7 +69,9 @@ class ImageBasedRenderer {
   Box3 bounds_;
   PredictionSettings settings_;
   double nearDepth_;
-  std::vector<float> guard_;  // per I-frame pixel: nearer neighbour's depth, or +inf  // the reference camera's near plane (camera depth)
+  // Per I-frame pixel: 1 / depth (0 for background), and 1 / the nearer neighbour's depth where
+  // a guard applies (0 elsewhere).
+  std::vector<float> invDepth_, invGuard_;  // the reference camera's near plane (camera depth)
 };
 
 }  // namespace ibr

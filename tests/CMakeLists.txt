@@ -33,3 +33,22 @@ endif()
 # The decoder side links no VTK, ITK or Qt: checked on the libraries' link interfaces.
 add_test(NAME decoder_side_has_no_heavy_deps
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_deps.cmake)
+
+# The decoder side built twice more with other optimisation flags: each must reproduce the
+# encoder's final images bit for bit from a raw dump (tests/decode_check.sh).
+file(GLOB IBR_CC ${PROJECT_SOURCE_DIR}/ibr/*.cc)
+file(GLOB CODEC_CC ${PROJECT_SOURCE_DIR}/codec/*.cc)
+add_executable(decode_check decode_check.cc)
+target_link_libraries(decode_check PRIVATE codec ibr)
+foreach(variant O0 native)
+  add_executable(decode_check_${variant} decode_check.cc ${IBR_CC} ${CODEC_CC})
+  target_include_directories(decode_check_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(decode_check_${variant} PRIVATE TBB::tbb nlohmann_json::nlohmann_json
+    ZLIB::ZLIB)
+endforeach()
+target_compile_options(decode_check_O0 PRIVATE -O0)
+target_compile_options(decode_check_native PRIVATE -O3 -march=native)
+add_test(NAME decoder_bit_exact_across_builds
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decode_check.sh $<TARGET_FILE:ibrac>
+  ${CMAKE_BINARY_DIR}/test_tmp/decode_check $<TARGET_FILE:decode_check>
+  $<TARGET_FILE:decode_check_O0> $<TARGET_FILE:decode_check_native>)

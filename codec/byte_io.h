@@ -1,0 +1,96 @@
+// Little-endian byte writing and bounds-checked reading for every coder of the codec.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ibr/status.h"
+
+namespace codec {
+
+class ByteWriter {
+ public:
+  void U8(uint8_t v) { bytes_.push_back(v); }
+  void U32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes_.push_back(static_cast<uint8_t>(v >> (8 * i)));
+  }
+  void U64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) bytes_.push_back(static_cast<uint8_t>(v >> (8 * i)));
+  }
+  void F64(double v) {  // the exact IEEE 754 bits
+    uint64_t b;
+    std::memcpy(&b, &v, 8);
+    U64(b);
+  }
+  void F32(float v) {
+    uint32_t b;
+    std::memcpy(&b, &v, 4);
+    U32(b);
+  }
+  void Bytes(std::span<const uint8_t> b) { bytes_.insert(bytes_.end(), b.begin(), b.end()); }
+  std::vector<uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<uint8_t> bytes_;
+};
+
+// Every read checks what is left; after the first failure all reads fail (kNeedMoreBytes).
+class ByteReader {
+ public:
+  explicit ByteReader(std::span<const uint8_t> bytes) : bytes_(bytes) {}
+  size_t remaining() const { return bytes_.size() - pos_; }
+  bool ok() const { return ok_; }
+  ibr::Status status(const std::string& what) const {
+    return ok_ ? ibr::Status::Ok()
+               : ibr::Status(ibr::StatusCode::kNeedMoreBytes, what + ": data ends early");
+  }
+  bool Take(size_t n, const uint8_t** p) {
+    if (!ok_ || n > remaining()) {
+      ok_ = false;
+      return false;
+    }
+    *p = bytes_.data() + pos_;
+    pos_ += n;
+    return true;
+  }
+  uint8_t U8() {
+    const uint8_t* p;
+    return Take(1, &p) ? p[0] : 0;
+  }
+  uint32_t U32() {
+    const uint8_t* p;
+    if (!Take(4, &p)) return 0;
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(p[i]) << (8 * i);
+    return v;
+  }
+  uint64_t U64() {
+    const uint8_t* p;
+    if (!Take(8, &p)) return 0;
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
+    return v;
+  }
+  double F64() {
+    uint64_t b = U64();
+    double v;
+    std::memcpy(&v, &b, 8);
+    return v;
+  }
+  float F32() {
+    uint32_t b = U32();
+    float v;
+    std::memcpy(&v, &b, 4);
+    return v;
+  }
+
+ private:
+  std::span<const uint8_t> bytes_;
+  size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+}  // namespace codec

@@ -1,0 +1,15 @@
+// Exact binary coding of a camera: the pose and every derived value, so a decoder rebuilds
+// the very same rays without recomputing a transcendental function (DESIGN.md rule 4).
+#pragma once
+
+#include "codec/byte_io.h"
+#include "ibr/camera.h"
+
+namespace codec {
+// 184 bytes: eye, target, up (9 doubles), fov, width, height, forward, right, up basis (9),
+// tan(fovY/2), tan(fovX/2).
+inline constexpr size_t kCameraBytes = 8 * 9 + 8 + 4 + 4 + 8 * 9 + 8 + 8;
+void WriteCamera(const ibr::Camera& camera, ByteWriter* out);
+// Fails kNeedMoreBytes when the data ends early, kCorrupt when Camera::FromExact refuses it.
+ibr::StatusOr<ibr::Camera> ReadCamera(ByteReader* in);
+}  // namespace codec

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Encodes sequences with ibrac (the encoder), then decodes them with three builds of the decoder
+# side (project flags, -O0, -O3 -march=native): all must match the encoder's checksums.
+# Usage: decode_check.sh IBRAC DIR DECODER...
+set -eu
+ibrac=$1
+dir=$2
+shift 2
+rm -rf "$dir" && mkdir -p "$dir"
+"$ibrac" phantom head --size 64 --out "$dir/head.nrrd" >/dev/null
+"$ibrac" simulate "$dir/head.nrrd" --tf ct-skin --frames 10 --size 128x96 --iframe-every 5 \
+  --iframe-threshold 1 --quiet --dump "$dir/orbit.raw"
+"$ibrac" simulate "$dir/head.nrrd" --tf ct-bone --generator zoom --frames 6 --size 96x96 \
+  --iframe-every 6 --iframe-threshold 1 --quiet --dump "$dir/zoom.raw"
+ch2=/usr/share/mricron/templates/ch2.nii.gz
+if [ -f "$ch2" ]; then
+  "$ibrac" simulate "$ch2" --frames 6 --size 160x160 --iframe-threshold 1 --quiet --dump "$dir/ch2.raw"
+fi
+for decoder in "$@"; do
+  for seq in "$dir"/*.raw; do
+    echo "$(basename "$decoder") $(basename "$seq"): $("$decoder" "$seq")"
+  done
+done
