@@ -17,7 +17,7 @@ struct SimulateOptions {
   double step = 0;          // R_M sample distance, mm (0: half the smallest spacing)
   std::string light = "scene";
   double threshold = 0;     // concavity threshold, mm (0: one voxel, the smallest spacing)
-  int iframeEvery = 12;
+  int iframeEvery = 6;
   double iframeThreshold = 0.25;
   double hintMargin = -1;   // < 0: exact residual rendering
   std::string out;          // optional: frames and a Plate-1 contact sheet

@@ -5,7 +5,7 @@ namespace ibr {
 
 struct ReferencePolicy {
   // A new I-frame at least every `iframeEvery` frames (1: every frame is an I-frame).
-  int iframeEvery = 12;
+  int iframeEvery = 6;
   // ... or as soon as a predicted frame's residual exceeds this fraction of its pixels: that
   // frame is then rendered whole and becomes the new I-frame.
   double residualThreshold = 0.25;

@@ -13,5 +13,8 @@ rm -rf "$dir" && mkdir -p "$dir"
 peak=$(sed -n 's/^peak memory \([0-9]*\) MiB; volume \([0-9]*\) MiB.*/\1/p' "$dir/log")
 vol=$(sed -n 's/^peak memory \([0-9]*\) MiB; volume \([0-9]*\) MiB.*/\2/p' "$dir/log")
 echo "peak ${peak} MiB for a ${vol} MiB volume"
+# The encoder and decoder on the same 1 GB volume: predicted frames must decode bit-exactly.
+"$ibrac" simulate "$dir/vhct.mha" --tf ct-bone --frames 4 --size 256x256 --iframe-threshold 1 \
+  --quiet | tee -a "$dir/log"
 rm -f "$dir/vhct.mha" "$dir/vhct.raw"
 [ -n "$peak" ] && [ "$vol" -gt 900 ] && [ "$peak" -lt $((2 * vol)) ]
