@@ -402,7 +402,9 @@ int RunIbrac(int argc, char** argv) {
   simCmd->add_option("--dump", sim.dump, "write the encoded sequence as a raw dump (tests)");
 
   RenderOptions demo;
-  auto* demoCmd = cli.add_subcommand("demo", "the main job: render an orbit of the sample MR head");
+  auto* demoCmd = cli.add_subcommand(
+      "demo", "the main job: R_M renders an orbit of the sample MR head, then IBRAC encodes and "
+              "decodes one (bit-exact check, residual, PSNR, speed-ups)");
   demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
   demoCmd->add_option("--frames", demo.frames, "frames")->default_val(24);
 
@@ -430,9 +432,22 @@ int RunIbrac(int argc, char** argv) {
     }
     if (*simCmd) return RunSimulate(sim);
     if (*demoCmd) {
+      // 1. R_M renders a short orbit of the sample head to PNG + EXR, timing every frame.
       demo.size = "512x512";
       demo.stats = true;
+      std::string base = demo.out;
+      demo.out = (fs::path(base) / "render").string();
+      fmt::print("== R_M: {}-frame orbit of the sample MR head ==\n", demo.frames);
       RunRender(demo);
+      // 2. The method: encode a 120-frame orbit in memory, decode it without the volume.
+      SimulateOptions s;
+      s.volume = demo.volume;
+      s.frames = 120;
+      s.out = (fs::path(base) / "ibrac").string();
+      s.json = (fs::path(base) / "ibrac" / "frames.json").string();
+      fmt::print("\n== IBRAC: encode and decode a 120-frame orbit (I-frame | extracted | residual "
+                 "in {}/plate1.png) ==\n", s.out);
+      return RunSimulate(s);
     }
   } catch (const CommandError& e) {
     std::fprintf(stderr, "ibrac: %s\n", e.message.c_str());
