@@ -63,7 +63,13 @@ cmp -s "$dir/r/frame_0001.png" "$dir/r2/frame_0001.png" ||
 # Output is independent of the thread count.
 expect_ok threads1 --threads 1 render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/t1"
 expect_ok threads2 --threads 2 render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/t2"
-for f in "$dir"/t1/*; do
+# PNG bytes must match; EXR files may order their compressed chunks differently (OpenEXR's own
+# threads), so their pixels are compared exactly instead.
+for f in "$dir"/t1/*.png; do
   cmp -s "$f" "$dir/t2/$(basename "$f")" || { echo "FAIL $f differs by thread count"; fail=1; }
+done
+for f in "$dir"/t1/*.exr; do
+  idiff -q -fail 0 -failpercent 0 -warn 0 "$f" "$dir/t2/$(basename "$f")" >/dev/null ||
+    { echo "FAIL $f pixels differ by thread count"; fail=1; }
 done
 exit $fail
