@@ -16,6 +16,8 @@
 #include <tbb/global_control.h>
 
 #include "app/frame_io.h"
+#include "app/archive_commands.h"
+#include "app/decode_command.h"
 #include "app/simulate.h"
 #include "ibr/checksum.h"
 #include "ibr/camera_path.h"
@@ -314,8 +316,10 @@ int RunIbrac(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
 
   InfoOptions info;
-  auto* infoCmd = cli.add_subcommand("info", "describe a volume: dimensions, spacing, bounds, range");
-  infoCmd->add_option("volume", info.volume, "volume file or DICOM folder")->required();
+  auto* infoCmd = cli.add_subcommand(
+      "info", "describe a volume (dimensions, spacing, bounds, range) or an .ibrac archive "
+              "(per frame: type, reference, residual pixels, bytes, bits per pixel, checksum)");
+  infoCmd->add_option("volume", info.volume, "volume file, DICOM folder or .ibrac archive")->required();
   infoCmd->add_option("--series", info.series, "DICOM series UID when the folder holds several");
   infoCmd->add_flag("--json", info.json, "print JSON");
 
@@ -372,34 +376,57 @@ int RunIbrac(int argc, char** argv) {
   tfCmd->add_option("preset", tfName, "preset name or JSON file")->required();
   tfCmd->add_option("-o,--out", tfOut, "output file (default: stdout)");
 
+  // Options shared by simulate and encode: the scene, the path and the encoder's settings.
+  auto addScene = [](CLI::App* cmd, SceneOptions* o) {
+    cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required();
+    cmd->add_option("--series", o->series, "DICOM series UID");
+    cmd->add_option("--path", o->path, "camera path JSON (default: a generated orbit or zoom)");
+    cmd->add_option("--generator", o->generator, "orbit or zoom, without --path")
+        ->check(CLI::IsMember({"orbit", "zoom"}));
+    cmd->add_option("--frames", o->frames, "frames of the generated path")->check(CLI::Range(1, 100000));
+    cmd->add_option("--size", o->size, "image size WxH");
+    cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+    cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
+    cmd->add_option("--light", o->light, "scene or camera");
+    cmd->add_option("--threshold", o->threshold, "concavity threshold, mm (0: one voxel)")
+        ->check(CLI::Range(0.0, 1e9));
+    cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
+        ->check(CLI::Range(1, 1000000));
+    cmd->add_option("--iframe-threshold", o->iframeThreshold,
+                    "a new I-frame when the residual passes this fraction")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--hint-margin", o->hintMargin,
+                    "start residual rays at the walk's hint minus this (mm); < 0: exact");
+  };
   SimulateOptions sim;
-  sim.volume = kDefaultVolume;
   auto* simCmd = cli.add_subcommand(
       "simulate", "encode a path in memory, decode it without the volume, check bit-exactness, "
                   "measure residual, PSNR and speed against full R_M renders");
-  simCmd->add_option("volume", sim.volume, "volume file or DICOM folder")->required();
-  simCmd->add_option("--series", sim.series, "DICOM series UID");
-  simCmd->add_option("--path", sim.path, "camera path JSON (default: a generated orbit or zoom)");
-  simCmd->add_option("--generator", sim.generator, "orbit or zoom, without --path")
-      ->check(CLI::IsMember({"orbit", "zoom"}));
-  simCmd->add_option("--frames", sim.frames, "frames of the generated path")->check(CLI::Range(1, 100000));
-  simCmd->add_option("--size", sim.size, "image size WxH");
-  simCmd->add_option("--tf", sim.tf, "transfer function: preset or JSON file");
-  simCmd->add_option("--step", sim.step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
-  simCmd->add_option("--light", sim.light, "scene or camera");
-  simCmd->add_option("--threshold", sim.threshold, "concavity threshold, mm (0: one voxel)")
-      ->check(CLI::Range(0.0, 1e9));
-  simCmd->add_option("--iframe-every", sim.iframeEvery, "a new I-frame every N frames")
-      ->check(CLI::Range(1, 1000000));
-  simCmd->add_option("--iframe-threshold", sim.iframeThreshold,
-                     "a new I-frame when the residual passes this fraction")
-      ->check(CLI::Range(0.0, 1.0));
-  simCmd->add_option("--hint-margin", sim.hintMargin,
-                     "start residual rays at the walk's hint minus this (mm); < 0: exact");
+  addScene(simCmd, &sim.scene);
   simCmd->add_option("--out", sim.out, "write final frames and plate1.png here");
   simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
   simCmd->add_flag("--quiet", sim.quiet, "summary only");
   simCmd->add_option("--dump", sim.dump, "write the encoded sequence as a raw dump (tests)");
+
+  EncodeOptions encode;
+  auto* encodeCmd = cli.add_subcommand("encode", "encode a camera path into an .ibrac archive");
+  addScene(encodeCmd, &encode.scene);
+  encodeCmd->add_option("--residual-coder", encode.residualCoder, "predicted-zstd or raw-zlib")
+      ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
+  encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
+  encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
+
+  DecodeOptions decode;
+  auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");
+  decodeCmd->add_option("archive", decode.archive, "an .ibrac archive")->required();
+  decodeCmd->add_option("--out", decode.out, "output folder")->required();
+  decodeCmd->add_flag("--quiet", decode.quiet, "summary only");
+
+  std::string verifyArchive, verifyVolume;
+  auto* verifyCmd = cli.add_subcommand(
+      "verify", "re-render every frame of an archive with R_M and report PSNR per frame");
+  verifyCmd->add_option("archive", verifyArchive, "an .ibrac archive")->required();
+  verifyCmd->add_option("volume", verifyVolume, "the volume it was encoded from")->required();
 
   RenderOptions demo;
   auto* demoCmd = cli.add_subcommand(
@@ -416,7 +443,13 @@ int RunIbrac(int argc, char** argv) {
   std::optional<tbb::global_control> limit;
   if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
   try {
-    if (*infoCmd) RunInfo(info);
+    if (*infoCmd) {
+      if (IsArchive(info.volume)) return RunArchiveInfo(info.volume, info.json);
+      RunInfo(info);
+    }
+    if (*encodeCmd) return RunEncode(encode);
+    if (*decodeCmd) return RunDecode(decode);
+    if (*verifyCmd) return RunVerify(verifyArchive, verifyVolume);
     if (*renderCmd) RunRender(render);
     if (*pathCmd) RunPath(path);
     if (*phantomCmd) RunPhantom(phantom);
@@ -441,8 +474,8 @@ int RunIbrac(int argc, char** argv) {
       RunRender(demo);
       // 2. The method: encode a 120-frame orbit in memory, decode it without the volume.
       SimulateOptions s;
-      s.volume = demo.volume;
-      s.frames = 120;
+      s.scene.volume = demo.volume;
+      s.scene.frames = 120;
       s.out = (fs::path(base) / "ibrac").string();
       s.json = (fs::path(base) / "ibrac" / "frames.json").string();
       fmt::print("\n== IBRAC: encode and decode a 120-frame orbit (I-frame | extracted | residual "

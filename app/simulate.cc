@@ -18,7 +18,6 @@
 #include "ibr/encoder.h"
 #include "ibr/image_metrics.h"
 #include "volume/ray_caster.h"
-#include "volume/volume_io.h"
 
 namespace app {
 namespace {
@@ -62,55 +61,15 @@ ibr::Frame ExtractedImage(const ibr::EncodedFrame& f) {
 }  // namespace
 
 int RunSimulate(const SimulateOptions& o) {
-  int w = 0, h = 0;
-  char x = 0;
-  if (std::sscanf(o.size.c_str(), "%d%c%d", &w, &x, &h) != 3 || w < 1 || h < 1 || w > 16384 ||
-      h > 16384)
-    return Fail("--size must be WxH");
-  vol::LoadOptions lo;
-  lo.seriesUid = o.series;
-  auto volume = vol::LoadVolume(o.volume, lo);
-  if (!volume.ok()) return Fail(volume.status().message());
-  auto tf = vol::LoadTransferFunction(o.tf);
-  if (!tf.ok()) return Fail(tf.status().message());
-  vol::RenderSettings rs;
-  rs.sampleDistance = o.step;
-  if (o.light != "scene" && o.light != "camera") return Fail("--light must be scene or camera");
-  rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
-  auto caster = vol::RayCaster::Create(*volume, *tf, rs);
-  if (!caster.ok()) return Fail(caster.status().message());
-  const vol::RayCaster& rm = **caster;
-  const ibr::Box3 bounds = rm.visibleBounds();
-  const ibr::Box3 volumeBounds = volume->geometry().WorldBounds();
-  ibr::CameraPath path;
-  if (!o.path.empty()) {
-    auto p = ibr::LoadCameraPath(o.path, volumeBounds, w, h);
-    if (!p.ok()) return Fail(p.status().message());
-    path = *p;
-  } else if (o.generator == "zoom") {
-    ibr::ZoomParams zp;
-    zp.frames = o.frames;
-    auto p = ibr::GenerateZoom(zp, volumeBounds, w, h);
-    if (!p.ok()) return Fail(p.status().message());
-    path = *p;
-  } else {
-    ibr::OrbitParams op;
-    op.frames = o.frames;
-    auto p = ibr::GenerateOrbit(op, volumeBounds, w, h);
-    if (!p.ok()) return Fail(p.status().message());
-    path = *p;
-  }
-
-  const auto& sp = volume->geometry().spacing;
-  ibr::EncoderSettings es;
-  es.prediction.concavityThreshold =
-      o.threshold > 0 ? o.threshold : std::min({sp.x, sp.y, sp.z});
-  es.policy.iframeEvery = o.iframeEvery;
-  es.policy.residualThreshold = o.iframeThreshold;
-  es.hintMargin = o.hintMargin;
+  auto scene = PrepareScene(o.scene);
+  if (!scene.ok()) return Fail(scene.status().message());
+  const vol::RayCaster& rm = *scene->caster;
+  const ibr::Box3 bounds = scene->bounds;
+  const ibr::CameraPath& path = scene->path;
+  const ibr::EncoderSettings& es = scene->encoder;
+  const int w = path.poses[0].width, h = path.poses[0].height;
   ibr::Encoder encoder(rm, bounds, es);
-  ibr::PredictionSettings ds = es.prediction;
-  ds.background = rm.background();
+  const ibr::PredictionSettings ds = scene->Prediction();
   ibr::Decoder decoder(bounds, ds, es.policy.cachedIFrames);
 
   if (!o.out.empty()) {
@@ -121,8 +80,9 @@ int RunSimulate(const SimulateOptions& o) {
   if (!o.quiet) {
     fmt::print("{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
                "every {} or above {:.0f}% residual\n",
-               path.poses.size(), w, h, o.volume, o.tf, o.light,
-               es.prediction.concavityThreshold, o.iframeEvery, 100 * o.iframeThreshold);
+               path.poses.size(), w, h, o.scene.volume, o.scene.tf, o.scene.light,
+               es.prediction.concavityThreshold, es.policy.iframeEvery,
+               100 * es.policy.residualThreshold);
     fmt::print("frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
                "R_M)     dec_ms\n");
   }

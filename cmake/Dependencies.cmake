@@ -1,6 +1,8 @@
 # Every third-party dependency, found once. Light ones are used by the decoder
 # side; VTK, ITK and Qt only by volume/, app/, ui/, bench/.
 find_package(ZLIB REQUIRED)
+find_package(zstd REQUIRED)
+find_package(PNG REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)

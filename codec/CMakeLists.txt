@@ -1,3 +1,4 @@
 # codec: bit-exact serialization. Depends on ibr types and zlib only.
-add_library(codec STATIC codec.cc camera_coder.cc raw_sequence.cc)
-target_link_libraries(codec PUBLIC ibr PRIVATE ZLIB::ZLIB)
+add_library(codec STATIC codec.cc camera_coder.cc raw_sequence.cc entropy.cc plane_coder.cc
+  residual_coder.cc archive.cc archive_decoder.cc)
+target_link_libraries(codec PUBLIC ibr PRIVATE ZLIB::ZLIB zstd::libzstd_shared)

@@ -41,24 +41,29 @@ bool Decoder::HasIFrame(uint32_t id) const {
   return false;
 }
 
-StatusOr<Frame> Decoder::DecodePredicted(uint32_t referenceId, const Camera& camera,
-                                         std::span<const uint8_t> residual, uint32_t checksum,
-                                         ExtractedImage* extractedOut) const {
+StatusOr<Decoder::Prediction> Decoder::Predict(uint32_t referenceId, const Camera& camera) const {
   const Frame* ref = nullptr;
   for (const auto& c : cache_)
     if (c.id == referenceId) ref = c.frame.get();
   if (!ref)
     return Status(StatusCode::kNotFound, "I-frame " + std::to_string(referenceId) + " is not cached");
+  if (ref->width() != camera.width() || ref->height() != camera.height())
+    return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
   ImageBasedRenderer ri(*ref, bounds_, settings_);
-  ExtractedImage local(camera);
-  ExtractedImage& extracted = extractedOut ? *extractedOut : local;
-  ri.Extract(&extracted);
-  std::vector<uint32_t> order = PossibleHitsInScanlineOrder(extracted);
+  Prediction p{ExtractedImage(camera), {}};
+  ri.Extract(&p.extracted);
+  p.order = PossibleHitsInScanlineOrder(p.extracted);
+  return p;
+}
+
+StatusOr<Frame> Decoder::Compose(Prediction p, std::span<const uint8_t> residual,
+                                 uint32_t checksum) const {
+  const std::vector<uint32_t>& order = p.order;
   if (residual.size() != order.size() * 3)
     return Status(StatusCode::kCorrupt, "residual holds " + std::to_string(residual.size()) +
                                             " bytes, the prediction needs " +
                                             std::to_string(order.size() * 3));
-  Frame& f = extracted.frame;
+  Frame& f = p.extracted.frame;
   tbb::parallel_for(size_t{0}, order.size(), size_t{4096}, [&](size_t begin) {
     size_t end = std::min(order.size(), begin + 4096);
     for (size_t n = begin; n < end; ++n) {
@@ -70,6 +75,15 @@ StatusOr<Frame> Decoder::DecodePredicted(uint32_t referenceId, const Camera& cam
   if (FrameChecksum(f) != checksum)
     return Status(StatusCode::kCorrupt, "final image checksum differs: the decoder diverged");
   return std::move(f);
+}
+
+StatusOr<Frame> Decoder::DecodePredicted(uint32_t referenceId, const Camera& camera,
+                                         std::span<const uint8_t> residual, uint32_t checksum,
+                                         ExtractedImage* extractedOut) const {
+  auto p = Predict(referenceId, camera);
+  if (!p.ok()) return p.status();
+  if (extractedOut) *extractedOut = p->extracted;
+  return Compose(std::move(p).value(), residual, checksum);
 }
 
 }  // namespace ibr

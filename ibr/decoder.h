@@ -26,6 +26,17 @@ class Decoder {
                                   std::span<const uint8_t> residual, uint32_t checksum,
                                   ExtractedImage* extracted = nullptr) const;
 
+  // The same in two steps, for residual coders that predict from the image being rebuilt:
+  // Predict runs R_I (kNotFound for an unknown reference); Compose fills the possible hits in
+  // scanline order and checks the checksum.
+  struct Prediction {
+    ExtractedImage extracted;
+    std::vector<uint32_t> order;  // possible-hit pixels in scanline order
+  };
+  StatusOr<Prediction> Predict(uint32_t referenceId, const Camera& camera) const;
+  StatusOr<Frame> Compose(Prediction prediction, std::span<const uint8_t> residual,
+                          uint32_t checksum) const;
+
  private:
   Box3 bounds_;
   PredictionSettings settings_;

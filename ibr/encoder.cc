@@ -25,6 +25,8 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   auto t0 = Clock::now();
   auto frame = std::make_shared<Frame>(camera);
   renderer_.RenderFrame(frame.get());
+  // The I-frame predicts as a decoder rebuilds it from a lossless archive.
+  NormalizeIFrame(frame.get());
   EncodedFrame out(camera, *frame);
   out.type = FrameType::kIFrame;
   out.referenceId = nextId_++;
@@ -71,7 +73,8 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   }
   out.checksum = FrameChecksum(out.finalImage);
   out.classes = std::move(extracted.classes);
-  out.residualPixels = order.size();
+  out.order = std::move(order);
+  out.residualPixels = out.order.size();
   out.walkSteps = stats.walkSteps;
   auto t2 = Clock::now();
   out.predictMs = Ms(t0, t1);

@@ -36,6 +36,7 @@ struct EncodedFrame {
   uint32_t checksum = 0;  // FrameChecksum of the final image
   Frame finalImage;
   std::vector<PixelClass> classes;  // empty for an I-frame
+  std::vector<uint32_t> order;      // the possible-hit pixels in scanline order
   uint64_t residualPixels = 0;
   uint64_t walkSteps = 0;
   double predictMs = 0, residualMs = 0, totalMs = 0;

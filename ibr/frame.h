@@ -34,4 +34,12 @@ struct Frame {
   size_t PixelCount() const { return color.size(); }
 };
 
+// An I-frame's depth is kept in multiples of this (2^-6 mm: far below any voxel, so prediction
+// does not notice, and exact in float up to 2^18 mm), so the codec can store it losslessly.
+inline constexpr double kDepthQuantum = 1.0 / 64.0;
+
+// Makes a rendered frame an I-frame as every decoder will hold it: depth rounded to the
+// quantum (clamped to [0, 2^24 quanta]), alpha 255 where depth is finite and 0 elsewhere.
+void NormalizeIFrame(Frame* frame);
+
 }  // namespace ibr

@@ -27,6 +27,10 @@ struct ExtractedImage {
   Frame frame;
   std::vector<PixelClass> classes;
   std::vector<float> hints;
+  ExtractedImage(const ExtractedImage&) = default;
+  ExtractedImage& operator=(const ExtractedImage&) = default;
+  ExtractedImage(ExtractedImage&&) = default;
+  ExtractedImage& operator=(ExtractedImage&&) = default;
   explicit ExtractedImage(const Camera& camera)
       : frame(camera), classes(frame.PixelCount()), hints(frame.PixelCount(), 0.0f) {}
 };

@@ -7,7 +7,7 @@ PKGS=(
   libinsighttoolkit5-dev libgdcm-dev libgdcm-tools libfftw3-dev
   libopenimageio-dev openimageio-tools
   qtbase5-dev libqt5opengl5-dev libqt5charts5-dev
-  zlib1g-dev libzstd-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev ffmpeg
+  zlib1g-dev libzstd-dev libpng-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev ffmpeg
   libembree-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libasio-dev libssl-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0

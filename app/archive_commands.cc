@@ -1,0 +1,191 @@
+#include "app/archive_commands.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "codec/archive.h"
+#include "codec/archive_decoder.h"
+#include "ibr/image_metrics.h"
+#include "volume/transfer_function.h"
+
+namespace app {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+int Fail(const std::string& m) {
+  std::fprintf(stderr, "ibrac: %s\n", m.c_str());
+  return 1;
+}
+}  // namespace
+
+bool IsArchive(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char m[8] = {};
+  in.read(m, 8);
+  return in && std::string(m, 5) == "IBRAC" && m[5] == '\r' && m[6] == '\n';
+}
+
+int RunEncode(const EncodeOptions& o) {
+  if (o.residualCoder != "predicted-zstd" && o.residualCoder != "raw-zlib")
+    return Fail("--residual-coder must be predicted-zstd or raw-zlib");
+  const codec::ResidualCoder coder = o.residualCoder == "raw-zlib"
+                                         ? codec::ResidualCoder::kRawZlib
+                                         : codec::ResidualCoder::kPredictedZstd;
+  auto scene = PrepareScene(o.scene);
+  if (!scene.ok()) return Fail(scene.status().message());
+  Scene& s = *scene;
+  const int w = s.path.poses[0].width, h = s.path.poses[0].height;
+  codec::ArchiveHeader header;
+  header.width = w;
+  header.height = h;
+  header.background = s.caster->background();
+  header.bounds = s.bounds;
+  header.concavityThreshold = s.encoder.prediction.concavityThreshold;
+  header.cachedIFrames = static_cast<uint32_t>(s.encoder.policy.cachedIFrames);
+  header.volumeFingerprint = s.volume->Fingerprint();
+  header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
+  header.metaJson = s.MetaJson(o.scene);
+  auto writer = codec::ArchiveWriter::Create(o.out, header);
+  if (!writer.ok()) return Fail(writer.status().message());
+  ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
+  const bool bar = isatty(2);
+  const size_t n = s.path.poses.size();
+  uint64_t residualBytes = 0, residualPixels = 0, predicted = 0;
+  double encodeMs = 0;
+  if (!o.quiet) fmt::print("frame type ref  residual_px  resid%     bytes      ms\n");
+  for (size_t i = 0; i < n; ++i) {
+    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
+    if (!cam.ok()) return Fail(cam.status().message());
+    if (cam->width() != w || cam->height() != h) return Fail("every frame must have one size");
+    auto t0 = Clock::now();
+    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    ibr::Status st = enc.type == ibr::FrameType::kIFrame
+                         ? (*writer)->AddIFrame(static_cast<uint32_t>(i), enc.referenceId,
+                                                *enc.iframe, enc.checksum)
+                         : (*writer)->AddPredicted(static_cast<uint32_t>(i), enc.referenceId,
+                                                   enc.finalImage, enc.order, enc.residual,
+                                                   enc.checksum, coder);
+    double ms = Ms(t0, Clock::now());
+    encodeMs += ms;
+    if (!st.ok()) return Fail(st.message());
+    const uint64_t bytes = (*writer)->lastChunkBytes();
+    if (enc.type == ibr::FrameType::kPredicted) {
+      ++predicted;
+      residualBytes += bytes;
+      residualPixels += enc.residualPixels;
+    }
+    if (!o.quiet)
+      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8d}  {:6.1f}\n", i,
+                 enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
+                 enc.residualPixels, 100.0 * enc.residualPixels / (static_cast<double>(w) * h),
+                 bytes, ms);
+    if (bar) {
+      int done = static_cast<int>(40 * (i + 1) / n);
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(done, '#').c_str(),
+                   std::string(40 - done, '.').c_str(), i + 1, n);
+      if (i + 1 == n) std::fprintf(stderr, "\n");
+    }
+    std::fflush(stdout);
+  }
+  if (auto st = (*writer)->Finish(); !st.ok()) return Fail(st.message());
+  const double pixels = static_cast<double>(w) * h * n;
+  const uint64_t total = (*writer)->bytesWritten();
+  fmt::print("wrote {}: {} frames ({} predicted), {} bytes, {:.4f} bits per pixel with I-frames, "
+             "{:.4f} on predicted frames alone; encoded in {:.0f} ms\n",
+             o.out, n, predicted, total, 8.0 * total / pixels,
+             predicted ? 8.0 * residualBytes / (static_cast<double>(w) * h * predicted) : 0.0,
+             encodeMs);
+  return 0;
+}
+
+int RunArchiveInfo(const std::string& archive, bool json) {
+  auto reader = codec::ArchiveReader::Open(archive);
+  if (!reader.ok()) return Fail(reader.status().message());
+  const codec::ArchiveReader& r = **reader;
+  const codec::ArchiveHeader& h = r.header();
+  const double px = static_cast<double>(h.width) * h.height;
+  nlohmann::json frames = nlohmann::json::array();
+  for (size_t k = 0; k < r.frameCount(); ++k) {
+    const codec::StoredFrame& f = r.frame(k);
+    frames.push_back({{"frame", f.frameIndex},
+                      {"type", f.type == codec::ChunkFrameType::kIFrame ? "I" : "P"},
+                      {"reference", f.id},
+                      {"residualPixels", f.residualPixels},
+                      {"bytes", f.chunkBytes},
+                      {"bitsPerPixel", 8.0 * f.chunkBytes / px},
+                      {"checksum", fmt::format("{:08x}", f.checksum)}});
+  }
+  if (json) {
+    nlohmann::json j = {{"file", archive},
+                        {"width", h.width},
+                        {"height", h.height},
+                        {"bytes", r.fileBytes()},
+                        {"complete", r.complete()},
+                        {"damage", r.complete() ? "" : r.damage().message()},
+                        {"volumeFingerprint", fmt::format("{:016x}", h.volumeFingerprint)},
+                        {"transferFunctionFingerprint",
+                         fmt::format("{:016x}", h.transferFunctionFingerprint)},
+                        {"frames", frames}};
+    std::cout << j.dump(1) << "\n";
+  } else {
+    fmt::print("{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), volume {:016x}, "
+               "transfer function {:016x}\n",
+               archive, h.width, h.height, r.frameCount(), r.fileBytes(),
+               r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0,
+               h.volumeFingerprint, h.transferFunctionFingerprint);
+    fmt::print("frame type ref  residual_px     bytes   bits/px  checksum\n");
+    for (const auto& f : frames)
+      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
+                 f["type"].get<std::string>(), f["reference"].get<int>(),
+                 f["residualPixels"].get<int>(), f["bytes"].get<uint64_t>(),
+                 f["bitsPerPixel"].get<double>(), f["checksum"].get<std::string>());
+  }
+  if (!r.complete()) return Fail(archive + ": " + r.damage().message());
+  return 0;
+}
+
+int RunVerify(const std::string& archive, const std::string& volume) {
+  auto reader = codec::ArchiveReader::Open(archive);
+  if (!reader.ok()) return Fail(reader.status().message());
+  const codec::ArchiveReader& r = **reader;
+  auto scene = PrepareSceneFromMeta(volume, r.header().metaJson);
+  if (!scene.ok()) return Fail(scene.status().message());
+  codec::ArchiveDecoder decoder(r);
+  double sum = 0, minimum = std::numeric_limits<double>::infinity();
+  int finite = 0;
+  fmt::print("frame type  PSNR_dB\n");
+  for (size_t k = 0; k < r.frameCount(); ++k) {
+    auto final = decoder.DecodeFrame(k);
+    if (!final.ok()) return Fail(fmt::format("frame {}: {}", k, final.status().message()));
+    ibr::Frame truth(final->camera);
+    scene->caster->RenderFrame(&truth);
+    double psnr = ibr::Psnr(*final, truth);
+    fmt::print("{:5d}  {}  {:8.2f}\n", r.frame(k).frameIndex,
+               r.frame(k).type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', psnr);
+    minimum = std::min(minimum, psnr);
+    if (std::isfinite(psnr)) {
+      sum += psnr;
+      ++finite;
+    }
+  }
+  if (!r.complete()) std::fprintf(stderr, "ibrac: %s: %s\n", archive.c_str(), r.damage().message().c_str());
+  fmt::print("PSNR against full R_M renders over {} frames: min {:.2f} dB, mean {:.2f} dB (over the "
+             "{} frames that differ at all)\n",
+             r.frameCount(), minimum, finite ? sum / finite : std::numeric_limits<double>::infinity(),
+             finite);
+  return r.complete() ? 0 : 1;
+}
+
+}  // namespace app

@@ -1,0 +1,112 @@
+#include "app/scene_setup.h"
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "volume/volume_io.h"
+
+namespace app {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+ibr::PredictionSettings Scene::Prediction() const {
+  ibr::PredictionSettings p = encoder.prediction;
+  p.background = caster->background();
+  return p;
+}
+
+std::string Scene::MetaJson(const SceneOptions& o) const {
+  nlohmann::json j = {{"source", o.volume},
+                      {"volumeFingerprint", volume->Fingerprint()},
+                      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
+                      {"sampleDistance", caster->sampleDistance()},
+                      {"light", o.light},
+                      {"concavityThreshold", encoder.prediction.concavityThreshold},
+                      {"iframeEvery", encoder.policy.iframeEvery},
+                      {"iframeThreshold", encoder.policy.residualThreshold},
+                      {"hintMargin", encoder.hintMargin}};
+  return j.dump();
+}
+
+namespace {
+ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& series,
+                           vol::TransferFunction tf, vol::RenderSettings rs) {
+  Scene s;
+  vol::LoadOptions lo;
+  lo.seriesUid = series;
+  auto volume = vol::LoadVolume(volumePath, lo);
+  if (!volume.ok()) return volume.status();
+  s.volume = std::make_unique<vol::Volume>(std::move(volume).value());
+  s.tf = std::move(tf);
+  auto caster = vol::RayCaster::Create(*s.volume, s.tf, rs);
+  if (!caster.ok()) return caster.status();
+  s.caster = std::move(caster).value();
+  s.bounds = s.caster->visibleBounds();
+  return s;
+}
+}  // namespace
+
+ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
+      w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide)
+    return bad("--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+  if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
+  auto tf = vol::LoadTransferFunction(o.tf);
+  if (!tf.ok()) return tf.status();
+  vol::RenderSettings rs;
+  rs.sampleDistance = o.step;
+  rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+  auto scene = Build(o.volume, o.series, *tf, rs);
+  if (!scene.ok()) return scene.status();
+  Scene& s = *scene;
+  const ibr::Box3 volumeBounds = s.volume->geometry().WorldBounds();
+  ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
+  if (!o.path.empty()) {
+    path = ibr::LoadCameraPath(o.path, volumeBounds, w, h);
+  } else if (o.generator == "zoom") {
+    ibr::ZoomParams zp;
+    zp.frames = o.frames;
+    path = ibr::GenerateZoom(zp, volumeBounds, w, h);
+  } else {
+    ibr::OrbitParams op;
+    op.frames = o.frames;
+    path = ibr::GenerateOrbit(op, volumeBounds, w, h);
+  }
+  if (!path.ok()) return path.status();
+  s.path = std::move(path).value();
+  const auto& sp = s.volume->geometry().spacing;
+  s.encoder.prediction.concavityThreshold =
+      o.threshold > 0 ? o.threshold : std::min({sp.x, sp.y, sp.z});
+  s.encoder.policy.iframeEvery = o.iframeEvery;
+  s.encoder.policy.residualThreshold = o.iframeThreshold;
+  s.encoder.hintMargin = o.hintMargin;
+  return scene;
+}
+
+ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::string& metaJson) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  nlohmann::json j = nlohmann::json::parse(metaJson, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("transferFunction"))
+    return bad("the archive holds no rendering settings (META chunk)");
+  try {
+    auto tf = vol::ParseTransferFunction(j.at("transferFunction").dump());
+    if (!tf.ok()) return tf.status();
+    vol::RenderSettings rs;
+    rs.sampleDistance = j.value("sampleDistance", 0.0);
+    rs.light = j.value("light", "scene") == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+    auto scene = Build(volume, "", *tf, rs);
+    if (!scene.ok()) return scene.status();
+    if (j.value("volumeFingerprint", uint64_t{0}) != scene->volume->Fingerprint())
+      return bad(volume + " is not the volume this archive was encoded from (fingerprint differs)");
+    return scene;
+  } catch (const nlohmann::json::exception& e) {
+    return bad(std::string("META chunk: ") + e.what());
+  }
+}
+
+}  // namespace app

@@ -1,0 +1,47 @@
+// What every server-side command sets up: the volume, its transfer function, R_M, a camera
+// path and the encoder's settings, from the same options.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "ibr/camera_path.h"
+#include "ibr/encoder.h"
+#include "volume/ray_caster.h"
+#include "volume/volume.h"
+
+namespace app {
+
+struct SceneOptions {
+  std::string volume;
+  std::string series;
+  std::string path;                 // camera path JSON; empty: a generated one
+  std::string generator = "orbit";  // orbit or zoom, when path is empty
+  int frames = 60;
+  std::string size = "512x512";
+  std::string tf = "mr-skin";
+  double step = 0;          // R_M sample distance, mm (0: half the smallest spacing)
+  std::string light = "scene";
+  double threshold = 0;     // concavity threshold, mm (0: one voxel, the smallest spacing)
+  int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
+  double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
+  double hintMargin = -1;   // < 0: exact residual rendering
+};
+
+struct Scene {
+  std::unique_ptr<vol::Volume> volume;
+  vol::TransferFunction tf;
+  std::unique_ptr<vol::RayCaster> caster;
+  ibr::CameraPath path;
+  ibr::Box3 bounds;  // the scene's bounding volume for R_I (R_M's visible bounds)
+  ibr::EncoderSettings encoder;
+  ibr::PredictionSettings Prediction() const;  // what the decoder side uses
+  std::string MetaJson(const SceneOptions& o) const;
+};
+
+// Fails with a one-line message on any bad option or input.
+ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o);
+// Rebuilds R_M from an archive's META JSON and a volume (for verify).
+ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::string& metaJson);
+
+}  // namespace app

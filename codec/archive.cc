@@ -1,0 +1,379 @@
+#include "codec/archive.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "codec/byte_io.h"
+#include "codec/camera_coder.h"
+#include "codec/plane_coder.h"
+#include "ibr/checksum.h"
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+
+constexpr uint8_t kMagic[8] = {'I', 'B', 'R', 'A', 'C', '\r', '\n', 0x1a};
+constexpr size_t kFileHeaderBytes = 12;  // magic + version
+constexpr size_t kChunkOverhead = 12;    // type + length + CRC
+
+constexpr uint32_t FourCC(const char (&s)[5]) {
+  return static_cast<uint32_t>(s[0]) | static_cast<uint32_t>(s[1]) << 8 |
+         static_cast<uint32_t>(s[2]) << 16 | static_cast<uint32_t>(s[3]) << 24;
+}
+constexpr uint32_t kHead = FourCC("HEAD"), kIFrm = FourCC("IFRM"), kPFrm = FourCC("PFRM"),
+                   kIndx = FourCC("INDX"), kDone = FourCC("DONE"), kMeta = FourCC("META");
+
+std::string Name(uint32_t type) {
+  std::string s(4, '?');
+  for (int i = 0; i < 4; ++i) {
+    char c = static_cast<char>(type >> (8 * i));
+    s[i] = (c >= 32 && c < 127) ? c : '?';
+  }
+  return s;
+}
+
+Status Corrupt(uint64_t offset, const std::string& what) {
+  return Status(StatusCode::kCorrupt, "chunk at byte " + std::to_string(offset) + ": " + what);
+}
+
+}  // namespace
+
+ibr::PredictionSettings ArchiveHeader::Prediction() const {
+  ibr::PredictionSettings p;
+  p.concavityThreshold = concavityThreshold;
+  p.background = background;
+  return p;
+}
+
+// ---- writer --------------------------------------------------------------------------------
+
+ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::string& path,
+                                                                    const ArchiveHeader& h) {
+  if (h.width < 1 || h.height < 1 || h.width > ibr::kMaxImageSide || h.height > ibr::kMaxImageSide)
+    return Status(StatusCode::kInvalidArgument, "archive image size out of range");
+  auto w = std::unique_ptr<ArchiveWriter>(new ArchiveWriter());
+  w->file_ = std::fopen(path.c_str(), "wb");
+  if (!w->file_) return Status(StatusCode::kIoError, "cannot create " + path);
+  w->path_ = path;
+  w->width_ = h.width;
+  w->height_ = h.height;
+  ByteWriter file;
+  for (uint8_t b : kMagic) file.U8(b);
+  file.U32(kArchiveVersion);
+  if (std::fwrite(file.bytes().data(), 1, file.bytes().size(), w->file_) != file.bytes().size())
+    return Status(StatusCode::kIoError, "cannot write " + path);
+  w->offset_ = file.bytes().size();
+  ByteWriter p;
+  p.U32(static_cast<uint32_t>(h.width));
+  p.U32(static_cast<uint32_t>(h.height));
+  p.U8(h.background.r);
+  p.U8(h.background.g);
+  p.U8(h.background.b);
+  p.U8(h.background.a);
+  for (int i = 0; i < 3; ++i) p.F64(h.bounds.lo[i]);
+  for (int i = 0; i < 3; ++i) p.F64(h.bounds.hi[i]);
+  p.F64(h.concavityThreshold);
+  p.F64(h.depthQuantum);
+  p.U32(h.cachedIFrames);
+  p.U64(h.volumeFingerprint);
+  p.U64(h.transferFunctionFingerprint);
+  IBR_RETURN_IF_ERROR(w->WriteChunk(kHead, p.bytes()));
+  if (!h.metaJson.empty())
+    IBR_RETURN_IF_ERROR(w->WriteChunk(
+        kMeta, std::span(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size())));
+  return w;
+}
+
+ArchiveWriter::~ArchiveWriter() {
+  if (file_) std::fclose(file_);
+}
+
+Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload) {
+  if (payload.size() > 0xffffffffu) return Status(StatusCode::kTooLarge, "chunk too large");
+  ByteWriter c;
+  c.U32(type);
+  c.U32(static_cast<uint32_t>(payload.size()));
+  c.Bytes(payload);
+  c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
+  if (std::fwrite(c.bytes().data(), 1, c.bytes().size(), file_) != c.bytes().size() ||
+      std::fflush(file_) != 0)
+    return Status(StatusCode::kIoError, "cannot write " + path_);
+  lastChunk_ = c.bytes().size();
+  offset_ += c.bytes().size();
+  return Status::Ok();
+}
+
+Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
+                                uint32_t checksum, Entropy entropy) {
+  if (f.width() != width_ || f.height() != height_)
+    return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U32(id);
+  WriteCamera(f.camera, &p);
+  p.U32(checksum);
+  std::vector<uint8_t> color = EncodeColorPlane(f, entropy);
+  std::vector<uint8_t> depth = EncodeDepthPlane(f, entropy);
+  p.U8(static_cast<uint8_t>(entropy));
+  p.U32(static_cast<uint32_t>(color.size()));
+  p.Bytes(color);
+  p.U8(static_cast<uint8_t>(entropy));
+  p.U32(static_cast<uint32_t>(depth.size()));
+  p.Bytes(depth);
+  const uint64_t at = offset_;
+  IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, p.bytes()));
+  index_.push_back({0, frameIndex, id, at});
+  return Status::Ok();
+}
+
+Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
+                                   const ibr::Frame& final, std::span<const uint32_t> order,
+                                   std::span<const uint8_t> samples, uint32_t checksum,
+                                   ResidualCoder coder) {
+  if (final.width() != width_ || final.height() != height_)
+    return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U32(referenceId);
+  WriteCamera(final.camera, &p);
+  p.U32(checksum);
+  std::vector<uint8_t> coded = EncodeResidual(final, order, samples, coder);
+  p.U8(static_cast<uint8_t>(coder));
+  p.U32(static_cast<uint32_t>(order.size()));
+  p.U32(static_cast<uint32_t>(coded.size()));
+  p.Bytes(coded);
+  const uint64_t at = offset_;
+  IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, p.bytes()));
+  index_.push_back({1, frameIndex, referenceId, at});
+  return Status::Ok();
+}
+
+Status ArchiveWriter::Finish() {
+  ByteWriter p;
+  p.U32(static_cast<uint32_t>(index_.size()));
+  for (const IndexEntry& e : index_) {
+    p.U8(e.type);
+    p.U32(e.frameIndex);
+    p.U32(e.id);
+    p.U64(e.offset);
+  }
+  const uint64_t at = offset_;
+  IBR_RETURN_IF_ERROR(WriteChunk(kIndx, p.bytes()));
+  ByteWriter d;
+  d.U64(at);
+  IBR_RETURN_IF_ERROR(WriteChunk(kDone, d.bytes()));
+  if (std::fclose(file_) != 0) {
+    file_ = nullptr;
+    return Status(StatusCode::kIoError, "cannot close " + path_);
+  }
+  file_ = nullptr;
+  return Status::Ok();
+}
+
+// ---- reader --------------------------------------------------------------------------------
+
+ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status(StatusCode::kNotFound, "cannot open " + path);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::span<const uint8_t> all(bytes);
+  auto r = std::unique_ptr<ArchiveReader>(new ArchiveReader());
+  r->fileBytes_ = bytes.size();
+  if (bytes.size() < kFileHeaderBytes || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    return Status(StatusCode::kCorrupt, path + ": not an ibrac archive");
+  ByteReader fh(all.subspan(8, 4));
+  const uint32_t version = fh.U32();
+  if (version != kArchiveVersion)
+    return Status(StatusCode::kUnsupported,
+                  path + ": archive format version " + std::to_string(version) +
+                      ", this reader reads version " + std::to_string(kArchiveVersion));
+
+  size_t pos = kFileHeaderBytes;
+  bool haveHead = false, sawIndex = false;
+  std::vector<std::pair<uint32_t, uint64_t>> index;  // (frameIndex, offset) from INDX
+  while (pos < bytes.size()) {
+    const uint64_t at = pos;
+    if (bytes.size() - pos < kChunkOverhead) {
+      r->damage_ = Status(StatusCode::kNeedMoreBytes,
+                          "chunk at byte " + std::to_string(at) + ": file ends inside a chunk header");
+      break;
+    }
+    ByteReader ch(all.subspan(pos, 8));
+    const uint32_t type = ch.U32(), length = ch.U32();
+    if (length > bytes.size() - pos - kChunkOverhead) {
+      r->damage_ = Status(StatusCode::kNeedMoreBytes,
+                          "chunk " + Name(type) + " at byte " + std::to_string(at) + " claims " +
+                              std::to_string(length) + " bytes, the file ends first");
+      break;
+    }
+    ByteReader crcReader(all.subspan(pos + 8 + length, 4));
+    const uint32_t crc = crcReader.U32();
+    if (ibr::Crc32(bytes.data() + pos, 8 + length) != crc) {
+      r->damage_ = Corrupt(at, Name(type) + " fails its CRC");
+      break;
+    }
+    const std::span<const uint8_t> payload = all.subspan(pos + 8, length);
+    pos += kChunkOverhead + length;
+    ByteReader p(payload);
+    ArchiveHeader& h = r->header_;
+    if (!haveHead) {
+      if (type != kHead) return Status(StatusCode::kCorrupt, path + ": the first chunk is not HEAD");
+      const uint32_t w = p.U32(), hh = p.U32();
+      h.background = {p.U8(), p.U8(), p.U8(), p.U8()};
+      for (int i = 0; i < 3; ++i) h.bounds.lo[i] = p.F64();
+      for (int i = 0; i < 3; ++i) h.bounds.hi[i] = p.F64();
+      h.concavityThreshold = p.F64();
+      h.depthQuantum = p.F64();
+      h.cachedIFrames = p.U32();
+      h.volumeFingerprint = p.U64();
+      h.transferFunctionFingerprint = p.U64();
+      if (!p.ok()) return Status(StatusCode::kCorrupt, path + ": HEAD chunk too short");
+      if (w < 1 || hh < 1 || w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
+          hh > static_cast<uint32_t>(ibr::kMaxImageSide))
+        return Status(StatusCode::kCorrupt, path + ": image size out of range");
+      if (!(h.concavityThreshold >= 0) || h.depthQuantum != ibr::kDepthQuantum ||
+          h.cachedIFrames < 1 || h.cachedIFrames > 1024)
+        return Status(StatusCode::kCorrupt, path + ": header values out of range");
+      for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(h.bounds.lo[i]) || !std::isfinite(h.bounds.hi[i]))
+          return Status(StatusCode::kCorrupt, path + ": bounds not finite");
+      h.width = static_cast<int>(w);
+      h.height = static_cast<int>(hh);
+      haveHead = true;
+      continue;
+    }
+    if (type == kIFrm || type == kPFrm) {
+      if (sawIndex) {
+        r->damage_ = Corrupt(at, "a frame after the index");
+        break;
+      }
+      if (r->frames_.size() >= kMaxArchiveFrames) {
+        r->damage_ = Corrupt(at, "more frames than a reader accepts");
+        break;
+      }
+      StoredFrame f;
+      f.type = type == kIFrm ? ChunkFrameType::kIFrame : ChunkFrameType::kPredicted;
+      f.frameIndex = p.U32();
+      f.id = p.U32();
+      auto cam = ReadCamera(&p);
+      if (!cam.ok()) {
+        r->damage_ = Corrupt(at, cam.status().message());
+        break;
+      }
+      f.camera = *cam;
+      if (f.camera.width() != h.width || f.camera.height() != h.height) {
+        r->damage_ = Corrupt(at, "frame size differs from the header's");
+        break;
+      }
+      f.checksum = p.U32();
+      const uint8_t* data;
+      bool ok = true;
+      if (f.type == ChunkFrameType::kIFrame) {
+        uint8_t ce = p.U8();
+        uint32_t cl = p.U32();
+        ok = p.Take(cl, &data);
+        if (ok) f.color.assign(data, data + cl);
+        uint8_t de = p.U8();
+        uint32_t dl = p.U32();
+        ok = ok && p.Take(dl, &data);
+        if (ok) f.depth.assign(data, data + dl);
+        auto known = [](uint8_t e) { return e == 1 || e == 2; };
+        if (!known(ce) || !known(de)) {
+          r->damage_ = Corrupt(at, "unknown plane coder");
+          break;
+        }
+        f.colorEntropy = static_cast<Entropy>(ce);
+        f.depthEntropy = static_cast<Entropy>(de);
+      } else {
+        uint8_t coder = p.U8();
+        f.residualPixels = p.U32();
+        uint32_t len = p.U32();
+        ok = p.Take(len, &data);
+        if (ok) f.residual.assign(data, data + len);
+        if (coder != 1 && coder != 2) {
+          r->damage_ = Corrupt(at, "unknown residual coder");
+          break;
+        }
+        if (f.residualPixels > static_cast<uint64_t>(h.width) * h.height) {
+          r->damage_ = Corrupt(at, "residual count larger than the image");
+          break;
+        }
+        f.residualCoder = static_cast<ResidualCoder>(coder);
+      }
+      if (!ok || !p.ok() || p.remaining() != 0) {
+        r->damage_ = Corrupt(at, Name(type) + " payload lengths disagree");
+        break;
+      }
+      f.chunkOffset = at;
+      f.chunkBytes = kChunkOverhead + length;
+      r->frames_.push_back(std::move(f));
+      continue;
+    }
+    if (type == kIndx) {
+      const uint32_t n = p.U32();
+      if (!p.ok() || n > kMaxArchiveFrames || static_cast<uint64_t>(n) * 17 != p.remaining()) {
+        r->damage_ = Corrupt(at, "index length disagrees with its count");
+        break;
+      }
+      for (uint32_t i = 0; i < n; ++i) {
+        p.U8();
+        uint32_t fi = p.U32();
+        p.U32();
+        index.push_back({fi, p.U64()});
+      }
+      sawIndex = true;
+      continue;
+    }
+    if (type == kMeta) {
+      if (length > (1u << 20)) {
+        r->damage_ = Corrupt(at, "META chunk too large");
+        break;
+      }
+      h.metaJson.assign(reinterpret_cast<const char*>(payload.data()), payload.size());
+      continue;
+    }
+    if (type == kDone) {
+      const uint64_t indexAt = p.U64();
+      bool matches = sawIndex && index.size() == r->frames_.size() && pos == bytes.size();
+      for (size_t i = 0; matches && i < index.size(); ++i)
+        matches = index[i].first == r->frames_[i].frameIndex &&
+                  index[i].second == r->frames_[i].chunkOffset;
+      (void)indexAt;
+      if (!matches) {
+        r->damage_ = Corrupt(at, "the index does not match the frames");
+        break;
+      }
+      r->complete_ = true;
+      break;
+    }
+    // Unknown chunk types are skipped: a later minor revision may add some (docs/format.md).
+  }
+  if (!haveHead) return Status(StatusCode::kCorrupt, path + ": no readable HEAD chunk");
+  if (r->damage_.ok() && !r->complete_)
+    r->damage_ = Status(StatusCode::kNeedMoreBytes,
+                        "the archive has no end marker (an interrupted export?)");
+  return r;
+}
+
+int ArchiveReader::FindIFrame(uint32_t id) const {
+  for (size_t k = 0; k < frames_.size(); ++k)
+    if (frames_[k].type == ChunkFrameType::kIFrame && frames_[k].id == id) return static_cast<int>(k);
+  return -1;
+}
+
+ibr::StatusOr<ibr::Frame> ArchiveReader::DecodeIFrame(size_t k) const {
+  const StoredFrame& f = frames_[k];
+  ibr::Frame frame(f.camera);
+  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame));
+  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, f.depthEntropy, &frame));
+  if (ibr::FrameChecksum(frame) != f.checksum)
+    return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");
+  return frame;
+}
+
+}  // namespace codec

@@ -1,0 +1,120 @@
+// The archive format v1 (docs/format.md): I-frames and residual frames as length-prefixed,
+// CRC-checked chunks, an index for random access, readable up to the last complete frame.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "codec/entropy.h"
+#include "codec/residual_coder.h"
+#include "ibr/camera.h"
+#include "ibr/frame.h"
+#include "ibr/image_based_renderer.h"
+#include "ibr/status.h"
+
+namespace codec {
+
+inline constexpr uint32_t kArchiveVersion = 1;
+inline constexpr uint32_t kMaxArchiveFrames = 10000000;
+
+// What a decoder needs besides the frames, and what ties the archive to its source.
+struct ArchiveHeader {
+  int width = 0, height = 0;
+  ibr::Rgba8 background{0, 0, 0, 0};
+  ibr::Box3 bounds;                 // the scene's bounding volume R_I clips to
+  double concavityThreshold = 1.0;  // mm
+  double depthQuantum = ibr::kDepthQuantum;
+  uint32_t cachedIFrames = 4;
+  uint64_t volumeFingerprint = 0;
+  uint64_t transferFunctionFingerprint = 0;
+  // How the frames were rendered (transfer function, sample distance, light, source), as JSON:
+  // what `ibrac verify` needs to re-render them. Decoders do not read it.
+  std::string metaJson;
+  ibr::PredictionSettings Prediction() const;
+};
+
+enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1 };
+
+// One frame as stored, not yet decoded.
+struct StoredFrame {
+  ChunkFrameType type = ChunkFrameType::kIFrame;
+  uint32_t frameIndex = 0;
+  uint32_t id = 0;  // an I-frame's own id, or a predicted frame's reference I-frame id
+  ibr::Camera camera;
+  uint32_t checksum = 0;  // FrameChecksum of the final image
+  // I-frame planes
+  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd;
+  std::vector<uint8_t> color, depth;
+  // residual
+  ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
+  uint32_t residualPixels = 0;
+  std::vector<uint8_t> residual;
+  uint64_t chunkOffset = 0, chunkBytes = 0;
+};
+
+class ArchiveWriter {
+ public:
+  // Creates (truncates) the file and writes the header; every Add flushes, so an interrupted
+  // export leaves a file that reads up to its last complete frame.
+  static ibr::StatusOr<std::unique_ptr<ArchiveWriter>> Create(const std::string& path,
+                                                              const ArchiveHeader& header);
+  ~ArchiveWriter();
+  // `iframe` must be normalized (ibr::NormalizeIFrame).
+  ibr::Status AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
+                        uint32_t checksum, Entropy entropy = Entropy::kZstd);
+  // `final` is the final image (residual pixels filled), `order` the possible hits in scanline
+  // order, `samples` their RGB.
+  ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,
+                           std::span<const uint32_t> order, std::span<const uint8_t> samples,
+                           uint32_t checksum,
+                           ResidualCoder coder = ResidualCoder::kPredictedZstd);
+  // Writes the index and the end marker.
+  ibr::Status Finish();
+  uint64_t bytesWritten() const { return offset_; }
+  // Bytes of the last frame chunk added (header and checksum included).
+  uint64_t lastChunkBytes() const { return lastChunk_; }
+
+ private:
+  ibr::Status WriteChunk(uint32_t type, std::span<const uint8_t> payload);
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  uint64_t offset_ = 0, lastChunk_ = 0;
+  struct IndexEntry {
+    uint8_t type;
+    uint32_t frameIndex, id;
+    uint64_t offset;
+  };
+  std::vector<IndexEntry> index_;
+  int width_ = 0, height_ = 0;
+};
+
+class ArchiveReader {
+ public:
+  // Fails only when not even the header can be read (not an archive, unknown version, damaged
+  // header). A damaged or truncated body gives every intact frame before the damage, and
+  // damage() says what and where.
+  static ibr::StatusOr<std::unique_ptr<ArchiveReader>> Open(const std::string& path);
+  const ArchiveHeader& header() const { return header_; }
+  size_t frameCount() const { return frames_.size(); }
+  const StoredFrame& frame(size_t k) const { return frames_[k]; }
+  // Index of the stored I-frame with this id, or -1.
+  int FindIFrame(uint32_t id) const;
+  bool complete() const { return complete_; }
+  const ibr::Status& damage() const { return damage_; }
+  uint64_t fileBytes() const { return fileBytes_; }
+  // Decodes I-frame k's planes.
+  ibr::StatusOr<ibr::Frame> DecodeIFrame(size_t k) const;
+
+ private:
+  ArchiveHeader header_;
+  std::vector<StoredFrame> frames_;
+  bool complete_ = false;
+  ibr::Status damage_;
+  uint64_t fileBytes_ = 0;
+};
+
+}  // namespace codec

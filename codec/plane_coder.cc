@@ -1,0 +1,137 @@
+#include "codec/plane_coder.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+
+// The median edge detector of LOCO-I / JPEG-LS: left a, above b, above-left c.
+template <typename T>
+inline T Med(T a, T b, T c) {
+  T mx = a > b ? a : b, mn = a > b ? b : a;
+  if (c >= mx) return mn;
+  if (c <= mn) return mx;
+  return static_cast<T>(a + b - c);
+}
+
+// Neighbours of pixel (x, y) in a plane, zero outside.
+template <typename T>
+inline T Predict(const T* plane, int w, int x, int y) {
+  T a = x > 0 ? plane[y * w + x - 1] : T(0);
+  T b = y > 0 ? plane[(y - 1) * w + x] : a;
+  T c = (x > 0 && y > 0) ? plane[(y - 1) * w + x - 1] : b;
+  if (y == 0) return a;
+  if (x == 0) return b;
+  return Med(a, b, c);
+}
+
+}  // namespace
+
+std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& f, Entropy method) {
+  const int w = f.width(), h = f.height();
+  const size_t n = f.PixelCount();
+  std::vector<uint8_t> planes[3];
+  for (auto& p : planes) p.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const ibr::Rgba8 c = f.color[i];
+    planes[0][i] = c.g;
+    planes[1][i] = static_cast<uint8_t>(c.r - c.g);
+    planes[2][i] = static_cast<uint8_t>(c.b - c.g);
+  }
+  std::vector<uint8_t> residual(3 * n);
+  for (int ch = 0; ch < 3; ++ch)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        size_t i = static_cast<size_t>(y) * w + x;
+        residual[ch * n + i] =
+            static_cast<uint8_t>(planes[ch][i] - Predict(planes[ch].data(), w, x, y));
+      }
+  return Compress(residual, method);
+}
+
+Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f) {
+  const int w = f->width(), h = f->height();
+  const size_t n = f->PixelCount();
+  std::vector<uint8_t> residual;
+  IBR_RETURN_IF_ERROR(Decompress(data, method, 3 * n, &residual));
+  std::vector<uint8_t> planes[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    planes[ch].resize(n);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        size_t i = static_cast<size_t>(y) * w + x;
+        planes[ch][i] =
+            static_cast<uint8_t>(residual[ch * n + i] + Predict(planes[ch].data(), w, x, y));
+      }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    uint8_t g = planes[0][i];
+    f->color[i].r = static_cast<uint8_t>(planes[1][i] + g);
+    f->color[i].g = g;
+    f->color[i].b = static_cast<uint8_t>(planes[2][i] + g);
+  }
+  return Status::Ok();
+}
+
+std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& f, Entropy method) {
+  const int w = f.width(), h = f.height();
+  const size_t n = f.PixelCount();
+  // Integer depth; background pixels take their left neighbour's value so prediction stays
+  // smooth across them, and a flag plane (one bit each, bytes here: entropy coding packs it)
+  // says which they are.
+  std::vector<int32_t> q(n);
+  std::vector<uint8_t> out(5 * n);
+  for (int y = 0; y < h; ++y) {
+    int32_t last = 0;
+    for (int x = 0; x < w; ++x) {
+      size_t i = static_cast<size_t>(y) * w + x;
+      float d = f.depth[i];
+      bool background = !std::isfinite(d);
+      out[i] = background;
+      q[i] = background ? last : static_cast<int32_t>(std::lrint(d / kDepthQuantum));
+      last = q[i];
+    }
+  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      size_t i = static_cast<size_t>(y) * w + x;
+      int64_t r = static_cast<int64_t>(q[i]) - Predict(q.data(), w, x, y);
+      uint32_t z = static_cast<uint32_t>((r << 1) ^ (r >> 63));  // zigzag
+      for (int b = 0; b < 4; ++b) out[n * (1 + b) + i] = static_cast<uint8_t>(z >> (8 * b));
+    }
+  return Compress(out, method);
+}
+
+Status DecodeDepthPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f) {
+  const int w = f->width(), h = f->height();
+  const size_t n = f->PixelCount();
+  std::vector<uint8_t> in;
+  IBR_RETURN_IF_ERROR(Decompress(data, method, 5 * n, &in));
+  std::vector<int32_t> q(n);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      size_t i = static_cast<size_t>(y) * w + x;
+      uint32_t z = 0;
+      for (int b = 0; b < 4; ++b) z |= static_cast<uint32_t>(in[n * (1 + b) + i]) << (8 * b);
+      int64_t r = static_cast<int64_t>(z >> 1) ^ -static_cast<int64_t>(z & 1);
+      q[i] = static_cast<int32_t>(r + Predict(q.data(), w, x, y));
+    }
+  for (size_t i = 0; i < n; ++i) {
+    if (in[i] > 1) return Status(StatusCode::kCorrupt, "depth plane: bad background flag");
+    if (in[i]) {
+      f->depth[i] = ibr::kBackgroundDepth;
+      f->color[i].a = 0;
+    } else {
+      f->depth[i] = static_cast<float>(q[i] * kDepthQuantum);
+      f->color[i].a = 255;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace codec

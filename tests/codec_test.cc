@@ -1,0 +1,141 @@
+// Round trips of every plane and residual coder, on rendered frames and on extremes.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "codec/entropy.h"
+#include "codec/plane_coder.h"
+#include "codec/residual_coder.h"
+#include "ibr/decoder.h"
+#include "ibr/encoder.h"
+#include "volume/phantom.h"
+#include "volume/ray_caster.h"
+
+namespace {
+
+using codec::Entropy;
+
+ibr::Camera Cam(int w, int h, ibr::Vec3 eye = {60, -300, 40}) {
+  ibr::CameraPose p;
+  p.eye = eye;
+  p.target = {0, 0, 0};
+  p.width = w;
+  p.height = h;
+  return ibr::Camera::FromPose(p).value();
+}
+
+ibr::Frame RenderedIFrame(int w, int h) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {48, 48, 48};
+  spec.spacing = {4.5, 4.5, 4.5};
+  static vol::Volume v = vol::MakePhantom(spec).value();
+  auto rc = vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-skin").value(), {}).value();
+  ibr::Frame f(Cam(w, h));
+  rc->RenderFrame(&f);
+  ibr::NormalizeIFrame(&f);
+  return f;
+}
+
+ibr::Frame Noise(int w, int h, unsigned seed) {
+  ibr::Frame f(Cam(w, h));
+  std::mt19937 rng(seed);
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    f.color[i] = {static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()),
+                  static_cast<uint8_t>(rng()), 0};
+    f.depth[i] = (rng() % 4 == 0) ? ibr::kBackgroundDepth : static_cast<float>(rng() % 100000) / 7.0f;
+  }
+  ibr::NormalizeIFrame(&f);
+  return f;
+}
+
+void ExpectPlanesRoundTrip(const ibr::Frame& f) {
+  for (Entropy e : {Entropy::kZlib, Entropy::kZstd}) {
+    auto color = codec::EncodeColorPlane(f, e);
+    auto depth = codec::EncodeDepthPlane(f, e);
+    ibr::Frame back(f.camera);
+    ASSERT_TRUE(codec::DecodeColorPlane(color, e, &back).ok());
+    ASSERT_TRUE(codec::DecodeDepthPlane(depth, e, &back).ok());
+    ASSERT_EQ(back.color, f.color);
+    ASSERT_EQ(std::memcmp(back.depth.data(), f.depth.data(), 4 * f.PixelCount()), 0);
+    // A damaged stream is an error, not a wrong picture.
+    if (color.size() > 8) {
+      auto bad = color;
+      bad[bad.size() / 2] ^= 0xff;
+      ibr::Frame junk(f.camera);
+      auto s = codec::DecodeColorPlane(bad, e, &junk);
+      if (s.ok()) {
+        EXPECT_NE(junk.color, f.color);  // deflate may not notice; the chunk CRC will
+      }
+    }
+    std::vector<uint8_t> truncated(depth.begin(), depth.begin() + depth.size() / 2);
+    ibr::Frame junk(f.camera);
+    EXPECT_FALSE(codec::DecodeDepthPlane(truncated, e, &junk).ok());
+  }
+}
+
+TEST(PlaneCoder, RenderedFrameRoundTripsExactly) { ExpectPlanesRoundTrip(RenderedIFrame(96, 80)); }
+TEST(PlaneCoder, NoiseRoundTripsExactly) { ExpectPlanesRoundTrip(Noise(37, 23, 7)); }
+TEST(PlaneCoder, OnePixelAndAllBackground) {
+  ExpectPlanesRoundTrip(Noise(1, 1, 3));
+  ibr::Frame empty(Cam(16, 9));
+  ibr::NormalizeIFrame(&empty);
+  ExpectPlanesRoundTrip(empty);
+}
+
+TEST(PlaneCoder, NormalizedDepthIsInQuanta) {
+  ibr::Frame f = RenderedIFrame(32, 32);
+  for (float d : f.depth) {
+    if (!std::isfinite(d)) continue;
+    double k = d / ibr::kDepthQuantum;
+    ASSERT_EQ(k, std::floor(k));
+  }
+}
+
+class ResidualCoderTest : public ::testing::TestWithParam<codec::ResidualCoder> {};
+
+TEST_P(ResidualCoderTest, RoundTripsEmptySparseAndFull) {
+  ibr::Frame extracted = RenderedIFrame(64, 48);
+  std::mt19937 rng(11);
+  for (double fraction : {0.0, 0.05, 0.5, 1.0}) {
+    std::vector<uint32_t> order;
+    for (uint32_t i = 0; i < extracted.PixelCount(); ++i)
+      if (fraction == 1.0 || (rng() % 1000) < fraction * 1000) order.push_back(i);
+    std::vector<uint8_t> samples(3 * order.size());
+    for (auto& b : samples) b = static_cast<uint8_t>(rng() % 64 + 100);
+    // The encoder sees the final image (residual pixels filled); the decoder the extracted one.
+    ibr::Frame final = extracted;
+    for (size_t k = 0; k < order.size(); ++k)
+      final.color[order[k]] = {samples[3 * k], samples[3 * k + 1], samples[3 * k + 2], 255};
+    auto coded = codec::EncodeResidual(final, order, samples, GetParam());
+    ibr::Frame holes = extracted;
+    for (uint32_t i : order) holes.color[i] = {0, 0, 0, 0};
+    std::vector<uint8_t> back;
+    ASSERT_TRUE(codec::DecodeResidual(coded, GetParam(), holes, order, &back).ok()) << fraction;
+    ASSERT_EQ(back, samples) << fraction;
+    std::vector<uint8_t> cut(coded.begin(), coded.begin() + coded.size() / 2);
+    if (!order.empty()) {
+      EXPECT_FALSE(codec::DecodeResidual(cut, GetParam(), holes, order, &back).ok());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Coders, ResidualCoderTest,
+                         ::testing::Values(codec::ResidualCoder::kRawZlib,
+                                           codec::ResidualCoder::kPredictedZstd));
+
+TEST(Entropy, RefusesTheWrongSize) {
+  std::vector<uint8_t> data(1000, 7);
+  for (Entropy e : {Entropy::kZlib, Entropy::kZstd}) {
+    auto c = codec::Compress(data, e);
+    std::vector<uint8_t> out;
+    EXPECT_TRUE(codec::Decompress(c, e, 1000, &out).ok());
+    EXPECT_FALSE(codec::Decompress(c, e, 999, &out).ok());
+    EXPECT_FALSE(codec::Decompress(c, e, 1001, &out).ok());
+    EXPECT_FALSE(codec::Decompress({}, e, 1000, &out).ok());
+  }
+}
+
+}  // namespace
