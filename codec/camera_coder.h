@@ -6,7 +6,7 @@
 #include "ibr/camera.h"
 
 namespace codec {
-// 184 bytes: eye, target, up (9 doubles), fov, width, height, forward, right, up basis (9),
+// 176 bytes: eye, target, up (9 doubles), fov, width, height, forward, right, up basis (9),
 // tan(fovY/2), tan(fovX/2).
 inline constexpr size_t kCameraBytes = 8 * 9 + 8 + 4 + 4 + 8 * 9 + 8 + 8;
 void WriteCamera(const ibr::Camera& camera, ByteWriter* out);

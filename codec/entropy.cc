@@ -10,10 +10,10 @@ namespace codec {
 using ibr::Status;
 using ibr::StatusCode;
 
-std::vector<uint8_t> Compress(std::span<const uint8_t> data, Entropy method) {
+std::vector<uint8_t> Compress(std::span<const uint8_t> data, Entropy method, int level) {
   if (method == Entropy::kZstd) {
     std::vector<uint8_t> out(ZSTD_compressBound(data.size()));
-    size_t n = ZSTD_compress(out.data(), out.size(), data.data(), data.size(), 19);
+    size_t n = ZSTD_compress(out.data(), out.size(), data.data(), data.size(), level);
     out.resize(ZSTD_isError(n) ? 0 : n);
     return out;
   }

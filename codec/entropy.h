@@ -12,7 +12,9 @@ namespace codec {
 
 enum class Entropy : uint8_t { kZlib = 1, kZstd = 2 };
 
-std::vector<uint8_t> Compress(std::span<const uint8_t> data, Entropy method);
+// `level`: zstd's level (1..22), ignored by zlib (always 9). I-frame planes use 12, residuals
+// 15 (sizes and times against 3..19 measured in docs/format.md).
+std::vector<uint8_t> Compress(std::span<const uint8_t> data, Entropy method, int level = 12);
 // Fails kCorrupt when the stream is damaged or does not inflate to exactly `expectedSize` bytes.
 ibr::Status Decompress(std::span<const uint8_t> data, Entropy method, size_t expectedSize,
                        std::vector<uint8_t>* out);

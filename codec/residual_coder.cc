@@ -46,7 +46,7 @@ std::vector<uint8_t> EncodeResidual(const ibr::Frame& extracted, std::span<const
     planes[2 * n + k] = static_cast<uint8_t>(d[2] - d[1]);
     img[i] = {samples[3 * k], samples[3 * k + 1], samples[3 * k + 2], 255};
   }
-  return Compress(planes, Entropy::kZstd);
+  return Compress(planes, Entropy::kZstd, 15);
 }
 
 Status DecodeResidual(std::span<const uint8_t> data, ResidualCoder coder,

@@ -10,7 +10,7 @@ target_link_libraries(ibr_tests PRIVATE ibr codec GTest::gtest_main)
 gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
-  phantom_test.cc prediction_test.cc codec_test.cc)
+  phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc)
 target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -53,3 +53,8 @@ add_test(NAME decoder_bit_exact_across_builds
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decode_check.sh $<TARGET_FILE:ibrac>
   ${CMAKE_BINARY_DIR}/test_tmp/decode_check $<TARGET_FILE:decode_check>
   $<TARGET_FILE:decode_check_O0> $<TARGET_FILE:decode_check_native>)
+
+add_test(NAME decoder_links_no_heavy_libraries
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
+add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh
+  $<TARGET_FILE:ibrac> $<TARGET_FILE:ibrac-decode> ${CMAKE_BINARY_DIR}/test_tmp/archive_cli)

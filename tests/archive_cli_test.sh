@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# encode, decode (both entry points), info, verify through the real binaries; outputs that must
+# not depend on the thread count; damaged archives give one line and exit 1 after the intact
+# frames. Usage: archive_cli_test.sh IBRAC IBRAC_DECODE DIR
+set -u
+ibrac=$1
+decode=$2
+dir=$3
+rm -rf "$dir" && mkdir -p "$dir"
+fail=0
+check() { if "$@"; then echo "ok   $*" | cut -c1-160; else echo "FAIL $*"; fail=1; fi; }
+
+"$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
+check "$ibrac" --threads 1 encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 -o "$dir/t1.ibrac" --quiet
+check "$ibrac" --threads 2 encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 -o "$dir/t2.ibrac" --quiet
+check cmp -s "$dir/t1.ibrac" "$dir/t2.ibrac"
+check "$decode" "$dir/t1.ibrac" --out "$dir/d1" --threads 1 --quiet
+check "$ibrac" --threads 2 decode "$dir/t1.ibrac" --out "$dir/d2" --quiet
+for f in "$dir"/d1/*.png; do check cmp -s "$f" "$dir/d2/$(basename "$f")"; done
+[ "$(ls "$dir"/d1/*.png | wc -l)" -eq 8 ] || { echo "FAIL decode wrote $(ls "$dir"/d1 | wc -l) frames"; fail=1; }
+"$ibrac" info "$dir/t1.ibrac" >"$dir/info.txt" || { echo "FAIL info"; fail=1; }
+grep -q "8 frames" "$dir/info.txt" || { echo "FAIL info does not list 8 frames"; fail=1; }
+"$ibrac" info "$dir/t1.ibrac" --json >"$dir/info.json" && grep -q '"bitsPerPixel"' "$dir/info.json" ||
+  { echo "FAIL info --json"; fail=1; }
+"$ibrac" verify "$dir/t1.ibrac" "$dir/head.nrrd" >"$dir/verify.txt" || { echo "FAIL verify"; fail=1; }
+tail -1 "$dir/verify.txt" | grep -q "^PSNR against full R_M renders over 8 frames: min" ||
+  { echo "FAIL verify's last line: $(tail -1 "$dir/verify.txt")"; fail=1; }
+# verify refuses another volume.
+"$ibrac" phantom sphere --size 20 --out "$dir/other.nrrd" >/dev/null
+if "$ibrac" verify "$dir/t1.ibrac" "$dir/other.nrrd" >/dev/null 2>"$dir/err"; then
+  echo "FAIL verify accepted the wrong volume"; fail=1
+else
+  echo "ok   verify refuses another volume: $(cat "$dir/err")"
+fi
+# A truncated archive: the intact frames are written, then one line and exit 1.
+size=$(stat -c %s "$dir/t1.ibrac")
+head -c $((size * 2 / 3)) "$dir/t1.ibrac" >"$dir/cut.ibrac"
+"$decode" "$dir/cut.ibrac" --out "$dir/dcut" --quiet >/dev/null 2>"$dir/err"
+rc=$?
+n=$(ls "$dir"/dcut/*.png 2>/dev/null | wc -l)
+if [ "$rc" -ne 1 ] || [ "$(wc -l <"$dir/err")" -ne 1 ] || [ "$n" -lt 1 ]; then
+  echo "FAIL truncated archive: rc=$rc, $n frames, stderr:"; cat "$dir/err"; fail=1
+else
+  echo "ok   truncated archive: $n frames written, then: $(cat "$dir/err")"
+fi
+printf 'not an archive' >"$dir/junk.ibrac"
+"$decode" "$dir/junk.ibrac" --out "$dir/dj" >/dev/null 2>"$dir/err"
+[ $? -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   junk: $(cat "$dir/err")" ||
+  { echo "FAIL junk archive"; fail=1; }
+exit $fail
