@@ -73,7 +73,7 @@ int RunEncode(const EncodeOptions& o) {
     ibr::EncodedFrame enc = encoder.Encode(*cam);
     ibr::Status st = enc.type == ibr::FrameType::kIFrame
                          ? (*writer)->AddIFrame(static_cast<uint32_t>(i), enc.referenceId,
-                                                *enc.iframe, enc.checksum)
+                                                *enc.iframe, enc.checksum, s.iframeStep)
                          : (*writer)->AddPredicted(static_cast<uint32_t>(i), enc.referenceId,
                                                    enc.finalImage, enc.order, enc.residual,
                                                    enc.checksum, coder);

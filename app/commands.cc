@@ -395,6 +395,9 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--iframe-threshold", o->iframeThreshold,
                     "a new I-frame when the residual passes this fraction")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--iframe-step", o->iframeStep,
+                    "I-frame colour quantization step (1: lossless, 2..32: lossy)")
+        ->check(CLI::Range(1, 32));
     cmd->add_option("--hint-margin", o->hintMargin,
                     "start residual rays at the walk's hint minus this (mm); < 0: exact");
   };
@@ -407,6 +410,8 @@ int RunIbrac(int argc, char** argv) {
   simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
   simCmd->add_flag("--quiet", sim.quiet, "summary only");
   simCmd->add_option("--dump", sim.dump, "write the encoded sequence as a raw dump (tests)");
+  simCmd->add_option("--archive", sim.archive,
+                     "also write an .ibrac archive, then decode it from the file and check it");
 
   EncodeOptions encode;
   auto* encodeCmd = cli.add_subcommand("encode", "encode a camera path into an .ibrac archive");
@@ -433,7 +438,7 @@ int RunIbrac(int argc, char** argv) {
       "demo", "the main job: R_M renders an orbit of the sample MR head, then IBRAC encodes and "
               "decodes one (bit-exact check, residual, PSNR, speed-ups)");
   demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
-  demoCmd->add_option("--frames", demo.frames, "frames")->default_val(24);
+  demoCmd->add_option("--frames", demo.frames, "frames")->default_val(120);
 
   try {
     cli.parse(argc, argv);
@@ -465,21 +470,19 @@ int RunIbrac(int argc, char** argv) {
     }
     if (*simCmd) return RunSimulate(sim);
     if (*demoCmd) {
-      // 1. R_M renders a short orbit of the sample head to PNG + EXR, timing every frame.
-      demo.size = "512x512";
-      demo.stats = true;
-      std::string base = demo.out;
-      demo.out = (fs::path(base) / "render").string();
-      fmt::print("== R_M: {}-frame orbit of the sample MR head ==\n", demo.frames);
-      RunRender(demo);
-      // 2. The method: encode a 120-frame orbit in memory, decode it without the volume.
+      // The main job: encode a 120-frame orbit of the sample MR head into an archive (rendering
+      // every frame fully too, for PSNR and speed), decode the archive without the volume,
+      // check every frame bit for bit, and draw the Plate 1 contact sheet.
       SimulateOptions s;
       s.scene.volume = demo.volume;
-      s.scene.frames = 120;
-      s.out = (fs::path(base) / "ibrac").string();
-      s.json = (fs::path(base) / "ibrac" / "frames.json").string();
-      fmt::print("\n== IBRAC: encode and decode a 120-frame orbit (I-frame | extracted | residual "
-                 "in {}/plate1.png) ==\n", s.out);
+      s.scene.frames = demo.frames;
+      s.out = demo.out;
+      s.json = (fs::path(demo.out) / "frames.json").string();
+      s.archive = (fs::path(demo.out) / "head.ibrac").string();
+      std::error_code ec;
+      fs::create_directories(demo.out, ec);
+      fmt::print("ibrac demo: {} frames of {} at 512x512 -> {} (final frames, plate1.png: "
+                 "I-frame | extracted | residual)\n", s.scene.frames, s.scene.volume, s.archive);
       return RunSimulate(s);
     }
   } catch (const CommandError& e) {

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "codec/plane_coder.h"
 #include "volume/volume_io.h"
 
 namespace app {
@@ -26,7 +27,8 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
                       {"concavityThreshold", encoder.prediction.concavityThreshold},
                       {"iframeEvery", encoder.policy.iframeEvery},
                       {"iframeThreshold", encoder.policy.residualThreshold},
-                      {"hintMargin", encoder.hintMargin}};
+                      {"hintMargin", encoder.hintMargin},
+                      {"iframeStep", iframeStep}};
   return j.dump();
 }
 
@@ -85,6 +87,13 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.policy.iframeEvery = o.iframeEvery;
   s.encoder.policy.residualThreshold = o.iframeThreshold;
   s.encoder.hintMargin = o.hintMargin;
+  if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
+    return bad("--iframe-step must be in 1.." + std::to_string(codec::kMaxColorStep));
+  s.iframeStep = o.iframeStep;
+  if (o.iframeStep > 1) {
+    const int step = o.iframeStep;
+    s.encoder.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  }
   return scene;
 }
 

@@ -26,6 +26,7 @@ struct SceneOptions {
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
   double hintMargin = -1;   // < 0: exact residual rendering
+  int iframeStep = 1;       // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
 };
 
 struct Scene {
@@ -35,6 +36,7 @@ struct Scene {
   ibr::CameraPath path;
   ibr::Box3 bounds;  // the scene's bounding volume for R_I (R_M's visible bounds)
   ibr::EncoderSettings encoder;
+  int iframeStep = 1;
   ibr::PredictionSettings Prediction() const;  // what the decoder side uses
   std::string MetaJson(const SceneOptions& o) const;
 };

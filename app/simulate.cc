@@ -11,7 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "app/frame_io.h"
+#include "codec/archive.h"
+#include "codec/archive_decoder.h"
 #include "codec/raw_sequence.h"
+#include "volume/transfer_function.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
@@ -84,7 +87,7 @@ int RunSimulate(const SimulateOptions& o) {
                es.prediction.concavityThreshold, es.policy.iframeEvery,
                100 * es.policy.residualThreshold);
     fmt::print("frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
-               "R_M)     dec_ms\n");
+               "R_M)     dec_ms{}\n", o.archive.empty() ? "" : "     bytes");
   }
   nlohmann::json perFrame = nlohmann::json::array();
   double sumFull = 0, sumEnc = 0, sumDec = 0, sumPredict = 0, sumResidual = 0;
@@ -94,6 +97,24 @@ int RunSimulate(const SimulateOptions& o) {
   uint64_t residualTotal = 0, pixelsP = 0;
   std::vector<ibr::Frame> sheet;  // I-frame | extracted | residual, for a few frames
   std::shared_ptr<const ibr::Frame> currentIFrame;
+  std::unique_ptr<codec::ArchiveWriter> writer;
+  if (!o.archive.empty()) {
+    codec::ArchiveHeader header;
+    header.width = w;
+    header.height = h;
+    header.background = ds.background;
+    header.bounds = bounds;
+    header.concavityThreshold = es.prediction.concavityThreshold;
+    header.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
+    header.volumeFingerprint = scene->volume->Fingerprint();
+    header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+    header.metaJson = scene->MetaJson(o.scene);
+    auto created = codec::ArchiveWriter::Create(o.archive, header);
+    if (!created.ok()) return Fail(created.status().message());
+    writer = std::move(created).value();
+  }
+  uint64_t iframeBytes = 0, predictedBytes = 0;
+  std::vector<uint32_t> checksums;
   codec::RawSequence raw;
   raw.bounds = bounds;
   raw.prediction = ds;
@@ -123,6 +144,21 @@ int RunSimulate(const SimulateOptions& o) {
     }
     double psnr = ibr::Psnr(*final, truth);
     if (!o.dump.empty()) raw.frames.push_back(codec::ToRawFrame(enc));
+    checksums.push_back(enc.checksum);
+    uint64_t chunkBytes = 0;
+    if (writer) {
+      auto w0 = Clock::now();
+      const uint32_t index = static_cast<uint32_t>(i);
+      ibr::Status st = enc.type == ibr::FrameType::kIFrame
+                           ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum,
+                                                scene->iframeStep)
+                           : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order,
+                                                  enc.residual, enc.checksum);
+      if (!st.ok()) return Fail(st.message());
+      chunkBytes = writer->lastChunkBytes();
+      (enc.type == ibr::FrameType::kIFrame ? iframeBytes : predictedBytes) += chunkBytes;
+      enc.totalMs += Ms(w0, Clock::now());  // coding and writing are part of encoding
+    }
     double resid = static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h);
     sumFull += fullMs;
     sumEnc += enc.totalMs;
@@ -144,11 +180,12 @@ int RunSimulate(const SimulateOptions& o) {
     }
     if (!o.quiet)
       fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
-                 "{:5.1f})  {:6.1f}\n",
+                 "{:5.1f})  {:6.1f}{}\n",
                  i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
                  enc.residualPixels, 100 * resid,
                  static_cast<double>(enc.walkSteps) / (static_cast<double>(w) * h), psnr, fullMs,
-                 enc.totalMs, enc.predictMs, enc.residualMs, decMs);
+                 enc.totalMs, enc.predictMs, enc.residualMs, decMs,
+                 writer ? fmt::format("  {:8d}", chunkBytes) : std::string());
     std::fflush(stdout);
     perFrame.push_back({{"frame", i},
                         {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
@@ -212,13 +249,45 @@ int RunSimulate(const SimulateOptions& o) {
              summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
              100 * summary["shareRI"].get<double>(), 100 * summary["shareResidual"].get<double>(),
              summary["decodeSpeedupPredicted"].get<double>());
+  if (!o.dump.empty())
+    if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());
+  if (writer) {
+    if (auto st = writer->Finish(); !st.ok()) return Fail(st.message());
+    const uint64_t total = writer->bytesWritten();
+    writer.reset();
+    // The client's path: the file alone, no volume, no R_M.
+    auto reader = codec::ArchiveReader::Open(o.archive);
+    if (!reader.ok()) return Fail(reader.status().message());
+    if (!(*reader)->complete()) return Fail((*reader)->damage().message());
+    codec::ArchiveDecoder adec(**reader);
+    double archiveDecodeMs = 0;
+    for (size_t k = 0; k < (*reader)->frameCount(); ++k) {
+      auto d0 = Clock::now();
+      auto frame = adec.DecodeFrame(k);
+      archiveDecodeMs += Ms(d0, Clock::now());
+      if (!frame.ok()) return Fail(fmt::format("archive frame {}: {}", k, frame.status().message()));
+      if (ibr::FrameChecksum(*frame) != checksums[k])
+        return Fail(fmt::format("archive frame {} differs from the encoder's final image", k));
+    }
+    const double framePixels = static_cast<double>(w) * h;
+    const double n = static_cast<double>(path.poses.size());
+    fmt::print("archive {}: {} bytes, {:.4f} bits per pixel with I-frames ({:.4f} residual only, "
+               "per predicted frame); decoded from the file alone, every frame bit-exact, in "
+               "{:.1f} ms per frame ({:.2f}x faster than full rendering)\n",
+               o.archive, total, 8.0 * total / (framePixels * n),
+               predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0,
+               archiveDecodeMs / n, archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0);
+    summary["archiveBytes"] = total;
+    summary["bitsPerPixel"] = 8.0 * total / (framePixels * n);
+    summary["residualBitsPerPixel"] = predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0;
+    summary["iframeBytes"] = iframeBytes;
+    summary["archiveDecodeSpeedup"] = archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0;
+  }
   if (!o.json.empty()) {
     std::ofstream f(o.json);
     f << nlohmann::json{{"summary", summary}, {"frames", perFrame}}.dump(1) << "\n";
     if (!f) return Fail("cannot write " + o.json);
   }
-  if (!o.dump.empty())
-    if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());
   (void)sumDec;
   return 0;
 }

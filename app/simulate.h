@@ -13,6 +13,9 @@ struct SimulateOptions {
   std::string out;   // optional: frames and a Plate-1 contact sheet
   std::string json;  // optional: per-frame figures as JSON
   std::string dump;  // optional: the encoded sequence as a raw dump (codec/raw_sequence.h)
+  // optional: write the archive as frames are encoded, then decode it from the file alone (the
+  // client's path) and check every frame against the encoder's final image
+  std::string archive;
   bool quiet = false;  // summary only
 };
 

@@ -109,7 +109,9 @@ Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload
 }
 
 Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
-                                uint32_t checksum, Entropy entropy) {
+                                uint32_t checksum, int colorStep, Entropy entropy) {
+  if (colorStep < 1 || colorStep > kMaxColorStep)
+    return Status(StatusCode::kInvalidArgument, "colour step out of range");
   if (f.width() != width_ || f.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   ByteWriter p;
@@ -117,9 +119,10 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
   p.U32(id);
   WriteCamera(f.camera, &p);
   p.U32(checksum);
-  std::vector<uint8_t> color = EncodeColorPlane(f, entropy);
+  std::vector<uint8_t> color = EncodeColorPlane(f, entropy, colorStep);
   std::vector<uint8_t> depth = EncodeDepthPlane(f, entropy);
   p.U8(static_cast<uint8_t>(entropy));
+  p.U8(static_cast<uint8_t>(colorStep));
   p.U32(static_cast<uint32_t>(color.size()));
   p.Bytes(color);
   p.U8(static_cast<uint8_t>(entropy));
@@ -275,6 +278,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       bool ok = true;
       if (f.type == ChunkFrameType::kIFrame) {
         uint8_t ce = p.U8();
+        f.colorStep = p.U8();
         uint32_t cl = p.U32();
         ok = p.Take(cl, &data);
         if (ok) f.color.assign(data, data + cl);
@@ -283,7 +287,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
         ok = ok && p.Take(dl, &data);
         if (ok) f.depth.assign(data, data + dl);
         auto known = [](uint8_t e) { return e == 1 || e == 2; };
-        if (!known(ce) || !known(de)) {
+        if (!known(ce) || !known(de) || f.colorStep < 1 || f.colorStep > kMaxColorStep) {
           r->damage_ = Corrupt(at, "unknown plane coder");
           break;
         }
@@ -369,7 +373,7 @@ int ArchiveReader::FindIFrame(uint32_t id) const {
 ibr::StatusOr<ibr::Frame> ArchiveReader::DecodeIFrame(size_t k) const {
   const StoredFrame& f = frames_[k];
   ibr::Frame frame(f.camera);
-  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame));
+  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
   IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, f.depthEntropy, &frame));
   if (ibr::FrameChecksum(frame) != f.checksum)
     return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");

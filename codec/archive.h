@@ -48,6 +48,7 @@ struct StoredFrame {
   uint32_t checksum = 0;  // FrameChecksum of the final image
   // I-frame planes
   Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd;
+  uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
   std::vector<uint8_t> color, depth;
   // residual
   ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
@@ -64,8 +65,9 @@ class ArchiveWriter {
                                                               const ArchiveHeader& header);
   ~ArchiveWriter();
   // `iframe` must be normalized (ibr::NormalizeIFrame).
+  // `colorStep` > 1: the lossy colour plane; `iframe` must then already be QuantizeColor'ed.
   ibr::Status AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
-                        uint32_t checksum, Entropy entropy = Entropy::kZstd);
+                        uint32_t checksum, int colorStep = 1, Entropy entropy = Entropy::kZstd);
   // `final` is the final image (residual pixels filled), `order` the possible hits in scanline
   // order, `samples` their RGB.
   ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,

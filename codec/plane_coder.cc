@@ -32,13 +32,33 @@ inline T Predict(const T* plane, int w, int x, int y) {
 
 }  // namespace
 
-std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& f, Entropy method) {
+namespace {
+inline uint8_t ToLevel(uint8_t c, int step) {
+  return static_cast<uint8_t>((c + step / 2) / step);
+}
+inline uint8_t FromLevel(uint8_t v, int step) {
+  return static_cast<uint8_t>(std::min(255, v * step));
+}
+}  // namespace
+
+void QuantizeColor(ibr::Frame* f, int step) {
+  if (step <= 1) return;
+  for (auto& c : f->color) {
+    c.r = FromLevel(ToLevel(c.r, step), step);
+    c.g = FromLevel(ToLevel(c.g, step), step);
+    c.b = FromLevel(ToLevel(c.b, step), step);
+  }
+}
+
+std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& f, Entropy method, int step) {
+  step = std::clamp(step, 1, kMaxColorStep);
   const int w = f.width(), h = f.height();
   const size_t n = f.PixelCount();
   std::vector<uint8_t> planes[3];
   for (auto& p : planes) p.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const ibr::Rgba8 c = f.color[i];
+    ibr::Rgba8 c = f.color[i];
+    if (step > 1) c = {ToLevel(c.r, step), ToLevel(c.g, step), ToLevel(c.b, step), c.a};
     planes[0][i] = c.g;
     planes[1][i] = static_cast<uint8_t>(c.r - c.g);
     planes[2][i] = static_cast<uint8_t>(c.b - c.g);
@@ -54,7 +74,8 @@ std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& f, Entropy method) {
   return Compress(residual, method);
 }
 
-Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f) {
+Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f, int step) {
+  if (step < 1 || step > kMaxColorStep) return Status(StatusCode::kCorrupt, "bad colour step");
   const int w = f->width(), h = f->height();
   const size_t n = f->PixelCount();
   std::vector<uint8_t> residual;
@@ -71,9 +92,15 @@ Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Fram
   }
   for (size_t i = 0; i < n; ++i) {
     uint8_t g = planes[0][i];
-    f->color[i].r = static_cast<uint8_t>(planes[1][i] + g);
+    uint8_t r = static_cast<uint8_t>(planes[1][i] + g), b = static_cast<uint8_t>(planes[2][i] + g);
+    if (step > 1) {
+      r = FromLevel(r, step);
+      g = FromLevel(g, step);
+      b = FromLevel(b, step);
+    }
+    f->color[i].r = r;
     f->color[i].g = g;
-    f->color[i].b = static_cast<uint8_t>(planes[2][i] + g);
+    f->color[i].b = b;
   }
   return Status::Ok();
 }

@@ -15,9 +15,15 @@ namespace codec {
 using ibr::kDepthQuantum;
 
 // Colour: reversible colour transform (G, R-G, B-G), MED (LOCO-I) prediction per channel,
-// channel-planar residual bytes, entropy coded.
-std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& frame, Entropy method);
-ibr::Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* frame);
+// channel-planar residual bytes, entropy coded. `step` > 1 makes it lossy: the values coded are
+// round(c / step) and decode to min(255, v * step) (error at most step / 2). The encoder then
+// predicts from QuantizeColor(step) of its I-frame, which codes and decodes to itself exactly.
+std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& frame, Entropy method, int step = 1);
+ibr::Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* frame,
+                             int step = 1);
+inline constexpr int kMaxColorStep = 32;
+// What a lossy colour plane decodes to, in place (step 1: unchanged).
+void QuantizeColor(ibr::Frame* frame, int step);
 
 // Depth: background flag plane plus integer depth in quanta, MED prediction on the integers,
 // zigzag, four byte planes, entropy coded. The frame must be normalized.

@@ -27,6 +27,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   renderer_.RenderFrame(frame.get());
   // The I-frame predicts as a decoder rebuilds it from a lossless archive.
   NormalizeIFrame(frame.get());
+  if (settings_.transformIFrame) settings_.transformIFrame(frame.get());
   EncodedFrame out(camera, *frame);
   out.type = FrameType::kIFrame;
   out.referenceId = nextId_++;

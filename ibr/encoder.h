@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct EncoderSettings {
   // Start R_M's search for a possible-hit pixel at the walk's hint minus this margin (mm);
   // negative: exact path, search from the near end (bit-identical to a full render).
   double hintMargin = -1.0;
+  // Applied to every I-frame after ibr::NormalizeIFrame, before it predicts: a lossy I-frame
+  // coder's round trip (codec::QuantizeColor), so encoder and decoder predict from the same
+  // decoded I-frame. Empty: lossless.
+  std::function<void(Frame*)> transformIFrame;
 };
 
 // What the encoder produced for one frame. For an I-frame, `iframe` holds the full R_M render

@@ -139,3 +139,28 @@ TEST(Entropy, RefusesTheWrongSize) {
 }
 
 }  // namespace
+
+namespace {
+TEST(PlaneCoder, LossyColourDecodesToTheQuantizedFrameAndIsIdempotent) {
+  for (int step : {2, 4, 7, 16}) {
+    ibr::Frame f = RenderedIFrame(64, 48);
+    ibr::Frame q = f;
+    codec::QuantizeColor(&q, step);
+    for (size_t i = 0; i < f.PixelCount(); ++i) {
+      ASSERT_LE(std::abs(f.color[i].r - q.color[i].r), step / 2 + (f.color[i].r > 255 - step ? step : 0));
+    }
+    for (const ibr::Frame* src : {&f, &q}) {  // coding the original or its quantization: same
+      auto coded = codec::EncodeColorPlane(*src, Entropy::kZstd, step);
+      ibr::Frame back(f.camera);
+      ASSERT_TRUE(codec::DecodeColorPlane(coded, Entropy::kZstd, &back, step).ok());
+      for (size_t i = 0; i < f.PixelCount(); ++i) {
+        ASSERT_EQ(back.color[i].r, q.color[i].r);
+        ASSERT_EQ(back.color[i].g, q.color[i].g);
+        ASSERT_EQ(back.color[i].b, q.color[i].b);
+      }
+    }
+    EXPECT_LT(codec::EncodeColorPlane(f, Entropy::kZstd, step).size(),
+              codec::EncodeColorPlane(f, Entropy::kZstd, 1).size());
+  }
+}
+}  // namespace
