@@ -243,11 +243,15 @@ int RunSimulate(const SimulateOptions& o) {
              "frames: mean {:.2f} dB, min {:.2f} dB\n",
              100.0 * summary["meanResidualFraction"].get<double>(), summary["psnrMean"].get<double>(),
              summary["psnrMin"].get<double>());
+  const double shareRI = summary["shareRI"].get<double>(),
+               shareResidual = summary["shareResidual"].get<double>();
   fmt::print("speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
-             "predicted frames: R_I {:.0f}%, residual R_M {:.0f}% of encode time), decode {:.2f}x "
-             "on predicted frames\n",
+             "predicted frames: R_I {:.0f}%, residual R_M {:.0f}%{} of encode time), decode "
+             "{:.2f}x on predicted frames (in memory)\n",
              summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
-             100 * summary["shareRI"].get<double>(), 100 * summary["shareResidual"].get<double>(),
+             100 * shareRI, 100 * shareResidual,
+             o.archive.empty() ? std::string()
+                               : fmt::format(", coding {:.0f}%", 100 * (1 - shareRI - shareResidual)),
              summary["decodeSpeedupPredicted"].get<double>());
   if (!o.dump.empty())
     if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());

@@ -9,3 +9,6 @@ vtk_module_autoinit(TARGETS rm_vs_vtk MODULES VTK::RenderingCore VTK::RenderingV
 find_package(benchmark REQUIRED)
 add_executable(ray_caster_bench ray_caster_bench.cc)
 target_link_libraries(ray_caster_bench PRIVATE volume benchmark::benchmark TBB::tbb)
+
+add_executable(codec_compare codec_compare.cc)
+target_link_libraries(codec_compare PRIVATE volume codec CLI11::CLI11 fmt::fmt OpenImageIO::OpenImageIO)
