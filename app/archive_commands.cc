@@ -71,12 +71,12 @@ int RunEncode(const EncodeOptions& o) {
     if (cam->width() != w || cam->height() != h) return Fail("every frame must have one size");
     auto t0 = Clock::now();
     ibr::EncodedFrame enc = encoder.Encode(*cam);
-    ibr::Status st = enc.type == ibr::FrameType::kIFrame
-                         ? (*writer)->AddIFrame(static_cast<uint32_t>(i), enc.referenceId,
-                                                *enc.iframe, enc.checksum, s.iframeStep)
-                         : (*writer)->AddPredicted(static_cast<uint32_t>(i), enc.referenceId,
-                                                   enc.finalImage, enc.order, enc.residual,
-                                                   enc.checksum, coder);
+    ibr::Status st =
+        enc.type == ibr::FrameType::kIFrame
+            ? (*writer)->AddIFrame(static_cast<uint32_t>(i), enc.referenceId, *enc.iframe,
+                                   enc.checksum, s.iframeStep)
+            : (*writer)->AddPredicted(static_cast<uint32_t>(i), enc.referenceId, enc.finalImage,
+                                      enc.order, enc.residual, enc.checksum, coder);
     double ms = Ms(t0, Clock::now());
     encodeMs += ms;
     if (!st.ok()) return Fail(st.message());
@@ -102,11 +102,11 @@ int RunEncode(const EncodeOptions& o) {
   if (auto st = (*writer)->Finish(); !st.ok()) return Fail(st.message());
   const double pixels = static_cast<double>(w) * h * n;
   const uint64_t total = (*writer)->bytesWritten();
-  fmt::print("wrote {}: {} frames ({} predicted), {} bytes, {:.4f} bits per pixel with I-frames, "
-             "{:.4f} on predicted frames alone; encoded in {:.0f} ms\n",
-             o.out, n, predicted, total, 8.0 * total / pixels,
-             predicted ? 8.0 * residualBytes / (static_cast<double>(w) * h * predicted) : 0.0,
-             encodeMs);
+  fmt::print(
+      "wrote {}: {} frames ({} predicted), {} bytes, {:.4f} bits per pixel with I-frames, "
+      "{:.4f} on predicted frames alone; encoded in {:.0f} ms\n",
+      o.out, n, predicted, total, 8.0 * total / pixels,
+      predicted ? 8.0 * residualBytes / (static_cast<double>(w) * h * predicted) : 0.0, encodeMs);
   return 0;
 }
 
@@ -128,23 +128,24 @@ int RunArchiveInfo(const std::string& archive, bool json) {
                       {"checksum", fmt::format("{:08x}", f.checksum)}});
   }
   if (json) {
-    nlohmann::json j = {{"file", archive},
-                        {"width", h.width},
-                        {"height", h.height},
-                        {"bytes", r.fileBytes()},
-                        {"complete", r.complete()},
-                        {"damage", r.complete() ? "" : r.damage().message()},
-                        {"volumeFingerprint", fmt::format("{:016x}", h.volumeFingerprint)},
-                        {"transferFunctionFingerprint",
-                         fmt::format("{:016x}", h.transferFunctionFingerprint)},
-                        {"frames", frames}};
+    nlohmann::json j = {
+        {"file", archive},
+        {"width", h.width},
+        {"height", h.height},
+        {"bytes", r.fileBytes()},
+        {"complete", r.complete()},
+        {"damage", r.complete() ? "" : r.damage().message()},
+        {"volumeFingerprint", fmt::format("{:016x}", h.volumeFingerprint)},
+        {"transferFunctionFingerprint", fmt::format("{:016x}", h.transferFunctionFingerprint)},
+        {"frames", frames}};
     std::cout << j.dump(1) << "\n";
   } else {
-    fmt::print("{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), volume {:016x}, "
-               "transfer function {:016x}\n",
-               archive, h.width, h.height, r.frameCount(), r.fileBytes(),
-               r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0,
-               h.volumeFingerprint, h.transferFunctionFingerprint);
+    fmt::print(
+        "{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), volume {:016x}, "
+        "transfer function {:016x}\n",
+        archive, h.width, h.height, r.frameCount(), r.fileBytes(),
+        r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.volumeFingerprint,
+        h.transferFunctionFingerprint);
     fmt::print("frame type ref  residual_px     bytes   bits/px  checksum\n");
     for (const auto& f : frames)
       fmt::print("{:5d}  {}  {:3d}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
@@ -180,11 +181,13 @@ int RunVerify(const std::string& archive, const std::string& volume) {
       ++finite;
     }
   }
-  if (!r.complete()) std::fprintf(stderr, "ibrac: %s: %s\n", archive.c_str(), r.damage().message().c_str());
-  fmt::print("PSNR against full R_M renders over {} frames: min {:.2f} dB, mean {:.2f} dB (over the "
-             "{} frames that differ at all)\n",
-             r.frameCount(), minimum, finite ? sum / finite : std::numeric_limits<double>::infinity(),
-             finite);
+  if (!r.complete())
+    std::fprintf(stderr, "ibrac: %s: %s\n", archive.c_str(), r.damage().message().c_str());
+  fmt::print(
+      "PSNR against full R_M renders over {} frames: min {:.2f} dB, mean {:.2f} dB (over the "
+      "{} frames that differ at all)\n",
+      r.frameCount(), minimum, finite ? sum / finite : std::numeric_limits<double>::infinity(),
+      finite);
   return r.complete() ? 0 : 1;
 }
 

@@ -10,17 +10,17 @@
 #include <memory>
 #include <optional>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
-#include "app/frame_io.h"
 #include "app/archive_commands.h"
 #include "app/decode_command.h"
+#include "app/frame_io.h"
 #include "app/simulate.h"
-#include "ibr/checksum.h"
 #include "ibr/camera_path.h"
+#include "ibr/checksum.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
@@ -111,8 +111,8 @@ void RunInfo(const InfoOptions& o) {
   for (int r = 0; r < 3; ++r)
     fmt::print("{}  [{:9.6f} {:9.6f} {:9.6f}]\n", r == 0 ? "direction " : "          ",
                g.direction.m[r][0], g.direction.m[r][1], g.direction.m[r][2]);
-  fmt::print("bounds      ({:.6g}, {:.6g}, {:.6g}) .. ({:.6g}, {:.6g}, {:.6g}) mm\n", b.lo.x, b.lo.y,
-             b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  fmt::print("bounds      ({:.6g}, {:.6g}, {:.6g}) .. ({:.6g}, {:.6g}, {:.6g}) mm\n", b.lo.x,
+             b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   fmt::print("scalars     {}, range [{:.6g}, {:.6g}]\n", vol::ScalarTypeName(v.type()),
              v.minValue(), v.maxValue());
   fmt::print("size        {:.1f} MiB\n", v.ByteSize() / 1048576.0);
@@ -161,10 +161,11 @@ void RunRender(const RenderOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) throw CommandError{"cannot create " + o.out + ": " + ec.message()};
-  fmt::print("volume {} ({}x{}x{} {}), loaded in {:.0f} ms; R_M set-up {:.0f} ms; "
-             "sample distance {:.4g} mm; {} frames\n",
-             o.volume, v.dims()[0], v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), loadMs,
-             setupMs, caster->sampleDistance(), path.poses.size());
+  fmt::print(
+      "volume {} ({}x{}x{} {}), loaded in {:.0f} ms; R_M set-up {:.0f} ms; "
+      "sample distance {:.4g} mm; {} frames\n",
+      o.volume, v.dims()[0], v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), loadMs,
+      setupMs, caster->sampleDistance(), path.poses.size());
   double totalMs = 0;
   for (size_t i = 0; i < path.poses.size(); ++i) {
     ibr::Frame frame(Unwrap(ibr::Camera::FromPose(path.poses[i])));
@@ -190,10 +191,11 @@ void RunRender(const RenderOptions& o) {
   fmt::print("mean {:.1f} ms per frame over {} frames; wrote {}\n", totalMs / path.poses.size(),
              path.poses.size(), o.out);
   if (o.stats)
-    fmt::print("peak memory {:.0f} MiB; volume {:.0f} MiB; acceleration structures {:.2f} MiB "
-               "({:.2f}% of the volume)\n",
-               PeakRssMiB(), v.ByteSize() / 1048576.0, caster->AccelerationBytes() / 1048576.0,
-               100.0 * caster->AccelerationBytes() / v.ByteSize());
+    fmt::print(
+        "peak memory {:.0f} MiB; volume {:.0f} MiB; acceleration structures {:.2f} MiB "
+        "({:.2f}% of the volume)\n",
+        PeakRssMiB(), v.ByteSize() / 1048576.0, caster->AccelerationBytes() / 1048576.0,
+        100.0 * caster->AccelerationBytes() / v.ByteSize());
 }
 
 // ---- path ---------------------------------------------------------------------------------
@@ -317,14 +319,17 @@ int RunIbrac(int argc, char** argv) {
 
   InfoOptions info;
   auto* infoCmd = cli.add_subcommand(
-      "info", "describe a volume (dimensions, spacing, bounds, range) or an .ibrac archive "
-              "(per frame: type, reference, residual pixels, bytes, bits per pixel, checksum)");
-  infoCmd->add_option("volume", info.volume, "volume file, DICOM folder or .ibrac archive")->required();
+      "info",
+      "describe a volume (dimensions, spacing, bounds, range) or an .ibrac archive "
+      "(per frame: type, reference, residual pixels, bytes, bits per pixel, checksum)");
+  infoCmd->add_option("volume", info.volume, "volume file, DICOM folder or .ibrac archive")
+      ->required();
   infoCmd->add_option("--series", info.series, "DICOM series UID when the folder holds several");
   infoCmd->add_flag("--json", info.json, "print JSON");
 
   RenderOptions render;
-  auto* renderCmd = cli.add_subcommand("render", "render a camera path with R_M to PNG + EXR depth");
+  auto* renderCmd =
+      cli.add_subcommand("render", "render a camera path with R_M to PNG + EXR depth");
   renderCmd->add_option("volume", render.volume, "volume file or DICOM folder")->required();
   renderCmd->add_option("--series", render.series, "DICOM series UID");
   renderCmd->add_option("--path", render.path, "camera path JSON (default: an orbit)");
@@ -332,7 +337,8 @@ int RunIbrac(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   renderCmd->add_option("--size", render.size, "image size WxH (overrides the path's)");
   renderCmd->add_option("--tf", render.tf, "transfer function: preset or JSON file");
-  renderCmd->add_option("--step", render.step, "sample distance in mm (0: half the smallest spacing)")
+  renderCmd
+      ->add_option("--step", render.step, "sample distance in mm (0: half the smallest spacing)")
       ->check(CLI::Range(0.0, 1e6));
   renderCmd->add_option("--light", render.light, "light fixed to the scene or the camera");
   renderCmd->add_flag("!--no-depth", render.depth, "skip the EXR depth files");
@@ -383,7 +389,8 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--path", o->path, "camera path JSON (default: a generated orbit or zoom)");
     cmd->add_option("--generator", o->generator, "orbit or zoom, without --path")
         ->check(CLI::IsMember({"orbit", "zoom"}));
-    cmd->add_option("--frames", o->frames, "frames of the generated path")->check(CLI::Range(1, 100000));
+    cmd->add_option("--frames", o->frames, "frames of the generated path")
+        ->check(CLI::Range(1, 100000));
     cmd->add_option("--size", o->size, "image size WxH");
     cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
     cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
@@ -403,8 +410,9 @@ int RunIbrac(int argc, char** argv) {
   };
   SimulateOptions sim;
   auto* simCmd = cli.add_subcommand(
-      "simulate", "encode a path in memory, decode it without the volume, check bit-exactness, "
-                  "measure residual, PSNR and speed against full R_M renders");
+      "simulate",
+      "encode a path in memory, decode it without the volume, check bit-exactness, "
+      "measure residual, PSNR and speed against full R_M renders");
   addScene(simCmd, &sim.scene);
   simCmd->add_option("--out", sim.out, "write final frames and plate1.png here");
   simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
@@ -435,8 +443,9 @@ int RunIbrac(int argc, char** argv) {
 
   RenderOptions demo;
   auto* demoCmd = cli.add_subcommand(
-      "demo", "the main job: R_M renders an orbit of the sample MR head, then IBRAC encodes and "
-              "decodes one (bit-exact check, residual, PSNR, speed-ups)");
+      "demo",
+      "the main job: R_M renders an orbit of the sample MR head, then IBRAC encodes and "
+      "decodes one (bit-exact check, residual, PSNR, speed-ups)");
   demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
   demoCmd->add_option("--frames", demo.frames, "frames")->default_val(120);
 
@@ -481,8 +490,10 @@ int RunIbrac(int argc, char** argv) {
       s.archive = (fs::path(demo.out) / "head.ibrac").string();
       std::error_code ec;
       fs::create_directories(demo.out, ec);
-      fmt::print("ibrac demo: {} frames of {} at 512x512 -> {} (final frames, plate1.png: "
-                 "I-frame | extracted | residual)\n", s.scene.frames, s.scene.volume, s.archive);
+      fmt::print(
+          "ibrac demo: {} frames of {} at 512x512 -> {} (final frames, plate1.png: "
+          "I-frame | extracted | residual)\n",
+          s.scene.frames, s.scene.volume, s.archive);
       return RunSimulate(s);
     }
   } catch (const CommandError& e) {

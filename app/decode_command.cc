@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <optional>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
 
 #include "app/png_writer.h"
 #include "codec/archive.h"
@@ -26,7 +26,8 @@ int RunDecode(const DecodeOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) {
-    std::fprintf(stderr, "ibrac-decode: cannot create %s: %s\n", o.out.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "ibrac-decode: cannot create %s: %s\n", o.out.c_str(),
+                 ec.message().c_str());
     return 1;
   }
   codec::ArchiveDecoder decoder(**reader);
@@ -35,7 +36,8 @@ int RunDecode(const DecodeOptions& o) {
     const codec::StoredFrame& s = (*reader)->frame(k);
     auto t0 = std::chrono::steady_clock::now();
     auto frame = decoder.DecodeFrame(k);
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!frame.ok()) {
       std::fprintf(stderr, "ibrac-decode: %s: frame %u: %s\n", o.archive.c_str(), s.frameIndex,
                    frame.status().message().c_str());
@@ -48,9 +50,10 @@ int RunDecode(const DecodeOptions& o) {
       return 1;
     }
     if (!o.quiet)
-      fmt::print("frame {:4d}  {}  ref {:3d}  {:7d} residual px  {:8d} bytes  {:6.1f} ms  crc {:08x} ok\n",
-                 s.frameIndex, s.type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', s.id,
-                 s.residualPixels, s.chunkBytes, ms, s.checksum);
+      fmt::print(
+          "frame {:4d}  {}  ref {:3d}  {:7d} residual px  {:8d} bytes  {:6.1f} ms  crc {:08x} ok\n",
+          s.frameIndex, s.type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', s.id,
+          s.residualPixels, s.chunkBytes, ms, s.checksum);
   }
   fmt::print("decoded {} frames in {:.0f} ms, every checksum matches; wrote {}\n",
              (*reader)->frameCount(), totalMs, o.out);

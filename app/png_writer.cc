@@ -19,8 +19,7 @@ ibr::Status WritePng(const ibr::Frame& frame, const std::string& path) {
     rgb[3 * i + 2] = frame.color[i].b;
   }
   if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
-    return ibr::Status(ibr::StatusCode::kIoError,
-                       "cannot write " + path + ": " + image.message);
+    return ibr::Status(ibr::StatusCode::kIoError, "cannot write " + path + ": " + image.message);
   return ibr::Status::Ok();
 }
 

@@ -107,7 +107,8 @@ ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::
     if (!tf.ok()) return tf.status();
     vol::RenderSettings rs;
     rs.sampleDistance = j.value("sampleDistance", 0.0);
-    rs.light = j.value("light", "scene") == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+    rs.light =
+        j.value("light", "scene") == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
     auto scene = Build(volume, "", *tf, rs);
     if (!scene.ok()) return scene.status();
     if (j.value("volumeFingerprint", uint64_t{0}) != scene->volume->Fingerprint())

@@ -20,13 +20,13 @@ struct SceneOptions {
   int frames = 60;
   std::string size = "512x512";
   std::string tf = "mr-skin";
-  double step = 0;          // R_M sample distance, mm (0: half the smallest spacing)
+  double step = 0;  // R_M sample distance, mm (0: half the smallest spacing)
   std::string light = "scene";
-  double threshold = 0;     // concavity threshold, mm (0: one voxel, the smallest spacing)
+  double threshold = 0;  // concavity threshold, mm (0: one voxel, the smallest spacing)
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
-  double hintMargin = -1;   // < 0: exact residual rendering
-  int iframeStep = 1;       // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
+  double hintMargin = -1;  // < 0: exact residual rendering
+  int iframeStep = 1;      // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
 };
 
 struct Scene {

@@ -14,13 +14,13 @@
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/raw_sequence.h"
-#include "volume/transfer_function.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
 #include "ibr/image_metrics.h"
 #include "volume/ray_caster.h"
+#include "volume/transfer_function.h"
 
 namespace app {
 namespace {
@@ -81,13 +81,15 @@ int RunSimulate(const SimulateOptions& o) {
     if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
   }
   if (!o.quiet) {
-    fmt::print("{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
-               "every {} or above {:.0f}% residual\n",
-               path.poses.size(), w, h, o.scene.volume, o.scene.tf, o.scene.light,
-               es.prediction.concavityThreshold, es.policy.iframeEvery,
-               100 * es.policy.residualThreshold);
-    fmt::print("frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
-               "R_M)     dec_ms{}\n", o.archive.empty() ? "" : "     bytes");
+    fmt::print(
+        "{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
+        "every {} or above {:.0f}% residual\n",
+        path.poses.size(), w, h, o.scene.volume, o.scene.tf, o.scene.light,
+        es.prediction.concavityThreshold, es.policy.iframeEvery, 100 * es.policy.residualThreshold);
+    fmt::print(
+        "frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
+        "R_M)     dec_ms{}\n",
+        o.archive.empty() ? "" : "     bytes");
   }
   nlohmann::json perFrame = nlohmann::json::array();
   double sumFull = 0, sumEnc = 0, sumDec = 0, sumPredict = 0, sumResidual = 0;
@@ -151,7 +153,7 @@ int RunSimulate(const SimulateOptions& o) {
       const uint32_t index = static_cast<uint32_t>(i);
       ibr::Status st = enc.type == ibr::FrameType::kIFrame
                            ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                                scene->iframeStep)
+                                               scene->iframeStep)
                            : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order,
                                                   enc.residual, enc.checksum);
       if (!st.ok()) return Fail(st.message());
@@ -179,26 +181,27 @@ int RunSimulate(const SimulateOptions& o) {
       psnrMin = std::min(psnrMin, psnr);
     }
     if (!o.quiet)
-      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
-                 "{:5.1f})  {:6.1f}{}\n",
-                 i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
-                 enc.residualPixels, 100 * resid,
-                 static_cast<double>(enc.walkSteps) / (static_cast<double>(w) * h), psnr, fullMs,
-                 enc.totalMs, enc.predictMs, enc.residualMs, decMs,
-                 writer ? fmt::format("  {:8d}", chunkBytes) : std::string());
+      fmt::print(
+          "{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
+          "{:5.1f})  {:6.1f}{}\n",
+          i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId, enc.residualPixels,
+          100 * resid, static_cast<double>(enc.walkSteps) / (static_cast<double>(w) * h), psnr,
+          fullMs, enc.totalMs, enc.predictMs, enc.residualMs, decMs,
+          writer ? fmt::format("  {:8d}", chunkBytes) : std::string());
     std::fflush(stdout);
-    perFrame.push_back({{"frame", i},
-                        {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
-                        {"reference", enc.referenceId},
-                        {"residualPixels", enc.residualPixels},
-                        {"residualFraction", resid},
-                        {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
-                        {"fullMs", fullMs},
-                        {"encodeMs", enc.totalMs},
-                        {"predictMs", enc.predictMs},
-                        {"residualMs", enc.residualMs},
-                        {"decodeMs", decMs},
-                        {"checksum", enc.checksum}});
+    perFrame.push_back(
+        {{"frame", i},
+         {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
+         {"reference", enc.referenceId},
+         {"residualPixels", enc.residualPixels},
+         {"residualFraction", resid},
+         {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
+         {"fullMs", fullMs},
+         {"encodeMs", enc.totalMs},
+         {"predictMs", enc.predictMs},
+         {"residualMs", enc.residualMs},
+         {"decodeMs", decMs},
+         {"checksum", enc.checksum}});
     if (!o.out.empty()) {
       std::string base = (fs::path(o.out) / fmt::format("frame_{:04d}", i)).string();
       if (auto s = WriteColorPng(*final, base + "_final.png"); !s.ok()) return Fail(s.message());
@@ -239,20 +242,22 @@ int RunSimulate(const SimulateOptions& o) {
       {"shareRI", sumEncP > 0 ? sumPredict / sumEncP : 0.0},
       {"shareResidual", sumEncP > 0 ? sumResidual / sumEncP : 0.0}};
   fmt::print("all {} frames decoded bit-exactly ({} predicted)\n", path.poses.size(), predicted);
-  fmt::print("residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
-             "frames: mean {:.2f} dB, min {:.2f} dB\n",
-             100.0 * summary["meanResidualFraction"].get<double>(), summary["psnrMean"].get<double>(),
-             summary["psnrMin"].get<double>());
+  fmt::print(
+      "residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
+      "frames: mean {:.2f} dB, min {:.2f} dB\n",
+      100.0 * summary["meanResidualFraction"].get<double>(), summary["psnrMean"].get<double>(),
+      summary["psnrMin"].get<double>());
   const double shareRI = summary["shareRI"].get<double>(),
                shareResidual = summary["shareResidual"].get<double>();
-  fmt::print("speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
-             "predicted frames: R_I {:.0f}%, residual R_M {:.0f}%{} of encode time), decode "
-             "{:.2f}x on predicted frames (in memory)\n",
-             summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
-             100 * shareRI, 100 * shareResidual,
-             o.archive.empty() ? std::string()
-                               : fmt::format(", coding {:.0f}%", 100 * (1 - shareRI - shareResidual)),
-             summary["decodeSpeedupPredicted"].get<double>());
+  fmt::print(
+      "speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
+      "predicted frames: R_I {:.0f}%, residual R_M {:.0f}%{} of encode time), decode "
+      "{:.2f}x on predicted frames (in memory)\n",
+      summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
+      100 * shareRI, 100 * shareResidual,
+      o.archive.empty() ? std::string()
+                        : fmt::format(", coding {:.0f}%", 100 * (1 - shareRI - shareResidual)),
+      summary["decodeSpeedupPredicted"].get<double>());
   if (!o.dump.empty())
     if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());
   if (writer) {
@@ -269,21 +274,24 @@ int RunSimulate(const SimulateOptions& o) {
       auto d0 = Clock::now();
       auto frame = adec.DecodeFrame(k);
       archiveDecodeMs += Ms(d0, Clock::now());
-      if (!frame.ok()) return Fail(fmt::format("archive frame {}: {}", k, frame.status().message()));
+      if (!frame.ok())
+        return Fail(fmt::format("archive frame {}: {}", k, frame.status().message()));
       if (ibr::FrameChecksum(*frame) != checksums[k])
         return Fail(fmt::format("archive frame {} differs from the encoder's final image", k));
     }
     const double framePixels = static_cast<double>(w) * h;
     const double n = static_cast<double>(path.poses.size());
-    fmt::print("archive {}: {} bytes, {:.4f} bits per pixel with I-frames ({:.4f} residual only, "
-               "per predicted frame); decoded from the file alone, every frame bit-exact, in "
-               "{:.1f} ms per frame ({:.2f}x faster than full rendering)\n",
-               o.archive, total, 8.0 * total / (framePixels * n),
-               predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0,
-               archiveDecodeMs / n, archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0);
+    fmt::print(
+        "archive {}: {} bytes, {:.4f} bits per pixel with I-frames ({:.4f} residual only, "
+        "per predicted frame); decoded from the file alone, every frame bit-exact, in "
+        "{:.1f} ms per frame ({:.2f}x faster than full rendering)\n",
+        o.archive, total, 8.0 * total / (framePixels * n),
+        predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0, archiveDecodeMs / n,
+        archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0);
     summary["archiveBytes"] = total;
     summary["bitsPerPixel"] = 8.0 * total / (framePixels * n);
-    summary["residualBitsPerPixel"] = predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0;
+    summary["residualBitsPerPixel"] =
+        predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0;
     summary["iframeBytes"] = iframeBytes;
     summary["archiveDecodeSpeedup"] = archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0;
   }

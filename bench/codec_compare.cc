@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include "codec/plane_coder.h"
 #include "codec/residual_coder.h"
@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
   std::string volumePath = "/usr/share/mricron/templates/ch2.nii.gz";
   int frames = 36, size = 512;
   cli.add_option("--volume", volumePath, "volume");
-  cli.add_option("--frames", frames, "orbit frames (3 degrees each at 120)")->check(CLI::Range(2, 1000));
+  cli.add_option("--frames", frames, "orbit frames (3 degrees each at 120)")
+      ->check(CLI::Range(2, 1000));
   cli.add_option("--size", size, "image side")->check(CLI::Range(16, 4096));
   CLI11_PARSE(cli, argc, argv);
   auto v = vol::LoadVolume(volumePath);
@@ -64,9 +65,10 @@ int main(int argc, char** argv) {
   std::string tmp = (std::filesystem::temp_directory_path() / "ibrac_codec_compare.png").string();
 
   fmt::print("{} frames of {} at {}x{}\n\n", frames, volumePath, size, size);
-  fmt::print("step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / zlib) | "
-             "residual bpp per P-frame (raw+zlib / predicted+zstd) | total bpp | PSNR I-frames | "
-             "PSNR P-frames mean | PSNR min (all) dB\n");
+  fmt::print(
+      "step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / zlib) | "
+      "residual bpp per P-frame (raw+zlib / predicted+zstd) | total bpp | PSNR I-frames | "
+      "PSNR P-frames mean | PSNR min (all) dB\n");
   for (int step : {1, 2, 4, 8}) {
     ibr::EncoderSettings es;
     es.prediction.concavityThreshold = std::min({sp.x, sp.y, sp.z});
@@ -91,22 +93,24 @@ int main(int argc, char** argv) {
         depthZlib += codec::EncodeDepthPlane(*f.iframe, codec::Entropy::kZlib).size();
       } else {
         ++predicted;
-        resRaw += codec::EncodeResidual(f.finalImage, f.order, f.residual,
-                                        codec::ResidualCoder::kRawZlib).size();
+        resRaw +=
+            codec::EncodeResidual(f.finalImage, f.order, f.residual, codec::ResidualCoder::kRawZlib)
+                .size();
         resPred += codec::EncodeResidual(f.finalImage, f.order, f.residual,
-                                         codec::ResidualCoder::kPredictedZstd).size();
+                                         codec::ResidualCoder::kPredictedZstd)
+                       .size();
       }
     }
     auto bpp = [&](double bytes, int n) { return n ? 8 * bytes / (px * n) : 0.0; };
     double total = colorZstd + depthZstd + resPred;
-    fmt::print("{:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
-               "({:.0f}% smaller) | {:6.4f} | {:.2f} | {:.2f} | {:.2f}\n",
-               step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
-               step == 1 ? fmt::format("{:6.3f}", bpp(png, iframes)) : std::string("   -  "),
-               bpp(depthZstd, iframes), bpp(depthZlib, iframes), bpp(resRaw, predicted),
-               bpp(resPred, predicted), 100 * (1 - resPred / std::max(1.0, resRaw)),
-               8 * total / (px * frames), iPsnrSum / iframes, psnrSum / std::max(1, predicted),
-               psnrMin);
+    fmt::print(
+        "{:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
+        "({:.0f}% smaller) | {:6.4f} | {:.2f} | {:.2f} | {:.2f}\n",
+        step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
+        step == 1 ? fmt::format("{:6.3f}", bpp(png, iframes)) : std::string("   -  "),
+        bpp(depthZstd, iframes), bpp(depthZlib, iframes), bpp(resRaw, predicted),
+        bpp(resPred, predicted), 100 * (1 - resPred / std::max(1.0, resRaw)),
+        8 * total / (px * frames), iPsnrSum / iframes, psnrSum / std::max(1, predicted), psnrMin);
   }
   std::filesystem::remove(tmp);
   return 0;

@@ -29,22 +29,24 @@ ibr::Camera Cam() {
 void BM_Frame(benchmark::State& state) {
   vol::RenderSettings s;
   s.emptySpaceSkipping = state.range(0) != 0;
-  auto caster = vol::RayCaster::Create(Head(), vol::PresetTransferFunction("ct-skin").value(), s).value();
+  auto caster =
+      vol::RayCaster::Create(Head(), vol::PresetTransferFunction("ct-skin").value(), s).value();
   ibr::Frame f(Cam());
   for (auto _ : state) caster->RenderFrame(&f);
-  state.counters["rays/s"] =
-      benchmark::Counter(static_cast<double>(f.PixelCount()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(f.PixelCount()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Frame)->Arg(0)->Arg(1)->ArgName("skipping")->Unit(benchmark::kMillisecond);
 
 void BM_PixelList(benchmark::State& state) {
-  auto caster = vol::RayCaster::Create(Head(), vol::PresetTransferFunction("ct-skin").value(), {}).value();
+  auto caster =
+      vol::RayCaster::Create(Head(), vol::PresetTransferFunction("ct-skin").value(), {}).value();
   ibr::Frame f(Cam());
   std::vector<ibr::PixelRequest> list;
   for (uint32_t i = 0; i < f.PixelCount(); i += 10) list.push_back({i, 0.0f});
   for (auto _ : state) caster->RenderPixels(list, &f);
-  state.counters["rays/s"] =
-      benchmark::Counter(static_cast<double>(list.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(list.size()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PixelList)->Unit(benchmark::kMillisecond);
 

@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
 #include <fmt/core.h>
 #include <tbb/global_control.h>
@@ -26,6 +25,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkVolume.h>
 #include <vtkVolumeProperty.h>
+#include <CLI/CLI.hpp>
 
 #include "ibr/camera_path.h"
 #include "volume/ray_caster.h"
@@ -148,8 +148,8 @@ int main(int argc, char** argv) {
   if (!path.ok()) return Fail(path.status().message());
 
   fmt::print("volume {} {}x{}x{} {}, {}x{} pixels, sample distance {} mm, {} threads, tf {}\n",
-             volumePath, g.dims[0], g.dims[1], g.dims[2], vol::ScalarTypeName(v.type()), size,
-             size, step, threads, tfName);
+             volumePath, g.dims[0], g.dims[1], g.dims[2], vol::ScalarTypeName(v.type()), size, size,
+             step, threads, tfName);
   fmt::print("frame   vtk_ms    rm_ms   ratio(vtk/rm)\n");
   double vtkTotal = 0, rmTotal = 0, vtkFirst = 0;
   std::vector<unsigned char> vtkPixels;

@@ -202,8 +202,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
   while (pos < bytes.size()) {
     const uint64_t at = pos;
     if (bytes.size() - pos < kChunkOverhead) {
-      r->damage_ = Status(StatusCode::kNeedMoreBytes,
-                          "chunk at byte " + std::to_string(at) + ": file ends inside a chunk header");
+      r->damage_ = Status(StatusCode::kNeedMoreBytes, "chunk at byte " + std::to_string(at) +
+                                                          ": file ends inside a chunk header");
       break;
     }
     ByteReader ch(all.subspan(pos, 8));
@@ -225,7 +225,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     ByteReader p(payload);
     ArchiveHeader& h = r->header_;
     if (!haveHead) {
-      if (type != kHead) return Status(StatusCode::kCorrupt, path + ": the first chunk is not HEAD");
+      if (type != kHead)
+        return Status(StatusCode::kCorrupt, path + ": the first chunk is not HEAD");
       const uint32_t w = p.U32(), hh = p.U32();
       h.background = {p.U8(), p.U8(), p.U8(), p.U8()};
       for (int i = 0; i < 3; ++i) h.bounds.lo[i] = p.F64();
@@ -366,7 +367,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
 
 int ArchiveReader::FindIFrame(uint32_t id) const {
   for (size_t k = 0; k < frames_.size(); ++k)
-    if (frames_[k].type == ChunkFrameType::kIFrame && frames_[k].id == id) return static_cast<int>(k);
+    if (frames_[k].type == ChunkFrameType::kIFrame && frames_[k].id == id)
+      return static_cast<int>(k);
   return -1;
 }
 

@@ -72,8 +72,7 @@ class ArchiveWriter {
   // order, `samples` their RGB.
   ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,
                            std::span<const uint32_t> order, std::span<const uint8_t> samples,
-                           uint32_t checksum,
-                           ResidualCoder coder = ResidualCoder::kPredictedZstd);
+                           uint32_t checksum, ResidualCoder coder = ResidualCoder::kPredictedZstd);
   // Writes the index and the end marker.
   ibr::Status Finish();
   uint64_t bytesWritten() const { return offset_; }

@@ -18,16 +18,15 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
   if (f.type == ChunkFrameType::kIFrame) {
     auto frame = reader_.DecodeIFrame(k);
     if (!frame.ok()) return frame.status();
-    if (!decoder_.HasIFrame(f.id))
-      decoder_.AddIFrame(f.id, std::make_shared<ibr::Frame>(*frame));
+    if (!decoder_.HasIFrame(f.id)) decoder_.AddIFrame(f.id, std::make_shared<ibr::Frame>(*frame));
     return frame;
   }
   if (!decoder_.HasIFrame(f.id)) {
     int ik = reader_.FindIFrame(f.id);
     if (ik < 0)
-      return Status(StatusCode::kNotFound,
-                    "frame " + std::to_string(f.frameIndex) + ": its I-frame " +
-                        std::to_string(f.id) + " is not in the archive");
+      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
+                                               ": its I-frame " + std::to_string(f.id) +
+                                               " is not in the archive");
     auto iframe = reader_.DecodeIFrame(static_cast<size_t>(ik));
     if (!iframe.ok()) return iframe.status();
     decoder_.AddIFrame(f.id, std::make_shared<ibr::Frame>(std::move(iframe).value()));

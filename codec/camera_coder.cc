@@ -39,7 +39,8 @@ ibr::StatusOr<ibr::Camera> ReadCamera(ByteReader* in) {
   ibr::Vec3 f = Vec(in), r = Vec(in), u = Vec(in);
   double ty = in->F64(), tx = in->F64();
   if (!in->ok()) return in->status("camera");
-  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) || h > static_cast<uint32_t>(ibr::kMaxImageSide))
+  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
+      h > static_cast<uint32_t>(ibr::kMaxImageSide))
     return ibr::Status(ibr::StatusCode::kCorrupt, "camera image size out of range");
   p.width = static_cast<int>(w);
   p.height = static_cast<int>(h);

@@ -41,8 +41,8 @@ Status Decompress(std::span<const uint8_t> data, Entropy method, size_t expected
   uLongf size = static_cast<uLongf>(expectedSize);
   int rc = uncompress(out->data(), &size, data.data(), static_cast<uLong>(data.size()));
   if (rc != Z_OK || size != expectedSize)
-    return Status(StatusCode::kCorrupt, "zlib stream damaged or of the wrong size (" +
-                                            std::to_string(rc) + ")");
+    return Status(StatusCode::kCorrupt,
+                  "zlib stream damaged or of the wrong size (" + std::to_string(rc) + ")");
   return Status::Ok();
 }
 

@@ -33,9 +33,7 @@ inline T Predict(const T* plane, int w, int x, int y) {
 }  // namespace
 
 namespace {
-inline uint8_t ToLevel(uint8_t c, int step) {
-  return static_cast<uint8_t>((c + step / 2) / step);
-}
+inline uint8_t ToLevel(uint8_t c, int step) { return static_cast<uint8_t>((c + step / 2) / step); }
 inline uint8_t FromLevel(uint8_t v, int step) {
   return static_cast<uint8_t>(std::min(255, v * step));
 }

@@ -90,7 +90,8 @@ ibr::StatusOr<RawSequence> ReadRawSequence(const std::string& path) {
     f.checksum = r.U32();
     const size_t pixels = static_cast<size_t>(f.camera.width()) * f.camera.height();
     if (f.type == ibr::FrameType::kIFrame) {
-      if (r.remaining() < pixels * 8) return Status(StatusCode::kNeedMoreBytes, path + ": I-frame ends early");
+      if (r.remaining() < pixels * 8)
+        return Status(StatusCode::kNeedMoreBytes, path + ": I-frame ends early");
       auto frame = std::make_shared<ibr::Frame>(f.camera);
       for (size_t p = 0; p < pixels; ++p) frame->color[p] = {r.U8(), r.U8(), r.U8(), r.U8()};
       for (size_t p = 0; p < pixels; ++p) frame->depth[p] = r.F32();

@@ -17,7 +17,7 @@ struct RawFrame {
   ibr::Camera camera;
   uint32_t checksum = 0;
   std::shared_ptr<const ibr::Frame> iframe;  // I-frames
-  std::vector<uint8_t> residual;              // predicted frames
+  std::vector<uint8_t> residual;             // predicted frames
 };
 
 struct RawSequence {

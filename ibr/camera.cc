@@ -46,7 +46,8 @@ StatusOr<Camera> Camera::FromExact(const CameraPose& pose, Vec3 forward, Vec3 ri
       !Finite(right) || !Finite(up) || !std::isfinite(pose.fovYDegrees) ||
       !std::isfinite(tanHalfFovY) || !std::isfinite(tanHalfFovX))
     return bad("camera has a non-finite value");
-  if (pose.width < 1 || pose.height < 1 || pose.width > kMaxImageSide || pose.height > kMaxImageSide)
+  if (pose.width < 1 || pose.height < 1 || pose.width > kMaxImageSide ||
+      pose.height > kMaxImageSide)
     return bad("camera image size out of range");
   if (!(tanHalfFovY > 0) || !(tanHalfFovX > 0)) return bad("camera field of view is not positive");
   for (Vec3 v : {forward, right, up})

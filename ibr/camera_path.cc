@@ -42,8 +42,7 @@ StatusOr<Vec3> ReadVec(const json& j, const char* key, Vec3 fallback, bool requi
     return fallback;
   }
   const json& a = j.at(key);
-  if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() ||
-      !a[2].is_number())
+  if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
     return BadPath(std::string("\"") + key + "\" must be an array of 3 numbers");
   return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
 }
@@ -61,11 +60,11 @@ StatusOr<T> ReadNumber(const json& j, const char* key, T fallback) {
   return static_cast<T>(v);
 }
 
-#define ASSIGN_OR_RETURN(lhs, expr)           \
-  do {                                        \
-    auto _r = (expr);                         \
-    if (!_r.ok()) return _r.status();         \
-    lhs = std::move(_r).value();              \
+#define ASSIGN_OR_RETURN(lhs, expr)   \
+  do {                                \
+    auto _r = (expr);                 \
+    if (!_r.ok()) return _r.status(); \
+    lhs = std::move(_r).value();      \
   } while (0)
 
 StatusOr<CameraPath> ParseJson(const json& root, const Box3& bounds, int width, int height) {
@@ -164,8 +163,8 @@ StatusOr<CameraPath> GenerateOrbit(const OrbitParams& p, const Box3& bounds, int
   CameraPath path;
   for (int i = 0; i < p.frames; ++i) {
     double theta = p.degrees * std::numbers::pi / 180.0 * i / p.frames;
-    Vec3 dir = std::cos(elev) * (std::cos(theta) * s0 + std::sin(theta) * s1) +
-               std::sin(elev) * axis;
+    Vec3 dir =
+        std::cos(elev) * (std::cos(theta) * s0 + std::sin(theta) * s1) + std::sin(elev) * axis;
     CameraPose pose;
     pose.target = bounds.Center();
     pose.eye = bounds.Center() + r * dir;

@@ -4,24 +4,23 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define IBR_CHECK(cond)                                                              \
-  do {                                                                               \
-    if (!(cond)) {                                                                   \
+#define IBR_CHECK(cond)                                                             \
+  do {                                                                              \
+    if (!(cond)) {                                                                  \
       std::fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                  \
-    }                                                                                \
+      std::abort();                                                                 \
+    }                                                                               \
   } while (0)
 
-#define IBR_CHECK_OP(a, op, b)                                                          \
-  do {                                                                                  \
-    auto _va = (a);                                                                     \
-    auto _vb = (b);                                                                     \
-    if (!(_va op _vb)) {                                                                \
-      std::fprintf(stderr, "%s:%d: CHECK failed: %s %s %s (%g vs %g)\n", __FILE__,      \
-                   __LINE__, #a, #op, #b, static_cast<double>(_va),                     \
-                   static_cast<double>(_vb));                                           \
-      std::abort();                                                                     \
-    }                                                                                   \
+#define IBR_CHECK_OP(a, op, b)                                                                   \
+  do {                                                                                           \
+    auto _va = (a);                                                                              \
+    auto _vb = (b);                                                                              \
+    if (!(_va op _vb)) {                                                                         \
+      std::fprintf(stderr, "%s:%d: CHECK failed: %s %s %s (%g vs %g)\n", __FILE__, __LINE__, #a, \
+                   #op, #b, static_cast<double>(_va), static_cast<double>(_vb));                 \
+      std::abort();                                                                              \
+    }                                                                                            \
   } while (0)
 
 #ifdef NDEBUG

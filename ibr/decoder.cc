@@ -46,7 +46,8 @@ StatusOr<Decoder::Prediction> Decoder::Predict(uint32_t referenceId, const Camer
   for (const auto& c : cache_)
     if (c.id == referenceId) ref = c.frame.get();
   if (!ref)
-    return Status(StatusCode::kNotFound, "I-frame " + std::to_string(referenceId) + " is not cached");
+    return Status(StatusCode::kNotFound,
+                  "I-frame " + std::to_string(referenceId) + " is not cached");
   if (ref->width() != camera.width() || ref->height() != camera.height())
     return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
   ImageBasedRenderer ri(*ref, bounds_, settings_);

@@ -53,9 +53,9 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   std::vector<PixelRequest> requests(order.size());
   const bool hints = settings_.hintMargin >= 0;
   for (size_t n = 0; n < order.size(); ++n) {
-    float hint = hints ? std::max(0.0f, extracted.hints[order[n]] -
-                                            static_cast<float>(settings_.hintMargin))
-                       : 0.0f;
+    float hint =
+        hints ? std::max(0.0f, extracted.hints[order[n]] - static_cast<float>(settings_.hintMargin))
+              : 0.0f;
     requests[n] = {order[n], hint};
   }
   renderer_.RenderPixels(requests, &extracted.frame);
@@ -89,7 +89,8 @@ EncodedFrame Encoder::Encode(const Camera& camera) {
   if (cache_.empty() || sinceIFrame_ + 1 >= std::max(1, settings_.policy.iframeEvery))
     return EncodeIFrame(camera);
   EncodedFrame predicted = EncodePredicted(camera);
-  double fraction = static_cast<double>(predicted.residualPixels) / camera.width() / camera.height();
+  double fraction =
+      static_cast<double>(predicted.residualPixels) / camera.width() / camera.height();
   if (fraction > settings_.policy.residualThreshold) {
     EncodedFrame iframe = EncodeIFrame(camera);
     iframe.totalMs += predicted.totalMs;  // the wasted prediction is part of the cost

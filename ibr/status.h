@@ -42,7 +42,7 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] StatusOr {
  public:
-  StatusOr(T value) : value_(std::move(value)) {}            // NOLINT: implicit by design
+  StatusOr(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
   StatusOr(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
   bool ok() const { return status_.ok(); }
   const Status& status() const { return status_; }
@@ -58,10 +58,10 @@ class [[nodiscard]] StatusOr {
   std::optional<T> value_;
 };
 
-#define IBR_RETURN_IF_ERROR(expr)      \
-  do {                                 \
-    ::ibr::Status _st = (expr);        \
-    if (!_st.ok()) return _st;         \
+#define IBR_RETURN_IF_ERROR(expr) \
+  do {                            \
+    ::ibr::Status _st = (expr);   \
+    if (!_st.ok()) return _st;    \
   } while (0)
 
 }  // namespace ibr

@@ -10,8 +10,8 @@
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/camera_coder.h"
-#include "ibr/checksum.h"
 #include "ibr/camera_path.h"
+#include "ibr/checksum.h"
 #include "ibr/encoder.h"
 #include "test_util.h"
 #include "volume/phantom.h"
@@ -34,7 +34,8 @@ Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h
   spec.dims = {40, 40, 40};
   spec.spacing = {5.5, 5.5, 5.5};
   static vol::Volume v = vol::MakePhantom(spec).value();
-  static auto rc = vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-skin").value(), {}).value();
+  static auto rc =
+      vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-skin").value(), {}).value();
   ibr::EncoderSettings es;
   es.prediction.concavityThreshold = 5.5;
   es.policy.iframeEvery = 4;
@@ -58,8 +59,9 @@ Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h
     if (f.type == ibr::FrameType::kIFrame)
       EXPECT_TRUE(writer->AddIFrame(i, f.referenceId, *f.iframe, f.checksum).ok());
     else
-      EXPECT_TRUE(writer->AddPredicted(i, f.referenceId, f.finalImage, f.order, f.residual,
-                                       f.checksum).ok());
+      EXPECT_TRUE(
+          writer->AddPredicted(i, f.referenceId, f.finalImage, f.order, f.residual, f.checksum)
+              .ok());
     out.finals.push_back(f.finalImage.color);
     out.checksums.push_back(f.checksum);
   }
@@ -121,7 +123,7 @@ TEST(Archive, TruncationAtEveryChunkBoundaryAndInsideChunks) {
   std::vector<uint64_t> cuts;
   for (uint64_t end : ends)
     for (int64_t d : {0, -1, -4, -13, -100}) cuts.push_back(static_cast<uint64_t>(end + d));
-  cuts.push_back(bytes.size() - 1);  // inside DONE
+  cuts.push_back(bytes.size() - 1);   // inside DONE
   cuts.push_back(bytes.size() - 21);  // inside INDX or at its end
   for (uint64_t cut : cuts) {
     std::vector<uint8_t> t(bytes.begin(), bytes.begin() + cut);
@@ -176,7 +178,8 @@ TEST(Archive, UnknownVersionAndNotAnArchiveAreRefused) {
   EXPECT_NE(r.status().message().find("version 2"), std::string::npos);
   WriteAll(dir + "/x.ibrac", {'h', 'e', 'l', 'l', 'o'});
   EXPECT_FALSE(codec::ArchiveReader::Open(dir + "/x.ibrac").ok());
-  EXPECT_EQ(codec::ArchiveReader::Open(dir + "/none.ibrac").status().code(), ibr::StatusCode::kNotFound);
+  EXPECT_EQ(codec::ArchiveReader::Open(dir + "/none.ibrac").status().code(),
+            ibr::StatusCode::kNotFound);
 }
 
 // Rewrites the CRC of the chunk at `at` after its payload was edited.

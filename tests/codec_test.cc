@@ -45,7 +45,8 @@ ibr::Frame Noise(int w, int h, unsigned seed) {
   for (size_t i = 0; i < f.PixelCount(); ++i) {
     f.color[i] = {static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()),
                   static_cast<uint8_t>(rng()), 0};
-    f.depth[i] = (rng() % 4 == 0) ? ibr::kBackgroundDepth : static_cast<float>(rng() % 100000) / 7.0f;
+    f.depth[i] =
+        (rng() % 4 == 0) ? ibr::kBackgroundDepth : static_cast<float>(rng() % 100000) / 7.0f;
   }
   ibr::NormalizeIFrame(&f);
   return f;
@@ -147,7 +148,8 @@ TEST(PlaneCoder, LossyColourDecodesToTheQuantizedFrameAndIsIdempotent) {
     ibr::Frame q = f;
     codec::QuantizeColor(&q, step);
     for (size_t i = 0; i < f.PixelCount(); ++i) {
-      ASSERT_LE(std::abs(f.color[i].r - q.color[i].r), step / 2 + (f.color[i].r > 255 - step ? step : 0));
+      ASSERT_LE(std::abs(f.color[i].r - q.color[i].r),
+                step / 2 + (f.color[i].r > 255 - step ? step : 0));
     }
     for (const ibr::Frame* src : {&f, &q}) {  // coding the original or its quantization: same
       auto coded = codec::EncodeColorPlane(*src, Entropy::kZstd, step);

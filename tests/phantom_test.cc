@@ -28,7 +28,7 @@ TEST(Phantom, HeadHasSkullBrainAndAir) {
   Volume v = MakePhantom(spec).value();
   EXPECT_EQ(v.type(), ScalarType::kInt16);
   EXPECT_EQ(v.minValue(), -1000);
-  EXPECT_GE(v.maxValue(), 900);  // bone
+  EXPECT_GE(v.maxValue(), 900);           // bone
   EXPECT_NEAR(v.At(32, 32, 32), 30, 30);  // brain near the centre
 }
 

@@ -89,9 +89,10 @@ int Count(const ibr::ExtractedImage& e, PixelClass c) {
 
 TEST(Prediction, CameraThatDoesNotMoveGivesNoResidualAndTheIFrameItself) {
   for (bool head : {false, true}) {
-    Scene scene(head ? Head() : Sphere(), head ? vol::PresetTransferFunction("ct-skin").value()
-                                               : Opaque(127.5));
-    Camera cam = LookAt(scene.bounds.Center() + Vec3(60, -250, 40), scene.bounds.Center(), 96, 80, 40);
+    Scene scene(head ? Head() : Sphere(),
+                head ? vol::PresetTransferFunction("ct-skin").value() : Opaque(127.5));
+    Camera cam =
+        LookAt(scene.bounds.Center() + Vec3(60, -250, 40), scene.bounds.Center(), 96, 80, 40);
     Frame iframe = scene.Render(cam);
     auto e = scene.Predict(iframe, cam, scene.voxel);
     EXPECT_EQ(Count(e, PixelClass::kPossibleHit), 0) << head;
@@ -118,7 +119,8 @@ TEST(Prediction, PlaneUnderSmallTranslationGivesOnlyDefiniteHits) {
       << " misses";
   // Interpolated depth equals the plane's within the renderer's half step.
   Frame truth = scene.Render(target);
-  for (size_t i = 0; i < truth.PixelCount(); ++i) ASSERT_NEAR(e.frame.depth[i], truth.depth[i], 0.55);
+  for (size_t i = 0; i < truth.PixelCount(); ++i)
+    ASSERT_NEAR(e.frame.depth[i], truth.depth[i], 0.55);
 }
 
 // Camera depth of the ray eye + t dir's first sphere hit, or -1; `margin` = closest approach / r.
@@ -387,8 +389,9 @@ TEST(Extremes, TurnOf180Degrees) {
 TEST(Extremes, EpipoleInsideTheImage) {
   // Moving straight towards the target puts the epipole at the image centre.
   Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
-  ExpectExtremeOk(scene, {LookAt({0, -400, 0}, {0, 0, 0}, 64, 64), LookAt({0, -330, 0}, {0, 0, 0}, 64, 64),
-                          LookAt({0, -500, 0}, {0, 0, 0}, 64, 64)});
+  ExpectExtremeOk(scene,
+                  {LookAt({0, -400, 0}, {0, 0, 0}, 64, 64), LookAt({0, -330, 0}, {0, 0, 0}, 64, 64),
+                   LookAt({0, -500, 0}, {0, 0, 0}, 64, 64)});
 }
 
 TEST(Extremes, TinyAndHugeFieldsOfView) {

@@ -93,7 +93,8 @@ TEST(RayCaster, ConstantSlabHasItsKnownOpacity) {
   // Slab from z = -0.75 to 29.25 mm; the eye is at z = c.z - 100.
   double t0 = 100 - 15.0, t1 = 100 + 15.0;
   double dt = s.sampleDistance;
-  int64_t n = static_cast<int64_t>(std::floor(t1 / dt)) - static_cast<int64_t>(std::ceil(t0 / dt)) + 1;
+  int64_t n =
+      static_cast<int64_t>(std::floor(t1 / dt)) - static_cast<int64_t>(std::ceil(t0 / dt)) + 1;
   double perSample = 1 - std::pow(1 - a, dt);
   double expected = 1 - std::pow(1 - perSample, static_cast<double>(n));
   const ibr::Rgba8 px = f.color[2 * 5 + 2];

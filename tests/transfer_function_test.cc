@@ -50,12 +50,17 @@ TEST(TransferFunction, GradientOpacityRoundTrips) {
 }
 
 TEST(TransferFunction, BadJsonIsRefused) {
-  const char* bad[] = {
-      "", "{", "[]", R"({"opacity": []})", R"({"opacity": [[0, 2]]})",
-      R"({"opacity": [[10, 0], [0, 1]]})", R"({"opacity": [[0, 0]], "color": [[0, 1, 1]]})",
-      R"({"opacity": [[0, 0]], "color": [[0, 1, 1, 7]]})", R"({"opacity": [[0, 0]], "units": "hu"})",
-      R"({"opacity": [[0, 0]], "opacityUnitDistance": 0})",
-      R"({"opacity": [[0, 0]], "shading": {"ambient": "x"}})"};
+  const char* bad[] = {"",
+                       "{",
+                       "[]",
+                       R"({"opacity": []})",
+                       R"({"opacity": [[0, 2]]})",
+                       R"({"opacity": [[10, 0], [0, 1]]})",
+                       R"({"opacity": [[0, 0]], "color": [[0, 1, 1]]})",
+                       R"({"opacity": [[0, 0]], "color": [[0, 1, 1, 7]]})",
+                       R"({"opacity": [[0, 0]], "units": "hu"})",
+                       R"({"opacity": [[0, 0]], "opacityUnitDistance": 0})",
+                       R"({"opacity": [[0, 0]], "shading": {"ambient": "x"}})"};
   for (const char* text : bad) EXPECT_FALSE(ParseTransferFunction(text).ok()) << text;
 }
 

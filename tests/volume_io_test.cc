@@ -69,8 +69,8 @@ INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip,
 
 TEST(VolumeIo, EveryScalarTypeRoundTrips) {
   std::string dir = TestDir();
-  for (ScalarType t : {ScalarType::kUInt8, ScalarType::kInt16, ScalarType::kUInt16,
-                       ScalarType::kFloat32}) {
+  for (ScalarType t :
+       {ScalarType::kUInt8, ScalarType::kInt16, ScalarType::kUInt16, ScalarType::kFloat32}) {
     VolumeGeometry g;
     g.dims = {5, 4, 3};
     Volume v = Volume::Allocate(g, t).value();
@@ -167,7 +167,9 @@ void ExpectError(const std::string& file, ibr::StatusCode code) {
   EXPECT_FALSE(r.status().message().empty());
 }
 
-TEST(VolumeIoBadInput, MissingFile) { ExpectError("/nonexistent/x.nii", ibr::StatusCode::kNotFound); }
+TEST(VolumeIoBadInput, MissingFile) {
+  ExpectError("/nonexistent/x.nii", ibr::StatusCode::kNotFound);
+}
 
 TEST(VolumeIoBadInput, NotAVolume) {
   std::string dir = TestDir();
@@ -197,9 +199,9 @@ TEST(VolumeIoBadInput, TruncatedAndCorruptGzip) {
 
 TEST(VolumeIoBadInput, TwoDimensionalImage) {
   std::string dir = TestDir();
-  WriteText(dir + "/flat.nrrd",
-            "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 4 4\nencoding: raw\n\n" +
-                std::string(16, 'x'));
+  WriteText(
+      dir + "/flat.nrrd",
+      "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 4 4\nencoding: raw\n\n" + std::string(16, 'x'));
   ExpectError(dir + "/flat.nrrd", ibr::StatusCode::kUnsupported);
 }
 
@@ -227,7 +229,8 @@ TEST(VolumeIoBadInput, HugeDimensionsRefusedBeforeAllocating) {
             "ElementType = MET_SHORT\nElementDataFile = LOCAL\nxx");
   ExpectError(dir + "/huge.mha", ibr::StatusCode::kTooLarge);
   WriteText(dir + "/huge.nrrd",
-            "NRRD0004\ntype: float\ndimension: 3\nsizes: 50000 50000 50000\nendian: little\nencoding: raw\n\nxx");
+            "NRRD0004\ntype: float\ndimension: 3\nsizes: 50000 50000 50000\nendian: "
+            "little\nencoding: raw\n\nxx");
   ExpectError(dir + "/huge.nrrd", ibr::StatusCode::kTooLarge);
   LoadOptions small;
   small.maxBytes = 100;  // the limit is a parameter: a 1 KiB volume over a 100-byte budget
@@ -257,9 +260,9 @@ TEST(VolumeIo, NanAndInfInFloatDataAreReplacedAsDocumented) {
   v.data<float>()[9] = -std::numeric_limits<float>::infinity();
   ASSERT_TRUE(WriteVolume(v, dir + "/nan.mha").ok());
   Volume back = LoadVolume(dir + "/nan.mha").value();
-  EXPECT_EQ(back.data<float>()[3], 0.0f);    // NaN -> lowest finite value
-  EXPECT_EQ(back.data<float>()[7], 63.0f);   // +Inf -> highest finite value
-  EXPECT_EQ(back.data<float>()[9], 0.0f);    // -Inf -> lowest finite value
+  EXPECT_EQ(back.data<float>()[3], 0.0f);   // NaN -> lowest finite value
+  EXPECT_EQ(back.data<float>()[7], 63.0f);  // +Inf -> highest finite value
+  EXPECT_EQ(back.data<float>()[9], 0.0f);   // -Inf -> lowest finite value
   EXPECT_EQ(back.minValue(), 0.0);
   EXPECT_EQ(back.maxValue(), 63.0);
 }

@@ -37,12 +37,12 @@ double HeadValue(Vec3 p, double scale) {
   double skullOuter = Ellipsoid(q, {0, 0, 5}, {66, 82, 88}, edge);
   double skullInner = Ellipsoid(q, {0, 0, 5}, {60, 76, 82}, edge);
   double brain = skullInner;
-  double hu = -1000 + head * (1040);                   // soft tissue 40 HU
-  hu += (skullOuter - skullInner) * (1000 - 40);        // bone shell
-  hu += brain * (30 - 40);                              // brain 30 HU
+  double hu = -1000 + head * (1040);              // soft tissue 40 HU
+  hu += (skullOuter - skullInner) * (1000 - 40);  // bone shell
+  hu += brain * (30 - 40);                        // brain 30 HU
   double ventricles = std::max(Ellipsoid(q, {12, 5, 15}, {7, 22, 12}, edge),
                                Ellipsoid(q, {-12, 5, 15}, {7, 22, 12}, edge));
-  hu += ventricles * (5 - 30);                          // CSF
+  hu += ventricles * (5 - 30);  // CSF
   // Air sinuses behind the forehead and in the maxilla.
   double sinus = std::max(Ellipsoid(q, {0, -62, 35}, {18, 8, 10}, edge),
                           Ellipsoid(q, {0, -55, -40}, {25, 14, 16}, edge));
@@ -60,8 +60,8 @@ double BodyValue(Vec3 q) {
   double body = Ellipsoid({q.x, q.y, 0}, {0, 0, 0}, {170, 115, 1}, edge);
   if (body <= 0) return -1000;
   double muscle = Ellipsoid({q.x, q.y, 0}, {0, 0, 0}, {155, 100, 1}, edge);
-  double hu = -1000 + body * (1000 - 100);   // fat -100
-  hu += muscle * (50 + 100);                 // muscle 50
+  double hu = -1000 + body * (1000 - 100);  // fat -100
+  hu += muscle * (50 + 100);                // muscle 50
   // Vertebrae: one every 30 mm along z, behind the centre.
   double zc = std::round(q.z / 30.0) * 30.0;
   double vert = Ellipsoid(q, {0, 55, zc}, {22, 18, 12}, edge);

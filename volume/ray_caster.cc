@@ -100,9 +100,8 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
     }
     const Affine3 worldFromVoxel = g.WorldFromVoxel();
     for (int corner = 0; corner < 8; ++corner)
-      visibleBounds_.Extend(worldFromVoxel(Vec3(corner & 1 ? vhi.x : vlo.x,
-                                                corner & 2 ? vhi.y : vlo.y,
-                                                corner & 4 ? vhi.z : vlo.z)));
+      visibleBounds_.Extend(worldFromVoxel(Vec3(
+          corner & 1 ? vhi.x : vlo.x, corner & 2 ? vhi.y : vlo.y, corner & 4 ? vhi.z : vlo.z)));
   }
 }
 
@@ -248,9 +247,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const float lutLo = lut_.lo, lutScale = lut_.scale;
   const float depthOpacity = static_cast<float>(settings_.depthOpacity);
   const float terminationOpacity = static_cast<float>(settings_.terminationOpacity);
-  const float G00 = G.m[0][0], G01 = G.m[0][1], G02 = G.m[0][2], G10 = G.m[1][0],
-              G11 = G.m[1][1], G12 = G.m[1][2], G20 = G.m[2][0], G21 = G.m[2][1],
-              G22 = G.m[2][2];
+  const float G00 = G.m[0][0], G01 = G.m[0][1], G02 = G.m[0][2], G10 = G.m[1][0], G11 = G.m[1][1],
+              G12 = G.m[1][2], G20 = G.m[2][0], G21 = G.m[2][1], G22 = G.m[2][2];
   // One lattice sample; returns true when the ray is opaque enough to stop.
   auto sampleAt = [&](int64_t kk) -> bool {
     const double t = kk * dt;

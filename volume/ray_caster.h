@@ -55,8 +55,8 @@ class RayCaster final : public ibr::ModelRenderer {
 
   struct Lut {
     static constexpr int kSize = 4096;
-    float lo = 0, scale = 0;           // bin = (value - lo) * scale
-    std::vector<float> rgba;           // kSize entries of r, g, b, step-corrected alpha
+    float lo = 0, scale = 0;  // bin = (value - lo) * scale
+    std::vector<float> rgba;  // kSize entries of r, g, b, step-corrected alpha
   };
 
  private:

@@ -90,7 +90,8 @@ Status ValidateTransferFunction(const TransferFunction& tf) {
     return bad("opacityUnitDistance must be positive");
   const Shading& s = tf.shading;
   for (double v : {s.ambient, s.diffuse, s.specular, s.specularPower})
-    if (!std::isfinite(v) || v < 0 || v > 1000) return bad("shading parameters must be in [0, 1000]");
+    if (!std::isfinite(v) || v < 0 || v > 1000)
+      return bad("shading parameters must be in [0, 1000]");
   return Status::Ok();
 }
 
@@ -110,7 +111,9 @@ ibr::StatusOr<TransferFunction> PresetTransferFunction(const std::string& name) 
     // Skin faint, bright tissue (white matter, fat) opaque.
     tf.relative = true;
     tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {0.3, 0.02}, {0.55, 0.02}, {0.7, 0.7}, {1.0, 0.9}};
-    tf.color = {{0.0, 0.5, 0.3, 0.3}, {0.4, 0.8, 0.55, 0.5}, {0.7, 0.95, 0.85, 0.75},
+    tf.color = {{0.0, 0.5, 0.3, 0.3},
+                {0.4, 0.8, 0.55, 0.5},
+                {0.7, 0.95, 0.85, 0.75},
                 {1.0, 1.0, 1.0, 0.95}};
   } else if (name == "ct-bone") {
     tf.opacity = {{-1024, 0.0}, {150, 0.0}, {400, 0.5}, {1200, 0.9}, {3071, 0.9}};

@@ -7,27 +7,34 @@
 #include <cstring>
 #include <limits>
 
-#include <tbb/parallel_reduce.h>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 namespace vol {
 
 const char* ScalarTypeName(ScalarType t) {
   switch (t) {
-    case ScalarType::kUInt8: return "uint8";
-    case ScalarType::kInt16: return "int16";
-    case ScalarType::kUInt16: return "uint16";
-    case ScalarType::kFloat32: return "float32";
+    case ScalarType::kUInt8:
+      return "uint8";
+    case ScalarType::kInt16:
+      return "int16";
+    case ScalarType::kUInt16:
+      return "uint16";
+    case ScalarType::kFloat32:
+      return "float32";
   }
   return "?";
 }
 
 size_t ScalarSize(ScalarType t) {
   switch (t) {
-    case ScalarType::kUInt8: return 1;
+    case ScalarType::kUInt8:
+      return 1;
     case ScalarType::kInt16:
-    case ScalarType::kUInt16: return 2;
-    case ScalarType::kFloat32: return 4;
+    case ScalarType::kUInt16:
+      return 2;
+    case ScalarType::kFloat32:
+      return 4;
   }
   return 1;
 }
@@ -71,8 +78,8 @@ ibr::Status ValidateGeometry(const VolumeGeometry& g, ScalarType type, size_t ma
   using ibr::StatusCode;
   for (int i = 0; i < 3; ++i) {
     if (g.dims[i] < 1)
-      return Status(StatusCode::kInvalidArgument, "volume dimension " + std::to_string(i) +
-                                                      " is " + std::to_string(g.dims[i]));
+      return Status(StatusCode::kInvalidArgument,
+                    "volume dimension " + std::to_string(i) + " is " + std::to_string(g.dims[i]));
     if (!(g.spacing[i] > 0) || !std::isfinite(g.spacing[i]))
       return Status(StatusCode::kInvalidArgument, "volume spacing must be positive and finite");
     if (!std::isfinite(g.origin[i]))
@@ -82,8 +89,8 @@ ibr::Status ValidateGeometry(const VolumeGeometry& g, ScalarType type, size_t ma
   if (!ibr::Invert(g.direction, &inv))
     return Status(StatusCode::kInvalidArgument, "volume direction matrix is singular");
   // Overflow-safe byte count.
-  unsigned __int128 bytes = static_cast<unsigned __int128>(g.dims[0]) * g.dims[1] * g.dims[2] *
-                            ScalarSize(type);
+  unsigned __int128 bytes =
+      static_cast<unsigned __int128>(g.dims[0]) * g.dims[1] * g.dims[2] * ScalarSize(type);
   size_t limit = maxBytes ? maxBytes : PhysicalMemoryBytes();
   if (bytes > limit)
     return Status(StatusCode::kTooLarge,

@@ -62,9 +62,13 @@ class Volume {
   void* raw() { return data_; }
   const void* raw() const { return data_; }
   template <typename T>
-  T* data() { return static_cast<T*>(data_); }
+  T* data() {
+    return static_cast<T*>(data_);
+  }
   template <typename T>
-  const T* data() const { return static_cast<const T*>(data_); }
+  const T* data() const {
+    return static_cast<const T*>(data_);
+  }
 
   // Value of voxel (i, j, k) as double, for tests and tools (not for the renderer's hot loop).
   double At(int i, int j, int k) const;
@@ -92,10 +96,14 @@ class Volume {
 template <typename F>
 decltype(auto) DispatchScalar(ScalarType t, void* data, F&& f) {
   switch (t) {
-    case ScalarType::kUInt8: return f(static_cast<uint8_t*>(data));
-    case ScalarType::kInt16: return f(static_cast<int16_t*>(data));
-    case ScalarType::kUInt16: return f(static_cast<uint16_t*>(data));
-    case ScalarType::kFloat32: break;
+    case ScalarType::kUInt8:
+      return f(static_cast<uint8_t*>(data));
+    case ScalarType::kInt16:
+      return f(static_cast<int16_t*>(data));
+    case ScalarType::kUInt16:
+      return f(static_cast<uint16_t*>(data));
+    case ScalarType::kFloat32:
+      break;
   }
   return f(static_cast<float*>(data));
 }

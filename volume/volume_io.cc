@@ -50,14 +50,13 @@ Status CheckGzipIntegrity(const std::string& path) {
     } else if (rc == Z_OK || rc == Z_BUF_ERROR) {
       if (z.total_in > 0 || z.avail_in > 0) ended = false;
     } else {
-      result = Status(StatusCode::kCorrupt, "gzip data is corrupt (" +
-                                                std::string(z.msg ? z.msg : "bad stream") + ")");
+      result = Status(StatusCode::kCorrupt,
+                      "gzip data is corrupt (" + std::string(z.msg ? z.msg : "bad stream") + ")");
     }
   }
   inflateEnd(&z);
   std::fclose(f);
-  if (result.ok() && !ended)
-    result = Status(StatusCode::kCorrupt, "gzip data is truncated");
+  if (result.ok() && !ended) result = Status(StatusCode::kCorrupt, "gzip data is truncated");
   return result;
 }
 
@@ -74,7 +73,8 @@ std::vector<unsigned char> ReadPrefix(const std::string& path, size_t n) {
 
 template <typename T>
 bool AllFinite(const std::vector<unsigned char>& h, size_t begin, size_t end, bool swap) {
-  for (size_t off = begin; off + sizeof(T) <= end && off + sizeof(T) <= h.size(); off += sizeof(T)) {
+  for (size_t off = begin; off + sizeof(T) <= end && off + sizeof(T) <= h.size();
+       off += sizeof(T)) {
     unsigned char b[sizeof(T)];
     std::memcpy(b, &h[off], sizeof(T));
     if (swap) std::reverse(b, b + sizeof(T));
@@ -113,7 +113,8 @@ Status CheckNiftiHeader(const std::string& path) {
 
 ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& options) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) return Status(StatusCode::kNotFound, path + ": no such file or folder");
+  if (!fs::exists(path, ec))
+    return Status(StatusCode::kNotFound, path + ": no such file or folder");
   if (path.ends_with(".gz")) {
     Status gz = CheckGzipIntegrity(path);
     if (!gz.ok()) return Status(gz.code(), path + ": " + gz.message());
@@ -133,8 +134,9 @@ ibr::Status WriteVolume(const Volume& volume, const std::string& path) {
   if (path.ends_with(".vti")) return WriteVolumeVti(volume, path);
   for (const char* ext : {".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd"})
     if (path.ends_with(ext)) return WriteVolumeItk(volume, path);
-  return Status(StatusCode::kInvalidArgument,
-                "cannot tell the format of " + path + " (.nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .vti)");
+  return Status(
+      StatusCode::kInvalidArgument,
+      "cannot tell the format of " + path + " (.nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .vti)");
 }
 
 }  // namespace vol

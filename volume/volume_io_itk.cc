@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include <gdcmUIDGenerator.h>
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
@@ -18,7 +19,6 @@
 #include <itkImportImageFilter.h>
 #include <itkMetaDataObject.h>
 #include <itkNumericSeriesFileNames.h>
-#include <gdcmUIDGenerator.h>
 
 #include "volume/volume_io.h"
 #include "volume/volume_io_internal.h"
@@ -76,18 +76,29 @@ std::string OneLine(const std::string& s) {
 bool NativeType(itk::IOComponentEnum c, ScalarType* t) {
   using C = itk::IOComponentEnum;
   switch (c) {
-    case C::UCHAR: *t = ScalarType::kUInt8; return true;
-    case C::SHORT: *t = ScalarType::kInt16; return true;
-    case C::USHORT: *t = ScalarType::kUInt16; return true;
-    case C::FLOAT: *t = ScalarType::kFloat32; return true;
-    default: return false;
+    case C::UCHAR:
+      *t = ScalarType::kUInt8;
+      return true;
+    case C::SHORT:
+      *t = ScalarType::kInt16;
+      return true;
+    case C::USHORT:
+      *t = ScalarType::kUInt16;
+      return true;
+    case C::FLOAT:
+      *t = ScalarType::kFloat32;
+      return true;
+    default:
+      return false;
   }
 }
 ScalarType ConvertedType(itk::IOComponentEnum c) {
   using C = itk::IOComponentEnum;
   switch (c) {
-    case C::CHAR: return ScalarType::kInt16;
-    default: return ScalarType::kFloat32;  // 32/64-bit integers and double
+    case C::CHAR:
+      return ScalarType::kInt16;
+    default:
+      return ScalarType::kFloat32;  // 32/64-bit integers and double
   }
 }
 
@@ -99,16 +110,15 @@ void ConvertBuffer(const Src* src, Dst* dst, size_t n) {
 StatusOr<VolumeGeometry> GeometryFromIO(itk::ImageIOBase* io) {
   unsigned nd = io->GetNumberOfDimensions();
   if (nd < 3) {
-    if (nd == 2)
-      return Status(StatusCode::kUnsupported, "image is 2D, a volume must be 3D");
+    if (nd == 2) return Status(StatusCode::kUnsupported, "image is 2D, a volume must be 3D");
     return Status(StatusCode::kUnsupported, "image has " + std::to_string(nd) + " dimensions");
   }
   for (unsigned d = 3; d < nd; ++d)
     if (io->GetDimensions(d) > 1)
-      return Status(StatusCode::kUnsupported,
-                    "image is " + std::to_string(nd) + "D (size " +
-                        std::to_string(io->GetDimensions(d)) + " along axis " + std::to_string(d) +
-                        "), a volume must be 3D");
+      return Status(StatusCode::kUnsupported, "image is " + std::to_string(nd) + "D (size " +
+                                                  std::to_string(io->GetDimensions(d)) +
+                                                  " along axis " + std::to_string(d) +
+                                                  "), a volume must be 3D");
   if (io->GetNumberOfComponents() != 1)
     return Status(StatusCode::kUnsupported,
                   "image has " + std::to_string(io->GetNumberOfComponents()) +
@@ -138,8 +148,8 @@ StatusOr<Volume> ReadWithIO(itk::ImageIOBase* io, const std::string& path,
   if (!native) type = ConvertedType(io->GetComponentType());
   IBR_RETURN_IF_ERROR(ValidateGeometry(*geometry, type, options.maxBytes));
   if (!native)
-    IBR_RETURN_IF_ERROR(ValidateGeometry(*geometry, type,
-                                         options.maxBytes ? options.maxBytes : PhysicalMemoryBytes() / 2));
+    IBR_RETURN_IF_ERROR(ValidateGeometry(
+        *geometry, type, options.maxBytes ? options.maxBytes : PhysicalMemoryBytes() / 2));
   itk::ImageIORegion region(io->GetNumberOfDimensions());
   for (unsigned d = 0; d < io->GetNumberOfDimensions(); ++d) {
     region.SetIndex(d, 0);
@@ -158,19 +168,35 @@ StatusOr<Volume> ReadWithIO(itk::ImageIOBase* io, const std::string& path,
     bool known = true;
     auto run = [&](auto* dst) {
       switch (io->GetComponentType()) {
-        case C::CHAR: ConvertBuffer(reinterpret_cast<int8_t*>(tmp.data()), dst, n); break;
-        case C::UINT: ConvertBuffer(reinterpret_cast<uint32_t*>(tmp.data()), dst, n); break;
-        case C::INT: ConvertBuffer(reinterpret_cast<int32_t*>(tmp.data()), dst, n); break;
+        case C::CHAR:
+          ConvertBuffer(reinterpret_cast<int8_t*>(tmp.data()), dst, n);
+          break;
+        case C::UINT:
+          ConvertBuffer(reinterpret_cast<uint32_t*>(tmp.data()), dst, n);
+          break;
+        case C::INT:
+          ConvertBuffer(reinterpret_cast<int32_t*>(tmp.data()), dst, n);
+          break;
         case C::ULONG:
-        case C::ULONGLONG: ConvertBuffer(reinterpret_cast<uint64_t*>(tmp.data()), dst, n); break;
+        case C::ULONGLONG:
+          ConvertBuffer(reinterpret_cast<uint64_t*>(tmp.data()), dst, n);
+          break;
         case C::LONG:
-        case C::LONGLONG: ConvertBuffer(reinterpret_cast<int64_t*>(tmp.data()), dst, n); break;
-        case C::DOUBLE: ConvertBuffer(reinterpret_cast<double*>(tmp.data()), dst, n); break;
-        default: known = false; break;
+        case C::LONGLONG:
+          ConvertBuffer(reinterpret_cast<int64_t*>(tmp.data()), dst, n);
+          break;
+        case C::DOUBLE:
+          ConvertBuffer(reinterpret_cast<double*>(tmp.data()), dst, n);
+          break;
+        default:
+          known = false;
+          break;
       }
     };
-    if (type == ScalarType::kInt16) run(volume->data<int16_t>());
-    else run(volume->data<float>());
+    if (type == ScalarType::kInt16)
+      run(volume->data<int16_t>());
+    else
+      run(volume->data<float>());
     if (!known)
       return Status(StatusCode::kUnsupported,
                     std::string("unsupported voxel type ") +
@@ -203,7 +229,8 @@ StatusOr<Volume> ReadDicomTyped(const std::vector<std::string>& files, const Loa
   image->DisconnectPipeline();
   // The Volume keeps the ITK image alive: no second copy of the voxels.
   auto* holder = new typename Image::Pointer(image);
-  std::shared_ptr<void> owner(holder, [](void* p) { delete static_cast<typename Image::Pointer*>(p); });
+  std::shared_ptr<void> owner(holder,
+                              [](void* p) { delete static_cast<typename Image::Pointer*>(p); });
   return Volume::Wrap(g, type, owner, image->GetBufferPointer());
 }
 
@@ -212,8 +239,7 @@ StatusOr<Volume> LoadDicomFolder(const std::string& folder, const LoadOptions& o
   names->SetUseSeriesDetails(true);
   names->SetDirectory(folder);
   const auto& uids = names->GetSeriesUIDs();
-  if (uids.empty())
-    return Status(StatusCode::kUnsupported, folder + " holds no DICOM series");
+  if (uids.empty()) return Status(StatusCode::kUnsupported, folder + " holds no DICOM series");
   std::string uid = options.seriesUid;
   if (uid.empty()) {
     if (uids.size() > 1) {
@@ -241,12 +267,17 @@ StatusOr<Volume> LoadDicomFolder(const std::string& folder, const LoadOptions& o
   if (probe->GetNumberOfComponents() != 1)
     return Status(StatusCode::kUnsupported, "DICOM series is not scalar (RGB?)");
   ScalarType type;
-  if (!NativeType(probe->GetComponentType(), &type)) type = ConvertedType(probe->GetComponentType());
+  if (!NativeType(probe->GetComponentType(), &type))
+    type = ConvertedType(probe->GetComponentType());
   switch (type) {
-    case ScalarType::kUInt8: return ReadDicomTyped<uint8_t>(files, options, type);
-    case ScalarType::kInt16: return ReadDicomTyped<int16_t>(files, options, type);
-    case ScalarType::kUInt16: return ReadDicomTyped<uint16_t>(files, options, type);
-    case ScalarType::kFloat32: return ReadDicomTyped<float>(files, options, type);
+    case ScalarType::kUInt8:
+      return ReadDicomTyped<uint8_t>(files, options, type);
+    case ScalarType::kInt16:
+      return ReadDicomTyped<int16_t>(files, options, type);
+    case ScalarType::kUInt16:
+      return ReadDicomTyped<uint16_t>(files, options, type);
+    case ScalarType::kFloat32:
+      return ReadDicomTyped<float>(files, options, type);
   }
   return Status(StatusCode::kInternal, "unreachable");
 }
@@ -310,7 +341,8 @@ Status WriteDicomTyped(const Volume& v, const std::string& folder, const std::st
   };
   std::string orientation;
   for (int c = 0; c < 2; ++c)
-    for (int r = 0; r < 3; ++r) orientation += (orientation.empty() ? "" : "\\") + fmt(g.direction.m[r][c]);
+    for (int r = 0; r < 3; ++r)
+      orientation += (orientation.empty() ? "" : "\\") + fmt(g.direction.m[r][c]);
   Affine3 worldFromVoxel = g.WorldFromVoxel();
   for (int k = 0; k < g.dims[2]; ++k) {
     auto d = std::make_unique<itk::MetaDataDictionary>();
@@ -377,8 +409,8 @@ StatusOr<Volume> LoadVolumeItk(const std::string& path, const LoadOptions& optio
   QuietItk quiet;
   try {
     if (fs::is_directory(path)) return LoadDicomFolder(path, options);
-    itk::ImageIOBase::Pointer io =
-        itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
+    itk::ImageIOBase::Pointer io = itk::ImageIOFactory::CreateImageIO(
+        path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
     if (!io) return Status(StatusCode::kUnsupported, "not a volume file (no reader recognizes it)");
     return ReadWithIO(io, path, options);
   } catch (const itk::ExceptionObject& e) {
@@ -391,13 +423,18 @@ StatusOr<Volume> LoadVolumeItk(const std::string& path, const LoadOptions& optio
 Status WriteVolumeItk(const Volume& v, const std::string& path) {
   try {
     switch (v.type()) {
-      case ScalarType::kUInt8: return WriteTyped<uint8_t>(v, path);
-      case ScalarType::kInt16: return WriteTyped<int16_t>(v, path);
-      case ScalarType::kUInt16: return WriteTyped<uint16_t>(v, path);
-      case ScalarType::kFloat32: return WriteTyped<float>(v, path);
+      case ScalarType::kUInt8:
+        return WriteTyped<uint8_t>(v, path);
+      case ScalarType::kInt16:
+        return WriteTyped<int16_t>(v, path);
+      case ScalarType::kUInt16:
+        return WriteTyped<uint16_t>(v, path);
+      case ScalarType::kFloat32:
+        return WriteTyped<float>(v, path);
     }
   } catch (const itk::ExceptionObject& e) {
-    return Status(StatusCode::kIoError, "cannot write " + path + ": " + OneLine(e.GetDescription()));
+    return Status(StatusCode::kIoError,
+                  "cannot write " + path + ": " + OneLine(e.GetDescription()));
   }
   return Status(StatusCode::kInternal, "unreachable");
 }
@@ -409,9 +446,12 @@ Status WriteDicomSeries(const Volume& v, const std::string& folder, const std::s
   if (ec) return Status(StatusCode::kIoError, "cannot create " + folder + ": " + ec.message());
   try {
     switch (v.type()) {
-      case ScalarType::kUInt8: return WriteDicomTyped<uint8_t>(v, folder, seriesUid, description);
-      case ScalarType::kInt16: return WriteDicomTyped<int16_t>(v, folder, seriesUid, description);
-      case ScalarType::kUInt16: return WriteDicomTyped<uint16_t>(v, folder, seriesUid, description);
+      case ScalarType::kUInt8:
+        return WriteDicomTyped<uint8_t>(v, folder, seriesUid, description);
+      case ScalarType::kInt16:
+        return WriteDicomTyped<int16_t>(v, folder, seriesUid, description);
+      case ScalarType::kUInt16:
+        return WriteDicomTyped<uint16_t>(v, folder, seriesUid, description);
       case ScalarType::kFloat32:
         return Status(StatusCode::kUnsupported, "DICOM export of float volumes is not supported");
     }

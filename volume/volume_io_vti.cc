@@ -1,13 +1,13 @@
 // VTK side of volume I/O: VTK XML image data (.vti). Coordinates are taken as LPS as stored.
 #include <vtkDataArray.h>
 #include <vtkImageData.h>
+#include <vtkInformation.h>
 #include <vtkMatrix3x3.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
-#include <vtkInformation.h>
 #include <vtkTypeFloat32Array.h>
 #include <vtkTypeInt16Array.h>
 #include <vtkTypeUInt16Array.h>
@@ -65,13 +65,25 @@ StatusOr<Volume> LoadVolumeVti(const std::string& path, const LoadOptions& optio
   g.origin = first;
   ScalarType type;
   switch (scalars->GetDataType()) {
-    case VTK_UNSIGNED_CHAR: type = ScalarType::kUInt8; break;
-    case VTK_SHORT: type = ScalarType::kInt16; break;
-    case VTK_UNSIGNED_SHORT: type = ScalarType::kUInt16; break;
-    case VTK_FLOAT: type = ScalarType::kFloat32; break;
+    case VTK_UNSIGNED_CHAR:
+      type = ScalarType::kUInt8;
+      break;
+    case VTK_SHORT:
+      type = ScalarType::kInt16;
+      break;
+    case VTK_UNSIGNED_SHORT:
+      type = ScalarType::kUInt16;
+      break;
+    case VTK_FLOAT:
+      type = ScalarType::kFloat32;
+      break;
     case VTK_CHAR:
-    case VTK_SIGNED_CHAR: type = ScalarType::kInt16; break;
-    default: type = ScalarType::kFloat32; break;
+    case VTK_SIGNED_CHAR:
+      type = ScalarType::kInt16;
+      break;
+    default:
+      type = ScalarType::kFloat32;
+      break;
   }
   IBR_RETURN_IF_ERROR(ValidateGeometry(g, type, options.maxBytes));
   const size_t n = g.VoxelCount();
@@ -84,7 +96,8 @@ StatusOr<Volume> LoadVolumeVti(const std::string& path, const LoadOptions& optio
   if (native) {
     // Keep the VTK array alive instead of copying it.
     scalars->Register(nullptr);
-    std::shared_ptr<void> owner(scalars, [](void* p) { static_cast<vtkDataArray*>(p)->UnRegister(nullptr); });
+    std::shared_ptr<void> owner(
+        scalars, [](void* p) { static_cast<vtkDataArray*>(p)->UnRegister(nullptr); });
     return Volume::Wrap(g, type, owner, scalars->GetVoidPointer(0));
   }
   auto v = Volume::Allocate(g, type);
@@ -108,10 +121,18 @@ Status WriteVolumeVti(const Volume& v, const std::string& path) {
   image->SetDirectionMatrix(d);
   vtkSmartPointer<vtkDataArray> array;
   switch (v.type()) {
-    case ScalarType::kUInt8: array = vtkSmartPointer<vtkTypeUInt8Array>::New(); break;
-    case ScalarType::kInt16: array = vtkSmartPointer<vtkTypeInt16Array>::New(); break;
-    case ScalarType::kUInt16: array = vtkSmartPointer<vtkTypeUInt16Array>::New(); break;
-    case ScalarType::kFloat32: array = vtkSmartPointer<vtkTypeFloat32Array>::New(); break;
+    case ScalarType::kUInt8:
+      array = vtkSmartPointer<vtkTypeUInt8Array>::New();
+      break;
+    case ScalarType::kInt16:
+      array = vtkSmartPointer<vtkTypeInt16Array>::New();
+      break;
+    case ScalarType::kUInt16:
+      array = vtkSmartPointer<vtkTypeUInt16Array>::New();
+      break;
+    case ScalarType::kFloat32:
+      array = vtkSmartPointer<vtkTypeFloat32Array>::New();
+      break;
   }
   array->SetName("scalars");
   array->SetNumberOfComponents(1);

@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
   auto run = [&](const std::vector<uint8_t>& bytes) {
     if (lastFile) {
       std::ofstream last(lastFile, std::ios::binary | std::ios::trunc);
-      last.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      last.write(reinterpret_cast<const char*>(bytes.data()),
+                 static_cast<std::streamsize>(bytes.size()));
     }
     LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
   };

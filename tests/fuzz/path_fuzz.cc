@@ -9,8 +9,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ibr::Box3 bounds;
   bounds.Extend({-90, -100, -70});
   bounds.Extend({90, 120, 110});
-  auto path = ibr::ParseCameraPath(std::string(reinterpret_cast<const char*>(data), size), bounds,
-                                   0, 0);
+  auto path =
+      ibr::ParseCameraPath(std::string(reinterpret_cast<const char*>(data), size), bounds, 0, 0);
   if (path.ok()) {
     if (path->poses.size() > 100000) return 0;  // a legal large generator: not re-checked
     for (const auto& pose : path->poses)
