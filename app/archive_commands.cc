@@ -1,3 +1,4 @@
+#include "app/command_util.h"
 #include "app/archive_commands.h"
 
 #include <unistd.h>
@@ -19,16 +20,6 @@
 
 namespace app {
 
-namespace {
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-int Fail(const std::string& m) {
-  std::fprintf(stderr, "ibrac: %s\n", m.c_str());
-  return 1;
-}
-}  // namespace
 
 bool IsArchive(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

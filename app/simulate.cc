@@ -1,3 +1,4 @@
+#include "app/command_util.h"
 #include "app/simulate.h"
 
 #include <chrono>
@@ -26,15 +27,6 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-int Fail(const std::string& m) {
-  std::fprintf(stderr, "ibrac: %s\n", m.c_str());
-  return 1;
-}
 
 // The paper's Plate 1 residual image: black where R_I decided, blue where a possible hit turned
 // out to show nothing, the rendered colour where it showed something.

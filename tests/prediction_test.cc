@@ -10,6 +10,7 @@
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
 #include "ibr/image_based_renderer.h"
+#include "test_util.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
 
@@ -21,16 +22,6 @@ using ibr::Frame;
 using ibr::PixelClass;
 using ibr::Vec3;
 
-Camera LookAt(Vec3 eye, Vec3 target, int w, int h, double fov = 30, Vec3 up = {0, 0, 1}) {
-  CameraPose p;
-  p.eye = eye;
-  p.target = target;
-  p.up = up;
-  p.fovYDegrees = fov;
-  p.width = w;
-  p.height = h;
-  return Camera::FromPose(p).value();
-}
 
 vol::TransferFunction Opaque(double threshold) {
   vol::TransferFunction tf;

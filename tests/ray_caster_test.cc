@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "test_util.h"
 #include "volume/phantom.h"
 
 namespace vol {
@@ -15,16 +16,6 @@ using ibr::Camera;
 using ibr::CameraPose;
 using ibr::Frame;
 
-Camera LookAt(Vec3 eye, Vec3 target, int w, int h, double fov = 30, Vec3 up = {0, 0, 1}) {
-  CameraPose p;
-  p.eye = eye;
-  p.target = target;
-  p.up = up;
-  p.fovYDegrees = fov;
-  p.width = w;
-  p.height = h;
-  return Camera::FromPose(p).value();
-}
 
 TransferFunction Opaque(double threshold, bool shade) {
   TransferFunction tf;

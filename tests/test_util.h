@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ibr/camera.h"
+
 inline std::string TestDir() {
   const char* base = std::getenv("IBRAC_TEST_TMP");
   std::filesystem::path p = base ? base : std::filesystem::temp_directory_path() / "ibrac_test";
@@ -15,4 +17,17 @@ inline std::string TestDir() {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+// A camera at `eye` looking at `target` (test scenes are valid by construction).
+inline ibr::Camera LookAt(ibr::Vec3 eye, ibr::Vec3 target, int w, int h, double fov = 30,
+                          ibr::Vec3 up = {0, 0, 1}) {
+  ibr::CameraPose p;
+  p.eye = eye;
+  p.target = target;
+  p.up = up;
+  p.fovYDegrees = fov;
+  p.width = w;
+  p.height = h;
+  return ibr::Camera::FromPose(p).value();
 }
