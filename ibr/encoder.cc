@@ -77,6 +77,7 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   out.order = std::move(order);
   out.residualPixels = out.order.size();
   out.walkSteps = stats.walkSteps;
+  for (int c = 0; c < 3; ++c) out.classPixels[c] = stats.pixels[c];
   auto t2 = Clock::now();
   out.predictMs = Ms(t0, t1);
   out.residualMs = Ms(t1, t2);
