@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/archive_commands.h"
+#include "app/compare.h"
 #include "app/decode_command.h"
 #include "app/frame_io.h"
 #include "app/simulate.h"
@@ -429,6 +430,15 @@ int RunIbrac(int argc, char** argv) {
   encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
   encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
 
+  CompareOptions compare;
+  auto* compareCmd = cli.add_subcommand(
+      "compare", "ibrac at several settings against MPEG-1, H.264 and HEVC on the same frames");
+  addScene(compareCmd, &compare.scene);
+  compareCmd->add_option("--out", compare.out, "output folder (results.json, results.md)")->required();
+  compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
+  compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
+  compareCmd->add_flag("--quiet", compare.quiet, "summary only");
+
   DecodeOptions decode;
   auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");
   decodeCmd->add_option("archive", decode.archive, "an .ibrac archive")->required();
@@ -462,6 +472,7 @@ int RunIbrac(int argc, char** argv) {
       RunInfo(info);
     }
     if (*encodeCmd) return RunEncode(encode);
+    if (*compareCmd) return RunCompare(compare);
     if (*decodeCmd) return RunDecode(decode);
     if (*verifyCmd) return RunVerify(verifyArchive, verifyVolume);
     if (*renderCmd) RunRender(render);

@@ -1,0 +1,277 @@
+#include "app/compare.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <OpenImageIO/imageio.h>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "app/command_util.h"
+#include "app/plate_images.h"
+#include "app/video_baseline.h"
+#include "codec/archive.h"
+#include "codec/archive_decoder.h"
+#include "codec/plane_coder.h"
+#include "ibr/checksum.h"
+#include "ibr/image_metrics.h"
+#include "volume/transfer_function.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Summary {
+  double mean = 0, min = std::numeric_limits<double>::infinity();
+  int finite = 0;
+};
+Summary Summarize(const std::vector<double>& psnr) {
+  Summary s;
+  double sum = 0;
+  for (double p : psnr) {
+    s.min = std::min(s.min, p);
+    if (std::isfinite(p)) {
+      sum += p;
+      ++s.finite;
+    }
+  }
+  s.mean = s.finite ? sum / s.finite : std::numeric_limits<double>::infinity();
+  return s;
+}
+json Num(double v) { return std::isfinite(v) ? json(v) : json("inf"); }
+
+size_t ImageFileBytes(const ibr::Frame& f, const std::string& file, const char* compression) {
+  std::vector<uint8_t> rgb(f.PixelCount() * 3);
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    rgb[3 * i] = f.color[i].r;
+    rgb[3 * i + 1] = f.color[i].g;
+    rgb[3 * i + 2] = f.color[i].b;
+  }
+  auto out = OIIO::ImageOutput::create(file);
+  OIIO::ImageSpec spec(f.width(), f.height(), 3, OIIO::TypeDesc::UINT8);
+  if (compression) spec.attribute("Compression", compression);
+  if (!out || !out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
+    return 0;
+  out->close();
+  return fs::file_size(file);
+}
+
+struct IbracSetting {
+  std::string label;
+  int iframeStep = 1;
+  double thresholdScale = 1.0;  // times one voxel
+  int iframeEvery = 0;          // 0: the default
+};
+
+}  // namespace
+
+int RunCompare(const CompareOptions& o) {
+  auto prepared = PrepareScene(o.scene);
+  if (!prepared.ok()) return Fail(prepared.status().message());
+  Scene& scene = *prepared;
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
+  const int w = scene.path.poses[0].width, h = scene.path.poses[0].height;
+  const size_t n = scene.path.poses.size();
+  const double pixels = static_cast<double>(w) * h * n;
+
+  // Ground truth: every frame rendered fully by R_M (A of the paper's Fig. 9).
+  std::vector<ibr::Frame> truth;
+  std::vector<double> fullMs;
+  for (const auto& pose : scene.path.poses) {
+    auto cam = ibr::Camera::FromPose(pose);
+    if (!cam.ok()) return Fail(cam.status().message());
+    truth.emplace_back(*cam);
+    auto t0 = Clock::now();
+    scene.caster->RenderFrame(&truth.back());
+    fullMs.push_back(Ms(t0, Clock::now()));
+  }
+  double fullTotal = 0;
+  for (double m : fullMs) fullTotal += m;
+  if (!o.quiet) fmt::print("ground truth: {} frames {}x{}, {:.1f} ms per frame with R_M\n", n, w, h, fullTotal / n);
+
+  json results = {{"volume", o.scene.volume}, {"frames", n}, {"width", w}, {"height", h},
+                  {"fullRenderMs", fullMs}};
+  json methods = json::array();
+  const double voxel = scene.encoder.prediction.concavityThreshold;
+
+  // ---- ibrac at several settings, through the archive and back ----------------------------
+  std::vector<IbracSetting> settings = {{"ibrac", 1, 1.0, 0},
+                                        {"ibrac lossy I-frame step 4", 4, 1.0, 0},
+                                        {"ibrac lossy I-frame step 8", 8, 1.0, 0},
+                                        {"ibrac threshold 2 voxels", 1, 2.0, 0},
+                                        {"ibrac I-frame every 24", 1, 1.0, 24}};
+  json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
+  for (const IbracSetting& st : settings) {
+    ibr::EncoderSettings es = scene.encoder;
+    es.prediction.concavityThreshold = voxel * st.thresholdScale;
+    if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
+    if (st.iframeStep > 1) {
+      const int step = st.iframeStep;
+      es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+    }
+    codec::ArchiveHeader header;
+    header.width = w;
+    header.height = h;
+    header.background = scene.caster->background();
+    header.bounds = scene.bounds;
+    header.concavityThreshold = es.prediction.concavityThreshold;
+    header.volumeFingerprint = scene.volume->Fingerprint();
+    header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
+    const std::string file = (fs::path(o.out) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
+    auto writer = codec::ArchiveWriter::Create(file, header);
+    if (!writer.ok()) return Fail(writer.status().message());
+    ibr::Encoder encoder(*scene.caster, scene.bounds, es);
+    std::vector<double> encMs, residualFraction;
+    std::vector<uint64_t> frameBytes;
+    std::vector<std::string> types;
+    std::vector<uint32_t> checksums;
+    uint64_t predictedBytes = 0;
+    int predicted = 0;
+    bool fig6Done = st.label != "ibrac";
+    for (size_t i = 0; i < n; ++i) {
+      auto t0 = Clock::now();
+      ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
+      ibr::Status s = enc.type == ibr::FrameType::kIFrame
+                          ? (*writer)->AddIFrame(i, enc.referenceId, *enc.iframe, enc.checksum, st.iframeStep)
+                          : (*writer)->AddPredicted(i, enc.referenceId, enc.finalImage, enc.order,
+                                                    enc.residual, enc.checksum);
+      if (!s.ok()) return Fail(s.message());
+      encMs.push_back(Ms(t0, Clock::now()));
+      frameBytes.push_back((*writer)->lastChunkBytes());
+      types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
+      checksums.push_back(enc.checksum);
+      residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
+      if (enc.type == ibr::FrameType::kPredicted) {
+        ++predicted;
+        predictedBytes += frameBytes.back();
+      }
+      // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
+      if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
+        fig6Done = true;
+        ibr::Frame residualImage = ResidualImage(enc, truth[i]);
+        const std::string base = (fs::path(o.out) / "fig6_residual").string();
+        json fig6 = {{"frame", i},
+                     {"residualPixels", enc.residualPixels},
+                     {"ibracBytes", frameBytes.back()},
+                     {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
+                     {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
+                     {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
+        results["fig6"] = fig6;
+      }
+    }
+    if (auto s = (*writer)->Finish(); !s.ok()) return Fail(s.message());
+    const uint64_t total = (*writer)->bytesWritten();
+    writer->reset();
+    // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
+    auto reader = codec::ArchiveReader::Open(file);
+    if (!reader.ok()) return Fail(reader.status().message());
+    codec::ArchiveDecoder dec(**reader);
+    std::vector<double> decMs, psnr;
+    for (size_t k = 0; k < n; ++k) {
+      auto t0 = Clock::now();
+      auto frame = dec.DecodeFrame(k);
+      decMs.push_back(Ms(t0, Clock::now()));
+      if (!frame.ok()) return Fail(st.label + ": frame " + std::to_string(k) + ": " + frame.status().message());
+      if (ibr::FrameChecksum(*frame) != checksums[k]) return Fail(st.label + ": not bit-exact");
+      psnr.push_back(ibr::Psnr(*frame, truth[k]));
+    }
+    double encTotal = 0, decTotal = 0;
+    for (size_t k = 0; k < n; ++k) {
+      encTotal += encMs[k];
+      decTotal += decMs[k];
+    }
+    Summary sum = Summarize(psnr);
+    methods.push_back({{"method", st.label},
+                       {"family", "ibrac"},
+                       {"bytes", total},
+                       {"bitsPerPixel", 8.0 * total / pixels},
+                       {"residualBitsPerPixel",
+                        predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
+                       {"psnrMean", Num(sum.mean)},
+                       {"psnrMin", Num(sum.min)},
+                       {"encodeMs", encTotal},
+                       {"encodeSpeedup", fullTotal / encTotal},
+                       {"decodeSpeedup", fullTotal / decTotal},
+                       {"bitExact", true}});
+    if (st.label == "ibrac") {
+      json psnrJson = json::array();
+      for (double p : psnr) psnrJson.push_back(Num(p));
+      perFrame = {{"type", types}, {"bytes", frameBytes}, {"residualFraction", residualFraction},
+                  {"psnr", psnrJson}, {"encodeMs", encMs}, {"decodeMs", decMs}};
+    }
+    if (!o.quiet)
+      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
+                 st.label, total, 8.0 * total / pixels, sum.mean, sum.min, fullTotal / encTotal,
+                 fullTotal / decTotal);
+  }
+  fs::remove(fs::path(o.out) / "setting.ibrac", ec);
+  results["perFrame"] = perFrame;
+
+  // ---- the video codecs on the same frames -----------------------------------------------
+  struct Video {
+    std::string encoder, label;
+    std::map<std::string, std::string> options;
+  };
+  std::vector<Video> videos = {{"mpeg1video", "MPEG-1 (default settings)", {}}};
+  for (int crf : o.x264Crf)
+    videos.push_back({"libx264", fmt::format("H.264 x264 veryslow crf {}", crf),
+                      {{"preset", "veryslow"}, {"crf", std::to_string(crf)}}});
+  for (int crf : o.x265Crf)
+    videos.push_back({"libx265", fmt::format("HEVC x265 slow crf {}", crf),
+                      {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
+  for (const Video& v : videos) {
+    auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
+    if (!run.ok()) return Fail(v.label + ": " + run.status().message());
+    Summary sum = Summarize(run->psnr);
+    methods.push_back({{"method", v.label},
+                       {"family", v.encoder},
+                       {"bytes", run->bytes},
+                       {"bitsPerPixel", 8.0 * run->bytes / pixels},
+                       {"psnrMean", Num(sum.mean)},
+                       {"psnrMin", Num(sum.min)},
+                       {"encodeMs", run->encodeMs},
+                       {"encodeSpeedup", 0.0},
+                       {"decodedFrames", run->decodedFrames}});
+    if (run->decodedFrames != n) return Fail(v.label + ": decoded " + std::to_string(run->decodedFrames) + " frames of " + std::to_string(n));
+    if (!o.quiet)
+      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR mean {:6.2f} min {:6.2f}  encode {:.0f} ms\n",
+                 v.label, run->bytes, 8.0 * run->bytes / pixels, sum.mean, sum.min, run->encodeMs);
+  }
+  results["methods"] = methods;
+
+  // ---- Markdown and JSON -------------------------------------------------------------------
+  std::ofstream js(fs::path(o.out) / "results.json");
+  js << results.dump(1) << "\n";
+  std::ofstream md(fs::path(o.out) / "results.md");
+  md << fmt::format("{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n",
+                    n, o.scene.volume, w, h, fullTotal / n);
+  md << "| method | bytes | bits/pixel | PSNR mean dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|\n";
+  for (const json& m : methods) {
+    auto num = [](const json& v) { return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>()); };
+    std::string notes;
+    if (m["family"] == "ibrac")
+      notes = fmt::format("residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
+                          m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
+                          m["decodeSpeedup"].get<double>());
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.0f} | {} |\n", m["method"].get<std::string>(),
+                      m["bytes"].get<uint64_t>(), m["bitsPerPixel"].get<double>(), num(m["psnrMean"]),
+                      num(m["psnrMin"]), m["encodeMs"].get<double>(), notes);
+  }
+  if (results.contains("fig6")) {
+    const json& f = results["fig6"];
+    md << fmt::format("\nFig. 6 (frame {}, {} residual pixels): the residual image as PNG {} bytes, JPEG q75 {} bytes, "
+                      "GIF {} bytes; our residual chunk {} bytes.\n",
+                      f["frame"].get<int>(), f["residualPixels"].get<int>(), f["pngBytes"].get<uint64_t>(),
+                      f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(), f["ibracBytes"].get<uint64_t>());
+  }
+  fmt::print("wrote {}/results.json and results.md\n", o.out);
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,12 @@
+// The paper's Plate 1 images of a predicted frame: the extracted image and the residual image.
+#pragma once
+
+#include "ibr/encoder.h"
+
+namespace app {
+// The paper's Plate 1 residual image: black where R_I decided, blue where a possible hit turned
+// out to show nothing, the rendered colour where it showed something.
+ibr::Frame ResidualImage(const ibr::EncodedFrame& f, const ibr::Frame& truth);
+// The extracted image I_E: R_I's hits and misses, possible hits marked magenta.
+ibr::Frame ExtractedImage(const ibr::EncodedFrame& f);
+}  // namespace app

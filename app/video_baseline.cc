@@ -1,0 +1,156 @@
+#include "app/video_baseline.h"
+
+#include <chrono>
+#include <cstring>
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavutil/error.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/opt.h>
+#include <libswscale/swscale.h>
+}
+
+#include "ibr/image_metrics.h"
+
+namespace app {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+
+std::string AvError(int err) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {};
+  av_strerror(err, buf, sizeof(buf));
+  return buf;
+}
+
+struct Av {
+  AVCodecContext* enc = nullptr;
+  AVCodecContext* dec = nullptr;
+  AVFrame* frame = nullptr;
+  AVFrame* out = nullptr;
+  AVPacket* packet = nullptr;
+  SwsContext* toYuv = nullptr;
+  SwsContext* toRgb = nullptr;
+  ~Av() {
+    avcodec_free_context(&enc);
+    avcodec_free_context(&dec);
+    av_frame_free(&frame);
+    av_frame_free(&out);
+    av_packet_free(&packet);
+    sws_freeContext(toYuv);
+    sws_freeContext(toRgb);
+  }
+};
+
+}  // namespace
+
+ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames,
+                                           const std::string& encoderName,
+                                           const std::map<std::string, std::string>& options,
+                                           const std::string& label) {
+  if (frames.empty()) return Status(StatusCode::kInvalidArgument, "no frames");
+  av_log_set_level(AV_LOG_ERROR);
+  const int w = frames[0].width(), h = frames[0].height();
+  const AVCodec* codec = avcodec_find_encoder_by_name(encoderName.c_str());
+  if (!codec) return Status(StatusCode::kUnsupported, "libavcodec has no encoder " + encoderName);
+  Av av;
+  av.enc = avcodec_alloc_context3(codec);
+  av.enc->width = w;
+  av.enc->height = h;
+  av.enc->pix_fmt = AV_PIX_FMT_YUV420P;
+  av.enc->time_base = {1, 25};
+  av.enc->framerate = {25, 1};
+  av.enc->thread_count = 0;
+  for (const auto& [k, v] : options) {
+    int r = av_opt_set(av.enc->priv_data, k.c_str(), v.c_str(), 0);
+    if (r < 0) r = av_opt_set(av.enc, k.c_str(), v.c_str(), 0);
+    if (r < 0) return Status(StatusCode::kInvalidArgument, encoderName + ": option " + k + ": " + AvError(r));
+  }
+  if (int r = avcodec_open2(av.enc, codec, nullptr); r < 0)
+    return Status(StatusCode::kInternal, encoderName + ": " + AvError(r));
+  const AVCodec* decoder = avcodec_find_decoder(codec->id);
+  av.dec = avcodec_alloc_context3(decoder);
+  if (av.enc->extradata_size > 0) {
+    av.dec->extradata = static_cast<uint8_t*>(av_mallocz(av.enc->extradata_size + AV_INPUT_BUFFER_PADDING_SIZE));
+    std::memcpy(av.dec->extradata, av.enc->extradata, av.enc->extradata_size);
+    av.dec->extradata_size = av.enc->extradata_size;
+  }
+  av.dec->thread_count = 1;
+  if (int r = avcodec_open2(av.dec, decoder, nullptr); r < 0)
+    return Status(StatusCode::kInternal, "decoder: " + AvError(r));
+  av.frame = av_frame_alloc();
+  av.frame->format = AV_PIX_FMT_YUV420P;
+  av.frame->width = w;
+  av.frame->height = h;
+  av_frame_get_buffer(av.frame, 0);
+  av.out = av_frame_alloc();
+  av.packet = av_packet_alloc();
+  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BICUBIC,
+                            nullptr, nullptr, nullptr);
+  av.toRgb = sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_RGB24, SWS_BICUBIC,
+                            nullptr, nullptr, nullptr);
+  VideoCodecRun run;
+  run.label = label;
+  run.bytes = static_cast<uint64_t>(std::max(0, av.enc->extradata_size));
+  std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
+  double encodeMs = 0;
+
+  auto drainDecoder = [&]() -> Status {
+    while (true) {
+      int r = avcodec_receive_frame(av.dec, av.out);
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return Status::Ok();
+      if (r < 0) return Status(StatusCode::kInternal, "decode: " + AvError(r));
+      if (run.decodedFrames >= frames.size())
+        return Status(StatusCode::kInternal, "decoder gave more frames than were encoded");
+      uint8_t* dst[1] = {rgb.data()};
+      int stride[1] = {3 * w};
+      sws_scale(av.toRgb, av.out->data, av.out->linesize, 0, h, dst, stride);
+      ibr::Frame f(frames[run.decodedFrames].camera);
+      for (size_t i = 0; i < f.PixelCount(); ++i) f.color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+      run.psnr.push_back(ibr::Psnr(f, frames[run.decodedFrames]));
+      ++run.decodedFrames;
+    }
+  };
+  auto drainEncoder = [&]() -> Status {
+    while (true) {
+      auto t0 = std::chrono::steady_clock::now();
+      int r = avcodec_receive_packet(av.enc, av.packet);
+      encodeMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return Status::Ok();
+      if (r < 0) return Status(StatusCode::kInternal, "encode: " + AvError(r));
+      run.bytes += static_cast<uint64_t>(av.packet->size);
+      int s = avcodec_send_packet(av.dec, av.packet);
+      av_packet_unref(av.packet);
+      if (s < 0) return Status(StatusCode::kInternal, "decode: " + AvError(s));
+      IBR_RETURN_IF_ERROR(drainDecoder());
+    }
+  };
+  for (size_t k = 0; k < frames.size(); ++k) {
+    for (size_t i = 0; i < frames[k].PixelCount(); ++i) {
+      rgb[3 * i] = frames[k].color[i].r;
+      rgb[3 * i + 1] = frames[k].color[i].g;
+      rgb[3 * i + 2] = frames[k].color[i].b;
+    }
+    av_frame_make_writable(av.frame);
+    const uint8_t* src[1] = {rgb.data()};
+    int stride[1] = {3 * w};
+    auto t0 = std::chrono::steady_clock::now();
+    sws_scale(av.toYuv, src, stride, 0, h, av.frame->data, av.frame->linesize);
+    av.frame->pts = static_cast<int64_t>(k);
+    int r = avcodec_send_frame(av.enc, av.frame);
+    encodeMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (r < 0) return Status(StatusCode::kInternal, "encode: " + AvError(r));
+    IBR_RETURN_IF_ERROR(drainEncoder());
+  }
+  avcodec_send_frame(av.enc, nullptr);
+  IBR_RETURN_IF_ERROR(drainEncoder());
+  avcodec_send_packet(av.dec, nullptr);
+  IBR_RETURN_IF_ERROR(drainDecoder());
+  run.encodeMs = encodeMs;
+  return run;
+}
+
+}  // namespace app
