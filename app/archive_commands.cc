@@ -1,3 +1,4 @@
+#include "app/archive_export.h"
 #include "app/command_util.h"
 #include "app/archive_commands.h"
 
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <optional>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -62,16 +64,17 @@ int RunEncode(const EncodeOptions& o) {
     if (cam->width() != w || cam->height() != h) return Fail("every frame must have one size");
     auto t0 = Clock::now();
     ibr::EncodedFrame enc = encoder.Encode(*cam);
-    ibr::Status st =
-        enc.type == ibr::FrameType::kIFrame
-            ? (*writer)->AddIFrame(static_cast<uint32_t>(i), enc.referenceId, *enc.iframe,
-                                   enc.checksum, s.iframeStep)
-            : (*writer)->AddPredicted(static_cast<uint32_t>(i), enc.referenceId, enc.finalImage,
-                                      enc.order, enc.residual, enc.checksum, coder);
+    std::optional<ibr::Frame> truth;
+    if (s.maxError >= 0) {
+      truth.emplace(*cam);
+      s.caster->RenderFrame(&*truth);
+    }
+    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, s.iframeStep,
+                               truth ? &*truth : nullptr, s.maxError, coder);
     double ms = Ms(t0, Clock::now());
     encodeMs += ms;
-    if (!st.ok()) return Fail(st.message());
-    const uint64_t bytes = (*writer)->lastChunkBytes();
+    if (!exported.ok()) return Fail(exported.status().message());
+    const uint64_t bytes = exported->frameBytes + exported->correctionBytes;
     if (enc.type == ibr::FrameType::kPredicted) {
       ++predicted;
       residualBytes += bytes;

@@ -406,6 +406,10 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--iframe-step", o->iframeStep,
                     "I-frame colour quantization step (1: lossless, 2..32: lossy)")
         ->check(CLI::Range(1, 32));
+    cmd->add_option("--max-error", o->maxError,
+                    "error-bounded mode: correct every pixel further than this from the full "
+                    "render (0: exact; renders every frame fully)")
+        ->check(CLI::Range(0, 64));
     cmd->add_option("--hint-margin", o->hintMargin,
                     "start residual rays at the walk's hint minus this (mm); < 0: exact");
   };

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "app/archive_export.h"
 #include "app/command_util.h"
 #include "app/plate_images.h"
 #include "app/video_baseline.h"
@@ -25,14 +26,18 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// PSNR over the sequence: mean over frames that differ at all, the minimum, and the PSNR of the
+// mean squared error over every frame (lossless frames count as zero error), which is what the
+// rate-distortion plots use.
 struct Summary {
-  double mean = 0, min = std::numeric_limits<double>::infinity();
+  double mean = 0, min = std::numeric_limits<double>::infinity(), sequence = 0;
   int finite = 0;
 };
 Summary Summarize(const std::vector<double>& psnr) {
   Summary s;
-  double sum = 0;
+  double sum = 0, mse = 0;
   for (double p : psnr) {
+    if (std::isfinite(p)) mse += 255.0 * 255.0 / std::pow(10.0, p / 10.0);
     s.min = std::min(s.min, p);
     if (std::isfinite(p)) {
       sum += p;
@@ -40,6 +45,8 @@ Summary Summarize(const std::vector<double>& psnr) {
     }
   }
   s.mean = s.finite ? sum / s.finite : std::numeric_limits<double>::infinity();
+  mse /= std::max<size_t>(1, psnr.size());
+  s.sequence = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
   return s;
 }
 json Num(double v) { return std::isfinite(v) ? json(v) : json("inf"); }
@@ -65,6 +72,7 @@ struct IbracSetting {
   int iframeStep = 1;
   double thresholdScale = 1.0;  // times one voxel
   int iframeEvery = 0;          // 0: the default
+  int maxError = -1;            // >= 0: the error-bounded layer
 };
 
 }  // namespace
@@ -95,6 +103,7 @@ int RunCompare(const CompareOptions& o) {
   for (double m : fullMs) fullTotal += m;
   if (!o.quiet) fmt::print("ground truth: {} frames {}x{}, {:.1f} ms per frame with R_M\n", n, w, h, fullTotal / n);
 
+  std::fflush(stdout);
   json results = {{"volume", o.scene.volume}, {"frames", n}, {"width", w}, {"height", h},
                   {"fullRenderMs", fullMs}};
   json methods = json::array();
@@ -105,7 +114,11 @@ int RunCompare(const CompareOptions& o) {
                                         {"ibrac lossy I-frame step 4", 4, 1.0, 0},
                                         {"ibrac lossy I-frame step 8", 8, 1.0, 0},
                                         {"ibrac threshold 2 voxels", 1, 2.0, 0},
-                                        {"ibrac I-frame every 24", 1, 1.0, 24}};
+                                        {"ibrac I-frame every 24", 1, 1.0, 24},
+                                        {"ibrac max error 0 (exact)", 1, 1.0, 0, 0},
+                                        {"ibrac max error 4", 1, 1.0, 0, 4},
+                                        {"ibrac max error 8", 1, 1.0, 0, 8},
+                                        {"ibrac max error 16", 1, 1.0, 0, 16}};
   json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
   for (const IbracSetting& st : settings) {
     ibr::EncoderSettings es = scene.encoder;
@@ -137,15 +150,13 @@ int RunCompare(const CompareOptions& o) {
     for (size_t i = 0; i < n; ++i) {
       auto t0 = Clock::now();
       ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
-      ibr::Status s = enc.type == ibr::FrameType::kIFrame
-                          ? (*writer)->AddIFrame(i, enc.referenceId, *enc.iframe, enc.checksum, st.iframeStep)
-                          : (*writer)->AddPredicted(i, enc.referenceId, enc.finalImage, enc.order,
-                                                    enc.residual, enc.checksum);
-      if (!s.ok()) return Fail(s.message());
+      auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
+                                 &truth[i], st.maxError);
+      if (!exported.ok()) return Fail(exported.status().message());
       encMs.push_back(Ms(t0, Clock::now()));
-      frameBytes.push_back((*writer)->lastChunkBytes());
+      frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
       types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
-      checksums.push_back(enc.checksum);
+      checksums.push_back(exported->shownChecksum);
       residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
       if (enc.type == ibr::FrameType::kPredicted) {
         ++predicted;
@@ -180,6 +191,15 @@ int RunCompare(const CompareOptions& o) {
       if (!frame.ok()) return Fail(st.label + ": frame " + std::to_string(k) + ": " + frame.status().message());
       if (ibr::FrameChecksum(*frame) != checksums[k]) return Fail(st.label + ": not bit-exact");
       psnr.push_back(ibr::Psnr(*frame, truth[k]));
+      if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
+        int worst = 0;
+        for (size_t p = 0; p < frame->PixelCount(); ++p) {
+          const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
+          worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+        }
+        if (worst > st.maxError)
+          return Fail(fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
+      }
     }
     double encTotal = 0, decTotal = 0;
     for (size_t k = 0; k < n; ++k) {
@@ -195,6 +215,7 @@ int RunCompare(const CompareOptions& o) {
                         predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
                        {"psnrMean", Num(sum.mean)},
                        {"psnrMin", Num(sum.min)},
+                       {"psnrSequence", Num(sum.sequence)},
                        {"encodeMs", encTotal},
                        {"encodeSpeedup", fullTotal / encTotal},
                        {"decodeSpeedup", fullTotal / decTotal},
@@ -206,9 +227,10 @@ int RunCompare(const CompareOptions& o) {
                   {"psnr", psnrJson}, {"encodeMs", encMs}, {"decodeMs", decMs}};
     }
     if (!o.quiet)
-      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
-                 st.label, total, 8.0 * total / pixels, sum.mean, sum.min, fullTotal / encTotal,
+      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
+                 st.label, total, 8.0 * total / pixels, sum.sequence, sum.mean, sum.min, fullTotal / encTotal,
                  fullTotal / decTotal);
+    std::fflush(stdout);
   }
   fs::remove(fs::path(o.out) / "setting.ibrac", ec);
   results["perFrame"] = perFrame;
@@ -235,13 +257,15 @@ int RunCompare(const CompareOptions& o) {
                        {"bitsPerPixel", 8.0 * run->bytes / pixels},
                        {"psnrMean", Num(sum.mean)},
                        {"psnrMin", Num(sum.min)},
+                       {"psnrSequence", Num(sum.sequence)},
                        {"encodeMs", run->encodeMs},
                        {"encodeSpeedup", 0.0},
                        {"decodedFrames", run->decodedFrames}});
     if (run->decodedFrames != n) return Fail(v.label + ": decoded " + std::to_string(run->decodedFrames) + " frames of " + std::to_string(n));
     if (!o.quiet)
-      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR mean {:6.2f} min {:6.2f}  encode {:.0f} ms\n",
-                 v.label, run->bytes, 8.0 * run->bytes / pixels, sum.mean, sum.min, run->encodeMs);
+      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.0f} ms\n",
+                 v.label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min, run->encodeMs);
+    std::fflush(stdout);
   }
   results["methods"] = methods;
 
@@ -251,7 +275,7 @@ int RunCompare(const CompareOptions& o) {
   std::ofstream md(fs::path(o.out) / "results.md");
   md << fmt::format("{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n",
                     n, o.scene.volume, w, h, fullTotal / n);
-  md << "| method | bytes | bits/pixel | PSNR mean dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|\n";
+  md << "| method | bytes | bits/pixel | PSNR of the sequence dB | PSNR mean (frames that differ) dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|---|\n";
   for (const json& m : methods) {
     auto num = [](const json& v) { return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>()); };
     std::string notes;
@@ -259,8 +283,8 @@ int RunCompare(const CompareOptions& o) {
       notes = fmt::format("residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
                           m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
                           m["decodeSpeedup"].get<double>());
-    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.0f} | {} |\n", m["method"].get<std::string>(),
-                      m["bytes"].get<uint64_t>(), m["bitsPerPixel"].get<double>(), num(m["psnrMean"]),
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {} | {:.0f} | {} |\n", m["method"].get<std::string>(),
+                      m["bytes"].get<uint64_t>(), m["bitsPerPixel"].get<double>(), num(m["psnrSequence"]), num(m["psnrMean"]),
                       num(m["psnrMin"]), m["encodeMs"].get<double>(), notes);
   }
   if (results.contains("fig6")) {

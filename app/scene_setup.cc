@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "codec/correction_coder.h"
 #include "codec/plane_coder.h"
 #include "volume/volume_io.h"
 
@@ -28,7 +29,8 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
                       {"iframeEvery", encoder.policy.iframeEvery},
                       {"iframeThreshold", encoder.policy.residualThreshold},
                       {"hintMargin", encoder.hintMargin},
-                      {"iframeStep", iframeStep}};
+                      {"iframeStep", iframeStep},
+                      {"maxError", maxError}};
   return j.dump();
 }
 
@@ -90,6 +92,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
     return bad("--iframe-step must be in 1.." + std::to_string(codec::kMaxColorStep));
   s.iframeStep = o.iframeStep;
+  if (o.maxError > codec::kMaxCorrectionError)
+    return bad("--max-error must be at most " + std::to_string(codec::kMaxCorrectionError));
+  s.maxError = o.maxError;
   if (o.iframeStep > 1) {
     const int step = o.iframeStep;
     s.encoder.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };

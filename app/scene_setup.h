@@ -27,6 +27,7 @@ struct SceneOptions {
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
   double hintMargin = -1;  // < 0: exact residual rendering
   int iframeStep = 1;      // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
+  int maxError = -1;       // >= 0: the error-bounded layer (every pixel within this of R_M)
 };
 
 struct Scene {
@@ -37,6 +38,7 @@ struct Scene {
   ibr::Box3 bounds;  // the scene's bounding volume for R_I (R_M's visible bounds)
   ibr::EncoderSettings encoder;
   int iframeStep = 1;
+  int maxError = -1;
   ibr::PredictionSettings Prediction() const;  // what the decoder side uses
   std::string MetaJson(const SceneOptions& o) const;
 };

@@ -1,3 +1,4 @@
+#include "app/archive_export.h"
 #include "app/command_util.h"
 #include "app/simulate.h"
 
@@ -118,15 +119,12 @@ int RunSimulate(const SimulateOptions& o) {
     uint64_t chunkBytes = 0;
     if (writer) {
       auto w0 = Clock::now();
-      const uint32_t index = static_cast<uint32_t>(i);
-      ibr::Status st = enc.type == ibr::FrameType::kIFrame
-                           ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                               scene->iframeStep)
-                           : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order,
-                                                  enc.residual, enc.checksum);
-      if (!st.ok()) return Fail(st.message());
-      chunkBytes = writer->lastChunkBytes();
+      auto exported = WriteFrame(writer.get(), static_cast<uint32_t>(i), enc, scene->iframeStep,
+                                 &truth, scene->maxError);
+      if (!exported.ok()) return Fail(exported.status().message());
+      chunkBytes = exported->frameBytes + exported->correctionBytes;
       (enc.type == ibr::FrameType::kIFrame ? iframeBytes : predictedBytes) += chunkBytes;
+      checksums.back() = exported->shownChecksum;
       enc.totalMs += Ms(w0, Clock::now());  // coding and writing are part of encoding
     }
     double resid = static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h);

@@ -26,7 +26,8 @@ constexpr uint32_t FourCC(const char (&s)[5]) {
          static_cast<uint32_t>(s[2]) << 16 | static_cast<uint32_t>(s[3]) << 24;
 }
 constexpr uint32_t kHead = FourCC("HEAD"), kIFrm = FourCC("IFRM"), kPFrm = FourCC("PFRM"),
-                   kIndx = FourCC("INDX"), kDone = FourCC("DONE"), kMeta = FourCC("META");
+                   kIndx = FourCC("INDX"), kDone = FourCC("DONE"), kMeta = FourCC("META"),
+                   kCorr = FourCC("CORR");
 
 std::string Name(uint32_t type) {
   std::string s(4, '?');
@@ -154,6 +155,21 @@ Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
   IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, p.bytes()));
   index_.push_back({1, frameIndex, referenceId, at});
   return Status::Ok();
+}
+
+Status ArchiveWriter::AddCorrection(uint32_t frameIndex, const Correction& c) {
+  if (index_.empty() || index_.back().frameIndex != frameIndex)
+    return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U8(c.maxError);
+  p.U32(c.pixels);
+  p.U32(c.checksum);
+  p.U32(static_cast<uint32_t>(c.mask.size()));
+  p.Bytes(c.mask);
+  p.U32(static_cast<uint32_t>(c.values.size()));
+  p.Bytes(c.values);
+  return WriteChunk(kCorr, p.bytes());
 }
 
 Status ArchiveWriter::Finish() {
@@ -332,6 +348,35 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
         index.push_back({fi, p.U64()});
       }
       sawIndex = true;
+      continue;
+    }
+    if (type == kCorr) {
+      if (r->frames_.empty() || r->frames_.back().corrected) {
+        r->damage_ = Corrupt(at, "a correction without its frame");
+        break;
+      }
+      StoredFrame& f = r->frames_.back();
+      const uint32_t fi = p.U32();
+      Correction c;
+      c.maxError = p.U8();
+      c.pixels = p.U32();
+      c.checksum = p.U32();
+      const uint8_t* data;
+      uint32_t ml = p.U32();
+      bool ok = p.Take(ml, &data);
+      if (ok) c.mask.assign(data, data + ml);
+      uint32_t vl = p.U32();
+      ok = ok && p.Take(vl, &data);
+      if (ok) c.values.assign(data, data + vl);
+      if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex ||
+          c.maxError > kMaxCorrectionError ||
+          c.pixels > static_cast<uint64_t>(h.width) * h.height) {
+        r->damage_ = Corrupt(at, "CORR fields out of range");
+        break;
+      }
+      f.correction = std::move(c);
+      f.corrected = true;
+      f.correctionBytes = kChunkOverhead + length;
       continue;
     }
     if (type == kMeta) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/correction_coder.h"
 #include "codec/entropy.h"
 #include "codec/residual_coder.h"
 #include "ibr/camera.h"
@@ -55,6 +56,10 @@ struct StoredFrame {
   uint32_t residualPixels = 0;
   std::vector<uint8_t> residual;
   uint64_t chunkOffset = 0, chunkBytes = 0;
+  // The error-bounded layer (a CORR chunk right after the frame's), when the encoder wrote one.
+  bool corrected = false;
+  Correction correction;
+  uint64_t correctionBytes = 0;
 };
 
 class ArchiveWriter {
@@ -73,6 +78,8 @@ class ArchiveWriter {
   ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,
                            std::span<const uint32_t> order, std::span<const uint8_t> samples,
                            uint32_t checksum, ResidualCoder coder = ResidualCoder::kPredictedZstd);
+  // The error-bounded layer of the frame just added (docs/format.md, CORR).
+  ibr::Status AddCorrection(uint32_t frameIndex, const Correction& correction);
   // Writes the index and the end marker.
   ibr::Status Finish();
   uint64_t bytesWritten() const { return offset_; }

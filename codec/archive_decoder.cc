@@ -42,7 +42,9 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
   IBR_RETURN_IF_ERROR(DecodeResidual(f.residual, f.residualCoder, prediction->extracted.frame,
                                      prediction->order, &samples));
   if (extracted) *extracted = prediction->extracted;
-  return decoder_.Compose(std::move(prediction).value(), samples, f.checksum);
+  auto final = decoder_.Compose(std::move(prediction).value(), samples, f.checksum);
+  if (final.ok() && f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*final));
+  return final;
 }
 
 }  // namespace codec

@@ -58,3 +58,10 @@ add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
 add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh
   $<TARGET_FILE:ibrac> $<TARGET_FILE:ibrac-decode> ${CMAKE_BINARY_DIR}/test_tmp/archive_cli)
+add_test(NAME compare_harness COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.sh
+  $<TARGET_FILE:ibrac> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_tmp/compare)
+
+add_executable(app_tests error_bound_test.cc)
+target_link_libraries(app_tests PRIVATE ibrac_app GTest::gtest_main)
+target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")

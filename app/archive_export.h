@@ -1,0 +1,27 @@
+// Writing one encoded frame to an archive, with the error-bounded layer when asked: the one
+// place encode, simulate and compare share.
+#pragma once
+
+#include <cstdint>
+
+#include "codec/archive.h"
+#include "ibr/encoder.h"
+
+namespace app {
+
+struct ExportedFrame {
+  uint64_t frameBytes = 0;       // the IFRM/PFRM chunk
+  uint64_t correctionBytes = 0;  // the CORR chunk (0: none needed or not asked)
+  uint32_t correctedPixels = 0;
+  uint32_t shownChecksum = 0;    // of what a decoder shows: corrected, or the final image
+};
+
+// `truth` (the full render of the frame) and `maxError` >= 0 ask for the error-bounded layer:
+// every pixel that would differ from `truth` by more than maxError is corrected.
+ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t index,
+                                        const ibr::EncodedFrame& frame, int iframeStep,
+                                        const ibr::Frame* truth = nullptr, int maxError = -1,
+                                        codec::ResidualCoder coder =
+                                            codec::ResidualCoder::kPredictedZstd);
+
+}  // namespace app

@@ -1,0 +1,105 @@
+#!/usr/bin/python3
+"""Plots for docs/results.md from the results.json files `ibrac compare` writes (matplotlib).
+
+Usage: plot_results.py OUT_DIR NAME:RESULTS_DIR [NAME:RESULTS_DIR ...]
+Writes, per run NAME: NAME_rd.png (bits per pixel against PSNR, every method), NAME_fig9.png
+(time per frame: A full render, B encoder, C decoder) and NAME_sparsity.png (residual %,
+bytes and PSNR per frame); and NAME_fig6.png (residual image sizes as PNG, JPEG, GIF, ours).
+"""
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def num(v):
+    return float("nan") if isinstance(v, str) else float(v)
+
+
+def plot_run(out, name, res):
+    methods = res["methods"]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    families = {}
+    for m in methods:
+        families.setdefault(m["family"], []).append(m)
+    style = {"ibrac": ("o", "tab:red"), "mpeg1video": ("s", "tab:gray"),
+             "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green")}
+    for fam, ms in families.items():
+        marker, color = style.get(fam, ("x", "black"))
+        xs = [m["bitsPerPixel"] for m in ms]
+        ys = [num(m["psnrSequence"]) for m in ms]
+        label = {"ibrac": "ibrac (settings)", "mpeg1video": "MPEG-1", "libx264": "H.264 x264 veryslow",
+                 "libx265": "HEVC x265 slow"}.get(fam, fam)
+        order = sorted(range(len(xs)), key=lambda i: xs[i])
+        ax.plot([xs[i] for i in order], [ys[i] for i in order], marker=marker, color=color,
+                label=label, linestyle="-" if fam in ("libx264", "libx265") else "none")
+    ax.set_xscale("log")
+    ax.set_xlabel("bits per pixel (every byte, I-frames included)")
+    ax.set_ylabel("PSNR of the sequence against full R_M renders (dB)")
+    ax.set_title(f"{name}: rate-distortion, {res['frames']} frames {res['width']}x{res['height']}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, f"{name}_rd.png"), dpi=110)
+    plt.close(fig)
+
+    pf = res["perFrame"]
+    frames = list(range(len(pf["encodeMs"])))
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(frames, res["fullRenderMs"], label="A: full R_M render", color="black")
+    ax.plot(frames, pf["encodeMs"], label="B: encoder (R_I + residual R_M + coding)", color="tab:red")
+    ax.plot(frames, pf["decodeMs"], label="C: decoder (from the archive)", color="tab:blue")
+    ax.set_xlabel("frame")
+    ax.set_ylabel("ms per frame")
+    ax.set_title(f"{name}: time per frame (paper's Fig. 9)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, f"{name}_fig9.png"), dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
+    axes[0].bar(frames, [100 * f for f in pf["residualFraction"]], color="tab:purple")
+    axes[0].set_ylabel("residual %")
+    axes[1].bar(frames, [b / 1024 for b in pf["bytes"]],
+                color=["tab:orange" if t == "I" else "tab:gray" for t in pf["type"]])
+    axes[1].set_ylabel("KiB (orange: I)")
+    axes[1].set_yscale("log")
+    axes[2].plot(frames, [min(num(p), 60) for p in pf["psnr"]], color="tab:red")
+    axes[2].set_ylabel("PSNR dB (I = inf)")
+    axes[2].set_xlabel("frame")
+    axes[0].set_title(f"{name}: per-frame residual sparsity")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, f"{name}_sparsity.png"), dpi=110)
+    plt.close(fig)
+
+    if "fig6" in res:
+        f6 = res["fig6"]
+        labels = ["PNG (lossless)", "JPEG q75", "GIF", "ibrac residual"]
+        values = [f6["pngBytes"], f6["jpeg75Bytes"], f6["gifBytes"], f6["ibracBytes"]]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.bar(labels, values, color=["tab:gray", "tab:gray", "tab:gray", "tab:red"])
+        ax.set_yscale("log")
+        ax.set_ylabel("bytes")
+        ax.set_title(f"{name}: one residual image, frame {f6['frame']} (paper's Fig. 6)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, f"{name}_fig6.png"), dpi=110)
+        plt.close(fig)
+
+
+def main():
+    out = sys.argv[1]
+    os.makedirs(out, exist_ok=True)
+    for arg in sys.argv[2:]:
+        name, path = arg.split(":", 1)
+        with open(os.path.join(path, "results.json")) as f:
+            plot_run(out, name, json.load(f))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The comparison harness in a small configuration: its numbers must hold together.
+# Usage: compare_test.sh IBRAC SOURCE_DIR SCRATCH_DIR
+set -eu
+ibrac=$1
+src=$2
+dir=$3
+rm -rf "$dir" && mkdir -p "$dir"
+"$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
+"$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
+  --x265-crf 28 --out "$dir/cmp" --quiet
+/usr/bin/python3 - "$dir/cmp" <<'PY'
+import json, math, os, sys
+d = sys.argv[1]
+r = json.load(open(os.path.join(d, "results.json")))
+n = r["frames"]
+fail = []
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok: fail.append(what)
+ms = {m["method"]: m for m in r["methods"]}
+ib = ms["ibrac"]
+check(ib["bytes"] == os.path.getsize(os.path.join(d, "ibrac.ibrac")), "ibrac bytes equal the archive's size")
+pf = r["perFrame"]
+check(sum(pf["bytes"]) < ib["bytes"] and ib["bytes"] - sum(pf["bytes"]) < 4096 + 17 * n,
+      "per-frame chunk bytes add up to the archive minus header, meta and index")
+check(all(m.get("bitExact", True) for m in r["methods"] if m["family"] == "ibrac"), "ibrac decodes bit-exactly")
+for t, p in zip(pf["type"], pf["psnr"]):
+    if t == "I":
+        check(p == "inf", "a lossless I-frame has infinite PSNR")
+    else:
+        check(not isinstance(p, str) and math.isfinite(p) and p > 20, "a predicted frame has finite PSNR")
+for m in r["methods"]:
+    if m["family"] != "ibrac":
+        check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
+        check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")
+    check(abs(m["bitsPerPixel"] - 8 * m["bytes"] / (n * r["width"] * r["height"])) < 1e-9,
+          m["method"] + " bits per pixel = 8 bytes / pixels")
+f6 = r["fig6"]
+check(min(f6["pngBytes"], f6["jpeg75Bytes"], f6["gifBytes"], f6["ibracBytes"]) > 0, "Fig. 6 sizes measured")
+check(len(r["fullRenderMs"]) == n and len(pf["decodeMs"]) == n, "Fig. 9 times for every frame")
+sys.exit(1 if fail else 0)
+PY
+/usr/bin/python3 "$src/scripts/plot_results.py" "$dir/plots" small:"$dir/cmp"
+for p in rd fig9 sparsity fig6; do
+  [ -s "$dir/plots/small_$p.png" ] || { echo "FAIL no plot $p"; exit 1; }
+done
+echo "plots written"

@@ -1,0 +1,95 @@
+// The error-bounded mode: every decoded pixel within E of the full render, guaranteed.
+#include <cstdlib>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "app/archive_export.h"
+#include "codec/archive_decoder.h"
+#include "codec/correction_coder.h"
+#include "ibr/camera_path.h"
+#include "test_util.h"
+#include "volume/phantom.h"
+#include "volume/ray_caster.h"
+
+namespace {
+
+int WorstError(const ibr::Frame& a, const ibr::Frame& b) {
+  int worst = 0;
+  for (size_t i = 0; i < a.PixelCount(); ++i)
+    worst = std::max({worst, std::abs(a.color[i].r - b.color[i].r),
+                      std::abs(a.color[i].g - b.color[i].g), std::abs(a.color[i].b - b.color[i].b)});
+  return worst;
+}
+
+TEST(Correction, BoundHoldsOnNoiseForEveryE) {
+  std::mt19937 rng(5);
+  ibr::Frame truth(LookAt({0, -100, 0}, {0, 0, 0}, 40, 30));
+  for (auto& c : truth.color)
+    c = {static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()), 255};
+  for (int e : {0, 1, 3, 8, 64}) {
+    ibr::Frame approx = truth;
+    for (auto& c : approx.color) c.g = static_cast<uint8_t>(rng());  // large errors in green
+    ibr::Frame encoderSide = approx;
+    codec::Correction corr = codec::MakeCorrection(&encoderSide, truth, e);
+    EXPECT_LE(WorstError(encoderSide, truth), e);
+    ibr::Frame decoderSide = approx;
+    ASSERT_TRUE(codec::ApplyCorrection(corr, &decoderSide).ok());
+    EXPECT_EQ(decoderSide.color, encoderSide.color);
+    if (e == 0) {
+      EXPECT_EQ(decoderSide.color, truth.color);
+    }
+    auto damaged = corr;
+    if (!damaged.values.empty()) damaged.values[damaged.values.size() / 2] ^= 0x55;
+    ibr::Frame junk = approx;
+    EXPECT_FALSE(codec::ApplyCorrection(damaged, &junk).ok());
+  }
+}
+
+TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {48, 48, 48};
+  spec.spacing = {4.5, 4.5, 4.5};
+  vol::Volume v = vol::MakePhantom(spec).value();
+  auto rc = vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-skin").value(), {}).value();
+  ibr::OrbitParams op;
+  op.frames = 8;
+  op.degrees = 40;
+  auto poses = ibr::GenerateOrbit(op, v.geometry().WorldBounds(), 64, 64).value().poses;
+  for (int e : {0, 2, 8}) {
+    ibr::EncoderSettings es;
+    es.prediction.concavityThreshold = 4.5;
+    es.policy.residualThreshold = 1.0;
+    ibr::Encoder enc(*rc, rc->visibleBounds(), es);
+    codec::ArchiveHeader header;
+    header.width = header.height = 64;
+    header.background = rc->background();
+    header.bounds = rc->visibleBounds();
+    header.concavityThreshold = 4.5;
+    const std::string file = TestDir() + "/e.ibrac";
+    auto writer = codec::ArchiveWriter::Create(file, header).value();
+    std::vector<ibr::Frame> truth;
+    int corrected = 0;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      truth.emplace_back(ibr::Camera::FromPose(poses[i]).value());
+      rc->RenderFrame(&truth.back());
+      auto f = enc.Encode(truth.back().camera);
+      auto x = app::WriteFrame(writer.get(), i, f, 1, &truth.back(), e);
+      ASSERT_TRUE(x.ok()) << x.status().message();
+      corrected += x->correctedPixels > 0;
+    }
+    ASSERT_TRUE(writer->Finish().ok());
+    EXPECT_GT(corrected, 0) << e;
+    auto reader = codec::ArchiveReader::Open(file).value();
+    ASSERT_TRUE(reader->complete()) << reader->damage().message();
+    codec::ArchiveDecoder dec(*reader);
+    for (size_t k = 0; k < poses.size(); ++k) {
+      auto frame = dec.DecodeFrame(k);
+      ASSERT_TRUE(frame.ok()) << frame.status().message();
+      EXPECT_LE(WorstError(*frame, truth[k]), e) << "frame " << k << " E " << e;
+    }
+  }
+}
+
+}  // namespace
