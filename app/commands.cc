@@ -392,6 +392,7 @@ int RunIbrac(int argc, char** argv) {
         ->check(CLI::IsMember({"orbit", "zoom"}));
     cmd->add_option("--frames", o->frames, "frames of the generated path")
         ->check(CLI::Range(1, 100000));
+    cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
     cmd->add_option("--size", o->size, "image size WxH");
     cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
     cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
@@ -443,6 +444,13 @@ int RunIbrac(int argc, char** argv) {
   compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
   compareCmd->add_flag("--quiet", compare.quiet, "summary only");
 
+  SweepOptions sweep;
+  auto* sweepCmd = cli.add_subcommand(
+      "sweep", "every speed/accuracy and bits/quality knob, one at a time, measured as a curve");
+  addScene(sweepCmd, &sweep.scene);
+  sweepCmd->add_option("--out", sweep.out, "output folder (sweep.json, sweep.md)")->required();
+  sweepCmd->add_option("--sizes", sweep.sizes, "image sides to sweep");
+
   DecodeOptions decode;
   auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");
   decodeCmd->add_option("archive", decode.archive, "an .ibrac archive")->required();
@@ -477,6 +485,7 @@ int RunIbrac(int argc, char** argv) {
     }
     if (*encodeCmd) return RunEncode(encode);
     if (*compareCmd) return RunCompare(compare);
+    if (*sweepCmd) return RunSweep(sweep);
     if (*decodeCmd) return RunDecode(decode);
     if (*verifyCmd) return RunVerify(verifyArchive, verifyVolume);
     if (*renderCmd) RunRender(render);

@@ -73,9 +73,151 @@ struct IbracSetting {
   double thresholdScale = 1.0;  // times one voxel
   int iframeEvery = 0;          // 0: the default
   int maxError = -1;            // >= 0: the error-bounded layer
+  double hintMargin = -1;       // >= 0: residual rays start at the hint minus this
+  double iframeThreshold = -1;  // >= 0: replaces the policy's residual threshold
 };
 
+// One ibrac setting through the archive and back: bytes, PSNR against `truth`, speed against
+// `fullTotal` ms of full rendering; bit-exactness and the error bound are checked, not assumed.
+ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::Frame>& truth,
+                                    double fullTotal, const IbracSetting& st,
+                                    const std::string& outDir, bool quiet, json* perFrame,
+                                    json* fig6) {
+    const size_t n = truth.size();
+    const int w = truth[0].width(), h = truth[0].height();
+    const double pixels = static_cast<double>(w) * h * n;
+    ibr::EncoderSettings es = scene.encoder;
+    const double voxel = scene.encoder.prediction.concavityThreshold;
+    es.prediction.concavityThreshold = voxel * st.thresholdScale;
+    if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
+    if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
+    if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
+    if (st.iframeStep > 1) {
+      const int step = st.iframeStep;
+      es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+    }
+    codec::ArchiveHeader header;
+    header.width = w;
+    header.height = h;
+    header.background = scene.caster->background();
+    header.bounds = scene.bounds;
+    header.concavityThreshold = es.prediction.concavityThreshold;
+    header.volumeFingerprint = scene.volume->Fingerprint();
+    header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
+    const std::string file = (fs::path(outDir) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
+    auto writer = codec::ArchiveWriter::Create(file, header);
+    if (!writer.ok()) return writer.status();
+    ibr::Encoder encoder(*scene.caster, scene.bounds, es);
+    std::vector<double> encMs, residualFraction;
+    std::vector<uint64_t> frameBytes;
+    std::vector<std::string> types;
+    std::vector<uint32_t> checksums;
+    uint64_t predictedBytes = 0;
+    int predicted = 0;
+    bool fig6Done = fig6 == nullptr;
+    for (size_t i = 0; i < n; ++i) {
+      auto t0 = Clock::now();
+      ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
+      auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
+                                 &truth[i], st.maxError);
+      if (!exported.ok()) return exported.status();
+      encMs.push_back(Ms(t0, Clock::now()));
+      frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
+      types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
+      checksums.push_back(exported->shownChecksum);
+      residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
+      if (enc.type == ibr::FrameType::kPredicted) {
+        ++predicted;
+        predictedBytes += frameBytes.back();
+      }
+      // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
+      if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
+        fig6Done = true;
+        ibr::Frame residualImage = ResidualImage(enc, truth[i]);
+        const std::string base = (fs::path(outDir) / "fig6_residual").string();
+        json f6 = {{"frame", i},
+                     {"residualPixels", enc.residualPixels},
+                     {"ibracBytes", frameBytes.back()},
+                     {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
+                     {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
+                     {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
+        *fig6 = f6;
+      }
+    }
+    IBR_RETURN_IF_ERROR((*writer)->Finish());
+    const uint64_t total = (*writer)->bytesWritten();
+    writer->reset();
+    // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
+    auto reader = codec::ArchiveReader::Open(file);
+    if (!reader.ok()) return reader.status();
+    codec::ArchiveDecoder dec(**reader);
+    std::vector<double> decMs, psnr;
+    for (size_t k = 0; k < n; ++k) {
+      auto t0 = Clock::now();
+      auto frame = dec.DecodeFrame(k);
+      decMs.push_back(Ms(t0, Clock::now()));
+      if (!frame.ok()) return frame.status();
+      if (ibr::FrameChecksum(*frame) != checksums[k])
+        return ibr::Status(ibr::StatusCode::kInternal, st.label + ": not bit-exact");
+      psnr.push_back(ibr::Psnr(*frame, truth[k]));
+      if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
+        int worst = 0;
+        for (size_t p = 0; p < frame->PixelCount(); ++p) {
+          const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
+          worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+        }
+        if (worst > st.maxError)
+          return ibr::Status(ibr::StatusCode::kInternal,
+                             fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
+      }
+    }
+    double encTotal = 0, decTotal = 0;
+    for (size_t k = 0; k < n; ++k) {
+      encTotal += encMs[k];
+      decTotal += decMs[k];
+    }
+    Summary sum = Summarize(psnr);
+    json method = {{"method", st.label},
+                       {"family", "ibrac"},
+                       {"bytes", total},
+                       {"bitsPerPixel", 8.0 * total / pixels},
+                       {"residualBitsPerPixel",
+                        predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
+                       {"psnrMean", Num(sum.mean)},
+                       {"psnrMin", Num(sum.min)},
+                       {"psnrSequence", Num(sum.sequence)},
+                       {"encodeMs", encTotal},
+                       {"encodeSpeedup", fullTotal / encTotal},
+                       {"decodeSpeedup", fullTotal / decTotal},
+                       {"bitExact", true}};
+    if (perFrame) {
+      json psnrJson = json::array();
+      for (double p : psnr) psnrJson.push_back(Num(p));
+      *perFrame = {{"type", types}, {"bytes", frameBytes}, {"residualFraction", residualFraction},
+                  {"psnr", psnrJson}, {"encodeMs", encMs}, {"decodeMs", decMs}};
+    }
+    if (!quiet)
+      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
+                 st.label, total, 8.0 * total / pixels, sum.sequence, sum.mean, sum.min, fullTotal / encTotal,
+                 fullTotal / decTotal);
+    std::fflush(stdout);
+      return method;
+}
+
 }  // namespace
+
+// Renders every frame of the scene's path fully with R_M: the ground truth and the baseline time.
+ibr::Status RenderTruth(const Scene& scene, std::vector<ibr::Frame>* truth, std::vector<double>* fullMs) {
+  for (const auto& pose : scene.path.poses) {
+    auto cam = ibr::Camera::FromPose(pose);
+    if (!cam.ok()) return cam.status();
+    truth->emplace_back(*cam);
+    auto t0 = Clock::now();
+    scene.caster->RenderFrame(&truth->back());
+    fullMs->push_back(Ms(t0, Clock::now()));
+  }
+  return ibr::Status::Ok();
+}
 
 int RunCompare(const CompareOptions& o) {
   auto prepared = PrepareScene(o.scene);
@@ -91,14 +233,7 @@ int RunCompare(const CompareOptions& o) {
   // Ground truth: every frame rendered fully by R_M (A of the paper's Fig. 9).
   std::vector<ibr::Frame> truth;
   std::vector<double> fullMs;
-  for (const auto& pose : scene.path.poses) {
-    auto cam = ibr::Camera::FromPose(pose);
-    if (!cam.ok()) return Fail(cam.status().message());
-    truth.emplace_back(*cam);
-    auto t0 = Clock::now();
-    scene.caster->RenderFrame(&truth.back());
-    fullMs.push_back(Ms(t0, Clock::now()));
-  }
+  if (auto st = RenderTruth(scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
   double fullTotal = 0;
   for (double m : fullMs) fullTotal += m;
   if (!o.quiet) fmt::print("ground truth: {} frames {}x{}, {:.1f} ms per frame with R_M\n", n, w, h, fullTotal / n);
@@ -107,7 +242,6 @@ int RunCompare(const CompareOptions& o) {
   json results = {{"volume", o.scene.volume}, {"frames", n}, {"width", w}, {"height", h},
                   {"fullRenderMs", fullMs}};
   json methods = json::array();
-  const double voxel = scene.encoder.prediction.concavityThreshold;
 
   // ---- ibrac at several settings, through the archive and back ----------------------------
   std::vector<IbracSetting> settings = {{"ibrac", 1, 1.0, 0},
@@ -120,120 +254,17 @@ int RunCompare(const CompareOptions& o) {
                                         {"ibrac max error 8", 1, 1.0, 0, 8},
                                         {"ibrac max error 16", 1, 1.0, 0, 16}};
   json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
+  json fig6;
   for (const IbracSetting& st : settings) {
-    ibr::EncoderSettings es = scene.encoder;
-    es.prediction.concavityThreshold = voxel * st.thresholdScale;
-    if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
-    if (st.iframeStep > 1) {
-      const int step = st.iframeStep;
-      es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
-    }
-    codec::ArchiveHeader header;
-    header.width = w;
-    header.height = h;
-    header.background = scene.caster->background();
-    header.bounds = scene.bounds;
-    header.concavityThreshold = es.prediction.concavityThreshold;
-    header.volumeFingerprint = scene.volume->Fingerprint();
-    header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
-    const std::string file = (fs::path(o.out) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
-    auto writer = codec::ArchiveWriter::Create(file, header);
-    if (!writer.ok()) return Fail(writer.status().message());
-    ibr::Encoder encoder(*scene.caster, scene.bounds, es);
-    std::vector<double> encMs, residualFraction;
-    std::vector<uint64_t> frameBytes;
-    std::vector<std::string> types;
-    std::vector<uint32_t> checksums;
-    uint64_t predictedBytes = 0;
-    int predicted = 0;
-    bool fig6Done = st.label != "ibrac";
-    for (size_t i = 0; i < n; ++i) {
-      auto t0 = Clock::now();
-      ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
-      auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
-                                 &truth[i], st.maxError);
-      if (!exported.ok()) return Fail(exported.status().message());
-      encMs.push_back(Ms(t0, Clock::now()));
-      frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
-      types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
-      checksums.push_back(exported->shownChecksum);
-      residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
-      if (enc.type == ibr::FrameType::kPredicted) {
-        ++predicted;
-        predictedBytes += frameBytes.back();
-      }
-      // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
-      if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
-        fig6Done = true;
-        ibr::Frame residualImage = ResidualImage(enc, truth[i]);
-        const std::string base = (fs::path(o.out) / "fig6_residual").string();
-        json fig6 = {{"frame", i},
-                     {"residualPixels", enc.residualPixels},
-                     {"ibracBytes", frameBytes.back()},
-                     {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
-                     {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
-                     {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
-        results["fig6"] = fig6;
-      }
-    }
-    if (auto s = (*writer)->Finish(); !s.ok()) return Fail(s.message());
-    const uint64_t total = (*writer)->bytesWritten();
-    writer->reset();
-    // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
-    auto reader = codec::ArchiveReader::Open(file);
-    if (!reader.ok()) return Fail(reader.status().message());
-    codec::ArchiveDecoder dec(**reader);
-    std::vector<double> decMs, psnr;
-    for (size_t k = 0; k < n; ++k) {
-      auto t0 = Clock::now();
-      auto frame = dec.DecodeFrame(k);
-      decMs.push_back(Ms(t0, Clock::now()));
-      if (!frame.ok()) return Fail(st.label + ": frame " + std::to_string(k) + ": " + frame.status().message());
-      if (ibr::FrameChecksum(*frame) != checksums[k]) return Fail(st.label + ": not bit-exact");
-      psnr.push_back(ibr::Psnr(*frame, truth[k]));
-      if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
-        int worst = 0;
-        for (size_t p = 0; p < frame->PixelCount(); ++p) {
-          const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
-          worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
-        }
-        if (worst > st.maxError)
-          return Fail(fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
-      }
-    }
-    double encTotal = 0, decTotal = 0;
-    for (size_t k = 0; k < n; ++k) {
-      encTotal += encMs[k];
-      decTotal += decMs[k];
-    }
-    Summary sum = Summarize(psnr);
-    methods.push_back({{"method", st.label},
-                       {"family", "ibrac"},
-                       {"bytes", total},
-                       {"bitsPerPixel", 8.0 * total / pixels},
-                       {"residualBitsPerPixel",
-                        predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
-                       {"psnrMean", Num(sum.mean)},
-                       {"psnrMin", Num(sum.min)},
-                       {"psnrSequence", Num(sum.sequence)},
-                       {"encodeMs", encTotal},
-                       {"encodeSpeedup", fullTotal / encTotal},
-                       {"decodeSpeedup", fullTotal / decTotal},
-                       {"bitExact", true}});
-    if (st.label == "ibrac") {
-      json psnrJson = json::array();
-      for (double p : psnr) psnrJson.push_back(Num(p));
-      perFrame = {{"type", types}, {"bytes", frameBytes}, {"residualFraction", residualFraction},
-                  {"psnr", psnrJson}, {"encodeMs", encMs}, {"decodeMs", decMs}};
-    }
-    if (!o.quiet)
-      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
-                 st.label, total, 8.0 * total / pixels, sum.sequence, sum.mean, sum.min, fullTotal / encTotal,
-                 fullTotal / decTotal);
-    std::fflush(stdout);
+    const bool main = st.label == "ibrac";
+    auto method = RunIbracSetting(scene, truth, fullTotal, st, o.out, o.quiet,
+                                  main ? &perFrame : nullptr, main ? &fig6 : nullptr);
+    if (!method.ok()) return Fail(method.status().message());
+    methods.push_back(*method);
   }
   fs::remove(fs::path(o.out) / "setting.ibrac", ec);
   results["perFrame"] = perFrame;
+  if (!fig6.is_null()) results["fig6"] = fig6;
 
   // ---- the video codecs on the same frames -----------------------------------------------
   struct Video {
@@ -295,6 +326,101 @@ int RunCompare(const CompareOptions& o) {
                       f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(), f["ibracBytes"].get<uint64_t>());
   }
   fmt::print("wrote {}/results.json and results.md\n", o.out);
+  return 0;
+}
+
+
+int RunSweep(const SweepOptions& o) {
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
+  json points = json::array();
+  // One scene (and ground truth) per R_M setting; the encoder's knobs share it.
+  auto runScene = [&](const std::string& knob, const std::string& value, SceneOptions so,
+                      std::vector<std::pair<std::string, IbracSetting>> settings) -> ibr::Status {
+    auto scene = PrepareScene(so);
+    if (!scene.ok()) return scene.status();
+    std::vector<ibr::Frame> truth;
+    std::vector<double> fullMs;
+    IBR_RETURN_IF_ERROR(RenderTruth(*scene, &truth, &fullMs));
+    double fullTotal = 0;
+    for (double m : fullMs) fullTotal += m;
+    if (settings.empty()) settings.push_back({value, IbracSetting{knob + " " + value}});
+    for (auto& [v, st] : settings) {
+      auto m = RunIbracSetting(*scene, truth, fullTotal, st, o.out, o.quiet, nullptr, nullptr);
+      if (!m.ok()) return m.status();
+      (*m)["knob"] = knob;
+      (*m)["value"] = v;
+      (*m)["fullMsPerFrame"] = fullTotal / truth.size();
+      points.push_back(*m);
+    }
+    return ibr::Status::Ok();
+  };
+  auto setting = [](std::string label, auto edit) {
+    IbracSetting st{std::move(label)};
+    edit(st);
+    return st;
+  };
+  std::vector<std::pair<std::string, IbracSetting>> encoderKnobs;
+  for (double t : {0.5, 1.0, 2.0, 4.0})
+    encoderKnobs.push_back({fmt::format("concavity threshold|{} voxel", t),
+                            setting(fmt::format("threshold {} voxels", t), [&](IbracSetting& s) { s.thresholdScale = t; })});
+  for (int every : {3, 6, 12, 24})
+    encoderKnobs.push_back({fmt::format("I-frame every|{}", every),
+                            setting(fmt::format("I-frame every {}", every), [&](IbracSetting& s) { s.iframeEvery = every; s.iframeThreshold = 1.0; })});
+  for (double f : {0.1, 0.25, 0.5})
+    encoderKnobs.push_back({fmt::format("I-frame threshold|{}", f),
+                            setting(fmt::format("I-frame threshold {}", f), [&](IbracSetting& s) { s.iframeEvery = 1000000; s.iframeThreshold = f; })});
+  for (double m : {-1.0, 0.0, 3.0})
+    encoderKnobs.push_back({m < 0 ? std::string("hint|exact") : fmt::format("hint|margin {} mm", m),
+                            setting(m < 0 ? "exact residual" : fmt::format("hint margin {}", m), [&](IbracSetting& s) { s.hintMargin = m; })});
+  // The encoder's knobs on the default scene: split "knob|value".
+  {
+    auto scene = PrepareScene(o.scene);
+    if (!scene.ok()) return Fail(scene.status().message());
+    std::vector<ibr::Frame> truth;
+    std::vector<double> fullMs;
+    if (auto st = RenderTruth(*scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
+    double fullTotal = 0;
+    for (double m : fullMs) fullTotal += m;
+    for (auto& [kv, st] : encoderKnobs) {
+      auto m = RunIbracSetting(*scene, truth, fullTotal, st, o.out, o.quiet, nullptr, nullptr);
+      if (!m.ok()) return Fail(m.status().message());
+      (*m)["knob"] = kv.substr(0, kv.find('|'));
+      (*m)["value"] = kv.substr(kv.find('|') + 1);
+      (*m)["fullMsPerFrame"] = fullTotal / truth.size();
+      points.push_back(*m);
+    }
+  }
+  // R_M's knobs: each needs its own ground truth.
+  for (double step : {0.25, 0.5, 1.0}) {
+    SceneOptions so = o.scene;
+    so.step = step;
+    if (auto st = runScene("ray step", fmt::format("{} mm", step), so, {}); !st.ok()) return Fail(st.message());
+  }
+  for (const char* light : {"scene", "camera"}) {
+    SceneOptions so = o.scene;
+    so.light = light;
+    if (auto st = runScene("light", light, so, {}); !st.ok()) return Fail(st.message());
+  }
+  for (int side : o.sizes) {
+    SceneOptions so = o.scene;
+    so.size = fmt::format("{}x{}", side, side);
+    if (auto st = runScene("image size", std::to_string(side), so, {}); !st.ok()) return Fail(st.message());
+  }
+  fs::remove(fs::path(o.out) / "setting.ibrac", ec);
+  fs::remove(fs::path(o.out) / "ibrac.ibrac", ec);
+  std::ofstream js(fs::path(o.out) / "sweep.json");
+  js << json{{"volume", o.scene.volume}, {"frames", o.scene.frames}, {"points", points}}.dump(1) << "\n";
+  std::ofstream md(fs::path(o.out) / "sweep.md");
+  md << "| knob | value | bits/pixel | PSNR sequence dB | PSNR min dB | encode speed-up | decode speed-up |\n|---|---|---|---|---|---|---|\n";
+  for (const json& p : points) {
+    auto num = [](const json& v) { return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>()); };
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f}x | {:.2f}x |\n", p["knob"].get<std::string>(),
+                      p["value"].get<std::string>(), p["bitsPerPixel"].get<double>(), num(p["psnrSequence"]),
+                      num(p["psnrMin"]), p["encodeSpeedup"].get<double>(), p["decodeSpeedup"].get<double>());
+  }
+  fmt::print("wrote {}/sweep.json and sweep.md ({} points)\n", o.out, points.size());
   return 0;
 }
 

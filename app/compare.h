@@ -20,4 +20,16 @@ struct CompareOptions {
 
 int RunCompare(const CompareOptions& options);
 
+// `ibrac sweep`: every knob that trades speed for accuracy or bits for quality, one at a time
+// from the defaults: concavity threshold, I-frame spacing and threshold, hint against exact
+// residual rendering, ray step, light, image size. Each point: bits per pixel, PSNR, encode and
+// decode speed-ups against full rendering of the same frames. Writes sweep.json and sweep.md.
+struct SweepOptions {
+  SceneOptions scene;
+  std::string out;
+  std::vector<int> sizes{256, 512, 1024};
+  bool quiet = true;
+};
+int RunSweep(const SweepOptions& options);
+
 }  // namespace app

@@ -79,6 +79,7 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   } else {
     ibr::OrbitParams op;
     op.frames = o.frames;
+    op.degrees = o.degrees;
     path = ibr::GenerateOrbit(op, volumeBounds, w, h);
   }
   if (!path.ok()) return path.status();

@@ -18,6 +18,7 @@ struct SceneOptions {
   std::string path;                 // camera path JSON; empty: a generated one
   std::string generator = "orbit";  // orbit or zoom, when path is empty
   int frames = 60;
+  double degrees = 360;             // of the generated orbit
   std::string size = "512x512";
   std::string tf = "mr-skin";
   double step = 0;  // R_M sample distance, mm (0: half the smallest spacing)

@@ -92,13 +92,63 @@ def plot_run(out, name, res):
         plt.close(fig)
 
 
+def pareto(points):
+    """The points no other point beats on both bits (lower) and PSNR (higher)."""
+    front = []
+    for p in sorted(points, key=lambda p: p[0]):
+        if not front or p[1] > front[-1][1]:
+            front.append(p)
+    return front
+
+
+def plot_sweep(out, name, sweep):
+    pts = sweep["points"]
+    knobs = []
+    for p in pts:
+        if p["knob"] not in knobs:
+            knobs.append(p["knob"])
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    markers = "os^vD<>p*h"
+    for i, k in enumerate(knobs):
+        ks = [p for p in pts if p["knob"] == k]
+        bpp = [p["bitsPerPixel"] for p in ks]
+        psnr = [num(p["psnrSequence"]) for p in ks]
+        enc = [p["encodeSpeedup"] for p in ks]
+        axes[0].plot(bpp, psnr, marker=markers[i % len(markers)], linestyle="-", label=k)
+        axes[1].plot(enc, psnr, marker=markers[i % len(markers)], linestyle="-", label=k)
+        for p, x, y in zip(ks, bpp, psnr):
+            axes[0].annotate(p["value"], (x, y), fontsize=6, xytext=(2, 2), textcoords="offset points")
+    both = [(p["bitsPerPixel"], num(p["psnrSequence"])) for p in pts if not math.isnan(num(p["psnrSequence"]))]
+    front = pareto(both)
+    axes[0].plot([p[0] for p in front], [p[1] for p in front], color="black", linestyle=":",
+                 label="Pareto front (bits, PSNR)")
+    speed = [(-p["encodeSpeedup"], num(p["psnrSequence"])) for p in pts if not math.isnan(num(p["psnrSequence"]))]
+    sfront = pareto(speed)
+    axes[1].plot([-p[0] for p in sfront], [p[1] for p in sfront], color="black", linestyle=":",
+                 label="Pareto front (speed, PSNR)")
+    axes[0].set_xlabel("bits per pixel (archive, I-frames included)")
+    axes[1].set_xlabel("encode speed-up over full rendering")
+    for a in axes:
+        a.set_ylabel("PSNR of the sequence (dB)")
+        a.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"{name}: speed-accuracy and bits-quality knobs, one at a time from the defaults")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, f"{name}_sweep.png"), dpi=110)
+    plt.close(fig)
+
+
 def main():
     out = sys.argv[1]
     os.makedirs(out, exist_ok=True)
     for arg in sys.argv[2:]:
         name, path = arg.split(":", 1)
-        with open(os.path.join(path, "results.json")) as f:
-            plot_run(out, name, json.load(f))
+        if os.path.exists(os.path.join(path, "sweep.json")):
+            with open(os.path.join(path, "sweep.json")) as f:
+                plot_sweep(out, name, json.load(f))
+        if os.path.exists(os.path.join(path, "results.json")):
+            with open(os.path.join(path, "results.json")) as f:
+                plot_run(out, name, json.load(f))
 
 
 if __name__ == "__main__":

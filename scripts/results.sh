@@ -10,7 +10,10 @@ out=out/results
 mkdir -p "$out" docs/results
 build/bin/ibrac compare "$vol" --frames "$orbit" --out "$out/orbit" | tee "$out/orbit.log"
 build/bin/ibrac compare "$vol" --generator zoom --frames "$zoom" --out "$out/zoom" | tee "$out/zoom.log"
-/usr/bin/python3 scripts/plot_results.py docs/results orbit:"$out/orbit" zoom:"$out/zoom"
+# The knobs, one at a time, on 24 frames of the same orbit (3 degrees per frame).
+build/bin/ibrac sweep "$vol" --frames 24 --degrees 72 --out "$out/sweep" | tee "$out/sweep.log"
+/usr/bin/python3 scripts/plot_results.py docs/results orbit:"$out/orbit" zoom:"$out/zoom" \
+  sweep:"$out/sweep"
 {
   echo "# Results: ibrac against MPEG-1, H.264 and HEVC"
   echo
@@ -34,5 +37,14 @@ build/bin/ibrac compare "$vol" --generator zoom --frames "$zoom" --out "$out/zoo
   echo
   echo "![rate-distortion](results/zoom_rd.png) ![Fig. 9](results/zoom_fig9.png)"
   echo "![sparsity](results/zoom_sparsity.png) ![Fig. 6](results/zoom_fig6.png)"
+  echo
+  echo "## Speed against accuracy, bits against quality: every knob from the defaults"
+  echo
+  echo "24 frames of the orbit (3 degrees per frame). PSNR is against the full R_M render with the"
+  echo "same ray step and light (the method's own loss); speed-ups against that render's time."
+  echo
+  cat "$out/sweep/sweep.md"
+  echo
+  echo "![sweep](results/sweep_sweep.png)"
 } > docs/results.md
 echo "wrote docs/results.md"

@@ -46,3 +46,18 @@ for p in rd fig9 sparsity fig6; do
   [ -s "$dir/plots/small_$p.png" ] || { echo "FAIL no plot $p"; exit 1; }
 done
 echo "plots written"
+# The sweep in miniature: every knob present, every point decoded and measured.
+"$ibrac" sweep "$dir/head.nrrd" --tf ct-skin --frames 4 --degrees 8 --size 48x48 --sizes 32 48 \
+  --out "$dir/sweep" >/dev/null
+/usr/bin/python3 - "$dir/sweep/sweep.json" <<'PY'
+import json, sys
+pts = json.load(open(sys.argv[1]))["points"]
+knobs = {p["knob"] for p in pts}
+need = {"concavity threshold", "I-frame every", "I-frame threshold", "hint", "ray step", "light", "image size"}
+missing = need - knobs
+print("sweep knobs:", sorted(knobs))
+sys.exit(1 if missing or any(p["bytes"] <= 0 or p["encodeSpeedup"] <= 0 for p in pts) else 0)
+PY
+/usr/bin/python3 "$src/scripts/plot_results.py" "$dir/plots" sweep:"$dir/sweep"
+[ -s "$dir/plots/sweep_sweep.png" ] || { echo "FAIL no sweep plot"; exit 1; }
+echo "sweep ok"
