@@ -13,8 +13,8 @@ namespace app {
 struct CompareOptions {
   SceneOptions scene;
   std::string out;
-  std::vector<int> x264Crf{16, 20, 24, 28, 34};
-  std::vector<int> x265Crf{16, 20, 24, 28, 34};
+  std::vector<int> x264Crf{4, 8, 12, 16, 20, 24, 28, 34};
+  std::vector<int> x265Crf{4, 8, 12, 16, 20, 24, 28, 34};
   bool quiet = false;
 };
 
