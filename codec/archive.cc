@@ -162,6 +162,7 @@ Status ArchiveWriter::AddCorrection(uint32_t frameIndex, const Correction& c) {
     return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
   ByteWriter p;
   p.U32(frameIndex);
+  p.U8(static_cast<uint8_t>(c.coding));
   p.U8(c.maxError);
   p.U32(c.pixels);
   p.U32(c.checksum);
@@ -358,6 +359,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       StoredFrame& f = r->frames_.back();
       const uint32_t fi = p.U32();
       Correction c;
+      const uint8_t coding = p.U8();
+      c.coding = static_cast<CorrectionCoding>(coding);
       c.maxError = p.U8();
       c.pixels = p.U32();
       c.checksum = p.U32();
@@ -368,7 +371,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       uint32_t vl = p.U32();
       ok = ok && p.Take(vl, &data);
       if (ok) c.values.assign(data, data + vl);
-      if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex ||
+      if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex || coding < 1 || coding > 2 ||
           c.maxError > kMaxCorrectionError ||
           c.pixels > static_cast<uint64_t>(h.width) * h.height) {
         r->damage_ = Corrupt(at, "CORR fields out of range");

@@ -14,18 +14,29 @@ namespace codec {
 
 inline constexpr int kMaxCorrectionError = 64;
 
+// How a correction is coded; MakeCorrection keeps whichever is smaller for the frame.
+enum class CorrectionCoding : uint8_t {
+  kMaskAndValues = 1,    // a bit per pixel, then the corrected pixels' steps
+  kDifferenceImage = 2,  // the quantized difference (a step per channel of every pixel)
+};
+
 struct Correction {
+  CorrectionCoding coding = CorrectionCoding::kMaskAndValues;
   uint8_t maxError = 0;
   uint32_t pixels = 0;             // how many were corrected
-  std::vector<uint8_t> mask;       // zstd of one bit per pixel, scanline order
-  std::vector<uint8_t> values;     // zstd of the per-channel steps, channel-planar
+  std::vector<uint8_t> mask;       // mask and values: zstd of one bit per pixel, scanline order
+  std::vector<uint8_t> values;     // zstd of the steps, channel-planar (of the corrected pixels,
+                                   // or of every pixel for the difference image)
+  // What the other coding would have cost (bytes), for the measurement in docs/results.md.
+  size_t alternativeBytes = 0;
   uint32_t checksum = 0;           // FrameChecksum of the corrected image
 };
 
 // Builds the correction of `final` towards `truth`: afterwards |corrected - truth| <= maxError
 // in every channel of every pixel (a step of 2E+1 per unit: values round to within E, and
 // clamping to [0, 255] only moves them closer). Applies it to `final` too.
-Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxError);
+// `force` 1 or 2 keeps that CorrectionCoding instead of the smaller one (for tests).
+Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxError, int force = 0);
 // Applies a stored correction; fails kCorrupt on a damaged layer or a checksum that differs.
 ibr::Status ApplyCorrection(const Correction& c, ibr::Frame* frame);
 

@@ -1,6 +1,7 @@
 // The error-bounded mode: every decoded pixel within E of the full render, guaranteed.
 #include <cstdlib>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -92,4 +93,31 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
   }
 }
 
+}  // namespace
+
+namespace {
+TEST(Correction, KeepsTheSmallerCodingAndBothDecode) {
+  std::mt19937 rng(9);
+  ibr::Frame truth(LookAt({0, -100, 0}, {0, 0, 0}, 64, 48));
+  for (auto& c : truth.color) c = {120, 130, 140, 255};
+  std::set<codec::CorrectionCoding> seen;
+  for (double density : {0.002, 0.9}) {
+    ibr::Frame approx = truth;
+    for (auto& c : approx.color)
+      if ((rng() % 1000) < density * 1000) c.r = static_cast<uint8_t>(rng());
+    for (int force : {0, 1, 2}) {
+      ibr::Frame enc = approx;
+      codec::Correction corr = codec::MakeCorrection(&enc, truth, 2, force);
+      if (force == 0) {
+        EXPECT_LE(corr.mask.size() + corr.values.size(), corr.alternativeBytes);
+      }
+      seen.insert(corr.coding);
+      ibr::Frame dec = approx;
+      ASSERT_TRUE(codec::ApplyCorrection(corr, &dec).ok()) << force;
+      EXPECT_EQ(dec.color, enc.color);
+      EXPECT_LE(WorstError(dec, truth), 2);
+    }
+  }
+  EXPECT_EQ(seen.size(), 2u);  // both codings decode
+}
 }  // namespace
