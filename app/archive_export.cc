@@ -22,6 +22,7 @@ ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t i
       IBR_RETURN_IF_ERROR(writer->AddCorrection(index, c));
       out.correctionBytes = writer->lastChunkBytes();
       out.correctedPixels = c.pixels;
+      out.correctionAlternativeBytes = c.alternativeBytes + (out.correctionBytes - c.mask.size() - c.values.size());
       out.shownChecksum = c.checksum;
     }
   }

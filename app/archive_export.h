@@ -13,6 +13,7 @@ struct ExportedFrame {
   uint64_t frameBytes = 0;       // the IFRM/PFRM chunk
   uint64_t correctionBytes = 0;  // the CORR chunk (0: none needed or not asked)
   uint32_t correctedPixels = 0;
+  uint64_t correctionAlternativeBytes = 0;  // what the other correction coding would have cost
   uint32_t shownChecksum = 0;    // of what a decoder shows: corrected, or the final image
 };
 

@@ -112,7 +112,7 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
     std::vector<uint64_t> frameBytes;
     std::vector<std::string> types;
     std::vector<uint32_t> checksums;
-    uint64_t predictedBytes = 0;
+    uint64_t predictedBytes = 0, correctionBytes = 0, correctionAlternative = 0;
     int predicted = 0;
     bool fig6Done = fig6 == nullptr;
     for (size_t i = 0; i < n; ++i) {
@@ -123,6 +123,8 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
       if (!exported.ok()) return exported.status();
       encMs.push_back(Ms(t0, Clock::now()));
       frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
+      correctionBytes += exported->correctionBytes;
+      correctionAlternative += exported->correctionBytes ? exported->correctionAlternativeBytes : 0;
       types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
       checksums.push_back(exported->shownChecksum);
       residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
@@ -189,7 +191,9 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
                        {"encodeMs", encTotal},
                        {"encodeSpeedup", fullTotal / encTotal},
                        {"decodeSpeedup", fullTotal / decTotal},
-                       {"bitExact", true}};
+                       {"bitExact", true},
+                       {"correctionBytes", correctionBytes},
+                       {"correctionOtherCodingBytes", correctionAlternative}};
     if (perFrame) {
       json psnrJson = json::array();
       for (double p : psnr) psnrJson.push_back(Num(p));
