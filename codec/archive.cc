@@ -7,6 +7,7 @@
 
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
+#include "codec/frame_payload.h"
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
 
@@ -115,22 +116,10 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
     return Status(StatusCode::kInvalidArgument, "colour step out of range");
   if (f.width() != width_ || f.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
-  ByteWriter p;
-  p.U32(frameIndex);
-  p.U32(id);
-  WriteCamera(f.camera, &p);
-  p.U32(checksum);
-  std::vector<uint8_t> color = EncodeColorPlane(f, entropy, colorStep);
-  std::vector<uint8_t> depth = EncodeDepthPlane(f, entropy);
-  p.U8(static_cast<uint8_t>(entropy));
-  p.U8(static_cast<uint8_t>(colorStep));
-  p.U32(static_cast<uint32_t>(color.size()));
-  p.Bytes(color);
-  p.U8(static_cast<uint8_t>(entropy));
-  p.U32(static_cast<uint32_t>(depth.size()));
-  p.Bytes(depth);
+  const std::vector<uint8_t> payload =
+      EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, entropy);
   const uint64_t at = offset_;
-  IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, p.bytes()));
+  IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, payload));
   index_.push_back({0, frameIndex, id, at});
   return Status::Ok();
 }
@@ -141,18 +130,10 @@ Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
                                    ResidualCoder coder) {
   if (final.width() != width_ || final.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
-  ByteWriter p;
-  p.U32(frameIndex);
-  p.U32(referenceId);
-  WriteCamera(final.camera, &p);
-  p.U32(checksum);
-  std::vector<uint8_t> coded = EncodeResidual(final, order, samples, coder);
-  p.U8(static_cast<uint8_t>(coder));
-  p.U32(static_cast<uint32_t>(order.size()));
-  p.U32(static_cast<uint32_t>(coded.size()));
-  p.Bytes(coded);
+  const std::vector<uint8_t> payload =
+      EncodePredictedPayload(frameIndex, referenceId, final, order, samples, checksum, coder);
   const uint64_t at = offset_;
-  IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, p.bytes()));
+  IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, payload));
   index_.push_back({1, frameIndex, referenceId, at});
   return Status::Ok();
 }
@@ -277,60 +258,12 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
         r->damage_ = Corrupt(at, "more frames than a reader accepts");
         break;
       }
-      StoredFrame f;
-      f.type = type == kIFrm ? ChunkFrameType::kIFrame : ChunkFrameType::kPredicted;
-      f.frameIndex = p.U32();
-      f.id = p.U32();
-      auto cam = ReadCamera(&p);
-      if (!cam.ok()) {
-        r->damage_ = Corrupt(at, cam.status().message());
+      auto parsed = ParseFramePayload(type == kIFrm, payload, h.width, h.height);
+      if (!parsed.ok()) {
+        r->damage_ = Corrupt(at, parsed.status().message());
         break;
       }
-      f.camera = *cam;
-      if (f.camera.width() != h.width || f.camera.height() != h.height) {
-        r->damage_ = Corrupt(at, "frame size differs from the header's");
-        break;
-      }
-      f.checksum = p.U32();
-      const uint8_t* data;
-      bool ok = true;
-      if (f.type == ChunkFrameType::kIFrame) {
-        uint8_t ce = p.U8();
-        f.colorStep = p.U8();
-        uint32_t cl = p.U32();
-        ok = p.Take(cl, &data);
-        if (ok) f.color.assign(data, data + cl);
-        uint8_t de = p.U8();
-        uint32_t dl = p.U32();
-        ok = ok && p.Take(dl, &data);
-        if (ok) f.depth.assign(data, data + dl);
-        auto known = [](uint8_t e) { return e == 1 || e == 2; };
-        if (!known(ce) || !known(de) || f.colorStep < 1 || f.colorStep > kMaxColorStep) {
-          r->damage_ = Corrupt(at, "unknown plane coder");
-          break;
-        }
-        f.colorEntropy = static_cast<Entropy>(ce);
-        f.depthEntropy = static_cast<Entropy>(de);
-      } else {
-        uint8_t coder = p.U8();
-        f.residualPixels = p.U32();
-        uint32_t len = p.U32();
-        ok = p.Take(len, &data);
-        if (ok) f.residual.assign(data, data + len);
-        if (coder != 1 && coder != 2) {
-          r->damage_ = Corrupt(at, "unknown residual coder");
-          break;
-        }
-        if (f.residualPixels > static_cast<uint64_t>(h.width) * h.height) {
-          r->damage_ = Corrupt(at, "residual count larger than the image");
-          break;
-        }
-        f.residualCoder = static_cast<ResidualCoder>(coder);
-      }
-      if (!ok || !p.ok() || p.remaining() != 0) {
-        r->damage_ = Corrupt(at, Name(type) + " payload lengths disagree");
-        break;
-      }
+      StoredFrame f = std::move(parsed).value();
       f.chunkOffset = at;
       f.chunkBytes = kChunkOverhead + length;
       r->frames_.push_back(std::move(f));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "codec/correction_coder.h"
+#include "codec/frame_payload.h"
 #include "codec/entropy.h"
 #include "codec/residual_coder.h"
 #include "ibr/camera.h"
@@ -36,30 +37,6 @@ struct ArchiveHeader {
   // what `ibrac verify` needs to re-render them. Decoders do not read it.
   std::string metaJson;
   ibr::PredictionSettings Prediction() const;
-};
-
-enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1 };
-
-// One frame as stored, not yet decoded.
-struct StoredFrame {
-  ChunkFrameType type = ChunkFrameType::kIFrame;
-  uint32_t frameIndex = 0;
-  uint32_t id = 0;  // an I-frame's own id, or a predicted frame's reference I-frame id
-  ibr::Camera camera;
-  uint32_t checksum = 0;  // FrameChecksum of the final image
-  // I-frame planes
-  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd;
-  uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
-  std::vector<uint8_t> color, depth;
-  // residual
-  ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
-  uint32_t residualPixels = 0;
-  std::vector<uint8_t> residual;
-  uint64_t chunkOffset = 0, chunkBytes = 0;
-  // The error-bounded layer (a CORR chunk right after the frame's), when the encoder wrote one.
-  bool corrected = false;
-  Correction correction;
-  uint64_t correctionBytes = 0;
 };
 
 class ArchiveWriter {

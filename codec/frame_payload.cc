@@ -1,0 +1,96 @@
+#include "codec/frame_payload.h"
+
+#include <string>
+
+#include "codec/byte_io.h"
+#include "codec/camera_coder.h"
+#include "codec/plane_coder.h"
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
+                                         uint32_t checksum, int colorStep, Entropy entropy) {
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U32(id);
+  WriteCamera(f.camera, &p);
+  p.U32(checksum);
+  std::vector<uint8_t> color = EncodeColorPlane(f, entropy, colorStep);
+  std::vector<uint8_t> depth = EncodeDepthPlane(f, entropy);
+  p.U8(static_cast<uint8_t>(entropy));
+  p.U8(static_cast<uint8_t>(colorStep));
+  p.U32(static_cast<uint32_t>(color.size()));
+  p.Bytes(color);
+  p.U8(static_cast<uint8_t>(entropy));
+  p.U32(static_cast<uint32_t>(depth.size()));
+  p.Bytes(depth);
+  return std::move(p.bytes());
+}
+
+std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
+                                            const ibr::Frame& final, std::span<const uint32_t> order,
+                                            std::span<const uint8_t> samples, uint32_t checksum,
+                                            ResidualCoder coder) {
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U32(referenceId);
+  WriteCamera(final.camera, &p);
+  p.U32(checksum);
+  std::vector<uint8_t> coded = EncodeResidual(final, order, samples, coder);
+  p.U8(static_cast<uint8_t>(coder));
+  p.U32(static_cast<uint32_t>(order.size()));
+  p.U32(static_cast<uint32_t>(coded.size()));
+  p.Bytes(coded);
+  return std::move(p.bytes());
+}
+
+ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
+                                             int width, int height) {
+  ByteReader p(payload);
+  StoredFrame f;
+  f.type = iframe ? ChunkFrameType::kIFrame : ChunkFrameType::kPredicted;
+  f.frameIndex = p.U32();
+  f.id = p.U32();
+  auto cam = ReadCamera(&p);
+  if (!cam.ok()) return cam.status();
+  f.camera = *cam;
+  if (f.camera.width() != width || f.camera.height() != height)
+    return Status(StatusCode::kCorrupt, "frame size differs from the header's");
+  f.checksum = p.U32();
+  const uint8_t* data;
+  bool ok = true;
+  if (iframe) {
+    uint8_t ce = p.U8();
+    f.colorStep = p.U8();
+    uint32_t cl = p.U32();
+    ok = p.Take(cl, &data);
+    if (ok) f.color.assign(data, data + cl);
+    uint8_t de = p.U8();
+    uint32_t dl = p.U32();
+    ok = ok && p.Take(dl, &data);
+    if (ok) f.depth.assign(data, data + dl);
+    auto known = [](uint8_t e) { return e == 1 || e == 2; };
+    if (!known(ce) || !known(de) || f.colorStep < 1 || f.colorStep > kMaxColorStep)
+      return Status(StatusCode::kCorrupt, "unknown plane coder");
+    f.colorEntropy = static_cast<Entropy>(ce);
+    f.depthEntropy = static_cast<Entropy>(de);
+  } else {
+    uint8_t coder = p.U8();
+    f.residualPixels = p.U32();
+    uint32_t len = p.U32();
+    ok = p.Take(len, &data);
+    if (ok) f.residual.assign(data, data + len);
+    if (coder != 1 && coder != 2) return Status(StatusCode::kCorrupt, "unknown residual coder");
+    if (f.residualPixels > static_cast<uint64_t>(width) * height)
+      return Status(StatusCode::kCorrupt, "residual count larger than the image");
+    f.residualCoder = static_cast<ResidualCoder>(coder);
+  }
+  if (!ok || !p.ok() || p.remaining() != 0)
+    return Status(StatusCode::kCorrupt, std::string(iframe ? "IFRM" : "PFRM") + " payload lengths disagree");
+  return f;
+}
+
+}  // namespace codec

@@ -1,0 +1,55 @@
+// The payload of an I-frame or a predicted frame, as both the archive (IFRM, PFRM chunks) and
+// the network stream carry it (docs/format.md, docs/protocol.md).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "codec/correction_coder.h"
+#include "codec/entropy.h"
+#include "codec/residual_coder.h"
+#include "ibr/camera.h"
+#include "ibr/frame.h"
+#include "ibr/status.h"
+
+namespace codec {
+
+enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1 };
+
+// One frame as stored, not yet decoded.
+struct StoredFrame {
+  ChunkFrameType type = ChunkFrameType::kIFrame;
+  uint32_t frameIndex = 0;
+  uint32_t id = 0;  // an I-frame's own id, or a predicted frame's reference I-frame id
+  ibr::Camera camera;
+  uint32_t checksum = 0;  // FrameChecksum of the final image
+  // I-frame planes
+  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd;
+  uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
+  std::vector<uint8_t> color, depth;
+  // residual
+  ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
+  uint32_t residualPixels = 0;
+  std::vector<uint8_t> residual;
+  uint64_t chunkOffset = 0, chunkBytes = 0;
+  // The error-bounded layer (a CORR chunk right after the frame's), when the encoder wrote one.
+  bool corrected = false;
+  Correction correction;
+  uint64_t correctionBytes = 0;
+};
+
+// `iframe` must be normalized (ibr::NormalizeIFrame) and, for colorStep > 1, QuantizeColor'ed.
+std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
+                                         uint32_t checksum, int colorStep, Entropy entropy);
+// `final` is the final image, `order` the possible hits in scanline order, `samples` their RGB.
+std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
+                                            const ibr::Frame& final, std::span<const uint32_t> order,
+                                            std::span<const uint8_t> samples, uint32_t checksum,
+                                            ResidualCoder coder);
+// Parses a payload for frames of width x height; every length is checked against what is left
+// and every count against its limit. Fails kCorrupt with a one-line reason.
+ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
+                                             int width, int height);
+
+}  // namespace codec
