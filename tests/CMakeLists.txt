@@ -5,8 +5,9 @@ set(IBRAC_TEST_ENV "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 include(GoogleTest)
 
-add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc)
+add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc net_message_test.cc)
 target_link_libraries(ibr_tests PRIVATE ibr codec GTest::gtest_main)
+target_include_directories(ibr_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc

@@ -1,0 +1,154 @@
+#include "codec/net_message.h"
+
+#include <algorithm>
+
+#include "codec/byte_io.h"
+#include "ibr/checksum.h"
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+constexpr char kHelloMagic[8] = {'I', 'B', 'R', 'A', 'C', 'N', 'E', 'T'};
+bool KnownType(uint32_t t) {
+  switch (static_cast<MessageType>(t)) {
+    case MessageType::kHello:
+    case MessageType::kWelcome:
+    case MessageType::kPose:
+    case MessageType::kIRequest:
+    case MessageType::kBye:
+    case MessageType::kIFrame:
+    case MessageType::kPredicted:
+    case MessageType::kError:
+      return true;
+  }
+  return false;
+}
+}  // namespace
+
+std::vector<uint8_t> FrameMessage(MessageType type, std::span<const uint8_t> payload) {
+  ByteWriter w;
+  w.U32(static_cast<uint32_t>(type));
+  w.U32(static_cast<uint32_t>(payload.size()));
+  w.Bytes(payload);
+  w.U32(ibr::Crc32(w.bytes().data(), w.bytes().size()));
+  return std::move(w.bytes());
+}
+
+void MessageParser::Feed(std::span<const uint8_t> bytes) {
+  if (failed_) return;
+  if (start_ > 0 && start_ == buffer_.size()) {
+    buffer_.clear();
+    start_ = 0;
+  }
+  buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
+}
+
+ibr::StatusOr<Message> MessageParser::Next() {
+  if (failed_) return Status(StatusCode::kCorrupt, "the stream failed earlier");
+  const size_t have = buffer_.size() - start_;
+  if (have < 8) return Status(StatusCode::kNeedMoreBytes, "message header incomplete");
+  const std::span<const uint8_t> all(buffer_);
+  ByteReader h(all.subspan(start_, 8));
+  const uint32_t type = h.U32(), length = h.U32();
+  if (length > max_) {
+    failed_ = true;
+    return Status(StatusCode::kTooLarge, "message of " + std::to_string(length) +
+                                             " bytes, more than the " + std::to_string(max_) +
+                                             " accepted");
+  }
+  if (!KnownType(type)) {
+    failed_ = true;
+    return Status(StatusCode::kCorrupt, "unknown message type");
+  }
+  if (have < 12 + static_cast<size_t>(length))
+    return Status(StatusCode::kNeedMoreBytes, "message body incomplete");
+  ByteReader c(all.subspan(start_ + 8 + length, 4));
+  if (ibr::Crc32(buffer_.data() + start_, 8 + length) != c.U32()) {
+    failed_ = true;
+    return Status(StatusCode::kCorrupt, "message fails its CRC");
+  }
+  Message m{static_cast<MessageType>(type),
+            std::vector<uint8_t>(buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8),
+                                 buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8 + length))};
+  start_ += 12 + length;
+  if (start_ > (1u << 20) && start_ * 2 > buffer_.size()) {  // keep the buffer from growing
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(start_));
+    start_ = 0;
+  }
+  return m;
+}
+
+std::vector<uint8_t> EncodeHello(const std::string& token) {
+  ByteWriter w;
+  for (char c : kHelloMagic) w.U8(static_cast<uint8_t>(c));
+  w.U32(kProtocolVersion);
+  w.U32(static_cast<uint32_t>(token.size()));
+  w.Bytes(std::span(reinterpret_cast<const uint8_t*>(token.data()), token.size()));
+  return std::move(w.bytes());
+}
+
+ibr::StatusOr<std::string> DecodeHello(std::span<const uint8_t> payload) {
+  ByteReader r(payload);
+  for (char c : kHelloMagic)
+    if (r.U8() != static_cast<uint8_t>(c)) return Status(StatusCode::kCorrupt, "not an ibrac client");
+  const uint32_t version = r.U32();
+  if (!r.ok()) return Status(StatusCode::kCorrupt, "hello too short");
+  if (version != kProtocolVersion)
+    return Status(StatusCode::kUnsupported, "protocol version " + std::to_string(version) +
+                                                ", this server speaks " +
+                                                std::to_string(kProtocolVersion));
+  const uint32_t n = r.U32();
+  const uint8_t* data;
+  if (!r.ok() || n > kMaxTokenBytes || !r.Take(n, &data) || r.remaining() != 0)
+    return Status(StatusCode::kCorrupt, "hello token malformed");
+  return std::string(reinterpret_cast<const char*>(data), n);
+}
+
+std::vector<uint8_t> EncodePose(const ibr::CameraPose& p) {
+  ByteWriter w;
+  for (ibr::Vec3 v : {p.eye, p.target, p.up}) {
+    w.F64(v.x);
+    w.F64(v.y);
+    w.F64(v.z);
+  }
+  w.F64(p.fovYDegrees);
+  w.U32(static_cast<uint32_t>(p.width));
+  w.U32(static_cast<uint32_t>(p.height));
+  return std::move(w.bytes());
+}
+
+ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload) {
+  ByteReader r(payload);
+  ibr::CameraPose p;
+  for (ibr::Vec3* v : {&p.eye, &p.target, &p.up}) {
+    v->x = r.F64();
+    v->y = r.F64();
+    v->z = r.F64();
+  }
+  p.fovYDegrees = r.F64();
+  const uint32_t w = r.U32(), h = r.U32();
+  if (!r.ok() || r.remaining() != 0) return Status(StatusCode::kCorrupt, "pose malformed");
+  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) || h > static_cast<uint32_t>(ibr::kMaxImageSide))
+    return Status(StatusCode::kCorrupt, "pose image size out of range");
+  p.width = static_cast<int>(w);
+  p.height = static_cast<int>(h);
+  auto cam = ibr::Camera::FromPose(p);
+  if (!cam.ok()) return Status(StatusCode::kCorrupt, "pose: " + cam.status().message());
+  return p;
+}
+
+bool ConstantTimeEquals(const std::string& a, const std::string& b) {
+  const size_t n = std::max(a.size(), b.size());
+  unsigned diff = static_cast<unsigned>(a.size() ^ b.size());
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= static_cast<unsigned>(x ^ y);
+  }
+  return diff == 0;
+}
+
+}  // namespace codec

@@ -1,0 +1,71 @@
+// Network message framing of the remote protocol (docs/protocol.md): length-prefixed, CRC-
+// checked messages with bounded sizes, and a stream parser that never buffers more than a
+// message's declared size and refuses an oversized length before reading its body.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ibr/camera.h"
+#include "ibr/status.h"
+
+namespace codec {
+
+inline constexpr uint32_t kProtocolVersion = 1;
+
+enum class MessageType : uint32_t {
+  kHello = 0x4f4c4548,    // "HELO" client -> server: version, token
+  kWelcome = 0x4d434c57,  // "WLCM" server -> client: version, session, the scene header
+  kPose = 0x45534f50,     // "POSE" client -> server: a camera pose
+  kIRequest = 0x51455249, // "IREQ" client -> server: send a new I-frame
+  kBye = 0x20455942,      // "BYE " either way: closing
+  kIFrame = 0x4d524649,   // "IFRM" server -> client: an I-frame (frame payload)
+  kPredicted = 0x4d524650,// "PFRM" server -> client: a predicted frame (frame payload)
+  kError = 0x52525245,    // "ERRR" server -> client: code and one line
+};
+
+// What either side accepts at most, per direction (a client's messages are tiny).
+inline constexpr uint32_t kMaxClientPayload = 4096;
+inline constexpr uint32_t kMaxServerPayload = 64u << 20;
+inline constexpr uint32_t kMaxTokenBytes = 256;
+
+struct Message {
+  MessageType type;
+  std::vector<uint8_t> payload;
+};
+
+// type, length, payload, CRC-32 of the three.
+std::vector<uint8_t> FrameMessage(MessageType type, std::span<const uint8_t> payload);
+
+// Feed bytes as they arrive; Next() returns a whole message, kNeedMoreBytes while one is
+// incomplete, kTooLarge for a length above `maxPayload` (as soon as the length is read),
+// kCorrupt for a bad CRC or an unknown type. After an error the stream is unusable.
+class MessageParser {
+ public:
+  explicit MessageParser(uint32_t maxPayload) : max_(maxPayload) {}
+  void Feed(std::span<const uint8_t> bytes);
+  ibr::StatusOr<Message> Next();
+  size_t buffered() const { return buffer_.size() - start_; }
+
+ private:
+  uint32_t max_;
+  std::vector<uint8_t> buffer_;
+  size_t start_ = 0;
+  bool failed_ = false;
+};
+
+// Payloads of the client's messages.
+std::vector<uint8_t> EncodeHello(const std::string& token);
+// Fails kUnsupported for another version, kCorrupt otherwise; the token is returned for a
+// constant-time comparison by the server.
+ibr::StatusOr<std::string> DecodeHello(std::span<const uint8_t> payload);
+std::vector<uint8_t> EncodePose(const ibr::CameraPose& pose);
+// Validated as a camera (ibr::Camera::FromPose).
+ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload);
+
+// Compares two tokens in time that depends only on their lengths.
+bool ConstantTimeEquals(const std::string& a, const std::string& b);
+
+}  // namespace codec
