@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <filesystem>
 #include <limits>
 #include <optional>
 
@@ -50,7 +51,10 @@ int RunEncode(const EncodeOptions& o) {
   header.volumeFingerprint = s.volume->Fingerprint();
   header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
   header.metaJson = s.MetaJson(o.scene);
-  auto writer = codec::ArchiveWriter::Create(o.out, header);
+  // Written beside the target and renamed when complete: an existing archive is never lost to
+  // a failed or interrupted export, and the .partial file reads up to its last complete frame.
+  const std::string partial = o.out + ".partial";
+  auto writer = codec::ArchiveWriter::Create(partial, header);
   if (!writer.ok()) return Fail(writer.status().message());
   ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
   const bool bar = isatty(2);
@@ -94,6 +98,9 @@ int RunEncode(const EncodeOptions& o) {
     std::fflush(stdout);
   }
   if (auto st = (*writer)->Finish(); !st.ok()) return Fail(st.message());
+  std::error_code ec;
+  std::filesystem::rename(partial, o.out, ec);
+  if (ec) return Fail("cannot rename " + partial + " to " + o.out + ": " + ec.message());
   const double pixels = static_cast<double>(w) * h * n;
   const uint64_t total = (*writer)->bytesWritten();
   fmt::print(

@@ -32,6 +32,13 @@ if "$ibrac" verify "$dir/t1.ibrac" "$dir/other.nrrd" >/dev/null 2>"$dir/err"; th
 else
   echo "ok   verify refuses another volume: $(cat "$dir/err")"
 fi
+# A failed export leaves an existing archive untouched (it writes OUT.partial first).
+cp "$dir/t1.ibrac" "$dir/keep.ibrac"
+"$ibrac" encode "$dir/head.nrrd" --tf nosuch -o "$dir/keep.ibrac" >/dev/null 2>&1 &&
+  { echo "FAIL encode with a bad preset succeeded"; fail=1; }
+cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac" && echo "ok   a failed export keeps the existing archive" ||
+  { echo "FAIL a failed export damaged the existing archive"; fail=1; }
+[ ! -e "$dir/t1.ibrac.partial" ] || { echo "FAIL a finished export left its .partial"; fail=1; }
 # A truncated archive: the intact frames are written, then one line and exit 1.
 size=$(stat -c %s "$dir/t1.ibrac")
 head -c $((size * 2 / 3)) "$dir/t1.ibrac" >"$dir/cut.ibrac"
