@@ -39,6 +39,18 @@ cp "$dir/t1.ibrac" "$dir/keep.ibrac"
 cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac" && echo "ok   a failed export keeps the existing archive" ||
   { echo "FAIL a failed export damaged the existing archive"; fail=1; }
 [ ! -e "$dir/t1.ibrac.partial" ] || { echo "FAIL a finished export left its .partial"; fail=1; }
+# An interrupted export: killed midway, the old archive stays and the .partial reads up to its
+# last complete frame.
+timeout -s KILL 1.5 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 2000 --size 128x128 \
+  -o "$dir/keep.ibrac" --quiet >/dev/null 2>&1
+cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac" && echo "ok   an interrupted export keeps the existing archive" ||
+  { echo "FAIL an interrupted export replaced the existing archive"; fail=1; }
+"$ibrac" info "$dir/keep.ibrac.partial" >"$dir/partial.txt" 2>"$dir/err"
+if [ $? -eq 1 ] && grep -q "interrupted" "$dir/err" && [ "$(grep -cE '^ +[0-9]+  [IP] ' "$dir/partial.txt")" -ge 1 ]; then
+  echo "ok   the interrupted export's .partial lists $(grep -cE '^ +[0-9]+  [IP] ' "$dir/partial.txt") frames: $(cat "$dir/err")"
+else
+  echo "FAIL interrupted .partial:"; cat "$dir/err"; fail=1
+fi
 # A truncated archive: the intact frames are written, then one line and exit 1.
 size=$(stat -c %s "$dir/t1.ibrac")
 head -c $((size * 2 / 3)) "$dir/t1.ibrac" >"$dir/cut.ibrac"
