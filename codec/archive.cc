@@ -52,6 +52,51 @@ ibr::PredictionSettings ArchiveHeader::Prediction() const {
   return p;
 }
 
+std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
+  ByteWriter p;
+  p.U32(static_cast<uint32_t>(h.width));
+  p.U32(static_cast<uint32_t>(h.height));
+  p.U8(h.background.r);
+  p.U8(h.background.g);
+  p.U8(h.background.b);
+  p.U8(h.background.a);
+  for (int i = 0; i < 3; ++i) p.F64(h.bounds.lo[i]);
+  for (int i = 0; i < 3; ++i) p.F64(h.bounds.hi[i]);
+  p.F64(h.concavityThreshold);
+  p.F64(h.depthQuantum);
+  p.U32(h.cachedIFrames);
+  p.U64(h.volumeFingerprint);
+  p.U64(h.transferFunctionFingerprint);
+  return std::move(p.bytes());
+}
+
+ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload) {
+  ByteReader p(payload);
+  ArchiveHeader h;
+  const uint32_t w = p.U32(), hh = p.U32();
+  h.background = {p.U8(), p.U8(), p.U8(), p.U8()};
+  for (int i = 0; i < 3; ++i) h.bounds.lo[i] = p.F64();
+  for (int i = 0; i < 3; ++i) h.bounds.hi[i] = p.F64();
+  h.concavityThreshold = p.F64();
+  h.depthQuantum = p.F64();
+  h.cachedIFrames = p.U32();
+  h.volumeFingerprint = p.U64();
+  h.transferFunctionFingerprint = p.U64();
+  if (!p.ok()) return Status(StatusCode::kCorrupt, "HEAD chunk too short");
+  if (w < 1 || hh < 1 || w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
+      hh > static_cast<uint32_t>(ibr::kMaxImageSide))
+    return Status(StatusCode::kCorrupt, "image size out of range");
+  if (!(h.concavityThreshold >= 0) || h.depthQuantum != ibr::kDepthQuantum ||
+      h.cachedIFrames < 1 || h.cachedIFrames > 1024)
+    return Status(StatusCode::kCorrupt, "header values out of range");
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(h.bounds.lo[i]) || !std::isfinite(h.bounds.hi[i]))
+      return Status(StatusCode::kCorrupt, "bounds not finite");
+  h.width = static_cast<int>(w);
+  h.height = static_cast<int>(hh);
+  return h;
+}
+
 // ---- writer --------------------------------------------------------------------------------
 
 ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::string& path,
@@ -70,21 +115,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   if (std::fwrite(file.bytes().data(), 1, file.bytes().size(), w->file_) != file.bytes().size())
     return Status(StatusCode::kIoError, "cannot write " + path);
   w->offset_ = file.bytes().size();
-  ByteWriter p;
-  p.U32(static_cast<uint32_t>(h.width));
-  p.U32(static_cast<uint32_t>(h.height));
-  p.U8(h.background.r);
-  p.U8(h.background.g);
-  p.U8(h.background.b);
-  p.U8(h.background.a);
-  for (int i = 0; i < 3; ++i) p.F64(h.bounds.lo[i]);
-  for (int i = 0; i < 3; ++i) p.F64(h.bounds.hi[i]);
-  p.F64(h.concavityThreshold);
-  p.F64(h.depthQuantum);
-  p.U32(h.cachedIFrames);
-  p.U64(h.volumeFingerprint);
-  p.U64(h.transferFunctionFingerprint);
-  IBR_RETURN_IF_ERROR(w->WriteChunk(kHead, p.bytes()));
+  IBR_RETURN_IF_ERROR(w->WriteChunk(kHead, EncodeHeaderPayload(h)));
   if (!h.metaJson.empty())
     IBR_RETURN_IF_ERROR(w->WriteChunk(
         kMeta, std::span(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size())));
@@ -225,27 +256,9 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     if (!haveHead) {
       if (type != kHead)
         return Status(StatusCode::kCorrupt, path + ": the first chunk is not HEAD");
-      const uint32_t w = p.U32(), hh = p.U32();
-      h.background = {p.U8(), p.U8(), p.U8(), p.U8()};
-      for (int i = 0; i < 3; ++i) h.bounds.lo[i] = p.F64();
-      for (int i = 0; i < 3; ++i) h.bounds.hi[i] = p.F64();
-      h.concavityThreshold = p.F64();
-      h.depthQuantum = p.F64();
-      h.cachedIFrames = p.U32();
-      h.volumeFingerprint = p.U64();
-      h.transferFunctionFingerprint = p.U64();
-      if (!p.ok()) return Status(StatusCode::kCorrupt, path + ": HEAD chunk too short");
-      if (w < 1 || hh < 1 || w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
-          hh > static_cast<uint32_t>(ibr::kMaxImageSide))
-        return Status(StatusCode::kCorrupt, path + ": image size out of range");
-      if (!(h.concavityThreshold >= 0) || h.depthQuantum != ibr::kDepthQuantum ||
-          h.cachedIFrames < 1 || h.cachedIFrames > 1024)
-        return Status(StatusCode::kCorrupt, path + ": header values out of range");
-      for (int i = 0; i < 3; ++i)
-        if (!std::isfinite(h.bounds.lo[i]) || !std::isfinite(h.bounds.hi[i]))
-          return Status(StatusCode::kCorrupt, path + ": bounds not finite");
-      h.width = static_cast<int>(w);
-      h.height = static_cast<int>(hh);
+      auto parsed = ParseHeaderPayload(payload);
+      if (!parsed.ok()) return Status(parsed.status().code(), path + ": " + parsed.status().message());
+      h = std::move(parsed).value();
       haveHead = true;
       continue;
     }
@@ -354,13 +367,7 @@ int ArchiveReader::FindIFrame(uint32_t id) const {
 }
 
 ibr::StatusOr<ibr::Frame> ArchiveReader::DecodeIFrame(size_t k) const {
-  const StoredFrame& f = frames_[k];
-  ibr::Frame frame(f.camera);
-  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
-  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, f.depthEntropy, &frame));
-  if (ibr::FrameChecksum(frame) != f.checksum)
-    return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");
-  return frame;
+  return DecodeIFramePlanes(frames_[k]);
 }
 
 }  // namespace codec

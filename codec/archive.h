@@ -39,6 +39,10 @@ struct ArchiveHeader {
   ibr::PredictionSettings Prediction() const;
 };
 
+// The HEAD payload, shared with the network's WLCM message.
+std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& header);
+ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload);
+
 class ArchiveWriter {
  public:
   // Creates (truncates) the file and writes the header; every Add flushes, so an interrupted

@@ -7,35 +7,34 @@ namespace codec {
 using ibr::Status;
 using ibr::StatusCode;
 
-ArchiveDecoder::ArchiveDecoder(const ArchiveReader& reader)
-    : reader_(reader),
-      decoder_(reader.header().bounds, reader.header().Prediction(),
-               static_cast<int>(reader.header().cachedIFrames)) {}
+StreamDecoder::StreamDecoder(const ArchiveHeader& h)
+    : decoder_(h.bounds, h.Prediction(), static_cast<int>(h.cachedIFrames)),
+      width_(h.width),
+      height_(h.height) {}
 
-ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedImage* extracted) {
-  if (k >= reader_.frameCount()) return Status(StatusCode::kInvalidArgument, "no such frame");
-  const StoredFrame& f = reader_.frame(k);
+void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
+  decoder_.AddIFrame(id, std::make_shared<ibr::Frame>(iframe));
+}
+
+ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f, ibr::ExtractedImage* extracted) {
+  if (f.camera.width() != width_ || f.camera.height() != height_)
+    return Status(StatusCode::kCorrupt, "frame size differs from the header's");
   if (f.type == ChunkFrameType::kIFrame) {
-    auto frame = reader_.DecodeIFrame(k);
+    auto frame = DecodeIFramePlanes(f);
     if (!frame.ok()) return frame.status();
-    if (!decoder_.HasIFrame(f.id)) decoder_.AddIFrame(f.id, std::make_shared<ibr::Frame>(*frame));
+    // Prediction uses the I-frame as coded; a correction only changes what is shown.
+    if (!decoder_.HasIFrame(f.id)) AddIFrame(f.id, *frame);
+    if (f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*frame));
     return frame;
   }
-  if (!decoder_.HasIFrame(f.id)) {
-    int ik = reader_.FindIFrame(f.id);
-    if (ik < 0)
-      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
-                                               ": its I-frame " + std::to_string(f.id) +
-                                               " is not in the archive");
-    auto iframe = reader_.DecodeIFrame(static_cast<size_t>(ik));
-    if (!iframe.ok()) return iframe.status();
-    decoder_.AddIFrame(f.id, std::make_shared<ibr::Frame>(std::move(iframe).value()));
-  }
+  if (!decoder_.HasIFrame(f.id))
+    return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) + ": its I-frame " +
+                                             std::to_string(f.id) + " was not received");
   auto prediction = decoder_.Predict(f.id, f.camera);
   if (!prediction.ok()) return prediction.status();
   if (prediction->order.size() != f.residualPixels)
     return Status(StatusCode::kCorrupt,
-                  "frame " + std::to_string(f.frameIndex) + ": the archive holds " +
+                  "frame " + std::to_string(f.frameIndex) + ": the stream holds " +
                       std::to_string(f.residualPixels) + " residual pixels, R_I finds " +
                       std::to_string(prediction->order.size()));
   std::vector<uint8_t> samples;
@@ -45,6 +44,26 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
   auto final = decoder_.Compose(std::move(prediction).value(), samples, f.checksum);
   if (final.ok() && f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*final));
   return final;
+}
+
+ArchiveDecoder::ArchiveDecoder(const ArchiveReader& reader)
+    : reader_(reader), stream_(reader.header()) {}
+
+ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedImage* extracted) {
+  if (k >= reader_.frameCount()) return Status(StatusCode::kInvalidArgument, "no such frame");
+  const StoredFrame& f = reader_.frame(k);
+  // Random access: a predicted frame's I-frame is decoded from the archive when not cached.
+  if (f.type == ChunkFrameType::kPredicted && !stream_.HasIFrame(f.id)) {
+    int ik = reader_.FindIFrame(f.id);
+    if (ik < 0)
+      return Status(StatusCode::kNotFound,
+                    "frame " + std::to_string(f.frameIndex) + ": its I-frame " +
+                        std::to_string(f.id) + " is not in the archive");
+    auto iframe = reader_.DecodeIFrame(static_cast<size_t>(ik));
+    if (!iframe.ok()) return iframe.status();
+    stream_.AddIFrame(f.id, *iframe);
+  }
+  return stream_.Decode(f, extracted);
 }
 
 }  // namespace codec

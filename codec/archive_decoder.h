@@ -10,6 +10,21 @@
 
 namespace codec {
 
+// Decodes frames in the order they arrive (a network stream): an I-frame is kept for the
+// frames that follow; a predicted frame needs its I-frame received before it (kNotFound).
+class StreamDecoder {
+ public:
+  explicit StreamDecoder(const ArchiveHeader& header);
+  ibr::StatusOr<ibr::Frame> Decode(const StoredFrame& frame, ibr::ExtractedImage* extracted = nullptr);
+  bool HasIFrame(uint32_t id) const { return decoder_.HasIFrame(id); }
+  // Keeps an I-frame decoded elsewhere (random access into an archive).
+  void AddIFrame(uint32_t id, const ibr::Frame& iframe);
+
+ private:
+  ibr::Decoder decoder_;
+  int width_, height_;
+};
+
 class ArchiveDecoder {
  public:
   explicit ArchiveDecoder(const ArchiveReader& reader);
@@ -19,8 +34,7 @@ class ArchiveDecoder {
 
  private:
   const ArchiveReader& reader_;
-  ibr::Decoder decoder_;
-  std::map<uint32_t, bool> loaded_;  // I-frame ids given to decoder_
+  StreamDecoder stream_;
 };
 
 }  // namespace codec

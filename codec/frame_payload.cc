@@ -5,6 +5,7 @@
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
 #include "codec/plane_coder.h"
+#include "ibr/checksum.h"
 
 namespace codec {
 
@@ -91,6 +92,15 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
   if (!ok || !p.ok() || p.remaining() != 0)
     return Status(StatusCode::kCorrupt, std::string(iframe ? "IFRM" : "PFRM") + " payload lengths disagree");
   return f;
+}
+
+ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f) {
+  ibr::Frame frame(f.camera);
+  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
+  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, f.depthEntropy, &frame));
+  if (ibr::FrameChecksum(frame) != f.checksum)
+    return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");
+  return frame;
 }
 
 }  // namespace codec
