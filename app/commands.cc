@@ -18,6 +18,7 @@
 #include "app/archive_commands.h"
 #include "app/compare.h"
 #include "app/decode_command.h"
+#include "app/remote.h"
 #include "app/frame_io.h"
 #include "app/simulate.h"
 #include "ibr/camera_path.h"
@@ -451,6 +452,26 @@ int RunIbrac(int argc, char** argv) {
   sweepCmd->add_option("--out", sweep.out, "output folder (sweep.json, sweep.md)")->required();
   sweepCmd->add_option("--sizes", sweep.sizes, "image sides to sweep");
 
+  ServeOptions serve;
+  auto* serveCmd = cli.add_subcommand(
+      "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
+  addScene(serveCmd, &serve.scene);
+  serveCmd->add_option("--listen", serve.listen, "HOST:PORT (port 0: any free one, printed)");
+  serveCmd->add_option("--token-file", serve.tokenFile, "file holding the shared token")->required();
+  serveCmd->add_option("--max-sessions", serve.maxSessions, "concurrent clients")->check(CLI::Range(1, 1024));
+  serveCmd->add_option("--timeout", serve.timeoutSeconds, "seconds a client may stay silent")
+      ->check(CLI::Range(1, 3600));
+
+  ConnectOptions connect;
+  auto* connectCmd = cli.add_subcommand(
+      "connect", "receive frames from an ibrac server and decode them with R_I (no volume)");
+  connectCmd->add_option("address", connect.address, "HOST:PORT")->required();
+  connectCmd->add_option("--token-file", connect.tokenFile, "file holding the shared token")->required();
+  connectCmd->add_option("--path", connect.path, "camera path JSON (relative to the server's scene)");
+  connectCmd->add_option("--frames", connect.frames, "frames of the default orbit")->check(CLI::Range(1, 100000));
+  connectCmd->add_option("--out", connect.out, "output folder for the frames")->required();
+  connectCmd->add_flag("--quiet", connect.quiet, "summary only");
+
   DecodeOptions decode;
   auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");
   decodeCmd->add_option("archive", decode.archive, "an .ibrac archive")->required();
@@ -486,6 +507,8 @@ int RunIbrac(int argc, char** argv) {
     if (*encodeCmd) return RunEncode(encode);
     if (*compareCmd) return RunCompare(compare);
     if (*sweepCmd) return RunSweep(sweep);
+    if (*serveCmd) return RunServe(serve);
+    if (*connectCmd) return RunConnect(connect);
     if (*decodeCmd) return RunDecode(decode);
     if (*verifyCmd) return RunVerify(verifyArchive, verifyVolume);
     if (*renderCmd) RunRender(render);

@@ -56,8 +56,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide)
+  if (!o.size.empty() &&
+      (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
+       w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide))
     return bad("--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
   if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
   auto tf = vol::LoadTransferFunction(o.tf);
@@ -71,16 +72,16 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   const ibr::Box3 volumeBounds = s.volume->geometry().WorldBounds();
   ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
   if (!o.path.empty()) {
-    path = ibr::LoadCameraPath(o.path, volumeBounds, w, h);
+    path = ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
   } else if (o.generator == "zoom") {
     ibr::ZoomParams zp;
     zp.frames = o.frames;
-    path = ibr::GenerateZoom(zp, volumeBounds, w, h);
+    path = ibr::GenerateZoom(zp, volumeBounds, w ? w : 512, h ? h : 512);
   } else {
     ibr::OrbitParams op;
     op.frames = o.frames;
     op.degrees = o.degrees;
-    path = ibr::GenerateOrbit(op, volumeBounds, w, h);
+    path = ibr::GenerateOrbit(op, volumeBounds, w ? w : 512, h ? h : 512);
   }
   if (!path.ok()) return path.status();
   s.path = std::move(path).value();

@@ -19,7 +19,7 @@ struct SceneOptions {
   std::string generator = "orbit";  // orbit or zoom, when path is empty
   int frames = 60;
   double degrees = 360;             // of the generated orbit
-  std::string size = "512x512";
+  std::string size;  // WxH; empty: the path file's size, or 512x512 for a generated path
   std::string tf = "mr-skin";
   double step = 0;  // R_M sample distance, mm (0: half the smallest spacing)
   std::string light = "scene";

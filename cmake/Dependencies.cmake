@@ -22,3 +22,8 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImag
              RenderingCore RenderingVolume RenderingVolumeOpenGL2 RenderingOpenGL2 InteractionStyle)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+# Asio is header-only with no CMake config (ENVIRONMENT.md pitfall 10).
+find_package(Threads REQUIRED)
+add_library(asio_standalone INTERFACE)
+target_compile_definitions(asio_standalone INTERFACE ASIO_STANDALONE)
+target_link_libraries(asio_standalone INTERFACE Threads::Threads)

@@ -1,0 +1,31 @@
+// Remote rendering: `ibrac serve` keeps the volume and streams I-frames and residuals;
+// `ibrac connect` holds only I-frames and decodes with R_I (docs/protocol.md).
+#pragma once
+
+#include <string>
+
+#include "app/scene_setup.h"
+
+namespace app {
+
+struct ServeOptions {
+  SceneOptions scene;
+  std::string listen = "127.0.0.1:0";  // port 0: any free port (printed)
+  std::string tokenFile;
+  int maxSessions = 8;
+  int timeoutSeconds = 30;
+};
+int RunServe(const ServeOptions& options);
+
+struct ConnectOptions {
+  std::string address;
+  std::string tokenFile;
+  std::string path;  // camera path JSON, relative to the scene the server describes
+  int frames = 24;   // without --path: an orbit of this many frames
+  std::string out;
+  int timeoutSeconds = 30;
+  bool quiet = false;
+};
+int RunConnect(const ConnectOptions& options);
+
+}  // namespace app

@@ -1,0 +1,142 @@
+// `ibrac serve`: the server side. Each session has its own encoder (and so its own I-frames);
+// R_M and the volume are shared, read-only.
+#include <asio.hpp>
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "app/command_util.h"
+#include "app/remote.h"
+#include "app/remote_io.h"
+#include "codec/archive.h"
+#include "codec/byte_io.h"
+#include "codec/frame_payload.h"
+
+namespace app {
+
+namespace {
+
+void SendError(MessageSocket* s, uint32_t code, const std::string& text) {
+  codec::ByteWriter w;
+  w.U32(code);
+  w.Bytes(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  (void)s->Send(codec::MessageType::kError, w.bytes());
+}
+
+void Session(int fd, uint32_t id, const Scene& scene, const codec::ArchiveHeader& header,
+             const std::string& token, int timeoutSeconds) {
+  MessageSocket sock(fd, codec::kMaxClientPayload, timeoutSeconds);
+  auto hello = sock.Receive();
+  if (!hello.ok() || hello->type != codec::MessageType::kHello) {
+    SendError(&sock, 1, "expected HELO");
+    return;
+  }
+  auto claimed = codec::DecodeHello(hello->payload);
+  if (!claimed.ok()) {
+    SendError(&sock, 2, claimed.status().message());
+    return;
+  }
+  if (!codec::ConstantTimeEquals(*claimed, token)) {
+    SendError(&sock, 3, "authentication failed");
+    return;
+  }
+  codec::ByteWriter welcome;
+  welcome.U32(codec::kProtocolVersion);
+  welcome.U32(id);
+  welcome.Bytes(codec::EncodeHeaderPayload(header));
+  if (!sock.Send(codec::MessageType::kWelcome, welcome.bytes()).ok()) return;
+  ibr::Encoder encoder(*scene.caster, scene.bounds, scene.encoder);
+  bool forceIFrame = false;
+  uint32_t index = 0;
+  while (true) {
+    auto m = sock.Receive();
+    if (!m.ok()) return;  // timeout, disconnect or a malformed stream: the session ends
+    // Poses that queued up while we rendered are stale: keep only the newest.
+    while (m->type == codec::MessageType::kPose) {
+      auto next = sock.ReceiveBuffered();
+      if (!next.ok()) break;
+      m = std::move(next);
+    }
+    if (m->type == codec::MessageType::kBye) return;
+    if (m->type == codec::MessageType::kIRequest) {
+      forceIFrame = true;
+      continue;
+    }
+    if (m->type != codec::MessageType::kPose) {
+      SendError(&sock, 4, "unexpected message");
+      return;
+    }
+    auto pose = codec::DecodePose(m->payload);
+    if (!pose.ok() || pose->width != header.width || pose->height != header.height) {
+      SendError(&sock, 5, pose.ok() ? "pose size differs from the session's" : pose.status().message());
+      return;
+    }
+    auto cam = ibr::Camera::FromPose(*pose);
+    ibr::EncodedFrame enc = forceIFrame ? encoder.EncodeIFrame(*cam) : encoder.Encode(*cam);
+    forceIFrame = false;
+    std::vector<uint8_t> payload =
+        enc.type == ibr::FrameType::kIFrame
+            ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
+                                         scene.iframeStep, codec::Entropy::kZstd)
+            : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
+                                            enc.residual, enc.checksum,
+                                            codec::ResidualCoder::kPredictedZstd);
+    if (!sock.Send(enc.type == ibr::FrameType::kIFrame ? codec::MessageType::kIFrame
+                                                       : codec::MessageType::kPredicted,
+                   payload)
+             .ok())
+      return;
+    ++index;
+  }
+}
+
+}  // namespace
+
+int RunServe(const ServeOptions& o) {
+  std::string host;
+  int port = 0;
+  if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
+  auto token = ReadToken(o.tokenFile);
+  if (!token.ok()) return Fail(token.status().message());
+  auto scene = PrepareScene(o.scene);
+  if (!scene.ok()) return Fail(scene.status().message());
+  codec::ArchiveHeader header;
+  header.width = scene->path.poses[0].width;
+  header.height = scene->path.poses[0].height;
+  header.background = scene->caster->background();
+  header.bounds = scene->bounds;
+  header.concavityThreshold = scene->encoder.prediction.concavityThreshold;
+  header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
+  header.volumeFingerprint = scene->volume->Fingerprint();
+  header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+  try {
+    asio::io_context io;
+    asio::ip::tcp::acceptor acceptor(io, {asio::ip::make_address(host), static_cast<unsigned short>(port)});
+    fmt::print("listening on {}:{}\n", host, acceptor.local_endpoint().port());
+    std::fflush(stdout);
+    std::atomic<int> active{0};
+    uint32_t next = 0;
+    while (true) {
+      asio::ip::tcp::socket socket(io);
+      acceptor.accept(socket);
+      int fd = socket.release();
+      if (active.load() >= o.maxSessions) {
+        MessageSocket refuse(fd, codec::kMaxClientPayload, 2);
+        SendError(&refuse, 6, "server full");
+        continue;
+      }
+      ++active;
+      const Scene& s = *scene;
+      std::thread([fd, id = next++, &s, header, t = *token, timeout = o.timeoutSeconds, &active] {
+        Session(fd, id, s, header, t, timeout);
+        --active;
+      }).detach();
+    }
+  } catch (const std::exception& e) {
+    return Fail(std::string("serve: ") + e.what());
+  }
+}
+
+}  // namespace app
