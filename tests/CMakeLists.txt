@@ -37,8 +37,8 @@ add_test(NAME decoder_side_has_no_heavy_deps
 
 # The decoder side built twice more with other optimisation flags: each must reproduce the
 # encoder's final images bit for bit from a raw dump (tests/decode_check.sh).
-file(GLOB IBR_CC ${PROJECT_SOURCE_DIR}/ibr/*.cc)
-file(GLOB CODEC_CC ${PROJECT_SOURCE_DIR}/codec/*.cc)
+file(GLOB IBR_CC CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ibr/*.cc)
+file(GLOB CODEC_CC CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/codec/*.cc)
 add_executable(decode_check decode_check.cc)
 target_link_libraries(decode_check PRIVATE codec ibr)
 foreach(variant O0 native)
