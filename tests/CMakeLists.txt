@@ -15,6 +15,9 @@ add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_cast
 target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(IBRAC_SANITIZE)
+  target_sources(volume_tests PRIVATE lsan_suppressions.cc)
+endif()
 gtest_discover_tests(volume_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 
