@@ -20,13 +20,8 @@ Status Write(const std::string& path, const OIIO::ImageSpec& spec, const void* p
 }  // namespace
 
 Status WriteColorPng(const ibr::Frame& frame, const std::string& path) {
-  std::vector<uint8_t> rgb(frame.PixelCount() * 3);
-  for (size_t i = 0; i < frame.PixelCount(); ++i) {
-    rgb[3 * i] = frame.color[i].r;
-    rgb[3 * i + 1] = frame.color[i].g;
-    rgb[3 * i + 2] = frame.color[i].b;
-  }
-  OIIO::ImageSpec spec(frame.width(), frame.height(), 3, OIIO::TypeDesc::UINT8);
+  std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
+    OIIO::ImageSpec spec(frame.width(), frame.height(), 3, OIIO::TypeDesc::UINT8);
   return Write(path, spec, rgb.data());
 }
 

@@ -12,13 +12,8 @@ ibr::Status WritePng(const ibr::Frame& frame, const std::string& path) {
   image.width = static_cast<png_uint_32>(frame.width());
   image.height = static_cast<png_uint_32>(frame.height());
   image.format = PNG_FORMAT_RGB;
-  std::vector<uint8_t> rgb(frame.PixelCount() * 3);
-  for (size_t i = 0; i < frame.PixelCount(); ++i) {
-    rgb[3 * i] = frame.color[i].r;
-    rgb[3 * i + 1] = frame.color[i].g;
-    rgb[3 * i + 2] = frame.color[i].b;
-  }
-  if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
+  std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
+    if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
     return ibr::Status(ibr::StatusCode::kIoError, "cannot write " + path + ": " + image.message);
   return ibr::Status::Ok();
 }

@@ -22,13 +22,8 @@
 namespace {
 
 size_t PngBytes(const ibr::Frame& f, const std::string& file) {
-  std::vector<uint8_t> rgb(f.PixelCount() * 3);
-  for (size_t i = 0; i < f.PixelCount(); ++i) {
-    rgb[3 * i] = f.color[i].r;
-    rgb[3 * i + 1] = f.color[i].g;
-    rgb[3 * i + 2] = f.color[i].b;
-  }
-  auto out = OIIO::ImageOutput::create(file);
+  std::vector<uint8_t> rgb = ibr::RgbBytes(f);
+    auto out = OIIO::ImageOutput::create(file);
   OIIO::ImageSpec spec(f.width(), f.height(), 3, OIIO::TypeDesc::UINT8);
   spec.attribute("png:compressionLevel", 9);
   if (!out || !out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))

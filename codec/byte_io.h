@@ -13,6 +13,7 @@ namespace codec {
 
 class ByteWriter {
  public:
+  ByteWriter() { bytes_.reserve(256); }  // also quiets a false GCC 12 -Wstringop-overflow
   void U8(uint8_t v) { bytes_.push_back(v); }
   void U32(uint32_t v) {
     for (int i = 0; i < 4; ++i) bytes_.push_back(static_cast<uint8_t>(v >> (8 * i)));
@@ -30,7 +31,9 @@ class ByteWriter {
     std::memcpy(&b, &v, 4);
     U32(b);
   }
-  void Bytes(std::span<const uint8_t> b) { bytes_.insert(bytes_.end(), b.begin(), b.end()); }
+  void Bytes(std::span<const uint8_t> b) {
+    if (!b.empty()) bytes_.insert(bytes_.end(), b.begin(), b.end());
+  }
   std::vector<uint8_t>& bytes() { return bytes_; }
 
  private:

@@ -20,13 +20,8 @@ uint32_t Crc32(const void* data, size_t size, uint32_t seed) {
 }
 
 uint32_t FrameChecksum(const ibr::Frame& frame) {
-  std::vector<uint8_t> rgb(frame.PixelCount() * 3);
-  for (size_t i = 0; i < frame.PixelCount(); ++i) {
-    rgb[3 * i] = frame.color[i].r;
-    rgb[3 * i + 1] = frame.color[i].g;
-    rgb[3 * i + 2] = frame.color[i].b;
-  }
-  return Crc32(rgb.data(), rgb.size());
+  std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
+    return Crc32(rgb.data(), rgb.size());
 }
 
 }  // namespace ibr

@@ -19,4 +19,14 @@ void NormalizeIFrame(Frame* f) {
   }
 }
 
+std::vector<uint8_t> RgbBytes(const Frame& f) {
+  std::vector<uint8_t> rgb(f.PixelCount() * 3);
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    rgb[3 * i] = f.color[i].r;
+    rgb[3 * i + 1] = f.color[i].g;
+    rgb[3 * i + 2] = f.color[i].b;
+  }
+  return rgb;
+}
+
 }  // namespace ibr

@@ -42,4 +42,7 @@ inline constexpr double kDepthQuantum = 1.0 / 64.0;
 // quantum (clamped to [0, 2^24 quanta]), alpha 255 where depth is finite and 0 elsewhere.
 void NormalizeIFrame(Frame* frame);
 
+// The final image a viewer shows: R, G, B bytes in scanline order (alpha dropped).
+std::vector<uint8_t> RgbBytes(const Frame& frame);
+
 }  // namespace ibr
