@@ -1,5 +1,5 @@
 # ibr: cameras, frames, camera paths, R_I, the encoder and decoder sides, the model-renderer
-# interface. No VTK, ITK or Qt: the decoder side links this alone.
+# interface. No heavy rendering, imaging or GUI library: the decoder side links this alone.
 add_library(ibr STATIC status.cc vec.cc camera.cc camera_path.cc checksum.cc frame.cc
   image_based_renderer.cc encoder.cc decoder.cc image_metrics.cc)
 target_include_directories(ibr PUBLIC ${PROJECT_SOURCE_DIR})
