@@ -471,6 +471,8 @@ int RunIbrac(int argc, char** argv) {
   connectCmd->add_option("--frames", connect.frames, "frames of the default orbit")->check(CLI::Range(1, 100000));
   connectCmd->add_option("--out", connect.out, "output folder for the frames")->required();
   connectCmd->add_flag("--quiet", connect.quiet, "summary only");
+  connectCmd->add_flag("--preview", connect.preview,
+                       "also write the image shown at once, before the residual arrives");
 
   DecodeOptions decode;
   auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");

@@ -25,6 +25,7 @@ struct ConnectOptions {
   std::string out;
   int timeoutSeconds = 30;
   bool quiet = false;
+  bool preview = false;  // also write the image shown at once (frame_NNNN_preview.png)
 };
 int RunConnect(const ConnectOptions& options);
 

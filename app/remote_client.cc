@@ -67,12 +67,24 @@ int RunConnect(const ConnectOptions& o) {
   std::filesystem::create_directories(o.out, ec);
   if (ec) return ClientFail("cannot create " + o.out);
   codec::StreamDecoder decoder(*header);
-  double totalMs = 0;
-  size_t i = 0;
+  double totalMs = 0, previewMs = 0;
+  size_t i = 0, previews = 0;
   for (; i < path->poses.size(); ++i) {
     auto t0 = std::chrono::steady_clock::now();
     if (auto s = sock.Send(codec::MessageType::kPose, codec::EncodePose(path->poses[i])); !s.ok())
       return ClientFail(s.message());
+    // While the server renders the residual: the extracted image of the new pose, at once.
+    if (auto cam = ibr::Camera::FromPose(path->poses[i]); cam.ok()) {
+      auto shown = decoder.Preview(*cam);
+      if (shown.ok()) {
+        previewMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        ++previews;
+        if (o.preview) {
+          std::string file = (std::filesystem::path(o.out) / fmt::format("frame_{:04d}_preview.png", i)).string();
+          if (auto s = WritePng(*shown, file); !s.ok()) return ClientFail(s.message());
+        }
+      }
+    }
     auto m = sock.Receive();
     if (!m.ok()) return ClientFail(fmt::format("frame {}: {}", i, m.status().message()));
     if (m->type == codec::MessageType::kError) return ClientFail("server: " + errorText(*m));
@@ -94,8 +106,9 @@ int RunConnect(const ConnectOptions& o) {
   }
   (void)sock.Send(codec::MessageType::kBye, {});
   fmt::print("{} frames from {}, every checksum matches; {} bytes in, {} out; {:.1f} ms per frame "
-             "from pose to final image\n",
-             i, o.address, sock.bytesIn(), sock.bytesOut(), i ? totalMs / i : 0.0);
+             "from pose to final image, {:.1f} ms to the immediate preview ({} frames)\n",
+             i, o.address, sock.bytesIn(), sock.bytesOut(), i ? totalMs / i : 0.0,
+             previews ? previewMs / previews : 0.0, previews);
   return 0;
 }
 

@@ -14,6 +14,30 @@ StreamDecoder::StreamDecoder(const ArchiveHeader& h)
 
 void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
   decoder_.AddIFrame(id, std::make_shared<ibr::Frame>(iframe));
+  haveIFrame_ = true;
+  newestIFrame_ = id;
+}
+
+ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) const {
+  if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
+  auto p = decoder_.Predict(newestIFrame_, camera);
+  if (!p.ok()) return p.status();
+  ibr::Frame f = std::move(p->extracted.frame);
+  const int w = f.width(), h = f.height();
+  std::vector<uint8_t> decided(f.PixelCount());
+  for (size_t i = 0; i < f.PixelCount(); ++i)
+    decided[i] = p->extracted.classes[i] != ibr::PixelClass::kPossibleHit;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (decided[i]) continue;
+      if (x > 0) {
+        f.color[i] = f.color[i - 1];
+      } else if (y > 0) {
+        f.color[i] = f.color[i - w];
+      }
+    }
+  return f;
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f, ibr::ExtractedImage* extracted) {

@@ -19,10 +19,16 @@ class StreamDecoder {
   bool HasIFrame(uint32_t id) const { return decoder_.HasIFrame(id); }
   // Keeps an I-frame decoded elsewhere (random access into an archive).
   void AddIFrame(uint32_t id, const ibr::Frame& iframe);
+  // What a client can show at once for a new camera, before the server's residual arrives: R_I
+  // from the newest I-frame, each possible-hit pixel filled from its nearest decided neighbour
+  // to the left (or above). kNotFound before the first I-frame.
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
 
  private:
   ibr::Decoder decoder_;
   int width_, height_;
+  bool haveIFrame_ = false;
+  uint32_t newestIFrame_ = 0;
 };
 
 class ArchiveDecoder {

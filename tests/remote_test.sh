@@ -39,11 +39,15 @@ fi
 [ ! -e "$dir/bad/frame_0000.png" ] || { echo "FAIL frames without the token"; fail=1; }
 
 if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/net" \
-    >"$dir/connect.log" 2>&1; then
+    --preview >"$dir/connect.log" 2>&1; then
   echo "ok   $(tail -1 "$dir/connect.log")"
 else
   echo "FAIL good client:"; cat "$dir/connect.log"; fail=1
 fi
+# The immediate previews: for every frame after the first I-frame, before its residual arrived.
+np=$(ls "$dir"/net/*_preview.png 2>/dev/null | wc -l)
+[ "$np" -eq 11 ] && echo "ok   11 immediate previews" || { echo "FAIL $np previews"; fail=1; }
+rm -f "$dir"/net/*_preview.png
 # The same frames through the archive: bit for bit.
 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" -o "$dir/a.ibrac" --quiet >/dev/null
 "$ibrac" decode "$dir/a.ibrac" --out "$dir/arc" --quiet >/dev/null
