@@ -28,23 +28,16 @@ std::vector<uint32_t> PossibleHitsInScanlineOrder(const ExtractedImage& extracte
 }
 
 Decoder::Decoder(const Box3& bounds, const PredictionSettings& settings, int cachedIFrames)
-    : bounds_(bounds), settings_(settings), capacity_(std::max(1, cachedIFrames)) {}
+    : bounds_(bounds), settings_(settings), cache_(cachedIFrames) {}
 
 void Decoder::AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe) {
-  cache_.push_back({id, std::move(iframe)});
-  while (static_cast<int>(cache_.size()) > capacity_) cache_.pop_front();
+  cache_.Add(id, std::move(iframe));
 }
 
-bool Decoder::HasIFrame(uint32_t id) const {
-  for (const auto& c : cache_)
-    if (c.id == id) return true;
-  return false;
-}
+bool Decoder::HasIFrame(uint32_t id) const { return cache_.Find(id) != nullptr; }
 
 StatusOr<Decoder::Prediction> Decoder::Predict(uint32_t referenceId, const Camera& camera) const {
-  const Frame* ref = nullptr;
-  for (const auto& c : cache_)
-    if (c.id == referenceId) ref = c.frame.get();
+  const Frame* ref = cache_.Find(referenceId);
   if (!ref)
     return Status(StatusCode::kNotFound,
                   "I-frame " + std::to_string(referenceId) + " is not cached");

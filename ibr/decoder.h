@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 
+#include "ibr/iframe_cache.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/reference_policy.h"
 #include "ibr/status.h"
@@ -40,12 +41,7 @@ class Decoder {
  private:
   Box3 bounds_;
   PredictionSettings settings_;
-  int capacity_;
-  struct Cached {
-    uint32_t id;
-    std::shared_ptr<const Frame> frame;
-  };
-  std::deque<Cached> cache_;
+  IFrameCache cache_;
 };
 
 // Shared by both sides: the possible-hit pixels of an extracted image in scanline order,

@@ -17,7 +17,7 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings)
-    : renderer_(renderer), bounds_(bounds), settings_(settings) {
+    : renderer_(renderer), bounds_(bounds), settings_(settings), cache_(settings.policy.cachedIFrames) {
   settings_.prediction.background = renderer.background();
 }
 
@@ -33,9 +33,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   out.referenceId = nextId_++;
   out.iframe = frame;
   out.checksum = FrameChecksum(*frame);
-  cache_.push_back({out.referenceId, frame});
-  while (static_cast<int>(cache_.size()) > std::max(1, settings_.policy.cachedIFrames))
-    cache_.pop_front();
+  cache_.Add(out.referenceId, frame);
   sinceIFrame_ = 0;
   out.totalMs = out.residualMs = Ms(t0, Clock::now());
   return out;
@@ -43,8 +41,8 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
 
 EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   auto t0 = Clock::now();
-  const Cached& ref = cache_.back();
-  ImageBasedRenderer ri(*ref.frame, bounds_, settings_.prediction);
+  const uint32_t refId = cache_.newestId();
+  ImageBasedRenderer ri(cache_.newest(), bounds_, settings_.prediction);
   ExtractedImage extracted(camera);
   PredictionStats stats;
   ri.Extract(&extracted, &stats);
@@ -59,12 +57,12 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
     requests[n] = {order[n], hint};
   }
   renderer_.RenderPixels(requests, &extracted.frame);
-  EncodedFrame out(camera, extracted.frame);
+  EncodedFrame out(camera, std::move(extracted.frame));
   out.type = FrameType::kPredicted;
-  out.referenceId = ref.id;
+  out.referenceId = refId;
   out.residual.resize(order.size() * 3);
   for (size_t n = 0; n < order.size(); ++n) {
-    const Rgba8& c = extracted.frame.color[order[n]];
+    const Rgba8& c = out.finalImage.color[order[n]];
     out.residual[3 * n] = c.r;
     out.residual[3 * n + 1] = c.g;
     out.residual[3 * n + 2] = c.b;

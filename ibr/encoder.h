@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "ibr/iframe_cache.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/model_renderer.h"
 #include "ibr/reference_policy.h"
@@ -62,11 +63,7 @@ class Encoder {
   const ModelRenderer& renderer_;
   Box3 bounds_;
   EncoderSettings settings_;
-  struct Cached {
-    uint32_t id;
-    std::shared_ptr<const Frame> frame;
-  };
-  std::deque<Cached> cache_;
+  IFrameCache cache_;
   uint32_t nextId_ = 0;
   int sinceIFrame_ = 0;
 };
