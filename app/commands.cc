@@ -489,8 +489,8 @@ int RunIbrac(int argc, char** argv) {
   RenderOptions demo;
   auto* demoCmd = cli.add_subcommand(
       "demo",
-      "the main job: R_M renders an orbit of the sample MR head, then IBRAC encodes and "
-      "decodes one (bit-exact check, residual, PSNR, speed-ups)");
+      "the main job: encode a 120-frame orbit of the sample MR head into an archive, decode it "
+      "without the volume (bit-exact check, residual, PSNR, bits, speed-ups, plate1.png)");
   demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
   demoCmd->add_option("--frames", demo.frames, "frames")->default_val(120);
 
