@@ -18,8 +18,8 @@
 #include "app/archive_commands.h"
 #include "app/compare.h"
 #include "app/decode_command.h"
-#include "app/remote.h"
 #include "app/frame_io.h"
+#include "app/remote.h"
 #include "app/simulate.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
@@ -440,7 +440,8 @@ int RunIbrac(int argc, char** argv) {
   auto* compareCmd = cli.add_subcommand(
       "compare", "ibrac at several settings against MPEG-1, H.264 and HEVC on the same frames");
   addScene(compareCmd, &compare.scene);
-  compareCmd->add_option("--out", compare.out, "output folder (results.json, results.md)")->required();
+  compareCmd->add_option("--out", compare.out, "output folder (results.json, results.md)")
+      ->required();
   compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
   compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
   compareCmd->add_flag("--quiet", compare.quiet, "summary only");
@@ -457,18 +458,49 @@ int RunIbrac(int argc, char** argv) {
       "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
   addScene(serveCmd, &serve.scene);
   serveCmd->add_option("--listen", serve.listen, "HOST:PORT (port 0: any free one, printed)");
-  serveCmd->add_option("--token-file", serve.tokenFile, "file holding the shared token")->required();
-  serveCmd->add_option("--max-sessions", serve.maxSessions, "concurrent clients")->check(CLI::Range(1, 1024));
+  serveCmd->add_option("--token-file", serve.tokenFile, "file holding the shared token")
+      ->required();
+  serveCmd->add_option("--max-sessions", serve.maxSessions, "concurrent clients")
+      ->check(CLI::Range(1, 1024));
   serveCmd->add_option("--timeout", serve.timeoutSeconds, "seconds a client may stay silent")
       ->check(CLI::Range(1, 3600));
+  serveCmd
+      ->add_option("--tls-cert", serve.tls.certFile, "TLS: the server's certificate chain (PEM)")
+      ->check(CLI::ExistingFile);
+  serveCmd->add_option("--tls-key", serve.tls.keyFile, "TLS: its private key (PEM)")
+      ->check(CLI::ExistingFile);
 
   ConnectOptions connect;
   auto* connectCmd = cli.add_subcommand(
       "connect", "receive frames from an ibrac server and decode them with R_I (no volume)");
   connectCmd->add_option("address", connect.address, "HOST:PORT")->required();
-  connectCmd->add_option("--token-file", connect.tokenFile, "file holding the shared token")->required();
-  connectCmd->add_option("--path", connect.path, "camera path JSON (relative to the server's scene)");
-  connectCmd->add_option("--frames", connect.frames, "frames of the default orbit")->check(CLI::Range(1, 100000));
+  connectCmd->add_option("--token-file", connect.tokenFile, "file holding the shared token")
+      ->required();
+  auto* pathOpt = connectCmd->add_option("--path", connect.path,
+                                         "camera path JSON (relative to the server's scene)");
+  connectCmd
+      ->add_flag("--interactive", connect.interactive,
+                 "poses from standard input, one command a line: orbit DEG, tilt DEG, zoom F, "
+                 "iframe, quit; "
+                 "writes view_preview.png at once and view.png when the exact frame arrives")
+      ->excludes(pathOpt);
+  auto* tlsFlag =
+      connectCmd->add_flag("--tls", connect.tls.enabled, "TLS, verifying the server's certificate");
+  connectCmd
+      ->add_option("--tls-ca", connect.tls.caFile,
+                   "trust this certificate (PEM) instead of the system's")
+      ->check(CLI::ExistingFile)
+      ->needs(tlsFlag);
+  connectCmd->add_option("--timeout", connect.timeoutSeconds, "seconds to wait for the server")
+      ->check(CLI::Range(1, 3600));
+  connectCmd
+      ->add_option("--shape-mbps", connect.shapeMbps,
+                   "through an in-process link of this rate (Mbit/s each way), for measuring")
+      ->check(CLI::Range(0.01, 100000.0));
+  connectCmd->add_option("--shape-delay-ms", connect.shapeDelayMs, "and this one-way delay (ms)")
+      ->check(CLI::Range(0.0, 10000.0));
+  connectCmd->add_option("--frames", connect.frames, "frames of the default orbit")
+      ->check(CLI::Range(1, 100000));
   connectCmd->add_option("--out", connect.out, "output folder for the frames")->required();
   connectCmd->add_flag("--quiet", connect.quiet, "summary only");
   connectCmd->add_flag("--preview", connect.preview,

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "app/remote_io.h"
 #include "app/scene_setup.h"
 
 namespace app {
@@ -14,6 +15,7 @@ struct ServeOptions {
   std::string tokenFile;
   int maxSessions = 8;
   int timeoutSeconds = 30;
+  ServerTls tls;
 };
 int RunServe(const ServeOptions& options);
 
@@ -25,7 +27,11 @@ struct ConnectOptions {
   std::string out;
   int timeoutSeconds = 30;
   bool quiet = false;
-  bool preview = false;  // also write the image shown at once (frame_NNNN_preview.png)
+  bool preview = false;      // also write the image shown at once (frame_NNNN_preview.png)
+  bool interactive = false;  // poses from commands on standard input (orbit DEG, tilt DEG, zoom F)
+  ClientTls tls;
+  double shapeMbps = 0;     // > 0: through an in-process link of this rate
+  double shapeDelayMs = 0;  // and this one-way delay
 };
 int RunConnect(const ConnectOptions& options);
 

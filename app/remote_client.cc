@@ -1,114 +1,248 @@
-// `ibrac connect`: the client side. Links no volume code: R_I, the codec and sockets only.
-#include <asio.hpp>
+// `ibrac connect` and RemoteSession: the client side. Links no volume code: R_I, the codec and
+// sockets only.
+#include "app/remote_client.h"
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
+#include <sstream>
 
 #include <fmt/core.h>
 
 #include "app/png_writer.h"
 #include "app/remote.h"
-#include "app/remote_io.h"
-#include "codec/archive.h"
-#include "codec/archive_decoder.h"
 #include "codec/byte_io.h"
+#include "codec/frame_payload.h"
 #include "ibr/camera_path.h"
 
 namespace app {
 
+using ibr::Status;
+using ibr::StatusCode;
+
 namespace {
+std::string ErrorText(const codec::Message& m) {
+  return std::string(m.payload.begin() + std::min<size_t>(4, m.payload.size()), m.payload.end());
+}
+}  // namespace
+
+RemoteSession::~RemoteSession() {
+  if (socket_) (void)socket_->Send(codec::MessageType::kBye, {});
+}
+
+ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOptions& o) {
+  auto socket =
+      MessageSocket::Connect(o.address, o.tls, codec::kMaxServerPayload, o.timeoutSeconds);
+  if (!socket.ok()) return socket.status();
+  std::unique_ptr<RemoteSession> s(new RemoteSession);
+  s->socket_ = std::move(*socket);
+  IBR_RETURN_IF_ERROR(s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token)));
+  auto welcome = s->socket_->Receive();
+  if (!welcome.ok()) return welcome.status();
+  if (welcome->type == codec::MessageType::kError)
+    return Status(StatusCode::kInvalidArgument, "server: " + ErrorText(*welcome));
+  if (welcome->type != codec::MessageType::kWelcome || welcome->payload.size() < 8)
+    return Status(StatusCode::kCorrupt, "the server did not welcome us");
+  codec::ByteReader r(welcome->payload);
+  uint32_t version = r.U32();
+  s->sessionId_ = r.U32();
+  if (version != codec::kProtocolVersion)
+    return Status(StatusCode::kUnsupported,
+                  fmt::format("the server speaks protocol {}, we speak {}", version,
+                              codec::kProtocolVersion));
+  auto header = codec::ParseHeaderPayload(std::span(welcome->payload).subspan(8));
+  if (!header.ok()) return header.status();
+  s->header_ = *header;
+  s->decoder_.emplace(s->header_);
+  return s;
+}
+
+Status RemoteSession::SendPose(const ibr::CameraPose& pose) {
+  return socket_->Send(codec::MessageType::kPose, codec::EncodePose(pose));
+}
+
+Status RemoteSession::RequestIFrame() { return socket_->Send(codec::MessageType::kIRequest, {}); }
+
+ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::ExtractedImage* extracted) {
+  auto m = socket_->Receive();
+  if (!m.ok()) return m.status();
+  if (m->type == codec::MessageType::kError)
+    return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
+  if (m->type != codec::MessageType::kIFrame && m->type != codec::MessageType::kPredicted)
+    return Status(StatusCode::kCorrupt, "unexpected message from the server");
+  auto stored = codec::ParseFramePayload(m->type == codec::MessageType::kIFrame, m->payload,
+                                         header_.width, header_.height);
+  if (!stored.ok()) return stored.status();
+  auto frame = decoder_->Decode(*stored, extracted);
+  if (!frame.ok()) return frame.status();
+  Received out{std::move(*frame)};
+  out.iframe = stored->type == codec::ChunkFrameType::kIFrame;
+  out.index = stored->frameIndex;
+  out.residualPixels = stored->residualPixels;
+  out.checksum = stored->checksum;
+  out.bytes = m->payload.size() + 12;
+  return out;
+}
+
+namespace {
+
 int ClientFail(const std::string& m) {
   std::fprintf(stderr, "ibrac connect: %s\n", m.c_str());
   return 1;
 }
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  size_t k = static_cast<size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0);
+  return v[std::min(k, v.size() - 1)];
+}
+
+// Rotates `p` about the unit `axis` through `origin` by `degrees` (Rodrigues).
+ibr::Vec3 Rotate(ibr::Vec3 p, ibr::Vec3 origin, ibr::Vec3 axis, double degrees) {
+  const double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a);
+  ibr::Vec3 v = p - origin;
+  return origin + v * c + ibr::Cross(axis, v) * s + axis * (ibr::Dot(axis, v) * (1 - c));
+}
+
+// One line of `--interactive` input to a new pose. False for an unknown command.
+bool ApplyCommand(const std::string& line, ibr::CameraPose* pose, bool* iframe, bool* quit) {
+  std::istringstream in(line);
+  std::string verb;
+  double amount = 0;
+  in >> verb;
+  if (verb == "quit" || verb == "q") return *quit = true;
+  if (verb == "iframe") return *iframe = true;
+  if (!(in >> amount)) return false;
+  ibr::Vec3 up = ibr::Normalize(pose->up);
+  if (verb == "orbit") {
+    pose->eye = Rotate(pose->eye, pose->target, up, amount);
+  } else if (verb == "tilt") {
+    ibr::Vec3 right = ibr::Normalize(ibr::Cross(pose->target - pose->eye, up));
+    pose->eye = Rotate(pose->eye, pose->target, right, amount);
+    pose->up = Rotate(pose->up, {0, 0, 0}, right, amount);
+  } else if (verb == "zoom" && amount > 0) {
+    pose->eye = pose->target + (pose->eye - pose->target) * (1.0 / amount);
+  } else {
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int RunConnect(const ConnectOptions& o) {
-  std::string host;
-  int port = 0;
-  if (!SplitAddress(o.address, &host, &port) || port == 0) return ClientFail("address must be HOST:PORT");
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return ClientFail(token.status().message());
-  int fd = -1;
-  try {
-    asio::io_context io;
-    asio::ip::tcp::resolver resolver(io);
-    asio::ip::tcp::socket socket(io);
-    asio::connect(socket, resolver.resolve(host, std::to_string(port)));
-    fd = socket.release();
-  } catch (const std::exception& e) {
-    return ClientFail("cannot connect to " + o.address + ": " + e.what());
+  RemoteOptions ro{o.address, *token, o.tls, o.timeoutSeconds};
+  std::unique_ptr<LinkShaper> shaper;
+  if (o.shapeMbps > 0 || o.shapeDelayMs > 0) {
+    auto started =
+        LinkShaper::Start(o.address, o.shapeMbps > 0 ? o.shapeMbps : 1e6, o.shapeDelayMs);
+    if (!started.ok()) return ClientFail(started.status().message());
+    shaper = std::move(*started);
+    ro.address = shaper->address();
   }
-  MessageSocket sock(fd, codec::kMaxServerPayload, o.timeoutSeconds);
-  if (auto s = sock.Send(codec::MessageType::kHello, codec::EncodeHello(*token)); !s.ok())
-    return ClientFail(s.message());
-  auto welcome = sock.Receive();
-  if (!welcome.ok()) return ClientFail(welcome.status().message());
-  auto errorText = [](const codec::Message& m) {
-    codec::ByteReader r(m.payload);
-    r.U32();
-    return std::string(m.payload.begin() + std::min<size_t>(4, m.payload.size()), m.payload.end());
-  };
-  if (welcome->type == codec::MessageType::kError) return ClientFail("server: " + errorText(*welcome));
-  if (welcome->type != codec::MessageType::kWelcome || welcome->payload.size() < 8)
-    return ClientFail("the server did not welcome us");
-  auto header = codec::ParseHeaderPayload(std::span(welcome->payload).subspan(8));
-  if (!header.ok()) return ClientFail(header.status().message());
-  ibr::StatusOr<ibr::CameraPath> path = ibr::Status(ibr::StatusCode::kInternal, "");
-  if (!o.path.empty()) {
-    path = ibr::LoadCameraPath(o.path, header->bounds, header->width, header->height);
-  } else {
-    ibr::OrbitParams op;
-    op.frames = o.frames;
-    path = ibr::GenerateOrbit(op, header->bounds, header->width, header->height);
-  }
-  if (!path.ok()) return ClientFail(path.status().message());
+  auto session = RemoteSession::Open(ro);
+  if (!session.ok()) return ClientFail(session.status().message());
+  RemoteSession& remote = **session;
+  const codec::ArchiveHeader& header = remote.header();
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) return ClientFail("cannot create " + o.out);
-  codec::StreamDecoder decoder(*header);
-  double totalMs = 0, previewMs = 0;
-  size_t i = 0, previews = 0;
-  for (; i < path->poses.size(); ++i) {
-    auto t0 = std::chrono::steady_clock::now();
-    if (auto s = sock.Send(codec::MessageType::kPose, codec::EncodePose(path->poses[i])); !s.ok())
-      return ClientFail(s.message());
-    // While the server renders the residual: the extracted image of the new pose, at once.
-    if (auto cam = ibr::Camera::FromPose(path->poses[i]); cam.ok()) {
-      auto shown = decoder.Preview(*cam);
-      if (shown.ok()) {
-        previewMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        ++previews;
-        if (o.preview) {
-          std::string file = (std::filesystem::path(o.out) / fmt::format("frame_{:04d}_preview.png", i)).string();
-          if (auto s = WritePng(*shown, file); !s.ok()) return ClientFail(s.message());
-        }
+
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+  };
+  std::vector<double> previewMs, finalMs, finalIMs, finalPMs;
+  // Shows one pose: the extracted image at once, then the exact one when the server's arrives.
+  auto show = [&](const ibr::CameraPose& pose, bool forceIFrame,
+                  const std::string& name) -> Status {
+    auto t0 = Clock::now();
+    if (forceIFrame) IBR_RETURN_IF_ERROR(remote.RequestIFrame());
+    IBR_RETURN_IF_ERROR(remote.SendPose(pose));
+    if (auto cam = ibr::Camera::FromPose(pose); cam.ok()) {
+      if (auto shown = remote.Preview(*cam); shown.ok()) {
+        previewMs.push_back(ms(t0));
+        if (o.preview || o.interactive)
+          IBR_RETURN_IF_ERROR(
+              WritePng(*shown, (std::filesystem::path(o.out) / (name + "_preview.png")).string()));
       }
     }
-    auto m = sock.Receive();
-    if (!m.ok()) return ClientFail(fmt::format("frame {}: {}", i, m.status().message()));
-    if (m->type == codec::MessageType::kError) return ClientFail("server: " + errorText(*m));
-    if (m->type != codec::MessageType::kIFrame && m->type != codec::MessageType::kPredicted)
-      return ClientFail("unexpected message from the server");
-    auto stored = codec::ParseFramePayload(m->type == codec::MessageType::kIFrame, m->payload,
-                                           header->width, header->height);
-    if (!stored.ok()) return ClientFail(stored.status().message());
-    auto frame = decoder.Decode(*stored);
-    if (!frame.ok()) return ClientFail(fmt::format("frame {}: {}", i, frame.status().message()));
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    totalMs += ms;
-    std::string file = (std::filesystem::path(o.out) / fmt::format("frame_{:04d}.png", i)).string();
-    if (auto s = WritePng(*frame, file); !s.ok()) return ClientFail(s.message());
+    auto got = remote.ReceiveFrame();
+    if (!got.ok()) return got.status();
+    double t = ms(t0);
+    finalMs.push_back(t);
+    (got->iframe ? finalIMs : finalPMs).push_back(t);
+    IBR_RETURN_IF_ERROR(
+        WritePng(got->frame, (std::filesystem::path(o.out) / (name + ".png")).string()));
     if (!o.quiet)
-      fmt::print("frame {:4d}  {}  {:8d} bytes  {:7.1f} ms pose to final image  crc {:08x} ok\n", i,
-                 stored->type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', m->payload.size() + 12,
-                 ms, stored->checksum);
+      fmt::print("{}  {}  {:8d} bytes  {:7.1f} ms pose to final image  crc {:08x} ok\n", name,
+                 got->iframe ? 'I' : 'P', got->bytes, t, got->checksum);
+    std::fflush(stdout);
+    return Status::Ok();
+  };
+
+  size_t frames = 0;
+  if (o.interactive) {
+    ibr::OrbitParams op;
+    op.frames = 1;
+    auto start = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
+    if (!start.ok()) return ClientFail(start.status().message());
+    ibr::CameraPose pose = start->poses[0];
+    if (auto s = show(pose, false, "view"); !s.ok()) return ClientFail(s.message());
+    ++frames;
+    std::string line;
+    while (std::getline(std::cin, line)) {
+      bool iframe = false, quit = false;
+      ibr::CameraPose next = pose;
+      if (!ApplyCommand(line, &next, &iframe, &quit)) {
+        std::fprintf(
+            stderr,
+            "ibrac connect: unknown command '%s' (orbit DEG, tilt DEG, zoom F, iframe, quit)\n",
+            line.c_str());
+        continue;
+      }
+      if (quit) break;
+      if (!ibr::Camera::FromPose(next).ok()) {
+        std::fprintf(stderr, "ibrac connect: that move gives no valid camera; ignored\n");
+        continue;
+      }
+      pose = next;
+      if (auto s = show(pose, iframe, "view"); !s.ok()) return ClientFail(s.message());
+      ++frames;
+    }
+  } else {
+    ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
+    if (!o.path.empty()) {
+      path = ibr::LoadCameraPath(o.path, header.bounds, header.width, header.height);
+    } else {
+      ibr::OrbitParams op;
+      op.frames = o.frames;
+      path = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
+    }
+    if (!path.ok()) return ClientFail(path.status().message());
+    for (; frames < path->poses.size(); ++frames)
+      if (auto s = show(path->poses[frames], false, fmt::format("frame_{:04d}", frames)); !s.ok())
+        return ClientFail(fmt::format("frame {}: {}", frames, s.message()));
   }
-  (void)sock.Send(codec::MessageType::kBye, {});
-  fmt::print("{} frames from {}, every checksum matches; {} bytes in, {} out; {:.1f} ms per frame "
-             "from pose to final image, {:.1f} ms to the immediate preview ({} frames)\n",
-             i, o.address, sock.bytesIn(), sock.bytesOut(), i ? totalMs / i : 0.0,
-             previews ? previewMs / previews : 0.0, previews);
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / v.size();
+  };
+  fmt::print(
+      "{} frames from {}{}, every checksum matches; {} bytes in, {} out; pose to final image "
+      "mean {:.1f} ms (p50 {:.1f}, p99 {:.1f}; I-frames {:.1f}, predicted {:.1f}); to the "
+      "immediate "
+      "preview {:.2f} ms ({} frames)\n",
+      frames, o.address, remote.tls() ? " over TLS" : "", remote.bytesIn(), remote.bytesOut(),
+      mean(finalMs), Percentile(finalMs, 0.5), Percentile(finalMs, 0.99), mean(finalIMs),
+      mean(finalPMs), mean(previewMs), previewMs.size());
   return 0;
 }
 

@@ -1,6 +1,5 @@
 // `ibrac serve`: the server side. Each session has its own encoder (and so its own I-frames);
 // R_M and the volume are shared, read-only.
-#include <asio.hpp>
 #include <atomic>
 #include <cstdio>
 #include <thread>
@@ -25,12 +24,12 @@ void SendError(MessageSocket* s, uint32_t code, const std::string& text) {
   (void)s->Send(codec::MessageType::kError, w.bytes());
 }
 
-void Session(int fd, uint32_t id, const Scene& scene, const codec::ArchiveHeader& header,
-             const std::string& token, int timeoutSeconds) {
-  MessageSocket sock(fd, codec::kMaxClientPayload, timeoutSeconds);
+void Session(MessageSocket& sock, uint32_t id, const Scene& scene,
+             const codec::ArchiveHeader& header, const std::string& token) {
+  if (!sock.ServerHandshake().ok()) return;
   auto hello = sock.Receive();
   if (!hello.ok() || hello->type != codec::MessageType::kHello) {
-    SendError(&sock, 1, "expected HELO");
+    if (hello.ok()) SendError(&sock, 1, "expected HELO");
     return;
   }
   auto claimed = codec::DecodeHello(hello->payload);
@@ -70,7 +69,8 @@ void Session(int fd, uint32_t id, const Scene& scene, const codec::ArchiveHeader
     }
     auto pose = codec::DecodePose(m->payload);
     if (!pose.ok() || pose->width != header.width || pose->height != header.height) {
-      SendError(&sock, 5, pose.ok() ? "pose size differs from the session's" : pose.status().message());
+      SendError(&sock, 5,
+                pose.ok() ? "pose size differs from the session's" : pose.status().message());
       return;
     }
     auto cam = ibr::Camera::FromPose(*pose);
@@ -111,31 +111,28 @@ int RunServe(const ServeOptions& o) {
   header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
   header.volumeFingerprint = scene->volume->Fingerprint();
   header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
-  try {
-    asio::io_context io;
-    asio::ip::tcp::acceptor acceptor(io, {asio::ip::make_address(host), static_cast<unsigned short>(port)});
-    fmt::print("listening on {}:{}\n", host, acceptor.local_endpoint().port());
-    std::fflush(stdout);
-    std::atomic<int> active{0};
-    uint32_t next = 0;
-    while (true) {
-      asio::ip::tcp::socket socket(io);
-      acceptor.accept(socket);
-      int fd = socket.release();
-      if (active.load() >= o.maxSessions) {
-        MessageSocket refuse(fd, codec::kMaxClientPayload, 2);
-        SendError(&refuse, 6, "server full");
-        continue;
-      }
-      ++active;
-      const Scene& s = *scene;
-      std::thread([fd, id = next++, &s, header, t = *token, timeout = o.timeoutSeconds, &active] {
-        Session(fd, id, s, header, t, timeout);
-        --active;
+  auto listener = MessageListener::Open(o.listen, o.tls);
+  if (!listener.ok()) return Fail(listener.status().message());
+  fmt::print("listening on {}:{}{}\n", host, (*listener)->port(), o.tls.enabled() ? " (TLS)" : "");
+  std::fflush(stdout);
+  std::atomic<int> active{0};
+  uint32_t next = 0;
+  while (true) {
+    auto accepted = (*listener)->Accept(codec::kMaxClientPayload, o.timeoutSeconds);
+    if (!accepted.ok()) continue;  // e.g. the peer reset before we took it
+    std::shared_ptr<MessageSocket> sock = std::move(*accepted);
+    if (active.load() >= o.maxSessions) {
+      std::thread([sock] {
+        if (sock->ServerHandshake().ok()) SendError(sock.get(), 6, "server full");
       }).detach();
+      continue;
     }
-  } catch (const std::exception& e) {
-    return Fail(std::string("serve: ") + e.what());
+    ++active;
+    const Scene& s = *scene;
+    std::thread([sock, id = next++, &s, header, t = *token, &active] {
+      Session(*sock, id, s, header, t);
+      --active;
+    }).detach();
   }
 }
 

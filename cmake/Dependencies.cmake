@@ -24,6 +24,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 # Asio is header-only with no CMake config (ENVIRONMENT.md pitfall 10).
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # TLS for the remote protocol, through asio::ssl
 add_library(asio_standalone INTERFACE)
 target_compile_definitions(asio_standalone INTERFACE ASIO_STANDALONE)
 target_link_libraries(asio_standalone INTERFACE Threads::Threads)

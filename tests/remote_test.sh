@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Remote rendering on loopback: a real server and real clients over TCP. A good client's frames
-# equal those of the archive pipeline bit for bit; bad clients (wrong token, garbage, an
-# oversized length, a silent one) never stop the good one. Usage: remote_test.sh IBRAC DIR
+# Remote rendering on loopback: a real server and real clients over TCP and TLS. A good client's
+# frames equal those of the archive pipeline bit for bit, also through a shaped link and over
+# TLS; bad clients (wrong token, wrong version, garbage, an oversized length, a silent one, a
+# slow sender, a disconnect mid-frame, half a message, a NaN pose) never stop the good one.
+# Usage: remote_test.sh IBRAC DIR
 set -u
 ibrac=$1
 dir=$2
@@ -29,6 +31,13 @@ exec 3<>"/dev/tcp/127.0.0.1/$port"
 # Garbage, and a message claiming 2 GiB.
 head -c 5000 /dev/urandom >"/dev/tcp/127.0.0.1/$port" 2>/dev/null
 printf 'HELO\xff\xff\xff\x7f' >"/dev/tcp/127.0.0.1/$port" 2>/dev/null
+# The misbehaving clients of bad_clients.py, all at once, while the good client below runs.
+here=$(dirname "$0")
+pids=()
+for c in wrong-version slow-sender half-message disconnect-mid-frame bad-pose; do
+  /usr/bin/python3 "$here/bad_clients.py" "$port" "$dir/token" $c >"$dir/bad_$c.log" 2>&1 &
+  pids+=($!)
+done
 
 if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/wrong" --out "$dir/bad" >/dev/null 2>"$dir/err"; then
   echo "FAIL a wrong token was served"; fail=1
@@ -44,6 +53,9 @@ if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --path "$dir/p.j
 else
   echo "FAIL good client:"; cat "$dir/connect.log"; fail=1
 fi
+for pid in "${pids[@]}"; do wait "$pid" || fail=1; done
+cat "$dir"/bad_*.log
+grep -q FAIL "$dir"/bad_*.log && fail=1
 # The immediate previews: for every frame after the first I-frame, before its residual arrived.
 np=$(ls "$dir"/net/*_preview.png 2>/dev/null | wc -l)
 [ "$np" -eq 11 ] && echo "ok   11 immediate previews" || { echo "FAIL $np previews"; fail=1; }
@@ -58,5 +70,70 @@ for f in "$dir"/arc/*.png; do
 done
 [ "$n" -eq 12 ] && echo "ok   12 frames over the network equal the archive's" || { echo "FAIL $n frames"; fail=1; }
 kill -0 $server 2>/dev/null && echo "ok   the server survived every bad client" || { echo "FAIL the server died"; fail=1; }
+
+# Through a shaped link (2 Mbit/s, 50 ms each way): the same frames, and no exact frame sooner
+# than the round trip.
+if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/shaped" \
+    --shape-mbps 2 --shape-delay-ms 50 --quiet >"$dir/shaped.log" 2>&1; then
+  p50=$(sed -n 's/.*p50 \([0-9.]*\),.*/\1/p' "$dir/shaped.log")
+  awk -v p="$p50" 'BEGIN { exit !(p >= 100) }' && echo "ok   shaped link: $(cat "$dir/shaped.log")" ||
+    { echo "FAIL shaped link answered in $p50 ms, under the 100 ms round trip"; fail=1; }
+  for f in "$dir"/arc/*.png; do
+    cmp -s "$f" "$dir/shaped/$(basename "$f")" || { echo "FAIL shaped $(basename "$f") differs"; fail=1; }
+  done
+else
+  echo "FAIL shaped client:"; cat "$dir/shaped.log"; fail=1
+fi
+
+# Interactive: commands on standard input; an unknown one is refused and the session goes on.
+printf 'orbit 10\ntilt 5\nbogus\nzoom 1.2\niframe\nquit\n' |
+  "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --interactive --out "$dir/inter" \
+  >"$dir/inter.log" 2>"$dir/inter.err"
+if grep -q "^5 frames" "$dir/inter.log" && grep -q "unknown command 'bogus'" "$dir/inter.err" &&
+   [ -s "$dir/inter/view.png" ] && [ -s "$dir/inter/view_preview.png" ] && grep -q "^view  I" <(tail -2 "$dir/inter.log"); then
+  echo "ok   interactive: $(tail -1 "$dir/inter.log")"
+else
+  echo "FAIL interactive:"; cat "$dir/inter.log" "$dir/inter.err"; fail=1
+fi
+
+# TLS with a certificate made here; a client that trusts another one, and a plain one, fail.
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$dir/key.pem" -out "$dir/cert.pem" -days 2 \
+  -subj /CN=localhost -addext "subjectAltName=IP:127.0.0.1,DNS:localhost" 2>/dev/null
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$dir/other_key.pem" -out "$dir/other.pem" -days 2 \
+  -subj /CN=localhost -addext "subjectAltName=IP:127.0.0.1" 2>/dev/null
+"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --token-file "$dir/token" \
+  --timeout 5 --tls-cert "$dir/cert.pem" --tls-key "$dir/key.pem" >"$dir/tls.log" 2>&1 &
+tlsserver=$!
+trap 'kill $server $tlsserver 2>/dev/null' EXIT
+tport=""
+for _ in $(seq 100); do
+  tport=$(sed -n 's/^listening on 127.0.0.1:\([0-9]*\) (TLS)$/\1/p' "$dir/tls.log")
+  [ -n "$tport" ] && break
+  sleep 0.1
+done
+[ -n "$tport" ] || { echo "FAIL the TLS server did not start:"; cat "$dir/tls.log"; exit 1; }
+if "$ibrac" connect "127.0.0.1:$tport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/tls" \
+    --tls --tls-ca "$dir/cert.pem" --quiet >"$dir/tlsc.log" 2>&1 && grep -q "over TLS" "$dir/tlsc.log"; then
+  echo "ok   $(cat "$dir/tlsc.log")"
+  for f in "$dir"/arc/*.png; do
+    cmp -s "$f" "$dir/tls/$(basename "$f")" || { echo "FAIL TLS $(basename "$f") differs"; fail=1; }
+  done
+else
+  echo "FAIL TLS client:"; cat "$dir/tlsc.log"; fail=1
+fi
+if "$ibrac" connect "127.0.0.1:$tport" --token-file "$dir/token" --out "$dir/tls_bad" --tls --tls-ca "$dir/other.pem" \
+    --quiet >/dev/null 2>"$dir/err"; then
+  echo "FAIL a client trusting another certificate connected"; fail=1
+else
+  grep -q "certificate verify failed" "$dir/err" && echo "ok   untrusted certificate: $(cat "$dir/err")" ||
+    { echo "FAIL untrusted certificate: $(cat "$dir/err")"; fail=1; }
+fi
+if "$ibrac" connect "127.0.0.1:$tport" --token-file "$dir/token" --out "$dir/tls_plain" --timeout 5 --quiet \
+    >/dev/null 2>"$dir/err"; then
+  echo "FAIL a plain client was served by the TLS server"; fail=1
+else
+  echo "ok   plain client to the TLS server: $(cat "$dir/err")"
+fi
+kill -0 $tlsserver 2>/dev/null && echo "ok   the TLS server survived" || { echo "FAIL the TLS server died"; fail=1; }
 exec 3>&-
 exit $fail
