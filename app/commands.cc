@@ -444,6 +444,10 @@ int RunIbrac(int argc, char** argv) {
       ->required();
   compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
   compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
+  compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf, "x264 zerolatency (streaming) CRF values");
+  compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
+      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency"}));
+  compareCmd->add_flag("--default-setting-only", compare.defaultSettingOnly, "only ibrac's default setting");
   compareCmd->add_flag("--quiet", compare.quiet, "summary only");
 
   SweepOptions sweep;

@@ -1,5 +1,6 @@
 #include "app/compare.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -254,6 +255,7 @@ int RunCompare(const CompareOptions& o) {
                                         {"ibrac max error 16", 1, 1.0, 0, 16}};
   json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
   json fig6;
+  if (o.defaultSettingOnly) settings.resize(1);
   for (const IbracSetting& st : settings) {
     const bool main = st.label == "ibrac";
     auto method = RunIbracSetting(scene, truth, fullTotal, st, o.out, o.quiet,
@@ -270,13 +272,18 @@ int RunCompare(const CompareOptions& o) {
     std::string encoder, label;
     std::map<std::string, std::string> options;
   };
-  std::vector<Video> videos = {{"mpeg1video", "MPEG-1 (default settings)", {}}};
-  for (int crf : o.x264Crf)
+  auto wanted = [&](const char* name) { return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end(); };
+  std::vector<Video> videos;
+  if (wanted("mpeg1")) videos.push_back({"mpeg1video", "MPEG-1 (default settings)", {}});
+  for (int crf : wanted("x264") ? o.x264Crf : std::vector<int>{})
     videos.push_back({"libx264", fmt::format("H.264 x264 veryslow crf {}", crf),
                       {{"preset", "veryslow"}, {"crf", std::to_string(crf)}}});
-  for (int crf : o.x265Crf)
+  for (int crf : wanted("x265") ? o.x265Crf : std::vector<int>{})
     videos.push_back({"libx265", fmt::format("HEVC x265 slow crf {}", crf),
                       {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
+  for (int crf : wanted("x264-zerolatency") ? o.x264ZerolatencyCrf : std::vector<int>{})
+    videos.push_back({"libx264", fmt::format("H.264 x264 zerolatency crf {}", crf),
+                      {{"preset", "medium"}, {"tune", "zerolatency"}, {"crf", std::to_string(crf)}}});
   for (const Video& v : videos) {
     auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
     if (!run.ok()) return Fail(v.label + ": " + run.status().message());

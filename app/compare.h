@@ -15,6 +15,11 @@ struct CompareOptions {
   std::string out;
   std::vector<int> x264Crf{4, 8, 12, 16, 20, 24, 28, 34};
   std::vector<int> x265Crf{4, 8, 12, 16, 20, 24, 28, 34};
+  // Streaming H.264 (x264 preset medium, tune zerolatency: no B-frames, no look-ahead), what a
+  // remote-rendering service would send instead of our I-frames and residuals.
+  std::vector<int> x264ZerolatencyCrf{12, 16, 20, 24, 28};
+  std::vector<std::string> codecs{"mpeg1", "x264", "x265", "x264-zerolatency"};
+  bool defaultSettingOnly = false;  // only the default ibrac setting
   bool quiet = false;
 };
 

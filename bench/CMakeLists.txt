@@ -12,3 +12,6 @@ target_link_libraries(ray_caster_bench PRIVATE volume benchmark::benchmark TBB::
 
 add_executable(codec_compare codec_compare.cc)
 target_link_libraries(codec_compare PRIVATE volume codec CLI11::CLI11 fmt::fmt OpenImageIO::OpenImageIO)
+
+add_executable(remote_load remote_load.cc)
+target_link_libraries(remote_load PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)

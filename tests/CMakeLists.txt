@@ -70,5 +70,5 @@ target_link_libraries(app_tests PRIVATE ibrac_app GTest::gtest_main)
 target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 add_test(NAME remote_loopback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_test.sh $<TARGET_FILE:ibrac>
-  ${CMAKE_BINARY_DIR}/test_tmp/remote)
+  ${CMAKE_BINARY_DIR}/test_tmp/remote $<$<TARGET_EXISTS:remote_load>:$<TARGET_FILE:remote_load>>)
 set_tests_properties(remote_loopback PROPERTIES TIMEOUT 120)

@@ -3,10 +3,12 @@
 # frames equal those of the archive pipeline bit for bit, also through a shaped link and over
 # TLS; bad clients (wrong token, wrong version, garbage, an oversized length, a silent one, a
 # slow sender, a disconnect mid-frame, half a message, a NaN pose) never stop the good one.
-# Usage: remote_test.sh IBRAC DIR
+# Also a short run of the load benchmark (zero errors required).
+# Usage: remote_test.sh IBRAC DIR [REMOTE_LOAD]
 set -u
 ibrac=$1
 dir=$2
+load=${3:-}
 rm -rf "$dir" && mkdir -p "$dir"
 fail=0
 echo "s3cret-token" >"$dir/token"
@@ -70,6 +72,15 @@ for f in "$dir"/arc/*.png; do
 done
 [ "$n" -eq 12 ] && echo "ok   12 frames over the network equal the archive's" || { echo "FAIL $n frames"; fail=1; }
 kill -0 $server 2>/dev/null && echo "ok   the server survived every bad client" || { echo "FAIL the server died"; fail=1; }
+
+if [ -n "$load" ]; then
+  if "$load" "127.0.0.1:$port" --token-file "$dir/token" --clients 3 --seconds 2 --baseline-seconds 1 \
+      --json "$dir/load.json" >"$dir/load.log" 2>&1 && grep -q '"errors": 0' "$dir/load.json"; then
+    echo "ok   load: $(tail -1 "$dir/load.log")"
+  else
+    echo "FAIL load benchmark:"; cat "$dir/load.log"; fail=1
+  fi
+fi
 
 # Through a shaped link (2 Mbit/s, 50 ms each way): the same frames, and no exact frame sooner
 # than the round trip.
