@@ -1,15 +1,15 @@
+#include "app/archive_commands.h"
 #include "app/archive_export.h"
 #include "app/command_util.h"
-#include "app/archive_commands.h"
 
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <filesystem>
 #include <limits>
 #include <optional>
 
@@ -23,12 +23,76 @@
 
 namespace app {
 
-
 bool IsArchive(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char m[8] = {};
   in.read(m, 8);
   return in && std::string(m, 5) == "IBRAC" && m[5] == '\r' && m[6] == '\n';
+}
+
+ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options,
+                                           const std::string& out, codec::ResidualCoder coder,
+                                           const FrameObserver& observer) {
+  const int w = s.path.poses[0].width, h = s.path.poses[0].height;
+  codec::ArchiveHeader header;
+  header.width = w;
+  header.height = h;
+  header.background = s.caster->background();
+  header.bounds = s.bounds;
+  header.concavityThreshold = s.encoder.prediction.concavityThreshold;
+  header.cachedIFrames = static_cast<uint32_t>(s.encoder.policy.cachedIFrames);
+  header.volumeFingerprint = s.volume->Fingerprint();
+  header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
+  header.metaJson = s.MetaJson(options);
+  // Written beside the target and renamed when complete: an existing archive is never lost to
+  // a failed or interrupted export, and the .partial file reads up to its last complete frame.
+  const std::string partial = out + ".partial";
+  auto writer = codec::ArchiveWriter::Create(partial, header);
+  if (!writer.ok()) return writer.status();
+  ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
+  EncodeSummary sum;
+  const size_t n = s.path.poses.size();
+  std::error_code ec;
+  for (size_t i = 0; i < n; ++i) {
+    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
+    if (!cam.ok()) return cam.status();
+    if (cam->width() != w || cam->height() != h)
+      return ibr::Status(ibr::StatusCode::kInvalidArgument, "every frame must have one size");
+    auto t0 = Clock::now();
+    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    std::optional<ibr::Frame> truth;
+    if (s.maxError >= 0) {
+      truth.emplace(*cam);
+      s.caster->RenderFrame(&*truth);
+    }
+    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, s.iframeStep,
+                               truth ? &*truth : nullptr, s.maxError, coder);
+    const double ms = Ms(t0, Clock::now());
+    sum.encodeMs += ms;
+    if (!exported.ok()) return exported.status();
+    const uint64_t bytes = exported->frameBytes + exported->correctionBytes;
+    ++sum.frames;
+    if (enc.type == ibr::FrameType::kPredicted) {
+      ++sum.predicted;
+      sum.residualBytes += bytes;
+      sum.residualPixels += enc.residualPixels;
+    }
+    if (observer && !observer(i, n, enc, bytes, ms)) {
+      sum.cancelled = true;
+      break;
+    }
+  }
+  if (auto st = (*writer)->Finish(); !st.ok()) return st;
+  sum.bytes = (*writer)->bytesWritten();
+  if (sum.frames == 0) {
+    std::filesystem::remove(partial, ec);
+    return sum;
+  }
+  std::filesystem::rename(partial, out, ec);
+  if (ec)
+    return ibr::Status(ibr::StatusCode::kIoError,
+                       "cannot rename " + partial + " to " + out + ": " + ec.message());
+  return sum;
 }
 
 int RunEncode(const EncodeOptions& o) {
@@ -41,49 +105,9 @@ int RunEncode(const EncodeOptions& o) {
   if (!scene.ok()) return Fail(scene.status().message());
   Scene& s = *scene;
   const int w = s.path.poses[0].width, h = s.path.poses[0].height;
-  codec::ArchiveHeader header;
-  header.width = w;
-  header.height = h;
-  header.background = s.caster->background();
-  header.bounds = s.bounds;
-  header.concavityThreshold = s.encoder.prediction.concavityThreshold;
-  header.cachedIFrames = static_cast<uint32_t>(s.encoder.policy.cachedIFrames);
-  header.volumeFingerprint = s.volume->Fingerprint();
-  header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
-  header.metaJson = s.MetaJson(o.scene);
-  // Written beside the target and renamed when complete: an existing archive is never lost to
-  // a failed or interrupted export, and the .partial file reads up to its last complete frame.
-  const std::string partial = o.out + ".partial";
-  auto writer = codec::ArchiveWriter::Create(partial, header);
-  if (!writer.ok()) return Fail(writer.status().message());
-  ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
   const bool bar = isatty(2);
-  const size_t n = s.path.poses.size();
-  uint64_t residualBytes = 0, residualPixels = 0, predicted = 0;
-  double encodeMs = 0;
   if (!o.quiet) fmt::print("frame type ref  residual_px  resid%     bytes      ms\n");
-  for (size_t i = 0; i < n; ++i) {
-    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
-    if (!cam.ok()) return Fail(cam.status().message());
-    if (cam->width() != w || cam->height() != h) return Fail("every frame must have one size");
-    auto t0 = Clock::now();
-    ibr::EncodedFrame enc = encoder.Encode(*cam);
-    std::optional<ibr::Frame> truth;
-    if (s.maxError >= 0) {
-      truth.emplace(*cam);
-      s.caster->RenderFrame(&*truth);
-    }
-    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, s.iframeStep,
-                               truth ? &*truth : nullptr, s.maxError, coder);
-    double ms = Ms(t0, Clock::now());
-    encodeMs += ms;
-    if (!exported.ok()) return Fail(exported.status().message());
-    const uint64_t bytes = exported->frameBytes + exported->correctionBytes;
-    if (enc.type == ibr::FrameType::kPredicted) {
-      ++predicted;
-      residualBytes += bytes;
-      residualPixels += enc.residualPixels;
-    }
+  auto observer = [&](size_t i, size_t n, const ibr::EncodedFrame& enc, uint64_t bytes, double ms) {
     if (!o.quiet)
       fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8d}  {:6.1f}\n", i,
                  enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
@@ -96,18 +120,18 @@ int RunEncode(const EncodeOptions& o) {
       if (i + 1 == n) std::fprintf(stderr, "\n");
     }
     std::fflush(stdout);
-  }
-  if (auto st = (*writer)->Finish(); !st.ok()) return Fail(st.message());
-  std::error_code ec;
-  std::filesystem::rename(partial, o.out, ec);
-  if (ec) return Fail("cannot rename " + partial + " to " + o.out + ": " + ec.message());
-  const double pixels = static_cast<double>(w) * h * n;
-  const uint64_t total = (*writer)->bytesWritten();
+    return true;
+  };
+  auto sum = EncodeArchive(s, o.scene, o.out, coder, observer);
+  if (!sum.ok()) return Fail(sum.status().message());
+  const double pixels = static_cast<double>(w) * h * sum->frames;
   fmt::print(
       "wrote {}: {} frames ({} predicted), {} bytes, {:.4f} bits per pixel with I-frames, "
       "{:.4f} on predicted frames alone; encoded in {:.0f} ms\n",
-      o.out, n, predicted, total, 8.0 * total / pixels,
-      predicted ? 8.0 * residualBytes / (static_cast<double>(w) * h * predicted) : 0.0, encodeMs);
+      o.out, sum->frames, sum->predicted, sum->bytes, 8.0 * sum->bytes / pixels,
+      sum->predicted ? 8.0 * sum->residualBytes / (static_cast<double>(w) * h * sum->predicted)
+                     : 0.0,
+      sum->encodeMs);
   return 0;
 }
 

@@ -1,9 +1,11 @@
 // `ibrac encode`, `ibrac info ARCHIVE` and `ibrac verify`: the archive commands of the server.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "app/scene_setup.h"
+#include "codec/residual_coder.h"
 
 namespace app {
 
@@ -15,6 +17,24 @@ struct EncodeOptions {
 };
 
 int RunEncode(const EncodeOptions& options);
+
+// Encoding the scene's path into an archive: what `ibrac encode` and the GUI's export share,
+// so the same path and settings give the same bytes. The archive is written to OUT.partial and
+// renamed when finished. `observer` sees each frame after it is written (index, count, frame,
+// bytes, ms) and returns false to stop: the archive is then finished with the frames written so
+// far (a valid shorter archive; none at all when no frame was written).
+using FrameObserver =
+    std::function<bool(size_t, size_t, const ibr::EncodedFrame&, uint64_t, double)>;
+struct EncodeSummary {
+  size_t frames = 0, predicted = 0;
+  uint64_t bytes = 0, residualBytes = 0, residualPixels = 0;
+  double encodeMs = 0;
+  bool cancelled = false;
+};
+ibr::StatusOr<EncodeSummary> EncodeArchive(
+    Scene& scene, const SceneOptions& options, const std::string& out,
+    codec::ResidualCoder coder = codec::ResidualCoder::kPredictedZstd,
+    const FrameObserver& observer = {});
 // True when the file starts with the archive magic.
 bool IsArchive(const std::string& path);
 int RunArchiveInfo(const std::string& archive, bool json);

@@ -7,11 +7,11 @@ ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t i
                                         const ibr::Frame* truth, int maxError,
                                         codec::ResidualCoder coder) {
   ExportedFrame out;
-  ibr::Status st = enc.type == ibr::FrameType::kIFrame
-                       ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                           iframeStep)
-                       : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order,
-                                              enc.residual, enc.checksum, coder);
+  ibr::Status st =
+      enc.type == ibr::FrameType::kIFrame
+          ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum, iframeStep)
+          : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order, enc.residual,
+                                 enc.checksum, coder);
   if (!st.ok()) return st;
   out.shownChecksum = enc.checksum;
   out.frameBytes = writer->lastChunkBytes();
@@ -22,7 +22,8 @@ ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t i
       IBR_RETURN_IF_ERROR(writer->AddCorrection(index, c));
       out.correctionBytes = writer->lastChunkBytes();
       out.correctedPixels = c.pixels;
-      out.correctionAlternativeBytes = c.alternativeBytes + (out.correctionBytes - c.mask.size() - c.values.size());
+      out.correctionAlternativeBytes =
+          c.alternativeBytes + (out.correctionBytes - c.mask.size() - c.values.size());
       out.shownChecksum = c.checksum;
     }
   }

@@ -14,15 +14,14 @@ struct ExportedFrame {
   uint64_t correctionBytes = 0;  // the CORR chunk (0: none needed or not asked)
   uint32_t correctedPixels = 0;
   uint64_t correctionAlternativeBytes = 0;  // what the other correction coding would have cost
-  uint32_t shownChecksum = 0;    // of what a decoder shows: corrected, or the final image
+  uint32_t shownChecksum = 0;  // of what a decoder shows: corrected, or the final image
 };
 
 // `truth` (the full render of the frame) and `maxError` >= 0 ask for the error-bounded layer:
 // every pixel that would differ from `truth` by more than maxError is corrected.
-ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t index,
-                                        const ibr::EncodedFrame& frame, int iframeStep,
-                                        const ibr::Frame* truth = nullptr, int maxError = -1,
-                                        codec::ResidualCoder coder =
-                                            codec::ResidualCoder::kPredictedZstd);
+ibr::StatusOr<ExportedFrame> WriteFrame(
+    codec::ArchiveWriter* writer, uint32_t index, const ibr::EncodedFrame& frame, int iframeStep,
+    const ibr::Frame* truth = nullptr, int maxError = -1,
+    codec::ResidualCoder coder = codec::ResidualCoder::kPredictedZstd);
 
 }  // namespace app

@@ -396,6 +396,10 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
     cmd->add_option("--size", o->size, "image size WxH");
     cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+    cmd->add_option("--opacity-scale", o->opacityScale,
+                    "multiply the transfer function's opacities");
+    cmd->add_option("--level-shift", o->levelShift,
+                    "move the transfer function along the data axis");
     cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--light", o->light, "scene or camera");
     cmd->add_option("--threshold", o->threshold, "concavity threshold, mm (0: one voxel)")
@@ -444,10 +448,12 @@ int RunIbrac(int argc, char** argv) {
       ->required();
   compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
   compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
-  compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf, "x264 zerolatency (streaming) CRF values");
+  compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf,
+                         "x264 zerolatency (streaming) CRF values");
   compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency"}));
-  compareCmd->add_flag("--default-setting-only", compare.defaultSettingOnly, "only ibrac's default setting");
+  compareCmd->add_flag("--default-setting-only", compare.defaultSettingOnly,
+                       "only ibrac's default setting");
   compareCmd->add_flag("--quiet", compare.quiet, "summary only");
 
   SweepOptions sweep;

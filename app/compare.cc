@@ -47,14 +47,15 @@ Summary Summarize(const std::vector<double>& psnr) {
   }
   s.mean = s.finite ? sum / s.finite : std::numeric_limits<double>::infinity();
   mse /= std::max<size_t>(1, psnr.size());
-  s.sequence = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
+  s.sequence =
+      mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
   return s;
 }
 json Num(double v) { return std::isfinite(v) ? json(v) : json("inf"); }
 
 size_t ImageFileBytes(const ibr::Frame& f, const std::string& file, const char* compression) {
   std::vector<uint8_t> rgb = ibr::RgbBytes(f);
-    auto out = OIIO::ImageOutput::create(file);
+  auto out = OIIO::ImageOutput::create(file);
   OIIO::ImageSpec spec(f.width(), f.height(), 3, OIIO::TypeDesc::UINT8);
   if (compression) spec.attribute("Compression", compression);
   if (!out || !out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
@@ -79,135 +80,142 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
                                     double fullTotal, const IbracSetting& st,
                                     const std::string& outDir, bool quiet, json* perFrame,
                                     json* fig6) {
-    const size_t n = truth.size();
-    const int w = truth[0].width(), h = truth[0].height();
-    const double pixels = static_cast<double>(w) * h * n;
-    ibr::EncoderSettings es = scene.encoder;
-    const double voxel = scene.encoder.prediction.concavityThreshold;
-    es.prediction.concavityThreshold = voxel * st.thresholdScale;
-    if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
-    if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
-    if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
-    if (st.iframeStep > 1) {
-      const int step = st.iframeStep;
-      es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  const size_t n = truth.size();
+  const int w = truth[0].width(), h = truth[0].height();
+  const double pixels = static_cast<double>(w) * h * n;
+  ibr::EncoderSettings es = scene.encoder;
+  const double voxel = scene.encoder.prediction.concavityThreshold;
+  es.prediction.concavityThreshold = voxel * st.thresholdScale;
+  if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
+  if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
+  if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
+  if (st.iframeStep > 1) {
+    const int step = st.iframeStep;
+    es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  }
+  codec::ArchiveHeader header;
+  header.width = w;
+  header.height = h;
+  header.background = scene.caster->background();
+  header.bounds = scene.bounds;
+  header.concavityThreshold = es.prediction.concavityThreshold;
+  header.volumeFingerprint = scene.volume->Fingerprint();
+  header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
+  const std::string file =
+      (fs::path(outDir) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
+  auto writer = codec::ArchiveWriter::Create(file, header);
+  if (!writer.ok()) return writer.status();
+  ibr::Encoder encoder(*scene.caster, scene.bounds, es);
+  std::vector<double> encMs, residualFraction;
+  std::vector<uint64_t> frameBytes;
+  std::vector<std::string> types;
+  std::vector<uint32_t> checksums;
+  uint64_t predictedBytes = 0, correctionBytes = 0, correctionAlternative = 0;
+  int predicted = 0;
+  bool fig6Done = fig6 == nullptr;
+  for (size_t i = 0; i < n; ++i) {
+    auto t0 = Clock::now();
+    ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
+    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
+                               &truth[i], st.maxError);
+    if (!exported.ok()) return exported.status();
+    encMs.push_back(Ms(t0, Clock::now()));
+    frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
+    correctionBytes += exported->correctionBytes;
+    correctionAlternative += exported->correctionBytes ? exported->correctionAlternativeBytes : 0;
+    types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
+    checksums.push_back(exported->shownChecksum);
+    residualFraction.push_back(static_cast<double>(enc.residualPixels) /
+                               (static_cast<double>(w) * h));
+    if (enc.type == ibr::FrameType::kPredicted) {
+      ++predicted;
+      predictedBytes += frameBytes.back();
     }
-    codec::ArchiveHeader header;
-    header.width = w;
-    header.height = h;
-    header.background = scene.caster->background();
-    header.bounds = scene.bounds;
-    header.concavityThreshold = es.prediction.concavityThreshold;
-    header.volumeFingerprint = scene.volume->Fingerprint();
-    header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
-    const std::string file = (fs::path(outDir) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
-    auto writer = codec::ArchiveWriter::Create(file, header);
-    if (!writer.ok()) return writer.status();
-    ibr::Encoder encoder(*scene.caster, scene.bounds, es);
-    std::vector<double> encMs, residualFraction;
-    std::vector<uint64_t> frameBytes;
-    std::vector<std::string> types;
-    std::vector<uint32_t> checksums;
-    uint64_t predictedBytes = 0, correctionBytes = 0, correctionAlternative = 0;
-    int predicted = 0;
-    bool fig6Done = fig6 == nullptr;
-    for (size_t i = 0; i < n; ++i) {
-      auto t0 = Clock::now();
-      ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
-      auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
-                                 &truth[i], st.maxError);
-      if (!exported.ok()) return exported.status();
-      encMs.push_back(Ms(t0, Clock::now()));
-      frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
-      correctionBytes += exported->correctionBytes;
-      correctionAlternative += exported->correctionBytes ? exported->correctionAlternativeBytes : 0;
-      types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
-      checksums.push_back(exported->shownChecksum);
-      residualFraction.push_back(static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h));
-      if (enc.type == ibr::FrameType::kPredicted) {
-        ++predicted;
-        predictedBytes += frameBytes.back();
+    // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
+    if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
+      fig6Done = true;
+      ibr::Frame residualImage = ResidualImage(enc, truth[i]);
+      const std::string base = (fs::path(outDir) / "fig6_residual").string();
+      json f6 = {{"frame", i},
+                 {"residualPixels", enc.residualPixels},
+                 {"ibracBytes", frameBytes.back()},
+                 {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
+                 {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
+                 {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
+      *fig6 = f6;
+    }
+  }
+  IBR_RETURN_IF_ERROR((*writer)->Finish());
+  const uint64_t total = (*writer)->bytesWritten();
+  writer->reset();
+  // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
+  auto reader = codec::ArchiveReader::Open(file);
+  if (!reader.ok()) return reader.status();
+  codec::ArchiveDecoder dec(**reader);
+  std::vector<double> decMs, psnr;
+  for (size_t k = 0; k < n; ++k) {
+    auto t0 = Clock::now();
+    auto frame = dec.DecodeFrame(k);
+    decMs.push_back(Ms(t0, Clock::now()));
+    if (!frame.ok()) return frame.status();
+    if (ibr::FrameChecksum(*frame) != checksums[k])
+      return ibr::Status(ibr::StatusCode::kInternal, st.label + ": not bit-exact");
+    psnr.push_back(ibr::Psnr(*frame, truth[k]));
+    if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
+      int worst = 0;
+      for (size_t p = 0; p < frame->PixelCount(); ++p) {
+        const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
+        worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
       }
-      // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
-      if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
-        fig6Done = true;
-        ibr::Frame residualImage = ResidualImage(enc, truth[i]);
-        const std::string base = (fs::path(outDir) / "fig6_residual").string();
-        json f6 = {{"frame", i},
-                     {"residualPixels", enc.residualPixels},
-                     {"ibracBytes", frameBytes.back()},
-                     {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
-                     {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
-                     {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
-        *fig6 = f6;
-      }
+      if (worst > st.maxError)
+        return ibr::Status(
+            ibr::StatusCode::kInternal,
+            fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
     }
-    IBR_RETURN_IF_ERROR((*writer)->Finish());
-    const uint64_t total = (*writer)->bytesWritten();
-    writer->reset();
-    // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
-    auto reader = codec::ArchiveReader::Open(file);
-    if (!reader.ok()) return reader.status();
-    codec::ArchiveDecoder dec(**reader);
-    std::vector<double> decMs, psnr;
-    for (size_t k = 0; k < n; ++k) {
-      auto t0 = Clock::now();
-      auto frame = dec.DecodeFrame(k);
-      decMs.push_back(Ms(t0, Clock::now()));
-      if (!frame.ok()) return frame.status();
-      if (ibr::FrameChecksum(*frame) != checksums[k])
-        return ibr::Status(ibr::StatusCode::kInternal, st.label + ": not bit-exact");
-      psnr.push_back(ibr::Psnr(*frame, truth[k]));
-      if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
-        int worst = 0;
-        for (size_t p = 0; p < frame->PixelCount(); ++p) {
-          const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
-          worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
-        }
-        if (worst > st.maxError)
-          return ibr::Status(ibr::StatusCode::kInternal,
-                             fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
-      }
-    }
-    double encTotal = 0, decTotal = 0;
-    for (size_t k = 0; k < n; ++k) {
-      encTotal += encMs[k];
-      decTotal += decMs[k];
-    }
-    Summary sum = Summarize(psnr);
-    json method = {{"method", st.label},
-                       {"family", "ibrac"},
-                       {"bytes", total},
-                       {"bitsPerPixel", 8.0 * total / pixels},
-                       {"residualBitsPerPixel",
-                        predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
-                       {"psnrMean", Num(sum.mean)},
-                       {"psnrMin", Num(sum.min)},
-                       {"psnrSequence", Num(sum.sequence)},
-                       {"encodeMs", encTotal},
-                       {"encodeSpeedup", fullTotal / encTotal},
-                       {"decodeSpeedup", fullTotal / decTotal},
-                       {"bitExact", true},
-                       {"correctionBytes", correctionBytes},
-                       {"correctionOtherCodingBytes", correctionAlternative}};
-    if (perFrame) {
-      json psnrJson = json::array();
-      for (double p : psnr) psnrJson.push_back(Num(p));
-      *perFrame = {{"type", types}, {"bytes", frameBytes}, {"residualFraction", residualFraction},
-                  {"psnr", psnrJson}, {"encodeMs", encMs}, {"decodeMs", decMs}};
-    }
-    if (!quiet)
-      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.2f}x decode {:.2f}x\n",
-                 st.label, total, 8.0 * total / pixels, sum.sequence, sum.mean, sum.min, fullTotal / encTotal,
-                 fullTotal / decTotal);
-    std::fflush(stdout);
-      return method;
+  }
+  double encTotal = 0, decTotal = 0;
+  for (size_t k = 0; k < n; ++k) {
+    encTotal += encMs[k];
+    decTotal += decMs[k];
+  }
+  Summary sum = Summarize(psnr);
+  json method = {
+      {"method", st.label},
+      {"family", "ibrac"},
+      {"bytes", total},
+      {"bitsPerPixel", 8.0 * total / pixels},
+      {"residualBitsPerPixel",
+       predicted ? 8.0 * predictedBytes / (static_cast<double>(w) * h * predicted) : 0.0},
+      {"psnrMean", Num(sum.mean)},
+      {"psnrMin", Num(sum.min)},
+      {"psnrSequence", Num(sum.sequence)},
+      {"encodeMs", encTotal},
+      {"encodeSpeedup", fullTotal / encTotal},
+      {"decodeSpeedup", fullTotal / decTotal},
+      {"bitExact", true},
+      {"correctionBytes", correctionBytes},
+      {"correctionOtherCodingBytes", correctionAlternative}};
+  if (perFrame) {
+    json psnrJson = json::array();
+    for (double p : psnr) psnrJson.push_back(Num(p));
+    *perFrame = {{"type", types},    {"bytes", frameBytes}, {"residualFraction", residualFraction},
+                 {"psnr", psnrJson}, {"encodeMs", encMs},   {"decodeMs", decMs}};
+  }
+  if (!quiet)
+    fmt::print(
+        "{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode "
+        "{:.2f}x decode {:.2f}x\n",
+        st.label, total, 8.0 * total / pixels, sum.sequence, sum.mean, sum.min,
+        fullTotal / encTotal, fullTotal / decTotal);
+  std::fflush(stdout);
+  return method;
 }
 
 }  // namespace
 
 // Renders every frame of the scene's path fully with R_M: the ground truth and the baseline time.
-ibr::Status RenderTruth(const Scene& scene, std::vector<ibr::Frame>* truth, std::vector<double>* fullMs) {
+ibr::Status RenderTruth(const Scene& scene, std::vector<ibr::Frame>* truth,
+                        std::vector<double>* fullMs) {
   for (const auto& pose : scene.path.poses) {
     auto cam = ibr::Camera::FromPose(pose);
     if (!cam.ok()) return cam.status();
@@ -236,10 +244,15 @@ int RunCompare(const CompareOptions& o) {
   if (auto st = RenderTruth(scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
   double fullTotal = 0;
   for (double m : fullMs) fullTotal += m;
-  if (!o.quiet) fmt::print("ground truth: {} frames {}x{}, {:.1f} ms per frame with R_M\n", n, w, h, fullTotal / n);
+  if (!o.quiet)
+    fmt::print("ground truth: {} frames {}x{}, {:.1f} ms per frame with R_M\n", n, w, h,
+               fullTotal / n);
 
   std::fflush(stdout);
-  json results = {{"volume", o.scene.volume}, {"frames", n}, {"width", w}, {"height", h},
+  json results = {{"volume", o.scene.volume},
+                  {"frames", n},
+                  {"width", w},
+                  {"height", h},
                   {"fullRenderMs", fullMs}};
   json methods = json::array();
 
@@ -272,18 +285,25 @@ int RunCompare(const CompareOptions& o) {
     std::string encoder, label;
     std::map<std::string, std::string> options;
   };
-  auto wanted = [&](const char* name) { return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end(); };
+  auto wanted = [&](const char* name) {
+    return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end();
+  };
   std::vector<Video> videos;
   if (wanted("mpeg1")) videos.push_back({"mpeg1video", "MPEG-1 (default settings)", {}});
   for (int crf : wanted("x264") ? o.x264Crf : std::vector<int>{})
-    videos.push_back({"libx264", fmt::format("H.264 x264 veryslow crf {}", crf),
+    videos.push_back({"libx264",
+                      fmt::format("H.264 x264 veryslow crf {}", crf),
                       {{"preset", "veryslow"}, {"crf", std::to_string(crf)}}});
   for (int crf : wanted("x265") ? o.x265Crf : std::vector<int>{})
-    videos.push_back({"libx265", fmt::format("HEVC x265 slow crf {}", crf),
-                      {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
+    videos.push_back(
+        {"libx265",
+         fmt::format("HEVC x265 slow crf {}", crf),
+         {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
   for (int crf : wanted("x264-zerolatency") ? o.x264ZerolatencyCrf : std::vector<int>{})
-    videos.push_back({"libx264", fmt::format("H.264 x264 zerolatency crf {}", crf),
-                      {{"preset", "medium"}, {"tune", "zerolatency"}, {"crf", std::to_string(crf)}}});
+    videos.push_back(
+        {"libx264",
+         fmt::format("H.264 x264 zerolatency crf {}", crf),
+         {{"preset", "medium"}, {"tune", "zerolatency"}, {"crf", std::to_string(crf)}}});
   for (const Video& v : videos) {
     auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
     if (!run.ok()) return Fail(v.label + ": " + run.status().message());
@@ -298,10 +318,15 @@ int RunCompare(const CompareOptions& o) {
                        {"encodeMs", run->encodeMs},
                        {"encodeSpeedup", 0.0},
                        {"decodedFrames", run->decodedFrames}});
-    if (run->decodedFrames != n) return Fail(v.label + ": decoded " + std::to_string(run->decodedFrames) + " frames of " + std::to_string(n));
+    if (run->decodedFrames != n)
+      return Fail(v.label + ": decoded " + std::to_string(run->decodedFrames) + " frames of " +
+                  std::to_string(n));
     if (!o.quiet)
-      fmt::print("{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode {:.0f} ms\n",
-                 v.label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min, run->encodeMs);
+      fmt::print(
+          "{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode "
+          "{:.0f} ms\n",
+          v.label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min,
+          run->encodeMs);
     std::fflush(stdout);
   }
   results["methods"] = methods;
@@ -310,31 +335,39 @@ int RunCompare(const CompareOptions& o) {
   std::ofstream js(fs::path(o.out) / "results.json");
   js << results.dump(1) << "\n";
   std::ofstream md(fs::path(o.out) / "results.md");
-  md << fmt::format("{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n",
-                    n, o.scene.volume, w, h, fullTotal / n);
-  md << "| method | bytes | bits/pixel | PSNR of the sequence dB | PSNR mean (frames that differ) dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|---|\n";
+  md << fmt::format(
+      "{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n", n,
+      o.scene.volume, w, h, fullTotal / n);
+  md << "| method | bytes | bits/pixel | PSNR of the sequence dB | PSNR mean (frames that differ) "
+        "dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|---|\n";
   for (const json& m : methods) {
-    auto num = [](const json& v) { return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>()); };
+    auto num = [](const json& v) {
+      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
+    };
     std::string notes;
     if (m["family"] == "ibrac")
-      notes = fmt::format("residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
-                          m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
-                          m["decodeSpeedup"].get<double>());
-    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {} | {:.0f} | {} |\n", m["method"].get<std::string>(),
-                      m["bytes"].get<uint64_t>(), m["bitsPerPixel"].get<double>(), num(m["psnrSequence"]), num(m["psnrMean"]),
+      notes = fmt::format(
+          "residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
+          m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
+          m["decodeSpeedup"].get<double>());
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {} | {:.0f} | {} |\n",
+                      m["method"].get<std::string>(), m["bytes"].get<uint64_t>(),
+                      m["bitsPerPixel"].get<double>(), num(m["psnrSequence"]), num(m["psnrMean"]),
                       num(m["psnrMin"]), m["encodeMs"].get<double>(), notes);
   }
   if (results.contains("fig6")) {
     const json& f = results["fig6"];
-    md << fmt::format("\nFig. 6 (frame {}, {} residual pixels): the residual image as PNG {} bytes, JPEG q75 {} bytes, "
-                      "GIF {} bytes; our residual chunk {} bytes.\n",
-                      f["frame"].get<int>(), f["residualPixels"].get<int>(), f["pngBytes"].get<uint64_t>(),
-                      f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(), f["ibracBytes"].get<uint64_t>());
+    md << fmt::format(
+        "\nFig. 6 (frame {}, {} residual pixels): the residual image as PNG {} bytes, JPEG q75 {} "
+        "bytes, "
+        "GIF {} bytes; our residual chunk {} bytes.\n",
+        f["frame"].get<int>(), f["residualPixels"].get<int>(), f["pngBytes"].get<uint64_t>(),
+        f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(),
+        f["ibracBytes"].get<uint64_t>());
   }
   fmt::print("wrote {}/results.json and results.md\n", o.out);
   return 0;
 }
-
 
 int RunSweep(const SweepOptions& o) {
   std::error_code ec;
@@ -370,16 +403,24 @@ int RunSweep(const SweepOptions& o) {
   std::vector<std::pair<std::string, IbracSetting>> encoderKnobs;
   for (double t : {0.5, 1.0, 2.0, 4.0})
     encoderKnobs.push_back({fmt::format("concavity threshold|{} voxel", t),
-                            setting(fmt::format("threshold {} voxels", t), [&](IbracSetting& s) { s.thresholdScale = t; })});
+                            setting(fmt::format("threshold {} voxels", t),
+                                    [&](IbracSetting& s) { s.thresholdScale = t; })});
   for (int every : {3, 6, 12, 24})
     encoderKnobs.push_back({fmt::format("I-frame every|{}", every),
-                            setting(fmt::format("I-frame every {}", every), [&](IbracSetting& s) { s.iframeEvery = every; s.iframeThreshold = 1.0; })});
+                            setting(fmt::format("I-frame every {}", every), [&](IbracSetting& s) {
+                              s.iframeEvery = every;
+                              s.iframeThreshold = 1.0;
+                            })});
   for (double f : {0.1, 0.25, 0.5})
     encoderKnobs.push_back({fmt::format("I-frame threshold|{}", f),
-                            setting(fmt::format("I-frame threshold {}", f), [&](IbracSetting& s) { s.iframeEvery = 1000000; s.iframeThreshold = f; })});
+                            setting(fmt::format("I-frame threshold {}", f), [&](IbracSetting& s) {
+                              s.iframeEvery = 1000000;
+                              s.iframeThreshold = f;
+                            })});
   for (double m : {-1.0, 0.0, 3.0})
     encoderKnobs.push_back({m < 0 ? std::string("hint|exact") : fmt::format("hint|margin {} mm", m),
-                            setting(m < 0 ? "exact residual" : fmt::format("hint margin {}", m), [&](IbracSetting& s) { s.hintMargin = m; })});
+                            setting(m < 0 ? "exact residual" : fmt::format("hint margin {}", m),
+                                    [&](IbracSetting& s) { s.hintMargin = m; })});
   // The encoder's knobs on the default scene: split "knob|value".
   {
     auto scene = PrepareScene(o.scene);
@@ -402,7 +443,8 @@ int RunSweep(const SweepOptions& o) {
   for (double step : {0.25, 0.5, 1.0}) {
     SceneOptions so = o.scene;
     so.step = step;
-    if (auto st = runScene("ray step", fmt::format("{} mm", step), so, {}); !st.ok()) return Fail(st.message());
+    if (auto st = runScene("ray step", fmt::format("{} mm", step), so, {}); !st.ok())
+      return Fail(st.message());
   }
   for (const char* light : {"scene", "camera"}) {
     SceneOptions so = o.scene;
@@ -412,19 +454,25 @@ int RunSweep(const SweepOptions& o) {
   for (int side : o.sizes) {
     SceneOptions so = o.scene;
     so.size = fmt::format("{}x{}", side, side);
-    if (auto st = runScene("image size", std::to_string(side), so, {}); !st.ok()) return Fail(st.message());
+    if (auto st = runScene("image size", std::to_string(side), so, {}); !st.ok())
+      return Fail(st.message());
   }
   fs::remove(fs::path(o.out) / "setting.ibrac", ec);
   fs::remove(fs::path(o.out) / "ibrac.ibrac", ec);
   std::ofstream js(fs::path(o.out) / "sweep.json");
-  js << json{{"volume", o.scene.volume}, {"frames", o.scene.frames}, {"points", points}}.dump(1) << "\n";
+  js << json{{"volume", o.scene.volume}, {"frames", o.scene.frames}, {"points", points}}.dump(1)
+     << "\n";
   std::ofstream md(fs::path(o.out) / "sweep.md");
-  md << "| knob | value | bits/pixel | PSNR sequence dB | PSNR min dB | encode speed-up | decode speed-up |\n|---|---|---|---|---|---|---|\n";
+  md << "| knob | value | bits/pixel | PSNR sequence dB | PSNR min dB | encode speed-up | decode "
+        "speed-up |\n|---|---|---|---|---|---|---|\n";
   for (const json& p : points) {
-    auto num = [](const json& v) { return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>()); };
-    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f}x | {:.2f}x |\n", p["knob"].get<std::string>(),
-                      p["value"].get<std::string>(), p["bitsPerPixel"].get<double>(), num(p["psnrSequence"]),
-                      num(p["psnrMin"]), p["encodeSpeedup"].get<double>(), p["decodeSpeedup"].get<double>());
+    auto num = [](const json& v) {
+      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
+    };
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f}x | {:.2f}x |\n",
+                      p["knob"].get<std::string>(), p["value"].get<std::string>(),
+                      p["bitsPerPixel"].get<double>(), num(p["psnrSequence"]), num(p["psnrMin"]),
+                      p["encodeSpeedup"].get<double>(), p["decodeSpeedup"].get<double>());
   }
   fmt::print("wrote {}/sweep.json and sweep.md ({} points)\n", o.out, points.size());
   return 0;

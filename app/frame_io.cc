@@ -21,7 +21,7 @@ Status Write(const std::string& path, const OIIO::ImageSpec& spec, const void* p
 
 Status WriteColorPng(const ibr::Frame& frame, const std::string& path) {
   std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
-    OIIO::ImageSpec spec(frame.width(), frame.height(), 3, OIIO::TypeDesc::UINT8);
+  OIIO::ImageSpec spec(frame.width(), frame.height(), 3, OIIO::TypeDesc::UINT8);
   return Write(path, spec, rgb.data());
 }
 

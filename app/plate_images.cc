@@ -27,4 +27,20 @@ ibr::Frame ExtractedImage(const ibr::EncodedFrame& f) {
   return e;
 }
 
+ibr::Frame ResidualImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final,
+                         ibr::Rgba8 background) {
+  ibr::EncodedFrame f(final.camera, final);
+  f.classes = classes;
+  ibr::Frame shown = final;  // alpha 0 where the final colour is the background's
+  for (auto& c : shown.color)
+    if (c.r == background.r && c.g == background.g && c.b == background.b) c.a = 0;
+  return ResidualImage(f, shown);
+}
+
+ibr::Frame ExtractedImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final) {
+  ibr::EncodedFrame f(final.camera, final);
+  f.classes = classes;
+  return ExtractedImage(f);
+}
+
 }  // namespace app

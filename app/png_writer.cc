@@ -13,7 +13,7 @@ ibr::Status WritePng(const ibr::Frame& frame, const std::string& path) {
   image.height = static_cast<png_uint_32>(frame.height());
   image.format = PNG_FORMAT_RGB;
   std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
-    if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
+  if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
     return ibr::Status(ibr::StatusCode::kIoError, "cannot write " + path + ": " + image.message);
   return ibr::Status::Ok();
 }

@@ -1,5 +1,6 @@
 #include "app/scene_setup.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,16 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
   auto tf = vol::LoadTransferFunction(o.tf);
   if (!tf.ok()) return tf.status();
+  if (!(o.opacityScale > 0) || o.opacityScale > 100 || !std::isfinite(o.levelShift))
+    return bad("--opacity-scale must be in (0, 100] and --level-shift finite");
+  if (o.opacityScale != 1 || o.levelShift != 0) {
+    for (auto& p : tf->opacity) {
+      p.x += o.levelShift;
+      p.a = std::min(1.0, p.a * o.opacityScale);
+    }
+    for (auto& p : tf->color) p.x += o.levelShift;
+    if (auto st = vol::ValidateTransferFunction(*tf); !st.ok()) return st;
+  }
   vol::RenderSettings rs;
   rs.sampleDistance = o.step;
   rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;

@@ -18,9 +18,12 @@ struct SceneOptions {
   std::string path;                 // camera path JSON; empty: a generated one
   std::string generator = "orbit";  // orbit or zoom, when path is empty
   int frames = 60;
-  double degrees = 360;             // of the generated orbit
-  std::string size;  // WxH; empty: the path file's size, or 512x512 for a generated path
+  double degrees = 360;  // of the generated orbit
+  std::string size;      // WxH; empty: the path file's size, or 512x512 for a generated path
   std::string tf = "mr-skin";
+  double opacityScale = 1;  // multiplies the transfer function's opacities (clamped to 1)
+  double levelShift =
+      0;            // moves its points along the data axis (its units: fractions when relative)
   double step = 0;  // R_M sample distance, mm (0: half the smallest spacing)
   std::string light = "scene";
   double threshold = 0;  // concavity threshold, mm (0: one voxel, the smallest spacing)

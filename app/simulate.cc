@@ -1,6 +1,6 @@
+#include "app/simulate.h"
 #include "app/archive_export.h"
 #include "app/command_util.h"
-#include "app/simulate.h"
 
 #include <chrono>
 #include <cmath>

@@ -67,14 +67,17 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   for (const auto& [k, v] : options) {
     int r = av_opt_set(av.enc->priv_data, k.c_str(), v.c_str(), 0);
     if (r < 0) r = av_opt_set(av.enc, k.c_str(), v.c_str(), 0);
-    if (r < 0) return Status(StatusCode::kInvalidArgument, encoderName + ": option " + k + ": " + AvError(r));
+    if (r < 0)
+      return Status(StatusCode::kInvalidArgument,
+                    encoderName + ": option " + k + ": " + AvError(r));
   }
   if (int r = avcodec_open2(av.enc, codec, nullptr); r < 0)
     return Status(StatusCode::kInternal, encoderName + ": " + AvError(r));
   const AVCodec* decoder = avcodec_find_decoder(codec->id);
   av.dec = avcodec_alloc_context3(decoder);
   if (av.enc->extradata_size > 0) {
-    av.dec->extradata = static_cast<uint8_t*>(av_mallocz(av.enc->extradata_size + AV_INPUT_BUFFER_PADDING_SIZE));
+    av.dec->extradata =
+        static_cast<uint8_t*>(av_mallocz(av.enc->extradata_size + AV_INPUT_BUFFER_PADDING_SIZE));
     std::memcpy(av.dec->extradata, av.enc->extradata, av.enc->extradata_size);
     av.dec->extradata_size = av.enc->extradata_size;
   }
@@ -88,10 +91,10 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   av_frame_get_buffer(av.frame, 0);
   av.out = av_frame_alloc();
   av.packet = av_packet_alloc();
-  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BICUBIC,
-                            nullptr, nullptr, nullptr);
-  av.toRgb = sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_RGB24, SWS_BICUBIC,
-                            nullptr, nullptr, nullptr);
+  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BICUBIC, nullptr,
+                            nullptr, nullptr);
+  av.toRgb = sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr,
+                            nullptr, nullptr);
   VideoCodecRun run;
   run.label = label;
   run.bytes = static_cast<uint64_t>(std::max(0, av.enc->extradata_size));
@@ -109,7 +112,8 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
       int stride[1] = {3 * w};
       sws_scale(av.toRgb, av.out->data, av.out->linesize, 0, h, dst, stride);
       ibr::Frame f(frames[run.decodedFrames].camera);
-      for (size_t i = 0; i < f.PixelCount(); ++i) f.color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+      for (size_t i = 0; i < f.PixelCount(); ++i)
+        f.color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
       run.psnr.push_back(ibr::Psnr(f, frames[run.decodedFrames]));
       ++run.decodedFrames;
     }
@@ -118,7 +122,8 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
     while (true) {
       auto t0 = std::chrono::steady_clock::now();
       int r = avcodec_receive_packet(av.enc, av.packet);
-      encodeMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      encodeMs +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return Status::Ok();
       if (r < 0) return Status(StatusCode::kInternal, "encode: " + AvError(r));
       run.bytes += static_cast<uint64_t>(av.packet->size);
@@ -141,7 +146,8 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
     sws_scale(av.toYuv, src, stride, 0, h, av.frame->data, av.frame->linesize);
     av.frame->pts = static_cast<int64_t>(k);
     int r = avcodec_send_frame(av.enc, av.frame);
-    encodeMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    encodeMs +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (r < 0) return Status(StatusCode::kInternal, "encode: " + AvError(r));
     IBR_RETURN_IF_ERROR(drainEncoder());
   }

@@ -12,10 +12,10 @@
 namespace app {
 
 struct VideoCodecRun {
-  std::string label;           // e.g. "x264 veryslow crf 23"
-  uint64_t bytes = 0;          // every packet plus the codec's extradata
+  std::string label;   // e.g. "x264 veryslow crf 23"
+  uint64_t bytes = 0;  // every packet plus the codec's extradata
   double encodeMs = 0;
-  std::vector<double> psnr;    // per decoded frame, RGB, against the input frames
+  std::vector<double> psnr;  // per decoded frame, RGB, against the input frames
   size_t decodedFrames = 0;
 };
 

@@ -11,8 +11,8 @@
 #include <mutex>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include "app/remote_client.h"
 #include "ibr/camera_path.h"
@@ -39,7 +39,8 @@ Phase Run(const app::RemoteOptions& ro, int clients, double seconds) {
   Phase phase;
   phase.perClient.assign(clients, 0);
   std::mutex mutex;
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(seconds));
   auto start = Clock::now();
   std::vector<std::thread> threads;
   for (int c = 0; c < clients; ++c) {
@@ -88,11 +89,13 @@ Phase Run(const app::RemoteOptions& ro, int clients, double seconds) {
 
 void Print(const char* name, const Phase& p) {
   auto [lo, hi] = std::minmax_element(p.perClient.begin(), p.perClient.end());
-  fmt::print("{:9s} {:2d} clients {:6.1f} s: {:6d} frames ({:6.1f}/s), latency p50 {:7.1f} ms p99 {:7.1f} ms max "
-             "{:7.1f} ms, frames per client {}..{}, errors {}\n",
-             name, p.perClient.size(), p.seconds, p.latencyMs.size(), p.latencyMs.size() / p.seconds,
-             Percentile(p.latencyMs, 0.5), Percentile(p.latencyMs, 0.99), Percentile(p.latencyMs, 1.0), *lo, *hi,
-             p.errors);
+  fmt::print(
+      "{:9s} {:2d} clients {:6.1f} s: {:6d} frames ({:6.1f}/s), latency p50 {:7.1f} ms p99 {:7.1f} "
+      "ms max "
+      "{:7.1f} ms, frames per client {}..{}, errors {}\n",
+      name, p.perClient.size(), p.seconds, p.latencyMs.size(), p.latencyMs.size() / p.seconds,
+      Percentile(p.latencyMs, 0.5), Percentile(p.latencyMs, 0.99), Percentile(p.latencyMs, 1.0),
+      *lo, *hi, p.errors);
 }
 
 }  // namespace
@@ -123,19 +126,23 @@ int main(int argc, char** argv) {
   Print("baseline", alone);
   Phase load = Run(ro, clients, seconds);
   Print("load", load);
-  const double ratioP50 = Percentile(load.latencyMs, 0.5) / std::max(1e-9, Percentile(alone.latencyMs, 0.5));
-  const double throughput =
-      (load.latencyMs.size() / load.seconds) / std::max(1e-9, alone.latencyMs.size() / alone.seconds);
-  fmt::print("{} clients against 1: p50 latency {:.2f}x, frames per second served {:.2f}x\n", clients, ratioP50,
-             throughput);
+  const double ratioP50 =
+      Percentile(load.latencyMs, 0.5) / std::max(1e-9, Percentile(alone.latencyMs, 0.5));
+  const double throughput = (load.latencyMs.size() / load.seconds) /
+                            std::max(1e-9, alone.latencyMs.size() / alone.seconds);
+  fmt::print("{} clients against 1: p50 latency {:.2f}x, frames per second served {:.2f}x\n",
+             clients, ratioP50, throughput);
   if (!json.empty()) {
     std::ofstream out(json);
     out << fmt::format(
-        "{{\"clients\": {}, \"seconds\": {:.2f}, \"frames\": {}, \"p50Ms\": {:.2f}, \"p99Ms\": {:.2f}, \"maxMs\": {:.2f}, "
-        "\"errors\": {}, \"baselineP50Ms\": {:.2f}, \"baselineFramesPerSecond\": {:.2f}, \"p50Ratio\": {:.3f}, "
+        "{{\"clients\": {}, \"seconds\": {:.2f}, \"frames\": {}, \"p50Ms\": {:.2f}, \"p99Ms\": "
+        "{:.2f}, \"maxMs\": {:.2f}, "
+        "\"errors\": {}, \"baselineP50Ms\": {:.2f}, \"baselineFramesPerSecond\": {:.2f}, "
+        "\"p50Ratio\": {:.3f}, "
         "\"throughputRatio\": {:.3f}}}\n",
-        clients, load.seconds, load.latencyMs.size(), Percentile(load.latencyMs, 0.5), Percentile(load.latencyMs, 0.99),
-        Percentile(load.latencyMs, 1.0), load.errors + alone.errors, Percentile(alone.latencyMs, 0.5),
+        clients, load.seconds, load.latencyMs.size(), Percentile(load.latencyMs, 0.5),
+        Percentile(load.latencyMs, 0.99), Percentile(load.latencyMs, 1.0),
+        load.errors + alone.errors, Percentile(alone.latencyMs, 0.5),
         alone.latencyMs.size() / alone.seconds, ratioP50, throughput);
   }
   if (load.errors + alone.errors > 0) {

@@ -64,7 +64,9 @@ def main():
       f"{load['p50Ms']:.1f} | {load['p99Ms']:.1f} | {load['maxMs']:.1f} | {load['errors']} |")
     p()
     p(f"{load['clients']} clients against 1: p50 latency {load['p50Ratio']:.2f}x, frames served per second "
-      f"{load['throughputRatio']:.2f}x (the server's {cores} cores are shared by every session's R_M).")
+      f"{load['throughputRatio']:.2f}x. The server's R_M and every client's R_I share the same {cores} cores here,")
+    p("so the load is CPU-bound: more clients share the frames, none is starved (frames per client")
+    p("in the range above) and none fails.")
     p()
     p("## Motion-to-photon")
     p()
@@ -77,6 +79,11 @@ def main():
     for name, s in (("loopback", direct), ("2 Mbit/s, 50 ms each way (in-process shaper)", shaped)):
         p(f"| {name} | {s['preview']:.2f} | {s['mean']:.1f} | {s['p50']:.1f} | {s['p99']:.1f} | {s['iframe']:.1f} | "
           f"{s['predicted']:.1f} |")
+    p()
+    p("On loopback the preview is slower than through the shaper: the server renders the residual on")
+    p("the same cores at the same moment; through the shaper the pose reaches the server 50 ms later.")
+    p("I-frames dominate the exact-frame time on the slow link (about 230 KiB lossless each, about")
+    p("1 s at 2 Mbit/s); predicted frames take the round trip plus their residual.")
     p()
     p("## Bandwidth against H.264 streaming")
     p()
