@@ -53,14 +53,29 @@ ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& ser
 }
 }  // namespace
 
-ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
-  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& volumeBounds) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
   if (!o.size.empty() &&
       (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
        w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide))
-    return bad("--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+    return Status(StatusCode::kInvalidArgument, "--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+  if (!o.path.empty()) return ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
+  if (o.generator == "zoom") {
+    ibr::ZoomParams zp;
+    zp.frames = o.frames;
+    return ibr::GenerateZoom(zp, volumeBounds, w ? w : 512, h ? h : 512);
+  }
+  ibr::OrbitParams op;
+  op.frames = o.frames;
+  op.degrees = o.degrees;
+  return ibr::GenerateOrbit(op, volumeBounds, w ? w : 512, h ? h : 512);
+}
+
+ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  if (auto early = MakePath(o, ibr::Box3{{0, 0, 0}, {1, 1, 1}}); !early.ok() && o.path.empty())
+    return early.status();  // a bad --size, before loading the volume
   if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
   auto tf = vol::LoadTransferFunction(o.tf);
   if (!tf.ok()) return tf.status();
@@ -81,19 +96,7 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (!scene.ok()) return scene.status();
   Scene& s = *scene;
   const ibr::Box3 volumeBounds = s.volume->geometry().WorldBounds();
-  ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
-  if (!o.path.empty()) {
-    path = ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
-  } else if (o.generator == "zoom") {
-    ibr::ZoomParams zp;
-    zp.frames = o.frames;
-    path = ibr::GenerateZoom(zp, volumeBounds, w ? w : 512, h ? h : 512);
-  } else {
-    ibr::OrbitParams op;
-    op.frames = o.frames;
-    op.degrees = o.degrees;
-    path = ibr::GenerateOrbit(op, volumeBounds, w ? w : 512, h ? h : 512);
-  }
+  auto path = MakePath(o, volumeBounds);
   if (!path.ok()) return path.status();
   s.path = std::move(path).value();
   const auto& sp = s.volume->geometry().spacing;

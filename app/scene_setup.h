@@ -47,6 +47,9 @@ struct Scene {
   std::string MetaJson(const SceneOptions& o) const;
 };
 
+// The camera path the options name: their JSON file, or a generated orbit or zoom around the
+// volume's bounds.
+ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& volumeBounds);
 // Fails with a one-line message on any bad option or input.
 ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o);
 // Rebuilds R_M from an archive's META JSON and a volume (for verify).

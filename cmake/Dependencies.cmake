@@ -18,8 +18,12 @@ endif()
 
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta
              ITKIOGDCM ITKGDCM ITKIOVTK)
+# Qt before VTK: VTK's imported targets are all made by the first find_package(VTK), and
+# VTK::GUISupportQt's link interface names Qt5::OpenGL.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Charts OpenGL)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage
-             RenderingCore RenderingVolume RenderingVolumeOpenGL2 RenderingOpenGL2 InteractionStyle)
+             RenderingCore RenderingVolume RenderingVolumeOpenGL2 RenderingOpenGL2 InteractionStyle
+             GUISupportQt)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 # Asio is header-only with no CMake config (ENVIRONMENT.md pitfall 10).

@@ -1,0 +1,59 @@
+// ibrac-gui: the viewer. `ibrac-gui [FILE] [--screenshot OUT.png]`: FILE is a volume, a DICOM
+// folder or an .ibrac archive; --screenshot opens it, saves the window and quits.
+#include <QVTKOpenGLNativeWidget.h>
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <cstdio>
+
+#include "app/archive_commands.h"
+#include "ui/main_window.h"
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication application(argc, argv);
+  QCoreApplication::setApplicationName("ibrac-gui");
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      "ibrac: image-based rendering acceleration and compression of volumes");
+  parser.addHelpOption();
+  parser.addPositionalArgument("file", "a volume file, a DICOM folder or an .ibrac archive");
+  QCommandLineOption screenshot("screenshot", "open FILE, save the window as a PNG here and quit",
+                                "png");
+  QCommandLineOption frames("frames", "frames of the generated orbit (volumes)", "n", "60");
+  QCommandLineOption size("size", "image size WxH (volumes)", "WxH", "512x512");
+  QCommandLineOption tf("tf", "transfer function preset or JSON file (volumes)", "tf", "mr-skin");
+  parser.addOptions({screenshot, frames, size, tf});
+  parser.process(application);
+  ui::MainWindow window;
+  window.show();
+  const QStringList files = parser.positionalArguments();
+  if (!files.isEmpty()) {
+    const QString file = files.first();
+    bool ok = false;
+    if (app::IsArchive(file.toStdString())) {
+      ok = window.openArchive(file);
+    } else {
+      app::SceneOptions o;
+      o.frames = parser.value(frames).toInt();
+      o.size = parser.value(size).toStdString();
+      o.tf = parser.value(tf).toStdString();
+      ok = window.openVolume(file, &o);
+    }
+    if (!ok) {
+      std::fprintf(stderr, "ibrac-gui: %s\n", window.error().toStdString().c_str());
+      if (parser.isSet(screenshot)) return 1;
+    }
+  }
+  if (parser.isSet(screenshot)) {
+    for (int i = 0; i < 5; ++i) QApplication::processEvents();
+    if (!window.grab().save(parser.value(screenshot))) {
+      std::fprintf(stderr, "ibrac-gui: cannot write %s\n",
+                   parser.value(screenshot).toStdString().c_str());
+      return 1;
+    }
+    return 0;
+  }
+  return application.exec();
+}

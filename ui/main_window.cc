@@ -1,0 +1,928 @@
+#include "ui/main_window.h"
+
+#include <QVTKOpenGLNativeWidget.h>
+#include <QApplication>
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QInputDialog>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QProgressDialog>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QTimer>
+#include <QToolButton>
+#include <QVBoxLayout>
+#include <QtCharts/QChartView>
+#include <QtCharts/QLineSeries>
+#include <QtCharts/QValueAxis>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "app/archive_commands.h"
+#include "app/remote_client.h"
+#include "app/video_export.h"
+#include "ibr/camera_path.h"
+#include "ui/frame_image.h"
+#include "ui/ibr_pass.h"
+#include "ui/study.h"
+#include "volume/ray_caster.h"
+#include "volume/transfer_function.h"
+
+namespace ui {
+
+using namespace QtCharts;
+
+struct LiveState {
+  std::unique_ptr<ibr::Encoder> encoder;
+  std::vector<ibr::EncodedFrame> frames;  // every live frame (for tests and decoding checks)
+  std::vector<ibr::CameraPose> poses;     // the recorded interaction
+  std::optional<ibr::CameraPose> last;
+  ibr::Frame image{ibr::Camera()};
+  std::chrono::steady_clock::time_point lastTime{};
+  double fps = 0, residual = 0;
+  int iframes = 0;
+  bool exactPending = false;  // remote: a preview is shown, the exact frame is on its way
+};
+
+namespace {
+
+// A chart view that jumps to the frame clicked.
+class TimelineChart : public QChartView {
+ public:
+  TimelineChart(QChart* chart, std::function<void(int)> jump)
+      : QChartView(chart), jump_(std::move(jump)) {
+    setRenderHint(QPainter::Antialiasing);
+  }
+
+ protected:
+  void mousePressEvent(QMouseEvent* e) override {
+    if (!chart()->series().isEmpty()) {
+      QPointF v = chart()->mapToValue(e->pos(), chart()->series().first());
+      jump_(static_cast<int>(std::lround(v.x())));
+    }
+    QChartView::mousePressEvent(e);
+  }
+
+ private:
+  std::function<void(int)> jump_;
+};
+
+QString Qs(const std::string& s) { return QString::fromStdString(s); }
+
+ibr::Frame Difference(const ibr::Frame& a, const ibr::Frame& b, int gain) {
+  ibr::Frame d = a;
+  for (size_t i = 0; i < d.PixelCount(); ++i) {
+    auto amp = [&](uint8_t x, uint8_t y) {
+      return static_cast<uint8_t>(std::min(255, gain * std::abs(int(x) - int(y))));
+    };
+    d.color[i] = {amp(a.color[i].r, b.color[i].r), amp(a.color[i].g, b.color[i].g),
+                  amp(a.color[i].b, b.color[i].b), 255};
+  }
+  return d;
+}
+
+constexpr int kPaneSide = 256;
+
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent)
+    : QMainWindow(parent), liveState_(std::make_unique<LiveState>()) {
+  setWindowTitle("ibrac");
+  tempDir_ = QDir::temp().filePath(QString("ibrac-gui-%1").arg(QCoreApplication::applicationPid()));
+  QDir().mkpath(tempDir_);
+
+  auto* central = new QWidget;
+  auto* row = new QHBoxLayout(central);
+  auto* left = new QVBoxLayout;
+  auto* title = new QLabel("<b>Final image</b> (drag to move the camera: live IBR)");
+  left->addWidget(title);
+  view_ = new QVTKOpenGLNativeWidget;
+  view_->setFixedSize(512, 512);
+  vtkNew<vtkGenericOpenGLRenderWindow> window;
+  view_->setRenderWindow(window);
+  vtkNew<vtkRenderer> renderer;
+  pass_ = IbrPass::New();
+  renderer->SetPass(pass_);
+  window->AddRenderer(renderer);
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  window->GetInteractor()->SetInteractorStyle(style);
+  pass_->SetSource([this](const ibr::CameraPose& pose) { return sourceFrame(pose); });
+  // A drag on a volume or a server goes live.
+  vtkNew<vtkCallbackCommand> onStart;
+  onStart->SetClientData(this);
+  onStart->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    auto* w = static_cast<MainWindow*>(self);
+    if (!w->live_ && ((w->study_ && w->study_->hasVolume()) || w->remote_)) w->setLive(true);
+  });
+  style->AddObserver(vtkCommand::StartInteractionEvent, onStart);
+  left->addWidget(view_);
+  auto* toggles = new QHBoxLayout;
+  liveToggle_ = new QCheckBox("Live (L)");
+  fullToggle_ = new QCheckBox("Full render R_M");
+  diffToggle_ = new QCheckBox("Difference x8");
+  for (auto* t : {liveToggle_, fullToggle_, diffToggle_}) toggles->addWidget(t);
+  connect(liveToggle_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
+  connect(fullToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
+  connect(diffToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
+  left->addLayout(toggles);
+  liveLabel_ = new QLabel("live: off");
+  left->addWidget(liveLabel_);
+  left->addStretch();
+  row->addLayout(left);
+
+  auto* grid = new QGridLayout;
+  const char* names[3] = {"Reference (I-frame)", "Extracted (possible hits magenta)",
+                          "Residual (Plate 1)"};
+  for (int i = 0; i < 3; ++i) {
+    auto* box = new QVBoxLayout;
+    box->addWidget(new QLabel(QString("<b>%1</b>").arg(names[i])));
+    panes_[i] = new QLabel;
+    panes_[i]->setFixedSize(kPaneSide, kPaneSide);
+    panes_[i]->setStyleSheet("background: black");
+    panes_[i]->setObjectName(QString("pane%1").arg(i));
+    box->addWidget(panes_[i]);
+    grid->addLayout(box, i / 2, i % 2);
+  }
+  row->addLayout(grid);
+  setCentralWidget(central);
+
+  buildTimeline();
+  buildControls();
+  buildMenus();
+  statusBar()->showMessage(
+      "Open a volume (File > Open volume) or an archive (File > Open archive)");
+  QSettings settings("ibrac", "ibrac-gui");
+  restoreGeometry(settings.value("geometry").toByteArray());
+  restoreState(settings.value("windowState").toByteArray());
+  rebuildRecentMenu();
+}
+
+MainWindow::~MainWindow() {
+  pass_->Delete();
+  QDir(tempDir_).removeRecursively();
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  QSettings settings("ibrac", "ibrac-gui");
+  settings.setValue("geometry", saveGeometry());
+  settings.setValue("windowState", saveState());
+  QMainWindow::closeEvent(event);
+}
+
+void MainWindow::buildMenus() {
+  auto act = [this](QMenu* m, const QString& text, const QKeySequence& key,
+                    std::function<void()> fn) {
+    QAction* a = m->addAction(text);
+    a->setShortcut(key);
+    connect(a, &QAction::triggered, this, std::move(fn));
+    return a;
+  };
+  QMenu* file = menuBar()->addMenu("&File");
+  act(file, "Open &volume...", QKeySequence::Open, [this] {
+    QString f = QFileDialog::getOpenFileName(
+        this, "Open a volume", {},
+        "Volumes (*.nii *.nii.gz *.nrrd *.nhdr *.mha *.mhd *.vti);;All files (*)");
+    if (!f.isEmpty() && !openVolume(f)) QMessageBox::warning(this, "ibrac", error_);
+  });
+  act(file, "Open &DICOM folder...", {}, [this] {
+    QString d = QFileDialog::getExistingDirectory(this, "Open a DICOM series folder");
+    if (d.isEmpty()) return;
+    app::SceneOptions o = controlsOptions();
+    o.volume = d.toStdString();
+    // More than one series: let the user choose (the loader's error lists them).
+    auto probe = Study::OpenVolume(o);
+    if (!probe.ok() && probe.status().message().find("series") != std::string::npos) {
+      bool ok = false;
+      QString uid = QInputDialog::getText(
+          this, "DICOM series", Qs(probe.status().message()) + "\nSeries UID:", QLineEdit::Normal,
+          {}, &ok);
+      if (!ok) return;
+      o.series = uid.toStdString();
+    }
+    if (!openVolume(d, &o)) QMessageBox::warning(this, "ibrac", error_);
+  });
+  act(file, "Open &archive...", QKeySequence("Ctrl+Shift+O"), [this] {
+    QString f =
+        QFileDialog::getOpenFileName(this, "Open an archive", {}, "ibrac archives (*.ibrac)");
+    if (!f.isEmpty() && !openArchive(f)) QMessageBox::warning(this, "ibrac", error_);
+  });
+  act(file, "&Connect to a server...", {}, [this] {
+    bool ok = false;
+    QString address = QInputDialog::getText(this, "Connect", "Server HOST:PORT", QLineEdit::Normal,
+                                            "127.0.0.1:7000", &ok);
+    if (!ok) return;
+    QString token = QFileDialog::getOpenFileName(this, "The server's token file");
+    if (token.isEmpty()) return;
+    if (!connectTo(address, token)) QMessageBox::warning(this, "ibrac", error_);
+  });
+  recentMenu_ = file->addMenu("&Recent");
+  file->addSeparator();
+  act(file, "&Export archive...", QKeySequence("Ctrl+E"), [this] {
+    QStringList kinds{"orbit", "zoom"};
+    if (!liveState_->poses.empty()) kinds << "recorded";
+    bool ok = false;
+    QString kind =
+        QInputDialog::getItem(this, "Export archive", "Camera path", kinds, 0, false, &ok);
+    if (!ok) return;
+    QString f = QFileDialog::getSaveFileName(this, "Export archive", "export.ibrac",
+                                             "ibrac archives (*.ibrac)");
+    if (f.isEmpty()) return;
+    QString message;
+    if (!exportArchive(f, kind, &message))
+      QMessageBox::warning(this, "ibrac", error_);
+    else
+      QMessageBox::information(this, "ibrac", message);
+  });
+  act(file, "Export &video (MP4)...", {}, [this] {
+    QString f =
+        QFileDialog::getSaveFileName(this, "Export video", "frames.mp4", "MP4 video (*.mp4)");
+    if (f.isEmpty()) return;
+    QString message;
+    if (!exportVideo(f, &message))
+      QMessageBox::warning(this, "ibrac", error_);
+    else
+      QMessageBox::information(this, "ibrac", message);
+  });
+  file->addSeparator();
+  act(file, "&Quit", QKeySequence::Quit, [this] { close(); });
+
+  QMenu* view = menuBar()->addMenu("&View");
+  act(view, "&Play / pause", QKeySequence(Qt::Key_Space),
+      [this] { setPlaying(!playTimer_->isActive()); });
+  act(view, "Step &forward", QKeySequence(Qt::Key_Right), [this] { showFrame(current_ + 1); });
+  act(view, "Step &back", QKeySequence(Qt::Key_Left), [this] { showFrame(current_ - 1); });
+  act(view, "&Live mode", QKeySequence(Qt::Key_L), [this] { setLive(!live_); });
+}
+
+void MainWindow::buildTimeline() {
+  auto* dock = new QDockWidget("Timeline", this);
+  dock->setObjectName("timeline");
+  auto* w = new QWidget;
+  auto* v = new QVBoxLayout(w);
+  auto* bar = new QHBoxLayout;
+  auto* back = new QToolButton;
+  back->setText("<");
+  playButton_ = new QToolButton;
+  playButton_->setText("Play");
+  auto* fwd = new QToolButton;
+  fwd->setText(">");
+  slider_ = new QSlider(Qt::Horizontal);
+  slider_->setRange(0, 0);
+  frameLabel_ = new QLabel("frame -");
+  for (QWidget* x : {static_cast<QWidget*>(back), static_cast<QWidget*>(playButton_),
+                     static_cast<QWidget*>(fwd)})
+    bar->addWidget(x);
+  bar->addWidget(slider_, 1);
+  bar->addWidget(frameLabel_);
+  v->addLayout(bar);
+  connect(back, &QToolButton::clicked, this, [this] { showFrame(current_ - 1); });
+  connect(fwd, &QToolButton::clicked, this, [this] { showFrame(current_ + 1); });
+  connect(playButton_, &QToolButton::clicked, this,
+          [this] { setPlaying(!playTimer_->isActive()); });
+  connect(slider_, &QSlider::valueChanged, this, [this](int k) {
+    if (k != current_) showFrame(k);
+  });
+  playTimer_ = new QTimer(this);
+  playTimer_->setInterval(1000 / 15);
+  connect(playTimer_, &QTimer::timeout, this, [this] {
+    if (frameCount() > 0) showFrame((current_ + 1) % frameCount());
+  });
+
+  auto* chart = new QChart;
+  chart->legend()->setAlignment(Qt::AlignRight);
+  residualSeries_ = new QLineSeries;
+  residualSeries_->setName("residual %");
+  bytesSeries_ = new QLineSeries;
+  bytesSeries_->setName("KiB");
+  psnrSeries_ = new QLineSeries;
+  psnrSeries_->setName("PSNR dB");
+  axisX_ = new QValueAxis;
+  axisX_->setLabelFormat("%d");
+  axisX_->setTitleText("frame (click to jump)");
+  axisLeft_ = new QValueAxis;
+  axisLeft_->setTitleText("residual % / KiB");
+  axisRight_ = new QValueAxis;
+  axisRight_->setTitleText("PSNR dB");
+  chart->addAxis(axisX_, Qt::AlignBottom);
+  chart->addAxis(axisLeft_, Qt::AlignLeft);
+  chart->addAxis(axisRight_, Qt::AlignRight);
+  for (QLineSeries* s : {residualSeries_, bytesSeries_, psnrSeries_}) {
+    chart->addSeries(s);
+    s->attachAxis(axisX_);
+    s->attachAxis(s == psnrSeries_ ? axisRight_ : axisLeft_);
+  }
+  chart_ = new TimelineChart(chart, [this](int k) { showFrame(k); });
+  chart_->setMinimumHeight(180);
+  v->addWidget(chart_);
+  dock->setWidget(w);
+  addDockWidget(Qt::BottomDockWidgetArea, dock);
+}
+
+void MainWindow::buildControls() {
+  auto* dock = new QDockWidget("Controls", this);
+  dock->setObjectName("controls");
+  controls_ = new QWidget;
+  auto* form = new QFormLayout(controls_);
+  tf_ = new QComboBox;
+  for (const auto& n : vol::PresetNames()) tf_->addItem(Qs(n));
+  opacity_ = new QDoubleSpinBox;
+  opacity_->setRange(0.05, 20);
+  opacity_->setSingleStep(0.1);
+  opacity_->setValue(1);
+  level_ = new QDoubleSpinBox;
+  level_->setRange(-1e6, 1e6);
+  level_->setDecimals(3);
+  level_->setSingleStep(0.01);
+  light_ = new QComboBox;
+  light_->addItems({"scene", "camera"});
+  step_ = new QDoubleSpinBox;
+  step_->setRange(0, 10);
+  step_->setDecimals(3);
+  step_->setSpecialValueText("auto (half a voxel)");
+  threshold_ = new QDoubleSpinBox;
+  threshold_->setRange(0, 100);
+  threshold_->setDecimals(3);
+  threshold_->setSpecialValueText("one voxel");
+  iframeEvery_ = new QSpinBox;
+  iframeEvery_->setRange(1, 100000);
+  iframeThreshold_ = new QDoubleSpinBox;
+  iframeThreshold_->setRange(0, 1);
+  iframeThreshold_->setSingleStep(0.05);
+  generator_ = new QComboBox;
+  generator_->addItems({"orbit", "zoom"});
+  frames_ = new QSpinBox;
+  frames_->setRange(1, 10000);
+  size_ = new QComboBox;
+  size_->addItems({"128x128", "256x256", "384x384", "512x512"});
+  form->addRow("Transfer function", tf_);
+  form->addRow("Opacity scale", opacity_);
+  form->addRow("Level shift", level_);
+  form->addRow("Light fixed to", light_);
+  form->addRow("Ray step mm", step_);
+  form->addRow("Concavity threshold mm", threshold_);
+  form->addRow("I-frame every", iframeEvery_);
+  form->addRow("I-frame above residual", iframeThreshold_);
+  form->addRow("Camera path", generator_);
+  form->addRow("Frames", frames_);
+  form->addRow("Image size", size_);
+  auto* apply = new QPushButton("Apply (re-encode)");
+  form->addRow(apply);
+  connect(apply, &QPushButton::clicked, this, [this] {
+    if (!applyControls()) QMessageBox::warning(this, "ibrac", error_);
+  });
+  app::SceneOptions defaults;
+  defaults.frames = 60;
+  defaults.size = "512x512";
+  loadControls(defaults);
+  dock->setWidget(controls_);
+  addDockWidget(Qt::RightDockWidgetArea, dock);
+}
+
+void MainWindow::loadControls(const app::SceneOptions& o) {
+  tf_->setCurrentText(Qs(o.tf));
+  opacity_->setValue(o.opacityScale);
+  level_->setValue(o.levelShift);
+  light_->setCurrentText(Qs(o.light));
+  step_->setValue(o.step);
+  threshold_->setValue(o.threshold);
+  iframeEvery_->setValue(o.iframeEvery);
+  iframeThreshold_->setValue(o.iframeThreshold);
+  generator_->setCurrentText(Qs(o.generator));
+  frames_->setValue(o.frames);
+  if (size_->findText(Qs(o.size)) < 0) size_->addItem(Qs(o.size));
+  size_->setCurrentText(Qs(o.size));
+}
+
+app::SceneOptions MainWindow::controlsOptions() const {
+  app::SceneOptions o = study_ && study_->hasVolume() ? study_->options() : app::SceneOptions{};
+  o.tf = tf_->currentText().toStdString();
+  o.opacityScale = opacity_->value();
+  o.levelShift = level_->value();
+  o.light = light_->currentText().toStdString();
+  o.step = step_->value();
+  o.threshold = threshold_->value();
+  o.iframeEvery = iframeEvery_->value();
+  o.iframeThreshold = iframeThreshold_->value();
+  o.generator = generator_->currentText().toStdString();
+  o.frames = frames_->value();
+  o.size = size_->currentText().toStdString();
+  return o;
+}
+
+void MainWindow::fail(const QString& message) {
+  error_ = message;
+  statusBar()->showMessage("Error: " + message);
+}
+
+bool MainWindow::openVolume(const QString& path, const app::SceneOptions* options) {
+  app::SceneOptions o = options ? *options : controlsOptions();
+  o.volume = path.toStdString();
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  auto study = Study::OpenVolume(o);
+  QApplication::restoreOverrideCursor();
+  if (!study.ok()) {
+    fail(Qs(study.status().message()));
+    return false;
+  }
+  setLive(false);
+  remote_.reset();
+  study_ = std::move(*study);
+  loadControls(o);
+  addRecent(path);
+  return encodeStudy();
+}
+
+bool MainWindow::applyControls() {
+  if (!study_ || !study_->hasVolume()) {
+    fail("the controls need a volume (File > Open volume)");
+    return false;
+  }
+  setLive(false);
+  if (auto st = study_->Reconfigure(controlsOptions()); !st.ok()) {
+    fail(Qs(st.message()));
+    return false;
+  }
+  return encodeStudy();
+}
+
+bool MainWindow::encodeStudy() {
+  QProgressDialog progress("Encoding the sequence (prediction, residual, PSNR against R_M)...",
+                           "Cancel", 0, study_->scene()->path.poses.size(), this);
+  progress.setWindowModality(Qt::WindowModal);
+  progress.setMinimumDuration(300);
+  const QString archive = QDir(tempDir_).filePath("sequence.ibrac");
+  auto sum = study_->Encode(
+      archive.toStdString(),
+      [&](size_t done, size_t) {
+        progress.setValue(static_cast<int>(done));
+        QCoreApplication::processEvents();
+        return !progress.wasCanceled();
+      },
+      true);
+  progress.reset();
+  if (!sum.ok()) {
+    fail(Qs(sum.status().message()));
+    return false;
+  }
+  if (sum->frames == 0) {
+    fail("encoding cancelled before the first frame");
+    return false;
+  }
+  int side = study_->header().width;
+  view_->setFixedSize(study_->header().width, study_->header().height);
+  pass_->SetFrameSize(study_->header().width, study_->header().height);
+  (void)side;
+  slider_->setRange(0, static_cast<int>(frameCount()) - 1);
+  refreshChart();
+  current_ = -1;
+  showFrame(0);
+  refreshStatus();
+  return true;
+}
+
+bool MainWindow::openArchive(const QString& path) {
+  auto study = Study::OpenArchive(path.toStdString());
+  if (!study.ok()) {
+    fail(Qs(study.status().message()));
+    return false;
+  }
+  setLive(false);
+  remote_.reset();
+  study_ = std::move(*study);
+  addRecent(path);
+  view_->setFixedSize(study_->header().width, study_->header().height);
+  pass_->SetFrameSize(study_->header().width, study_->header().height);
+  slider_->setRange(0, static_cast<int>(frameCount()) - 1);
+  refreshChart();
+  current_ = -1;
+  showFrame(0);
+  refreshStatus();
+  return true;
+}
+
+bool MainWindow::connectTo(const QString& address, const QString& tokenFile,
+                           const QString& caFile) {
+  auto token = app::ReadToken(tokenFile.toStdString());
+  if (!token.ok()) {
+    fail(Qs(token.status().message()));
+    return false;
+  }
+  app::RemoteOptions ro{address.toStdString(), *token, {}, 30};
+  if (!caFile.isEmpty()) ro.tls = {true, caFile.toStdString()};
+  auto session = app::RemoteSession::Open(ro);
+  if (!session.ok()) {
+    fail(Qs(session.status().message()));
+    return false;
+  }
+  setLive(false);
+  study_.reset();
+  remote_ = std::move(*session);
+  const auto& h = remote_->header();
+  view_->setFixedSize(h.width, h.height);
+  pass_->SetFrameSize(h.width, h.height);
+  ibr::OrbitParams op;
+  op.frames = 1;
+  auto start = ibr::GenerateOrbit(op, h.bounds, h.width, h.height);
+  if (start.ok()) {
+    vtkRenderer* r = view_->renderWindow()->GetRenderers()->GetFirstRenderer();
+    IbrPass::SetCamera(start->poses[0], r->GetActiveCamera());
+  }
+  slider_->setRange(0, 0);
+  refreshChart();
+  setLive(true);
+  statusBar()->showMessage(
+      QString("connected to %1%2 (session %3): drag to move")
+          .arg(address, remote_->tls() ? " over TLS" : "", QString::number(remote_->sessionId())));
+  return true;
+}
+
+int MainWindow::frameCount() const { return study_ ? static_cast<int>(study_->frameCount()) : 0; }
+
+void MainWindow::refreshChart() {
+  residualSeries_->clear();
+  bytesSeries_->clear();
+  psnrSeries_->clear();
+  double maxLeft = 1, minP = 1e9, maxP = 0;
+  for (int k = 0; k < frameCount(); ++k) {
+    const FrameStats& s = study_->stats(k);
+    residualSeries_->append(k, s.residualPercent);
+    bytesSeries_->append(k, s.bytes / 1024.0);
+    maxLeft = std::max({maxLeft, s.residualPercent, s.bytes / 1024.0});
+    if (std::isfinite(s.psnr)) {
+      psnrSeries_->append(k, s.psnr);
+      minP = std::min(minP, s.psnr);
+      maxP = std::max(maxP, s.psnr);
+    }
+  }
+  axisX_->setRange(0, std::max(1, frameCount() - 1));
+  axisLeft_->setRange(0, maxLeft * 1.05);
+  if (maxP > 0)
+    axisRight_->setRange(std::floor(minP - 1), std::ceil(maxP + 1));
+  else
+    axisRight_->setRange(0, 1);
+}
+
+void MainWindow::refreshStatus() {
+  if (!study_) return;
+  statusBar()->showMessage(Qs(study_->Describe()));
+}
+
+void MainWindow::showFrame(int k) {
+  if (!study_ || frameCount() == 0) return;
+  k = std::clamp(k, 0, frameCount() - 1);
+  if (live_) setLive(false);
+  auto panes = study_->Decode(k);
+  if (!panes.ok()) {
+    fail(Qs(panes.status().message()));
+    return;
+  }
+  current_ = k;
+  const ibr::Frame* shown[3] = {&panes->reference, &panes->extracted, &panes->residual};
+  for (int i = 0; i < 3; ++i) {
+    paneImages_[i] = FrameToImage(*shown[i]);
+    panes_[i]->setPixmap(QPixmap::fromImage(paneImages_[i].scaled(
+        kPaneSide, kPaneSide, Qt::KeepAspectRatio, Qt::SmoothTransformation)));
+  }
+  shown_ = std::make_unique<ibr::Frame>(std::move(panes->final));
+  vtkRenderer* r = view_->renderWindow()->GetRenderers()->GetFirstRenderer();
+  ibr::CameraPose pose = shown_->camera.pose();
+  IbrPass::SetCamera(pose, r->GetActiveCamera());
+  {
+    QSignalBlocker block(slider_);
+    slider_->setValue(k);
+  }
+  const FrameStats& s = study_->stats(k);
+  frameLabel_->setText(
+      QString("frame %1/%2  %3  residual %4 %  %5 bytes%6")
+          .arg(k)
+          .arg(frameCount())
+          .arg(s.iframe ? "I" : "P")
+          .arg(s.residualPercent, 0, 'f', 2)
+          .arg(s.bytes)
+          .arg(std::isfinite(s.psnr) ? QString("  PSNR %1 dB").arg(s.psnr, 0, 'f', 2) : QString()));
+  updateMainImage();
+}
+
+// The final image, or R_M's full render, or their difference: what the main view draws.
+void MainWindow::updateMainImage() {
+  if (!study_ || live_ || current_ < 0) {
+    view_->renderWindow()->Render();
+    return;
+  }
+  auto panes = study_->Decode(current_);
+  if (!panes.ok()) return;
+  ibr::Frame image = std::move(panes->final);
+  if ((fullToggle_->isChecked() || diffToggle_->isChecked()) && study_->hasVolume()) {
+    auto full = study_->FullRender(current_);
+    if (full.ok())
+      image = diffToggle_->isChecked() ? Difference(image, *full, 8) : std::move(*full);
+  }
+  shown_ = std::make_unique<ibr::Frame>(std::move(image));
+  shownChanged_ = true;
+  view_->renderWindow()->Render();
+}
+
+const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
+  if (live_ && remote_) return remoteFrame(pose);
+  if (live_ && study_ && study_->hasVolume()) return liveFrame(pose);
+  if (shownChanged_ || shown_) {
+    shownChanged_ = false;
+    return shown_.get();
+  }
+  return nullptr;
+}
+
+const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
+  LiveState& L = *liveState_;
+  if (L.last && *L.last == pose) return nullptr;  // a redraw: the image stands
+  auto cam = ibr::Camera::FromPose(pose);
+  if (!cam.ok()) return nullptr;
+  app::Scene& scene = *study_->scene();
+  if (!L.encoder)
+    L.encoder = std::make_unique<ibr::Encoder>(*scene.caster, scene.bounds, scene.encoder);
+  ibr::EncodedFrame enc = L.encoder->Encode(*cam);
+  const auto now = std::chrono::steady_clock::now();
+  if (L.lastTime.time_since_epoch().count() != 0)
+    L.fps = 1.0 / std::max(1e-6, std::chrono::duration<double>(now - L.lastTime).count());
+  L.lastTime = now;
+  L.residual = 100.0 * enc.residualPixels / static_cast<double>(cam->width() * cam->height());
+  if (enc.type == ibr::FrameType::kIFrame) ++L.iframes;
+  L.image = enc.finalImage;
+  L.last = pose;
+  L.poses.push_back(pose);
+  L.frames.push_back(std::move(enc));
+  liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
+                          .arg(L.fps, 0, 'f', 1)
+                          .arg(L.residual, 0, 'f', 1)
+                          .arg(L.iframes)
+                          .arg(L.frames.size()));
+  return &L.image;
+}
+
+const ibr::Frame* MainWindow::remoteFrame(const ibr::CameraPose& pose) {
+  LiveState& L = *liveState_;
+  if (L.exactPending) {  // the exact frame has arrived: show it
+    L.exactPending = false;
+    return &L.image;
+  }
+  if (L.last && *L.last == pose) return nullptr;
+  auto cam = ibr::Camera::FromPose(pose);
+  if (!cam.ok()) return nullptr;
+  if (auto s = remote_->SendPose(pose); !s.ok()) {
+    fail(Qs(s.message()));
+    return nullptr;
+  }
+  L.last = pose;
+  L.poses.push_back(pose);
+  QTimer::singleShot(0, this, [this] { receiveRemote(); });
+  auto preview = remote_->Preview(*cam);
+  if (!preview.ok()) return nullptr;  // before the first I-frame: nothing to show yet
+  L.image = std::move(*preview);
+  return &L.image;
+}
+
+void MainWindow::receiveRemote() {
+  LiveState& L = *liveState_;
+  if (!remote_) return;
+  auto t0 = std::chrono::steady_clock::now();
+  auto got = remote_->ReceiveFrame();
+  if (!got.ok()) {
+    fail(Qs(got.status().message()));
+    remote_.reset();
+    setLive(false);
+    return;
+  }
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (got->iframe) ++L.iframes;
+  L.residual = 100.0 * got->residualPixels / static_cast<double>(got->frame.PixelCount());
+  L.image = std::move(got->frame);
+  L.exactPending = true;
+  liveLabel_->setText(
+      QString("remote: exact frame %1 (%2) after %3 ms more, %4 bytes, residual %5 %, %6 I-frames")
+          .arg(got->index)
+          .arg(got->iframe ? "I" : "P")
+          .arg(ms, 0, 'f', 1)
+          .arg(got->bytes)
+          .arg(L.residual, 0, 'f', 1)
+          .arg(L.iframes));
+  view_->renderWindow()->Render();
+}
+
+void MainWindow::setLive(bool on) {
+  if (on && !((study_ && study_->hasVolume()) || remote_)) {
+    on = false;
+    statusBar()->showMessage(
+        "live mode needs a volume or a server (an archive alone holds only its frames)");
+  }
+  if (on == live_) {
+    QSignalBlocker b(liveToggle_);
+    liveToggle_->setChecked(on);
+    return;
+  }
+  live_ = on;
+  {
+    QSignalBlocker b(liveToggle_);
+    liveToggle_->setChecked(on);
+  }
+  if (on) {
+    setPlaying(false);
+    liveState_->last.reset();
+    liveState_->encoder.reset();  // a fresh encoder: its first frame is an I-frame
+    liveLabel_->setText("live: drag to rotate, wheel or right-drag to zoom, middle-drag to pan");
+  } else {
+    liveLabel_->setText(
+        QString("live: off (%1 live frames recorded)").arg(liveState_->poses.size()));
+  }
+  view_->renderWindow()->Render();
+}
+
+void MainWindow::setPlaying(bool on) {
+  if (on && frameCount() > 1) {
+    if (live_) setLive(false);
+    playTimer_->start();
+    playButton_->setText("Pause");
+  } else {
+    playTimer_->stop();
+    playButton_->setText("Play");
+  }
+}
+
+const std::vector<ibr::EncodedFrame>& MainWindow::liveFrames() const { return liveState_->frames; }
+
+QImage MainWindow::mainViewPixels() {
+  vtkRenderWindow* w = view_->renderWindow();
+  w->Render();
+  const int* size = w->GetSize();
+  vtkNew<vtkUnsignedCharArray> data;
+  w->GetPixelData(0, 0, size[0] - 1, size[1] - 1, 0, data);
+  QImage img(size[0], size[1], QImage::Format_RGB888);
+  for (int y = 0; y < size[1]; ++y)
+    for (int x = 0; x < size[0]; ++x) {
+      const unsigned char* p =
+          data->GetPointer((static_cast<vtkIdType>(size[1] - 1 - y) * size[0] + x) * 3);
+      img.setPixel(x, y, qRgb(p[0], p[1], p[2]));
+    }
+  return img;
+}
+
+bool MainWindow::exportArchive(const QString& file, const QString& kind, QString* message) {
+  if (!study_ || !study_->hasVolume()) {
+    fail("exporting an archive needs the volume (File > Open volume)");
+    return false;
+  }
+  app::Scene& scene = *study_->scene();
+  app::SceneOptions o = study_->options();
+  ibr::CameraPath path;
+  if (kind == "recorded") {
+    if (liveState_->poses.empty()) {
+      fail("nothing recorded yet: drag in the main view first");
+      return false;
+    }
+    path.poses = liveState_->poses;
+    // Kept beside the archive, so `ibrac encode --path` reproduces it.
+    const std::string pathFile = file.toStdString() + ".path.json";
+    std::ofstream(pathFile) << ibr::CameraPathToJson(path);
+    o.path = pathFile;
+    auto reread = app::MakePath(o, scene.volume->geometry().WorldBounds());
+    if (!reread.ok()) {
+      fail(Qs(reread.status().message()));
+      return false;
+    }
+    path = std::move(*reread);
+  } else {
+    o.path.clear();
+    o.generator = kind.toStdString();
+    auto made = app::MakePath(o, scene.volume->geometry().WorldBounds());
+    if (!made.ok()) {
+      fail(Qs(made.status().message()));
+      return false;
+    }
+    path = std::move(*made);
+  }
+  ibr::CameraPath saved = std::move(scene.path);
+  scene.path = std::move(path);
+  const size_t n = scene.path.poses.size();
+  QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(n), this);
+  progress.setWindowModality(Qt::WindowModal);
+  progress.setMinimumDuration(300);
+  auto sum = app::EncodeArchive(scene, o, file.toStdString(), codec::ResidualCoder::kPredictedZstd,
+                                [&](size_t i, size_t, const ibr::EncodedFrame&, uint64_t, double) {
+                                  progress.setValue(static_cast<int>(i + 1));
+                                  QCoreApplication::processEvents();
+                                  if (cancelAfter_ >= 0 && static_cast<int>(i + 1) >= cancelAfter_)
+                                    progress.cancel();
+                                  return !progress.wasCanceled();
+                                });
+  progress.reset();
+  scene.path = std::move(saved);
+  if (!sum.ok()) {
+    fail(Qs(sum.status().message()));
+    return false;
+  }
+  if (sum->cancelled && sum->frames == 0)
+    *message = "cancelled before the first frame: no archive was written";
+  else if (sum->cancelled)
+    *message =
+        QString(
+            "cancelled after %1 of %2 frames: %3 is a valid archive of those %1 frames (%4 bytes)")
+            .arg(sum->frames)
+            .arg(n)
+            .arg(file)
+            .arg(sum->bytes);
+  else
+    *message = QString("wrote %1: %2 frames, %3 bytes").arg(file).arg(sum->frames).arg(sum->bytes);
+  statusBar()->showMessage(*message);
+  return true;
+}
+
+bool MainWindow::exportVideo(const QString& file, QString* message) {
+  if (!study_ || frameCount() == 0) {
+    fail("nothing to export: open a volume or an archive first");
+    return false;
+  }
+  auto writer =
+      app::Mp4Writer::Create(file.toStdString(), study_->header().width, study_->header().height);
+  if (!writer.ok()) {
+    fail(Qs(writer.status().message()));
+    return false;
+  }
+  QProgressDialog progress("Exporting " + file, "Cancel", 0, frameCount(), this);
+  progress.setWindowModality(Qt::WindowModal);
+  progress.setMinimumDuration(300);
+  for (int k = 0; k < frameCount(); ++k) {
+    auto panes = study_->Decode(k);
+    if (!panes.ok()) {
+      fail(Qs(panes.status().message()));
+      return false;
+    }
+    if (auto s = (*writer)->Add(panes->final); !s.ok()) {
+      fail(Qs(s.message()));
+      return false;
+    }
+    progress.setValue(k + 1);
+    QCoreApplication::processEvents();
+    if (progress.wasCanceled()) {
+      *message = "cancelled: no video was written";
+      return true;  // the writer removes its partial file
+    }
+  }
+  if (auto s = (*writer)->Finish(); !s.ok()) {
+    fail(Qs(s.message()));
+    return false;
+  }
+  *message = QString("wrote %1: %2 frames of H.264").arg(file).arg(frameCount());
+  statusBar()->showMessage(*message);
+  return true;
+}
+
+void MainWindow::addRecent(const QString& path) {
+  QSettings settings("ibrac", "ibrac-gui");
+  QStringList recent = settings.value("recentFiles").toStringList();
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  recent.removeAll(abs);
+  recent.prepend(abs);
+  while (recent.size() > 8) recent.removeLast();
+  settings.setValue("recentFiles", recent);
+  rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+  recentMenu_->clear();
+  QSettings settings("ibrac", "ibrac-gui");
+  for (const QString& f : settings.value("recentFiles").toStringList()) {
+    recentMenu_->addAction(f, this, [this, f] {
+      const bool ok = app::IsArchive(f.toStdString()) ? openArchive(f) : openVolume(f);
+      if (!ok) QMessageBox::warning(this, "ibrac", error_);
+    });
+  }
+  recentMenu_->setEnabled(!recentMenu_->isEmpty());
+}
+
+}  // namespace ui

@@ -1,0 +1,144 @@
+// The ibrac GUI's window: the main view (a VTK render window drawn by IbrPass), the reference,
+// extracted and residual panes, the timeline with its per-frame chart, the controls, export.
+// Heavy headers (VTK, the volume code) stay in main_window.cc.
+#pragma once
+
+#include <QImage>
+#include <QMainWindow>
+#include <QString>
+#include <memory>
+#include <vector>
+
+#include "app/scene_setup.h"
+#include "ibr/encoder.h"
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QMenu;
+class QSlider;
+class QSpinBox;
+class QTimer;
+class QToolButton;
+class QVTKOpenGLNativeWidget;
+
+namespace QtCharts {
+class QChartView;
+class QLineSeries;
+class QValueAxis;
+}  // namespace QtCharts
+
+namespace app {
+class RemoteSession;
+}
+
+namespace ui {
+
+class IbrPass;
+class Study;
+struct LiveState;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  // What the menus do, callable by tests. Each returns false with the reason in `error()`
+  // (also shown in the status line and, from the menus, a message box).
+  bool openVolume(const QString& path, const app::SceneOptions* options = nullptr);
+  bool openArchive(const QString& path);
+  bool connectTo(const QString& address, const QString& tokenFile, const QString& caFile = {});
+  // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
+  // was written, also when cancelled.
+  bool exportArchive(const QString& file, const QString& kind, QString* message);
+  bool exportVideo(const QString& file, QString* message);
+  // Re-encodes the sequence with the controls' settings.
+  bool applyControls();
+
+  void showFrame(int k);
+  int currentFrame() const { return current_; }
+  int frameCount() const;
+  void setLive(bool on);
+  bool live() const { return live_; }
+  void setPlaying(bool on);
+
+  // For tests: the images the panes show now (0 reference, 1 extracted, 2 residual), the main
+  // view's pixels as drawn (read back from the render window), and the live frames so far.
+  QImage paneImage(int pane) const { return paneImages_[pane]; }
+  QImage mainViewPixels();
+  QVTKOpenGLNativeWidget* mainView() const { return view_; }
+  const std::vector<ibr::EncodedFrame>& liveFrames() const;
+  Study* study() const { return study_.get(); }
+  QString error() const { return error_; }
+  // Cancels the next export after this many frames (tests); < 0: never.
+  void setCancelExportAfter(int frames) { cancelAfter_ = frames; }
+
+ private:
+  void buildMenus();
+  void buildControls();
+  void buildTimeline();
+  void loadControls(const app::SceneOptions& o);
+  app::SceneOptions controlsOptions() const;
+  bool encodeStudy();
+  void refreshChart();
+  void refreshStatus();
+  void fail(const QString& message);
+  void addRecent(const QString& path);
+  void rebuildRecentMenu();
+  const ibr::Frame* sourceFrame(const ibr::CameraPose& pose);
+  const ibr::Frame* liveFrame(const ibr::CameraPose& pose);
+  const ibr::Frame* remoteFrame(const ibr::CameraPose& pose);
+  void receiveRemote();
+  void updateMainImage();
+  void closeEvent(QCloseEvent* event) override;
+
+  std::unique_ptr<Study> study_;
+  std::unique_ptr<app::RemoteSession> remote_;
+  std::unique_ptr<LiveState> liveState_;
+  QString tempDir_;
+  QString error_;
+  int current_ = 0;
+  bool live_ = false;
+  int cancelAfter_ = -1;
+
+  QVTKOpenGLNativeWidget* view_ = nullptr;
+  IbrPass* pass_ = nullptr;
+  std::unique_ptr<ibr::Frame> shown_;  // what the main view draws next
+  bool shownChanged_ = false;
+  QLabel* panes_[3] = {};
+  QImage paneImages_[3];
+  QLabel* liveLabel_ = nullptr;
+  QCheckBox* fullToggle_ = nullptr;
+  QCheckBox* diffToggle_ = nullptr;
+  QCheckBox* liveToggle_ = nullptr;
+  QSlider* slider_ = nullptr;
+  QLabel* frameLabel_ = nullptr;
+  QToolButton* playButton_ = nullptr;
+  QTimer* playTimer_ = nullptr;
+  QtCharts::QChartView* chart_ = nullptr;
+  QtCharts::QLineSeries* residualSeries_ = nullptr;
+  QtCharts::QLineSeries* bytesSeries_ = nullptr;
+  QtCharts::QLineSeries* psnrSeries_ = nullptr;
+  QtCharts::QValueAxis* axisX_ = nullptr;
+  QtCharts::QValueAxis* axisLeft_ = nullptr;
+  QtCharts::QValueAxis* axisRight_ = nullptr;
+  QMenu* recentMenu_ = nullptr;
+  // Controls.
+  QComboBox* tf_ = nullptr;
+  QDoubleSpinBox* opacity_ = nullptr;
+  QDoubleSpinBox* level_ = nullptr;
+  QComboBox* light_ = nullptr;
+  QDoubleSpinBox* step_ = nullptr;
+  QDoubleSpinBox* threshold_ = nullptr;
+  QSpinBox* iframeEvery_ = nullptr;
+  QDoubleSpinBox* iframeThreshold_ = nullptr;
+  QComboBox* generator_ = nullptr;
+  QSpinBox* frames_ = nullptr;
+  QComboBox* size_ = nullptr;
+  QWidget* controls_ = nullptr;
+};
+
+}  // namespace ui
