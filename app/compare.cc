@@ -134,7 +134,7 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
     // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
     if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
       fig6Done = true;
-      ibr::Frame residualImage = ResidualImage(enc, truth[i]);
+      ibr::Frame residualImage = ResidualImage(enc, scene.caster->background());
       const std::string base = (fs::path(outDir) / "fig6_residual").string();
       json f6 = {{"frame", i},
                  {"residualPixels", enc.residualPixels},

@@ -2,45 +2,35 @@
 
 namespace app {
 
-// The paper's Plate 1 residual image: black where R_I decided, blue where a possible hit turned
-// out to show nothing, the rendered colour where it showed something.
-ibr::Frame ResidualImage(const ibr::EncodedFrame& f, const ibr::Frame& truth) {
-  ibr::Frame r(f.camera);
+ibr::Frame ResidualImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final,
+                         ibr::Rgba8 background) {
+  ibr::Frame r(final.camera);
   for (size_t i = 0; i < r.PixelCount(); ++i) {
-    if (f.classes.empty() || f.classes[i] != ibr::PixelClass::kPossibleHit) {
+    const ibr::Rgba8& c = final.color[i];
+    if (classes.empty() || classes[i] != ibr::PixelClass::kPossibleHit)
       r.color[i] = {0, 0, 0, 255};
-    } else if (truth.color[i].a == 0) {
+    else if (c.r == background.r && c.g == background.g && c.b == background.b)
       r.color[i] = {40, 60, 230, 255};
-    } else {
-      r.color[i] = f.finalImage.color[i];
-    }
+    else
+      r.color[i] = c;
   }
   return r;
 }
 
-// The extracted image I_E: R_I's hits and misses, possible hits marked magenta.
-ibr::Frame ExtractedImage(const ibr::EncodedFrame& f) {
-  ibr::Frame e = f.finalImage;
+ibr::Frame ResidualImage(const ibr::EncodedFrame& f, ibr::Rgba8 background) {
+  return ResidualImage(f.classes, f.finalImage, background);
+}
+
+ibr::Frame ExtractedImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final) {
+  ibr::Frame e = final;
   for (size_t i = 0; i < e.PixelCount(); ++i)
-    if (!f.classes.empty() && f.classes[i] == ibr::PixelClass::kPossibleHit)
+    if (!classes.empty() && classes[i] == ibr::PixelClass::kPossibleHit)
       e.color[i] = {255, 0, 255, 255};
   return e;
 }
 
-ibr::Frame ResidualImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final,
-                         ibr::Rgba8 background) {
-  ibr::EncodedFrame f(final.camera, final);
-  f.classes = classes;
-  ibr::Frame shown = final;  // alpha 0 where the final colour is the background's
-  for (auto& c : shown.color)
-    if (c.r == background.r && c.g == background.g && c.b == background.b) c.a = 0;
-  return ResidualImage(f, shown);
-}
-
-ibr::Frame ExtractedImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final) {
-  ibr::EncodedFrame f(final.camera, final);
-  f.classes = classes;
-  return ExtractedImage(f);
+ibr::Frame ExtractedImage(const ibr::EncodedFrame& f) {
+  return ExtractedImage(f.classes, f.finalImage);
 }
 
 }  // namespace app

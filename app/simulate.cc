@@ -178,7 +178,7 @@ int RunSimulate(const SimulateOptions& o) {
       if (enc.type == ibr::FrameType::kPredicted && sheet.size() < 12 && i % 4 == 2) {
         sheet.push_back(*currentIFrame);
         sheet.push_back(ExtractedImage(enc));
-        sheet.push_back(ResidualImage(enc, truth));
+        sheet.push_back(ResidualImage(enc, rm.background()));
       }
     }
   }

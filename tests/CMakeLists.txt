@@ -32,6 +32,14 @@ if(IBRAC_BUILD_UI)
   add_executable(ui_tests frame_image_test.cc)
   target_link_libraries(ui_tests PRIVATE ui GTest::gtest_main)
   gtest_discover_tests(ui_tests DISCOVERY_TIMEOUT 60)
+  # The GUI under Xvfb (scripts/test.sh runs ctest inside xvfb-run).
+  add_executable(gui_tests gui_test.cc)
+  target_link_libraries(gui_tests PRIVATE ui_gui GTest::gtest)
+  vtk_module_autoinit(TARGETS gui_tests MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
+  gtest_discover_tests(gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
+  # The program itself on the bundled sample head: the README's screenshot (docs/gui.png).
+  add_test(NAME gui_screenshot_sample_head COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh
+    $<TARGET_FILE:ibrac-gui> ${CMAKE_BINARY_DIR}/test_tmp/test_artifacts)
 endif()
 
 # The decoder side links no VTK, ITK or Qt: checked on the libraries' link interfaces.

@@ -1,5 +1,6 @@
 // ibrac-gui: the viewer. `ibrac-gui [FILE] [--screenshot OUT.png]`: FILE is a volume, a DICOM
-// folder or an .ibrac archive; --screenshot opens it, saves the window and quits.
+// folder or an .ibrac archive; --screenshot opens it, saves the window and quits (how the
+// README's picture is taken, by ctest gui_screenshot_sample_head).
 #include <QVTKOpenGLNativeWidget.h>
 #include <QApplication>
 #include <QCommandLineParser>
@@ -13,6 +14,7 @@
 int main(int argc, char** argv) {
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication application(argc, argv);
+  QCoreApplication::setOrganizationName("ibrac");
   QCoreApplication::setApplicationName("ibrac-gui");
   QCommandLineParser parser;
   parser.setApplicationDescription(
@@ -24,7 +26,8 @@ int main(int argc, char** argv) {
   QCommandLineOption frames("frames", "frames of the generated orbit (volumes)", "n", "60");
   QCommandLineOption size("size", "image size WxH (volumes)", "WxH", "512x512");
   QCommandLineOption tf("tf", "transfer function preset or JSON file (volumes)", "tf", "mr-skin");
-  parser.addOptions({screenshot, frames, size, tf});
+  QCommandLineOption frame("frame", "show this frame first", "k", "0");
+  parser.addOptions({screenshot, frames, size, tf, frame});
   parser.process(application);
   ui::MainWindow window;
   window.show();
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
       if (parser.isSet(screenshot)) return 1;
     }
   }
+  if (window.frameCount() > 0) window.showFrame(parser.value(frame).toInt());
   if (parser.isSet(screenshot)) {
     for (int i = 0; i < 5; ++i) QApplication::processEvents();
     if (!window.grab().save(parser.value(screenshot))) {

@@ -177,7 +177,7 @@ MainWindow::MainWindow(QWidget* parent)
   buildMenus();
   statusBar()->showMessage(
       "Open a volume (File > Open volume) or an archive (File > Open archive)");
-  QSettings settings("ibrac", "ibrac-gui");
+  QSettings settings;  // organisation and application names set by main()
   restoreGeometry(settings.value("geometry").toByteArray());
   restoreState(settings.value("windowState").toByteArray());
   rebuildRecentMenu();
@@ -189,7 +189,7 @@ MainWindow::~MainWindow() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
-  QSettings settings("ibrac", "ibrac-gui");
+  QSettings settings;  // organisation and application names set by main()
   settings.setValue("geometry", saveGeometry());
   settings.setValue("windowState", saveState());
   QMainWindow::closeEvent(event);
@@ -903,7 +903,7 @@ bool MainWindow::exportVideo(const QString& file, QString* message) {
 }
 
 void MainWindow::addRecent(const QString& path) {
-  QSettings settings("ibrac", "ibrac-gui");
+  QSettings settings;  // organisation and application names set by main()
   QStringList recent = settings.value("recentFiles").toStringList();
   const QString abs = QFileInfo(path).absoluteFilePath();
   recent.removeAll(abs);
@@ -915,7 +915,7 @@ void MainWindow::addRecent(const QString& path) {
 
 void MainWindow::rebuildRecentMenu() {
   recentMenu_->clear();
-  QSettings settings("ibrac", "ibrac-gui");
+  QSettings settings;  // organisation and application names set by main()
   for (const QString& f : settings.value("recentFiles").toStringList()) {
     recentMenu_->addAction(f, this, [this, f] {
       const bool ok = app::IsArchive(f.toStdString()) ? openArchive(f) : openVolume(f);

@@ -1,0 +1,256 @@
+// The GUI under a real X server (xvfb-run): open a volume, step frames and compare each pane's
+// pixels with the library's own output for that frame; export from the GUI and from the CLI's
+// code path and compare bytes; cancel an export; drag the mouse in live mode and decode the
+// frames it produced; open the archive alone; bad input. Screenshots go to test_artifacts/.
+#include <QVTKOpenGLNativeWidget.h>
+#include <QApplication>
+#include <QMouseEvent>
+#include <QSurfaceFormat>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+
+#include "app/archive_commands.h"
+#include "app/plate_images.h"
+#include "codec/archive.h"
+#include "codec/archive_decoder.h"
+#include "codec/frame_payload.h"
+#include "ibr/image_metrics.h"
+#include "test_util.h"
+#include "ui/frame_image.h"
+#include "ui/main_window.h"
+#include "ui/study.h"
+#include "volume/phantom.h"
+#include "volume/volume_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Artifacts() {
+  const char* base = std::getenv("IBRAC_TEST_TMP");
+  fs::path p = fs::path(base ? base : fs::temp_directory_path().string()) / "test_artifacts";
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::vector<char> Bytes(const std::string& f) {
+  std::ifstream in(f, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The head phantom and the options every test opens it with.
+app::SceneOptions HeadScene(const std::string& dir, int frames = 8) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {48, 48, 48};
+  auto v = vol::MakePhantom(spec);
+  EXPECT_TRUE(v.ok());
+  const std::string file = dir + "/head.nrrd";
+  EXPECT_TRUE(vol::WriteVolume(*v, file).ok());
+  app::SceneOptions o;
+  o.volume = file;
+  o.tf = "ct-skin";
+  o.size = "96x96";
+  o.frames = frames;
+  o.degrees = 60;
+  return o;
+}
+
+class GuiTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    window = std::make_unique<ui::MainWindow>();
+    window->show();
+    QApplication::processEvents();
+  }
+  void Screenshot(const std::string& name) {
+    QApplication::processEvents();
+    window->grab().save(QString::fromStdString(Artifacts() + "/" + name + ".png"));
+  }
+  std::unique_ptr<ui::MainWindow> window;
+};
+
+TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o))
+      << window->error().toStdString();
+  ASSERT_EQ(window->frameCount(), o.frames);
+  // The library on its own: the same scene, the same encoder, frame by frame.
+  auto scene = app::PrepareScene(o);
+  ASSERT_TRUE(scene.ok());
+  ibr::Encoder encoder(*scene->caster, scene->bounds, scene->encoder);
+  std::shared_ptr<const ibr::Frame> iframe;
+  for (int k = 0; k < o.frames; ++k) {
+    window->showFrame(k);
+    ASSERT_EQ(window->currentFrame(), k);
+    auto cam = ibr::Camera::FromPose(scene->path.poses[k]);
+    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    ibr::Frame truth(*cam);
+    scene->caster->RenderFrame(&truth);
+    if (enc.type == ibr::FrameType::kIFrame) iframe = std::make_shared<ibr::Frame>(enc.finalImage);
+    EXPECT_EQ(window->paneImage(0), ui::FrameToImage(*iframe)) << "reference pane, frame " << k;
+    EXPECT_EQ(window->paneImage(1), ui::FrameToImage(app::ExtractedImage(enc)))
+        << "extracted pane, frame " << k;
+    EXPECT_EQ(window->paneImage(2),
+              ui::FrameToImage(app::ResidualImage(enc, scene->caster->background())))
+        << "residual pane, frame " << k;
+    EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(enc.finalImage))
+        << "main view, frame " << k;
+    // The timeline's figures are the encoder's.
+    const ui::FrameStats& st = window->study()->stats(k);
+    EXPECT_EQ(st.iframe, enc.type == ibr::FrameType::kIFrame);
+    EXPECT_NEAR(st.residualPercent, 100.0 * enc.residualPixels / (96.0 * 96.0), 1e-9);
+    const double psnr = ibr::Psnr(enc.finalImage, truth);
+    if (std::isfinite(psnr)) EXPECT_DOUBLE_EQ(st.psnr, psnr) << "frame " << k;
+  }
+  Screenshot("gui_volume");
+}
+
+TEST_F(GuiTest, ExportGivesTheCliBytesAndCancelLeavesAValidShorterArchive) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 6);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  QString message;
+  const std::string gui = dir + "/gui.ibrac", cli = dir + "/cli.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(gui), "orbit", &message))
+      << window->error().toStdString();
+  app::EncodeOptions eo;
+  eo.scene = o;
+  eo.out = cli;
+  eo.quiet = true;
+  ASSERT_EQ(app::RunEncode(eo), 0);
+  EXPECT_EQ(Bytes(gui), Bytes(cli)) << "the GUI's export differs from ibrac encode";
+  EXPECT_GT(Bytes(gui).size(), 1000u);
+
+  window->setCancelExportAfter(3);
+  const std::string cut = dir + "/cut.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(cut), "zoom", &message));
+  EXPECT_NE(message.indexOf("valid archive of those 3 frames"), -1) << message.toStdString();
+  auto reader = codec::ArchiveReader::Open(cut);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  ASSERT_EQ((*reader)->frameCount(), 3u);
+  codec::ArchiveDecoder decoder(**reader);
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(decoder.DecodeFrame(k).ok());
+  EXPECT_FALSE(fs::exists(cut + ".partial"));
+
+  const std::string mp4 = dir + "/frames.mp4";
+  ASSERT_TRUE(window->exportVideo(QString::fromStdString(mp4), &message))
+      << window->error().toStdString();
+  auto video = Bytes(mp4);
+  ASSERT_GT(video.size(), 100u);
+  EXPECT_EQ(std::string(video.begin() + 4, video.begin() + 8), "ftyp");
+}
+
+TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  QWidget* view = window->mainView();
+  const QPoint c(48, 48);
+  auto send = [&](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, p, view->mapToGlobal(p), button, buttons, Qt::NoModifier);
+    QApplication::sendEvent(view, &e);
+    QApplication::processEvents();
+  };
+  send(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  for (int i = 1; i <= 8; ++i)
+    send(QEvent::MouseMove, c + QPoint(3 * i, i), Qt::NoButton, Qt::LeftButton);
+  send(QEvent::MouseButtonRelease, c + QPoint(24, 8), Qt::LeftButton, Qt::NoButton);
+  EXPECT_TRUE(window->live()) << "a drag on a volume goes live";
+  const auto& frames = window->liveFrames();
+  ASSERT_GE(frames.size(), 5u) << "the drag made too few frames";
+  EXPECT_FALSE(frames.front().camera.pose() == frames.back().camera.pose())
+      << "the drag did not move the camera";
+  // Every live frame through the codec and the decoder alone: the same final image.
+  auto archive = codec::ArchiveReader::Open(window->study()->archivePath());
+  ASSERT_TRUE(archive.ok());
+  codec::StreamDecoder decoder((*archive)->header());
+  size_t predicted = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const ibr::EncodedFrame& f = frames[k];
+    const bool iframe = f.type == ibr::FrameType::kIFrame;
+    std::vector<uint8_t> payload =
+        iframe ? codec::EncodeIFramePayload(k, f.referenceId, *f.iframe, f.checksum, 1,
+                                            codec::Entropy::kZstd)
+               : codec::EncodePredictedPayload(k, f.referenceId, f.finalImage, f.order, f.residual,
+                                               f.checksum, codec::ResidualCoder::kPredictedZstd);
+    auto stored = codec::ParseFramePayload(iframe, payload, 96, 96);
+    ASSERT_TRUE(stored.ok()) << stored.status().message();
+    auto decoded = decoder.Decode(*stored);
+    ASSERT_TRUE(decoded.ok()) << "live frame " << k << ": " << decoded.status().message();
+    EXPECT_EQ(decoded->color, f.finalImage.color) << "live frame " << k;
+    predicted += !iframe;
+  }
+  EXPECT_GT(predicted, 0u) << "every live frame was an I-frame";
+  EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(frames.back().finalImage))
+      << "the view shows the last frame";
+  Screenshot("gui_live");
+  // The recorded interaction exports like any path, and the CLI reproduces it from the JSON.
+  QString message;
+  const std::string rec = dir + "/recorded.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(rec), "recorded", &message))
+      << window->error().toStdString();
+  app::EncodeOptions eo;
+  eo.scene = o;
+  eo.scene.path = rec + ".path.json";
+  eo.out = dir + "/recorded_cli.ibrac";
+  eo.quiet = true;
+  ASSERT_EQ(app::RunEncode(eo), 0);
+  EXPECT_EQ(Bytes(rec), Bytes(eo.out));
+}
+
+TEST_F(GuiTest, AnArchiveAloneShowsTheSamePanesAndRefusesLiveMode) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 7);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  std::vector<QImage> withVolume[3];
+  for (int k = 0; k < 7; ++k) {
+    window->showFrame(k);
+    for (int p = 0; p < 3; ++p) withVolume[p].push_back(window->paneImage(p));
+  }
+  const std::string file = dir + "/a.ibrac";
+  QString message;
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(file), "orbit", &message));
+  ui::MainWindow client;
+  client.show();
+  ASSERT_TRUE(client.openArchive(QString::fromStdString(file))) << client.error().toStdString();
+  ASSERT_EQ(client.frameCount(), 7);
+  EXPECT_FALSE(client.study()->hasVolume());
+  for (int k = 6; k >= 0; --k) {  // backwards: random access
+    client.showFrame(k);
+    for (int p = 0; p < 3; ++p)
+      EXPECT_EQ(client.paneImage(p), withVolume[p][k]) << "pane " << p << " frame " << k;
+  }
+  client.setLive(true);
+  EXPECT_FALSE(client.live());
+}
+
+TEST_F(GuiTest, BadInputIsOneLineAndChangesNothing) {
+  const std::string dir = TestDir();
+  EXPECT_FALSE(window->openVolume(QString::fromStdString(dir + "/missing.nii")));
+  EXPECT_FALSE(window->error().isEmpty());
+  EXPECT_EQ(window->error().indexOf('\n'), -1);
+  std::ofstream(dir + "/junk.ibrac") << "IBRAC\r\n\x1a\nnot an archive at all";
+  EXPECT_FALSE(window->openArchive(QString::fromStdString(dir + "/junk.ibrac")));
+  EXPECT_EQ(window->frameCount(), 0);
+  QString message;
+  EXPECT_FALSE(window->exportArchive(QString::fromStdString(dir + "/x.ibrac"), "orbit", &message));
+  EXPECT_FALSE(fs::exists(dir + "/x.ibrac"));
+  EXPECT_FALSE(window->connectTo("127.0.0.1:1", QString::fromStdString(dir + "/no-token")));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  // Listing the tests (gtest_discover_tests at build time) needs no X server.
+  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  QCoreApplication::setOrganizationName("ibrac-test");  // QSettings away from the user's
+  return RUN_ALL_TESTS();
+}
