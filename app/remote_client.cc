@@ -64,6 +64,11 @@ Status RemoteSession::SendPose(const ibr::CameraPose& pose) {
   return socket_->Send(codec::MessageType::kPose, codec::EncodePose(pose));
 }
 
+ibr::StatusOr<ibr::Frame> RemoteSession::Preview(const ibr::Camera& camera) const {
+  std::lock_guard lock(decoderMutex_);
+  return decoder_->Preview(camera);
+}
+
 Status RemoteSession::RequestIFrame() { return socket_->Send(codec::MessageType::kIRequest, {}); }
 
 ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::ExtractedImage* extracted) {
@@ -76,7 +81,9 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   auto stored = codec::ParseFramePayload(m->type == codec::MessageType::kIFrame, m->payload,
                                          header_.width, header_.height);
   if (!stored.ok()) return stored.status();
+  std::unique_lock lock(decoderMutex_);
   auto frame = decoder_->Decode(*stored, extracted);
+  lock.unlock();
   if (!frame.ok()) return frame.status();
   Received out{std::move(*frame)};
   out.iframe = stored->type == codec::ChunkFrameType::kIFrame;

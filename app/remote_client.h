@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -30,10 +31,9 @@ class RemoteSession {
   uint32_t sessionId() const { return sessionId_; }
   ibr::Status SendPose(const ibr::CameraPose& pose);
   ibr::Status RequestIFrame();
-  // What to show at once for a new camera (StreamDecoder::Preview).
-  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const {
-    return decoder_->Preview(camera);
-  }
+  // What to show at once for a new camera (StreamDecoder::Preview). May be called from another
+  // thread than the one sending and receiving (the GUI's), as ReceiveFrame decodes under a lock.
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
 
   struct Received {
     ibr::Frame frame;
@@ -48,12 +48,15 @@ class RemoteSession {
   uint64_t bytesIn() const { return socket_->bytesIn(); }
   uint64_t bytesOut() const { return socket_->bytesOut(); }
   bool tls() const { return socket_->tls(); }
+  // From another thread: ends a ReceiveFrame that waits (the session is over).
+  void Abort() { socket_->Abort(); }
 
  private:
   RemoteSession() = default;
   std::unique_ptr<MessageSocket> socket_;
   codec::ArchiveHeader header_;
   uint32_t sessionId_ = 0;
+  mutable std::mutex decoderMutex_;
   std::optional<codec::StreamDecoder> decoder_;
 };
 

@@ -1,5 +1,7 @@
 #include "app/remote_io.h"
 
+#include <sys/socket.h>
+
 #include <asio.hpp>
 #include <asio/ssl.hpp>
 #include <fstream>
@@ -62,6 +64,8 @@ MessageSocket::~MessageSocket() {
 }
 
 bool MessageSocket::tls() const { return impl_->tls != nullptr; }
+
+void MessageSocket::Abort() { ::shutdown(impl_->tcp.native_handle(), SHUT_RDWR); }
 
 ibr::StatusOr<std::unique_ptr<MessageSocket>> MessageSocket::Connect(const std::string& address,
                                                                      const ClientTls& tls,

@@ -45,6 +45,8 @@ class MessageSocket {
   uint64_t bytesIn() const { return bytesIn_; }
   uint64_t bytesOut() const { return bytesOut_; }
   bool tls() const;
+  // Shuts the connection down from any thread: a Receive blocked in another thread returns.
+  void Abort();
 
   struct Impl;
 

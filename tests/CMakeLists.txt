@@ -35,6 +35,7 @@ if(IBRAC_BUILD_UI)
   # The GUI under Xvfb (scripts/test.sh runs ctest inside xvfb-run).
   add_executable(gui_tests gui_test.cc)
   target_link_libraries(gui_tests PRIVATE ui_gui GTest::gtest)
+  target_compile_definitions(gui_tests PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>")
   vtk_module_autoinit(TARGETS gui_tests MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
   gtest_discover_tests(gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
   # The program itself on the bundled sample head: the README's screenshot (docs/gui.png).

@@ -4,8 +4,13 @@
 // frames it produced; open the archive alone; bad input. Screenshots go to test_artifacts/.
 #include <QVTKOpenGLNativeWidget.h>
 #include <QApplication>
+#include <QCheckBox>
 #include <QMouseEvent>
+#include <QProcess>
+#include <QSpinBox>
 #include <QSurfaceFormat>
+#include <QThread>
+#include <QtCharts/QChartView>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -241,6 +246,103 @@ TEST_F(GuiTest, BadInputIsOneLineAndChangesNothing) {
   EXPECT_FALSE(window->exportArchive(QString::fromStdString(dir + "/x.ibrac"), "orbit", &message));
   EXPECT_FALSE(fs::exists(dir + "/x.ibrac"));
   EXPECT_FALSE(window->connectTo("127.0.0.1:1", QString::fromStdString(dir + "/no-token")));
+}
+
+TEST_F(GuiTest, ChartClickTogglesAndControls) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 10);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  // A click on the chart jumps to the frame under the cursor.
+  auto* chart = window->findChild<QtCharts::QChartView*>();
+  ASSERT_NE(chart, nullptr);
+  QApplication::processEvents();
+  auto series = chart->chart()->series().first();
+  const QPointF at = chart->chart()->mapToPosition(QPointF(7, 0), series);
+  QMouseEvent click(QEvent::MouseButtonPress, at.toPoint(),
+                    chart->viewport()->mapToGlobal(at.toPoint()), Qt::LeftButton, Qt::LeftButton,
+                    Qt::NoModifier);
+  QApplication::sendEvent(chart->viewport(), &click);
+  EXPECT_EQ(window->currentFrame(), 7);
+  // Full render and the difference image in the main view.
+  auto scene = app::PrepareScene(o);
+  ASSERT_TRUE(scene.ok());
+  ibr::Frame truth(window->study()->camera(7));
+  scene->caster->RenderFrame(&truth);
+  auto* full = window->findChild<QCheckBox*>("fullToggle");
+  auto* diff = window->findChild<QCheckBox*>("diffToggle");
+  ASSERT_TRUE(full && diff);
+  full->setChecked(true);
+  EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(truth));
+  full->setChecked(false);
+  diff->setChecked(true);
+  QImage d = window->mainViewPixels();
+  auto panes = window->study()->Decode(7);
+  ASSERT_TRUE(panes.ok());
+  const ibr::Rgba8 a = panes->final.color[48 * 96 + 40], b = truth.color[48 * 96 + 40];
+  EXPECT_EQ(qRed(d.pixel(40, 48)), std::min(255, 8 * std::abs(int(a.r) - int(b.r))));
+  diff->setChecked(false);
+  // The controls re-encode: an I-frame every 2 frames.
+  auto* every = window->findChild<QSpinBox*>("iframeEvery");
+  ASSERT_NE(every, nullptr);
+  every->setValue(2);
+  ASSERT_TRUE(window->applyControls()) << window->error().toStdString();
+  for (int k = 0; k < window->frameCount(); ++k)
+    EXPECT_EQ(window->study()->stats(k).iframe, k % 2 == 0) << k;
+  EXPECT_EQ(window->study()->options().iframeEvery, 2);
+}
+
+TEST_F(GuiTest, ConnectsToARealServerAndShowsItsExactFrames) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  std::ofstream(dir + "/token") << "gui-token\n";
+  QProcess server;
+  server.setProcessChannelMode(QProcess::MergedChannels);
+  server.start(IBRAC_BIN,
+               {"serve", QString::fromStdString(o.volume), "--tf", "ct-skin", "--size", "96x96",
+                "--listen", "127.0.0.1:0", "--token-file", QString::fromStdString(dir + "/token")});
+  ASSERT_TRUE(server.waitForStarted(5000));
+  QString port;
+  for (int i = 0; i < 100 && port.isEmpty(); ++i) {
+    server.waitForReadyRead(100);
+    QString line = server.readLine();
+    if (line.startsWith("listening on 127.0.0.1:")) port = line.mid(23).trimmed();
+  }
+  ASSERT_FALSE(port.isEmpty()) << "the server did not start";
+  ASSERT_TRUE(window->connectTo("127.0.0.1:" + port, QString::fromStdString(dir + "/token")))
+      << window->error().toStdString();
+  EXPECT_TRUE(window->live());
+  auto waitFor = [&](int frames) {
+    for (int i = 0; i < 200 && window->remoteFramesReceived() < frames; ++i) {
+      QApplication::processEvents();
+      QThread::msleep(10);
+    }
+  };
+  waitFor(1);
+  ASSERT_GE(window->remoteFramesReceived(), 1) << "no frame from the server";
+  QWidget* view = window->mainView();
+  auto send = [&](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, p, view->mapToGlobal(p), button, buttons, Qt::NoModifier);
+    QApplication::sendEvent(view, &e);
+    QApplication::processEvents();
+  };
+  send(QEvent::MouseButtonPress, {48, 48}, Qt::LeftButton, Qt::LeftButton);
+  for (int i = 1; i <= 6; ++i)
+    send(QEvent::MouseMove, QPoint(48 + 4 * i, 48), Qt::NoButton, Qt::LeftButton);
+  send(QEvent::MouseButtonRelease, {72, 48}, Qt::LeftButton, Qt::NoButton);
+  waitFor(2);
+  // Let the last pose's exact frame arrive, then the view shows it.
+  for (int i = 0; i < 100; ++i) {
+    QApplication::processEvents();
+    QThread::msleep(10);
+  }
+  EXPECT_GE(window->remoteFramesReceived(), 2);
+  EXPECT_EQ(window->mainViewPixels(), window->lastRemoteImage())
+      << "the view does not show the exact frame";
+  EXPECT_FALSE(window->lastRemoteImage().isNull());
+  Screenshot("gui_remote");
+  window.reset();  // closes the session
+  server.kill();
+  server.waitForFinished();
 }
 
 }  // namespace

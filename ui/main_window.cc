@@ -50,9 +50,11 @@
 #include "ibr/camera_path.h"
 #include "ui/frame_image.h"
 #include "ui/ibr_pass.h"
+#include "ui/remote_link.h"
 #include "ui/study.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
+#include "volume/volume_io.h"
 
 namespace ui {
 
@@ -67,7 +69,10 @@ struct LiveState {
   std::chrono::steady_clock::time_point lastTime{};
   double fps = 0, residual = 0;
   int iframes = 0;
-  bool exactPending = false;  // remote: a preview is shown, the exact frame is on its way
+  bool exactPending = false;  // remote: an exact frame arrived for the pose shown: draw it
+  int remoteFrames = 0;
+  ibr::Frame exact{ibr::Camera()};  // the last exact frame shown
+  std::chrono::steady_clock::time_point requested{};
 };
 
 namespace {
@@ -146,6 +151,9 @@ MainWindow::MainWindow(QWidget* parent)
   liveToggle_ = new QCheckBox("Live (L)");
   fullToggle_ = new QCheckBox("Full render R_M");
   diffToggle_ = new QCheckBox("Difference x8");
+  liveToggle_->setObjectName("liveToggle");
+  fullToggle_->setObjectName("fullToggle");
+  diffToggle_->setObjectName("diffToggle");
   for (auto* t : {liveToggle_, fullToggle_, diffToggle_}) toggles->addWidget(t);
   connect(liveToggle_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
   connect(fullToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
@@ -184,6 +192,7 @@ MainWindow::MainWindow(QWidget* parent)
 }
 
 MainWindow::~MainWindow() {
+  remote_.reset();  // joins the link's thread before anything it reports to goes away
   pass_->Delete();
   QDir(tempDir_).removeRecursively();
 }
@@ -215,15 +224,23 @@ void MainWindow::buildMenus() {
     if (d.isEmpty()) return;
     app::SceneOptions o = controlsOptions();
     o.volume = d.toStdString();
-    // More than one series: let the user choose (the loader's error lists them).
-    auto probe = Study::OpenVolume(o);
-    if (!probe.ok() && probe.status().message().find("series") != std::string::npos) {
+    // More than one series: the user picks one.
+    auto series = vol::ListDicomSeries(o.volume);
+    if (!series.ok()) {
+      fail(Qs(series.status().message()));
+      QMessageBox::warning(this, "ibrac", error_);
+      return;
+    }
+    if (series->size() > 1) {
+      QStringList items;
+      for (const auto& s : *series)
+        items
+            << QString("%1  (%2 files)  %3").arg(Qs(s.uid)).arg(s.fileCount).arg(Qs(s.description));
       bool ok = false;
-      QString uid = QInputDialog::getText(
-          this, "DICOM series", Qs(probe.status().message()) + "\nSeries UID:", QLineEdit::Normal,
-          {}, &ok);
+      QString pick = QInputDialog::getItem(
+          this, "DICOM series", "This folder holds several series:", items, 0, false, &ok);
       if (!ok) return;
-      o.series = uid.toStdString();
+      o.series = (*series)[items.indexOf(pick)].uid;
     }
     if (!openVolume(d, &o)) QMessageBox::warning(this, "ibrac", error_);
   });
@@ -326,16 +343,19 @@ void MainWindow::buildTimeline() {
   axisX_->setLabelFormat("%d");
   axisX_->setTitleText("frame (click to jump)");
   axisLeft_ = new QValueAxis;
-  axisLeft_->setTitleText("residual % / KiB");
+  axisLeft_->setTitleText("residual %");
+  axisBytes_ = new QValueAxis;
+  axisBytes_->setTitleText("KiB");
   axisRight_ = new QValueAxis;
   axisRight_->setTitleText("PSNR dB");
   chart->addAxis(axisX_, Qt::AlignBottom);
   chart->addAxis(axisLeft_, Qt::AlignLeft);
+  chart->addAxis(axisBytes_, Qt::AlignLeft);
   chart->addAxis(axisRight_, Qt::AlignRight);
   for (QLineSeries* s : {residualSeries_, bytesSeries_, psnrSeries_}) {
     chart->addSeries(s);
     s->attachAxis(axisX_);
-    s->attachAxis(s == psnrSeries_ ? axisRight_ : axisLeft_);
+    s->attachAxis(s == psnrSeries_ ? axisRight_ : s == bytesSeries_ ? axisBytes_ : axisLeft_);
   }
   chart_ = new TimelineChart(chart, [this](int k) { showFrame(k); });
   chart_->setMinimumHeight(180);
@@ -370,6 +390,7 @@ void MainWindow::buildControls() {
   threshold_->setDecimals(3);
   threshold_->setSpecialValueText("one voxel");
   iframeEvery_ = new QSpinBox;
+  iframeEvery_->setObjectName("iframeEvery");
   iframeEvery_->setRange(1, 100000);
   iframeThreshold_ = new QDoubleSpinBox;
   iframeThreshold_->setRange(0, 1);
@@ -542,8 +563,27 @@ bool MainWindow::connectTo(const QString& address, const QString& tokenFile,
   }
   setLive(false);
   study_.reset();
-  remote_ = std::move(*session);
-  const auto& h = remote_->header();
+  remote_.reset();
+  const codec::ArchiveHeader h = (*session)->header();
+  const bool tls = (*session)->tls();
+  const uint32_t id = (*session)->sessionId();
+  remote_ = std::make_unique<RemoteLink>(
+      std::move(*session), [this](ibr::StatusOr<app::RemoteSession::Received> got) {
+        // On the link's thread: hand the frame to the window's.
+        auto shared = std::make_shared<ibr::StatusOr<app::RemoteSession::Received>>(std::move(got));
+        QMetaObject::invokeMethod(
+            this,
+            [this, shared] {
+              if (!shared->ok()) {
+                fail("the server connection ended: " + Qs(shared->status().message()));
+                setLive(false);
+                return;
+              }
+              remoteArrived((*shared)->frame, (*shared)->iframe, (*shared)->bytes,
+                            (*shared)->residualPixels);
+            },
+            Qt::QueuedConnection);
+      });
   view_->setFixedSize(h.width, h.height);
   pass_->SetFrameSize(h.width, h.height);
   ibr::OrbitParams op;
@@ -556,9 +596,8 @@ bool MainWindow::connectTo(const QString& address, const QString& tokenFile,
   slider_->setRange(0, 0);
   refreshChart();
   setLive(true);
-  statusBar()->showMessage(
-      QString("connected to %1%2 (session %3): drag to move")
-          .arg(address, remote_->tls() ? " over TLS" : "", QString::number(remote_->sessionId())));
+  statusBar()->showMessage(QString("connected to %1%2 (session %3): drag to move")
+                               .arg(address, tls ? " over TLS" : "", QString::number(id)));
   return true;
 }
 
@@ -568,12 +607,13 @@ void MainWindow::refreshChart() {
   residualSeries_->clear();
   bytesSeries_->clear();
   psnrSeries_->clear();
-  double maxLeft = 1, minP = 1e9, maxP = 0;
+  double maxLeft = 1, maxBytes = 1, minP = 1e9, maxP = 0;
   for (int k = 0; k < frameCount(); ++k) {
     const FrameStats& s = study_->stats(k);
     residualSeries_->append(k, s.residualPercent);
     bytesSeries_->append(k, s.bytes / 1024.0);
-    maxLeft = std::max({maxLeft, s.residualPercent, s.bytes / 1024.0});
+    maxLeft = std::max(maxLeft, s.residualPercent);
+    maxBytes = std::max(maxBytes, s.bytes / 1024.0);
     if (std::isfinite(s.psnr)) {
       psnrSeries_->append(k, s.psnr);
       minP = std::min(minP, s.psnr);
@@ -582,6 +622,7 @@ void MainWindow::refreshChart() {
   }
   axisX_->setRange(0, std::max(1, frameCount() - 1));
   axisLeft_->setRange(0, maxLeft * 1.05);
+  axisBytes_->setRange(0, maxBytes * 1.05);
   if (maxP > 0)
     axisRight_->setRange(std::floor(minP - 1), std::ceil(maxP + 1));
   else
@@ -687,53 +728,53 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
 
 const ibr::Frame* MainWindow::remoteFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
-  if (L.exactPending) {  // the exact frame has arrived: show it
+  if (L.exactPending) {  // the exact frame of the pose shown has arrived
     L.exactPending = false;
     return &L.image;
   }
   if (L.last && *L.last == pose) return nullptr;
   auto cam = ibr::Camera::FromPose(pose);
   if (!cam.ok()) return nullptr;
-  if (auto s = remote_->SendPose(pose); !s.ok()) {
-    fail(Qs(s.message()));
-    return nullptr;
-  }
   L.last = pose;
   L.poses.push_back(pose);
-  QTimer::singleShot(0, this, [this] { receiveRemote(); });
+  L.requested = std::chrono::steady_clock::now();
+  remote_->Request(pose);
+  // At once, before any byte comes back: R_I from the newest cached I-frame.
   auto preview = remote_->Preview(*cam);
   if (!preview.ok()) return nullptr;  // before the first I-frame: nothing to show yet
   L.image = std::move(*preview);
   return &L.image;
 }
 
-void MainWindow::receiveRemote() {
+void MainWindow::remoteArrived(const ibr::Frame& frame, bool iframe, size_t bytes,
+                               uint32_t residualPixels) {
   LiveState& L = *liveState_;
-  if (!remote_) return;
-  auto t0 = std::chrono::steady_clock::now();
-  auto got = remote_->ReceiveFrame();
-  if (!got.ok()) {
-    fail(Qs(got.status().message()));
-    remote_.reset();
-    setLive(false);
-    return;
-  }
+  ++L.remoteFrames;
+  if (iframe) ++L.iframes;
+  L.residual = 100.0 * residualPixels / static_cast<double>(frame.PixelCount());
   const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (got->iframe) ++L.iframes;
-  L.residual = 100.0 * got->residualPixels / static_cast<double>(got->frame.PixelCount());
-  L.image = std::move(got->frame);
-  L.exactPending = true;
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - L.requested)
+          .count();
   liveLabel_->setText(
-      QString("remote: exact frame %1 (%2) after %3 ms more, %4 bytes, residual %5 %, %6 I-frames")
-          .arg(got->index)
-          .arg(got->iframe ? "I" : "P")
-          .arg(ms, 0, 'f', 1)
-          .arg(got->bytes)
+      QString(
+          "remote: %1 frames, last %2 %3 bytes, residual %4 %, %5 I-frames; %6 ms pose to exact")
+          .arg(L.remoteFrames)
+          .arg(iframe ? "I" : "P")
+          .arg(bytes)
           .arg(L.residual, 0, 'f', 1)
-          .arg(L.iframes));
+          .arg(L.iframes)
+          .arg(ms, 0, 'f', 0));
+  // An exact frame of a pose the user has already left stays unseen: its newer pose's preview
+  // is on screen and that pose's own exact frame follows.
+  if (!L.last || !(frame.camera.pose() == *L.last)) return;
+  L.image = frame;
+  L.exact = frame;
+  L.exactPending = true;
   view_->renderWindow()->Render();
 }
+
+int MainWindow::remoteFramesReceived() const { return liveState_->remoteFrames; }
+QImage MainWindow::lastRemoteImage() const { return FrameToImage(liveState_->exact); }
 
 void MainWindow::setLive(bool on) {
   if (on && !((study_ && study_->hasVolume()) || remote_)) {

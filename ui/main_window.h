@@ -29,13 +29,10 @@ class QLineSeries;
 class QValueAxis;
 }  // namespace QtCharts
 
-namespace app {
-class RemoteSession;
-}
-
 namespace ui {
 
 class IbrPass;
+class RemoteLink;
 class Study;
 struct LiveState;
 
@@ -73,6 +70,9 @@ class MainWindow : public QMainWindow {
   const std::vector<ibr::EncodedFrame>& liveFrames() const;
   Study* study() const { return study_.get(); }
   QString error() const { return error_; }
+  // Remote: frames received, and the last exact frame shown (not a preview).
+  int remoteFramesReceived() const;
+  QImage lastRemoteImage() const;
   // Cancels the next export after this many frames (tests); < 0: never.
   void setCancelExportAfter(int frames) { cancelAfter_ = frames; }
 
@@ -91,12 +91,12 @@ class MainWindow : public QMainWindow {
   const ibr::Frame* sourceFrame(const ibr::CameraPose& pose);
   const ibr::Frame* liveFrame(const ibr::CameraPose& pose);
   const ibr::Frame* remoteFrame(const ibr::CameraPose& pose);
-  void receiveRemote();
+  void remoteArrived(const ibr::Frame& frame, bool iframe, size_t bytes, uint32_t residualPixels);
   void updateMainImage();
   void closeEvent(QCloseEvent* event) override;
 
   std::unique_ptr<Study> study_;
-  std::unique_ptr<app::RemoteSession> remote_;
+  std::unique_ptr<RemoteLink> remote_;
   std::unique_ptr<LiveState> liveState_;
   QString tempDir_;
   QString error_;
@@ -125,6 +125,7 @@ class MainWindow : public QMainWindow {
   QtCharts::QValueAxis* axisX_ = nullptr;
   QtCharts::QValueAxis* axisLeft_ = nullptr;
   QtCharts::QValueAxis* axisRight_ = nullptr;
+  QtCharts::QValueAxis* axisBytes_ = nullptr;
   QMenu* recentMenu_ = nullptr;
   // Controls.
   QComboBox* tf_ = nullptr;
