@@ -34,6 +34,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -45,6 +46,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "app/archive_commands.h"
+#include "app/plate_images.h"
 #include "app/remote_client.h"
 #include "app/video_export.h"
 #include "ibr/camera_path.h"
@@ -65,6 +67,8 @@ struct LiveState {
   std::vector<ibr::EncodedFrame> frames;  // every live frame (for tests and decoding checks)
   std::vector<ibr::CameraPose> poses;     // the recorded interaction
   std::optional<ibr::CameraPose> last;
+  std::map<uint32_t, std::shared_ptr<const ibr::Frame>>
+      references;  // I-frames by id, for the panes
   ibr::Frame image{ibr::Camera()};
   std::chrono::steady_clock::time_point lastTime{};
   double fps = 0, residual = 0;
@@ -601,6 +605,16 @@ bool MainWindow::connectTo(const QString& address, const QString& tokenFile,
   return true;
 }
 
+void MainWindow::setPanes(const ibr::Frame& reference, const ibr::Frame& extracted,
+                          const ibr::Frame& residual) {
+  const ibr::Frame* shown[3] = {&reference, &extracted, &residual};
+  for (int i = 0; i < 3; ++i) {
+    paneImages_[i] = FrameToImage(*shown[i]);
+    panes_[i]->setPixmap(QPixmap::fromImage(paneImages_[i].scaled(
+        kPaneSide, kPaneSide, Qt::KeepAspectRatio, Qt::SmoothTransformation)));
+  }
+}
+
 int MainWindow::frameCount() const { return study_ ? static_cast<int>(study_->frameCount()) : 0; }
 
 void MainWindow::refreshChart() {
@@ -621,6 +635,7 @@ void MainWindow::refreshChart() {
     }
   }
   axisX_->setRange(0, std::max(1, frameCount() - 1));
+  axisX_->setTickCount(std::clamp(frameCount(), 2, 11));
   axisLeft_->setRange(0, maxLeft * 1.05);
   axisBytes_->setRange(0, maxBytes * 1.05);
   if (maxP > 0)
@@ -644,12 +659,7 @@ void MainWindow::showFrame(int k) {
     return;
   }
   current_ = k;
-  const ibr::Frame* shown[3] = {&panes->reference, &panes->extracted, &panes->residual};
-  for (int i = 0; i < 3; ++i) {
-    paneImages_[i] = FrameToImage(*shown[i]);
-    panes_[i]->setPixmap(QPixmap::fromImage(paneImages_[i].scaled(
-        kPaneSide, kPaneSide, Qt::KeepAspectRatio, Qt::SmoothTransformation)));
-  }
+  setPanes(panes->reference, panes->extracted, panes->residual);
   shown_ = std::make_unique<ibr::Frame>(std::move(panes->final));
   vtkRenderer* r = view_->renderWindow()->GetRenderers()->GetFirstRenderer();
   ibr::CameraPose pose = shown_->camera.pose();
@@ -717,6 +727,14 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   L.image = enc.finalImage;
   L.last = pose;
   L.poses.push_back(pose);
+  // The panes follow the live frame: its I-frame, extracted and residual images.
+  const ibr::Rgba8 background = scene.caster->background();
+  if (enc.type == ibr::FrameType::kIFrame) {
+    L.references[enc.referenceId] = std::make_shared<ibr::Frame>(enc.finalImage);
+    while (L.references.size() > 8) L.references.erase(L.references.begin());
+  }
+  if (auto ref = L.references.find(enc.referenceId); ref != L.references.end())
+    setPanes(*ref->second, app::ExtractedImage(enc), app::ResidualImage(enc, background));
   L.frames.push_back(std::move(enc));
   liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
                           .arg(L.fps, 0, 'f', 1)
@@ -796,6 +814,7 @@ void MainWindow::setLive(bool on) {
     setPlaying(false);
     liveState_->last.reset();
     liveState_->encoder.reset();  // a fresh encoder: its first frame is an I-frame
+    liveState_->references.clear();
     liveLabel_->setText("live: drag to rotate, wheel or right-drag to zoom, middle-drag to pan");
   } else {
     liveLabel_->setText(

@@ -93,6 +93,8 @@ class MainWindow : public QMainWindow {
   const ibr::Frame* remoteFrame(const ibr::CameraPose& pose);
   void remoteArrived(const ibr::Frame& frame, bool iframe, size_t bytes, uint32_t residualPixels);
   void updateMainImage();
+  void setPanes(const ibr::Frame& reference, const ibr::Frame& extracted,
+                const ibr::Frame& residual);
   void closeEvent(QCloseEvent* event) override;
 
   std::unique_ptr<Study> study_;
