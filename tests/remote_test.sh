@@ -19,13 +19,18 @@ echo "not-it" >"$dir/wrong"
   --token-file "$dir/token" --timeout 5 >"$dir/serve.log" 2>&1 &
 server=$!
 trap 'kill $server 2>/dev/null' EXIT
-port=""
-for _ in $(seq 100); do
-  port=$(sed -n 's/^listening on 127.0.0.1:\([0-9]*\)$/\1/p' "$dir/serve.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "FAIL the server did not start:"; cat "$dir/serve.log"; exit 1; }
+# The port a server prints in LOG ("listening on 127.0.0.1:PORT[ (TLS)]"), within 10 s.
+wait_port() {
+  local p=""
+  for _ in $(seq 100); do
+    p=$(sed -n 's/^listening on 127.0.0.1:\([0-9]*\).*$/\1/p' "$1")
+    [ -n "$p" ] && break
+    sleep 0.1
+  done
+  [ -n "$p" ] || { echo "FAIL the server did not start:" >&2; cat "$1" >&2; exit 1; }
+  echo "$p"
+}
+port=$(wait_port "$dir/serve.log") || exit 1
 echo "server on port $port"
 
 # A silent client holds a session open for the whole test.
@@ -116,13 +121,8 @@ openssl req -x509 -newkey rsa:2048 -nodes -keyout "$dir/other_key.pem" -out "$di
   --timeout 5 --tls-cert "$dir/cert.pem" --tls-key "$dir/key.pem" >"$dir/tls.log" 2>&1 &
 tlsserver=$!
 trap 'kill $server $tlsserver 2>/dev/null' EXIT
-tport=""
-for _ in $(seq 100); do
-  tport=$(sed -n 's/^listening on 127.0.0.1:\([0-9]*\) (TLS)$/\1/p' "$dir/tls.log")
-  [ -n "$tport" ] && break
-  sleep 0.1
-done
-[ -n "$tport" ] || { echo "FAIL the TLS server did not start:"; cat "$dir/tls.log"; exit 1; }
+tport=$(wait_port "$dir/tls.log") || exit 1
+grep -q "(TLS)" "$dir/tls.log" || { echo "FAIL the server does not say TLS"; fail=1; }
 if "$ibrac" connect "127.0.0.1:$tport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/tls" \
     --tls --tls-ca "$dir/cert.pem" --quiet >"$dir/tlsc.log" 2>&1 && grep -q "over TLS" "$dir/tlsc.log"; then
   echo "ok   $(cat "$dir/tlsc.log")"

@@ -519,16 +519,19 @@ bool MainWindow::encodeStudy() {
     fail("encoding cancelled before the first frame");
     return false;
   }
-  int side = study_->header().width;
+  showStudy();
+  return true;
+}
+
+// After a study is loaded or encoded: the view's size, the timeline, the first frame.
+void MainWindow::showStudy() {
   view_->setFixedSize(study_->header().width, study_->header().height);
   pass_->SetFrameSize(study_->header().width, study_->header().height);
-  (void)side;
   slider_->setRange(0, static_cast<int>(frameCount()) - 1);
   refreshChart();
   current_ = -1;
   showFrame(0);
   refreshStatus();
-  return true;
 }
 
 bool MainWindow::openArchive(const QString& path) {
@@ -541,13 +544,7 @@ bool MainWindow::openArchive(const QString& path) {
   remote_.reset();
   study_ = std::move(*study);
   addRecent(path);
-  view_->setFixedSize(study_->header().width, study_->header().height);
-  pass_->SetFrameSize(study_->header().width, study_->header().height);
-  slider_->setRange(0, static_cast<int>(frameCount()) - 1);
-  refreshChart();
-  current_ = -1;
-  showFrame(0);
-  refreshStatus();
+  showStudy();
   return true;
 }
 

@@ -83,6 +83,7 @@ class MainWindow : public QMainWindow {
   void loadControls(const app::SceneOptions& o);
   app::SceneOptions controlsOptions() const;
   bool encodeStudy();
+  void showStudy();
   void refreshChart();
   void refreshStatus();
   void fail(const QString& message);
