@@ -467,6 +467,8 @@ int RunIbrac(int argc, char** argv) {
   auto* serveCmd = cli.add_subcommand(
       "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
   addScene(serveCmd, &serve.scene);
+  serveCmd->add_option("more", serve.moreVolumes,
+                       "further volumes (a client picks one with --volume N)");
   serveCmd->add_option("--listen", serve.listen, "HOST:PORT (port 0: any free one, printed)");
   serveCmd->add_option("--token-file", serve.tokenFile, "file holding the shared token")
       ->required();
@@ -501,6 +503,8 @@ int RunIbrac(int argc, char** argv) {
                    "trust this certificate (PEM) instead of the system's")
       ->check(CLI::ExistingFile)
       ->needs(tlsFlag);
+  connectCmd->add_option("--volume", connect.volume,
+                         "which of the server's volumes (0: the first)");
   connectCmd->add_option("--timeout", connect.timeoutSeconds, "seconds to wait for the server")
       ->check(CLI::Range(1, 3600));
   connectCmd

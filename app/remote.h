@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "app/remote_io.h"
 #include "app/scene_setup.h"
@@ -10,8 +11,9 @@
 namespace app {
 
 struct ServeOptions {
-  SceneOptions scene;
-  std::string listen = "127.0.0.1:0";  // port 0: any free port (printed)
+  SceneOptions scene;                    // scene.volume: volume 0
+  std::vector<std::string> moreVolumes;  // volumes 1, 2, ... with the same scene options
+  std::string listen = "127.0.0.1:0";    // port 0: any free port (printed)
   std::string tokenFile;
   int maxSessions = 8;
   int timeoutSeconds = 30;
@@ -30,6 +32,7 @@ struct ConnectOptions {
   bool preview = false;      // also write the image shown at once (frame_NNNN_preview.png)
   bool interactive = false;  // poses from commands on standard input (orbit DEG, tilt DEG, zoom F)
   ClientTls tls;
+  uint32_t volume = 0;      // which of the server's volumes
   double shapeMbps = 0;     // > 0: through an in-process link of this rate
   double shapeDelayMs = 0;  // and this one-way delay
 };

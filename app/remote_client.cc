@@ -39,7 +39,8 @@ ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOp
   if (!socket.ok()) return socket.status();
   std::unique_ptr<RemoteSession> s(new RemoteSession);
   s->socket_ = std::move(*socket);
-  IBR_RETURN_IF_ERROR(s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token)));
+  IBR_RETURN_IF_ERROR(
+      s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, o.volume)));
   auto welcome = s->socket_->Receive();
   if (!welcome.ok()) return welcome.status();
   if (welcome->type == codec::MessageType::kError)
@@ -144,7 +145,7 @@ bool ApplyCommand(const std::string& line, ibr::CameraPose* pose, bool* iframe, 
 int RunConnect(const ConnectOptions& o) {
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return ClientFail(token.status().message());
-  RemoteOptions ro{o.address, *token, o.tls, o.timeoutSeconds};
+  RemoteOptions ro{o.address, *token, o.tls, o.timeoutSeconds, o.volume};
   std::unique_ptr<LinkShaper> shaper;
   if (o.shapeMbps > 0 || o.shapeDelayMs > 0) {
     auto started =

@@ -18,6 +18,7 @@ struct RemoteOptions {
   std::string token;
   ClientTls tls;
   int timeoutSeconds = 30;
+  uint32_t volume = 0;  // which of the server's volumes
 };
 
 class RemoteSession {

@@ -24,8 +24,13 @@ void SendError(MessageSocket* s, uint32_t code, const std::string& text) {
   (void)s->Send(codec::MessageType::kError, w.bytes());
 }
 
-void Session(MessageSocket& sock, uint32_t id, const Scene& scene,
-             const codec::ArchiveHeader& header, const std::string& token) {
+struct Served {
+  Scene scene;
+  codec::ArchiveHeader header;
+};
+
+void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served,
+             const std::string& token) {
   if (!sock.ServerHandshake().ok()) return;
   auto hello = sock.Receive();
   if (!hello.ok() || hello->type != codec::MessageType::kHello) {
@@ -37,10 +42,18 @@ void Session(MessageSocket& sock, uint32_t id, const Scene& scene,
     SendError(&sock, 2, claimed.status().message());
     return;
   }
-  if (!codec::ConstantTimeEquals(*claimed, token)) {
+  if (!codec::ConstantTimeEquals(claimed->token, token)) {
     SendError(&sock, 3, "authentication failed");
     return;
   }
+  if (claimed->volume >= served.size()) {
+    SendError(&sock, 7,
+              fmt::format("no volume {}: this server has {} (0..{})", claimed->volume,
+                          served.size(), served.size() - 1));
+    return;
+  }
+  const Scene& scene = served[claimed->volume].scene;
+  const codec::ArchiveHeader& header = served[claimed->volume].header;
   codec::ByteWriter welcome;
   welcome.U32(codec::kProtocolVersion);
   welcome.U32(id);
@@ -100,17 +113,27 @@ int RunServe(const ServeOptions& o) {
   if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return Fail(token.status().message());
-  auto scene = PrepareScene(o.scene);
-  if (!scene.ok()) return Fail(scene.status().message());
-  codec::ArchiveHeader header;
-  header.width = scene->path.poses[0].width;
-  header.height = scene->path.poses[0].height;
-  header.background = scene->caster->background();
-  header.bounds = scene->bounds;
-  header.concavityThreshold = scene->encoder.prediction.concavityThreshold;
-  header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
-  header.volumeFingerprint = scene->volume->Fingerprint();
-  header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+  // Every volume the server will ever reach, loaded now; a client names one by its index.
+  std::vector<Served> served;
+  std::vector<std::string> volumes{o.scene.volume};
+  volumes.insert(volumes.end(), o.moreVolumes.begin(), o.moreVolumes.end());
+  for (const std::string& v : volumes) {
+    SceneOptions so = o.scene;
+    so.volume = v;
+    auto scene = PrepareScene(so);
+    if (!scene.ok()) return Fail(v + ": " + scene.status().message());
+    codec::ArchiveHeader header;
+    header.width = scene->path.poses[0].width;
+    header.height = scene->path.poses[0].height;
+    header.background = scene->caster->background();
+    header.bounds = scene->bounds;
+    header.concavityThreshold = scene->encoder.prediction.concavityThreshold;
+    header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
+    header.volumeFingerprint = scene->volume->Fingerprint();
+    header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+    fmt::print("volume {}: {} ({}x{} frames)\n", served.size(), v, header.width, header.height);
+    served.push_back({std::move(*scene), header});
+  }
   auto listener = MessageListener::Open(o.listen, o.tls);
   if (!listener.ok()) return Fail(listener.status().message());
   fmt::print("listening on {}:{}{}\n", host, (*listener)->port(), o.tls.enabled() ? " (TLS)" : "");
@@ -128,9 +151,8 @@ int RunServe(const ServeOptions& o) {
       continue;
     }
     ++active;
-    const Scene& s = *scene;
-    std::thread([sock, id = next++, &s, header, t = *token, &active] {
-      Session(*sock, id, s, header, t);
+    std::thread([sock, id = next++, &served, t = *token, &active] {
+      Session(*sock, id, served, t);
       --active;
     }).detach();
   }

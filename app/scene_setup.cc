@@ -59,8 +59,10 @@ ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& 
   if (!o.size.empty() &&
       (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
        w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide))
-    return Status(StatusCode::kInvalidArgument, "--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
-  if (!o.path.empty()) return ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
+    return Status(StatusCode::kInvalidArgument,
+                  "--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+  if (!o.path.empty())
+    return ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
   if (o.generator == "zoom") {
     ibr::ZoomParams zp;
     zp.frames = o.frames;

@@ -70,9 +70,10 @@ ibr::StatusOr<Message> MessageParser::Next() {
     failed_ = true;
     return Status(StatusCode::kCorrupt, "message fails its CRC");
   }
-  Message m{static_cast<MessageType>(type),
-            std::vector<uint8_t>(buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8),
-                                 buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8 + length))};
+  Message m{
+      static_cast<MessageType>(type),
+      std::vector<uint8_t>(buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8),
+                           buffer_.begin() + static_cast<std::ptrdiff_t>(start_ + 8 + length))};
   start_ += 12 + length;
   if (start_ > (1u << 20) && start_ * 2 > buffer_.size()) {  // keep the buffer from growing
     buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(start_));
@@ -81,19 +82,21 @@ ibr::StatusOr<Message> MessageParser::Next() {
   return m;
 }
 
-std::vector<uint8_t> EncodeHello(const std::string& token) {
+std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume) {
   ByteWriter w;
   for (char c : kHelloMagic) w.U8(static_cast<uint8_t>(c));
   w.U32(kProtocolVersion);
   w.U32(static_cast<uint32_t>(token.size()));
   w.Bytes(std::span(reinterpret_cast<const uint8_t*>(token.data()), token.size()));
+  w.U32(volume);
   return std::move(w.bytes());
 }
 
-ibr::StatusOr<std::string> DecodeHello(std::span<const uint8_t> payload) {
+ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload) {
   ByteReader r(payload);
   for (char c : kHelloMagic)
-    if (r.U8() != static_cast<uint8_t>(c)) return Status(StatusCode::kCorrupt, "not an ibrac client");
+    if (r.U8() != static_cast<uint8_t>(c))
+      return Status(StatusCode::kCorrupt, "not an ibrac client");
   const uint32_t version = r.U32();
   if (!r.ok()) return Status(StatusCode::kCorrupt, "hello too short");
   if (version != kProtocolVersion)
@@ -102,9 +105,11 @@ ibr::StatusOr<std::string> DecodeHello(std::span<const uint8_t> payload) {
                                                 std::to_string(kProtocolVersion));
   const uint32_t n = r.U32();
   const uint8_t* data;
-  if (!r.ok() || n > kMaxTokenBytes || !r.Take(n, &data) || r.remaining() != 0)
+  if (!r.ok() || n > kMaxTokenBytes || !r.Take(n, &data))
     return Status(StatusCode::kCorrupt, "hello token malformed");
-  return std::string(reinterpret_cast<const char*>(data), n);
+  Hello hello{std::string(reinterpret_cast<const char*>(data), n), r.U32()};
+  if (!r.ok() || r.remaining() != 0) return Status(StatusCode::kCorrupt, "hello malformed");
+  return hello;
 }
 
 std::vector<uint8_t> EncodePose(const ibr::CameraPose& p) {
@@ -131,7 +136,8 @@ ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload) {
   p.fovYDegrees = r.F64();
   const uint32_t w = r.U32(), h = r.U32();
   if (!r.ok() || r.remaining() != 0) return Status(StatusCode::kCorrupt, "pose malformed");
-  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) || h > static_cast<uint32_t>(ibr::kMaxImageSide))
+  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
+      h > static_cast<uint32_t>(ibr::kMaxImageSide))
     return Status(StatusCode::kCorrupt, "pose image size out of range");
   p.width = static_cast<int>(w);
   p.height = static_cast<int>(h);

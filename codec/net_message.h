@@ -16,14 +16,14 @@ namespace codec {
 inline constexpr uint32_t kProtocolVersion = 1;
 
 enum class MessageType : uint32_t {
-  kHello = 0x4f4c4548,    // "HELO" client -> server: version, token
-  kWelcome = 0x4d434c57,  // "WLCM" server -> client: version, session, the scene header
-  kPose = 0x45534f50,     // "POSE" client -> server: a camera pose
-  kIRequest = 0x51455249, // "IREQ" client -> server: send a new I-frame
-  kBye = 0x20455942,      // "BYE " either way: closing
-  kIFrame = 0x4d524649,   // "IFRM" server -> client: an I-frame (frame payload)
-  kPredicted = 0x4d524650,// "PFRM" server -> client: a predicted frame (frame payload)
-  kError = 0x52525245,    // "ERRR" server -> client: code and one line
+  kHello = 0x4f4c4548,      // "HELO" client -> server: version, token
+  kWelcome = 0x4d434c57,    // "WLCM" server -> client: version, session, the scene header
+  kPose = 0x45534f50,       // "POSE" client -> server: a camera pose
+  kIRequest = 0x51455249,   // "IREQ" client -> server: send a new I-frame
+  kBye = 0x20455942,        // "BYE " either way: closing
+  kIFrame = 0x4d524649,     // "IFRM" server -> client: an I-frame (frame payload)
+  kPredicted = 0x4d524650,  // "PFRM" server -> client: a predicted frame (frame payload)
+  kError = 0x52525245,      // "ERRR" server -> client: code and one line
 };
 
 // What either side accepts at most, per direction (a client's messages are tiny).
@@ -57,10 +57,15 @@ class MessageParser {
 };
 
 // Payloads of the client's messages.
-std::vector<uint8_t> EncodeHello(const std::string& token);
+// The HELO: the token, and which of the server's volumes (0: the first) the session is for.
+struct Hello {
+  std::string token;
+  uint32_t volume = 0;
+};
+std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume = 0);
 // Fails kUnsupported for another version, kCorrupt otherwise; the token is returned for a
 // constant-time comparison by the server.
-ibr::StatusOr<std::string> DecodeHello(std::span<const uint8_t> payload);
+ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload);
 std::vector<uint8_t> EncodePose(const ibr::CameraPose& pose);
 // Validated as a camera (ibr::Camera::FromPose).
 ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload);

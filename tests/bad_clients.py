@@ -17,7 +17,7 @@ def message(kind, payload=b""):
 
 
 def hello(token, version=1):
-    return message(b"HELO", b"IBRACNET" + struct.pack("<II", version, len(token)) + token)
+    return message(b"HELO", b"IBRACNET" + struct.pack("<II", version, len(token)) + token + struct.pack("<I", 0))
 
 
 def read_message(s):

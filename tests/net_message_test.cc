@@ -36,7 +36,8 @@ TEST(NetMessage, MessagesSurviveAnySplitOfTheStream) {
     ASSERT_EQ(got.size(), 4u) << chunk;
     EXPECT_EQ(codec::DecodePose(got[1].payload).value(), pose);
     EXPECT_EQ(got[3].type, MessageType::kHello);
-    EXPECT_EQ(codec::DecodeHello(got[3].payload).value(), "s3cret");
+    EXPECT_EQ(codec::DecodeHello(got[3].payload).value().token, "s3cret");
+  EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("t", 3)).value().volume, 3u);
   }
 }
 

@@ -14,8 +14,9 @@ fail=0
 echo "s3cret-token" >"$dir/token"
 echo "not-it" >"$dir/wrong"
 "$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
+"$ibrac" phantom sphere --size 48 --out "$dir/sphere.nrrd" >/dev/null
 "$ibrac" path orbit --volume "$dir/head.nrrd" --frames 12 --degrees 36 --size 64x64 -o "$dir/p.json"
-"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 \
+"$ibrac" serve "$dir/head.nrrd" "$dir/sphere.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 \
   --token-file "$dir/token" --timeout 5 >"$dir/serve.log" 2>&1 &
 server=$!
 trap 'kill $server 2>/dev/null' EXIT
@@ -85,6 +86,25 @@ if [ -n "$load" ]; then
   else
     echo "FAIL load benchmark:"; cat "$dir/load.log"; fail=1
   fi
+fi
+
+# The server's second volume, and one it does not have.
+"$ibrac" encode "$dir/sphere.nrrd" --tf ct-skin --path "$dir/p.json" -o "$dir/s.ibrac" --quiet >/dev/null
+"$ibrac" decode "$dir/s.ibrac" --out "$dir/sarc" --quiet >/dev/null
+if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --volume 1 --path "$dir/p.json" --out "$dir/snet" \
+    --quiet >"$dir/s.log" 2>&1; then
+  same=1
+  for f in "$dir"/sarc/*.png; do cmp -s "$f" "$dir/snet/$(basename "$f")" || same=0; done
+  [ $same -eq 1 ] && ! cmp -s "$dir/sarc/frame_0003.png" "$dir/arc/frame_0003.png" &&
+    echo "ok   volume 1 (the sphere) over the network equals its archive" ||
+    { echo "FAIL volume 1 frames differ from the sphere's archive"; fail=1; }
+else
+  echo "FAIL volume 1:"; cat "$dir/s.log"; fail=1
+fi
+if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --volume 5 --out "$dir/v5" >/dev/null 2>"$dir/err"; then
+  echo "FAIL a volume the server does not have was served"; fail=1
+else
+  grep -q "no volume 5" "$dir/err" && echo "ok   $(cat "$dir/err")" || { echo "FAIL volume 5: $(cat "$dir/err")"; fail=1; }
 fi
 
 # Through a shaped link (2 Mbit/s, 50 ms each way): the same frames, and no exact frame sooner

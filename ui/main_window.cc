@@ -64,8 +64,10 @@ using namespace QtCharts;
 
 struct LiveState {
   std::unique_ptr<ibr::Encoder> encoder;
-  std::vector<ibr::EncodedFrame> frames;  // every live frame (for tests and decoding checks)
-  std::vector<ibr::CameraPose> poses;     // the recorded interaction
+  std::vector<ibr::EncodedFrame> frames;  // the newest live frames (for tests and decoding checks)
+  static constexpr size_t kKeptFrames = 32;
+  size_t count = 0;                    // live frames so far
+  std::vector<ibr::CameraPose> poses;  // the recorded interaction
   std::optional<ibr::CameraPose> last;
   std::map<uint32_t, std::shared_ptr<const ibr::Frame>>
       references;  // I-frames by id, for the panes
@@ -258,9 +260,12 @@ void MainWindow::buildMenus() {
     QString address = QInputDialog::getText(this, "Connect", "Server HOST:PORT", QLineEdit::Normal,
                                             "127.0.0.1:7000", &ok);
     if (!ok) return;
+    const int volume = QInputDialog::getInt(this, "Connect", "Volume (0: the server's first)", 0, 0,
+                                            1 << 20, 1, &ok);
+    if (!ok) return;
     QString token = QFileDialog::getOpenFileName(this, "The server's token file");
     if (token.isEmpty()) return;
-    if (!connectTo(address, token)) QMessageBox::warning(this, "ibrac", error_);
+    if (!connectTo(address, token, {}, volume)) QMessageBox::warning(this, "ibrac", error_);
   });
   recentMenu_ = file->addMenu("&Recent");
   file->addSeparator();
@@ -548,14 +553,14 @@ bool MainWindow::openArchive(const QString& path) {
   return true;
 }
 
-bool MainWindow::connectTo(const QString& address, const QString& tokenFile,
-                           const QString& caFile) {
+bool MainWindow::connectTo(const QString& address, const QString& tokenFile, const QString& caFile,
+                           int volume) {
   auto token = app::ReadToken(tokenFile.toStdString());
   if (!token.ok()) {
     fail(Qs(token.status().message()));
     return false;
   }
-  app::RemoteOptions ro{address.toStdString(), *token, {}, 30};
+  app::RemoteOptions ro{address.toStdString(), *token, {}, 30, static_cast<uint32_t>(volume)};
   if (!caFile.isEmpty()) ro.tls = {true, caFile.toStdString()};
   auto session = app::RemoteSession::Open(ro);
   if (!session.ok()) {
@@ -733,11 +738,13 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   if (auto ref = L.references.find(enc.referenceId); ref != L.references.end())
     setPanes(*ref->second, app::ExtractedImage(enc), app::ResidualImage(enc, background));
   L.frames.push_back(std::move(enc));
+  if (L.frames.size() > LiveState::kKeptFrames) L.frames.erase(L.frames.begin());
+  ++L.count;
   liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
                           .arg(L.fps, 0, 'f', 1)
                           .arg(L.residual, 0, 'f', 1)
                           .arg(L.iframes)
-                          .arg(L.frames.size()));
+                          .arg(L.count));
   return &L.image;
 }
 

@@ -47,7 +47,8 @@ class MainWindow : public QMainWindow {
   // (also shown in the status line and, from the menus, a message box).
   bool openVolume(const QString& path, const app::SceneOptions* options = nullptr);
   bool openArchive(const QString& path);
-  bool connectTo(const QString& address, const QString& tokenFile, const QString& caFile = {});
+  bool connectTo(const QString& address, const QString& tokenFile, const QString& caFile = {},
+                 int volume = 0);
   // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
   // was written, also when cancelled.
   bool exportArchive(const QString& file, const QString& kind, QString* message);
@@ -63,7 +64,7 @@ class MainWindow : public QMainWindow {
   void setPlaying(bool on);
 
   // For tests: the images the panes show now (0 reference, 1 extracted, 2 residual), the main
-  // view's pixels as drawn (read back from the render window), and the live frames so far.
+  // view's pixels as drawn (read back from the render window), and the newest live frames (32).
   QImage paneImage(int pane) const { return paneImages_[pane]; }
   QImage mainViewPixels();
   QVTKOpenGLNativeWidget* mainView() const { return view_; }
