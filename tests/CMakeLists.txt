@@ -1,8 +1,9 @@
 # Tests. Every ctest runs under `xvfb-run -a` in scripts/test.sh (VTK needs an X server).
 find_package(GTest REQUIRED)
-# Under IBRAC_SANITIZE, third-party leaks on error paths are suppressed (tests/lsan.supp).
-set(IBRAC_TEST_ENV "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp"
-  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+# One variable only: gtest_discover_tests splits a list of them into separate properties.
+# Sanitizer options are compiled into the binaries instead (lsan_suppressions.cc,
+# gui_sanitizer_options.cc).
+set(IBRAC_TEST_ENV "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp")
 include(GoogleTest)
 
 add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc net_message_test.cc)
@@ -36,11 +37,16 @@ if(IBRAC_BUILD_UI)
   add_executable(gui_tests gui_test.cc)
   target_link_libraries(gui_tests PRIVATE ui_gui GTest::gtest)
   target_compile_definitions(gui_tests PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>")
+  if(IBRAC_SANITIZE)
+    target_sources(gui_tests PRIVATE gui_sanitizer_options.cc)
+    target_sources(ibrac-gui PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gui_sanitizer_options.cc)
+  endif()
   vtk_module_autoinit(TARGETS gui_tests MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
   gtest_discover_tests(gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
   # The program itself on the bundled sample head: the README's screenshot (docs/gui.png).
   add_test(NAME gui_screenshot_sample_head COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh
     $<TARGET_FILE:ibrac-gui> ${CMAKE_BINARY_DIR}/test_tmp/test_artifacts)
+  set_tests_properties(gui_screenshot_sample_head PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 endif()
 
 # The decoder side links no VTK, ITK or Qt: checked on the libraries' link interfaces.
