@@ -43,6 +43,9 @@ if(IBRAC_BUILD_UI)
   endif()
   vtk_module_autoinit(TARGETS gui_tests MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
   gtest_discover_tests(gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
+  # A HiDPI screen (2 device pixels per logical one): the frame still fills the view.
+  add_test(NAME gui_hidpi COMMAND gui_tests --gtest_filter=GuiTest.EachPane*:GuiTest.MouseDrag*)
+  set_tests_properties(gui_hidpi PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV};QT_SCALE_FACTOR=2")
   # The program itself on the bundled sample head: the README's screenshot (docs/gui.png).
   add_test(NAME gui_screenshot_sample_head COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh
     $<TARGET_FILE:ibrac-gui> ${CMAKE_BINARY_DIR}/test_tmp/test_artifacts)

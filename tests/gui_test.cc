@@ -103,8 +103,9 @@ TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
     EXPECT_EQ(window->paneImage(2),
               ui::FrameToImage(app::ResidualImage(enc, scene->caster->background())))
         << "residual pane, frame " << k;
-    EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(enc.finalImage))
-        << "main view, frame " << k;
+    const QImage drawn = window->mainViewPixels();
+    EXPECT_EQ(drawn, ui::FrameToImage(enc.finalImage))
+        << "main view, frame " << k << ": " << drawn.width() << "x" << drawn.height();
     // The timeline's figures are the encoder's.
     const ui::FrameStats& st = window->study()->stats(k);
     EXPECT_EQ(st.iframe, enc.type == ibr::FrameType::kIFrame);

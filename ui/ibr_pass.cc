@@ -1,5 +1,7 @@
 #include "ui/ibr_pass.h"
 
+#include <algorithm>
+
 #include <vtkActor2D.h>
 #include <vtkCamera.h>
 #include <vtkImageData.h>
@@ -48,29 +50,36 @@ void IbrPass::SetCamera(const ibr::CameraPose& pose, vtkCamera* c) {
   c->OrthogonalizeViewUp();
 }
 
-void IbrPass::Upload(const ibr::Frame& frame) {
-  const int w = frame.width(), h = frame.height();
-  image_->SetDimensions(w, h, 1);
+void IbrPass::Upload(const ibr::Frame& frame, int scale) {
+  const int w = frame.width(), h = frame.height(), sw = w * scale, sh = h * scale;
+  image_->SetDimensions(sw, sh, 1);
   image_->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
   auto* out = static_cast<uint8_t*>(image_->GetScalarPointer());
-  for (int y = 0; y < h; ++y)  // VTK's rows go bottom-up, ours top-down
-    for (int x = 0; x < w; ++x) {
-      const ibr::Rgba8& c = frame.color[static_cast<size_t>(h - 1 - y) * w + x];
-      uint8_t* p = out + (static_cast<size_t>(y) * w + x) * 3;
+  for (int y = 0; y < sh; ++y)  // VTK's rows go bottom-up, ours top-down
+    for (int x = 0; x < sw; ++x) {
+      const ibr::Rgba8& c = frame.color[static_cast<size_t>(h - 1 - y / scale) * w + x / scale];
+      uint8_t* p = out + (static_cast<size_t>(y) * sw + x) * 3;
       p[0] = c.r, p[1] = c.g, p[2] = c.b;
     }
   image_->Modified();
   haveImage_ = true;
+  scale_ = scale;
 }
 
 void IbrPass::Render(const vtkRenderState* state) {
   this->NumberOfRenderedProps = 0;
   vtkRenderer* renderer = state->GetRenderer();
+  const int* viewport = renderer->GetSize();  // device pixels
+  const int scale = std::max(1, std::min(viewport[0] / width_, viewport[1] / height_));
   if (source_) {
     const ibr::CameraPose pose = PoseFromCamera(renderer->GetActiveCamera(), width_, height_);
-    if (const ibr::Frame* frame = source_(pose)) Upload(*frame);
+    if (const ibr::Frame* frame = source_(pose)) {
+      last_ = *frame;
+      Upload(last_, scale);
+    }
   }
   if (!haveImage_) return;
+  if (scale != scale_) Upload(last_, scale);  // the screen changed
   actor_->RenderOverlay(renderer);
   this->NumberOfRenderedProps = 1;
   ++framesDrawn_;

@@ -36,6 +36,8 @@ class IbrPass : public vtkRenderPass {
   static ibr::CameraPose PoseFromCamera(vtkCamera* camera, int width, int height);
   static void SetCamera(const ibr::CameraPose& pose, vtkCamera* camera);
   int framesDrawn() const { return framesDrawn_; }
+  // Device pixels per frame pixel in the last drawing.
+  int scale() const { return scale_; }
 
  protected:
   IbrPass();
@@ -44,8 +46,12 @@ class IbrPass : public vtkRenderPass {
  private:
   IbrPass(const IbrPass&) = delete;
   void operator=(const IbrPass&) = delete;
-  void Upload(const ibr::Frame& frame);
+  // Copies the frame into the image the overlay draws, each pixel `scale` x `scale` device pixels
+  // (a HiDPI screen has more device pixels than the frame has).
+  void Upload(const ibr::Frame& frame, int scale);
   Source source_;
+  ibr::Frame last_{ibr::Camera()};
+  int scale_ = 1;
   int width_ = 256, height_ = 256;
   int framesDrawn_ = 0;
   vtkNew<vtkImageData> image_;

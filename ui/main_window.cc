@@ -846,11 +846,13 @@ QImage MainWindow::mainViewPixels() {
   const int* size = w->GetSize();
   vtkNew<vtkUnsignedCharArray> data;
   w->GetPixelData(0, 0, size[0] - 1, size[1] - 1, 0, data);
-  QImage img(size[0], size[1], QImage::Format_RGB888);
-  for (int y = 0; y < size[1]; ++y)
-    for (int x = 0; x < size[0]; ++x) {
+  // In frame pixels: one sample per frame pixel when the screen has more (HiDPI).
+  const int s = pass_->scale(), iw = size[0] / s, ih = size[1] / s;
+  QImage img(iw, ih, QImage::Format_RGB888);
+  for (int y = 0; y < ih; ++y)
+    for (int x = 0; x < iw; ++x) {
       const unsigned char* p =
-          data->GetPointer((static_cast<vtkIdType>(size[1] - 1 - y) * size[0] + x) * 3);
+          data->GetPointer((static_cast<vtkIdType>(size[1] - 1 - y * s) * size[0] + x * s) * 3);
       img.setPixel(x, y, qRgb(p[0], p[1], p[2]));
     }
   return img;
