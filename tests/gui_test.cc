@@ -235,6 +235,50 @@ TEST_F(GuiTest, AnArchiveAloneShowsTheSamePanesAndRefusesLiveMode) {
   EXPECT_FALSE(client.live());
 }
 
+TEST_F(GuiTest, ADicomFolderWithTwoSeriesOpensTheOneChosen) {
+  const std::string dir = TestDir();
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {32, 32, 24};
+  auto head = vol::MakePhantom(spec);
+  spec.kind = vol::PhantomKind::kSphere;
+  auto sphere = vol::MakePhantom(spec);
+  ASSERT_TRUE(head.ok() && sphere.ok());
+  ASSERT_TRUE(vol::WriteDicomSeries(*head, dir + "/study/a", "1.2.3.4.301", "head").ok());
+  ASSERT_TRUE(vol::WriteDicomSeries(*sphere, dir + "/b", "1.2.3.4.302", "sphere").ok());
+  for (const auto& e : fs::directory_iterator(dir + "/b"))  // one folder, two series
+    fs::rename(e.path(), dir + "/study/a/b_" + e.path().filename().string());
+  app::SceneOptions o;
+  o.tf = "ct-skin";
+  o.size = "64x64";
+  o.frames = 3;
+  QStringList offered;
+  // Cancelled: nothing opens.
+  EXPECT_FALSE(window->openDicomFolder(QString::fromStdString(dir + "/study/a"),
+                                       [&](const QStringList& items) {
+                                         offered = items;
+                                         return -1;
+                                       }));
+  ASSERT_EQ(offered.size(), 2);
+  EXPECT_TRUE(offered.join(" ").contains("sphere"));
+  EXPECT_EQ(window->frameCount(), 0);
+  // The second series: the sphere, as the loader reads it with that UID.
+  const int pick = offered[0].contains("sphere") ? 0 : 1;
+  ASSERT_TRUE(window->openDicomFolder(QString::fromStdString(dir + "/study/a"),
+                                      [&](const QStringList&) { return pick; }))
+      << window->error().toStdString();
+  EXPECT_EQ(window->study()->options().series.rfind("1.2.3.4.302", 0), 0u)
+      << window->study()->options().series;
+  EXPECT_GT(window->frameCount(), 0);
+  // Its voxels are the sphere's, not the head's.
+  vol::LoadOptions lo;
+  lo.seriesUid = window->study()->options().series;
+  auto chosen = vol::LoadVolume(dir + "/study/a", lo);
+  ASSERT_TRUE(chosen.ok());
+  EXPECT_EQ(window->study()->scene()->volume->Fingerprint(), chosen->Fingerprint());
+  EXPECT_NE(chosen->Fingerprint(), head->Fingerprint());
+}
+
 TEST_F(GuiTest, BadInputIsOneLineAndChangesNothing) {
   const std::string dir = TestDir();
   EXPECT_FALSE(window->openVolume(QString::fromStdString(dir + "/missing.nii")));

@@ -228,27 +228,14 @@ void MainWindow::buildMenus() {
   act(file, "Open &DICOM folder...", {}, [this] {
     QString d = QFileDialog::getExistingDirectory(this, "Open a DICOM series folder");
     if (d.isEmpty()) return;
-    app::SceneOptions o = controlsOptions();
-    o.volume = d.toStdString();
-    // More than one series: the user picks one.
-    auto series = vol::ListDicomSeries(o.volume);
-    if (!series.ok()) {
-      fail(Qs(series.status().message()));
-      QMessageBox::warning(this, "ibrac", error_);
-      return;
-    }
-    if (series->size() > 1) {
-      QStringList items;
-      for (const auto& s : *series)
-        items
-            << QString("%1  (%2 files)  %3").arg(Qs(s.uid)).arg(s.fileCount).arg(Qs(s.description));
+    auto choose = [this](const QStringList& items) {
       bool ok = false;
       QString pick = QInputDialog::getItem(
           this, "DICOM series", "This folder holds several series:", items, 0, false, &ok);
-      if (!ok) return;
-      o.series = (*series)[items.indexOf(pick)].uid;
-    }
-    if (!openVolume(d, &o)) QMessageBox::warning(this, "ibrac", error_);
+      return ok ? static_cast<int>(items.indexOf(pick)) : -1;
+    };
+    if (!openDicomFolder(d, choose) && !error_.isEmpty())
+      QMessageBox::warning(this, "ibrac", error_);
   });
   act(file, "Open &archive...", QKeySequence("Ctrl+Shift+O"), [this] {
     QString f =
@@ -486,6 +473,27 @@ bool MainWindow::openVolume(const QString& path, const app::SceneOptions* option
   loadControls(o);
   addRecent(path);
   return encodeStudy();
+}
+
+bool MainWindow::openDicomFolder(const QString& folder,
+                                 const std::function<int(const QStringList&)>& choose) {
+  error_.clear();
+  app::SceneOptions o = controlsOptions();
+  o.volume = folder.toStdString();
+  auto series = vol::ListDicomSeries(o.volume);
+  if (!series.ok()) {
+    fail(Qs(series.status().message()));
+    return false;
+  }
+  if (series->size() > 1) {  // the user picks one
+    QStringList items;
+    for (const auto& s : *series)
+      items << QString("%1  (%2 files)  %3").arg(Qs(s.uid)).arg(s.fileCount).arg(Qs(s.description));
+    const int k = choose(items);
+    if (k < 0 || k >= items.size()) return false;  // cancelled
+    o.series = (*series)[k].uid;
+  }
+  return openVolume(folder, &o);
 }
 
 bool MainWindow::applyControls() {

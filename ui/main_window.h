@@ -6,6 +6,7 @@
 #include <QImage>
 #include <QMainWindow>
 #include <QString>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -47,6 +48,9 @@ class MainWindow : public QMainWindow {
   // (also shown in the status line and, from the menus, a message box).
   bool openVolume(const QString& path, const app::SceneOptions* options = nullptr);
   bool openArchive(const QString& path);
+  // A DICOM folder; with several series `choose` gets their descriptions and returns the index
+  // of the one to open (< 0: cancel).
+  bool openDicomFolder(const QString& folder, const std::function<int(const QStringList&)>& choose);
   bool connectTo(const QString& address, const QString& tokenFile, const QString& caFile = {},
                  int volume = 0);
   // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
