@@ -41,6 +41,7 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
   header.bounds = s.bounds;
   header.concavityThreshold = s.encoder.prediction.concavityThreshold;
   header.cachedIFrames = static_cast<uint32_t>(s.encoder.policy.cachedIFrames);
+  header.depthQuantum = s.encoder.depthQuantum;
   header.volumeFingerprint = s.volume->Fingerprint();
   header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
   header.metaJson = s.MetaJson(options);
@@ -157,6 +158,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         {"file", archive},
         {"width", h.width},
         {"height", h.height},
+        {"depthQuantum", h.depthQuantum},
         {"bytes", r.fileBytes()},
         {"complete", r.complete()},
         {"damage", r.complete() ? "" : r.damage().message()},
@@ -166,11 +168,12 @@ int RunArchiveInfo(const std::string& archive, bool json) {
     std::cout << j.dump(1) << "\n";
   } else {
     fmt::print(
-        "{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), volume {:016x}, "
+        "{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), depth quantum {} mm, volume "
+        "{:016x}, "
         "transfer function {:016x}\n",
         archive, h.width, h.height, r.frameCount(), r.fileBytes(),
-        r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.volumeFingerprint,
-        h.transferFunctionFingerprint);
+        r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.depthQuantum,
+        h.volumeFingerprint, h.transferFunctionFingerprint);
     fmt::print("frame type ref  residual_px     bytes   bits/px  checksum\n");
     for (const auto& f : frames)
       fmt::print("{:5d}  {}  {:3d}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),

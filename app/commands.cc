@@ -396,6 +396,8 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
     cmd->add_option("--size", o->size, "image size WxH");
     cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+    cmd->add_option("--depth-quantum", o->depthQuantum,
+                    "I-frame depth quantum, mm: a power of two from 1/64 to 1 (default 1/8)");
     cmd->add_option("--opacity-scale", o->opacityScale,
                     "multiply the transfer function's opacities");
     cmd->add_option("--level-shift", o->levelShift,

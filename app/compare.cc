@@ -99,6 +99,8 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
   header.background = scene.caster->background();
   header.bounds = scene.bounds;
   header.concavityThreshold = es.prediction.concavityThreshold;
+  header.depthQuantum = es.depthQuantum;
+  header.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
   header.volumeFingerprint = scene.volume->Fingerprint();
   header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
   const std::string file =

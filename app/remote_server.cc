@@ -92,7 +92,8 @@ void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served
     std::vector<uint8_t> payload =
         enc.type == ibr::FrameType::kIFrame
             ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                         scene.iframeStep, codec::Entropy::kZstd)
+                                         scene.iframeStep, codec::Entropy::kZstd,
+                                         header.depthQuantum)
             : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
                                             enc.residual, enc.checksum,
                                             codec::ResidualCoder::kPredictedZstd);
@@ -129,6 +130,7 @@ int RunServe(const ServeOptions& o) {
     header.bounds = scene->bounds;
     header.concavityThreshold = scene->encoder.prediction.concavityThreshold;
     header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
+    header.depthQuantum = scene->encoder.depthQuantum;
     header.volumeFingerprint = scene->volume->Fingerprint();
     header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
     fmt::print("volume {}: {} ({}x{} frames)\n", served.size(), v, header.width, header.height);

@@ -30,6 +30,7 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
                       {"iframeEvery", encoder.policy.iframeEvery},
                       {"iframeThreshold", encoder.policy.residualThreshold},
                       {"hintMargin", encoder.hintMargin},
+                      {"depthQuantum", encoder.depthQuantum},
                       {"iframeStep", iframeStep},
                       {"maxError", maxError}};
   return j.dump();
@@ -107,6 +108,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.policy.iframeEvery = o.iframeEvery;
   s.encoder.policy.residualThreshold = o.iframeThreshold;
   s.encoder.hintMargin = o.hintMargin;
+  if (!ibr::IsValidDepthQuantum(o.depthQuantum))
+    return bad("--depth-quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");
+  s.encoder.depthQuantum = o.depthQuantum;
   if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
     return bad("--iframe-step must be in 1.." + std::to_string(codec::kMaxColorStep));
   s.iframeStep = o.iframeStep;

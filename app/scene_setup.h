@@ -29,9 +29,10 @@ struct SceneOptions {
   double threshold = 0;  // concavity threshold, mm (0: one voxel, the smallest spacing)
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
-  double hintMargin = -1;  // < 0: exact residual rendering
-  int iframeStep = 1;      // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
-  int maxError = -1;       // >= 0: the error-bounded layer (every pixel within this of R_M)
+  double hintMargin = -1;                           // < 0: exact residual rendering
+  double depthQuantum = ibr::kDefaultDepthQuantum;  // I-frame depth, mm: a power of two, 1/64..1
+  int iframeStep = 1;  // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
+  int maxError = -1;   // >= 0: the error-bounded layer (every pixel within this of R_M)
 };
 
 struct Scene {

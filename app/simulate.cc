@@ -77,6 +77,7 @@ int RunSimulate(const SimulateOptions& o) {
     header.bounds = bounds;
     header.concavityThreshold = es.prediction.concavityThreshold;
     header.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
+    header.depthQuantum = es.depthQuantum;
     header.volumeFingerprint = scene->volume->Fingerprint();
     header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
     header.metaJson = scene->MetaJson(o.scene);

@@ -23,7 +23,7 @@ namespace {
 
 size_t PngBytes(const ibr::Frame& f, const std::string& file) {
   std::vector<uint8_t> rgb = ibr::RgbBytes(f);
-    auto out = OIIO::ImageOutput::create(file);
+  auto out = OIIO::ImageOutput::create(file);
   OIIO::ImageSpec spec(f.width(), f.height(), 3, OIIO::TypeDesc::UINT8);
   spec.attribute("png:compressionLevel", 9);
   if (!out || !out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
@@ -42,7 +42,11 @@ int main(int argc, char** argv) {
   cli.add_option("--frames", frames, "orbit frames (3 degrees each at 120)")
       ->check(CLI::Range(2, 1000));
   cli.add_option("--size", size, "image side")->check(CLI::Range(16, 4096));
+  std::vector<double> quanta{1.0 / 64, 1.0 / 16, 1.0 / 8, 1.0 / 4, 1.0 / 2};
+  cli.add_option("--depth-quanta", quanta, "I-frame depth quanta to compare (mm), lossless colour");
   CLI11_PARSE(cli, argc, argv);
+  for (double q : quanta)
+    if (!ibr::IsValidDepthQuantum(q)) return std::fprintf(stderr, "bad depth quantum %g\n", q), 1;
   auto v = vol::LoadVolume(volumePath);
   if (!v.ok()) return std::fprintf(stderr, "%s\n", v.status().message().c_str()), 1;
   auto rc = vol::RayCaster::Create(*v, vol::PresetTransferFunction("mr-skin").value(), {}).value();
@@ -61,11 +65,17 @@ int main(int argc, char** argv) {
 
   fmt::print("{} frames of {} at {}x{}\n\n", frames, volumePath, size, size);
   fmt::print(
-      "step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / zlib) | "
+      "depth quantum mm | step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / "
+      "zlib) | "
       "residual bpp per P-frame (raw+zlib / predicted+zstd) | total bpp | PSNR I-frames | "
       "PSNR P-frames mean | PSNR min (all) dB\n");
-  for (int step : {1, 2, 4, 8}) {
+  // Each depth quantum with lossless colour, then the default quantum with lossy colour steps.
+  std::vector<std::pair<double, int>> runs;
+  for (double q : quanta) runs.push_back({q, 1});
+  for (int step : {2, 4, 8}) runs.push_back({ibr::kDefaultDepthQuantum, step});
+  for (auto [quantum, step] : runs) {
     ibr::EncoderSettings es;
+    es.depthQuantum = quantum;
     es.prediction.concavityThreshold = std::min({sp.x, sp.y, sp.z});
     if (step > 1) es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
     ibr::Encoder enc(*rc, rc->visibleBounds(), es);
@@ -84,8 +94,8 @@ int main(int argc, char** argv) {
         colorZstd += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZstd, step).size();
         colorZlib += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZlib, step).size();
         if (step == 1) png += PngBytes(*f.iframe, tmp);
-        depthZstd += codec::EncodeDepthPlane(*f.iframe, codec::Entropy::kZstd).size();
-        depthZlib += codec::EncodeDepthPlane(*f.iframe, codec::Entropy::kZlib).size();
+        depthZstd += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZstd).size();
+        depthZlib += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZlib).size();
       } else {
         ++predicted;
         resRaw +=
@@ -99,9 +109,9 @@ int main(int argc, char** argv) {
     auto bpp = [&](double bytes, int n) { return n ? 8 * bytes / (px * n) : 0.0; };
     double total = colorZstd + depthZstd + resPred;
     fmt::print(
-        "{:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
+        "{:16.6g} | {:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
         "({:.0f}% smaller) | {:6.4f} | {:.2f} | {:.2f} | {:.2f}\n",
-        step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
+        quantum, step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
         step == 1 ? fmt::format("{:6.3f}", bpp(png, iframes)) : std::string("   -  "),
         bpp(depthZstd, iframes), bpp(depthZlib, iframes), bpp(resRaw, predicted),
         bpp(resPred, predicted), 100 * (1 - resPred / std::max(1.0, resRaw)),

@@ -86,7 +86,7 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
   if (w < 1 || hh < 1 || w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
       hh > static_cast<uint32_t>(ibr::kMaxImageSide))
     return Status(StatusCode::kCorrupt, "image size out of range");
-  if (!(h.concavityThreshold >= 0) || h.depthQuantum != ibr::kDepthQuantum ||
+  if (!(h.concavityThreshold >= 0) || !ibr::IsValidDepthQuantum(h.depthQuantum) ||
       h.cachedIFrames < 1 || h.cachedIFrames > 1024)
     return Status(StatusCode::kCorrupt, "header values out of range");
   for (int i = 0; i < 3; ++i)
@@ -109,6 +109,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->path_ = path;
   w->width_ = h.width;
   w->height_ = h.height;
+  w->depthQuantum_ = h.depthQuantum;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
   file.U32(kArchiveVersion);
@@ -148,7 +149,7 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
   if (f.width() != width_ || f.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const std::vector<uint8_t> payload =
-      EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, entropy);
+      EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, entropy, depthQuantum_);
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, payload));
   index_.push_back({0, frameIndex, id, at});
@@ -257,7 +258,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       if (type != kHead)
         return Status(StatusCode::kCorrupt, path + ": the first chunk is not HEAD");
       auto parsed = ParseHeaderPayload(payload);
-      if (!parsed.ok()) return Status(parsed.status().code(), path + ": " + parsed.status().message());
+      if (!parsed.ok())
+        return Status(parsed.status().code(), path + ": " + parsed.status().message());
       h = std::move(parsed).value();
       haveHead = true;
       continue;
@@ -367,7 +369,7 @@ int ArchiveReader::FindIFrame(uint32_t id) const {
 }
 
 ibr::StatusOr<ibr::Frame> ArchiveReader::DecodeIFrame(size_t k) const {
-  return DecodeIFramePlanes(frames_[k]);
+  return DecodeIFramePlanes(frames_[k], header_.depthQuantum);
 }
 
 }  // namespace codec

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "codec/correction_coder.h"
-#include "codec/frame_payload.h"
 #include "codec/entropy.h"
+#include "codec/frame_payload.h"
 #include "codec/residual_coder.h"
 #include "ibr/camera.h"
 #include "ibr/frame.h"
@@ -27,9 +27,9 @@ inline constexpr uint32_t kMaxArchiveFrames = 10000000;
 struct ArchiveHeader {
   int width = 0, height = 0;
   ibr::Rgba8 background{0, 0, 0, 0};
-  ibr::Box3 bounds;                 // the scene's bounding volume R_I clips to
-  double concavityThreshold = 1.0;  // mm
-  double depthQuantum = ibr::kDepthQuantum;
+  ibr::Box3 bounds;                                 // the scene's bounding volume R_I clips to
+  double concavityThreshold = 1.0;                  // mm
+  double depthQuantum = ibr::kDefaultDepthQuantum;  // of the I-frames' depth, mm
   uint32_t cachedIFrames = 4;
   uint64_t volumeFingerprint = 0;
   uint64_t transferFunctionFingerprint = 0;
@@ -72,6 +72,7 @@ class ArchiveWriter {
   std::FILE* file_ = nullptr;
   std::string path_;
   uint64_t offset_ = 0, lastChunk_ = 0;
+  double depthQuantum_ = ibr::kDefaultDepthQuantum;
   struct IndexEntry {
     uint8_t type;
     uint32_t frameIndex, id;

@@ -10,7 +10,8 @@ using ibr::StatusCode;
 StreamDecoder::StreamDecoder(const ArchiveHeader& h)
     : decoder_(h.bounds, h.Prediction(), static_cast<int>(h.cachedIFrames)),
       width_(h.width),
-      height_(h.height) {}
+      height_(h.height),
+      depthQuantum_(h.depthQuantum) {}
 
 void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
   decoder_.AddIFrame(id, std::make_shared<ibr::Frame>(iframe));
@@ -40,11 +41,12 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) cons
   return f;
 }
 
-ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f, ibr::ExtractedImage* extracted) {
+ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
+                                                ibr::ExtractedImage* extracted) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kCorrupt, "frame size differs from the header's");
   if (f.type == ChunkFrameType::kIFrame) {
-    auto frame = DecodeIFramePlanes(f);
+    auto frame = DecodeIFramePlanes(f, depthQuantum_);
     if (!frame.ok()) return frame.status();
     // Prediction uses the I-frame as coded; a correction only changes what is shown.
     if (!decoder_.HasIFrame(f.id)) AddIFrame(f.id, *frame);
@@ -52,8 +54,9 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f, ibr::Extra
     return frame;
   }
   if (!decoder_.HasIFrame(f.id))
-    return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) + ": its I-frame " +
-                                             std::to_string(f.id) + " was not received");
+    return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
+                                             ": its I-frame " + std::to_string(f.id) +
+                                             " was not received");
   auto prediction = decoder_.Predict(f.id, f.camera);
   if (!prediction.ok()) return prediction.status();
   if (prediction->order.size() != f.residualPixels)
@@ -80,9 +83,9 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
   if (f.type == ChunkFrameType::kPredicted && !stream_.HasIFrame(f.id)) {
     int ik = reader_.FindIFrame(f.id);
     if (ik < 0)
-      return Status(StatusCode::kNotFound,
-                    "frame " + std::to_string(f.frameIndex) + ": its I-frame " +
-                        std::to_string(f.id) + " is not in the archive");
+      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
+                                               ": its I-frame " + std::to_string(f.id) +
+                                               " is not in the archive");
     auto iframe = reader_.DecodeIFrame(static_cast<size_t>(ik));
     if (!iframe.ok()) return iframe.status();
     stream_.AddIFrame(f.id, *iframe);

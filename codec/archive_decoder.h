@@ -15,7 +15,8 @@ namespace codec {
 class StreamDecoder {
  public:
   explicit StreamDecoder(const ArchiveHeader& header);
-  ibr::StatusOr<ibr::Frame> Decode(const StoredFrame& frame, ibr::ExtractedImage* extracted = nullptr);
+  ibr::StatusOr<ibr::Frame> Decode(const StoredFrame& frame,
+                                   ibr::ExtractedImage* extracted = nullptr);
   bool HasIFrame(uint32_t id) const { return decoder_.HasIFrame(id); }
   // Keeps an I-frame decoded elsewhere (random access into an archive).
   void AddIFrame(uint32_t id, const ibr::Frame& iframe);
@@ -27,6 +28,7 @@ class StreamDecoder {
  private:
   ibr::Decoder decoder_;
   int width_, height_;
+  double depthQuantum_;
   bool haveIFrame_ = false;
   uint32_t newestIFrame_ = 0;
 };

@@ -68,7 +68,8 @@ Status ApplyMaskAndValues(const Correction& c, ibr::Frame* frame);
 }  // namespace
 
 Status ApplyCorrection(const Correction& c, ibr::Frame* frame) {
-  if (c.maxError > kMaxCorrectionError) return Status(StatusCode::kCorrupt, "correction bound out of range");
+  if (c.maxError > kMaxCorrectionError)
+    return Status(StatusCode::kCorrupt, "correction bound out of range");
   const size_t n = frame->PixelCount();
   if (c.pixels > n) return Status(StatusCode::kCorrupt, "more corrections than pixels");
   const int unit = 2 * c.maxError + 1;
@@ -82,7 +83,8 @@ Status ApplyCorrection(const Correction& c, ibr::Frame* frame) {
         if (unit == 1)
           *ch[j] = static_cast<uint8_t>(*ch[j] + stored);
         else
-          *ch[j] = static_cast<uint8_t>(std::clamp(*ch[j] + static_cast<int8_t>(stored) * unit, 0, 255));
+          *ch[j] =
+              static_cast<uint8_t>(std::clamp(*ch[j] + static_cast<int8_t>(stored) * unit, 0, 255));
       }
     }
   } else {
@@ -100,7 +102,8 @@ Status ApplyMaskAndValues(const Correction& c, ibr::Frame* frame) {
   const size_t n = frame->PixelCount();
   std::vector<uint8_t> bits, planar;
   IBR_RETURN_IF_ERROR(Decompress(c.mask, Entropy::kZstd, (n + 7) / 8, &bits));
-  IBR_RETURN_IF_ERROR(Decompress(c.values, Entropy::kZstd, 3 * static_cast<size_t>(c.pixels), &planar));
+  IBR_RETURN_IF_ERROR(
+      Decompress(c.values, Entropy::kZstd, 3 * static_cast<size_t>(c.pixels), &planar));
   const int unit = 2 * c.maxError + 1;
   size_t k = 0;
   for (size_t i = 0; i < n; ++i) {

@@ -23,13 +23,13 @@ enum class CorrectionCoding : uint8_t {
 struct Correction {
   CorrectionCoding coding = CorrectionCoding::kMaskAndValues;
   uint8_t maxError = 0;
-  uint32_t pixels = 0;             // how many were corrected
-  std::vector<uint8_t> mask;       // mask and values: zstd of one bit per pixel, scanline order
-  std::vector<uint8_t> values;     // zstd of the steps, channel-planar (of the corrected pixels,
-                                   // or of every pixel for the difference image)
+  uint32_t pixels = 0;          // how many were corrected
+  std::vector<uint8_t> mask;    // mask and values: zstd of one bit per pixel, scanline order
+  std::vector<uint8_t> values;  // zstd of the steps, channel-planar (of the corrected pixels,
+                                // or of every pixel for the difference image)
   // What the other coding would have cost (bytes), for the measurement in docs/results.md.
   size_t alternativeBytes = 0;
-  uint32_t checksum = 0;           // FrameChecksum of the corrected image
+  uint32_t checksum = 0;  // FrameChecksum of the corrected image
 };
 
 // Builds the correction of `final` towards `truth`: afterwards |corrected - truth| <= maxError

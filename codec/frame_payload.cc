@@ -13,14 +13,15 @@ using ibr::Status;
 using ibr::StatusCode;
 
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
-                                         uint32_t checksum, int colorStep, Entropy entropy) {
+                                         uint32_t checksum, int colorStep, Entropy entropy,
+                                         double depthQuantum) {
   ByteWriter p;
   p.U32(frameIndex);
   p.U32(id);
   WriteCamera(f.camera, &p);
   p.U32(checksum);
   std::vector<uint8_t> color = EncodeColorPlane(f, entropy, colorStep);
-  std::vector<uint8_t> depth = EncodeDepthPlane(f, entropy);
+  std::vector<uint8_t> depth = EncodeDepthPlane(f, depthQuantum, entropy);
   p.U8(static_cast<uint8_t>(entropy));
   p.U8(static_cast<uint8_t>(colorStep));
   p.U32(static_cast<uint32_t>(color.size()));
@@ -32,7 +33,8 @@ std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const
 }
 
 std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
-                                            const ibr::Frame& final, std::span<const uint32_t> order,
+                                            const ibr::Frame& final,
+                                            std::span<const uint32_t> order,
                                             std::span<const uint8_t> samples, uint32_t checksum,
                                             ResidualCoder coder) {
   ByteWriter p;
@@ -90,14 +92,15 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
     f.residualCoder = static_cast<ResidualCoder>(coder);
   }
   if (!ok || !p.ok() || p.remaining() != 0)
-    return Status(StatusCode::kCorrupt, std::string(iframe ? "IFRM" : "PFRM") + " payload lengths disagree");
+    return Status(StatusCode::kCorrupt,
+                  std::string(iframe ? "IFRM" : "PFRM") + " payload lengths disagree");
   return f;
 }
 
-ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f) {
+ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQuantum) {
   ibr::Frame frame(f.camera);
   IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
-  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, f.depthEntropy, &frame));
+  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, depthQuantum, f.depthEntropy, &frame));
   if (ibr::FrameChecksum(frame) != f.checksum)
     return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");
   return frame;

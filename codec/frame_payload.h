@@ -40,11 +40,14 @@ struct StoredFrame {
 };
 
 // `iframe` must be normalized (ibr::NormalizeIFrame) and, for colorStep > 1, QuantizeColor'ed.
+// `depthQuantum`: the stream header's (ibr::NormalizeIFrame with it).
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
-                                         uint32_t checksum, int colorStep, Entropy entropy);
+                                         uint32_t checksum, int colorStep, Entropy entropy,
+                                         double depthQuantum);
 // `final` is the final image, `order` the possible hits in scanline order, `samples` their RGB.
 std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
-                                            const ibr::Frame& final, std::span<const uint32_t> order,
+                                            const ibr::Frame& final,
+                                            std::span<const uint32_t> order,
                                             std::span<const uint8_t> samples, uint32_t checksum,
                                             ResidualCoder coder);
 // Parses a payload for frames of width x height; every length is checked against what is left
@@ -53,6 +56,6 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
                                              int width, int height);
 
 // An I-frame's planes, decoded and checked against its checksum.
-ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe);
+ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe, double depthQuantum);
 
 }  // namespace codec

@@ -103,7 +103,7 @@ Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr::Fram
   return Status::Ok();
 }
 
-std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& f, Entropy method) {
+std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& f, double quantum, Entropy method) {
   const int w = f.width(), h = f.height();
   const size_t n = f.PixelCount();
   // Integer depth; background pixels take their left neighbour's value so prediction stays
@@ -118,7 +118,7 @@ std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& f, Entropy method) {
       float d = f.depth[i];
       bool background = !std::isfinite(d);
       out[i] = background;
-      q[i] = background ? last : static_cast<int32_t>(std::lrint(d / kDepthQuantum));
+      q[i] = background ? last : static_cast<int32_t>(std::lrint(d / quantum));
       last = q[i];
     }
   }
@@ -132,7 +132,8 @@ std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& f, Entropy method) {
   return Compress(out, method);
 }
 
-Status DecodeDepthPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f) {
+Status DecodeDepthPlane(std::span<const uint8_t> data, double quantum, Entropy method,
+                        ibr::Frame* f) {
   const int w = f->width(), h = f->height();
   const size_t n = f->PixelCount();
   std::vector<uint8_t> in;
@@ -152,7 +153,7 @@ Status DecodeDepthPlane(std::span<const uint8_t> data, Entropy method, ibr::Fram
       f->depth[i] = ibr::kBackgroundDepth;
       f->color[i].a = 0;
     } else {
-      f->depth[i] = static_cast<float>(q[i] * kDepthQuantum);
+      f->depth[i] = static_cast<float>(q[i] * quantum);
       f->color[i].a = 255;
     }
   }

@@ -12,8 +12,6 @@
 
 namespace codec {
 
-using ibr::kDepthQuantum;
-
 // Colour: reversible colour transform (G, R-G, B-G), MED (LOCO-I) prediction per channel,
 // channel-planar residual bytes, entropy coded. `step` > 1 makes it lossy: the values coded are
 // round(c / step) and decode to min(255, v * step) (error at most step / 2). The encoder then
@@ -27,7 +25,9 @@ void QuantizeColor(ibr::Frame* frame, int step);
 
 // Depth: background flag plane plus integer depth in quanta, MED prediction on the integers,
 // zigzag, four byte planes, entropy coded. The frame must be normalized.
-std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& frame, Entropy method);
-ibr::Status DecodeDepthPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* frame);
+// Depth in multiples of `quantum` (the frame must be normalized with it).
+std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& frame, double quantum, Entropy method);
+ibr::Status DecodeDepthPlane(std::span<const uint8_t> data, double quantum, Entropy method,
+                             ibr::Frame* frame);
 
 }  // namespace codec

@@ -21,7 +21,7 @@ uint32_t Crc32(const void* data, size_t size, uint32_t seed) {
 
 uint32_t FrameChecksum(const ibr::Frame& frame) {
   std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
-    return Crc32(rgb.data(), rgb.size());
+  return Crc32(rgb.data(), rgb.size());
 }
 
 }  // namespace ibr

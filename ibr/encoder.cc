@@ -17,7 +17,10 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings)
-    : renderer_(renderer), bounds_(bounds), settings_(settings), cache_(settings.policy.cachedIFrames) {
+    : renderer_(renderer),
+      bounds_(bounds),
+      settings_(settings),
+      cache_(settings.policy.cachedIFrames) {
   settings_.prediction.background = renderer.background();
 }
 
@@ -26,7 +29,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   auto frame = std::make_shared<Frame>(camera);
   renderer_.RenderFrame(frame.get());
   // The I-frame predicts as a decoder rebuilds it from a lossless archive.
-  NormalizeIFrame(frame.get());
+  NormalizeIFrame(frame.get(), settings_.depthQuantum);
   if (settings_.transformIFrame) settings_.transformIFrame(frame.get());
   EncodedFrame out(camera, *frame);
   out.type = FrameType::kIFrame;

@@ -23,6 +23,8 @@ struct EncoderSettings {
   // Start R_M's search for a possible-hit pixel at the walk's hint minus this margin (mm);
   // negative: exact path, search from the near end (bit-identical to a full render).
   double hintMargin = -1.0;
+  // I-frame depth quantum, mm (ibr::IsValidDepthQuantum); the stream's header carries it.
+  double depthQuantum = kDefaultDepthQuantum;
   // Applied to every I-frame after ibr::NormalizeIFrame, before it predicts: a lossy I-frame
   // coder's round trip (codec::QuantizeColor), so encoder and decoder predict from the same
   // decoded I-frame. Empty: lossless.

@@ -5,12 +5,18 @@
 
 namespace ibr {
 
-void NormalizeIFrame(Frame* f) {
+bool IsValidDepthQuantum(double q) {
+  for (double p = kFinestDepthQuantum; p <= 1.0; p *= 2)
+    if (q == p) return true;
+  return false;
+}
+
+void NormalizeIFrame(Frame* f, double quantum) {
   for (size_t i = 0; i < f->PixelCount(); ++i) {
     const float d = f->depth[i];
     if (std::isfinite(d)) {
-      const double k = std::clamp(std::nearbyint(d / kDepthQuantum), 0.0, 16777215.0);
-      f->depth[i] = static_cast<float>(k * kDepthQuantum);
+      const double k = std::clamp(std::nearbyint(d / quantum), 0.0, 16777215.0);
+      f->depth[i] = static_cast<float>(k * quantum);
       f->color[i].a = 255;
     } else {
       f->depth[i] = kBackgroundDepth;

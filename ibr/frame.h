@@ -34,13 +34,18 @@ struct Frame {
   size_t PixelCount() const { return color.size(); }
 };
 
-// An I-frame's depth is kept in multiples of this (2^-6 mm: far below any voxel, so prediction
-// does not notice, and exact in float up to 2^18 mm), so the codec can store it losslessly.
-inline constexpr double kDepthQuantum = 1.0 / 64.0;
+// An I-frame's depth is kept in multiples of a quantum, so the codec can store it losslessly
+// and every decoder holds the same I-frame. The quantum is a power of two from 2^-6 to 1 mm
+// (exact in float), chosen by the encoder and carried in the stream's header. The default,
+// 1/8 mm, is the smallest total of bits measured on the sample head (docs/format.md): coarser
+// depth costs residual pixels, finer depth costs depth bits; both are far below a voxel.
+inline constexpr double kDefaultDepthQuantum = 1.0 / 8.0;
+inline constexpr double kFinestDepthQuantum = 1.0 / 64.0;  // archives before the choice existed
+bool IsValidDepthQuantum(double quantum);
 
 // Makes a rendered frame an I-frame as every decoder will hold it: depth rounded to the
 // quantum (clamped to [0, 2^24 quanta]), alpha 255 where depth is finite and 0 elsewhere.
-void NormalizeIFrame(Frame* frame);
+void NormalizeIFrame(Frame* frame, double quantum);
 
 // The final image a viewer shows: R, G, B bytes in scanline order (alpha dropped).
 std::vector<uint8_t> RgbBytes(const Frame& frame);

@@ -62,6 +62,18 @@ if [ "$rc" -ne 1 ] || [ "$(wc -l <"$dir/err")" -ne 1 ] || [ "$n" -lt 1 ]; then
 else
   echo "ok   truncated archive: $n frames written, then: $(cat "$dir/err")"
 fi
+# Every depth quantum decodes bit-exactly (the header carries it); a bad one is refused.
+for q in 0.015625 0.5 1; do
+  "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 --depth-quantum $q -o "$dir/q.ibrac" \
+    --quiet >/dev/null && "$decode" "$dir/q.ibrac" --out "$dir/dq" --quiet >/dev/null &&
+    "$ibrac" info "$dir/q.ibrac" | grep -q "depth quantum $q mm" && echo "ok   depth quantum $q mm: bit-exact" ||
+    { echo "FAIL depth quantum $q"; fail=1; }
+done
+if "$ibrac" encode "$dir/head.nrrd" --depth-quantum 0.3 -o "$dir/bad.ibrac" 2>"$dir/err"; then
+  echo "FAIL a depth quantum of 0.3 mm was accepted"; fail=1
+else
+  grep -q "power of two" "$dir/err" && echo "ok   $(cat "$dir/err")" || { echo "FAIL $(cat "$dir/err")"; fail=1; }
+fi
 printf 'not an archive' >"$dir/junk.ibrac"
 "$decode" "$dir/junk.ibrac" --out "$dir/dj" >/dev/null 2>"$dir/err"
 [ $? -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   junk: $(cat "$dir/err")" ||

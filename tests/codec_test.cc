@@ -26,7 +26,7 @@ ibr::Camera Cam(int w, int h, ibr::Vec3 eye = {60, -300, 40}) {
   return ibr::Camera::FromPose(p).value();
 }
 
-ibr::Frame RenderedIFrame(int w, int h) {
+ibr::Frame RenderedIFrame(int w, int h, double q = ibr::kDefaultDepthQuantum) {
   vol::PhantomSpec spec;
   spec.kind = vol::PhantomKind::kHead;
   spec.dims = {48, 48, 48};
@@ -35,11 +35,11 @@ ibr::Frame RenderedIFrame(int w, int h) {
   auto rc = vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-skin").value(), {}).value();
   ibr::Frame f(Cam(w, h));
   rc->RenderFrame(&f);
-  ibr::NormalizeIFrame(&f);
+  ibr::NormalizeIFrame(&f, q);
   return f;
 }
 
-ibr::Frame Noise(int w, int h, unsigned seed) {
+ibr::Frame Noise(int w, int h, unsigned seed, double q = ibr::kDefaultDepthQuantum) {
   ibr::Frame f(Cam(w, h));
   std::mt19937 rng(seed);
   for (size_t i = 0; i < f.PixelCount(); ++i) {
@@ -48,17 +48,17 @@ ibr::Frame Noise(int w, int h, unsigned seed) {
     f.depth[i] =
         (rng() % 4 == 0) ? ibr::kBackgroundDepth : static_cast<float>(rng() % 100000) / 7.0f;
   }
-  ibr::NormalizeIFrame(&f);
+  ibr::NormalizeIFrame(&f, q);
   return f;
 }
 
-void ExpectPlanesRoundTrip(const ibr::Frame& f) {
+void ExpectPlanesRoundTrip(const ibr::Frame& f, double q = ibr::kDefaultDepthQuantum) {
   for (Entropy e : {Entropy::kZlib, Entropy::kZstd}) {
     auto color = codec::EncodeColorPlane(f, e);
-    auto depth = codec::EncodeDepthPlane(f, e);
+    auto depth = codec::EncodeDepthPlane(f, q, e);
     ibr::Frame back(f.camera);
     ASSERT_TRUE(codec::DecodeColorPlane(color, e, &back).ok());
-    ASSERT_TRUE(codec::DecodeDepthPlane(depth, e, &back).ok());
+    ASSERT_TRUE(codec::DecodeDepthPlane(depth, q, e, &back).ok());
     ASSERT_EQ(back.color, f.color);
     ASSERT_EQ(std::memcmp(back.depth.data(), f.depth.data(), 4 * f.PixelCount()), 0);
     // A damaged stream is an error, not a wrong picture.
@@ -73,7 +73,7 @@ void ExpectPlanesRoundTrip(const ibr::Frame& f) {
     }
     std::vector<uint8_t> truncated(depth.begin(), depth.begin() + depth.size() / 2);
     ibr::Frame junk(f.camera);
-    EXPECT_FALSE(codec::DecodeDepthPlane(truncated, e, &junk).ok());
+    EXPECT_FALSE(codec::DecodeDepthPlane(truncated, q, e, &junk).ok());
   }
 }
 
@@ -82,17 +82,24 @@ TEST(PlaneCoder, NoiseRoundTripsExactly) { ExpectPlanesRoundTrip(Noise(37, 23, 7
 TEST(PlaneCoder, OnePixelAndAllBackground) {
   ExpectPlanesRoundTrip(Noise(1, 1, 3));
   ibr::Frame empty(Cam(16, 9));
-  ibr::NormalizeIFrame(&empty);
+  ibr::NormalizeIFrame(&empty, ibr::kDefaultDepthQuantum);
   ExpectPlanesRoundTrip(empty);
 }
 
-TEST(PlaneCoder, NormalizedDepthIsInQuanta) {
-  ibr::Frame f = RenderedIFrame(32, 32);
-  for (float d : f.depth) {
-    if (!std::isfinite(d)) continue;
-    double k = d / ibr::kDepthQuantum;
-    ASSERT_EQ(k, std::floor(k));
+TEST(PlaneCoder, NormalizedDepthIsInQuantaForEveryQuantum) {
+  for (double q = ibr::kFinestDepthQuantum; q <= 1.0; q *= 2) {
+    ASSERT_TRUE(ibr::IsValidDepthQuantum(q));
+    ibr::Frame f = RenderedIFrame(32, 32, q);
+    for (float d : f.depth) {
+      if (!std::isfinite(d)) continue;
+      double k = d / q;
+      ASSERT_EQ(k, std::floor(k)) << "quantum " << q;
+    }
+    ExpectPlanesRoundTrip(f, q);
+    ExpectPlanesRoundTrip(Noise(37, 23, 11, q), q);
   }
+  for (double bad : {0.0, -0.125, 0.1, 3.0, 2.0, 1.0 / 128, std::nan("")})
+    EXPECT_FALSE(ibr::IsValidDepthQuantum(bad)) << bad;
 }
 
 class ResidualCoderTest : public ::testing::TestWithParam<codec::ResidualCoder> {};
