@@ -21,7 +21,7 @@ build/bin/ibrac path orbit --volume "$vol" --frames "$frames" --size 512x512 -o 
 build/bin/ibrac serve "$vol" --listen 127.0.0.1:0 --token-file "$out/token" --max-sessions 16 \
   >"$out/serve.log" 2>&1 &
 server=$!
-trap 'kill $server 2>/dev/null' EXIT
+trap 'kill $server 2>/dev/null || true' EXIT
 port=""
 for _ in $(seq 300); do
   port=$(sed -n 's/^listening on 127.0.0.1:\([0-9]*\)$/\1/p' "$out/serve.log")
