@@ -301,6 +301,13 @@ int RunCompare(const CompareOptions& o) {
         {"libx265",
          fmt::format("HEVC x265 slow crf {}", crf),
          {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
+  for (int crf : wanted("x264-rgb") ? o.rgbCrf : std::vector<int>{})
+    videos.push_back({"libx264rgb", fmt::format("H.264 x264 RGB veryslow crf {}", crf),
+                      {{"preset", "veryslow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "rgb24"}}});
+  for (int crf : wanted("x265-rgb") ? o.rgbCrf : std::vector<int>{})
+    videos.push_back({"libx265", fmt::format("HEVC x265 GBR slow crf {}", crf),
+                      {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "gbrp"},
+                       {"x265-params", "log-level=error"}}});
   for (int crf : wanted("x264-zerolatency") ? o.x264ZerolatencyCrf : std::vector<int>{})
     videos.push_back(
         {"libx264",

@@ -18,7 +18,10 @@ struct CompareOptions {
   // Streaming H.264 (x264 preset medium, tune zerolatency: no B-frames, no look-ahead), what a
   // remote-rendering service would send instead of our I-frames and residuals.
   std::vector<int> x264ZerolatencyCrf{12, 16, 20, 24, 28};
-  std::vector<std::string> codecs{"mpeg1", "x264", "x265", "x264-zerolatency"};
+  // RGB without conversion or chroma subsampling (x264 through libx264rgb, x265 in planar GBR):
+  // the video codecs at their best fidelity, for the error-bounded comparison.
+  std::vector<int> rgbCrf{0, 4, 8, 12, 16};
+  std::vector<std::string> codecs{"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb"};
   bool defaultSettingOnly = false;  // only the default ibrac setting
   bool quiet = false;
 };

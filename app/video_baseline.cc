@@ -8,6 +8,7 @@ extern "C" {
 #include <libavutil/error.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/opt.h>
+#include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 }
 
@@ -56,15 +57,22 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   const int w = frames[0].width(), h = frames[0].height();
   const AVCodec* codec = avcodec_find_encoder_by_name(encoderName.c_str());
   if (!codec) return Status(StatusCode::kUnsupported, "libavcodec has no encoder " + encoderName);
+  // "pix_fmt" chooses what the encoder gets (default yuv420p; gbrp or rgb24 keep RGB exactly).
+  AVPixelFormat pixFmt = AV_PIX_FMT_YUV420P;
+  if (auto it = options.find("pix_fmt"); it != options.end()) {
+    pixFmt = av_get_pix_fmt(it->second.c_str());
+    if (pixFmt == AV_PIX_FMT_NONE) return Status(StatusCode::kInvalidArgument, "unknown pix_fmt " + it->second);
+  }
   Av av;
   av.enc = avcodec_alloc_context3(codec);
   av.enc->width = w;
   av.enc->height = h;
-  av.enc->pix_fmt = AV_PIX_FMT_YUV420P;
+  av.enc->pix_fmt = pixFmt;
   av.enc->time_base = {1, 25};
   av.enc->framerate = {25, 1};
   av.enc->thread_count = 0;
   for (const auto& [k, v] : options) {
+    if (k == "pix_fmt") continue;
     int r = av_opt_set(av.enc->priv_data, k.c_str(), v.c_str(), 0);
     if (r < 0) r = av_opt_set(av.enc, k.c_str(), v.c_str(), 0);
     if (r < 0)
@@ -85,16 +93,13 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   if (int r = avcodec_open2(av.dec, decoder, nullptr); r < 0)
     return Status(StatusCode::kInternal, "decoder: " + AvError(r));
   av.frame = av_frame_alloc();
-  av.frame->format = AV_PIX_FMT_YUV420P;
+  av.frame->format = pixFmt;
   av.frame->width = w;
   av.frame->height = h;
   av_frame_get_buffer(av.frame, 0);
   av.out = av_frame_alloc();
   av.packet = av_packet_alloc();
-  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, AV_PIX_FMT_YUV420P, SWS_BICUBIC, nullptr,
-                            nullptr, nullptr);
-  av.toRgb = sws_getContext(w, h, AV_PIX_FMT_YUV420P, w, h, AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr,
-                            nullptr, nullptr);
+  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, pixFmt, SWS_BICUBIC, nullptr, nullptr, nullptr);
   VideoCodecRun run;
   run.label = label;
   run.bytes = static_cast<uint64_t>(std::max(0, av.enc->extradata_size));
@@ -110,6 +115,10 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
         return Status(StatusCode::kInternal, "decoder gave more frames than were encoded");
       uint8_t* dst[1] = {rgb.data()};
       int stride[1] = {3 * w};
+      // The decoder's own output format (an RGB H.264 stream decodes to planar GBR).
+      av.toRgb = sws_getCachedContext(av.toRgb, w, h, static_cast<AVPixelFormat>(av.out->format), w, h,
+                                      AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr, nullptr, nullptr);
+      if (!av.toRgb) return Status(StatusCode::kInternal, "no conversion from the decoder's pixel format");
       sws_scale(av.toRgb, av.out->data, av.out->linesize, 0, h, dst, stride);
       ibr::Frame f(frames[run.decodedFrames].camera);
       for (size_t i = 0; i < f.PixelCount(); ++i)

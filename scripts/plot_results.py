@@ -26,17 +26,20 @@ def plot_run(out, name, res):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     families = {}
     for m in methods:
-        fam = "libx264 zerolatency" if "zerolatency" in m["method"] else m["family"]
+        fam = ("libx264 zerolatency" if "zerolatency" in m["method"] else
+               "libx265 GBR" if "GBR" in m["method"] else m["family"])
         families.setdefault(fam, []).append(m)
     style = {"ibrac": ("o", "tab:red"), "mpeg1video": ("s", "tab:gray"),
              "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green"),
-             "libx264 zerolatency": ("<", "tab:purple")}
+             "libx264 zerolatency": ("<", "tab:purple"), "libx264rgb": (">", "tab:cyan"),
+             "libx265 GBR": ("D", "tab:olive")}
     for fam, ms in families.items():
         marker, color = style.get(fam, ("x", "black"))
         xs = [m["bitsPerPixel"] for m in ms]
         ys = [num(m["psnrSequence"]) for m in ms]
         label = {"ibrac": "ibrac (settings)", "mpeg1video": "MPEG-1", "libx264": "H.264 x264 veryslow",
-                 "libx265": "HEVC x265 slow", "libx264 zerolatency": "H.264 x264 zerolatency (streaming)"}.get(fam, fam)
+                 "libx265": "HEVC x265 slow", "libx264 zerolatency": "H.264 x264 zerolatency (streaming)",
+                 "libx264rgb": "H.264 x264 RGB 4:4:4 veryslow", "libx265 GBR": "HEVC x265 GBR 4:4:4 slow"}.get(fam, fam)
         order = sorted(range(len(xs)), key=lambda i: xs[i])
         ax.plot([xs[i] for i in order], [ys[i] for i in order], marker=marker, color=color,
                 label=label, linestyle="-" if fam.startswith("libx26") else "none")

@@ -8,7 +8,8 @@ dir=$3
 rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
 "$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
-  --x265-crf 28 --out "$dir/cmp" --quiet
+  --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 \
+  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb --out "$dir/cmp" --quiet
 /usr/bin/python3 - "$dir/cmp" <<'PY'
 import json, math, os, sys
 d = sys.argv[1]
@@ -31,7 +32,10 @@ for t, p in zip(pf["type"], pf["psnr"]):
     else:
         check(not isinstance(p, str) and math.isfinite(p) and p > 20, "a predicted frame has finite PSNR")
 for m in r["methods"]:
-    if m["family"] != "ibrac":
+    if m["method"] == "H.264 x264 RGB veryslow crf 0":
+        # RGB in, no colour conversion: crf 0 is lossless, which proves the RGB path exact.
+        check(m["decodedFrames"] == n and m["psnrMean"] == "inf", m["method"] + " is lossless")
+    elif m["family"] != "ibrac":
         check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
         check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")
     check(abs(m["bitsPerPixel"] - 8 * m["bytes"] / (n * r["width"] * r["height"])) < 1e-9,
