@@ -22,7 +22,8 @@ build/bin/ibrac sweep "$vol" --frames 24 --degrees 72 --out "$out/sweep" | tee "
   echo "scene light); bytes count everything (ibrac: the whole archive, I-frames included; video"
   echo "codecs: every packet and the extradata); PSNR is our own RGB PSNR of the decoded frames"
   echo "against the ground truth. ibrac frames are decoded from the archive file alone and checked"
-  echo "bit for bit. The video codecs get YUV 4:2:0 (swscale, bicubic)."
+  echo "bit for bit. The video codecs get YUV 4:2:0 (swscale, bicubic), and x264 and x265 also"
+  echo "RGB 4:4:4 without conversion (libx264rgb; x265 in planar GBR)."
   echo
   echo "## Orbit ($orbit frames, 3 degrees per frame at 120)"
   echo
