@@ -34,16 +34,7 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
                                            const std::string& out, codec::ResidualCoder coder,
                                            const FrameObserver& observer) {
   const int w = s.path.poses[0].width, h = s.path.poses[0].height;
-  codec::ArchiveHeader header;
-  header.width = w;
-  header.height = h;
-  header.background = s.caster->background();
-  header.bounds = s.bounds;
-  header.concavityThreshold = s.encoder.prediction.concavityThreshold;
-  header.cachedIFrames = static_cast<uint32_t>(s.encoder.policy.cachedIFrames);
-  header.depthQuantum = s.encoder.depthQuantum;
-  header.volumeFingerprint = s.volume->Fingerprint();
-  header.transferFunctionFingerprint = vol::Fingerprint(s.tf);
+  codec::ArchiveHeader header = s.Header();
   header.metaJson = s.MetaJson(options);
   // Written beside the target and renamed when complete: an existing archive is never lost to
   // a failed or interrupted export, and the .partial file reads up to its last complete frame.

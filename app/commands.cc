@@ -450,7 +450,8 @@ int RunIbrac(int argc, char** argv) {
       ->required();
   compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
   compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
-  compareCmd->add_option("--rgb-crf", compare.rgbCrf, "CRF values of the RGB (4:4:4) x264 and x265 runs");
+  compareCmd->add_option("--rgb-crf", compare.rgbCrf,
+                         "CRF values of the RGB (4:4:4) x264 and x265 runs");
   compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf,
                          "x264 zerolatency (streaming) CRF values");
   compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")

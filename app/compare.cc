@@ -93,16 +93,7 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
     const int step = st.iframeStep;
     es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
   }
-  codec::ArchiveHeader header;
-  header.width = w;
-  header.height = h;
-  header.background = scene.caster->background();
-  header.bounds = scene.bounds;
-  header.concavityThreshold = es.prediction.concavityThreshold;
-  header.depthQuantum = es.depthQuantum;
-  header.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
-  header.volumeFingerprint = scene.volume->Fingerprint();
-  header.transferFunctionFingerprint = vol::Fingerprint(scene.tf);
+  const codec::ArchiveHeader header = scene.Header(es);
   const std::string file =
       (fs::path(outDir) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
   auto writer = codec::ArchiveWriter::Create(file, header);
@@ -302,11 +293,16 @@ int RunCompare(const CompareOptions& o) {
          fmt::format("HEVC x265 slow crf {}", crf),
          {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
   for (int crf : wanted("x264-rgb") ? o.rgbCrf : std::vector<int>{})
-    videos.push_back({"libx264rgb", fmt::format("H.264 x264 RGB veryslow crf {}", crf),
-                      {{"preset", "veryslow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "rgb24"}}});
+    videos.push_back(
+        {"libx264rgb",
+         fmt::format("H.264 x264 RGB veryslow crf {}", crf),
+         {{"preset", "veryslow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "rgb24"}}});
   for (int crf : wanted("x265-rgb") ? o.rgbCrf : std::vector<int>{})
-    videos.push_back({"libx265", fmt::format("HEVC x265 GBR slow crf {}", crf),
-                      {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "gbrp"},
+    videos.push_back({"libx265",
+                      fmt::format("HEVC x265 GBR slow crf {}", crf),
+                      {{"preset", "slow"},
+                       {"crf", std::to_string(crf)},
+                       {"pix_fmt", "gbrp"},
                        {"x265-params", "log-level=error"}}});
   for (int crf : wanted("x264-zerolatency") ? o.x264ZerolatencyCrf : std::vector<int>{})
     videos.push_back(

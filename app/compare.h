@@ -21,7 +21,8 @@ struct CompareOptions {
   // RGB without conversion or chroma subsampling (x264 through libx264rgb, x265 in planar GBR):
   // the video codecs at their best fidelity, for the error-bounded comparison.
   std::vector<int> rgbCrf{0, 4, 8, 12, 16};
-  std::vector<std::string> codecs{"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb"};
+  std::vector<std::string> codecs{"mpeg1",    "x264",    "x265", "x264-zerolatency",
+                                  "x264-rgb", "x265-rgb"};
   bool defaultSettingOnly = false;  // only the default ibrac setting
   bool quiet = false;
 };

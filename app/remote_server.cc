@@ -123,16 +123,7 @@ int RunServe(const ServeOptions& o) {
     so.volume = v;
     auto scene = PrepareScene(so);
     if (!scene.ok()) return Fail(v + ": " + scene.status().message());
-    codec::ArchiveHeader header;
-    header.width = scene->path.poses[0].width;
-    header.height = scene->path.poses[0].height;
-    header.background = scene->caster->background();
-    header.bounds = scene->bounds;
-    header.concavityThreshold = scene->encoder.prediction.concavityThreshold;
-    header.cachedIFrames = static_cast<uint32_t>(scene->encoder.policy.cachedIFrames);
-    header.depthQuantum = scene->encoder.depthQuantum;
-    header.volumeFingerprint = scene->volume->Fingerprint();
-    header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+    const codec::ArchiveHeader header = scene->Header();
     fmt::print("volume {}: {} ({}x{} frames)\n", served.size(), v, header.width, header.height);
     served.push_back({std::move(*scene), header});
   }

@@ -36,6 +36,20 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
   return j.dump();
 }
 
+codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
+  codec::ArchiveHeader h;
+  h.width = path.poses[0].width;
+  h.height = path.poses[0].height;
+  h.background = caster->background();
+  h.bounds = bounds;
+  h.concavityThreshold = es.prediction.concavityThreshold;
+  h.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
+  h.depthQuantum = es.depthQuantum;
+  h.volumeFingerprint = volume->Fingerprint();
+  h.transferFunctionFingerprint = vol::Fingerprint(tf);
+  return h;
+}
+
 namespace {
 ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& series,
                            vol::TransferFunction tf, vol::RenderSettings rs) {

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "codec/archive.h"
 #include "ibr/camera_path.h"
 #include "ibr/encoder.h"
 #include "volume/ray_caster.h"
@@ -46,6 +47,10 @@ struct Scene {
   int maxError = -1;
   ibr::PredictionSettings Prediction() const;  // what the decoder side uses
   std::string MetaJson(const SceneOptions& o) const;
+  // The archive (and network) header of this scene's stream encoded with `settings`: image
+  // size from the path, background, bounds, threshold, cache size, depth quantum, fingerprints.
+  codec::ArchiveHeader Header(const ibr::EncoderSettings& settings) const;
+  codec::ArchiveHeader Header() const { return Header(encoder); }
 };
 
 // The camera path the options name: their JSON file, or a generated orbit or zoom around the

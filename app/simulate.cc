@@ -70,16 +70,7 @@ int RunSimulate(const SimulateOptions& o) {
   std::shared_ptr<const ibr::Frame> currentIFrame;
   std::unique_ptr<codec::ArchiveWriter> writer;
   if (!o.archive.empty()) {
-    codec::ArchiveHeader header;
-    header.width = w;
-    header.height = h;
-    header.background = ds.background;
-    header.bounds = bounds;
-    header.concavityThreshold = es.prediction.concavityThreshold;
-    header.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
-    header.depthQuantum = es.depthQuantum;
-    header.volumeFingerprint = scene->volume->Fingerprint();
-    header.transferFunctionFingerprint = vol::Fingerprint(scene->tf);
+    codec::ArchiveHeader header = scene->Header(es);
     header.metaJson = scene->MetaJson(o.scene);
     auto created = codec::ArchiveWriter::Create(o.archive, header);
     if (!created.ok()) return Fail(created.status().message());

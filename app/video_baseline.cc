@@ -61,7 +61,8 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   AVPixelFormat pixFmt = AV_PIX_FMT_YUV420P;
   if (auto it = options.find("pix_fmt"); it != options.end()) {
     pixFmt = av_get_pix_fmt(it->second.c_str());
-    if (pixFmt == AV_PIX_FMT_NONE) return Status(StatusCode::kInvalidArgument, "unknown pix_fmt " + it->second);
+    if (pixFmt == AV_PIX_FMT_NONE)
+      return Status(StatusCode::kInvalidArgument, "unknown pix_fmt " + it->second);
   }
   Av av;
   av.enc = avcodec_alloc_context3(codec);
@@ -99,7 +100,8 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
   av_frame_get_buffer(av.frame, 0);
   av.out = av_frame_alloc();
   av.packet = av_packet_alloc();
-  av.toYuv = sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, pixFmt, SWS_BICUBIC, nullptr, nullptr, nullptr);
+  av.toYuv =
+      sws_getContext(w, h, AV_PIX_FMT_RGB24, w, h, pixFmt, SWS_BICUBIC, nullptr, nullptr, nullptr);
   VideoCodecRun run;
   run.label = label;
   run.bytes = static_cast<uint64_t>(std::max(0, av.enc->extradata_size));
@@ -116,9 +118,10 @@ ibr::StatusOr<VideoCodecRun> RunVideoCodec(const std::vector<ibr::Frame>& frames
       uint8_t* dst[1] = {rgb.data()};
       int stride[1] = {3 * w};
       // The decoder's own output format (an RGB H.264 stream decodes to planar GBR).
-      av.toRgb = sws_getCachedContext(av.toRgb, w, h, static_cast<AVPixelFormat>(av.out->format), w, h,
-                                      AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr, nullptr, nullptr);
-      if (!av.toRgb) return Status(StatusCode::kInternal, "no conversion from the decoder's pixel format");
+      av.toRgb = sws_getCachedContext(av.toRgb, w, h, static_cast<AVPixelFormat>(av.out->format), w,
+                                      h, AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr, nullptr, nullptr);
+      if (!av.toRgb)
+        return Status(StatusCode::kInternal, "no conversion from the decoder's pixel format");
       sws_scale(av.toRgb, av.out->data, av.out->linesize, 0, h, dst, stride);
       ibr::Frame f(frames[run.decodedFrames].camera);
       for (size_t i = 0; i < f.PixelCount(); ++i)

@@ -467,11 +467,8 @@ bool MainWindow::openVolume(const QString& path, const app::SceneOptions* option
     fail(Qs(study.status().message()));
     return false;
   }
-  setLive(false);
-  remote_.reset();
-  study_ = std::move(*study);
+  adopt(std::move(*study), path);
   loadControls(o);
-  addRecent(path);
   return encodeStudy();
 }
 
@@ -494,6 +491,14 @@ bool MainWindow::openDicomFolder(const QString& folder,
     o.series = (*series)[k].uid;
   }
   return openVolume(folder, &o);
+}
+
+// A newly opened study replaces whatever was open (a study or a server connection).
+void MainWindow::adopt(std::unique_ptr<Study> study, const QString& path) {
+  setLive(false);
+  remote_.reset();
+  study_ = std::move(study);
+  addRecent(path);
 }
 
 bool MainWindow::applyControls() {
@@ -553,10 +558,7 @@ bool MainWindow::openArchive(const QString& path) {
     fail(Qs(study.status().message()));
     return false;
   }
-  setLive(false);
-  remote_.reset();
-  study_ = std::move(*study);
-  addRecent(path);
+  adopt(std::move(*study), path);
   showStudy();
   return true;
 }

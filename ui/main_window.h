@@ -89,6 +89,7 @@ class MainWindow : public QMainWindow {
   app::SceneOptions controlsOptions() const;
   bool encodeStudy();
   void showStudy();
+  void adopt(std::unique_ptr<Study> study, const QString& path);
   void refreshChart();
   void refreshStatus();
   void fail(const QString& message);
