@@ -498,6 +498,7 @@ void MainWindow::adopt(std::unique_ptr<Study> study, const QString& path) {
   setLive(false);
   remote_.reset();
   study_ = std::move(study);
+  currentFinal_.reset();
   addRecent(path);
 }
 
@@ -672,9 +673,9 @@ void MainWindow::showFrame(int k) {
   }
   current_ = k;
   setPanes(panes->reference, panes->extracted, panes->residual);
-  shown_ = std::make_unique<ibr::Frame>(std::move(panes->final));
+  currentFinal_ = std::make_unique<ibr::Frame>(std::move(panes->final));
   vtkRenderer* r = view_->renderWindow()->GetRenderers()->GetFirstRenderer();
-  ibr::CameraPose pose = shown_->camera.pose();
+  ibr::CameraPose pose = currentFinal_->camera.pose();
   IbrPass::SetCamera(pose, r->GetActiveCamera());
   {
     QSignalBlocker block(slider_);
@@ -694,13 +695,11 @@ void MainWindow::showFrame(int k) {
 
 // The final image, or R_M's full render, or their difference: what the main view draws.
 void MainWindow::updateMainImage() {
-  if (!study_ || live_ || current_ < 0) {
+  if (!study_ || live_ || !currentFinal_) {
     view_->renderWindow()->Render();
     return;
   }
-  auto panes = study_->Decode(current_);
-  if (!panes.ok()) return;
-  ibr::Frame image = std::move(panes->final);
+  ibr::Frame image = *currentFinal_;
   if ((fullToggle_->isChecked() || diffToggle_->isChecked()) && study_->hasVolume()) {
     auto full = study_->FullRender(current_);
     if (full.ok())
@@ -714,7 +713,7 @@ void MainWindow::updateMainImage() {
 const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
   if (live_ && remote_) return remoteFrame(pose);
   if (live_ && study_ && study_->hasVolume()) return liveFrame(pose);
-  if (shownChanged_ || shown_) {
+  if (shownChanged_) {  // otherwise a redraw: the image uploaded last stands
     shownChanged_ = false;
     return shown_.get();
   }
@@ -833,6 +832,7 @@ void MainWindow::setLive(bool on) {
   } else {
     liveLabel_->setText(
         QString("live: off (%1 live frames recorded)").arg(liveState_->poses.size()));
+    shownChanged_ = shown_ != nullptr;  // back to the timeline's frame
   }
   view_->renderWindow()->Render();
 }

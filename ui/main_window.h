@@ -115,7 +115,8 @@ class MainWindow : public QMainWindow {
 
   QVTKOpenGLNativeWidget* view_ = nullptr;
   IbrPass* pass_ = nullptr;
-  std::unique_ptr<ibr::Frame> shown_;  // what the main view draws next
+  std::unique_ptr<ibr::Frame> currentFinal_;  // the timeline frame's final image, decoded once
+  std::unique_ptr<ibr::Frame> shown_;         // what the main view draws (final, R_M or difference)
   bool shownChanged_ = false;
   QLabel* panes_[3] = {};
   QImage paneImages_[3];
