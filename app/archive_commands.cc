@@ -88,6 +88,8 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
 }
 
 int RunEncode(const EncodeOptions& o) {
+  if (o.coding == "video") return RunVideoEncode(o.scene, o.video, o.out, o.quiet);
+  if (o.coding != "paper") return Fail("--coding must be paper or video");
   if (o.residualCoder != "predicted-zstd" && o.residualCoder != "raw-zlib")
     return Fail("--residual-coder must be predicted-zstd or raw-zlib");
   const codec::ResidualCoder coder = o.residualCoder == "raw-zlib"
@@ -127,6 +129,13 @@ int RunEncode(const EncodeOptions& o) {
   return 0;
 }
 
+// I, P (the paper's coding); K key, A anchor, W warped, V plain (the video coding).
+std::string FrameTypeName(const codec::StoredFrame& f) {
+  if (f.type == codec::ChunkFrameType::kIFrame) return "I";
+  if (f.type == codec::ChunkFrameType::kPredicted) return "P";
+  return f.video.key ? "K" : f.video.anchor ? "A" : f.video.warped ? "W" : "V";
+}
+
 int RunArchiveInfo(const std::string& archive, bool json) {
   auto reader = codec::ArchiveReader::Open(archive);
   if (!reader.ok()) return Fail(reader.status().message());
@@ -137,7 +146,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
   for (size_t k = 0; k < r.frameCount(); ++k) {
     const codec::StoredFrame& f = r.frame(k);
     frames.push_back({{"frame", f.frameIndex},
-                      {"type", f.type == codec::ChunkFrameType::kIFrame ? "I" : "P"},
+                      {"type", FrameTypeName(f)},
                       {"reference", f.id},
                       {"residualPixels", f.residualPixels},
                       {"bytes", f.chunkBytes},
@@ -150,6 +159,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         {"width", h.width},
         {"height", h.height},
         {"depthQuantum", h.depthQuantum},
+        {"coding", h.coding == codec::Coding::kVideo ? "video" : "paper"},
         {"bytes", r.fileBytes()},
         {"complete", r.complete()},
         {"damage", r.complete() ? "" : r.damage().message()},
@@ -193,7 +203,7 @@ int RunVerify(const std::string& archive, const std::string& volume) {
     scene->caster->RenderFrame(&truth);
     double psnr = ibr::Psnr(*final, truth);
     fmt::print("{:5d}  {}  {:8.2f}\n", r.frame(k).frameIndex,
-               r.frame(k).type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', psnr);
+               FrameTypeName(r.frame(k)), psnr);
     minimum = std::min(minimum, psnr);
     if (std::isfinite(psnr)) {
       sum += psnr;

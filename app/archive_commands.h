@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/scene_setup.h"
+#include "app/video_encode.h"
 #include "codec/residual_coder.h"
 
 namespace app {
@@ -13,6 +14,8 @@ struct EncodeOptions {
   SceneOptions scene;
   std::string out;
   std::string residualCoder = "predicted-zstd";  // or raw-zlib (the paper's)
+  std::string coding = "paper";                  // or video (AV1 with the warp, format v2)
+  VideoOptions video;
   bool quiet = false;
 };
 

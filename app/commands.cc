@@ -441,6 +441,30 @@ int RunIbrac(int argc, char** argv) {
       ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
   encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
   encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
+  encodeCmd->add_option("--coding", encode.coding,
+                        "paper (lossless I-frames and residual, format v1) or video (AV1 with "
+                        "R_I's warp as a reference, format v2)")
+      ->check(CLI::IsMember({"paper", "video"}));
+  encodeCmd->add_option("--quality", encode.video.quality,
+                        "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
+      ->check(CLI::Range(0, 63));
+  encodeCmd->add_option("--speed", encode.video.speed, "video: libaom cpu-used 0..8 (default 4)")
+      ->check(CLI::Range(0, 8));
+  encodeCmd->add_option("--anchor-every", encode.video.anchorEvery,
+                        "video: send a frame's depth every N frames (default 6)")
+      ->check(CLI::Range(1, 1000000));
+  encodeCmd->add_option("--layout", encode.video.layout, "video: gbr444, ycocg444 or ycocg420")
+      ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420"}));
+  encodeCmd->add_flag("!--no-warp", encode.video.warp,
+                      "video: plain AV1, no warp offered (the ablation's baseline)");
+  encodeCmd->add_option("--depth-quality", encode.video.depthQuality,
+                        "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
+                        "quality + 24, at most 63)")
+      ->check(CLI::Range(-1, 63));
+  encodeCmd->add_flag("--lossless-depth", encode.video.losslessDepth,
+                      "video: the anchors' depth as lossless planes");
+  encodeCmd->add_flag("!--no-predicted-references", encode.video.predictedReferences,
+                      "video: only anchors (frames with depth sent) are warped from");
 
   CompareOptions compare;
   auto* compareCmd = cli.add_subcommand(
@@ -455,7 +479,12 @@ int RunIbrac(int argc, char** argv) {
   compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf,
                          "x264 zerolatency (streaming) CRF values");
   compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
-      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb"}));
+      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
+                             "av1", "av1-lowdelay", "svt-av1", "video", "video-nowarp"}));
+  compareCmd->add_option("--av1-crf", compare.av1Crf, "libaom AV1 CRF values");
+  compareCmd->add_option("--svt-crf", compare.svtCrf, "SVT-AV1 CRF values");
+  compareCmd->add_option("--video-quality", compare.videoQuality,
+                         "qualities of ibrac's video coding (AV1 quantizer 0..63)");
   compareCmd->add_flag("--default-setting-only", compare.defaultSettingOnly,
                        "only ibrac's default setting");
   compareCmd->add_flag("--quiet", compare.quiet, "summary only");

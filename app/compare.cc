@@ -12,6 +12,7 @@
 
 #include "app/archive_export.h"
 #include "app/command_util.h"
+#include "app/compare_video.h"
 #include "app/plate_images.h"
 #include "app/video_baseline.h"
 #include "codec/archive.h"
@@ -309,6 +310,32 @@ int RunCompare(const CompareOptions& o) {
         {"libx264",
          fmt::format("H.264 x264 zerolatency crf {}", crf),
          {{"preset", "medium"}, {"tune", "zerolatency"}, {"crf", std::to_string(crf)}}});
+  for (int crf : wanted("av1") ? o.av1Crf : std::vector<int>{})
+    videos.push_back({"libaom-av1",
+                      fmt::format("AV1 libaom good cpu-used 4 crf {}", crf),
+                      {{"cpu-used", "4"}, {"crf", std::to_string(crf)}, {"b", "0"}}});
+  for (int crf : wanted("av1-lowdelay") ? o.av1Crf : std::vector<int>{})
+    videos.push_back({"libaom-av1",
+                      fmt::format("AV1 libaom low delay cpu-used 4 crf {}", crf),
+                      {{"cpu-used", "4"},
+                       {"crf", std::to_string(crf)},
+                       {"b", "0"},
+                       {"lag-in-frames", "0"}}});
+  for (int crf : wanted("svt-av1") ? o.svtCrf : std::vector<int>{})
+    videos.push_back({"libsvtav1",
+                      fmt::format("AV1 SVT-AV1 preset 8 crf {}", crf),
+                      {{"preset", "8"}, {"crf", std::to_string(crf)}}});
+  for (const char* kind : {"video", "video-nowarp"})
+    for (int q : wanted(kind) ? o.videoQuality : std::vector<int>{}) {
+      VideoOptions v;
+      v.quality = q;
+      v.warp = std::string(kind) == "video";
+      auto row = RunVideoSetting(scene, o.scene, truth, fullTotal, v,
+                                 fmt::format("ibrac video{} q {}", v.warp ? "" : " no warp", q),
+                                 o.out, o.quiet);
+      if (!row.ok()) return Fail(row.status().message());
+      methods.push_back(*row);
+    }
   for (const Video& v : videos) {
     auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
     if (!run.ok()) return Fail(v.label + ": " + run.status().message());

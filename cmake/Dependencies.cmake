@@ -32,3 +32,5 @@ find_package(OpenSSL REQUIRED)  # TLS for the remote protocol, through asio::ssl
 add_library(asio_standalone INTERFACE)
 target_compile_definitions(asio_standalone INTERFACE ASIO_STANDALONE)
 target_link_libraries(asio_standalone INTERFACE Threads::Threads)
+# libaom: the video coding's AV1 encoder and decoder (codec/av1_coder.cc, the decoder side too).
+pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)

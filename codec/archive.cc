@@ -28,7 +28,8 @@ constexpr uint32_t FourCC(const char (&s)[5]) {
 }
 constexpr uint32_t kHead = FourCC("HEAD"), kIFrm = FourCC("IFRM"), kPFrm = FourCC("PFRM"),
                    kIndx = FourCC("INDX"), kDone = FourCC("DONE"), kMeta = FourCC("META"),
-                   kCorr = FourCC("CORR");
+                   kCorr = FourCC("CORR"), kVidc = FourCC("VIDC"), kVFrm = FourCC("VFRM");
+constexpr uint8_t kCodecAv1 = 1;
 
 std::string Name(uint32_t type) {
   std::string s(4, '?');
@@ -50,6 +51,17 @@ ibr::PredictionSettings ArchiveHeader::Prediction() const {
   p.concavityThreshold = concavityThreshold;
   p.background = background;
   return p;
+}
+
+VideoStreamInfo ArchiveHeader::Video() const {
+  VideoStreamInfo v;
+  v.width = width, v.height = height, v.bounds = bounds;
+  v.prediction = Prediction();
+  v.depthQuantum = depthQuantum;
+  v.layout = layout;
+  v.predictedReferences = predictedReferences;
+  v.lossyDepth = lossyDepth;
+  return v;
 }
 
 std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
@@ -110,9 +122,10 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->width_ = h.width;
   w->height_ = h.height;
   w->depthQuantum_ = h.depthQuantum;
+  w->coding_ = h.coding;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
-  file.U32(kArchiveVersion);
+  file.U32(h.coding == Coding::kVideo ? kVideoArchiveVersion : kArchiveVersion);
   if (std::fwrite(file.bytes().data(), 1, file.bytes().size(), w->file_) != file.bytes().size())
     return Status(StatusCode::kIoError, "cannot write " + path);
   w->offset_ = file.bytes().size();
@@ -120,6 +133,14 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   if (!h.metaJson.empty())
     IBR_RETURN_IF_ERROR(w->WriteChunk(
         kMeta, std::span(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size())));
+  if (h.coding == Coding::kVideo) {
+    ByteWriter v;
+    v.U8(kCodecAv1);
+    v.U8(static_cast<uint8_t>(h.layout));
+    v.U8(h.predictedReferences ? 1 : 0);
+    v.U8(h.lossyDepth ? 1 : 0);
+    IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, v.bytes()));
+  }
   return w;
 }
 
@@ -146,6 +167,8 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
                                 uint32_t checksum, int colorStep, Entropy entropy) {
   if (colorStep < 1 || colorStep > kMaxColorStep)
     return Status(StatusCode::kInvalidArgument, "colour step out of range");
+  if (coding_ != Coding::kPaper)
+    return Status(StatusCode::kInvalidArgument, "an I-frame in a video-coded archive");
   if (f.width() != width_ || f.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const std::vector<uint8_t> payload =
@@ -162,11 +185,24 @@ Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
                                    ResidualCoder coder) {
   if (final.width() != width_ || final.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
+  if (coding_ != Coding::kPaper)
+    return Status(StatusCode::kInvalidArgument, "a predicted frame in a video-coded archive");
   const std::vector<uint8_t> payload =
       EncodePredictedPayload(frameIndex, referenceId, final, order, samples, checksum, coder);
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, payload));
   index_.push_back({1, frameIndex, referenceId, at});
+  return Status::Ok();
+}
+
+Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
+  if (coding_ != Coding::kVideo)
+    return Status(StatusCode::kInvalidArgument, "a video frame in an archive of the paper's coding");
+  if (f.camera.width() != width_ || f.camera.height() != height_)
+    return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
+  const uint64_t at = offset_;
+  IBR_RETURN_IF_ERROR(WriteChunk(kVFrm, EncodeVideoPayload(f)));
+  index_.push_back({2, f.frameIndex, f.frameIndex, at});
   return Status::Ok();
 }
 
@@ -221,10 +257,11 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     return Status(StatusCode::kCorrupt, path + ": not an ibrac archive");
   ByteReader fh(all.subspan(8, 4));
   const uint32_t version = fh.U32();
-  if (version != kArchiveVersion)
+  if (version != kArchiveVersion && version != kVideoArchiveVersion)
     return Status(StatusCode::kUnsupported,
                   path + ": archive format version " + std::to_string(version) +
-                      ", this reader reads version " + std::to_string(kArchiveVersion));
+                      ", this reader reads versions 1 and 2");
+  bool haveVidc = false;
 
   size_t pos = kFileHeaderBytes;
   bool haveHead = false, sawIndex = false;
@@ -264,7 +301,45 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       haveHead = true;
       continue;
     }
+    if (type == kVidc) {
+      const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
+      if (version != kVideoArchiveVersion || haveVidc || !r->frames_.empty() || !p.ok() ||
+          p.remaining() != 0 || codec != kCodecAv1 || layout > 2 || references > 1 ||
+          depth > 1)
+        return Status(StatusCode::kCorrupt, path + ": VIDC chunk out of place or out of range");
+      h.coding = Coding::kVideo;
+      h.layout = static_cast<Av1Layout>(layout);
+      h.predictedReferences = references == 1;
+      h.lossyDepth = depth == 1;
+      haveVidc = true;
+      continue;
+    }
+    if (type == kVFrm) {
+      if (!haveVidc || sawIndex || r->frames_.size() >= kMaxArchiveFrames) {
+        r->damage_ = Corrupt(at, "VFRM out of place");
+        break;
+      }
+      auto parsed = ParseVideoPayload(payload, h.width, h.height);
+      if (!parsed.ok()) {
+        r->damage_ = Corrupt(at, parsed.status().message());
+        break;
+      }
+      StoredFrame f;
+      f.type = ChunkFrameType::kVideo;
+      f.frameIndex = f.id = parsed->frameIndex;
+      f.camera = parsed->camera;
+      f.checksum = parsed->checksum;
+      f.video = std::move(parsed).value();
+      f.chunkOffset = at;
+      f.chunkBytes = kChunkOverhead + length;
+      r->frames_.push_back(std::move(f));
+      continue;
+    }
     if (type == kIFrm || type == kPFrm) {
+      if (haveVidc) {
+        r->damage_ = Corrupt(at, "a frame of the paper's coding in a video-coded archive");
+        break;
+      }
       if (sawIndex) {
         r->damage_ = Corrupt(at, "a frame after the index");
         break;
@@ -355,6 +430,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     // Unknown chunk types are skipped: a later minor revision may add some (docs/format.md).
   }
   if (!haveHead) return Status(StatusCode::kCorrupt, path + ": no readable HEAD chunk");
+  if (version == kVideoArchiveVersion && !haveVidc)
+    return Status(StatusCode::kCorrupt, path + ": a version 2 archive without its VIDC chunk");
   if (r->damage_.ok() && !r->complete_)
     r->damage_ = Status(StatusCode::kNeedMoreBytes,
                         "the archive has no end marker (an interrupted export?)");

@@ -20,7 +20,12 @@
 
 namespace codec {
 
+// Version 1: the paper's coding (I-frames and residuals). Version 2: the video coding (a VIDC
+// chunk, VFRM frames). A reader reads both; a writer writes 1 for the paper's coding.
 inline constexpr uint32_t kArchiveVersion = 1;
+inline constexpr uint32_t kVideoArchiveVersion = 2;
+
+enum class Coding : uint8_t { kPaper = 0, kVideo = 1 };
 inline constexpr uint32_t kMaxArchiveFrames = 10000000;
 
 // What a decoder needs besides the frames, and what ties the archive to its source.
@@ -36,7 +41,13 @@ struct ArchiveHeader {
   // How the frames were rendered (transfer function, sample distance, light, source), as JSON:
   // what `ibrac verify` needs to re-render them. Decoders do not read it.
   std::string metaJson;
+  // The video coding (version 2): its layout; the anchors' depth uses depthQuantum.
+  Coding coding = Coding::kPaper;
+  Av1Layout layout = Av1Layout::kYcocg444;
+  bool predictedReferences = true;
+  bool lossyDepth = true;
   ibr::PredictionSettings Prediction() const;
+  VideoStreamInfo Video() const;
 };
 
 // The HEAD payload, shared with the network's WLCM message.
@@ -59,6 +70,8 @@ class ArchiveWriter {
   ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,
                            std::span<const uint32_t> order, std::span<const uint8_t> samples,
                            uint32_t checksum, ResidualCoder coder = ResidualCoder::kPredictedZstd);
+  // A frame of the video coding (the header's coding must be kVideo).
+  ibr::Status AddVideoFrame(const VideoFrame& frame);
   // The error-bounded layer of the frame just added (docs/format.md, CORR).
   ibr::Status AddCorrection(uint32_t frameIndex, const Correction& correction);
   // Writes the index and the end marker.
@@ -80,6 +93,7 @@ class ArchiveWriter {
   };
   std::vector<IndexEntry> index_;
   int width_ = 0, height_ = 0;
+  Coding coding_ = Coding::kPaper;
 };
 
 class ArchiveReader {

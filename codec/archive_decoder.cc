@@ -11,7 +11,21 @@ StreamDecoder::StreamDecoder(const ArchiveHeader& h)
     : decoder_(h.bounds, h.Prediction(), static_cast<int>(h.cachedIFrames)),
       width_(h.width),
       height_(h.height),
-      depthQuantum_(h.depthQuantum) {}
+      depthQuantum_(h.depthQuantum) {
+  if (h.coding == Coding::kVideo) {
+    auto v = VideoDecoder::Create(h.Video());
+    if (v.ok()) video_ = std::move(v).value();
+  }
+}
+
+bool StreamDecoder::VideoContinues(const StoredFrame& f) const {
+  return video_ && video_->Continues(f.video);
+}
+
+Status StreamDecoder::SeekVideo() {
+  if (!video_) return Status(StatusCode::kInternal, "AV1 decoder unavailable");
+  return video_->Reset();
+}
 
 void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
   decoder_.AddIFrame(id, std::make_shared<ibr::Frame>(iframe));
@@ -45,6 +59,10 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
                                                 ibr::ExtractedImage* extracted) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kCorrupt, "frame size differs from the header's");
+  if (f.type == ChunkFrameType::kVideo) {
+    if (!video_) return Status(StatusCode::kInternal, "AV1 decoder unavailable");
+    return video_->Decode(f.video);
+  }
   if (f.type == ChunkFrameType::kIFrame) {
     auto frame = DecodeIFramePlanes(f, depthQuantum_);
     if (!frame.ok()) return frame.status();
@@ -79,6 +97,7 @@ ArchiveDecoder::ArchiveDecoder(const ArchiveReader& reader)
 ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedImage* extracted) {
   if (k >= reader_.frameCount()) return Status(StatusCode::kInvalidArgument, "no such frame");
   const StoredFrame& f = reader_.frame(k);
+  if (f.type == ChunkFrameType::kVideo) return DecodeVideoFrame(k);
   // Random access: a predicted frame's I-frame is decoded from the archive when not cached.
   if (f.type == ChunkFrameType::kPredicted && !stream_.HasIFrame(f.id)) {
     int ik = reader_.FindIFrame(f.id);
@@ -91,6 +110,23 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
     stream_.AddIFrame(f.id, *iframe);
   }
   return stream_.Decode(f, extracted);
+}
+
+// A video frame depends on every frame since its key frame: decode on from the last one
+// decoded when k follows it, else from the newest key frame at or before k.
+ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeVideoFrame(size_t k) {
+  if (!stream_.VideoContinues(reader_.frame(k))) {
+    size_t key = k;
+    while (key > 0 && !reader_.frame(key).video.key) --key;
+    if (!reader_.frame(key).video.key)
+      return Status(StatusCode::kCorrupt, "no key frame before frame " + std::to_string(k));
+    IBR_RETURN_IF_ERROR(stream_.SeekVideo());
+    for (size_t j = key; j < k; ++j) {
+      auto skipped = stream_.Decode(reader_.frame(j));
+      if (!skipped.ok()) return skipped.status();
+    }
+  }
+  return stream_.Decode(reader_.frame(k));
 }
 
 }  // namespace codec

@@ -24,9 +24,14 @@ class StreamDecoder {
   // from the newest I-frame, each possible-hit pixel filled from its nearest decided neighbour
   // to the left (or above). kNotFound before the first I-frame.
   ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
+  // Video coding: whether `frame` follows the last one decoded (else SeekVideo first).
+  bool VideoContinues(const StoredFrame& frame) const;
+  // Video coding: starts again, so that the next frame decoded must be a key frame.
+  ibr::Status SeekVideo();
 
  private:
   ibr::Decoder decoder_;
+  std::unique_ptr<VideoDecoder> video_;
   int width_, height_;
   double depthQuantum_;
   bool haveIFrame_ = false;
@@ -41,6 +46,7 @@ class ArchiveDecoder {
   ibr::StatusOr<ibr::Frame> DecodeFrame(size_t k, ibr::ExtractedImage* extracted = nullptr);
 
  private:
+  ibr::StatusOr<ibr::Frame> DecodeVideoFrame(size_t k);
   const ArchiveReader& reader_;
   StreamDecoder stream_;
 };

@@ -9,13 +9,15 @@
 #include "codec/correction_coder.h"
 #include "codec/entropy.h"
 #include "codec/residual_coder.h"
+#include "codec/warp_video.h"
 #include "ibr/camera.h"
 #include "ibr/frame.h"
 #include "ibr/status.h"
 
 namespace codec {
 
-enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1 };
+// kVideo: a frame of the video coding (archive v2, VFRM).
+enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1, kVideo = 2 };
 
 // One frame as stored, not yet decoded.
 struct StoredFrame {
@@ -37,6 +39,8 @@ struct StoredFrame {
   bool corrected = false;
   Correction correction;
   uint64_t correctionBytes = 0;
+  // kVideo: the frame as the video decoder takes it.
+  VideoFrame video;
 };
 
 // `iframe` must be normalized (ibr::NormalizeIFrame) and, for colorStep > 1, QuantizeColor'ed.

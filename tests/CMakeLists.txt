@@ -12,7 +12,7 @@ target_include_directories(ibr_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
-  phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc)
+  phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc video_coding_test.cc)
 target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -66,7 +66,7 @@ foreach(variant O0 native)
   add_executable(decode_check_${variant} decode_check.cc ${IBR_CC} ${CODEC_CC})
   target_include_directories(decode_check_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(decode_check_${variant} PRIVATE TBB::tbb nlohmann_json::nlohmann_json
-    zstd::libzstd_shared
+    zstd::libzstd_shared PkgConfig::AOM
     ZLIB::ZLIB)
 endforeach()
 target_compile_options(decode_check_O0 PRIVATE -O0)

@@ -78,4 +78,31 @@ printf 'not an archive' >"$dir/junk.ibrac"
 "$decode" "$dir/junk.ibrac" --out "$dir/dj" >/dev/null 2>"$dir/err"
 [ $? -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   junk: $(cat "$dir/err")" ||
   { echo "FAIL junk archive"; fail=1; }
+# The video coding (format v2): encode at two thread counts (same bytes), decode with both entry
+# points (same frames, checked against the checksums), info and verify read it.
+check "$ibrac" --threads 1 encode "$dir/head.nrrd" --tf ct-skin --frames 8 --degrees 160 --size 64x48 \
+  --coding video --anchor-every 3 -o "$dir/v1.ibrac" --quiet
+check "$ibrac" --threads 2 encode "$dir/head.nrrd" --tf ct-skin --frames 8 --degrees 160 --size 64x48 \
+  --coding video --anchor-every 3 -o "$dir/v2.ibrac" --quiet
+check cmp -s "$dir/v1.ibrac" "$dir/v2.ibrac"
+check "$decode" "$dir/v1.ibrac" --out "$dir/vd1" --threads 1 --quiet
+check "$ibrac" --threads 2 decode "$dir/v1.ibrac" --out "$dir/vd2" --quiet
+for f in "$dir"/vd1/*.png; do check cmp -s "$f" "$dir/vd2/$(basename "$f")"; done
+[ "$(ls "$dir"/vd1/*.png | wc -l)" -eq 8 ] || { echo "FAIL video decode wrote $(ls "$dir"/vd1 | wc -l) frames"; fail=1; }
+"$ibrac" info "$dir/v1.ibrac" --json >"$dir/vinfo.json" && grep -q '"coding": "video"' "$dir/vinfo.json" &&
+  grep -q '"type": "W"' "$dir/vinfo.json" || { echo "FAIL info of a video archive"; fail=1; }
+"$ibrac" verify "$dir/v1.ibrac" "$dir/head.nrrd" >"$dir/vverify.txt" || { echo "FAIL verify video"; fail=1; }
+tail -1 "$dir/vverify.txt" | grep -q "over 8 frames: min [3-9][0-9]" ||
+  { echo "FAIL video verify's last line: $(tail -1 "$dir/vverify.txt")"; fail=1; }
+# A truncated video archive: the intact frames decode, then one line and exit 1.
+head -c $(( $(stat -c %s "$dir/v1.ibrac") * 2 / 3 )) "$dir/v1.ibrac" >"$dir/vcut.ibrac"
+if "$decode" "$dir/vcut.ibrac" --out "$dir/vcut" --quiet 2>"$dir/vcut.err"; then
+  echo "FAIL a truncated video archive decoded without an error"; fail=1
+else
+  n=$(ls "$dir"/vcut/*.png 2>/dev/null | wc -l)
+  [ "$n" -ge 3 ] && [ "$(wc -l <"$dir/vcut.err")" -eq 1 ] && echo "ok   truncated video archive: $n frames, then: $(cat "$dir/vcut.err")" ||
+    { echo "FAIL truncated video archive: $n frames, stderr: $(cat "$dir/vcut.err")"; fail=1; }
+fi
+"$ibrac" encode "$dir/head.nrrd" --coding video --quality 64 -o "$dir/bad.ibrac" 2>/dev/null &&
+  { echo "FAIL --quality 64 accepted"; fail=1; }
 exit $fail

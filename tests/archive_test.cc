@@ -170,12 +170,18 @@ TEST(Archive, UnknownVersionAndNotAnArchiveAreRefused) {
   const std::string dir = TestDir();
   Encoded e = EncodeArchive(dir + "/a.ibrac", 2);
   std::vector<uint8_t> b = ReadAll(e.path);
-  b[8] = 2;
-  WriteAll(dir + "/v2.ibrac", b);
-  auto r = codec::ArchiveReader::Open(dir + "/v2.ibrac");
+  b[8] = 3;
+  WriteAll(dir + "/v3.ibrac", b);
+  auto r = codec::ArchiveReader::Open(dir + "/v3.ibrac");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), ibr::StatusCode::kUnsupported);
-  EXPECT_NE(r.status().message().find("version 2"), std::string::npos);
+  EXPECT_NE(r.status().message().find("version 3"), std::string::npos);
+  // Version 2 is the video coding: without its VIDC chunk it is refused, not misread.
+  b[8] = 2;
+  WriteAll(dir + "/v2.ibrac", b);
+  auto v2 = codec::ArchiveReader::Open(dir + "/v2.ibrac");
+  ASSERT_FALSE(v2.ok());
+  EXPECT_NE(v2.status().message().find("VIDC"), std::string::npos) << v2.status().message();
   WriteAll(dir + "/x.ibrac", {'h', 'e', 'l', 'l', 'o'});
   EXPECT_FALSE(codec::ArchiveReader::Open(dir + "/x.ibrac").ok());
   EXPECT_EQ(codec::ArchiveReader::Open(dir + "/none.ibrac").status().code(),

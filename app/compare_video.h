@@ -1,0 +1,21 @@
+// The video coding's rows of `ibrac compare`: ibrac --coding video at a quality, with and
+// without the warp, encoded into an archive, decoded from the file alone and checked bit for bit.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/scene_setup.h"
+#include "app/video_encode.h"
+
+namespace app {
+
+ibr::StatusOr<nlohmann::json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptions,
+                                              const std::vector<ibr::Frame>& truth,
+                                              double fullTotalMs, const VideoOptions& video,
+                                              const std::string& label, const std::string& outDir,
+                                              bool quiet);
+
+}  // namespace app

@@ -1,0 +1,43 @@
+// `ibrac encode --coding video`: the sequence coded by AV1 with R_I's warp as an extra reference
+// (codec/warp_video.h), into an archive of format version 2, with PSNR against R_M per frame.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "app/scene_setup.h"
+#include "codec/warp_video.h"
+
+namespace app {
+
+struct VideoOptions {
+  int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
+  int speed = 4;     // libaom cpu-used
+  int anchorEvery = 6;
+  std::string layout = "ycocg444";
+  bool warp = true;
+  bool predictedReferences = true;
+  // AV1 quantizer of the anchors' depth; -1: min(63, quality + 24), measured best on the ch2
+  // orbit at 12 degrees a frame (docs/evaluation.md).
+  int depthQuality = -1;
+  bool losslessDepth = false;  // the anchors' depth as lossless planes (the ablation)
+};
+
+struct VideoSummary {
+  size_t frames = 0, warped = 0, anchors = 0;
+  uint64_t bytes = 0, depthBytes = 0, possibleHits = 0;
+  double psnrSum = 0, psnrMin = 1e300, renderMs = 0, warpMs = 0, codeMs = 0;
+  bool cancelled = false;
+};
+// Sees each frame after it is written (index, count, frame, PSNR vs R_M); false stops.
+using VideoObserver =
+    std::function<bool(size_t, size_t, const codec::EncodedVideoFrame&, double)>;
+
+ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& scene, const SceneOptions& options,
+                                               const VideoOptions& video, const std::string& out,
+                                               const VideoObserver& observer = {});
+// The per-frame table and the summary line of `ibrac encode --coding video`.
+int RunVideoEncode(const SceneOptions& scene, const VideoOptions& video, const std::string& out,
+                   bool quiet);
+
+}  // namespace app

@@ -1,0 +1,438 @@
+#include "codec/av1_coder.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+#include <aom/aom_decoder.h>
+#include <aom/aom_encoder.h>
+#include <aom/aomcx.h>
+#include <aom/aomdx.h>
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+const char* Av1LayoutName(Av1Layout layout) {
+  switch (layout) {
+    case Av1Layout::kGbr444: return "gbr444";
+    case Av1Layout::kYcocg444: return "ycocg444";
+    case Av1Layout::kYcocg420: return "ycocg420";
+  }
+  return "?";
+}
+
+bool ParseAv1Layout(const std::string& name, Av1Layout* layout) {
+  for (Av1Layout l : {Av1Layout::kGbr444, Av1Layout::kYcocg444, Av1Layout::kYcocg420})
+    if (name == Av1LayoutName(l)) {
+      *layout = l;
+      return true;
+    }
+  return false;
+}
+
+namespace {
+
+bool Subsampled(Av1Layout layout) { return layout == Av1Layout::kYcocg420; }
+
+uint8_t Clamp255(int v) { return static_cast<uint8_t>(std::clamp(v, 0, 255)); }
+
+// RGB into an 8-bit image of the layout's format (integer arithmetic only: both sides agree).
+void RgbToImage(std::span<const uint8_t> rgb, Av1Layout layout, aom_image_t* img) {
+  const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
+  const bool sub = Subsampled(layout);
+  std::vector<int> co, cg;
+  if (sub) co.assign(static_cast<size_t>(w) * h, 0), cg.assign(static_cast<size_t>(w) * h, 0);
+  for (int y = 0; y < h; ++y) {
+    uint8_t* py = img->planes[0] + static_cast<ptrdiff_t>(y) * img->stride[0];
+    uint8_t* pu = img->planes[1] + static_cast<ptrdiff_t>(y) * img->stride[1];
+    uint8_t* pv = img->planes[2] + static_cast<ptrdiff_t>(y) * img->stride[2];
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+      if (layout == Av1Layout::kGbr444) {
+        py[x] = static_cast<uint8_t>(g), pu[x] = static_cast<uint8_t>(b);
+        pv[x] = static_cast<uint8_t>(r);
+        continue;
+      }
+      py[x] = static_cast<uint8_t>((r + 2 * g + b + 2) >> 2);
+      const int o = ((r - b) >> 1) + 128, q = ((2 * g - r - b) >> 2) + 128;
+      if (!sub) {
+        pu[x] = static_cast<uint8_t>(o), pv[x] = static_cast<uint8_t>(q);
+      } else {
+        co[i] = o, cg[i] = q;
+      }
+    }
+  }
+  if (!sub) return;
+  const int cw = (w + 1) / 2, ch = (h + 1) / 2;
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) {
+      int so = 0, sq = 0, n = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int sx = 2 * x + dx, sy = 2 * y + dy;
+          if (sx >= w || sy >= h) continue;
+          so += co[static_cast<size_t>(sy) * w + sx], sq += cg[static_cast<size_t>(sy) * w + sx];
+          ++n;
+        }
+      img->planes[1][static_cast<ptrdiff_t>(y) * img->stride[1] + x] =
+          static_cast<uint8_t>((so + n / 2) / n);
+      img->planes[2][static_cast<ptrdiff_t>(y) * img->stride[2] + x] =
+          static_cast<uint8_t>((sq + n / 2) / n);
+    }
+}
+
+// An 8-bit or 16-bit plane sample.
+int Sample(const aom_image_t* img, int plane, int x, int y) {
+  const uint8_t* row = img->planes[plane] + static_cast<ptrdiff_t>(y) * img->stride[plane];
+  if (img->fmt & AOM_IMG_FMT_HIGHBITDEPTH) {
+    uint16_t v;
+    std::memcpy(&v, row + 2 * x, 2);
+    return v;
+  }
+  return row[x];
+}
+
+std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
+  const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
+  const int s = Subsampled(layout) ? 1 : 0;
+  std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int a = Sample(img, 0, x, y), u = Sample(img, 1, x >> s, y >> s),
+                v = Sample(img, 2, x >> s, y >> s);
+      uint8_t* p = &rgb[(static_cast<size_t>(y) * w + x) * 3];
+      if (layout == Av1Layout::kGbr444) {
+        p[0] = static_cast<uint8_t>(v), p[1] = static_cast<uint8_t>(a);
+        p[2] = static_cast<uint8_t>(u);
+        continue;
+      }
+      const int co = u - 128, cg = v - 128;
+      p[0] = Clamp255(a + co - cg), p[1] = Clamp255(a + cg), p[2] = Clamp255(a - co - cg);
+    }
+  return rgb;
+}
+
+aom_img_fmt_t Format(Av1Layout layout) {
+  return Subsampled(layout) ? AOM_IMG_FMT_I420 : AOM_IMG_FMT_I444;
+}
+
+constexpr int kLastSlot = 0;
+constexpr int kWarpSlot = 7;
+constexpr int kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6, as aomcx.h numbers them
+
+// An owned 8-bit image of the layout's format.
+struct Image {
+  aom_image_t img{};
+  bool ok = false;
+  Image(int w, int h, Av1Layout layout) {
+    ok = aom_img_alloc(&img, Format(layout), static_cast<unsigned>(w), static_cast<unsigned>(h),
+                       32) != nullptr;
+  }
+  ~Image() {
+    if (ok) aom_img_free(&img);
+  }
+};
+
+}  // namespace
+
+struct Av1Encoder::Impl {
+  aom_codec_ctx_t ctx{};
+  bool open = false;
+  Av1Settings settings;
+  int width = 0, height = 0;
+  uint32_t sinceKey = 0;
+  int64_t pts = 0;
+  ~Impl() {
+    if (open) aom_codec_destroy(&ctx);
+  }
+};
+
+Av1Encoder::Av1Encoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Av1Encoder::~Av1Encoder() = default;
+
+ibr::StatusOr<std::unique_ptr<Av1Encoder>> Av1Encoder::Create(int width, int height,
+                                                              const Av1Settings& s) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
+  if (s.quantizer < 0 || s.quantizer > 63 || s.cpuUsed < 0 || s.cpuUsed > 8)
+    return Status(StatusCode::kInvalidArgument, "AV1: quantizer 0..63 and speed 0..8");
+  auto impl = std::make_unique<Impl>();
+  impl->settings = s, impl->width = width, impl->height = height;
+  aom_codec_iface_t* iface = aom_codec_av1_cx();
+  aom_codec_enc_cfg_t cfg;
+  if (aom_codec_enc_config_default(iface, &cfg, AOM_USAGE_GOOD_QUALITY) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: no default encoder configuration");
+  cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
+  cfg.g_timebase = {1, 30};
+  cfg.g_lag_in_frames = 0;  // frames coded in order: the warp injected is this frame's
+  cfg.g_threads = 1;        // the bytes never depend on the machine's thread count
+  cfg.g_profile = Subsampled(s.layout) ? 0 : 1;
+  cfg.rc_end_usage = AOM_Q;
+  // One quantizer for every frame: the reference configuration below makes libaom's constant-
+  // quality mode treat frames as golden-frame updates and boost them (measured: 55 dB, 10x bytes).
+  cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(s.quantizer);
+  cfg.kf_mode = AOM_KF_DISABLED;  // key frames only where the caller asks
+  if (aom_codec_enc_init(&impl->ctx, iface, &cfg, 0) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: encoder init failed");
+  impl->open = true;
+  aom_codec_control(&impl->ctx, AOME_SET_CPUUSED, s.cpuUsed);
+  aom_codec_control(&impl->ctx, AOME_SET_CQ_LEVEL, s.quantizer);
+  aom_codec_control(&impl->ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
+  if (s.layout == Av1Layout::kGbr444)
+    aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
+  return std::unique_ptr<Av1Encoder>(new Av1Encoder(std::move(impl)));
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> rgb,
+                                                       std::span<const uint8_t> warp, bool key,
+                                                       std::vector<uint8_t>* recon) {
+  Impl& m = *impl_;
+  const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
+  if (rgb.size() != bytes || (!warp.empty() && warp.size() != bytes))
+    return Status(StatusCode::kInvalidArgument, "AV1: picture of the wrong size");
+  if (m.pts == 0) key = true;
+  if (!key) ++m.sinceKey;
+  if (key) m.sinceKey = 0;
+  if (!warp.empty() && (key || !WarpAllowed(m.sinceKey)))
+    return Status(StatusCode::kInvalidArgument, "AV1: no warp on a key frame or the next");
+  aom_enc_frame_flags_t flags = 0;
+  if (key) {
+    flags = AOM_EFLAG_FORCE_KF;
+  } else {
+    aom_svc_ref_frame_config_t rc{};
+    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = kLastSlot;
+    rc.reference[0] = 1;  // LAST: the previous decoded frame
+    if (!warp.empty()) rc.ref_idx[kGoldenRef] = kWarpSlot, rc.reference[kGoldenRef] = 1;
+    rc.refresh[kLastSlot] = 1;
+    if (aom_codec_control(&m.ctx, AV1E_SET_SVC_REF_FRAME_CONFIG, &rc) != AOM_CODEC_OK)
+      return Status(StatusCode::kInternal, "AV1: reference configuration refused");
+  }
+  if (!warp.empty()) {
+    Image w(m.width, m.height, m.settings.layout);
+    if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
+    RgbToImage(warp, m.settings.layout, &w.img);
+    av1_ref_frame_t ref{};
+    ref.idx = kWarpSlot;
+    ref.img = w.img;
+    if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
+      return Status(StatusCode::kInternal, "AV1: the warp reference was refused");
+  }
+  Image src(m.width, m.height, m.settings.layout);
+  if (!src.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
+  RgbToImage(rgb, m.settings.layout, &src.img);
+  if (aom_codec_encode(&m.ctx, &src.img, m.pts++, 1, flags) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, std::string("AV1: encode failed: ") +
+                                             aom_codec_error_detail(&m.ctx));
+  std::vector<uint8_t> unit;
+  aom_codec_iter_t it = nullptr;
+  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&m.ctx, &it))
+    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
+      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
+      unit.insert(unit.end(), p, p + pkt->data.frame.sz);
+    }
+  if (unit.empty()) return Status(StatusCode::kInternal, "AV1: the encoder held the frame back");
+  aom_image_t out{};
+  if (aom_codec_control(&m.ctx, AV1_GET_NEW_FRAME_IMAGE, &out) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: no reconstruction");
+  if (recon) *recon = ImageToRgb(&out, m.settings.layout);
+  return unit;
+}
+
+struct Av1Decoder::Impl {
+  aom_codec_ctx_t ctx{};
+  bool open = false;
+  Av1Layout layout = Av1Layout::kYcocg444;
+  int width = 0, height = 0;
+  ~Impl() {
+    if (open) aom_codec_destroy(&ctx);
+  }
+};
+
+Av1Decoder::Av1Decoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Av1Decoder::~Av1Decoder() = default;
+
+ibr::StatusOr<std::unique_ptr<Av1Decoder>> Av1Decoder::Create(int width, int height,
+                                                              Av1Layout layout) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
+  auto impl = std::make_unique<Impl>();
+  impl->layout = layout, impl->width = width, impl->height = height;
+  aom_codec_dec_cfg_t cfg{};
+  cfg.threads = 1;
+  cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
+  cfg.allow_lowbitdepth = 1;  // 8-bit buffers, as the encoder's (the warp is copied into one)
+  if (aom_codec_dec_init(&impl->ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: decoder init failed");
+  impl->open = true;
+  return std::unique_ptr<Av1Decoder>(new Av1Decoder(std::move(impl)));
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> unit,
+                                                       std::span<const uint8_t> warp) {
+  Impl& m = *impl_;
+  const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
+  if (!warp.empty()) {
+    if (warp.size() != bytes)
+      return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size");
+    Image w(m.width, m.height, m.layout);
+    if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
+    RgbToImage(warp, m.layout, &w.img);
+    av1_ref_frame_t ref{};
+    ref.idx = kWarpSlot;
+    ref.img = w.img;
+    if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
+      return Status(StatusCode::kCorrupt, "AV1: no reference slot for the warp");
+  }
+  if (aom_codec_decode(&m.ctx, unit.data(), unit.size(), nullptr) != AOM_CODEC_OK)
+    return Status(StatusCode::kCorrupt, std::string("AV1: the frame does not decode: ") +
+                                            aom_codec_error(&m.ctx));
+  aom_codec_iter_t it = nullptr;
+  aom_image_t* img = aom_codec_get_frame(&m.ctx, &it);
+  if (!img) return Status(StatusCode::kCorrupt, "AV1: the unit holds no frame to show");
+  const aom_img_fmt_t want = Format(m.layout);
+  if (img->d_w != static_cast<unsigned>(m.width) || img->d_h != static_cast<unsigned>(m.height) ||
+      (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != want || img->bit_depth != 8)
+    return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
+  return ImageToRgb(img, m.layout);
+}
+
+namespace {
+
+std::vector<uint16_t> PlaneOf(const aom_image_t* img) {
+  const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
+  std::vector<uint16_t> out(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      out[static_cast<size_t>(y) * w + x] = static_cast<uint16_t>(Sample(img, 0, x, y));
+  return out;
+}
+
+}  // namespace
+
+struct Av1PlaneEncoder::Impl {
+  aom_codec_ctx_t ctx{};
+  bool open = false;
+  int width = 0, height = 0;
+  int64_t pts = 0;
+  ~Impl() {
+    if (open) aom_codec_destroy(&ctx);
+  }
+};
+
+Av1PlaneEncoder::Av1PlaneEncoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Av1PlaneEncoder::~Av1PlaneEncoder() = default;
+
+ibr::StatusOr<std::unique_ptr<Av1PlaneEncoder>> Av1PlaneEncoder::Create(int width, int height,
+                                                                        int quantizer,
+                                                                        int cpuUsed) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
+      quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
+    return Status(StatusCode::kInvalidArgument, "AV1 depth: size, quantizer or speed out of range");
+  auto impl = std::make_unique<Impl>();
+  impl->width = width, impl->height = height;
+  aom_codec_iface_t* iface = aom_codec_av1_cx();
+  aom_codec_enc_cfg_t cfg;
+  if (aom_codec_enc_config_default(iface, &cfg, AOM_USAGE_GOOD_QUALITY) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: no default encoder configuration");
+  cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
+  cfg.g_timebase = {1, 30};
+  cfg.g_lag_in_frames = 0;
+  cfg.g_threads = 1;
+  cfg.g_bit_depth = AOM_BITS_10;
+  cfg.g_input_bit_depth = 10;
+  cfg.monochrome = 1;
+  cfg.rc_end_usage = AOM_Q;
+  cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);
+  cfg.kf_mode = AOM_KF_DISABLED;
+  if (aom_codec_enc_init(&impl->ctx, iface, &cfg, AOM_CODEC_USE_HIGHBITDEPTH) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1 depth: encoder init failed");
+  impl->open = true;
+  aom_codec_control(&impl->ctx, AOME_SET_CPUUSED, cpuUsed);
+  aom_codec_control(&impl->ctx, AOME_SET_CQ_LEVEL, quantizer);
+  aom_codec_control(&impl->ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
+  return std::unique_ptr<Av1PlaneEncoder>(new Av1PlaneEncoder(std::move(impl)));
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1PlaneEncoder::Encode(std::span<const uint16_t> plane,
+                                                            std::vector<uint16_t>* recon) {
+  Impl& m = *impl_;
+  if (plane.size() != static_cast<size_t>(m.width) * m.height)
+    return Status(StatusCode::kInvalidArgument, "AV1 depth: plane of the wrong size");
+  aom_image_t img{};
+  if (!aom_img_alloc(&img, AOM_IMG_FMT_I42016, static_cast<unsigned>(m.width),
+                     static_cast<unsigned>(m.height), 32))
+    return Status(StatusCode::kInternal, "AV1 depth: out of memory");
+  img.bit_depth = 10;
+  img.monochrome = 1;
+  for (int y = 0; y < m.height; ++y)
+    std::memcpy(img.planes[0] + static_cast<ptrdiff_t>(y) * img.stride[0],
+                plane.data() + static_cast<size_t>(y) * m.width, 2 * static_cast<size_t>(m.width));
+  // Chroma is not coded in a monochrome stream, but the image must not hold garbage.
+  for (int p = 1; p < 3; ++p)
+    for (unsigned y = 0; y < (img.d_h + 1) / 2; ++y)
+      std::memset(img.planes[p] + static_cast<ptrdiff_t>(y) * img.stride[p], 0,
+                  static_cast<size_t>(img.stride[p]));
+  const aom_codec_err_t err = aom_codec_encode(&m.ctx, &img, m.pts, 1, m.pts == 0 ? AOM_EFLAG_FORCE_KF : 0);
+  ++m.pts;
+  aom_img_free(&img);
+  if (err != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, std::string("AV1 depth: encode failed: ") +
+                                             aom_codec_error_detail(&m.ctx));
+  std::vector<uint8_t> unit;
+  aom_codec_iter_t it = nullptr;
+  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&m.ctx, &it))
+    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
+      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
+      unit.insert(unit.end(), p, p + pkt->data.frame.sz);
+    }
+  aom_image_t out{};
+  if (unit.empty() || aom_codec_control(&m.ctx, AV1_GET_NEW_FRAME_IMAGE, &out) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1 depth: no frame or reconstruction");
+  if (recon) *recon = PlaneOf(&out);
+  return unit;
+}
+
+struct Av1PlaneDecoder::Impl {
+  aom_codec_ctx_t ctx{};
+  bool open = false;
+  int width = 0, height = 0;
+  ~Impl() {
+    if (open) aom_codec_destroy(&ctx);
+  }
+};
+
+Av1PlaneDecoder::Av1PlaneDecoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Av1PlaneDecoder::~Av1PlaneDecoder() = default;
+
+ibr::StatusOr<std::unique_ptr<Av1PlaneDecoder>> Av1PlaneDecoder::Create(int width, int height) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    return Status(StatusCode::kInvalidArgument, "AV1 depth: image size out of range");
+  auto impl = std::make_unique<Impl>();
+  impl->width = width, impl->height = height;
+  aom_codec_dec_cfg_t cfg{};
+  cfg.threads = 1;
+  cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
+  cfg.allow_lowbitdepth = 1;
+  if (aom_codec_dec_init(&impl->ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1 depth: decoder init failed");
+  impl->open = true;
+  return std::unique_ptr<Av1PlaneDecoder>(new Av1PlaneDecoder(std::move(impl)));
+}
+
+ibr::StatusOr<std::vector<uint16_t>> Av1PlaneDecoder::Decode(std::span<const uint8_t> unit) {
+  Impl& m = *impl_;
+  if (aom_codec_decode(&m.ctx, unit.data(), unit.size(), nullptr) != AOM_CODEC_OK)
+    return Status(StatusCode::kCorrupt, std::string("AV1 depth: the plane does not decode: ") +
+                                            aom_codec_error(&m.ctx));
+  aom_codec_iter_t it = nullptr;
+  aom_image_t* img = aom_codec_get_frame(&m.ctx, &it);
+  if (!img || img->d_w != static_cast<unsigned>(m.width) ||
+      img->d_h != static_cast<unsigned>(m.height) || img->bit_depth != 10 || !img->monochrome)
+    return Status(StatusCode::kCorrupt, "AV1 depth: not a 10-bit monochrome plane of the header's size");
+  return PlaneOf(img);
+}
+
+}  // namespace codec

@@ -1,0 +1,108 @@
+// A frame's colour coded by libaom AV1, with R_I's warp offered as one reference beside the
+// codec's own (DESIGN.md: replacing the codec's references was measured worse). The encoder
+// returns what the decoder will reconstruct, so a closed loop can predict from it.
+//
+// Reference slots (AV1 keeps 8): slot 0 holds the previous decoded frame (LAST, refreshed by
+// every frame); slot 7 (GOLDEN) holds the warp, written by both sides before the frame is coded
+// (AV1_SET_REFERENCE) and never refreshed. After a key frame every slot shares the key frame's
+// buffer, so the first frame after a key frame takes no warp (WarpAllowed).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ibr/status.h"
+
+namespace codec {
+
+// How RGB enters the codec's three planes. GBR: G as luma, B and R as chroma, 4:4:4 (no
+// conversion); YCoCg: an integer lossy transform (Y = (R + 2G + B) / 4 ...), 4:4:4 or with
+// chroma subsampled 4:2:0. Both sides convert with the same integer code.
+enum class Av1Layout : uint8_t { kGbr444 = 0, kYcocg444 = 1, kYcocg420 = 2 };
+const char* Av1LayoutName(Av1Layout layout);
+bool ParseAv1Layout(const std::string& name, Av1Layout* layout);
+
+struct Av1Settings {
+  int quantizer = 32;  // libaom's constant-quality level, 0..63 (the quality knob)
+  int cpuUsed = 4;     // libaom's speed, 0..8 (good-quality mode)
+  Av1Layout layout = Av1Layout::kYcocg444;
+};
+
+// Whether the frame `sinceKey` frames after a key frame (1 = the next one) can take a warp.
+inline bool WarpAllowed(uint32_t sinceKey) { return sinceKey >= 2; }
+
+class Av1Encoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<Av1Encoder>> Create(int width, int height,
+                                                           const Av1Settings& settings);
+  ~Av1Encoder();
+  Av1Encoder(const Av1Encoder&) = delete;
+  Av1Encoder& operator=(const Av1Encoder&) = delete;
+  // Codes one frame given as RGB (3 bytes a pixel, scanline order). `warp` (same layout), when
+  // not empty, is offered as a reference (WarpAllowed must hold); `key` makes an intra frame.
+  // Returns the temporal unit's bytes; `recon` receives the RGB a decoder will show.
+  ibr::StatusOr<std::vector<uint8_t>> Encode(std::span<const uint8_t> rgb,
+                                             std::span<const uint8_t> warp, bool key,
+                                             std::vector<uint8_t>* recon);
+
+ private:
+  struct Impl;
+  explicit Av1Encoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+class Av1Decoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<Av1Decoder>> Create(int width, int height,
+                                                           Av1Layout layout);
+  ~Av1Decoder();
+  Av1Decoder(const Av1Decoder&) = delete;
+  Av1Decoder& operator=(const Av1Decoder&) = delete;
+  // Decodes one temporal unit to RGB; `warp` must be what the encoder was given for it. Fails
+  // kCorrupt (one line) on bytes libaom refuses or a picture of another size or format.
+  ibr::StatusOr<std::vector<uint8_t>> Decode(std::span<const uint8_t> unit,
+                                             std::span<const uint8_t> warp);
+
+ private:
+  struct Impl;
+  explicit Av1Decoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// A 10-bit monochrome plane (an anchor's depth, codec/depth_coder.h) coded by AV1: the first
+// frame intra, each later one predicted from the one before by the codec's own search.
+class Av1PlaneEncoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<Av1PlaneEncoder>> Create(int width, int height,
+                                                                int quantizer, int cpuUsed);
+  ~Av1PlaneEncoder();
+  Av1PlaneEncoder(const Av1PlaneEncoder&) = delete;
+  Av1PlaneEncoder& operator=(const Av1PlaneEncoder&) = delete;
+  // `plane`: width x height values in 0..1023. `recon` receives what a decoder will rebuild.
+  ibr::StatusOr<std::vector<uint8_t>> Encode(std::span<const uint16_t> plane,
+                                             std::vector<uint16_t>* recon);
+
+ private:
+  struct Impl;
+  explicit Av1PlaneEncoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+class Av1PlaneDecoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<Av1PlaneDecoder>> Create(int width, int height);
+  ~Av1PlaneDecoder();
+  Av1PlaneDecoder(const Av1PlaneDecoder&) = delete;
+  Av1PlaneDecoder& operator=(const Av1PlaneDecoder&) = delete;
+  ibr::StatusOr<std::vector<uint16_t>> Decode(std::span<const uint8_t> unit);
+
+ private:
+  struct Impl;
+  explicit Av1PlaneDecoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace codec

@@ -1,0 +1,273 @@
+#include "codec/warp_video.h"
+
+#include <chrono>
+#include <string>
+
+#include "codec/byte_io.h"
+#include "codec/camera_coder.h"
+#include "codec/depth_coder.h"
+#include "codec/plane_coder.h"
+#include "ibr/checksum.h"
+
+namespace codec {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+
+constexpr uint8_t kKeyFlag = 1, kAnchorFlag = 2, kWarpFlag = 4;
+constexpr uint32_t kMaxUnitBytes = 64u << 20;
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f) {
+  ByteWriter p;
+  p.U32(f.frameIndex);
+  p.U8(static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
+                            (f.warped ? kWarpFlag : 0)));
+  WriteCamera(f.camera, &p);
+  p.U32(f.checksum);
+  p.U32(static_cast<uint32_t>(f.unit.size()));
+  p.Bytes(f.unit);
+  p.U32(static_cast<uint32_t>(f.depth.size()));
+  p.Bytes(f.depth);
+  return std::move(p.bytes());
+}
+
+ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
+                                            int height) {
+  ByteReader p(payload);
+  VideoFrame f;
+  f.frameIndex = p.U32();
+  const uint8_t flags = p.U8();
+  if (!p.ok() || (flags & ~(kKeyFlag | kAnchorFlag | kWarpFlag)) != 0)
+    return Status(StatusCode::kCorrupt, "VFRM flags out of range");
+  f.key = flags & kKeyFlag, f.anchor = flags & kAnchorFlag, f.warped = flags & kWarpFlag;
+  auto camera = ReadCamera(&p);
+  if (!camera.ok()) return camera.status();
+  f.camera = *camera;
+  if (f.camera.width() != width || f.camera.height() != height)
+    return Status(StatusCode::kCorrupt, "VFRM camera size differs from the header's");
+  f.checksum = p.U32();
+  const uint8_t* data = nullptr;
+  const uint32_t unitBytes = p.U32();
+  if (!p.ok() || unitBytes == 0 || unitBytes > kMaxUnitBytes || !p.Take(unitBytes, &data))
+    return Status(StatusCode::kCorrupt, "VFRM unit length out of range");
+  f.unit.assign(data, data + unitBytes);
+  const uint32_t depthBytes = p.U32();
+  if (!p.ok() || depthBytes > kMaxUnitBytes || !p.Take(depthBytes, &data))
+    return Status(StatusCode::kCorrupt, "VFRM depth length out of range");
+  f.depth.assign(data, data + depthBytes);
+  if (p.remaining() != 0 || f.anchor != !f.depth.empty() || (f.key && f.warped))
+    return Status(StatusCode::kCorrupt, "VFRM fields disagree");
+  return f;
+}
+
+ibr::Frame FrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb) {
+  ibr::Frame f(camera);
+  for (size_t i = 0; i < f.PixelCount(); ++i)
+    f.color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+  return f;
+}
+
+namespace {
+
+// A possible hit's colour: the anchor's pixel where the walk's hint (a target-camera depth)
+// projects, when it lands on a stored surface; else the previous frame's pixel.
+const uint8_t* FillPossibleHit(const ibr::Frame& anchor, const ibr::Camera& camera, int x, int y,
+                               float hint, std::span<const uint8_t> previous, uint8_t* scratch) {
+  const size_t i = static_cast<size_t>(y) * camera.width() + x;
+  if (hint > 0) {
+    const ibr::Vec3 p = camera.eye() + camera.RayDirection(x + 0.5, y + 0.5) * double(hint);
+    double px, py;
+    if (anchor.camera.Project(p, &px, &py) && px >= 0 && py >= 0 && px < anchor.width() &&
+        py < anchor.height()) {
+      const size_t j = static_cast<size_t>(py) * anchor.width() + static_cast<size_t>(px);
+      if (anchor.depth[j] != ibr::kBackgroundDepth) {
+        const ibr::Rgba8& c = anchor.color[j];
+        scratch[0] = c.r, scratch[1] = c.g, scratch[2] = c.b;
+        return scratch;
+      }
+    }
+  }
+  return &previous[3 * i];
+}
+
+}  // namespace
+
+Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
+                 std::span<const uint8_t> previous, const ibr::Box3& bounds,
+                 const ibr::PredictionSettings& prediction) {
+  ibr::ImageBasedRenderer ri(reference, bounds, prediction);
+  ibr::ExtractedImage extracted(camera);
+  ri.Extract(&extracted);
+  Warp out;
+  out.rgb.resize(extracted.frame.PixelCount() * 3);
+  out.depth = std::move(extracted.frame.depth);
+  const int w = camera.width();
+  for (size_t i = 0; i < extracted.frame.PixelCount(); ++i) {
+    if (extracted.classes[i] == ibr::PixelClass::kPossibleHit) {
+      ++out.possibleHits;
+      uint8_t scratch[3];
+      const float hint = extracted.hints[i];
+      const uint8_t* c = FillPossibleHit(reference, camera, static_cast<int>(i % w),
+                                         static_cast<int>(i / w), hint, previous, scratch);
+      for (int k = 0; k < 3; ++k) out.rgb[3 * i + k] = c[k];
+      out.depth[i] = hint > 0 ? hint : ibr::kBackgroundDepth;
+      continue;
+    }
+    const ibr::Rgba8& c = extracted.frame.color[i];
+    out.rgb[3 * i] = c.r, out.rgb[3 * i + 1] = c.g, out.rgb[3 * i + 2] = c.b;
+  }
+  return out;
+}
+
+Warp VideoState::Predict(const ibr::Camera& camera) const {
+  if (!reference_) return {};
+  return WarpPicture(*reference_, camera, previous_, info_.bounds, info_.prediction);
+}
+
+Status VideoState::Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb,
+                           std::vector<float> rebuiltDepth) {
+  std::shared_ptr<ibr::Frame> next;
+  if (frame.anchor) {
+    // The anchor predicts as every decoder rebuilds it: decoded colour, decoded depth.
+    next = std::make_shared<ibr::Frame>(FrameFromRgb(frame.camera, finalRgb));
+    if (info_.lossyDepth) {
+      if (!depthDecoder_) {
+        auto d = Av1PlaneDecoder::Create(info_.width, info_.height);
+        if (!d.ok()) return d.status();
+        depthDecoder_ = std::move(d).value();
+      }
+      IBR_RETURN_IF_ERROR(
+          DecodeLossyDepth(frame.depth, info_.depthQuantum, depthDecoder_.get(), next.get()));
+    } else {
+      IBR_RETURN_IF_ERROR(
+          DecodeDepthPlane(frame.depth, info_.depthQuantum, Entropy::kZstd, next.get()));
+    }
+  } else if (info_.predictedReferences && !rebuiltDepth.empty()) {
+    next = std::make_shared<ibr::Frame>(FrameFromRgb(frame.camera, finalRgb));
+    next->depth = std::move(rebuiltDepth);
+  }
+  if (next) {
+    ibr::NormalizeIFrame(next.get(), info_.depthQuantum);
+    reference_ = std::move(next);
+  }
+  sinceKey_ = frame.key ? 0 : sinceKey_ + 1;
+  previous_ = std::move(finalRgb);
+  return Status::Ok();
+}
+
+ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
+    const ibr::ModelRenderer& renderer, const VideoStreamInfo& info, const VideoSettings& s) {
+  if (s.anchorEvery < 1) return Status(StatusCode::kInvalidArgument, "anchor spacing below 1");
+  if (!ibr::IsValidDepthQuantum(info.depthQuantum))
+    return Status(StatusCode::kInvalidArgument, "depth quantum not a power of two in 1/64..1");
+  Av1Settings av1 = s.av1;
+  av1.layout = info.layout;
+  auto coder = Av1Encoder::Create(info.width, info.height, av1);
+  if (!coder.ok()) return coder.status();
+  auto e = std::unique_ptr<VideoEncoder>(new VideoEncoder(renderer, info, s));
+  e->av1_ = std::move(coder).value();
+  if (info.lossyDepth) {
+    auto depth = Av1PlaneEncoder::Create(info.width, info.height, s.depthQuality, s.av1.cpuUsed);
+    if (!depth.ok()) return depth.status();
+    e->depth_ = std::move(depth).value();
+  }
+  return e;
+}
+
+ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera) {
+  const VideoStreamInfo& info = state_.info();
+  if (camera.width() != info.width || camera.height() != info.height)
+    return Status(StatusCode::kInvalidArgument, "camera size differs from the stream's");
+  auto t0 = Clock::now();
+  ibr::Frame render(camera);
+  renderer_.RenderFrame(&render);
+  auto t1 = Clock::now();
+  VideoFrame f;
+  f.frameIndex = nextIndex_++;
+  f.camera = camera;
+  f.key = f.frameIndex == 0;
+  // Without the warp no depth is needed: plain AV1 sends none.
+  f.anchor = settings_.warp && (!state_.hasReference() ||
+                                sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
+  f.warped = settings_.warp && state_.CanOffer(f.key);
+  // Every frame is warped once there is a reference, also when not offered the warp: its
+  // rebuilt depth predicts the anchor's mask or becomes the next reference.
+  Warp warp = state_.Predict(camera);
+  auto t2 = Clock::now();
+  std::vector<uint8_t> recon;
+  auto unit = av1_->Encode(ibr::RgbBytes(render),
+                           f.warped ? std::span<const uint8_t>(warp.rgb) : std::span<const uint8_t>(),
+                           f.key, &recon);
+  if (!unit.ok()) return unit.status();
+  f.unit = std::move(unit).value();
+  if (f.anchor) {
+    ibr::Frame depth = render;
+    ibr::NormalizeIFrame(&depth, info.depthQuantum);
+    if (depth_) {
+      auto coded = EncodeLossyDepth(depth, info.depthQuantum, depth_.get());
+      if (!coded.ok()) return coded.status();
+      f.depth = std::move(coded).value();
+    } else {
+      f.depth = EncodeDepthPlane(depth, info.depthQuantum, Entropy::kZstd);
+    }
+  }
+  EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render)};
+  out.frame.checksum = ibr::FrameChecksum(out.finalImage);
+  IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp.depth)));
+  sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;
+  auto t3 = Clock::now();
+  out.possibleHits = warp.possibleHits;
+  out.renderMs = Ms(t0, t1), out.warpMs = Ms(t1, t2), out.codeMs = Ms(t2, t3);
+  return out;
+}
+
+ibr::StatusOr<std::unique_ptr<VideoDecoder>> VideoDecoder::Create(const VideoStreamInfo& info) {
+  auto d = std::unique_ptr<VideoDecoder>(new VideoDecoder(info));
+  IBR_RETURN_IF_ERROR(d->Reset());
+  return d;
+}
+
+Status VideoDecoder::Reset() {
+  const VideoStreamInfo& info = state_.info();
+  auto coder = Av1Decoder::Create(info.width, info.height, info.layout);
+  if (!coder.ok()) return coder.status();
+  av1_ = std::move(coder).value();
+  state_ = VideoState(info);
+  started_ = false;
+  return Status::Ok();
+}
+
+bool VideoDecoder::Continues(const VideoFrame& f) const {
+  return started_ ? f.frameIndex == next_ : f.key;
+}
+
+ibr::StatusOr<ibr::Frame> VideoDecoder::Decode(const VideoFrame& f) {
+  const std::string at = "frame " + std::to_string(f.frameIndex) + ": ";
+  if (!Continues(f))
+    return Status(StatusCode::kInvalidArgument, at + "not the next frame of the stream");
+  if (f.warped && !state_.CanOffer(f.key))
+    return Status(StatusCode::kCorrupt, at + "a warp where none can be");
+  // Every frame is warped once there is a reference, as the encoder does.
+  Warp warp = state_.Predict(f.camera);
+  auto rgb = av1_->Decode(f.unit, f.warped ? std::span<const uint8_t>(warp.rgb)
+                                           : std::span<const uint8_t>());
+  if (!rgb.ok()) return Status(rgb.status().code(), at + rgb.status().message());
+  ibr::Frame final = FrameFromRgb(f.camera, *rgb);
+  if (ibr::FrameChecksum(final) != f.checksum)
+    return Status(StatusCode::kCorrupt, at + "the final image's checksum differs (diverged)");
+  IBR_RETURN_IF_ERROR(state_.Advance(f, std::move(rgb).value(), std::move(warp.depth)));
+  started_ = true;
+  next_ = f.frameIndex + 1;
+  return final;
+}
+
+}  // namespace codec

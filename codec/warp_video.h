@@ -1,0 +1,142 @@
+// The video coding of a sequence (archive format v2, docs/format.md): every frame's colour is
+// coded by AV1, and R_I's warp of the reference into the frame's camera is offered to the codec
+// as one more reference beside its own previous frame; the codec's rate-distortion search picks
+// per block. An anchor is a frame whose depth travels too (the I-frame role). With predicted
+// references (the paper's P-frames, on by default) every decoded frame becomes the next
+// reference, with the depth R_I rebuilt for it (interpolated at hits, the walk's hint at possible
+// hits); else the newest anchor stays the reference. Closed loop: both sides warp *decoded*
+// colour with decoded or rebuilt depth, and fill the possible hits the same way.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "codec/av1_coder.h"
+#include "codec/entropy.h"
+#include "ibr/frame.h"
+#include "ibr/image_based_renderer.h"
+#include "ibr/model_renderer.h"
+#include "ibr/status.h"
+
+namespace codec {
+
+struct VideoSettings {
+  Av1Settings av1;
+  int anchorEvery = 6;  // a frame's depth is sent every this many frames
+  bool warp = true;     // false: plain AV1 with the same reference structure (the ablation)
+  int depthQuality = 48;  // AV1 quantizer of the anchors' depth (lossyDepth streams)
+};
+
+// What both sides need to rebuild the frames (the archive's HEAD and VIDC chunks).
+struct VideoStreamInfo {
+  int width = 0, height = 0;
+  ibr::Box3 bounds;
+  ibr::PredictionSettings prediction;
+  double depthQuantum = 0.5;  // of the anchors' depth, mm
+  Av1Layout layout = Av1Layout::kYcocg444;
+  bool predictedReferences = true;  // every decoded frame predicts the next (else anchors only)
+  bool lossyDepth = true;  // anchors' depth by AV1 (codec/depth_coder.h), else lossless planes
+};
+
+// One frame as stored (the VFRM chunk).
+struct VideoFrame {
+  uint32_t frameIndex = 0;
+  ibr::Camera camera;
+  bool key = false;     // an AV1 intra frame
+  bool anchor = false;  // carries its depth: later frames warp from it
+  bool warped = false;  // the codec was offered the warp of the newest anchor
+  std::vector<uint8_t> unit;   // the AV1 temporal unit
+  std::vector<uint8_t> depth;  // anchor only: EncodeLossyDepth, or EncodeDepthPlane with zstd
+  uint32_t checksum = 0;       // FrameChecksum of the final image
+};
+
+std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame);
+ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
+                                            int height);
+
+// The warp both sides compute: R_I from `reference` into `camera`. Definite hits and misses as
+// R_I gives them; a possible hit takes the reference's pixel where the walk's hint projects, or
+// else `previous` (RGB, the last decoded frame) at the same pixel. `depth` is what the frame's
+// own depth is rebuilt from: R_I's at hits, the hint at possible hits, background elsewhere.
+struct Warp {
+  std::vector<uint8_t> rgb;
+  std::vector<float> depth;
+  uint64_t possibleHits = 0;
+};
+Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
+                 std::span<const uint8_t> previous, const ibr::Box3& bounds,
+                 const ibr::PredictionSettings& prediction);
+
+// The state both sides keep between frames: the reference and the previous final image.
+class VideoState {
+ public:
+  explicit VideoState(const VideoStreamInfo& info) : info_(info) {}
+  const VideoStreamInfo& info() const { return info_; }
+  bool hasReference() const { return reference_ != nullptr; }
+  // The warp of the reference into `camera` (empty before the first anchor).
+  Warp Predict(const ibr::Camera& camera) const;
+  // Whether the next frame can be offered the warp.
+  bool CanOffer(bool key) const { return hasReference() && !key && WarpAllowed(sinceKey_ + 1); }
+  // After a frame: its final image (RGB), its warp's rebuilt depth (empty before the first
+  // anchor) and, for an anchor, its coded depth (in `frame`).
+  ibr::Status Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb,
+                      std::vector<float> rebuiltDepth);
+
+ private:
+  VideoStreamInfo info_;
+  std::shared_ptr<const ibr::Frame> reference_;
+  std::vector<uint8_t> previous_;
+  uint32_t sinceKey_ = 0;
+  std::unique_ptr<Av1PlaneDecoder> depthDecoder_;  // lossy depth: the anchors' depth stream
+};
+
+// Encoder side: R_M renders each frame whole (the codec's source), AV1 codes it with the warp.
+struct EncodedVideoFrame {
+  VideoFrame frame;
+  ibr::Frame finalImage;  // what every decoder shows (alpha 255)
+  ibr::Frame render;      // R_M's full render (the source), for PSNR
+  uint64_t possibleHits = 0;
+  double renderMs = 0, warpMs = 0, codeMs = 0;
+};
+
+class VideoEncoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<VideoEncoder>> Create(const ibr::ModelRenderer& renderer,
+                                                             const VideoStreamInfo& info,
+                                                             const VideoSettings& settings);
+  ibr::StatusOr<EncodedVideoFrame> Encode(const ibr::Camera& camera);
+
+ private:
+  VideoEncoder(const ibr::ModelRenderer& r, const VideoStreamInfo& i, const VideoSettings& s)
+      : renderer_(r), settings_(s), state_(i) {}
+  const ibr::ModelRenderer& renderer_;
+  VideoSettings settings_;
+  VideoState state_;
+  std::unique_ptr<Av1Encoder> av1_;
+  std::unique_ptr<Av1PlaneEncoder> depth_;
+  uint32_t nextIndex_ = 0, sinceAnchor_ = 0;
+};
+
+// Decoder side: frames in order from a key frame (kInvalidArgument otherwise; Reset to seek).
+class VideoDecoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<VideoDecoder>> Create(const VideoStreamInfo& info);
+  ibr::StatusOr<ibr::Frame> Decode(const VideoFrame& frame);
+  // Whether `frame` can be decoded next without a Reset.
+  bool Continues(const VideoFrame& frame) const;
+  ibr::Status Reset();
+
+ private:
+  explicit VideoDecoder(const VideoStreamInfo& info) : state_(info) {}
+  VideoState state_;
+  std::unique_ptr<Av1Decoder> av1_;
+  bool started_ = false;
+  uint32_t next_ = 0;
+};
+
+// The final image from RGB bytes (alpha 255), as both sides build it.
+ibr::Frame FrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb);
+
+}  // namespace codec

@@ -1,0 +1,345 @@
+// The video coding (archive v2): AV1 with R_I's warp as a reference, lossy depth, predicted
+// references; the decoder must equal the encoder bit for bit (issue 12).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "codec/archive.h"
+#include "codec/archive_decoder.h"
+#include "codec/av1_coder.h"
+#include "codec/depth_coder.h"
+#include "codec/warp_video.h"
+#include "ibr/camera_path.h"
+#include "ibr/checksum.h"
+#include "ibr/image_metrics.h"
+#include "test_util.h"
+#include "volume/phantom.h"
+#include "volume/ray_caster.h"
+
+namespace {
+
+using ibr::Camera;
+using ibr::Frame;
+
+// A bright disc moving over a textured background: RGB, 3 bytes a pixel.
+std::vector<uint8_t> MovingDisc(int w, int h, int t) {
+  std::vector<uint8_t> p(static_cast<size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double d = std::hypot(x - (w / 3 + 4.0 * t), y - h / 2.0);
+      const int v = d < h / 3.0 ? 220 - static_cast<int>(d) : 30 + (x * 7 + y * 3) % 40;
+      uint8_t* q = &p[(static_cast<size_t>(y) * w + x) * 3];
+      q[0] = static_cast<uint8_t>(v), q[1] = static_cast<uint8_t>(v * 3 / 4 + x / 8);
+      q[2] = static_cast<uint8_t>(v / 2 + y / 4);
+    }
+  return p;
+}
+
+struct Coded {
+  size_t bytes = 0;
+  int mismatches = 0;
+};
+
+// Codes 8 frames; from frame 2 on, `warpOf(t)` (when set) is offered to the encoder and
+// `decoderWarpOf(t)` given to the decoder.
+template <typename W, typename D>
+Coded CodeSequence(codec::Av1Layout layout, W warpOf, D decoderWarpOf) {
+  const int w = 96, h = 64;
+  codec::Av1Settings s;
+  s.layout = layout;
+  s.cpuUsed = 8;
+  auto enc = codec::Av1Encoder::Create(w, h, s).value();
+  auto dec = codec::Av1Decoder::Create(w, h, layout).value();
+  Coded out;
+  for (int t = 0; t < 8; ++t) {
+    const std::vector<uint8_t> src = MovingDisc(w, h, t);
+    std::vector<uint8_t> warp, decWarp;
+    if (t >= 2) warp = warpOf(t), decWarp = decoderWarpOf(t);
+    std::vector<uint8_t> recon;
+    auto unit = enc->Encode(src, warp, t == 0, &recon);
+    EXPECT_TRUE(unit.ok()) << unit.status().ToString();
+    if (!unit.ok()) return out;
+    auto shown = dec->Decode(*unit, decWarp);
+    EXPECT_TRUE(shown.ok()) << shown.status().ToString();
+    if (!shown.ok()) return out;
+    out.mismatches += *shown != recon;
+    out.bytes += unit->size();
+  }
+  return out;
+}
+
+TEST(Av1Coder, DecoderEqualsTheEncodersReconstructionForEveryLayout) {
+  for (auto layout : {codec::Av1Layout::kGbr444, codec::Av1Layout::kYcocg444,
+                      codec::Av1Layout::kYcocg420}) {
+    auto warp = [](int t) { return MovingDisc(96, 64, t - 1); };
+    Coded c = CodeSequence(layout, warp, warp);
+    EXPECT_EQ(c.mismatches, 0) << codec::Av1LayoutName(layout);
+    EXPECT_GT(c.bytes, 0u);
+  }
+}
+
+TEST(Av1Coder, TheWarpIsUsedAsAReference) {
+  auto none = [](int) { return std::vector<uint8_t>(); };
+  auto oracle = [](int t) { return MovingDisc(96, 64, t); };
+  auto wrong = [](int t) { return MovingDisc(96, 64, t + 3); };
+  const Coded plain = CodeSequence(codec::Av1Layout::kYcocg444, none, none);
+  const Coded withOracle = CodeSequence(codec::Av1Layout::kYcocg444, oracle, oracle);
+  // The frame itself as the extra reference: the six frames after the first two cost little.
+  EXPECT_LT(withOracle.bytes * 10, plain.bytes * 8) << withOracle.bytes << " vs " << plain.bytes;
+  // A decoder handed another warp than the encoder's rebuilds other pictures.
+  const Coded diverged = CodeSequence(codec::Av1Layout::kYcocg444, oracle, wrong);
+  EXPECT_GT(diverged.mismatches, 0);
+}
+
+TEST(Av1Coder, NoWarpOnAKeyFrameOrTheNextAndBadInputsRefused) {
+  auto enc = codec::Av1Encoder::Create(32, 32, {}).value();
+  const std::vector<uint8_t> src(32 * 32 * 3, 100);
+  EXPECT_FALSE(enc->Encode(src, src, true, nullptr).ok());
+  EXPECT_TRUE(enc->Encode(src, {}, true, nullptr).ok());
+  EXPECT_FALSE(enc->Encode(src, src, false, nullptr).ok());  // the frame after the key frame
+  EXPECT_FALSE(enc->Encode(std::vector<uint8_t>(10), {}, false, nullptr).ok());
+  EXPECT_FALSE(codec::Av1Encoder::Create(0, 32, {}).ok());
+  codec::Av1Settings bad;
+  bad.quantizer = 64;
+  EXPECT_FALSE(codec::Av1Encoder::Create(32, 32, bad).ok());
+}
+
+TEST(Av1Coder, GarbageAndTruncatedUnitsAreErrorsNotCrashes) {
+  auto enc = codec::Av1Encoder::Create(48, 32, {}).value();
+  auto unit = enc->Encode(MovingDisc(48, 32, 0), {}, true, nullptr).value();
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    auto dec = codec::Av1Decoder::Create(48, 32, codec::Av1Layout::kYcocg444).value();
+    std::vector<uint8_t> bad = unit;
+    if (trial % 2) {
+      bad.resize(rng() % bad.size());
+    } else {
+      for (int k = 0; k < 8; ++k) bad[rng() % bad.size()] ^= static_cast<uint8_t>(1 + rng() % 255);
+    }
+    (void)dec->Decode(bad, {});  // any answer but a crash; bit flips may still decode
+  }
+  auto dec = codec::Av1Decoder::Create(48, 32, codec::Av1Layout::kYcocg444).value();
+  EXPECT_FALSE(dec->Decode(std::vector<uint8_t>(40, 0xAB), {}).ok());
+  // A warp before any frame: no slot to put it in.
+  EXPECT_FALSE(dec->Decode(unit, MovingDisc(48, 32, 0)).ok());
+  // A stream of another size than the header says.
+  auto other = codec::Av1Decoder::Create(64, 32, codec::Av1Layout::kYcocg444).value();
+  EXPECT_FALSE(other->Decode(unit, {}).ok());
+}
+
+struct Scene {
+  vol::Volume volume;
+  std::unique_ptr<vol::RayCaster> caster;
+  ibr::Box3 bounds;
+  double voxel;
+  explicit Scene(vol::Volume v, const char* tf = "ct-skin") : volume(std::move(v)) {
+    caster = vol::RayCaster::Create(volume, vol::PresetTransferFunction(tf).value(), {}).value();
+    bounds = caster->visibleBounds();
+    const auto& sp = volume.geometry().spacing;
+    voxel = std::min({sp.x, sp.y, sp.z});
+  }
+  codec::VideoStreamInfo Info(const Camera& c) const {
+    codec::VideoStreamInfo info;
+    info.width = c.width(), info.height = c.height();
+    info.bounds = bounds;
+    info.prediction.concavityThreshold = voxel;
+    info.prediction.background = caster->background();
+    info.depthQuantum = 0.5;
+    return info;
+  }
+};
+
+vol::Volume Head(int n = 64) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {n, n, n};
+  spec.spacing = {220.0 / n, 220.0 / n, 220.0 / n};
+  return vol::MakePhantom(spec).value();
+}
+
+std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, double dist = 2.5) {
+  ibr::OrbitParams p;
+  p.frames = n;
+  p.degrees = degrees;
+  p.distance = dist;
+  auto path = ibr::GenerateOrbit(p, b, size, size).value();
+  std::vector<Camera> cams;
+  for (const auto& pose : path.poses) cams.push_back(Camera::FromPose(pose).value());
+  return cams;
+}
+
+TEST(DepthCoder, LossyDepthKeepsTheMaskAndStaysCloseAtFineQuality) {
+  Scene scene(Head());
+  Camera cam = Orbit(scene.bounds, 1, 10, 96)[0];
+  Frame f(cam);
+  scene.caster->RenderFrame(&f);
+  ibr::NormalizeIFrame(&f, 0.5);
+  auto enc = codec::Av1PlaneEncoder::Create(96, 96, 0, 6).value();
+  auto bytes = codec::EncodeLossyDepth(f, 0.5, enc.get());
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto dec = codec::Av1PlaneDecoder::Create(96, 96).value();
+  Frame g(cam);
+  ASSERT_TRUE(codec::DecodeLossyDepth(*bytes, 0.5, dec.get(), &g).ok());
+  int maskErrors = 0, foreground = 0;
+  double worst = 0;
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    const bool a = f.depth[i] != ibr::kBackgroundDepth, b = g.depth[i] != ibr::kBackgroundDepth;
+    maskErrors += a != b;
+    foreground += a;
+    if (a && b) worst = std::max(worst, std::abs(double(f.depth[i]) - g.depth[i]));
+  }
+  EXPECT_GT(foreground, 1000);
+  EXPECT_LT(maskErrors, foreground / 100);
+  EXPECT_LT(worst, 16.0);  // mm; the step here is 0.5 mm and the coder at its finest
+  // Damaged bytes: one-line errors.
+  std::vector<uint8_t> cut(bytes->begin(), bytes->begin() + 6);
+  EXPECT_FALSE(codec::DecodeLossyDepth(cut, 0.5, dec.get(), &g).ok());
+}
+
+struct Encoded {
+  std::vector<codec::VideoFrame> frames;
+  std::vector<Frame> finals;
+  double psnrMin = 1e9;
+};
+
+Encoded EncodeVideo(const Scene& scene, const std::vector<Camera>& cams,
+                    const codec::VideoStreamInfo& info, const codec::VideoSettings& s) {
+  auto enc = codec::VideoEncoder::Create(*scene.caster, info, s).value();
+  Encoded out;
+  for (const Camera& c : cams) {
+    auto e = enc->Encode(c);
+    EXPECT_TRUE(e.ok()) << e.status().ToString();
+    if (!e.ok()) break;
+    out.psnrMin = std::min(out.psnrMin, ibr::Psnr(e->finalImage, e->render));
+    out.frames.push_back(e->frame);
+    out.finals.push_back(e->finalImage);
+  }
+  return out;
+}
+
+void ExpectDecodesExactly(const codec::VideoStreamInfo& info, const Encoded& enc, int threads) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  auto dec = codec::VideoDecoder::Create(info).value();
+  for (size_t i = 0; i < enc.frames.size(); ++i) {
+    auto f = dec->Decode(enc.frames[i]);
+    ASSERT_TRUE(f.ok()) << i << ": " << f.status().ToString();
+    ASSERT_EQ(f->color, enc.finals[i].color) << "frame " << i;
+  }
+}
+
+TEST(VideoCoding, DecoderEqualsEncoderAtEverySettingAndThreadCount) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 10, 120, 96);
+  for (bool predicted : {true, false})
+    for (bool lossy : {true, false}) {
+      codec::VideoStreamInfo info = scene.Info(cams[0]);
+      info.predictedReferences = predicted, info.lossyDepth = lossy;
+      codec::VideoSettings s;
+      s.av1.cpuUsed = 8;
+      s.anchorEvery = 4;
+      Encoded enc = EncodeVideo(scene, cams, info, s);
+      ASSERT_EQ(enc.frames.size(), cams.size());
+      int warped = 0, anchors = 0;
+      for (const auto& f : enc.frames) warped += f.warped, anchors += f.anchor;
+      EXPECT_EQ(warped, 8);   // every frame but the key frame and the one after it
+      EXPECT_EQ(anchors, 3);  // frames 0, 4, 8
+      EXPECT_GT(enc.psnrMin, 30.0);
+      for (int threads : {1, 2, 8}) ExpectDecodesExactly(info, enc, threads);
+    }
+}
+
+TEST(VideoCoding, WithoutTheWarpNoDepthIsSent) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 5, 40, 64);
+  codec::VideoStreamInfo info = scene.Info(cams[0]);
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.warp = false;
+  Encoded enc = EncodeVideo(scene, cams, info, s);
+  for (const auto& f : enc.frames) EXPECT_TRUE(!f.anchor && !f.warped && f.depth.empty());
+  ExpectDecodesExactly(info, enc, 2);
+}
+
+TEST(VideoCoding, ExtremesDecodeExactly) {
+  Scene scene(Head());
+  const ibr::Vec3 c = scene.bounds.Center();
+  std::vector<std::vector<Camera>> paths = {
+      // a camera that does not move
+      {LookAt(c + ibr::Vec3(0, -300, 0), c, 64, 48), LookAt(c + ibr::Vec3(0, -300, 0), c, 64, 48),
+       LookAt(c + ibr::Vec3(0, -300, 0), c, 64, 48), LookAt(c + ibr::Vec3(0, -300, 0), c, 64, 48)},
+      Orbit(scene.bounds, 4, 720, 48),  // 180 degrees a frame
+      // inside the volume; the epipole inside the image (a dolly along the view axis)
+      {LookAt(c, c + ibr::Vec3(0, -10, 0), 48, 48, 90), LookAt(c, c + ibr::Vec3(3, -10, 1), 48, 48, 90),
+       LookAt(c + ibr::Vec3(0, -400, 0), c, 48, 48), LookAt(c + ibr::Vec3(0, -330, 0), c, 48, 48)},
+      // tiny and huge fields of view
+      {LookAt(c + ibr::Vec3(0, -400, 0), c, 32, 32, 0.5), LookAt(c + ibr::Vec3(1, -400, 0), c, 32, 32, 0.5),
+       LookAt(c + ibr::Vec3(0, -120, 0), c, 32, 32, 170), LookAt(c + ibr::Vec3(3, -120, 2), c, 32, 32, 170)}};
+  for (size_t k = 0; k < paths.size(); ++k) {
+    codec::VideoStreamInfo info = scene.Info(paths[k][0]);
+    codec::VideoSettings s;
+    s.av1.cpuUsed = 8;
+    s.anchorEvery = 2;
+    Encoded enc = EncodeVideo(scene, paths[k], info, s);
+    ASSERT_EQ(enc.frames.size(), paths[k].size()) << k;
+    ExpectDecodesExactly(info, enc, 2);
+  }
+}
+
+TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 9, 90, 64);
+  codec::ArchiveHeader h;
+  h.width = h.height = 64;
+  h.bounds = scene.bounds;
+  h.concavityThreshold = scene.voxel;
+  h.background = scene.caster->background();
+  h.depthQuantum = 0.5;
+  h.coding = codec::Coding::kVideo;
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.anchorEvery = 3;
+  Encoded enc = EncodeVideo(scene, cams, h.Video(), s);
+  const std::string path = TestDir() + "/v2.ibrac";
+  {
+    auto w = codec::ArchiveWriter::Create(path, h).value();
+    for (const auto& f : enc.frames) ASSERT_TRUE(w->AddVideoFrame(f).ok());
+    ASSERT_FALSE(w->AddPredicted(0, 0, enc.finals[0], {}, {}, 0).ok());  // not in a v2 archive
+    ASSERT_TRUE(w->Finish().ok());
+  }
+  auto reader = codec::ArchiveReader::Open(path).value();
+  ASSERT_TRUE(reader->complete()) << reader->damage().ToString();
+  EXPECT_EQ(reader->header().coding, codec::Coding::kVideo);
+  codec::ArchiveDecoder dec(*reader);
+  for (size_t k : {7, 3, 4, 8, 0, 5}) {
+    auto f = dec.DecodeFrame(k);
+    ASSERT_TRUE(f.ok()) << k << ": " << f.status().ToString();
+    EXPECT_EQ(f->color, enc.finals[k].color) << k;
+  }
+  // Truncated inside frame 6: frames 0..5 intact, the damage reported.
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string cut = TestDir() + "/cut.ibrac";
+  std::ofstream(cut, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(reader->frame(6).chunkOffset + 40));
+  auto partial = codec::ArchiveReader::Open(cut).value();
+  EXPECT_EQ(partial->frameCount(), 6u);
+  EXPECT_FALSE(partial->damage().ok());
+  codec::ArchiveDecoder pdec(*partial);
+  for (size_t k = 0; k < 6; ++k) EXPECT_EQ(pdec.DecodeFrame(k).value().color, enc.finals[k].color);
+  // A flipped bit inside an AV1 unit, its CRC mended (what a fuzzer would make): an error or a
+  // frame whose checksum fails, never a crash and never a silent wrong picture.
+  std::vector<char> flipped = bytes;
+  const size_t at = reader->frame(4).chunkOffset + 8 + 4 + 1 + 176 + 4 + 4 + 10;
+  flipped[at] = static_cast<char>(flipped[at] ^ 0x5a);
+  const std::string bad = TestDir() + "/flipped.ibrac";
+  std::ofstream(bad, std::ios::binary).write(flipped.data(), static_cast<std::streamsize>(flipped.size()));
+  auto damaged = codec::ArchiveReader::Open(bad).value();
+  EXPECT_LT(damaged->frameCount(), 9u);  // the CRC catches it: frames before it kept
+  EXPECT_EQ(damaged->frameCount(), 4u);
+}
+
+}  // namespace
