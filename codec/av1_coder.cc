@@ -119,8 +119,11 @@ aom_img_fmt_t Format(Av1Layout layout) {
   return Subsampled(layout) ? AOM_IMG_FMT_I420 : AOM_IMG_FMT_I444;
 }
 
-constexpr int kLastSlot = 0;
-constexpr int kWarpSlot = 7;
+// Frame t after a key frame (t >= 1) predicts from LAST = slot (t + 1) % 2, which holds frame
+// t - 1, takes the warp in slot t % 2, which held frame t - 2 (so the warp's display order is
+// recent), and refreshes that slot. At t = 1 both slots still share the key frame's buffer.
+int LastSlot(uint32_t sinceKey) { return static_cast<int>((sinceKey + 1) % 2); }
+int WarpSlot(uint32_t sinceKey) { return static_cast<int>(sinceKey % 2); }
 constexpr int kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6, as aomcx.h numbers them
 
 // An owned 8-bit image of the layout's format.
@@ -200,13 +203,17 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
     return Status(StatusCode::kInvalidArgument, "AV1: no warp on a key frame or the next");
   aom_enc_frame_flags_t flags = 0;
   if (key) {
-    flags = AOM_EFLAG_FORCE_KF;
+    // The first frame is a key frame anyway; forcing it too made libaom 3.6 code the second
+    // frame as another key frame (the slot plan below would then be off by one).
+    if (m.pts > 0) flags = AOM_EFLAG_FORCE_KF;
   } else {
     aom_svc_ref_frame_config_t rc{};
-    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = kLastSlot;
+    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = LastSlot(m.sinceKey);
     rc.reference[0] = 1;  // LAST: the previous decoded frame
-    if (!warp.empty()) rc.ref_idx[kGoldenRef] = kWarpSlot, rc.reference[kGoldenRef] = 1;
-    rc.refresh[kLastSlot] = 1;
+    rc.ref_idx[kGoldenRef] = WarpSlot(m.sinceKey);  // names the slot to refresh in any case
+    // GOLDEN: the warp, or else the frame t - 2 the slot holds (the codec's own second reference)
+    if (!warp.empty() || m.sinceKey >= 2) rc.reference[kGoldenRef] = 1;
+    rc.refresh[WarpSlot(m.sinceKey)] = 1;
     if (aom_codec_control(&m.ctx, AV1E_SET_SVC_REF_FRAME_CONFIG, &rc) != AOM_CODEC_OK)
       return Status(StatusCode::kInternal, "AV1: reference configuration refused");
   }
@@ -215,7 +222,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
     if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
     RgbToImage(warp, m.settings.layout, &w.img);
     av1_ref_frame_t ref{};
-    ref.idx = kWarpSlot;
+    ref.idx = WarpSlot(m.sinceKey);
     ref.img = w.img;
     if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
       return Status(StatusCode::kInternal, "AV1: the warp reference was refused");
@@ -234,6 +241,11 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
       unit.insert(unit.end(), p, p + pkt->data.frame.sz);
     }
   if (unit.empty()) return Status(StatusCode::kInternal, "AV1: the encoder held the frame back");
+  aom_codec_stream_info_t si{};
+  if (aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) !=
+          AOM_CODEC_OK ||
+      (si.is_kf != 0) != key)
+    return Status(StatusCode::kInternal, "AV1: the frame's type is not the one asked for");
   aom_image_t out{};
   if (aom_codec_control(&m.ctx, AV1_GET_NEW_FRAME_IMAGE, &out) != AOM_CODEC_OK)
     return Status(StatusCode::kInternal, "AV1: no reconstruction");
@@ -244,6 +256,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
 struct Av1Decoder::Impl {
   aom_codec_ctx_t ctx{};
   bool open = false;
+  uint32_t sinceKey = 0;
   Av1Layout layout = Av1Layout::kYcocg444;
   int width = 0, height = 0;
   ~Impl() {
@@ -274,14 +287,20 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
                                                        std::span<const uint8_t> warp) {
   Impl& m = *impl_;
   const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
+  aom_codec_stream_info_t si{};
+  if (unit.empty() ||
+      aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
+    return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
+  const uint32_t sinceKey = si.is_kf ? 0 : m.sinceKey + 1;
   if (!warp.empty()) {
+    if (sinceKey < 2) return Status(StatusCode::kCorrupt, "AV1: a warp on a key frame or the next");
     if (warp.size() != bytes)
       return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size");
     Image w(m.width, m.height, m.layout);
     if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
     RgbToImage(warp, m.layout, &w.img);
     av1_ref_frame_t ref{};
-    ref.idx = kWarpSlot;
+    ref.idx = WarpSlot(sinceKey);
     ref.img = w.img;
     if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
       return Status(StatusCode::kCorrupt, "AV1: no reference slot for the warp");
@@ -296,6 +315,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
   if (img->d_w != static_cast<unsigned>(m.width) || img->d_h != static_cast<unsigned>(m.height) ||
       (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != want || img->bit_depth != 8)
     return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
+  m.sinceKey = sinceKey;
   return ImageToRgb(img, m.layout);
 }
 

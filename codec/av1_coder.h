@@ -2,10 +2,13 @@
 // codec's own (DESIGN.md: replacing the codec's references was measured worse). The encoder
 // returns what the decoder will reconstruct, so a closed loop can predict from it.
 //
-// Reference slots (AV1 keeps 8): slot 0 holds the previous decoded frame (LAST, refreshed by
-// every frame); slot 7 (GOLDEN) holds the warp, written by both sides before the frame is coded
-// (AV1_SET_REFERENCE) and never refreshed. After a key frame every slot shares the key frame's
-// buffer, so the first frame after a key frame takes no warp (WarpAllowed).
+// Reference slots (AV1 keeps 8): frame t after a key frame predicts from LAST, the previous
+// decoded frame, in slot (t + 1) % 2, and from GOLDEN in slot t % 2, which holds frame t - 2:
+// either that frame (the codec's own second reference) or, overwritten by both sides before the
+// frame is coded (AV1_SET_REFERENCE), the warp. The frame then refreshes slot t % 2. Measured on
+// the ch2 orbit at 12 degrees a frame: 1.5-2 % fewer bits than a warp in a slot never refreshed
+// (whose display order is the key frame's). After a key frame every slot shares the key frame's
+// buffer, so the first frame after it takes no warp (WarpAllowed).
 #pragma once
 
 #include <cstdint>

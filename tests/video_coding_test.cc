@@ -64,7 +64,7 @@ Coded CodeSequence(codec::Av1Layout layout, W warpOf, D decoderWarpOf) {
     EXPECT_TRUE(unit.ok()) << unit.status().ToString();
     if (!unit.ok()) return out;
     auto shown = dec->Decode(*unit, decWarp);
-    EXPECT_TRUE(shown.ok()) << shown.status().ToString();
+    EXPECT_TRUE(shown.ok()) << t << ": " << shown.status().ToString();
     if (!shown.ok()) return out;
     out.mismatches += *shown != recon;
     out.bytes += unit->size();
