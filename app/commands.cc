@@ -480,7 +480,8 @@ int RunIbrac(int argc, char** argv) {
                          "x264 zerolatency (streaming) CRF values");
   compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
-                             "av1", "av1-lowdelay", "svt-av1", "video", "video-nowarp"}));
+                             "av1", "av1-444", "av1-lowdelay", "svt-av1", "video",
+                             "video-nowarp"}));
   compareCmd->add_option("--av1-crf", compare.av1Crf, "libaom AV1 CRF values");
   compareCmd->add_option("--svt-crf", compare.svtCrf, "SVT-AV1 CRF values");
   compareCmd->add_option("--video-quality", compare.videoQuality,

@@ -321,6 +321,12 @@ int RunCompare(const CompareOptions& o) {
                        {"crf", std::to_string(crf)},
                        {"b", "0"},
                        {"lag-in-frames", "0"}}});
+  // 4:4:4, as ibrac's video coding codes it (YUV 4:2:0 alone caps RGB PSNR near 45.6 dB).
+  for (int crf : wanted("av1-444") ? o.av1Crf : std::vector<int>{})
+    videos.push_back({"libaom-av1",
+                      fmt::format("AV1 libaom 4:4:4 good cpu-used 4 crf {}", crf),
+                      {{"cpu-used", "4"}, {"crf", std::to_string(crf)}, {"b", "0"},
+                       {"pix_fmt", "yuv444p"}}});
   for (int crf : wanted("svt-av1") ? o.svtCrf : std::vector<int>{})
     videos.push_back({"libsvtav1",
                       fmt::format("AV1 SVT-AV1 preset 8 crf {}", crf),

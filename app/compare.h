@@ -21,15 +21,15 @@ struct CompareOptions {
   // RGB without conversion or chroma subsampling (x264 through libx264rgb, x265 in planar GBR):
   // the video codecs at their best fidelity, for the error-bounded comparison.
   std::vector<int> rgbCrf{0, 4, 8, 12, 16};
-  // AV1: libaom good quality (cpu-used 4, its default look-ahead) and low delay (no look-ahead,
-  // what a stream can use), SVT-AV1 (preset 8); CRF values.
+  // AV1: libaom good quality (cpu-used 4, its default look-ahead) in 4:2:0 and 4:4:4, and low
+  // delay (no look-ahead, what a stream can use), SVT-AV1 (preset 8); CRF values.
   std::vector<int> av1Crf{16, 24, 32, 40, 48};
   std::vector<int> svtCrf{20, 28, 36, 44, 52};
   // ibrac's video coding (AV1 with R_I's warp as a reference) at these qualities, and the same
   // without the warp (the ablation).
   std::vector<int> videoQuality{16, 24, 32, 40, 48};
   std::vector<std::string> codecs{"mpeg1",    "x264",     "x265",      "x264-zerolatency",
-                                  "x264-rgb", "x265-rgb", "av1",       "av1-lowdelay",
+                                  "x264-rgb", "x265-rgb", "av1",       "av1-444",
                                   "svt-av1",  "video",    "video-nowarp"};
   bool defaultSettingOnly = false;  // only the default ibrac setting
   bool quiet = false;

@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""BD-rate (Bjontegaard, cubic fit of log rate against PSNR, integrated over the overlapping
+PSNR range) of every method family in an `ibrac compare` results.json against every other.
+
+Usage: scripts/bd_rate.py results.json [--anchor FAMILY]
+Prints each family's RD points (bits per pixel, mean RGB PSNR against the full R_M render)
+and the BD-rate of FAMILY (default ibrac-video) against each other family: negative means
+FAMILY needs that many percent fewer bits at equal PSNR."""
+import json
+import sys
+
+import numpy as np
+
+
+def bd_rate(a, b):
+    """Average bit-rate difference of a against b (percent) over their common PSNR range."""
+    ra, pa = np.log(np.array([p[0] for p in a])), np.array([p[1] for p in a])
+    rb, pb = np.log(np.array([p[0] for p in b])), np.array([p[1] for p in b])
+    lo, hi = max(pa.min(), pb.min()), min(pa.max(), pb.max())
+    if hi <= lo or len(a) < 4 or len(b) < 4:
+        return None
+    fa, fb = np.polyint(np.polyfit(pa, ra, 3)), np.polyint(np.polyfit(pb, rb, 3))
+    da = (np.polyval(fa, hi) - np.polyval(fa, lo)) / (hi - lo)
+    db = (np.polyval(fb, hi) - np.polyval(fb, lo)) / (hi - lo)
+    return (np.exp(da - db) - 1) * 100, lo, hi
+
+
+def main():
+    args = sys.argv[1:]
+    anchor = "ibrac-video"
+    if "--anchor" in args:
+        i = args.index("--anchor")
+        anchor = args[i + 1]
+        del args[i:i + 2]
+    r = json.load(open(args[0]))
+    fam = {}
+    for m in r["methods"]:
+        if m["family"] == "ibrac" and m["method"] != "ibrac":
+            continue
+        name = m["family"] if m["family"] != "libx265" else "x265"
+        if "low delay" in m["method"]:
+            name += "-lowdelay"
+        if "4:4:4" in m["method"]:
+            name += "-444"
+        p = float(m["psnrMean"]) if m["psnrMean"] != "inf" else 99.0
+        fam.setdefault(name, []).append((m["bitsPerPixel"], p, m["method"]))
+    print(f"{r['frames']} frames {r['width']}x{r['height']} of {r['volume']}")
+    for name, pts in fam.items():
+        print(f"{name}: " + ", ".join(f"{b:.4f} bpp {p:.2f} dB" for b, p, _ in sorted(pts)))
+    if anchor not in fam:
+        return
+    for name, pts in fam.items():
+        if name == anchor:
+            continue
+        res = bd_rate(fam[anchor], pts)
+        if res:
+            print(f"BD-rate {anchor} vs {name}: {res[0]:+.1f} % ({res[1]:.1f}-{res[2]:.1f} dB)")
+
+
+if __name__ == "__main__":
+    main()
