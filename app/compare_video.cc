@@ -62,7 +62,8 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
               {"encodeMs", encodeMs},
               {"encodeSpeedup", fullTotalMs / encodeMs},
               {"decodeSpeedup", fullTotalMs / decodeMs},
-              {"bitExact", true}};
+              {"bitExact", true},
+              {"decodedFrames", n}};
   if (!quiet)
     fmt::print(
         "{:32s} {:10d} bytes {:8.4f} bpp  PSNR mean {:6.2f} min {:6.2f}  encode {:.2f}x decode "

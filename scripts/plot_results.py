@@ -27,22 +27,28 @@ def plot_run(out, name, res):
     families = {}
     for m in methods:
         fam = ("libx264 zerolatency" if "zerolatency" in m["method"] else
-               "libx265 GBR" if "GBR" in m["method"] else m["family"])
+               "libx265 GBR" if "GBR" in m["method"] else
+               "libaom-av1 4:4:4" if "4:4:4" in m["method"] else m["family"])
         families.setdefault(fam, []).append(m)
     style = {"ibrac": ("o", "tab:red"), "mpeg1video": ("s", "tab:gray"),
              "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green"),
              "libx264 zerolatency": ("<", "tab:purple"), "libx264rgb": (">", "tab:cyan"),
-             "libx265 GBR": ("D", "tab:olive")}
+             "libx265 GBR": ("D", "tab:olive"), "ibrac-video": ("*", "tab:red"),
+             "ibrac-video-nowarp": ("P", "tab:pink"), "libaom-av1": ("h", "tab:brown"),
+             "libaom-av1 4:4:4": ("H", "tab:orange"), "libsvtav1": ("d", "tab:gray")}
     for fam, ms in families.items():
         marker, color = style.get(fam, ("x", "black"))
         xs = [m["bitsPerPixel"] for m in ms]
         ys = [num(m["psnrSequence"]) for m in ms]
         label = {"ibrac": "ibrac (settings)", "mpeg1video": "MPEG-1", "libx264": "H.264 x264 veryslow",
                  "libx265": "HEVC x265 slow", "libx264 zerolatency": "H.264 x264 zerolatency (streaming)",
-                 "libx264rgb": "H.264 x264 RGB 4:4:4 veryslow", "libx265 GBR": "HEVC x265 GBR 4:4:4 slow"}.get(fam, fam)
+                 "libx264rgb": "H.264 x264 RGB 4:4:4 veryslow", "libx265 GBR": "HEVC x265 GBR 4:4:4 slow",
+                 "ibrac-video": "ibrac video (AV1 + warp)", "ibrac-video-nowarp": "ibrac video, no warp",
+                 "libaom-av1": "AV1 libaom good", "libaom-av1 4:4:4": "AV1 libaom 4:4:4 good",
+                 "libsvtav1": "AV1 SVT-AV1 preset 8"}.get(fam, fam)
         order = sorted(range(len(xs)), key=lambda i: xs[i])
         ax.plot([xs[i] for i in order], [ys[i] for i in order], marker=marker, color=color,
-                label=label, linestyle="-" if fam.startswith("libx26") else "none")
+                label=label, linestyle="none" if fam in ("ibrac", "mpeg1video") else "-")
     ax.set_xscale("log")
     ax.set_xlabel("bits per pixel (every byte, I-frames included)")
     ax.set_ylabel("PSNR of the sequence against full R_M renders (dB)")

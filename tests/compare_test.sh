@@ -8,8 +8,9 @@ dir=$3
 rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
 "$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
-  --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 \
-  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb --out "$dir/cmp" --quiet
+  --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 --av1-crf 40 --svt-crf 44 --video-quality 32 \
+  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 svt-av1 video video-nowarp \
+  --out "$dir/cmp" --quiet
 /usr/bin/python3 - "$dir/cmp" <<'PY'
 import json, math, os, sys
 d = sys.argv[1]
@@ -35,6 +36,11 @@ for m in r["methods"]:
     if m["method"] == "H.264 x264 RGB veryslow crf 0":
         # RGB in, no colour conversion: crf 0 is lossless, which proves the RGB path exact.
         check(m["decodedFrames"] == n and m["psnrMean"] == "inf", m["method"] + " is lossless")
+    elif m["family"].startswith("ibrac-video"):
+        check(m["bitExact"] and m["decodedFrames"] == n and 20 < m["psnrMean"] < 80,
+              m["method"] + " decoded from its archive bit-exactly")
+        check(m["depthBitsPerPixel"] == 0 if "no warp" in m["method"] else m["depthBitsPerPixel"] > 0,
+              m["method"] + " sends depth only with the warp")
     elif m["family"] != "ibrac":
         check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
         check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")
