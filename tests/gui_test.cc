@@ -236,6 +236,32 @@ TEST_F(GuiTest, AnArchiveAloneShowsTheSamePanesAndRefusesLiveMode) {
   EXPECT_FALSE(client.live());
 }
 
+TEST_F(GuiTest, AVideoCodedArchivePlaysBackItsFinalImages) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 6);
+  auto scene = app::PrepareScene(o);
+  ASSERT_TRUE(scene.ok());
+  app::VideoOptions video;
+  video.speed = 8;
+  video.anchorEvery = 3;
+  std::vector<ibr::Frame> finals;
+  auto keep = [&](size_t, size_t, const codec::EncodedVideoFrame& e, double) {
+    finals.push_back(e.finalImage);
+    return true;
+  };
+  const std::string file = dir + "/v.ibrac";
+  ASSERT_TRUE(app::EncodeVideoArchive(*scene, o, video, file, keep).ok());
+  ui::MainWindow client;
+  client.show();
+  ASSERT_TRUE(client.openArchive(QString::fromStdString(file))) << client.error().toStdString();
+  ASSERT_EQ(client.frameCount(), 6);
+  for (int k : {5, 2, 3, 0, 4}) {  // random access: decoded on from the key frame
+    client.showFrame(k);
+    EXPECT_EQ(client.mainViewPixels(), ui::FrameToImage(finals[k])) << "frame " << k;
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(client.paneImage(p), ui::FrameToImage(finals[k]));
+  }
+}
+
 TEST_F(GuiTest, ADicomFolderWithTwoSeriesOpensTheOneChosen) {
   const std::string dir = TestDir();
   vol::PhantomSpec spec;

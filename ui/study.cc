@@ -91,6 +91,9 @@ ibr::StatusOr<Panes> Study::Decode(size_t k) {
   auto final = decoder_->DecodeFrame(k, &extracted);
   if (!final.ok()) return final.status();
   Panes p{*final, *final, *final, *final};
+  // The video coding (archive v2) keeps no extracted image or residual: every pane shows the
+  // final image (docs/gui.md).
+  if (f.type == codec::ChunkFrameType::kVideo) return p;
   if (stats_[k].iframe) {
     p.residual = app::ResidualImage({}, *final, header().background);
     return p;
