@@ -421,6 +421,33 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--hint-margin", o->hintMargin,
                     "start residual rays at the walk's hint minus this (mm); < 0: exact");
   };
+  // The coding and the video coding's knobs, shared by encode and serve.
+  auto addVideo = [](CLI::App* cmd, std::string* coding, VideoOptions* video) {
+    cmd->add_option("--coding", *coding,
+                    "paper (lossless I-frames and residual, format v1) or video (AV1 with "
+                    "R_I's warp as a reference, format v2)")
+        ->check(CLI::IsMember({"paper", "video"}));
+    cmd->add_option("--quality", video->quality,
+                    "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
+        ->check(CLI::Range(0, 63));
+    cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
+        ->check(CLI::Range(0, 8));
+    cmd->add_option("--anchor-every", video->anchorEvery,
+                    "video: send a frame's depth every N frames (default 6)")
+        ->check(CLI::Range(1, 1000000));
+    cmd->add_option("--layout", video->layout, "video: gbr444, ycocg444 or ycocg420")
+        ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420"}));
+    cmd->add_flag("!--no-warp", video->warp,
+                  "video: plain AV1, no warp offered (the ablation's baseline)");
+    cmd->add_option("--depth-quality", video->depthQuality,
+                    "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
+                    "quality + 24, at most 63)")
+        ->check(CLI::Range(-1, 63));
+    cmd->add_flag("--lossless-depth", video->losslessDepth,
+                  "video: the anchors' depth as lossless planes");
+    cmd->add_flag("!--no-predicted-references", video->predictedReferences,
+                  "video: only anchors (frames with depth sent) are warped from");
+  };
   SimulateOptions sim;
   auto* simCmd = cli.add_subcommand(
       "simulate",
@@ -441,30 +468,7 @@ int RunIbrac(int argc, char** argv) {
       ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
   encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
   encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
-  encodeCmd->add_option("--coding", encode.coding,
-                        "paper (lossless I-frames and residual, format v1) or video (AV1 with "
-                        "R_I's warp as a reference, format v2)")
-      ->check(CLI::IsMember({"paper", "video"}));
-  encodeCmd->add_option("--quality", encode.video.quality,
-                        "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
-      ->check(CLI::Range(0, 63));
-  encodeCmd->add_option("--speed", encode.video.speed, "video: libaom cpu-used 0..8 (default 4)")
-      ->check(CLI::Range(0, 8));
-  encodeCmd->add_option("--anchor-every", encode.video.anchorEvery,
-                        "video: send a frame's depth every N frames (default 6)")
-      ->check(CLI::Range(1, 1000000));
-  encodeCmd->add_option("--layout", encode.video.layout, "video: gbr444, ycocg444 or ycocg420")
-      ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420"}));
-  encodeCmd->add_flag("!--no-warp", encode.video.warp,
-                      "video: plain AV1, no warp offered (the ablation's baseline)");
-  encodeCmd->add_option("--depth-quality", encode.video.depthQuality,
-                        "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
-                        "quality + 24, at most 63)")
-      ->check(CLI::Range(-1, 63));
-  encodeCmd->add_flag("--lossless-depth", encode.video.losslessDepth,
-                      "video: the anchors' depth as lossless planes");
-  encodeCmd->add_flag("!--no-predicted-references", encode.video.predictedReferences,
-                      "video: only anchors (frames with depth sent) are warped from");
+  addVideo(encodeCmd, &encode.coding, &encode.video);
 
   CompareOptions compare;
   auto* compareCmd = cli.add_subcommand(
@@ -501,6 +505,7 @@ int RunIbrac(int argc, char** argv) {
   auto* serveCmd = cli.add_subcommand(
       "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
   addScene(serveCmd, &serve.scene);
+  addVideo(serveCmd, &serve.coding, &serve.video);
   serveCmd->add_option("more", serve.moreVolumes,
                        "further volumes (a client picks one with --volume N)");
   serveCmd->add_option("--listen", serve.listen, "HOST:PORT (port 0: any free one, printed)");

@@ -7,6 +7,7 @@
 
 #include "app/remote_io.h"
 #include "app/scene_setup.h"
+#include "app/video_encode.h"
 
 namespace app {
 
@@ -18,6 +19,8 @@ struct ServeOptions {
   int maxSessions = 8;
   int timeoutSeconds = 30;
   ServerTls tls;
+  std::string coding = "paper";  // or video: AV1 with the warp (protocol 2 clients only)
+  VideoOptions video;
 };
 int RunServe(const ServeOptions& options);
 

@@ -27,6 +27,28 @@ namespace {
 std::string ErrorText(const codec::Message& m) {
   return std::string(m.payload.begin() + std::min<size_t>(4, m.payload.size()), m.payload.end());
 }
+
+// An IFRM, PFRM or (a video-coded session's) VFRM message as a stored frame.
+ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
+                                                    const codec::ArchiveHeader& h) {
+  const bool video = h.coding == codec::Coding::kVideo;
+  if (video != (m.type == codec::MessageType::kVideoFrame) ||
+      (!video && m.type != codec::MessageType::kIFrame &&
+       m.type != codec::MessageType::kPredicted))
+    return Status(StatusCode::kCorrupt, "unexpected message from the server");
+  if (!video)
+    return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
+                                    h.height);
+  auto parsed = codec::ParseVideoPayload(m.payload, h.width, h.height);
+  if (!parsed.ok()) return parsed.status();
+  codec::StoredFrame f;
+  f.type = codec::ChunkFrameType::kVideo;
+  f.frameIndex = f.id = parsed->frameIndex;
+  f.camera = parsed->camera;
+  f.checksum = parsed->checksum;
+  f.video = std::move(parsed).value();
+  return f;
+}
 }  // namespace
 
 RemoteSession::~RemoteSession() {
@@ -47,16 +69,10 @@ ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOp
     return Status(StatusCode::kInvalidArgument, "server: " + ErrorText(*welcome));
   if (welcome->type != codec::MessageType::kWelcome || welcome->payload.size() < 8)
     return Status(StatusCode::kCorrupt, "the server did not welcome us");
-  codec::ByteReader r(welcome->payload);
-  uint32_t version = r.U32();
-  s->sessionId_ = r.U32();
-  if (version != codec::kProtocolVersion)
-    return Status(StatusCode::kUnsupported,
-                  fmt::format("the server speaks protocol {}, we speak {}", version,
-                              codec::kProtocolVersion));
-  auto header = codec::ParseHeaderPayload(std::span(welcome->payload).subspan(8));
-  if (!header.ok()) return header.status();
-  s->header_ = *header;
+  auto parsed = codec::ParseWelcome(welcome->payload);
+  if (!parsed.ok()) return parsed.status();
+  s->sessionId_ = parsed->session;
+  s->header_ = std::move(parsed->header);
   s->decoder_.emplace(s->header_);
   return s;
 }
@@ -77,10 +93,7 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)
     return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
-  if (m->type != codec::MessageType::kIFrame && m->type != codec::MessageType::kPredicted)
-    return Status(StatusCode::kCorrupt, "unexpected message from the server");
-  auto stored = codec::ParseFramePayload(m->type == codec::MessageType::kIFrame, m->payload,
-                                         header_.width, header_.height);
+  auto stored = ParseFrameMessage(*m, header_);
   if (!stored.ok()) return stored.status();
   std::unique_lock lock(decoderMutex_);
   auto frame = decoder_->Decode(*stored, extracted);

@@ -1,6 +1,7 @@
 // `ibrac serve`: the server side. Each session has its own encoder (and so its own I-frames);
 // R_M and the volume are shared, read-only.
 #include <atomic>
+#include <optional>
 #include <cstdio>
 #include <thread>
 
@@ -29,8 +30,87 @@ struct Served {
   codec::ArchiveHeader header;
 };
 
+// The next pose from the client (the newest of those queued), or nothing when the session
+// ends. An IREQ sets *iframe.
+std::optional<ibr::Camera> NextPose(MessageSocket& sock, const codec::ArchiveHeader& header,
+                                    bool* iframe) {
+  while (true) {
+    auto m = sock.Receive();
+    if (!m.ok()) return {};  // timeout, disconnect or a malformed stream: the session ends
+    // Poses that queued up while we rendered are stale: keep only the newest.
+    while (m->type == codec::MessageType::kPose) {
+      auto next = sock.ReceiveBuffered();
+      if (!next.ok()) break;
+      m = std::move(next);
+    }
+    if (m->type == codec::MessageType::kBye) return {};
+    if (m->type == codec::MessageType::kIRequest) {
+      *iframe = true;
+      continue;
+    }
+    if (m->type != codec::MessageType::kPose) {
+      SendError(&sock, 4, "unexpected message");
+      return {};
+    }
+    auto pose = codec::DecodePose(m->payload);
+    if (!pose.ok() || pose->width != header.width || pose->height != header.height) {
+      SendError(&sock, 5,
+                pose.ok() ? "pose size differs from the session's" : pose.status().message());
+      return {};
+    }
+    return ibr::Camera::FromPose(*pose).value();
+  }
+}
+
+// The paper's coding: I-frames and residuals from the session's own encoder.
+void ServePaper(MessageSocket& sock, const Scene& scene, const codec::ArchiveHeader& header) {
+  ibr::Encoder encoder(*scene.caster, scene.bounds, scene.encoder);
+  bool forceIFrame = false;
+  for (uint32_t index = 0;; ++index) {
+    auto cam = NextPose(sock, header, &forceIFrame);
+    if (!cam) return;
+    ibr::EncodedFrame enc = forceIFrame ? encoder.EncodeIFrame(*cam) : encoder.Encode(*cam);
+    forceIFrame = false;
+    const bool iframe = enc.type == ibr::FrameType::kIFrame;
+    std::vector<uint8_t> payload =
+        iframe ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
+                                            scene.iframeStep, codec::Entropy::kZstd,
+                                            header.depthQuantum)
+               : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
+                                               enc.residual, enc.checksum,
+                                               codec::ResidualCoder::kPredictedZstd);
+    if (!sock.Send(iframe ? codec::MessageType::kIFrame : codec::MessageType::kPredicted, payload)
+             .ok())
+      return;
+  }
+}
+
+// The video coding, low delay as it is (frames coded in order): one AV1 stream per session.
+void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHeader& header,
+                const codec::VideoSettings& settings) {
+  auto encoder = codec::VideoEncoder::Create(*scene.caster, header.Video(), settings);
+  if (!encoder.ok()) {
+    SendError(&sock, 9, encoder.status().message());
+    return;
+  }
+  bool anchor = false;
+  while (true) {
+    auto cam = NextPose(sock, header, &anchor);
+    if (!cam) return;
+    if (anchor) (*encoder)->ForceAnchor();
+    anchor = false;
+    auto enc = (*encoder)->Encode(*cam);
+    if (!enc.ok()) {
+      SendError(&sock, 9, enc.status().message());
+      return;
+    }
+    if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame)).ok())
+      return;
+  }
+}
+
 void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served,
-             const std::string& token) {
+             const std::string& token, const codec::VideoSettings* video) {
   if (!sock.ServerHandshake().ok()) return;
   auto hello = sock.Receive();
   if (!hello.ok() || hello->type != codec::MessageType::kHello) {
@@ -52,57 +132,17 @@ void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served
                           served.size(), served.size() - 1));
     return;
   }
-  const Scene& scene = served[claimed->volume].scene;
-  const codec::ArchiveHeader& header = served[claimed->volume].header;
-  codec::ByteWriter welcome;
-  welcome.U32(codec::kProtocolVersion);
-  welcome.U32(id);
-  welcome.Bytes(codec::EncodeHeaderPayload(header));
-  if (!sock.Send(codec::MessageType::kWelcome, welcome.bytes()).ok()) return;
-  ibr::Encoder encoder(*scene.caster, scene.bounds, scene.encoder);
-  bool forceIFrame = false;
-  uint32_t index = 0;
-  while (true) {
-    auto m = sock.Receive();
-    if (!m.ok()) return;  // timeout, disconnect or a malformed stream: the session ends
-    // Poses that queued up while we rendered are stale: keep only the newest.
-    while (m->type == codec::MessageType::kPose) {
-      auto next = sock.ReceiveBuffered();
-      if (!next.ok()) break;
-      m = std::move(next);
-    }
-    if (m->type == codec::MessageType::kBye) return;
-    if (m->type == codec::MessageType::kIRequest) {
-      forceIFrame = true;
-      continue;
-    }
-    if (m->type != codec::MessageType::kPose) {
-      SendError(&sock, 4, "unexpected message");
-      return;
-    }
-    auto pose = codec::DecodePose(m->payload);
-    if (!pose.ok() || pose->width != header.width || pose->height != header.height) {
-      SendError(&sock, 5,
-                pose.ok() ? "pose size differs from the session's" : pose.status().message());
-      return;
-    }
-    auto cam = ibr::Camera::FromPose(*pose);
-    ibr::EncodedFrame enc = forceIFrame ? encoder.EncodeIFrame(*cam) : encoder.Encode(*cam);
-    forceIFrame = false;
-    std::vector<uint8_t> payload =
-        enc.type == ibr::FrameType::kIFrame
-            ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                         scene.iframeStep, codec::Entropy::kZstd,
-                                         header.depthQuantum)
-            : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
-                                            enc.residual, enc.checksum,
-                                            codec::ResidualCoder::kPredictedZstd);
-    if (!sock.Send(enc.type == ibr::FrameType::kIFrame ? codec::MessageType::kIFrame
-                                                       : codec::MessageType::kPredicted,
-                   payload)
-             .ok())
-      return;
-    ++index;
+  if (video && claimed->version < 2) {
+    SendError(&sock, 8, "this server streams the video coding: the client needs protocol 2");
+    return;
+  }
+  const Served& s = served[claimed->volume];
+  codec::Welcome welcome{claimed->version, id, s.header};
+  if (!sock.Send(codec::MessageType::kWelcome, codec::EncodeWelcome(welcome)).ok()) return;
+  if (video) {
+    ServeVideo(sock, s.scene, s.header, *video);
+  } else {
+    ServePaper(sock, s.scene, s.header);
   }
 }
 
@@ -114,6 +154,15 @@ int RunServe(const ServeOptions& o) {
   if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return Fail(token.status().message());
+  std::optional<codec::VideoSettings> video;
+  if (o.coding == "video") {
+    codec::Av1Layout layout;
+    auto settings = VideoSettingsFrom(o.video, &layout);
+    if (!settings.ok()) return Fail(settings.status().message());
+    video = *settings;
+  } else if (o.coding != "paper") {
+    return Fail("--coding must be paper or video");
+  }
   // Every volume the server will ever reach, loaded now; a client names one by its index.
   std::vector<Served> served;
   std::vector<std::string> volumes{o.scene.volume};
@@ -123,7 +172,13 @@ int RunServe(const ServeOptions& o) {
     so.volume = v;
     auto scene = PrepareScene(so);
     if (!scene.ok()) return Fail(v + ": " + scene.status().message());
-    const codec::ArchiveHeader header = scene->Header();
+    codec::ArchiveHeader header = scene->Header();
+    if (video) {
+      header.coding = codec::Coding::kVideo;
+      header.layout = video->av1.layout;
+      header.predictedReferences = o.video.predictedReferences;
+      header.lossyDepth = !o.video.losslessDepth;
+    }
     fmt::print("volume {}: {} ({}x{} frames)\n", served.size(), v, header.width, header.height);
     served.push_back({std::move(*scene), header});
   }
@@ -144,8 +199,8 @@ int RunServe(const ServeOptions& o) {
       continue;
     }
     ++active;
-    std::thread([sock, id = next++, &served, t = *token, &active] {
-      Session(*sock, id, served, t);
+    std::thread([sock, id = next++, &served, t = *token, &active, &video] {
+      Session(*sock, id, served, t, video ? &*video : nullptr);
       --active;
     }).detach();
   }

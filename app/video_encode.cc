@@ -11,9 +11,8 @@
 
 namespace app {
 
-namespace {
-
-ibr::StatusOr<codec::VideoSettings> Settings(const VideoOptions& v, codec::Av1Layout* layout) {
+ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
+                                                      codec::Av1Layout* layout) {
   if (!codec::ParseAv1Layout(v.layout, layout))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "--layout must be gbr444, ycocg444 or ycocg420");
@@ -29,6 +28,8 @@ ibr::StatusOr<codec::VideoSettings> Settings(const VideoOptions& v, codec::Av1La
   s.depthQuality = v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + 24);
   return s;
 }
+
+namespace {
 
 void Add(VideoSummary* sum, const codec::EncodedVideoFrame& e, uint64_t bytes, double psnr) {
   ++sum->frames;
@@ -52,7 +53,7 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
   header.coding = codec::Coding::kVideo;
   header.predictedReferences = video.predictedReferences;
   header.lossyDepth = !video.losslessDepth;
-  auto settings = Settings(video, &header.layout);
+  auto settings = VideoSettingsFrom(video, &header.layout);
   if (!settings.ok()) return settings.status();
   const std::string partial = out + ".partial";
   auto writer = codec::ArchiveWriter::Create(partial, header);

@@ -33,6 +33,11 @@ struct VideoSummary {
 using VideoObserver =
     std::function<bool(size_t, size_t, const codec::EncodedVideoFrame&, double)>;
 
+// The codec's settings from the options (fails on a bad layout or range); `layout` receives the
+// layout, which the stream's header carries.
+ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
+                                                      codec::Av1Layout* layout);
+
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& scene, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,
                                                const VideoObserver& observer = {});

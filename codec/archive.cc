@@ -109,6 +109,28 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
   return h;
 }
 
+std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
+  ByteWriter v;
+  v.U8(kCodecAv1);
+  v.U8(static_cast<uint8_t>(h.layout));
+  v.U8(h.predictedReferences ? 1 : 0);
+  v.U8(h.lossyDepth ? 1 : 0);
+  return std::move(v.bytes());
+}
+
+Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* h) {
+  ByteReader p(payload);
+  const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
+  if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout > 2 || references > 1 ||
+      depth > 1)
+    return Status(StatusCode::kCorrupt, "video coding parameters out of range");
+  h->coding = Coding::kVideo;
+  h->layout = static_cast<Av1Layout>(layout);
+  h->predictedReferences = references == 1;
+  h->lossyDepth = depth == 1;
+  return Status::Ok();
+}
+
 // ---- writer --------------------------------------------------------------------------------
 
 ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::string& path,
@@ -133,14 +155,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   if (!h.metaJson.empty())
     IBR_RETURN_IF_ERROR(w->WriteChunk(
         kMeta, std::span(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size())));
-  if (h.coding == Coding::kVideo) {
-    ByteWriter v;
-    v.U8(kCodecAv1);
-    v.U8(static_cast<uint8_t>(h.layout));
-    v.U8(h.predictedReferences ? 1 : 0);
-    v.U8(h.lossyDepth ? 1 : 0);
-    IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, v.bytes()));
-  }
+  if (h.coding == Coding::kVideo)
+    IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, EncodeVideoCodingPayload(h)));
   return w;
 }
 
@@ -302,15 +318,9 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
       continue;
     }
     if (type == kVidc) {
-      const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
-      if (version != kVideoArchiveVersion || haveVidc || !r->frames_.empty() || !p.ok() ||
-          p.remaining() != 0 || codec != kCodecAv1 || layout > 2 || references > 1 ||
-          depth > 1)
+      if (version != kVideoArchiveVersion || haveVidc || !r->frames_.empty() ||
+          !ParseVideoCodingPayload(payload, &h).ok())
         return Status(StatusCode::kCorrupt, path + ": VIDC chunk out of place or out of range");
-      h.coding = Coding::kVideo;
-      h.layout = static_cast<Av1Layout>(layout);
-      h.predictedReferences = references == 1;
-      h.lossyDepth = depth == 1;
       haveVidc = true;
       continue;
     }

@@ -53,6 +53,10 @@ struct ArchiveHeader {
 // The HEAD payload, shared with the network's WLCM message.
 std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& header);
 ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload);
+// The VIDC payload (the video coding's parameters), shared with the WLCM of protocol 2; parsing
+// sets header->coding to kVideo and its layout, references and depth coding.
+std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& header);
+ibr::Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* header);
 
 class ArchiveWriter {
  public:

@@ -34,6 +34,7 @@ void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) const {
+  if (video_) return video_->Preview(camera);
   if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
   auto p = decoder_.Predict(newestIFrame_, camera);
   if (!p.ok()) return p.status();

@@ -21,6 +21,7 @@ bool KnownType(uint32_t t) {
     case MessageType::kBye:
     case MessageType::kIFrame:
     case MessageType::kPredicted:
+    case MessageType::kVideoFrame:
     case MessageType::kError:
       return true;
   }
@@ -99,17 +100,63 @@ ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload) {
       return Status(StatusCode::kCorrupt, "not an ibrac client");
   const uint32_t version = r.U32();
   if (!r.ok()) return Status(StatusCode::kCorrupt, "hello too short");
-  if (version != kProtocolVersion)
+  if (version != 1 && version != kProtocolVersion)
     return Status(StatusCode::kUnsupported, "protocol version " + std::to_string(version) +
-                                                ", this server speaks " +
+                                                ", this server speaks 1 and " +
                                                 std::to_string(kProtocolVersion));
   const uint32_t n = r.U32();
   const uint8_t* data;
   if (!r.ok() || n > kMaxTokenBytes || !r.Take(n, &data))
     return Status(StatusCode::kCorrupt, "hello token malformed");
-  Hello hello{std::string(reinterpret_cast<const char*>(data), n), r.U32()};
+  Hello hello{std::string(reinterpret_cast<const char*>(data), n), r.U32(), version};
   if (!r.ok() || r.remaining() != 0) return Status(StatusCode::kCorrupt, "hello malformed");
   return hello;
+}
+
+std::vector<uint8_t> EncodeWelcome(const Welcome& w) {
+  ByteWriter b;
+  b.U32(w.version);
+  b.U32(w.session);
+  const std::vector<uint8_t> head = EncodeHeaderPayload(w.header);
+  if (w.version == 1) {
+    b.Bytes(head);
+    return std::move(b.bytes());
+  }
+  b.U32(static_cast<uint32_t>(head.size()));
+  b.Bytes(head);
+  const std::vector<uint8_t> video =
+      w.header.coding == Coding::kVideo ? EncodeVideoCodingPayload(w.header) : std::vector<uint8_t>();
+  b.U32(static_cast<uint32_t>(video.size()));
+  b.Bytes(video);
+  return std::move(b.bytes());
+}
+
+ibr::StatusOr<Welcome> ParseWelcome(std::span<const uint8_t> payload) {
+  ByteReader r(payload);
+  Welcome w;
+  w.version = r.U32();
+  w.session = r.U32();
+  if (!r.ok()) return Status(StatusCode::kCorrupt, "welcome too short");
+  if (w.version != 1 && w.version != kProtocolVersion)
+    return Status(StatusCode::kUnsupported, "the server speaks protocol " +
+                                                std::to_string(w.version) + ", we speak 1 and " +
+                                                std::to_string(kProtocolVersion));
+  std::span<const uint8_t> head = payload.subspan(8), video;
+  if (w.version == kProtocolVersion) {
+    const uint8_t* data = nullptr;
+    const uint32_t headBytes = r.U32();
+    if (!r.ok() || !r.Take(headBytes, &data)) return Status(StatusCode::kCorrupt, "welcome malformed");
+    head = std::span(data, headBytes);
+    const uint32_t videoBytes = r.U32();
+    if (!r.ok() || !r.Take(videoBytes, &data) || r.remaining() != 0)
+      return Status(StatusCode::kCorrupt, "welcome malformed");
+    video = std::span(data, videoBytes);
+  }
+  auto header = ParseHeaderPayload(head);
+  if (!header.ok()) return header.status();
+  w.header = std::move(header).value();
+  if (!video.empty()) IBR_RETURN_IF_ERROR(ParseVideoCodingPayload(video, &w.header));
+  return w;
 }
 
 std::vector<uint8_t> EncodePose(const ibr::CameraPose& p) {

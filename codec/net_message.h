@@ -8,12 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "codec/archive.h"
 #include "ibr/camera.h"
 #include "ibr/status.h"
 
 namespace codec {
 
-inline constexpr uint32_t kProtocolVersion = 1;
+// Version 2 adds the video coding: the WLCM says which coding the session streams, and video
+// frames travel as VFRM. A server still serves paper-coded sessions to version-1 clients.
+inline constexpr uint32_t kProtocolVersion = 2;
 
 enum class MessageType : uint32_t {
   kHello = 0x4f4c4548,      // "HELO" client -> server: version, token
@@ -23,6 +26,7 @@ enum class MessageType : uint32_t {
   kBye = 0x20455942,        // "BYE " either way: closing
   kIFrame = 0x4d524649,     // "IFRM" server -> client: an I-frame (frame payload)
   kPredicted = 0x4d524650,  // "PFRM" server -> client: a predicted frame (frame payload)
+  kVideoFrame = 0x4d524656, // "VFRM" server -> client: a frame of the video coding (protocol 2)
   kError = 0x52525245,      // "ERRR" server -> client: code and one line
 };
 
@@ -61,14 +65,26 @@ class MessageParser {
 struct Hello {
   std::string token;
   uint32_t volume = 0;
+  uint32_t version = kProtocolVersion;  // 1 or 2
 };
 std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume = 0);
-// Fails kUnsupported for another version, kCorrupt otherwise; the token is returned for a
+// Fails kUnsupported for a version other than 1 or 2, kCorrupt otherwise; the token is returned for a
 // constant-time comparison by the server.
 ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload);
 std::vector<uint8_t> EncodePose(const ibr::CameraPose& pose);
 // Validated as a camera (ibr::Camera::FromPose).
 ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload);
+
+// The WLCM: the session's protocol version (the client's), its id and the scene header. Version
+// 1: the HEAD payload to the end (the paper's coding only). Version 2: the HEAD payload's
+// length and the payload, then the VIDC payload's length and the payload (0: the paper's coding).
+struct Welcome {
+  uint32_t version = kProtocolVersion;
+  uint32_t session = 0;
+  ArchiveHeader header;
+};
+std::vector<uint8_t> EncodeWelcome(const Welcome& welcome);
+ibr::StatusOr<Welcome> ParseWelcome(std::span<const uint8_t> payload);
 
 // Compares two tokens in time that depends only on their lengths.
 bool ConstantTimeEquals(const std::string& a, const std::string& b);

@@ -196,7 +196,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   f.camera = camera;
   f.key = f.frameIndex == 0;
   // Without the warp no depth is needed: plain AV1 sends none.
-  f.anchor = settings_.warp && (!state_.hasReference() ||
+  f.anchor = settings_.warp && (!state_.hasReference() || forceAnchor_ ||
                                 sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
   f.warped = settings_.warp && state_.CanOffer(f.key);
   // Every frame is warped once there is a reference, also when not offered the warp: its
@@ -224,6 +224,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   out.frame.checksum = ibr::FrameChecksum(out.finalImage);
   IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp.depth)));
   sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;
+  forceAnchor_ = false;
   auto t3 = Clock::now();
   out.possibleHits = warp.possibleHits;
   out.renderMs = Ms(t0, t1), out.warpMs = Ms(t1, t2), out.codeMs = Ms(t2, t3);
@@ -244,6 +245,11 @@ Status VideoDecoder::Reset() {
   state_ = VideoState(info);
   started_ = false;
   return Status::Ok();
+}
+
+ibr::StatusOr<ibr::Frame> VideoDecoder::Preview(const ibr::Camera& camera) const {
+  if (!state_.hasReference()) return Status(StatusCode::kNotFound, "no reference received yet");
+  return FrameFromRgb(camera, state_.Predict(camera).rgb);
 }
 
 bool VideoDecoder::Continues(const VideoFrame& f) const {

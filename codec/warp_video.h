@@ -107,6 +107,8 @@ class VideoEncoder {
                                                              const VideoStreamInfo& info,
                                                              const VideoSettings& settings);
   ibr::StatusOr<EncodedVideoFrame> Encode(const ibr::Camera& camera);
+  // The next frame is an anchor (a client asked for a fresh reference).
+  void ForceAnchor() { forceAnchor_ = true; }
 
  private:
   VideoEncoder(const ibr::ModelRenderer& r, const VideoStreamInfo& i, const VideoSettings& s)
@@ -117,6 +119,7 @@ class VideoEncoder {
   std::unique_ptr<Av1Encoder> av1_;
   std::unique_ptr<Av1PlaneEncoder> depth_;
   uint32_t nextIndex_ = 0, sinceAnchor_ = 0;
+  bool forceAnchor_ = false;
 };
 
 // Decoder side: frames in order from a key frame (kInvalidArgument otherwise; Reset to seek).
@@ -124,6 +127,9 @@ class VideoDecoder {
  public:
   static ibr::StatusOr<std::unique_ptr<VideoDecoder>> Create(const VideoStreamInfo& info);
   ibr::StatusOr<ibr::Frame> Decode(const VideoFrame& frame);
+  // What a client can show at once for a new camera: the warp of the current reference (the
+  // last decoded frame with its rebuilt depth); kNotFound before the first anchor.
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
   // Whether `frame` can be decoded next without a Reset.
   bool Continues(const VideoFrame& frame) const;
   ibr::Status Reset();

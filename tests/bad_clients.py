@@ -52,6 +52,14 @@ def main():
         ok = kind == b"ERRR" and "7" in text and "1" in text
         print(("ok  " if ok else "FAIL") + f" wrong version: {kind} {text}")
         return 0 if ok else 1
+    if case == "version-1-at-a-video-server":
+        # A client of protocol 1 cannot decode the video coding: refused in one line.
+        s.sendall(hello(token, version=1))
+        kind, payload = read_message(s)
+        text = payload[4:].decode() if payload else ""
+        ok = kind == b"ERRR" and "protocol 2" in text
+        print(("ok  " if ok else "FAIL") + f" protocol-1 client at a video server: {kind} {text}")
+        return 0 if ok else 1
     if case == "slow-sender":
         # One byte of HELO every 0.5 s: a message must arrive whole within the server's timeout.
         start = time.time()

@@ -166,5 +166,32 @@ else
   echo "ok   plain client to the TLS server: $(cat "$dir/err")"
 fi
 kill -0 $tlsserver 2>/dev/null && echo "ok   the TLS server survived" || { echo "FAIL the TLS server died"; fail=1; }
+# The video coding streamed (protocol 2): the frames equal its archive's bit for bit, a preview
+# for every frame after the first, and a protocol-1 client is refused in one line.
+"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
+  --speed 8 --anchor-every 4 --token-file "$dir/token" --timeout 5 >"$dir/vserve.log" 2>&1 &
+vserver=$!
+trap 'kill $server $tlsserver $vserver 2>/dev/null' EXIT
+vport=$(wait_port "$dir/vserve.log") || exit 1
+if "$ibrac" connect "127.0.0.1:$vport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/vnet" \
+    --preview >"$dir/vconnect.log" 2>&1; then
+  echo "ok   video: $(tail -1 "$dir/vconnect.log")"
+else
+  echo "FAIL video client:"; cat "$dir/vconnect.log"; fail=1
+fi
+np=$(ls "$dir"/vnet/*_preview.png 2>/dev/null | wc -l)
+[ "$np" -eq 11 ] && echo "ok   video: 11 immediate previews" || { echo "FAIL video: $np previews"; fail=1; }
+rm -f "$dir"/vnet/*_preview.png
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
+  --anchor-every 4 -o "$dir/v.ibrac" --quiet >/dev/null
+"$ibrac" decode "$dir/v.ibrac" --out "$dir/varc" --quiet >/dev/null
+n=0
+for f in "$dir"/varc/*.png; do
+  cmp -s "$f" "$dir/vnet/$(basename "$f")" || { echo "FAIL video $(basename "$f") differs from the archive's"; fail=1; }
+  n=$((n + 1))
+done
+[ "$n" -eq 12 ] && echo "ok   video: 12 streamed frames equal the archive's" || { echo "FAIL video: $n frames"; fail=1; }
+/usr/bin/python3 "$here/bad_clients.py" "$vport" "$dir/token" version-1-at-a-video-server || fail=1
+kill -0 $vserver 2>/dev/null && echo "ok   the video server survived" || { echo "FAIL the video server died"; fail=1; }
 exec 3>&-
 exit $fail
