@@ -1,7 +1,9 @@
-// Fuzz target: the network message parser and the client-message payloads, fed in pieces.
+// Fuzz target: the network message parser and the payloads of both directions' small messages
+// (HELO, POSE; the WLCM and a VFRM's fields as a client parses them), fed in pieces.
 #include <cstdint>
 
 #include "codec/net_message.h"
+#include "codec/warp_video.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   codec::MessageParser parser(codec::kMaxClientPayload);
@@ -15,6 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!m.ok()) break;
       (void)codec::DecodeHello(m->payload);
       (void)codec::DecodePose(m->payload);
+      (void)codec::ParseWelcome(m->payload);
+      (void)codec::ParseVideoPayload(m->payload, 64, 64);
     }
   }
   return 0;
