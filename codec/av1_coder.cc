@@ -119,12 +119,15 @@ aom_img_fmt_t Format(Av1Layout layout) {
   return Subsampled(layout) ? AOM_IMG_FMT_I420 : AOM_IMG_FMT_I444;
 }
 
-// Frame t after a key frame (t >= 1) predicts from LAST = slot (t + 1) % 2, which holds frame
-// t - 1, takes the warp in slot t % 2, which held frame t - 2 (so the warp's display order is
-// recent), and refreshes that slot. At t = 1 both slots still share the key frame's buffer.
-int LastSlot(uint32_t sinceKey) { return static_cast<int>((sinceKey + 1) % 2); }
-int WarpSlot(uint32_t sinceKey) { return static_cast<int>(sinceKey % 2); }
-constexpr int kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6, as aomcx.h numbers them
+// Frame t after a key frame (t >= 1) predicts from LAST = frame t - 1 in slot (t + 2) % 3 and
+// LAST2 = frame t - 2 in slot (t + 1) % 3, takes the warp (or, without one, frame t - 3) in slot
+// t % 3, and refreshes that slot. Until a slot has a buffer of its own (after a key frame all
+// share one), it is not referenced: at t = 2 the warp's slot still shares frame 0's buffer with
+// LAST2's, so a warp there drops LAST2.
+int LastSlot(uint32_t t) { return static_cast<int>((t + 2) % 3); }
+int Last2Slot(uint32_t t) { return static_cast<int>((t + 1) % 3); }
+int WarpSlot(uint32_t t) { return static_cast<int>(t % 3); }
+constexpr int kLast2Ref = 1, kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6 (aomcx.h)
 
 // An owned 8-bit image of the layout's format.
 struct Image {
@@ -207,13 +210,15 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
     // frame as another key frame (the slot plan below would then be off by one).
     if (m.pts > 0) flags = AOM_EFLAG_FORCE_KF;
   } else {
+    const uint32_t t = m.sinceKey;
     aom_svc_ref_frame_config_t rc{};
-    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = LastSlot(m.sinceKey);
-    rc.reference[0] = 1;  // LAST: the previous decoded frame
-    rc.ref_idx[kGoldenRef] = WarpSlot(m.sinceKey);  // names the slot to refresh in any case
-    // GOLDEN: the warp, or else the frame t - 2 the slot holds (the codec's own second reference)
-    if (!warp.empty() || m.sinceKey >= 2) rc.reference[kGoldenRef] = 1;
-    rc.refresh[WarpSlot(m.sinceKey)] = 1;
+    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = LastSlot(t);
+    rc.ref_idx[kLast2Ref] = Last2Slot(t);
+    rc.ref_idx[kGoldenRef] = WarpSlot(t);  // names the slot to refresh in any case
+    rc.reference[0] = 1;
+    rc.reference[kLast2Ref] = t >= 3 || (t == 2 && warp.empty());
+    rc.reference[kGoldenRef] = !warp.empty() || t >= 3;
+    rc.refresh[WarpSlot(t)] = 1;
     if (aom_codec_control(&m.ctx, AV1E_SET_SVC_REF_FRAME_CONFIG, &rc) != AOM_CODEC_OK)
       return Status(StatusCode::kInternal, "AV1: reference configuration refused");
   }

@@ -2,13 +2,12 @@
 // codec's own (DESIGN.md: replacing the codec's references was measured worse). The encoder
 // returns what the decoder will reconstruct, so a closed loop can predict from it.
 //
-// Reference slots (AV1 keeps 8): frame t after a key frame predicts from LAST, the previous
-// decoded frame, in slot (t + 1) % 2, and from GOLDEN in slot t % 2, which holds frame t - 2:
-// either that frame (the codec's own second reference) or, overwritten by both sides before the
-// frame is coded (AV1_SET_REFERENCE), the warp. The frame then refreshes slot t % 2. Measured on
-// the ch2 orbit at 12 degrees a frame: 1.5-2 % fewer bits than a warp in a slot never refreshed
-// (whose display order is the key frame's). After a key frame every slot shares the key frame's
-// buffer, so the first frame after it takes no warp (WarpAllowed).
+// Reference slots (AV1 keeps 8): frame t after a key frame predicts from LAST (frame t - 1),
+// LAST2 (frame t - 2) and GOLDEN, whose slot holds frame t - 3: either that frame (the codec's
+// own third reference) or, overwritten by both sides before the frame is coded
+// (AV1_SET_REFERENCE), the warp. The frame then refreshes that slot, so the three rotate and the
+// warp's display order is recent. After a key frame every slot shares the key frame's buffer,
+// so the first frame after it takes no warp (WarpAllowed).
 #pragma once
 
 #include <cstdint>
