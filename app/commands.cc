@@ -439,6 +439,10 @@ int RunIbrac(int argc, char** argv) {
         ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420"}));
     cmd->add_flag("!--no-warp", video->warp,
                   "video: plain AV1, no warp offered (the ablation's baseline)");
+    cmd->add_option("--warp-min-degrees", video->warpMinDegrees,
+                    "video: offer the warp only while the camera moves at least this much a "
+                    "frame (default 6; 0: always)")
+        ->check(CLI::Range(0.0, 360.0));
     cmd->add_option("--depth-quality", video->depthQuality,
                     "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
                     "quality + 24, at most 63)")

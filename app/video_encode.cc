@@ -25,6 +25,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   s.av1.layout = *layout;
   s.anchorEvery = v.anchorEvery;
   s.warp = v.warp;
+  s.warpMinDegrees = v.warpMinDegrees;
   s.depthQuality = v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + 24);
   return s;
 }

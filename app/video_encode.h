@@ -16,6 +16,7 @@ struct VideoOptions {
   int anchorEvery = 6;
   std::string layout = "ycocg444";
   bool warp = true;
+  double warpMinDegrees = 6.0;  // the warp only while the camera moves this much a frame
   bool predictedReferences = true;
   // AV1 quantizer of the anchors' depth; -1: min(63, quality + 24), measured best on the ch2
   // orbit at 12 degrees a frame (docs/evaluation.md).

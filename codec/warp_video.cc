@@ -1,6 +1,8 @@
 #include "codec/warp_video.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <string>
 
 #include "codec/byte_io.h"
@@ -164,6 +166,13 @@ Status VideoState::Advance(const VideoFrame& frame, std::vector<uint8_t> finalRg
   return Status::Ok();
 }
 
+double CameraMotionDegrees(const ibr::Camera& from, const ibr::Camera& to) {
+  const double c = std::clamp(ibr::Dot(from.forward(), to.forward()), -1.0, 1.0);
+  const double distance = std::max(1e-9, ibr::Length(to.pose().target - to.eye()));
+  const double shift = std::min(1.0, ibr::Length(to.eye() - from.eye()) / distance);
+  return (std::acos(c) + std::asin(shift)) * 180.0 / M_PI;
+}
+
 ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
     const ibr::ModelRenderer& renderer, const VideoStreamInfo& info, const VideoSettings& s) {
   if (s.anchorEvery < 1) return Status(StatusCode::kInvalidArgument, "anchor spacing below 1");
@@ -195,10 +204,14 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   f.frameIndex = nextIndex_++;
   f.camera = camera;
   f.key = f.frameIndex == 0;
-  // Without the warp no depth is needed: plain AV1 sends none.
-  f.anchor = settings_.warp && (!state_.hasReference() || forceAnchor_ ||
-                                sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
-  f.warped = settings_.warp && state_.CanOffer(f.key);
+  // Without the warp no depth is needed: plain AV1 sends none; nor while the camera moves slowly.
+  const bool moving = previousCamera_ && CameraMotionDegrees(*previousCamera_, camera) >=
+                                             settings_.warpMinDegrees;
+  const bool useWarp = settings_.warp && (moving || settings_.warpMinDegrees <= 0);
+  f.anchor = useWarp && (!state_.hasReference() || forceAnchor_ ||
+                      sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
+  f.warped = useWarp && state_.CanOffer(f.key);
+  previousCamera_ = camera;
   // Every frame is warped once there is a reference, also when not offered the warp: its
   // rebuilt depth predicts the anchor's mask or becomes the next reference.
   Warp warp = state_.Predict(camera);

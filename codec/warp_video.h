@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -27,7 +28,16 @@ struct VideoSettings {
   int anchorEvery = 6;  // a frame's depth is sent every this many frames
   bool warp = true;     // false: plain AV1 with the same reference structure (the ablation)
   int depthQuality = 48;  // AV1 quantizer of the anchors' depth (lossyDepth streams)
+  // The warp (and the anchors' depth) only while the camera moves at least this much from one
+  // frame to the next (CameraMotionDegrees); below it the codec's own motion search predicts
+  // as well and the depth would be wasted (measured: docs/evaluation.md). 0: always.
+  double warpMinDegrees = 6.0;
 };
+
+// How far the view moved between two cameras, in degrees: the turn of the view direction plus
+// the eye's displacement as an angle seen from the look-at target. Encoder-side only (the
+// decision travels as the frame's warped and anchor flags).
+double CameraMotionDegrees(const ibr::Camera& from, const ibr::Camera& to);
 
 // What both sides need to rebuild the frames (the archive's HEAD and VIDC chunks).
 struct VideoStreamInfo {
@@ -120,6 +130,7 @@ class VideoEncoder {
   std::unique_ptr<Av1PlaneEncoder> depth_;
   uint32_t nextIndex_ = 0, sinceAnchor_ = 0;
   bool forceAnchor_ = false;
+  std::optional<ibr::Camera> previousCamera_;
 };
 
 // Decoder side: frames in order from a key frame (kInvalidArgument otherwise; Reset to seek).

@@ -241,6 +241,7 @@ TEST(VideoCoding, DecoderEqualsEncoderAtEverySettingAndThreadCount) {
       codec::VideoSettings s;
       s.av1.cpuUsed = 8;
       s.anchorEvery = 4;
+      s.warpMinDegrees = 0;  // always
       Encoded enc = EncodeVideo(scene, cams, info, s);
       ASSERT_EQ(enc.frames.size(), cams.size());
       int warped = 0, anchors = 0;
@@ -264,6 +265,31 @@ TEST(VideoCoding, WithoutTheWarpNoDepthIsSent) {
   ExpectDecodesExactly(info, enc, 2);
 }
 
+TEST(VideoCoding, TheWarpAndItsDepthOnlyWhileTheCameraMovesFast) {
+  Scene scene(Head());
+  auto fast = Orbit(scene.bounds, 6, 72, 48);  // 12 degrees a frame
+  auto slow = Orbit(scene.bounds, 6, 12, 48);  // 2 degrees a frame
+  EXPECT_NEAR(codec::CameraMotionDegrees(fast[0], fast[1]), 24.0, 1.0);  // turn + eye shift
+  EXPECT_LT(codec::CameraMotionDegrees(slow[0], slow[1]), 6.0);
+  EXPECT_NEAR(codec::CameraMotionDegrees(fast[2], fast[2]), 0.0, 1e-5);
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.anchorEvery = 3;
+  for (const auto* path : {&fast, &slow}) {
+    codec::VideoStreamInfo info = scene.Info((*path)[0]);
+    Encoded enc = EncodeVideo(scene, *path, info, s);
+    int warped = 0, anchors = 0;
+    for (const auto& f : enc.frames) warped += f.warped, anchors += f.anchor;
+    if (path == &fast) {
+      EXPECT_EQ(anchors, 2);  // frame 1 (the first that moved: no reference yet) and frame 4
+      EXPECT_EQ(warped, 4);   // frames 2 to 5
+    } else {
+      EXPECT_EQ(anchors + warped, 0);
+    }
+    ExpectDecodesExactly(info, enc, 2);
+  }
+}
+
 TEST(VideoCoding, ExtremesDecodeExactly) {
   Scene scene(Head());
   const ibr::Vec3 c = scene.bounds.Center();
@@ -283,6 +309,7 @@ TEST(VideoCoding, ExtremesDecodeExactly) {
     codec::VideoSettings s;
     s.av1.cpuUsed = 8;
     s.anchorEvery = 2;
+    s.warpMinDegrees = 0;
     Encoded enc = EncodeVideo(scene, paths[k], info, s);
     ASSERT_EQ(enc.frames.size(), paths[k].size()) << k;
     ExpectDecodesExactly(info, enc, 2);
