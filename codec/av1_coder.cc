@@ -142,6 +142,67 @@ struct Image {
   }
 };
 
+// A libaom encoder in good-quality mode, frames in order (no look-ahead: the warp injected is
+// the coded frame's), one thread (the bytes never depend on the machine), one quantizer for
+// every frame (with the reference configuration below libaom's constant-quality mode treats
+// frames as golden-frame updates and boosts them: measured 55 dB at 10x the bytes), key frames
+// only where asked. `monochrome10`: the 10-bit monochrome stream of a plane.
+Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, int cpuUsed,
+                   unsigned profile, bool monochrome10) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
+      quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
+    return Status(StatusCode::kInvalidArgument,
+                  "AV1: image size 1..16384, quantizer 0..63 and speed 0..8");
+  aom_codec_iface_t* iface = aom_codec_av1_cx();
+  aom_codec_enc_cfg_t cfg;
+  if (aom_codec_enc_config_default(iface, &cfg, AOM_USAGE_GOOD_QUALITY) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: no default encoder configuration");
+  cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
+  cfg.g_timebase = {1, 30};
+  cfg.g_lag_in_frames = 0;
+  cfg.g_threads = 1;
+  cfg.g_profile = profile;
+  cfg.rc_end_usage = AOM_Q;
+  cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);
+  cfg.kf_mode = AOM_KF_DISABLED;
+  if (monochrome10) {
+    cfg.g_bit_depth = AOM_BITS_10;
+    cfg.g_input_bit_depth = 10;
+    cfg.monochrome = 1;
+  }
+  if (aom_codec_enc_init(ctx, iface, &cfg, monochrome10 ? AOM_CODEC_USE_HIGHBITDEPTH : 0) !=
+      AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: encoder init failed");
+  aom_codec_control(ctx, AOME_SET_CPUUSED, cpuUsed);
+  aom_codec_control(ctx, AOME_SET_CQ_LEVEL, quantizer);
+  aom_codec_control(ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
+  return Status::Ok();
+}
+
+Status OpenDecoder(aom_codec_ctx_t* ctx, int width, int height) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
+  aom_codec_dec_cfg_t cfg{};
+  cfg.threads = 1;
+  cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
+  cfg.allow_lowbitdepth = 1;  // 8-bit buffers, as the encoder's (the warp is copied into one)
+  if (aom_codec_dec_init(ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: decoder init failed");
+  return Status::Ok();
+}
+
+// The temporal unit the encoder produced for the frame just given.
+std::vector<uint8_t> TakeUnit(aom_codec_ctx_t* ctx) {
+  std::vector<uint8_t> unit;
+  aom_codec_iter_t it = nullptr;
+  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(ctx, &it))
+    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
+      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
+      unit.insert(unit.end(), p, p + pkt->data.frame.sz);
+    }
+  return unit;
+}
+
 }  // namespace
 
 struct Av1Encoder::Impl {
@@ -161,32 +222,11 @@ Av1Encoder::~Av1Encoder() = default;
 
 ibr::StatusOr<std::unique_ptr<Av1Encoder>> Av1Encoder::Create(int width, int height,
                                                               const Av1Settings& s) {
-  if (width < 1 || height < 1 || width > 16384 || height > 16384)
-    return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
-  if (s.quantizer < 0 || s.quantizer > 63 || s.cpuUsed < 0 || s.cpuUsed > 8)
-    return Status(StatusCode::kInvalidArgument, "AV1: quantizer 0..63 and speed 0..8");
   auto impl = std::make_unique<Impl>();
   impl->settings = s, impl->width = width, impl->height = height;
-  aom_codec_iface_t* iface = aom_codec_av1_cx();
-  aom_codec_enc_cfg_t cfg;
-  if (aom_codec_enc_config_default(iface, &cfg, AOM_USAGE_GOOD_QUALITY) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1: no default encoder configuration");
-  cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
-  cfg.g_timebase = {1, 30};
-  cfg.g_lag_in_frames = 0;  // frames coded in order: the warp injected is this frame's
-  cfg.g_threads = 1;        // the bytes never depend on the machine's thread count
-  cfg.g_profile = Subsampled(s.layout) ? 0 : 1;
-  cfg.rc_end_usage = AOM_Q;
-  // One quantizer for every frame: the reference configuration below makes libaom's constant-
-  // quality mode treat frames as golden-frame updates and boost them (measured: 55 dB, 10x bytes).
-  cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(s.quantizer);
-  cfg.kf_mode = AOM_KF_DISABLED;  // key frames only where the caller asks
-  if (aom_codec_enc_init(&impl->ctx, iface, &cfg, 0) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1: encoder init failed");
+  IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, s.quantizer, s.cpuUsed,
+                                  Subsampled(s.layout) ? 0 : 1, false));
   impl->open = true;
-  aom_codec_control(&impl->ctx, AOME_SET_CPUUSED, s.cpuUsed);
-  aom_codec_control(&impl->ctx, AOME_SET_CQ_LEVEL, s.quantizer);
-  aom_codec_control(&impl->ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
   if (s.layout == Av1Layout::kGbr444)
     aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
   return std::unique_ptr<Av1Encoder>(new Av1Encoder(std::move(impl)));
@@ -238,13 +278,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
   if (aom_codec_encode(&m.ctx, &src.img, m.pts++, 1, flags) != AOM_CODEC_OK)
     return Status(StatusCode::kInternal, std::string("AV1: encode failed: ") +
                                              aom_codec_error_detail(&m.ctx));
-  std::vector<uint8_t> unit;
-  aom_codec_iter_t it = nullptr;
-  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&m.ctx, &it))
-    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
-      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
-      unit.insert(unit.end(), p, p + pkt->data.frame.sz);
-    }
+  std::vector<uint8_t> unit = TakeUnit(&m.ctx);
   if (unit.empty()) return Status(StatusCode::kInternal, "AV1: the encoder held the frame back");
   aom_codec_stream_info_t si{};
   if (aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) !=
@@ -274,16 +308,9 @@ Av1Decoder::~Av1Decoder() = default;
 
 ibr::StatusOr<std::unique_ptr<Av1Decoder>> Av1Decoder::Create(int width, int height,
                                                               Av1Layout layout) {
-  if (width < 1 || height < 1 || width > 16384 || height > 16384)
-    return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
   auto impl = std::make_unique<Impl>();
   impl->layout = layout, impl->width = width, impl->height = height;
-  aom_codec_dec_cfg_t cfg{};
-  cfg.threads = 1;
-  cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
-  cfg.allow_lowbitdepth = 1;  // 8-bit buffers, as the encoder's (the warp is copied into one)
-  if (aom_codec_dec_init(&impl->ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1: decoder init failed");
+  IBR_RETURN_IF_ERROR(OpenDecoder(&impl->ctx, width, height));
   impl->open = true;
   return std::unique_ptr<Av1Decoder>(new Av1Decoder(std::move(impl)));
 }
@@ -353,31 +380,10 @@ Av1PlaneEncoder::~Av1PlaneEncoder() = default;
 ibr::StatusOr<std::unique_ptr<Av1PlaneEncoder>> Av1PlaneEncoder::Create(int width, int height,
                                                                         int quantizer,
                                                                         int cpuUsed) {
-  if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
-      quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
-    return Status(StatusCode::kInvalidArgument, "AV1 depth: size, quantizer or speed out of range");
   auto impl = std::make_unique<Impl>();
   impl->width = width, impl->height = height;
-  aom_codec_iface_t* iface = aom_codec_av1_cx();
-  aom_codec_enc_cfg_t cfg;
-  if (aom_codec_enc_config_default(iface, &cfg, AOM_USAGE_GOOD_QUALITY) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1: no default encoder configuration");
-  cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
-  cfg.g_timebase = {1, 30};
-  cfg.g_lag_in_frames = 0;
-  cfg.g_threads = 1;
-  cfg.g_bit_depth = AOM_BITS_10;
-  cfg.g_input_bit_depth = 10;
-  cfg.monochrome = 1;
-  cfg.rc_end_usage = AOM_Q;
-  cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);
-  cfg.kf_mode = AOM_KF_DISABLED;
-  if (aom_codec_enc_init(&impl->ctx, iface, &cfg, AOM_CODEC_USE_HIGHBITDEPTH) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1 depth: encoder init failed");
+  IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, quantizer, cpuUsed, 0, true));
   impl->open = true;
-  aom_codec_control(&impl->ctx, AOME_SET_CPUUSED, cpuUsed);
-  aom_codec_control(&impl->ctx, AOME_SET_CQ_LEVEL, quantizer);
-  aom_codec_control(&impl->ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
   return std::unique_ptr<Av1PlaneEncoder>(new Av1PlaneEncoder(std::move(impl)));
 }
 
@@ -406,13 +412,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1PlaneEncoder::Encode(std::span<const uint
   if (err != AOM_CODEC_OK)
     return Status(StatusCode::kInternal, std::string("AV1 depth: encode failed: ") +
                                              aom_codec_error_detail(&m.ctx));
-  std::vector<uint8_t> unit;
-  aom_codec_iter_t it = nullptr;
-  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&m.ctx, &it))
-    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
-      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
-      unit.insert(unit.end(), p, p + pkt->data.frame.sz);
-    }
+  std::vector<uint8_t> unit = TakeUnit(&m.ctx);
   aom_image_t out{};
   if (unit.empty() || aom_codec_control(&m.ctx, AV1_GET_NEW_FRAME_IMAGE, &out) != AOM_CODEC_OK)
     return Status(StatusCode::kInternal, "AV1 depth: no frame or reconstruction");
@@ -433,16 +433,9 @@ Av1PlaneDecoder::Av1PlaneDecoder(std::unique_ptr<Impl> impl) : impl_(std::move(i
 Av1PlaneDecoder::~Av1PlaneDecoder() = default;
 
 ibr::StatusOr<std::unique_ptr<Av1PlaneDecoder>> Av1PlaneDecoder::Create(int width, int height) {
-  if (width < 1 || height < 1 || width > 16384 || height > 16384)
-    return Status(StatusCode::kInvalidArgument, "AV1 depth: image size out of range");
   auto impl = std::make_unique<Impl>();
   impl->width = width, impl->height = height;
-  aom_codec_dec_cfg_t cfg{};
-  cfg.threads = 1;
-  cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
-  cfg.allow_lowbitdepth = 1;
-  if (aom_codec_dec_init(&impl->ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
-    return Status(StatusCode::kInternal, "AV1 depth: decoder init failed");
+  IBR_RETURN_IF_ERROR(OpenDecoder(&impl->ctx, width, height));
   impl->open = true;
   return std::unique_ptr<Av1PlaneDecoder>(new Av1PlaneDecoder(std::move(impl)));
 }

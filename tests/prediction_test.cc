@@ -10,6 +10,7 @@
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
 #include "ibr/image_based_renderer.h"
+#include "scene_util.h"
 #include "test_util.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
@@ -64,13 +65,7 @@ vol::Volume Sphere(int n = 64) {
   return vol::MakePhantom(spec).value();
 }
 
-vol::Volume Head(int n = 64) {
-  vol::PhantomSpec spec;
-  spec.kind = vol::PhantomKind::kHead;
-  spec.dims = {n, n, n};
-  spec.spacing = {220.0 / n, 220.0 / n, 220.0 / n};
-  return vol::MakePhantom(spec).value();
-}
+vol::Volume Head(int n = 64) { return HeadPhantom(n); }
 
 int Count(const ibr::ExtractedImage& e, PixelClass c) {
   int n = 0;
@@ -254,14 +249,7 @@ void ExpectDecodesExactly(const Scene& scene, const Encoded& enc) {
 }
 
 std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, double dist = 2.5) {
-  ibr::OrbitParams p;
-  p.frames = n;
-  p.degrees = degrees;
-  p.distance = dist;
-  auto path = ibr::GenerateOrbit(p, b, size, size).value();
-  std::vector<Camera> cams;
-  for (const auto& pose : path.poses) cams.push_back(Camera::FromPose(pose).value());
-  return cams;
+  return OrbitCameras(b, n, degrees, size, dist);
 }
 
 TEST(EncoderDecoder, DecoderMatchesEncoderAtOneTwoAndEightThreads) {

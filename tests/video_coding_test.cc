@@ -16,6 +16,7 @@
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/image_metrics.h"
+#include "scene_util.h"
 #include "test_util.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
@@ -153,23 +154,10 @@ struct Scene {
   }
 };
 
-vol::Volume Head(int n = 64) {
-  vol::PhantomSpec spec;
-  spec.kind = vol::PhantomKind::kHead;
-  spec.dims = {n, n, n};
-  spec.spacing = {220.0 / n, 220.0 / n, 220.0 / n};
-  return vol::MakePhantom(spec).value();
-}
+vol::Volume Head(int n = 64) { return HeadPhantom(n); }
 
 std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, double dist = 2.5) {
-  ibr::OrbitParams p;
-  p.frames = n;
-  p.degrees = degrees;
-  p.distance = dist;
-  auto path = ibr::GenerateOrbit(p, b, size, size).value();
-  std::vector<Camera> cams;
-  for (const auto& pose : path.poses) cams.push_back(Camera::FromPose(pose).value());
-  return cams;
+  return OrbitCameras(b, n, degrees, size, dist);
 }
 
 TEST(DepthCoder, LossyDepthKeepsTheMaskAndStaysCloseAtFineQuality) {
