@@ -441,7 +441,7 @@ int RunIbrac(int argc, char** argv) {
                   "video: plain AV1, no warp offered (the ablation's baseline)");
     cmd->add_option("--warp-min-degrees", video->warpMinDegrees,
                     "video: offer the warp only while the camera moves at least this much a "
-                    "frame (default 6; 0: always)")
+                    "frame (default 6 for encode, 0 for serve: always)")
         ->check(CLI::Range(0.0, 360.0));
     cmd->add_option("--depth-quality", video->depthQuality,
                     "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
@@ -509,6 +509,9 @@ int RunIbrac(int argc, char** argv) {
   auto* serveCmd = cli.add_subcommand(
       "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
   addScene(serveCmd, &serve.scene);
+  // A live session keeps the warp on however slowly the camera moves: the client's immediate
+  // preview of a new pose is the warp of its last frame, which needs the depth.
+  serve.video.warpMinDegrees = 0;
   addVideo(serveCmd, &serve.coding, &serve.video);
   serveCmd->add_option("more", serve.moreVolumes,
                        "further volumes (a client picks one with --volume N)");

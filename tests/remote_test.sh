@@ -183,7 +183,7 @@ np=$(ls "$dir"/vnet/*_preview.png 2>/dev/null | wc -l)
 [ "$np" -eq 11 ] && echo "ok   video: 11 immediate previews" || { echo "FAIL video: $np previews"; fail=1; }
 rm -f "$dir"/vnet/*_preview.png
 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
-  --anchor-every 4 -o "$dir/v.ibrac" --quiet >/dev/null
+  --anchor-every 4 --warp-min-degrees 0 -o "$dir/v.ibrac" --quiet >/dev/null
 "$ibrac" decode "$dir/v.ibrac" --out "$dir/varc" --quiet >/dev/null
 n=0
 for f in "$dir"/varc/*.png; do
