@@ -406,7 +406,8 @@ ibr::StatusOr<std::vector<uint8_t>> Av1PlaneEncoder::Encode(std::span<const uint
     for (unsigned y = 0; y < (img.d_h + 1) / 2; ++y)
       std::memset(img.planes[p] + static_cast<ptrdiff_t>(y) * img.stride[p], 0,
                   static_cast<size_t>(img.stride[p]));
-  const aom_codec_err_t err = aom_codec_encode(&m.ctx, &img, m.pts, 1, m.pts == 0 ? AOM_EFLAG_FORCE_KF : 0);
+  // The first frame is a key frame by itself (forcing it made libaom 3.6 code two).
+  const aom_codec_err_t err = aom_codec_encode(&m.ctx, &img, m.pts, 1, 0);
   ++m.pts;
   aom_img_free(&img);
   if (err != AOM_CODEC_OK)
