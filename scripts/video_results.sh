@@ -3,7 +3,7 @@
 # against libaom AV1 (4:2:0 and 4:4:4), SVT-AV1 and x265 on the same ground-truth frames, with
 # the warp's ablation and BD-rates, on three paths: the 120-frame orbit (3 degrees a frame), a
 # fast orbit (12 degrees a frame) and the 60-frame zoom. About 40 minutes on 2 cores.
-# Usage: scripts/video_results.sh [VOLUME]
+# Usage: scripts/video_results.sh [VOLUME]   (KEEP=1 reuses the paths already measured in out/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 vol=${1:-/usr/share/mricron/templates/ch2.nii.gz}
@@ -14,6 +14,7 @@ codecs=(--default-setting-only --codecs x265 av1 av1-444 svt-av1 video video-now
 run() {  # name, then the scene options
   local name=$1
   shift
+  if [ "${KEEP:-0}" = 1 ] && [ -s "$out/$name/results.json" ]; then return; fi
   build/bin/ibrac compare "$vol" "$@" "${codecs[@]}" --out "$out/$name" --quiet >"$out/$name.log" 2>&1
 }
 run orbit --frames 120
