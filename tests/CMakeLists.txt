@@ -76,6 +76,12 @@ add_test(NAME decoder_bit_exact_across_builds
   ${CMAKE_BINARY_DIR}/test_tmp/decode_check $<TARGET_FILE:decode_check>
   $<TARGET_FILE:decode_check_O0> $<TARGET_FILE:decode_check_native>)
 
+# Mutations behind the CRCs reach the AV1 and depth decoders: errors, never a crash.
+add_test(NAME video_archive_mutations COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations)
+
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
 add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh
