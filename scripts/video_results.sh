@@ -20,6 +20,10 @@ run() {  # name, then the scene options
 run orbit --frames 120
 run fast --frames 30 --degrees 360
 run zoom --generator zoom --frames 60
+plots=$(mktemp -d)
+/usr/bin/python3 scripts/plot_results.py "$plots" video_orbit:"$out/orbit" video_fast:"$out/fast" \
+  video_zoom:"$out/zoom"
+cp "$plots"/video_{orbit,fast,zoom}_rd.png docs/results/
 {
   echo "# The video coding against AV1 and HEVC"
   echo
@@ -35,6 +39,8 @@ run zoom --generator zoom --frames 60
     echo '```'
     /usr/bin/python3 scripts/bd_rate.py "$out/$name/results.json"
     echo '```'
+    echo
+    echo "![rate-distortion, $name](results/video_${name}_rd.png)"
   done
 } >docs/video-results.md
 echo "wrote docs/video-results.md"
