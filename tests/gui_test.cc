@@ -75,6 +75,9 @@ class GuiTest : public ::testing::Test {
     QApplication::processEvents();
     window->grab().save(QString::fromStdString(Artifacts() + "/" + name + ".png"));
   }
+  // Starts `ibrac serve` with the options, connects, drags, and checks that the view ends on the
+  // server's exact frame.
+  void ConnectDragAndCheck(const QStringList& serveOptions, const std::string& shot);
   std::unique_ptr<ui::MainWindow> window;
 };
 
@@ -363,15 +366,27 @@ TEST_F(GuiTest, ChartClickTogglesAndControls) {
   EXPECT_EQ(window->study()->options().iframeEvery, 2);
 }
 
+// Both codings: the paper's (protocol 1 frames) and the video coding (protocol 2, VFRM).
 TEST_F(GuiTest, ConnectsToARealServerAndShowsItsExactFrames) {
+  for (const char* coding : {"paper", "video"}) {
+    SCOPED_TRACE(coding);
+    window = std::make_unique<ui::MainWindow>();
+    window->show();
+    ConnectDragAndCheck({"--coding", coding, "--speed", "8"}, std::string("gui_remote_") + coding);
+  }
+}
+
+void GuiTest::ConnectDragAndCheck(const QStringList& serveOptions, const std::string& shot) {
   const std::string dir = TestDir();
   app::SceneOptions o = HeadScene(dir, 4);
   std::ofstream(dir + "/token") << "gui-token\n";
   QProcess server;
   server.setProcessChannelMode(QProcess::MergedChannels);
   server.start(IBRAC_BIN,
-               {"serve", QString::fromStdString(o.volume), "--tf", "ct-skin", "--size", "96x96",
-                "--listen", "127.0.0.1:0", "--token-file", QString::fromStdString(dir + "/token")});
+               QStringList{"serve", QString::fromStdString(o.volume), "--tf", "ct-skin", "--size",
+                           "96x96", "--listen", "127.0.0.1:0", "--token-file",
+                           QString::fromStdString(dir + "/token")} +
+                   serveOptions);
   ASSERT_TRUE(server.waitForStarted(5000));
   QString port;
   for (int i = 0; i < 100 && port.isEmpty(); ++i) {
@@ -411,7 +426,7 @@ TEST_F(GuiTest, ConnectsToARealServerAndShowsItsExactFrames) {
   EXPECT_EQ(window->mainViewPixels(), window->lastRemoteImage())
       << "the view does not show the exact frame";
   EXPECT_FALSE(window->lastRemoteImage().isNull());
-  Screenshot("gui_remote");
+  Screenshot(shot);
   window.reset();  // closes the session
   server.kill();
   server.waitForFinished();
