@@ -36,18 +36,9 @@ ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
       (!video && m.type != codec::MessageType::kIFrame &&
        m.type != codec::MessageType::kPredicted))
     return Status(StatusCode::kCorrupt, "unexpected message from the server");
-  if (!video)
-    return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
-                                    h.height);
-  auto parsed = codec::ParseVideoPayload(m.payload, h.width, h.height);
-  if (!parsed.ok()) return parsed.status();
-  codec::StoredFrame f;
-  f.type = codec::ChunkFrameType::kVideo;
-  f.frameIndex = f.id = parsed->frameIndex;
-  f.camera = parsed->camera;
-  f.checksum = parsed->checksum;
-  f.video = std::move(parsed).value();
-  return f;
+  if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height);
+  return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
+                                  h.height);
 }
 }  // namespace
 

@@ -44,6 +44,26 @@ Status Corrupt(uint64_t offset, const std::string& what) {
   return Status(StatusCode::kCorrupt, "chunk at byte " + std::to_string(offset) + ": " + what);
 }
 
+// The chunk at `pos`: its type and payload once its length fits the file and its CRC holds.
+Status ChunkAt(std::span<const uint8_t> all, size_t pos, uint32_t* type,
+               std::span<const uint8_t>* payload) {
+  if (all.size() - pos < kChunkOverhead)
+    return Status(StatusCode::kNeedMoreBytes,
+                  "chunk at byte " + std::to_string(pos) + ": file ends inside a chunk header");
+  ByteReader ch(all.subspan(pos, 8));
+  *type = ch.U32();
+  const uint32_t length = ch.U32();
+  if (length > all.size() - pos - kChunkOverhead)
+    return Status(StatusCode::kNeedMoreBytes,
+                  "chunk " + Name(*type) + " at byte " + std::to_string(pos) + " claims " +
+                      std::to_string(length) + " bytes, the file ends first");
+  ByteReader crc(all.subspan(pos + 8 + length, 4));
+  if (ibr::Crc32(all.data() + pos, 8 + length) != crc.U32())
+    return Corrupt(pos, Name(*type) + " fails its CRC");
+  *payload = all.subspan(pos + 8, length);
+  return Status::Ok();
+}
+
 }  // namespace
 
 ibr::PredictionSettings ArchiveHeader::Prediction() const {
@@ -262,6 +282,75 @@ Status ArchiveWriter::Finish() {
 
 // ---- reader --------------------------------------------------------------------------------
 
+// What reading knows between the chunks after HEAD.
+struct ArchiveReader::ChunkState {
+  uint32_t version = kArchiveVersion;
+  bool haveVidc = false, sawIndex = false;
+  std::vector<std::pair<uint32_t, uint64_t>> index;  // (frameIndex, offset) from INDX
+};
+
+Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
+                               ChunkState* s) {
+  const bool video = type == kVFrm;
+  if (video != s->haveVidc)
+    return Corrupt(at, video ? "VFRM out of place"
+                             : "a frame of the paper's coding in a video-coded archive");
+  if (s->sawIndex) return Corrupt(at, "a frame after the index");
+  if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
+  auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height)
+                      : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height);
+  if (!parsed.ok()) return Corrupt(at, parsed.status().message());
+  StoredFrame f = std::move(parsed).value();
+  f.chunkOffset = at;
+  f.chunkBytes = kChunkOverhead + payload.size();
+  frames_.push_back(std::move(f));
+  return Status::Ok();
+}
+
+Status ArchiveReader::AddCorrection(std::span<const uint8_t> payload, uint64_t at) {
+  if (frames_.empty() || frames_.back().corrected)
+    return Corrupt(at, "a correction without its frame");
+  ByteReader p(payload);
+  StoredFrame& f = frames_.back();
+  const uint32_t fi = p.U32();
+  Correction c;
+  const uint8_t coding = p.U8();
+  c.coding = static_cast<CorrectionCoding>(coding);
+  c.maxError = p.U8();
+  c.pixels = p.U32();
+  c.checksum = p.U32();
+  const uint8_t* data;
+  uint32_t ml = p.U32();
+  bool ok = p.Take(ml, &data);
+  if (ok) c.mask.assign(data, data + ml);
+  uint32_t vl = p.U32();
+  ok = ok && p.Take(vl, &data);
+  if (ok) c.values.assign(data, data + vl);
+  if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex || coding < 1 || coding > 2 ||
+      c.maxError > kMaxCorrectionError ||
+      c.pixels > static_cast<uint64_t>(header_.width) * header_.height)
+    return Corrupt(at, "CORR fields out of range");
+  f.correction = std::move(c);
+  f.corrected = true;
+  f.correctionBytes = kChunkOverhead + payload.size();
+  return Status::Ok();
+}
+
+Status ArchiveReader::ReadIndex(std::span<const uint8_t> payload, uint64_t at, ChunkState* s) {
+  ByteReader p(payload);
+  const uint32_t n = p.U32();
+  if (!p.ok() || n > kMaxArchiveFrames || static_cast<uint64_t>(n) * 17 != p.remaining())
+    return Corrupt(at, "index length disagrees with its count");
+  for (uint32_t i = 0; i < n; ++i) {
+    p.U8();
+    uint32_t fi = p.U32();
+    p.U32();
+    s->index.push_back({fi, p.U64()});
+  }
+  s->sawIndex = true;
+  return Status::Ok();
+}
+
 ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status(StatusCode::kNotFound, "cannot open " + path);
@@ -271,41 +360,23 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
   r->fileBytes_ = bytes.size();
   if (bytes.size() < kFileHeaderBytes || std::memcmp(bytes.data(), kMagic, 8) != 0)
     return Status(StatusCode::kCorrupt, path + ": not an ibrac archive");
+  ChunkState s;
   ByteReader fh(all.subspan(8, 4));
-  const uint32_t version = fh.U32();
-  if (version != kArchiveVersion && version != kVideoArchiveVersion)
+  s.version = fh.U32();
+  if (s.version != kArchiveVersion && s.version != kVideoArchiveVersion)
     return Status(StatusCode::kUnsupported,
-                  path + ": archive format version " + std::to_string(version) +
+                  path + ": archive format version " + std::to_string(s.version) +
                       ", this reader reads versions 1 and 2");
-  bool haveVidc = false;
-
   size_t pos = kFileHeaderBytes;
-  bool haveHead = false, sawIndex = false;
-  std::vector<std::pair<uint32_t, uint64_t>> index;  // (frameIndex, offset) from INDX
+  bool haveHead = false;
   while (pos < bytes.size()) {
     const uint64_t at = pos;
-    if (bytes.size() - pos < kChunkOverhead) {
-      r->damage_ = Status(StatusCode::kNeedMoreBytes, "chunk at byte " + std::to_string(at) +
-                                                          ": file ends inside a chunk header");
-      break;
-    }
-    ByteReader ch(all.subspan(pos, 8));
-    const uint32_t type = ch.U32(), length = ch.U32();
-    if (length > bytes.size() - pos - kChunkOverhead) {
-      r->damage_ = Status(StatusCode::kNeedMoreBytes,
-                          "chunk " + Name(type) + " at byte " + std::to_string(at) + " claims " +
-                              std::to_string(length) + " bytes, the file ends first");
-      break;
-    }
-    ByteReader crcReader(all.subspan(pos + 8 + length, 4));
-    const uint32_t crc = crcReader.U32();
-    if (ibr::Crc32(bytes.data() + pos, 8 + length) != crc) {
-      r->damage_ = Corrupt(at, Name(type) + " fails its CRC");
-      break;
-    }
-    const std::span<const uint8_t> payload = all.subspan(pos + 8, length);
+    uint32_t type = 0;
+    std::span<const uint8_t> payload;
+    r->damage_ = ChunkAt(all, pos, &type, &payload);
+    if (!r->damage_.ok()) break;
+    const uint32_t length = static_cast<uint32_t>(payload.size());
     pos += kChunkOverhead + length;
-    ByteReader p(payload);
     ArchiveHeader& h = r->header_;
     if (!haveHead) {
       if (type != kHead)
@@ -315,132 +386,35 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
         return Status(parsed.status().code(), path + ": " + parsed.status().message());
       h = std::move(parsed).value();
       haveHead = true;
-      continue;
-    }
-    if (type == kVidc) {
-      if (version != kVideoArchiveVersion || haveVidc || !r->frames_.empty() ||
+    } else if (type == kVidc) {
+      if (s.version != kVideoArchiveVersion || s.haveVidc || !r->frames_.empty() ||
           !ParseVideoCodingPayload(payload, &h).ok())
         return Status(StatusCode::kCorrupt, path + ": VIDC chunk out of place or out of range");
-      haveVidc = true;
-      continue;
-    }
-    if (type == kVFrm) {
-      if (!haveVidc || sawIndex || r->frames_.size() >= kMaxArchiveFrames) {
-        r->damage_ = Corrupt(at, "VFRM out of place");
-        break;
-      }
-      auto parsed = ParseVideoPayload(payload, h.width, h.height);
-      if (!parsed.ok()) {
-        r->damage_ = Corrupt(at, parsed.status().message());
-        break;
-      }
-      StoredFrame f;
-      f.type = ChunkFrameType::kVideo;
-      f.frameIndex = f.id = parsed->frameIndex;
-      f.camera = parsed->camera;
-      f.checksum = parsed->checksum;
-      f.video = std::move(parsed).value();
-      f.chunkOffset = at;
-      f.chunkBytes = kChunkOverhead + length;
-      r->frames_.push_back(std::move(f));
-      continue;
-    }
-    if (type == kIFrm || type == kPFrm) {
-      if (haveVidc) {
-        r->damage_ = Corrupt(at, "a frame of the paper's coding in a video-coded archive");
-        break;
-      }
-      if (sawIndex) {
-        r->damage_ = Corrupt(at, "a frame after the index");
-        break;
-      }
-      if (r->frames_.size() >= kMaxArchiveFrames) {
-        r->damage_ = Corrupt(at, "more frames than a reader accepts");
-        break;
-      }
-      auto parsed = ParseFramePayload(type == kIFrm, payload, h.width, h.height);
-      if (!parsed.ok()) {
-        r->damage_ = Corrupt(at, parsed.status().message());
-        break;
-      }
-      StoredFrame f = std::move(parsed).value();
-      f.chunkOffset = at;
-      f.chunkBytes = kChunkOverhead + length;
-      r->frames_.push_back(std::move(f));
-      continue;
-    }
-    if (type == kIndx) {
-      const uint32_t n = p.U32();
-      if (!p.ok() || n > kMaxArchiveFrames || static_cast<uint64_t>(n) * 17 != p.remaining()) {
-        r->damage_ = Corrupt(at, "index length disagrees with its count");
-        break;
-      }
-      for (uint32_t i = 0; i < n; ++i) {
-        p.U8();
-        uint32_t fi = p.U32();
-        p.U32();
-        index.push_back({fi, p.U64()});
-      }
-      sawIndex = true;
-      continue;
-    }
-    if (type == kCorr) {
-      if (r->frames_.empty() || r->frames_.back().corrected) {
-        r->damage_ = Corrupt(at, "a correction without its frame");
-        break;
-      }
-      StoredFrame& f = r->frames_.back();
-      const uint32_t fi = p.U32();
-      Correction c;
-      const uint8_t coding = p.U8();
-      c.coding = static_cast<CorrectionCoding>(coding);
-      c.maxError = p.U8();
-      c.pixels = p.U32();
-      c.checksum = p.U32();
-      const uint8_t* data;
-      uint32_t ml = p.U32();
-      bool ok = p.Take(ml, &data);
-      if (ok) c.mask.assign(data, data + ml);
-      uint32_t vl = p.U32();
-      ok = ok && p.Take(vl, &data);
-      if (ok) c.values.assign(data, data + vl);
-      if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex || coding < 1 || coding > 2 ||
-          c.maxError > kMaxCorrectionError ||
-          c.pixels > static_cast<uint64_t>(h.width) * h.height) {
-        r->damage_ = Corrupt(at, "CORR fields out of range");
-        break;
-      }
-      f.correction = std::move(c);
-      f.corrected = true;
-      f.correctionBytes = kChunkOverhead + length;
-      continue;
-    }
-    if (type == kMeta) {
-      if (length > (1u << 20)) {
-        r->damage_ = Corrupt(at, "META chunk too large");
-        break;
-      }
+      s.haveVidc = true;
+    } else if (type == kVFrm || type == kIFrm || type == kPFrm) {
+      r->damage_ = r->AddFrame(type, payload, at, &s);
+    } else if (type == kIndx) {
+      r->damage_ = r->ReadIndex(payload, at, &s);
+    } else if (type == kCorr) {
+      r->damage_ = r->AddCorrection(payload, at);
+    } else if (type == kMeta && length > (1u << 20)) {
+      r->damage_ = Corrupt(at, "META chunk too large");
+    } else if (type == kMeta) {
       h.metaJson.assign(reinterpret_cast<const char*>(payload.data()), payload.size());
-      continue;
-    }
-    if (type == kDone) {
-      const uint64_t indexAt = p.U64();
-      bool matches = sawIndex && index.size() == r->frames_.size() && pos == bytes.size();
-      for (size_t i = 0; matches && i < index.size(); ++i)
-        matches = index[i].first == r->frames_[i].frameIndex &&
-                  index[i].second == r->frames_[i].chunkOffset;
-      (void)indexAt;
-      if (!matches) {
-        r->damage_ = Corrupt(at, "the index does not match the frames");
-        break;
-      }
-      r->complete_ = true;
+    } else if (type == kDone) {
+      bool matches = s.sawIndex && s.index.size() == r->frames_.size() && pos == bytes.size();
+      for (size_t i = 0; matches && i < s.index.size(); ++i)
+        matches = s.index[i].first == r->frames_[i].frameIndex &&
+                  s.index[i].second == r->frames_[i].chunkOffset;
+      if (!matches) r->damage_ = Corrupt(at, "the index does not match the frames");
+      r->complete_ = matches;
       break;
     }
     // Unknown chunk types are skipped: a later minor revision may add some (docs/format.md).
+    if (!r->damage_.ok()) break;
   }
   if (!haveHead) return Status(StatusCode::kCorrupt, path + ": no readable HEAD chunk");
-  if (version == kVideoArchiveVersion && !haveVidc)
+  if (s.version == kVideoArchiveVersion && !s.haveVidc)
     return Status(StatusCode::kCorrupt, path + ": a version 2 archive without its VIDC chunk");
   if (r->damage_.ok() && !r->complete_)
     r->damage_ = Status(StatusCode::kNeedMoreBytes,

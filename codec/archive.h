@@ -118,6 +118,12 @@ class ArchiveReader {
   ibr::StatusOr<ibr::Frame> DecodeIFrame(size_t k) const;
 
  private:
+  struct ChunkState;
+  // The chunks after HEAD, each fails kCorrupt with the damage (the frames before it are kept).
+  ibr::Status AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
+                       ChunkState* state);
+  ibr::Status AddCorrection(std::span<const uint8_t> payload, uint64_t at);
+  ibr::Status ReadIndex(std::span<const uint8_t> payload, uint64_t at, ChunkState* state);
   ArchiveHeader header_;
   std::vector<StoredFrame> frames_;
   bool complete_ = false;

@@ -97,6 +97,19 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
   return f;
 }
 
+ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
+                                                  int height) {
+  auto parsed = ParseVideoPayload(payload, width, height);
+  if (!parsed.ok()) return parsed.status();
+  StoredFrame f;
+  f.type = ChunkFrameType::kVideo;
+  f.frameIndex = f.id = parsed->frameIndex;
+  f.camera = parsed->camera;
+  f.checksum = parsed->checksum;
+  f.video = std::move(parsed).value();
+  return f;
+}
+
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQuantum) {
   ibr::Frame frame(f.camera);
   IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));

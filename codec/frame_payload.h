@@ -59,6 +59,10 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t refere
 ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
                                              int width, int height);
 
+// A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload).
+ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
+                                                  int height);
+
 // An I-frame's planes, decoded and checked against its checksum.
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe, double depthQuantum);
 
