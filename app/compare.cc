@@ -221,6 +221,122 @@ ibr::Status RenderTruth(const Scene& scene, std::vector<ibr::Frame>* truth,
   return ibr::Status::Ok();
 }
 
+namespace {
+
+struct CodecRun {
+  std::string encoder, label;
+  std::map<std::string, std::string> options;
+};
+
+// Every run of a video codec the options ask for, in order: a label, libavcodec's encoder and
+// its private options, one run per CRF.
+std::vector<CodecRun> CodecRuns(const CompareOptions& o) {
+  std::vector<CodecRun> runs;
+  auto wanted = [&](const char* name) {
+    return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end();
+  };
+  auto add = [&](const char* name, const std::vector<int>& crfs, const char* encoder,
+                 const char* label, std::map<std::string, std::string> options) {
+    if (!wanted(name)) return;
+    for (int crf : crfs) {
+      options["crf"] = std::to_string(crf);
+      runs.push_back({encoder, fmt::format(fmt::runtime(label), crf), options});
+    }
+  };
+  if (wanted("mpeg1")) runs.push_back({"mpeg1video", "MPEG-1 (default settings)", {}});
+  add("x264", o.x264Crf, "libx264", "H.264 x264 veryslow crf {}", {{"preset", "veryslow"}});
+  add("x265", o.x265Crf, "libx265", "HEVC x265 slow crf {}",
+      {{"preset", "slow"}, {"x265-params", "log-level=error"}});
+  add("x264-rgb", o.rgbCrf, "libx264rgb", "H.264 x264 RGB veryslow crf {}",
+      {{"preset", "veryslow"}, {"pix_fmt", "rgb24"}});
+  add("x265-rgb", o.rgbCrf, "libx265", "HEVC x265 GBR slow crf {}",
+      {{"preset", "slow"}, {"pix_fmt", "gbrp"}, {"x265-params", "log-level=error"}});
+  add("x264-zerolatency", o.x264ZerolatencyCrf, "libx264", "H.264 x264 zerolatency crf {}",
+      {{"preset", "medium"}, {"tune", "zerolatency"}});
+  add("av1", o.av1Crf, "libaom-av1", "AV1 libaom good cpu-used 4 crf {}",
+      {{"cpu-used", "4"}, {"b", "0"}});
+  add("av1-lowdelay", o.av1Crf, "libaom-av1", "AV1 libaom low delay cpu-used 4 crf {}",
+      {{"cpu-used", "4"}, {"b", "0"}, {"lag-in-frames", "0"}});
+  // 4:4:4, as ibrac's video coding codes it (YUV 4:2:0 alone caps RGB PSNR near 45.6 dB).
+  add("av1-444", o.av1Crf, "libaom-av1", "AV1 libaom 4:4:4 good cpu-used 4 crf {}",
+      {{"cpu-used", "4"}, {"b", "0"}, {"pix_fmt", "yuv444p"}});
+  add("svt-av1", o.svtCrf, "libsvtav1", "AV1 SVT-AV1 preset 8 crf {}", {{"preset", "8"}});
+  return runs;
+}
+
+// One codec run on the ground truth as a row of results.json.
+ibr::StatusOr<json> CodecRow(const std::vector<ibr::Frame>& truth, const CodecRun& v, bool quiet) {
+  const size_t n = truth.size();
+  const double pixels = static_cast<double>(truth[0].PixelCount()) * n;
+  auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
+  if (!run.ok()) return run.status();
+  if (run->decodedFrames != n)
+    return ibr::Status(ibr::StatusCode::kInternal,
+                       "decoded " + std::to_string(run->decodedFrames) + " frames of " +
+                           std::to_string(n));
+  Summary sum = Summarize(run->psnr);
+  if (!quiet)
+    fmt::print(
+        "{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode "
+        "{:.0f} ms\n",
+        v.label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min,
+        run->encodeMs);
+  std::fflush(stdout);
+  return json{{"method", v.label},
+              {"family", v.encoder},
+              {"bytes", run->bytes},
+              {"bitsPerPixel", 8.0 * run->bytes / pixels},
+              {"psnrMean", Num(sum.mean)},
+              {"psnrMin", Num(sum.min)},
+              {"psnrSequence", Num(sum.sequence)},
+              {"encodeMs", run->encodeMs},
+              {"encodeSpeedup", 0.0},
+              {"decodedFrames", run->decodedFrames}};
+}
+
+// results.json and results.md: every method's row and the paper's Fig. 6 sizes.
+void WriteResults(const json& results, const std::string& out) {
+  std::ofstream js(fs::path(out) / "results.json");
+  js << results.dump(1) << "\n";
+  std::ofstream md(fs::path(out) / "results.md");
+  double fullTotal = 0;
+  for (double m : results["fullRenderMs"]) fullTotal += m;
+  const size_t n = results["frames"].get<size_t>();
+  md << fmt::format(
+      "{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n", n,
+      results["volume"].get<std::string>(), results["width"].get<int>(),
+      results["height"].get<int>(), fullTotal / n);
+  md << "| method | bytes | bits/pixel | PSNR of the sequence dB | PSNR mean (frames that differ) "
+        "dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|---|\n";
+  for (const json& m : results["methods"]) {
+    auto num = [](const json& v) {
+      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
+    };
+    std::string notes;
+    if (m["family"] == "ibrac")
+      notes = fmt::format(
+          "residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
+          m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
+          m["decodeSpeedup"].get<double>());
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {} | {:.0f} | {} |\n",
+                      m["method"].get<std::string>(), m["bytes"].get<uint64_t>(),
+                      m["bitsPerPixel"].get<double>(), num(m["psnrSequence"]), num(m["psnrMean"]),
+                      num(m["psnrMin"]), m["encodeMs"].get<double>(), notes);
+  }
+  if (results.contains("fig6")) {
+    const json& f = results["fig6"];
+    md << fmt::format(
+        "\nFig. 6 (frame {}, {} residual pixels): the residual image as PNG {} bytes, JPEG q75 {} "
+        "bytes, "
+        "GIF {} bytes; our residual chunk {} bytes.\n",
+        f["frame"].get<int>(), f["residualPixels"].get<int>(), f["pngBytes"].get<uint64_t>(),
+        f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(),
+        f["ibracBytes"].get<uint64_t>());
+  }
+}
+
+}  // namespace
+
 int RunCompare(const CompareOptions& o) {
   auto prepared = PrepareScene(o.scene);
   if (!prepared.ok()) return Fail(prepared.status().message());
@@ -230,7 +346,6 @@ int RunCompare(const CompareOptions& o) {
   if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
   const int w = scene.path.poses[0].width, h = scene.path.poses[0].height;
   const size_t n = scene.path.poses.size();
-  const double pixels = static_cast<double>(w) * h * n;
 
   // Ground truth: every frame rendered fully by R_M (A of the paper's Fig. 9).
   std::vector<ibr::Frame> truth;
@@ -274,135 +389,22 @@ int RunCompare(const CompareOptions& o) {
   results["perFrame"] = perFrame;
   if (!fig6.is_null()) results["fig6"] = fig6;
 
-  // ---- the video codecs on the same frames -----------------------------------------------
-  struct Video {
-    std::string encoder, label;
-    std::map<std::string, std::string> options;
-  };
-  auto wanted = [&](const char* name) {
-    return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end();
-  };
-  std::vector<Video> videos;
-  if (wanted("mpeg1")) videos.push_back({"mpeg1video", "MPEG-1 (default settings)", {}});
-  for (int crf : wanted("x264") ? o.x264Crf : std::vector<int>{})
-    videos.push_back({"libx264",
-                      fmt::format("H.264 x264 veryslow crf {}", crf),
-                      {{"preset", "veryslow"}, {"crf", std::to_string(crf)}}});
-  for (int crf : wanted("x265") ? o.x265Crf : std::vector<int>{})
-    videos.push_back(
-        {"libx265",
-         fmt::format("HEVC x265 slow crf {}", crf),
-         {{"preset", "slow"}, {"crf", std::to_string(crf)}, {"x265-params", "log-level=error"}}});
-  for (int crf : wanted("x264-rgb") ? o.rgbCrf : std::vector<int>{})
-    videos.push_back(
-        {"libx264rgb",
-         fmt::format("H.264 x264 RGB veryslow crf {}", crf),
-         {{"preset", "veryslow"}, {"crf", std::to_string(crf)}, {"pix_fmt", "rgb24"}}});
-  for (int crf : wanted("x265-rgb") ? o.rgbCrf : std::vector<int>{})
-    videos.push_back({"libx265",
-                      fmt::format("HEVC x265 GBR slow crf {}", crf),
-                      {{"preset", "slow"},
-                       {"crf", std::to_string(crf)},
-                       {"pix_fmt", "gbrp"},
-                       {"x265-params", "log-level=error"}}});
-  for (int crf : wanted("x264-zerolatency") ? o.x264ZerolatencyCrf : std::vector<int>{})
-    videos.push_back(
-        {"libx264",
-         fmt::format("H.264 x264 zerolatency crf {}", crf),
-         {{"preset", "medium"}, {"tune", "zerolatency"}, {"crf", std::to_string(crf)}}});
-  for (int crf : wanted("av1") ? o.av1Crf : std::vector<int>{})
-    videos.push_back({"libaom-av1",
-                      fmt::format("AV1 libaom good cpu-used 4 crf {}", crf),
-                      {{"cpu-used", "4"}, {"crf", std::to_string(crf)}, {"b", "0"}}});
-  for (int crf : wanted("av1-lowdelay") ? o.av1Crf : std::vector<int>{})
-    videos.push_back({"libaom-av1",
-                      fmt::format("AV1 libaom low delay cpu-used 4 crf {}", crf),
-                      {{"cpu-used", "4"},
-                       {"crf", std::to_string(crf)},
-                       {"b", "0"},
-                       {"lag-in-frames", "0"}}});
-  // 4:4:4, as ibrac's video coding codes it (YUV 4:2:0 alone caps RGB PSNR near 45.6 dB).
-  for (int crf : wanted("av1-444") ? o.av1Crf : std::vector<int>{})
-    videos.push_back({"libaom-av1",
-                      fmt::format("AV1 libaom 4:4:4 good cpu-used 4 crf {}", crf),
-                      {{"cpu-used", "4"}, {"crf", std::to_string(crf)}, {"b", "0"},
-                       {"pix_fmt", "yuv444p"}}});
-  for (int crf : wanted("svt-av1") ? o.svtCrf : std::vector<int>{})
-    videos.push_back({"libsvtav1",
-                      fmt::format("AV1 SVT-AV1 preset 8 crf {}", crf),
-                      {{"preset", "8"}, {"crf", std::to_string(crf)}}});
-  for (const char* kind : {"video", "video-nowarp"})
-    for (int q : wanted(kind) ? o.videoQuality : std::vector<int>{}) {
-      VideoOptions v;
-      v.quality = q;
-      v.warp = std::string(kind) == "video";
-      auto row = RunVideoSetting(scene, o.scene, truth, fullTotal, v,
-                                 fmt::format("ibrac video{} q {}", v.warp ? "" : " no warp", q),
-                                 o.out, o.quiet);
-      if (!row.ok()) return Fail(row.status().message());
-      methods.push_back(*row);
-    }
-  for (const Video& v : videos) {
-    auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
-    if (!run.ok()) return Fail(v.label + ": " + run.status().message());
-    Summary sum = Summarize(run->psnr);
-    methods.push_back({{"method", v.label},
-                       {"family", v.encoder},
-                       {"bytes", run->bytes},
-                       {"bitsPerPixel", 8.0 * run->bytes / pixels},
-                       {"psnrMean", Num(sum.mean)},
-                       {"psnrMin", Num(sum.min)},
-                       {"psnrSequence", Num(sum.sequence)},
-                       {"encodeMs", run->encodeMs},
-                       {"encodeSpeedup", 0.0},
-                       {"decodedFrames", run->decodedFrames}});
-    if (run->decodedFrames != n)
-      return Fail(v.label + ": decoded " + std::to_string(run->decodedFrames) + " frames of " +
-                  std::to_string(n));
-    if (!o.quiet)
-      fmt::print(
-          "{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  encode "
-          "{:.0f} ms\n",
-          v.label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min,
-          run->encodeMs);
-    std::fflush(stdout);
+  // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
+  for (bool warp : {true, false})
+    if (std::find(o.codecs.begin(), o.codecs.end(), warp ? "video" : "video-nowarp") !=
+        o.codecs.end())
+      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, warp, o.out,
+                                 o.quiet, &methods);
+          !st.ok())
+        return Fail(st.message());
+  for (const CodecRun& v : CodecRuns(o)) {
+    auto row = CodecRow(truth, v, o.quiet);
+    if (!row.ok()) return Fail(v.label + ": " + row.status().message());
+    methods.push_back(*row);
   }
   results["methods"] = methods;
 
-  // ---- Markdown and JSON -------------------------------------------------------------------
-  std::ofstream js(fs::path(o.out) / "results.json");
-  js << results.dump(1) << "\n";
-  std::ofstream md(fs::path(o.out) / "results.md");
-  md << fmt::format(
-      "{} frames of `{}` at {}x{}; ground truth: full R_M renders ({:.1f} ms per frame).\n\n", n,
-      o.scene.volume, w, h, fullTotal / n);
-  md << "| method | bytes | bits/pixel | PSNR of the sequence dB | PSNR mean (frames that differ) "
-        "dB | PSNR min dB | encode ms | notes |\n|---|---|---|---|---|---|---|---|\n";
-  for (const json& m : methods) {
-    auto num = [](const json& v) {
-      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
-    };
-    std::string notes;
-    if (m["family"] == "ibrac")
-      notes = fmt::format(
-          "residual only {:.4f} bpp; encode {:.2f}x, decode {:.2f}x full rendering; bit-exact",
-          m["residualBitsPerPixel"].get<double>(), m["encodeSpeedup"].get<double>(),
-          m["decodeSpeedup"].get<double>());
-    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {} | {:.0f} | {} |\n",
-                      m["method"].get<std::string>(), m["bytes"].get<uint64_t>(),
-                      m["bitsPerPixel"].get<double>(), num(m["psnrSequence"]), num(m["psnrMean"]),
-                      num(m["psnrMin"]), m["encodeMs"].get<double>(), notes);
-  }
-  if (results.contains("fig6")) {
-    const json& f = results["fig6"];
-    md << fmt::format(
-        "\nFig. 6 (frame {}, {} residual pixels): the residual image as PNG {} bytes, JPEG q75 {} "
-        "bytes, "
-        "GIF {} bytes; our residual chunk {} bytes.\n",
-        f["frame"].get<int>(), f["residualPixels"].get<int>(), f["pngBytes"].get<uint64_t>(),
-        f["jpeg75Bytes"].get<uint64_t>(), f["gifBytes"].get<uint64_t>(),
-        f["ibracBytes"].get<uint64_t>());
-  }
+  WriteResults(results, o.out);
   fmt::print("wrote {}/results.json and results.md\n", o.out);
   return 0;
 }

@@ -75,4 +75,21 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
   return row;
 }
 
+ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
+                         const std::vector<ibr::Frame>& truth, double fullTotalMs,
+                         const std::vector<int>& qualities, bool warp, const std::string& outDir,
+                         bool quiet, json* methods) {
+  for (int q : qualities) {
+    VideoOptions v;
+    v.quality = q;
+    v.warp = warp;
+    auto row = RunVideoSetting(scene, sceneOptions, truth, fullTotalMs, v,
+                               fmt::format("ibrac video{} q {}", warp ? "" : " no warp", q),
+                               outDir, quiet);
+    if (!row.ok()) return row.status();
+    methods->push_back(*row);
+  }
+  return ibr::Status::Ok();
+}
+
 }  // namespace app

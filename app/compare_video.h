@@ -18,4 +18,10 @@ ibr::StatusOr<nlohmann::json> RunVideoSetting(Scene& scene, const SceneOptions& 
                                               const std::string& label, const std::string& outDir,
                                               bool quiet);
 
+// The rows of RunVideoSetting at each quality, with or without the warp, added to `methods`.
+ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
+                         const std::vector<ibr::Frame>& truth, double fullTotalMs,
+                         const std::vector<int>& qualities, bool warp, const std::string& outDir,
+                         bool quiet, nlohmann::json* methods);
+
 }  // namespace app
