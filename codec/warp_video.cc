@@ -212,9 +212,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
                       sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
   f.warped = useWarp && state_.CanOffer(f.key);
   previousCamera_ = camera;
-  // Every frame is warped once there is a reference, also when not offered the warp: its
-  // rebuilt depth predicts the anchor's mask or becomes the next reference.
-  Warp warp = state_.Predict(camera);
+  Warp warp = state_.PredictFor(f);
   auto t2 = Clock::now();
   std::vector<uint8_t> recon;
   auto unit = av1_->Encode(ibr::RgbBytes(render),
@@ -275,8 +273,7 @@ ibr::StatusOr<ibr::Frame> VideoDecoder::Decode(const VideoFrame& f) {
     return Status(StatusCode::kInvalidArgument, at + "not the next frame of the stream");
   if (f.warped && !state_.CanOffer(f.key))
     return Status(StatusCode::kCorrupt, at + "a warp where none can be");
-  // Every frame is warped once there is a reference, as the encoder does.
-  Warp warp = state_.Predict(f.camera);
+  Warp warp = state_.PredictFor(f);
   auto rgb = av1_->Decode(f.unit, f.warped ? std::span<const uint8_t>(warp.rgb)
                                            : std::span<const uint8_t>());
   if (!rgb.ok()) return Status(rgb.status().code(), at + rgb.status().message());

@@ -87,6 +87,13 @@ class VideoState {
   bool hasReference() const { return reference_ != nullptr; }
   // The warp of the reference into `camera` (empty before the first anchor).
   Warp Predict(const ibr::Camera& camera) const;
+  // The warp `frame` needs: for the codec when it is warped, or for its rebuilt depth when that
+  // becomes the next reference (not an anchor, predicted references on); else empty. Both sides
+  // decide alike from the frame's flags.
+  Warp PredictFor(const VideoFrame& frame) const {
+    const bool needed = frame.warped || (!frame.anchor && info_.predictedReferences);
+    return needed ? Predict(frame.camera) : Warp{};
+  }
   // Whether the next frame can be offered the warp.
   bool CanOffer(bool key) const { return hasReference() && !key && WarpAllowed(sinceKey_ + 1); }
   // After a frame: its final image (RGB), its warp's rebuilt depth (empty before the first
