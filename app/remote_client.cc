@@ -30,13 +30,14 @@ std::string ErrorText(const codec::Message& m) {
 
 // An IFRM, PFRM or (a video-coded session's) VFRM message as a stored frame.
 ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
-                                                    const codec::ArchiveHeader& h) {
+                                                    const codec::ArchiveHeader& h,
+                                                    const ibr::Camera* previous) {
   const bool video = h.coding == codec::Coding::kVideo;
   if (video != (m.type == codec::MessageType::kVideoFrame) ||
       (!video && m.type != codec::MessageType::kIFrame &&
        m.type != codec::MessageType::kPredicted))
     return Status(StatusCode::kCorrupt, "unexpected message from the server");
-  if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height);
+  if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height, previous);
   return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
                                   h.height);
 }
@@ -84,8 +85,9 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)
     return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
-  auto stored = ParseFrameMessage(*m, header_);
+  auto stored = ParseFrameMessage(*m, header_, lastCamera_ ? &*lastCamera_ : nullptr);
   if (!stored.ok()) return stored.status();
+  lastCamera_ = stored->camera;
   std::unique_lock lock(decoderMutex_);
   auto frame = decoder_->Decode(*stored, extracted);
   lock.unlock();

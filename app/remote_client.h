@@ -59,6 +59,7 @@ class RemoteSession {
   uint32_t sessionId_ = 0;
   mutable std::mutex decoderMutex_;
   std::optional<codec::StreamDecoder> decoder_;
+  std::optional<ibr::Camera> lastCamera_;  // the newest frame's: a VFRM may code its change
 };
 
 // A link of limited rate and fixed one-way delay, in process: a TCP relay on 127.0.0.1 that

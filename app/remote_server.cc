@@ -94,6 +94,7 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
     return;
   }
   bool anchor = false;
+  std::optional<ibr::Camera> last;  // the camera of the frame sent before: the next codes its change
   while (true) {
     auto cam = NextPose(sock, header, &anchor);
     if (!cam) return;
@@ -104,8 +105,11 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
       SendError(&sock, 9, enc.status().message());
       return;
     }
-    if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame)).ok())
+    if (!sock.Send(codec::MessageType::kVideoFrame,
+                   codec::EncodeVideoPayload(enc->frame, last ? &*last : nullptr))
+             .ok())
       return;
+    last = enc->frame.camera;
   }
 }
 

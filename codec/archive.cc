@@ -237,8 +237,10 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const uint64_t at = offset_;
-  IBR_RETURN_IF_ERROR(WriteChunk(kVFrm, EncodeVideoPayload(f)));
+  IBR_RETURN_IF_ERROR(
+      WriteChunk(kVFrm, EncodeVideoPayload(f, lastCamera_ ? &*lastCamera_ : nullptr)));
   index_.push_back({2, f.frameIndex, f.frameIndex, at});
+  lastCamera_ = f.camera;
   return Status::Ok();
 }
 
@@ -297,7 +299,8 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
                              : "a frame of the paper's coding in a video-coded archive");
   if (s->sawIndex) return Corrupt(at, "a frame after the index");
   if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
-  auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height)
+  const ibr::Camera* previous = frames_.empty() ? nullptr : &frames_.back().camera;
+  auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, previous)
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height);
   if (!parsed.ok()) return Corrupt(at, parsed.status().message());
   StoredFrame f = std::move(parsed).value();

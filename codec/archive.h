@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -96,6 +97,7 @@ class ArchiveWriter {
     uint64_t offset;
   };
   std::vector<IndexEntry> index_;
+  std::optional<ibr::Camera> lastCamera_;  // the newest VFRM's: the next codes its change
   int width_ = 0, height_ = 0;
   Coding coding_ = Coding::kPaper;
 };

@@ -1,50 +1,77 @@
 #include "codec/camera_coder.h"
 
+#include <array>
+#include <bit>
+#include <cstdint>
+
 namespace codec {
 
 namespace {
-void Vec(ByteWriter* out, ibr::Vec3 v) {
-  out->F64(v.x);
-  out->F64(v.y);
-  out->F64(v.z);
+constexpr int kFields = 21;  // the doubles of a camera, in the order they are written
+using Fields = std::array<double, kFields>;
+
+void Put(Fields* f, int at, ibr::Vec3 v) { (*f)[at] = v.x, (*f)[at + 1] = v.y, (*f)[at + 2] = v.z; }
+ibr::Vec3 Get(const Fields& f, int at) { return {f[at], f[at + 1], f[at + 2]}; }
+
+Fields FieldsOf(const ibr::Camera& c) {
+  Fields f{};
+  const ibr::CameraPose& p = c.pose();
+  Put(&f, 0, p.eye), Put(&f, 3, p.target), Put(&f, 6, p.up);
+  f[9] = p.fovYDegrees;
+  Put(&f, 10, c.forward()), Put(&f, 13, c.right()), Put(&f, 16, c.up());
+  f[19] = c.tanHalfFovY(), f[20] = c.tanHalfFovX();
+  return f;
 }
-ibr::Vec3 Vec(ByteReader* in) {
-  double x = in->F64(), y = in->F64(), z = in->F64();
-  return {x, y, z};
+
+ibr::StatusOr<ibr::Camera> CameraOf(const Fields& f, uint32_t w, uint32_t h) {
+  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
+      h > static_cast<uint32_t>(ibr::kMaxImageSide))
+    return ibr::Status(ibr::StatusCode::kCorrupt, "camera image size out of range");
+  ibr::CameraPose p;
+  p.eye = Get(f, 0), p.target = Get(f, 3), p.up = Get(f, 6);
+  p.fovYDegrees = f[9];
+  p.width = static_cast<int>(w), p.height = static_cast<int>(h);
+  return ibr::Camera::FromExact(p, Get(f, 10), Get(f, 13), Get(f, 16), f[19], f[20]);
 }
 }  // namespace
 
 void WriteCamera(const ibr::Camera& c, ByteWriter* out) {
-  const ibr::CameraPose& p = c.pose();
-  Vec(out, p.eye);
-  Vec(out, p.target);
-  Vec(out, p.up);
-  out->F64(p.fovYDegrees);
-  out->U32(static_cast<uint32_t>(p.width));
-  out->U32(static_cast<uint32_t>(p.height));
-  Vec(out, c.forward());
-  Vec(out, c.right());
-  Vec(out, c.up());
-  out->F64(c.tanHalfFovY());
-  out->F64(c.tanHalfFovX());
+  const Fields f = FieldsOf(c);
+  for (int i = 0; i < 10; ++i) out->F64(f[i]);
+  out->U32(static_cast<uint32_t>(c.width()));
+  out->U32(static_cast<uint32_t>(c.height()));
+  for (int i = 10; i < kFields; ++i) out->F64(f[i]);
 }
 
 ibr::StatusOr<ibr::Camera> ReadCamera(ByteReader* in) {
-  ibr::CameraPose p;
-  p.eye = Vec(in);
-  p.target = Vec(in);
-  p.up = Vec(in);
-  p.fovYDegrees = in->F64();
-  uint32_t w = in->U32(), h = in->U32();
-  ibr::Vec3 f = Vec(in), r = Vec(in), u = Vec(in);
-  double ty = in->F64(), tx = in->F64();
+  Fields f{};
+  for (int i = 0; i < 10; ++i) f[i] = in->F64();
+  const uint32_t w = in->U32(), h = in->U32();
+  for (int i = 10; i < kFields; ++i) f[i] = in->F64();
   if (!in->ok()) return in->status("camera");
-  if (w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
-      h > static_cast<uint32_t>(ibr::kMaxImageSide))
-    return ibr::Status(ibr::StatusCode::kCorrupt, "camera image size out of range");
-  p.width = static_cast<int>(w);
-  p.height = static_cast<int>(h);
-  return ibr::Camera::FromExact(p, f, r, u, ty, tx);
+  return CameraOf(f, w, h);
+}
+
+void WriteCameraDelta(const ibr::Camera& c, const ibr::Camera& previous, ByteWriter* out) {
+  const Fields f = FieldsOf(c), p = FieldsOf(previous);
+  uint32_t mask = 0;
+  for (int i = 0; i < kFields; ++i)
+    if (std::bit_cast<uint64_t>(f[i]) != std::bit_cast<uint64_t>(p[i])) mask |= 1u << i;
+  out->U32(mask);
+  for (int i = 0; i < kFields; ++i)
+    if (mask & (1u << i)) out->F64(f[i]);
+}
+
+ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& previous) {
+  Fields f = FieldsOf(previous);
+  const uint32_t mask = in->U32();
+  if (!in->ok()) return in->status("camera change");
+  if (mask >> kFields) return ibr::Status(ibr::StatusCode::kCorrupt, "camera change mask out of range");
+  for (int i = 0; i < kFields; ++i)
+    if (mask & (1u << i)) f[i] = in->F64();
+  if (!in->ok()) return in->status("camera change");
+  return CameraOf(f, static_cast<uint32_t>(previous.width()),
+                  static_cast<uint32_t>(previous.height()));
 }
 
 }  // namespace codec

@@ -12,4 +12,10 @@ inline constexpr size_t kCameraBytes = 8 * 9 + 8 + 4 + 4 + 8 * 9 + 8 + 8;
 void WriteCamera(const ibr::Camera& camera, ByteWriter* out);
 // Fails kNeedMoreBytes when the data ends early, kCorrupt when Camera::FromExact refuses it.
 ibr::StatusOr<ibr::Camera> ReadCamera(ByteReader* in);
+
+// The same camera as a change from `previous` (of the same image size), still exact: a u32
+// mask of the 21 doubles above (in that order, bit 0 eye.x) whose bits differ, then each of
+// them (f64). 4 bytes for a still camera, 28 for a zoom that moves only the eye.
+void WriteCameraDelta(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
+ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& previous);
 }  // namespace codec

@@ -98,8 +98,8 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
 }
 
 ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
-                                                  int height) {
-  auto parsed = ParseVideoPayload(payload, width, height);
+                                                  int height, const ibr::Camera* previous) {
+  auto parsed = ParseVideoPayload(payload, width, height, previous);
   if (!parsed.ok()) return parsed.status();
   StoredFrame f;
   f.type = ChunkFrameType::kVideo;

@@ -59,9 +59,10 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t refere
 ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
                                              int width, int height);
 
-// A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload).
+// A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload;
+// `previous`: the camera of the frame before it in the stream, if any).
 ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
-                                                  int height);
+                                                  int height, const ibr::Camera* previous);
 
 // An I-frame's planes, decoded and checked against its checksum.
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe, double depthQuantum);

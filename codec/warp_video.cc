@@ -18,7 +18,7 @@ using ibr::StatusCode;
 
 namespace {
 
-constexpr uint8_t kKeyFlag = 1, kAnchorFlag = 2, kWarpFlag = 4;
+constexpr uint8_t kKeyFlag = 1, kAnchorFlag = 2, kWarpFlag = 4, kCameraChangeFlag = 8;
 constexpr uint32_t kMaxUnitBytes = 64u << 20;
 
 using Clock = std::chrono::steady_clock;
@@ -28,12 +28,16 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f) {
+std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const ibr::Camera* previous) {
   ByteWriter p;
   p.U32(f.frameIndex);
+  const bool change = previous && !f.key;
   p.U8(static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
-                            (f.warped ? kWarpFlag : 0)));
-  WriteCamera(f.camera, &p);
+                            (f.warped ? kWarpFlag : 0) | (change ? kCameraChangeFlag : 0)));
+  if (change)
+    WriteCameraDelta(f.camera, *previous, &p);
+  else
+    WriteCamera(f.camera, &p);
   p.U32(f.checksum);
   p.U32(static_cast<uint32_t>(f.unit.size()));
   p.Bytes(f.unit);
@@ -43,15 +47,18 @@ std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f) {
 }
 
 ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
-                                            int height) {
+                                            int height, const ibr::Camera* previous) {
   ByteReader p(payload);
   VideoFrame f;
   f.frameIndex = p.U32();
   const uint8_t flags = p.U8();
-  if (!p.ok() || (flags & ~(kKeyFlag | kAnchorFlag | kWarpFlag)) != 0)
+  if (!p.ok() || (flags & ~(kKeyFlag | kAnchorFlag | kWarpFlag | kCameraChangeFlag)) != 0)
     return Status(StatusCode::kCorrupt, "VFRM flags out of range");
   f.key = flags & kKeyFlag, f.anchor = flags & kAnchorFlag, f.warped = flags & kWarpFlag;
-  auto camera = ReadCamera(&p);
+  const bool change = flags & kCameraChangeFlag;
+  if (change && (f.key || !previous))
+    return Status(StatusCode::kCorrupt, "VFRM camera change without a previous frame");
+  auto camera = change ? ReadCameraDelta(&p, *previous) : ReadCamera(&p);
   if (!camera.ok()) return camera.status();
   f.camera = *camera;
   if (f.camera.width() != width || f.camera.height() != height)

@@ -62,9 +62,13 @@ struct VideoFrame {
   uint32_t checksum = 0;       // FrameChecksum of the final image
 };
 
-std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame);
+// A frame's VFRM payload. With `previous` (the camera of the frame before it in the stream), a
+// frame other than a key frame codes its camera as the change from it (WriteCameraDelta); the
+// parser must then be given the same camera.
+std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame,
+                                        const ibr::Camera* previous = nullptr);
 ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
-                                            int height);
+                                            int height, const ibr::Camera* previous = nullptr);
 
 // The warp both sides compute: R_I from `reference` into `camera`. Definite hits and misses as
 // R_I gives them; a possible hit takes the reference's pixel where the walk's hint projects, or

@@ -11,6 +11,7 @@
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/av1_coder.h"
+#include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
 #include "codec/warp_video.h"
 #include "ibr/camera_path.h"
@@ -345,16 +346,57 @@ TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
   EXPECT_FALSE(partial->damage().ok());
   codec::ArchiveDecoder pdec(*partial);
   for (size_t k = 0; k < 6; ++k) EXPECT_EQ(pdec.DecodeFrame(k).value().color, enc.finals[k].color);
-  // A flipped bit inside an AV1 unit, its CRC mended (what a fuzzer would make): an error or a
-  // frame whose checksum fails, never a crash and never a silent wrong picture.
+  // A flipped byte inside frame 4's AV1 unit (its chunk ends with the unit, the depth's length
+  // and depth, and the CRC): the CRC catches it, the frames before it are kept.
   std::vector<char> flipped = bytes;
-  const size_t at = reader->frame(4).chunkOffset + 8 + 4 + 1 + 176 + 4 + 4 + 10;
+  const codec::StoredFrame& f4 = reader->frame(4);
+  ASSERT_GT(f4.video.unit.size(), 10u);
+  const size_t at = f4.chunkOffset + f4.chunkBytes - 4 - f4.video.depth.size() - 4 - 10;
   flipped[at] = static_cast<char>(flipped[at] ^ 0x5a);
   const std::string bad = TestDir() + "/flipped.ibrac";
   std::ofstream(bad, std::ios::binary).write(flipped.data(), static_cast<std::streamsize>(flipped.size()));
   auto damaged = codec::ArchiveReader::Open(bad).value();
   EXPECT_LT(damaged->frameCount(), 9u);  // the CRC catches it: frames before it kept
   EXPECT_EQ(damaged->frameCount(), 4u);
+}
+
+// A frame's camera travels as its change from the previous frame's, exactly (issue 12: the
+// 176-byte camera was a third of a low-rate frame); the parser needs that previous camera.
+TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 3, 30, 64);
+  ibr::CameraPose zoomed = cams[1].pose();
+  zoomed.eye = zoomed.target + (zoomed.eye - zoomed.target) * 0.9;  // eye and basis may change
+  const Camera moved = Camera::FromPose(zoomed).value();
+  for (const auto& [cam, prev, most] :
+       {std::tuple{cams[1], cams[0], 4 + 21 * 8}, {cams[1], cams[1], 4}, {moved, cams[1], 4 + 12 * 8}}) {
+    codec::ByteWriter w;
+    codec::WriteCameraDelta(cam, prev, &w);
+    EXPECT_LE(w.bytes().size(), static_cast<size_t>(most));
+    codec::ByteReader r(w.bytes());
+    auto back = codec::ReadCameraDelta(&r, prev);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(r.remaining(), 0u);
+    codec::ByteWriter a, b;
+    codec::WriteCamera(cam, &a);
+    codec::WriteCamera(*back, &b);
+    EXPECT_EQ(a.bytes(), b.bytes());  // every double, bit for bit
+  }
+  codec::VideoFrame f;
+  f.frameIndex = 1, f.camera = cams[1], f.unit = {1, 2, 3};
+  const std::vector<uint8_t> full = codec::EncodeVideoPayload(f);
+  const std::vector<uint8_t> change = codec::EncodeVideoPayload(f, &cams[0]);
+  EXPECT_LT(change.size(), full.size());
+  EXPECT_FALSE(codec::ParseVideoPayload(change, 64, 64).ok());  // no previous camera
+  auto parsed = codec::ParseVideoPayload(change, 64, 64, &cams[0]);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_EQ(codec::EncodeVideoPayload(*parsed), full);
+  EXPECT_TRUE(codec::ParseVideoPayload(full, 64, 64, &cams[0]).ok());  // a full camera still reads
+  f.key = true;
+  EXPECT_EQ(codec::EncodeVideoPayload(f, &cams[0]).size(), full.size());  // key frames stand alone
+  std::vector<uint8_t> badMask = change;
+  badMask[4 + 1 + 3] = 0x80;  // a mask bit past the 21 fields
+  EXPECT_FALSE(codec::ParseVideoPayload(badMask, 64, 64, &cams[0]).ok());
 }
 
 }  // namespace

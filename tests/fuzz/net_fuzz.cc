@@ -4,8 +4,16 @@
 
 #include "codec/net_message.h"
 #include "codec/warp_video.h"
+#include "ibr/camera.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // The camera a VFRM's camera change applies to (the frame before it in a session).
+  static const ibr::Camera previous = [] {
+    ibr::CameraPose p;
+    p.eye = {0, -200, 0}, p.target = {0, 0, 0}, p.up = {0, 0, 1};
+    p.fovYDegrees = 30, p.width = 64, p.height = 64;
+    return *ibr::Camera::FromPose(p);
+  }();
   codec::MessageParser parser(codec::kMaxClientPayload);
   size_t at = 0, piece = size ? 1 + data[0] % 17 : 1;
   while (at < size) {
@@ -19,6 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)codec::DecodePose(m->payload);
       (void)codec::ParseWelcome(m->payload);
       (void)codec::ParseVideoPayload(m->payload, 64, 64);
+      (void)codec::ParseVideoPayload(m->payload, 64, 64, &previous);
     }
   }
   return 0;
