@@ -473,6 +473,11 @@ int RunIbrac(int argc, char** argv) {
   encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
   encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
   addVideo(encodeCmd, &encode.coding, &encode.video);
+  encodeCmd->add_option("--lookahead", encode.video.lookahead,
+                        "video: libaom look-ahead frames (no warp then); 0: the low-delay coding "
+                        "with the warp; default -1: 35 when no frame of the path moves by "
+                        "--warp-min-degrees, else 0")
+      ->check(CLI::Range(-1, 48));
 
   CompareOptions compare;
   auto* compareCmd = cli.add_subcommand(
@@ -489,7 +494,7 @@ int RunIbrac(int argc, char** argv) {
   compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
                              "av1", "av1-444", "av1-lowdelay", "svt-av1", "video",
-                             "video-nowarp"}));
+                             "video-lowdelay", "video-nowarp"}));
   compareCmd->add_option("--av1-crf", compare.av1Crf, "libaom AV1 CRF values");
   compareCmd->add_option("--svt-crf", compare.svtCrf, "SVT-AV1 CRF values");
   compareCmd->add_option("--video-quality", compare.videoQuality,

@@ -390,11 +390,10 @@ int RunCompare(const CompareOptions& o) {
   if (!fig6.is_null()) results["fig6"] = fig6;
 
   // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
-  for (bool warp : {true, false})
-    if (std::find(o.codecs.begin(), o.codecs.end(), warp ? "video" : "video-nowarp") !=
-        o.codecs.end())
-      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, warp, o.out,
-                                 o.quiet, &methods);
+  for (const char* variant : {"video", "video-lowdelay", "video-nowarp"})
+    if (std::find(o.codecs.begin(), o.codecs.end(), variant) != o.codecs.end())
+      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant,
+                                 o.out, o.quiet, &methods);
           !st.ok())
         return Fail(st.message());
   for (const CodecRun& v : CodecRuns(o)) {

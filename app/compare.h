@@ -25,12 +25,12 @@ struct CompareOptions {
   // delay (no look-ahead, what a stream can use), SVT-AV1 (preset 8); CRF values.
   std::vector<int> av1Crf{16, 24, 32, 40, 48};
   std::vector<int> svtCrf{20, 28, 36, 44, 52};
-  // ibrac's video coding (AV1 with R_I's warp as a reference) at these qualities, and the same
-  // without the warp (the ablation).
+  // ibrac's video coding (AV1 with R_I's warp as a reference) at these qualities: with its
+  // defaults, with the low-delay coding (no look-ahead), and low-delay without the warp.
   std::vector<int> videoQuality{16, 24, 32, 40, 48};
   std::vector<std::string> codecs{"mpeg1",    "x264",     "x265",      "x264-zerolatency",
                                   "x264-rgb", "x265-rgb", "av1",       "av1-444",
-                                  "svt-av1",  "video",    "video-nowarp"};
+                                  "svt-av1",  "video",    "video-lowdelay", "video-nowarp"};
   bool defaultSettingOnly = false;  // only the default ibrac setting
   bool quiet = false;
 };

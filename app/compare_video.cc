@@ -52,7 +52,6 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
   const double pixels = static_cast<double>(truth[0].PixelCount()) * n;
   const uint64_t bytes = (*reader)->fileBytes();
   json row = {{"method", label},
-              {"family", video.warp ? "ibrac-video" : "ibrac-video-nowarp"},
               {"bytes", bytes},
               {"bitsPerPixel", 8.0 * bytes / pixels},
               {"depthBitsPerPixel", 8.0 * sum->depthBytes / pixels},
@@ -77,16 +76,18 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
 
 ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
                          const std::vector<ibr::Frame>& truth, double fullTotalMs,
-                         const std::vector<int>& qualities, bool warp, const std::string& outDir,
-                         bool quiet, json* methods) {
+                         const std::vector<int>& qualities, const std::string& variant,
+                         const std::string& outDir, bool quiet, json* methods) {
   for (int q : qualities) {
     VideoOptions v;
     v.quality = q;
-    v.warp = warp;
+    v.warp = variant != "video-nowarp";
+    if (variant != "video") v.lookahead = 0;  // the low-delay coding, with the warp or without
     auto row = RunVideoSetting(scene, sceneOptions, truth, fullTotalMs, v,
-                               fmt::format("ibrac video{} q {}", warp ? "" : " no warp", q),
-                               outDir, quiet);
+                               fmt::format("ibrac {} q {}", variant, q), outDir, quiet);
     if (!row.ok()) return row.status();
+    (*row)["family"] = "ibrac-" + variant;
+    (*row)["lookahead"] = LookaheadFor(v, scene.path);
     methods->push_back(*row);
   }
   return ibr::Status::Ok();

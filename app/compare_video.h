@@ -1,5 +1,5 @@
-// The video coding's rows of `ibrac compare`: ibrac --coding video at a quality, with and
-// without the warp, encoded into an archive, decoded from the file alone and checked bit for bit.
+// The video coding's rows of `ibrac compare`: ibrac --coding video at a quality (default,
+// low delay, without the warp), encoded into an archive, decoded from the file alone and checked bit for bit.
 #pragma once
 
 #include <string>
@@ -18,10 +18,12 @@ ibr::StatusOr<nlohmann::json> RunVideoSetting(Scene& scene, const SceneOptions& 
                                               const std::string& label, const std::string& outDir,
                                               bool quiet);
 
-// The rows of RunVideoSetting at each quality, with or without the warp, added to `methods`.
+// The rows of RunVideoSetting at each quality added to `methods`, family "ibrac-" + variant:
+// "video" (the defaults: look-ahead chosen by the path), "video-lowdelay" (no look-ahead, the
+// warp where the camera moves fast), "video-nowarp" (no look-ahead, no warp: the ablation).
 ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
                          const std::vector<ibr::Frame>& truth, double fullTotalMs,
-                         const std::vector<int>& qualities, bool warp, const std::string& outDir,
-                         bool quiet, nlohmann::json* methods);
+                         const std::vector<int>& qualities, const std::string& variant,
+                         const std::string& outDir, bool quiet, nlohmann::json* methods);
 
 }  // namespace app

@@ -7,6 +7,7 @@
 
 #include "app/command_util.h"
 #include "codec/archive.h"
+#include "codec/lookahead_video.h"
 #include "ibr/image_metrics.h"
 
 namespace app {
@@ -44,7 +45,52 @@ void Add(VideoSummary* sum, const codec::EncodedVideoFrame& e, uint64_t bytes, d
   sum->renderMs += e.renderMs, sum->warpMs += e.warpMs, sum->codeMs += e.codeMs;
 }
 
+// The path's frames through either encoder: the low-delay one (a frame out per camera) or the
+// look-ahead one (frames out late, the rest at Finish).
+struct PathEncoder {
+  std::unique_ptr<codec::VideoEncoder> lowDelay;
+  std::unique_ptr<codec::LookaheadVideoEncoder> lookahead;
+  ibr::StatusOr<std::vector<codec::EncodedVideoFrame>> Encode(const ibr::Camera& camera) {
+    if (lookahead) return lookahead->Encode(camera);
+    auto e = lowDelay->Encode(camera);
+    if (!e.ok()) return e.status();
+    std::vector<codec::EncodedVideoFrame> out;
+    out.push_back(std::move(e).value());
+    return out;
+  }
+  ibr::StatusOr<std::vector<codec::EncodedVideoFrame>> Finish() {
+    if (lookahead) return lookahead->Finish();
+    return std::vector<codec::EncodedVideoFrame>{};
+  }
+};
+
+ibr::StatusOr<PathEncoder> MakePathEncoder(const Scene& s, const codec::ArchiveHeader& header,
+                                           const codec::VideoSettings& settings, int lookahead) {
+  PathEncoder e;
+  if (lookahead > 0) {
+    auto enc = codec::LookaheadVideoEncoder::Create(*s.caster, header.Video(), settings, lookahead);
+    if (!enc.ok()) return enc.status();
+    e.lookahead = std::move(enc).value();
+  } else {
+    auto enc = codec::VideoEncoder::Create(*s.caster, header.Video(), settings);
+    if (!enc.ok()) return enc.status();
+    e.lowDelay = std::move(enc).value();
+  }
+  return e;
+}
+
 }  // namespace
+
+int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
+  if (video.lookahead >= 0) return video.lookahead;
+  if (!video.warp) return kLookahead;
+  if (video.warpMinDegrees <= 0) return 0;
+  for (size_t i = 1; i < path.poses.size(); ++i) {
+    auto a = ibr::Camera::FromPose(path.poses[i - 1]), b = ibr::Camera::FromPose(path.poses[i]);
+    if (a.ok() && b.ok() && codec::CameraMotionDegrees(*a, *b) >= video.warpMinDegrees) return 0;
+  }
+  return kLookahead;
+}
 
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,
@@ -59,24 +105,37 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
   const std::string partial = out + ".partial";
   auto writer = codec::ArchiveWriter::Create(partial, header);
   if (!writer.ok()) return writer.status();
-  auto encoder = codec::VideoEncoder::Create(*s.caster, header.Video(), *settings);
+  auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, s.path));
   if (!encoder.ok()) return encoder.status();
   VideoSummary sum;
   const size_t n = s.path.poses.size();
-  for (size_t i = 0; i < n; ++i) {
+  // Writes the frames that came out; false once the observer cancels.
+  auto write = [&](std::vector<codec::EncodedVideoFrame> frames) -> ibr::StatusOr<bool> {
+    for (const codec::EncodedVideoFrame& e : frames) {
+      const uint64_t before = (*writer)->bytesWritten();
+      IBR_RETURN_IF_ERROR((*writer)->AddVideoFrame(e.frame));
+      const double psnr = ibr::Psnr(e.finalImage, e.render);
+      Add(&sum, e, (*writer)->bytesWritten() - before, psnr);
+      if (observer && !observer(sum.frames - 1, n, e, psnr)) return false;
+    }
+    return true;
+  };
+  ibr::StatusOr<bool> going = true;
+  for (size_t i = 0; i < n && *going; ++i) {
     auto cam = ibr::Camera::FromPose(s.path.poses[i]);
     if (!cam.ok()) return cam.status();
-    auto enc = (*encoder)->Encode(*cam);
-    if (!enc.ok()) return enc.status();
-    const uint64_t before = (*writer)->bytesWritten();
-    IBR_RETURN_IF_ERROR((*writer)->AddVideoFrame(enc->frame));
-    const double psnr = ibr::Psnr(enc->finalImage, enc->render);
-    Add(&sum, *enc, (*writer)->bytesWritten() - before, psnr);
-    if (observer && !observer(i, n, *enc, psnr)) {
-      sum.cancelled = true;
-      break;
-    }
+    auto frames = encoder->Encode(*cam);
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
   }
+  if (*going) {
+    auto frames = encoder->Finish();
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
+  }
+  sum.cancelled = !*going;
   IBR_RETURN_IF_ERROR((*writer)->Finish());
   sum.bytes = (*writer)->bytesWritten();
   std::error_code ec;

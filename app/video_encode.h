@@ -22,7 +22,12 @@ struct VideoOptions {
   // orbit at 12 degrees a frame (docs/evaluation.md).
   int depthQuality = -1;
   bool losslessDepth = false;  // the anchors' depth as lossless planes (the ablation)
+  // Archive export: libaom's look-ahead coding (this many frames) instead of the low-delay
+  // coding with the warp. -1 (auto): kLookahead frames when no frame of the path would take
+  // the warp (it moves less than warpMinDegrees everywhere, or no warp), else 0.
+  int lookahead = -1;
 };
+inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 
 struct VideoSummary {
   size_t frames = 0, warped = 0, anchors = 0;
@@ -38,6 +43,9 @@ using VideoObserver =
 // layout, which the stream's header carries.
 ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
                                                       codec::Av1Layout* layout);
+
+// The look-ahead EncodeVideoArchive uses on `path` (0: the low-delay coding with the warp).
+int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path);
 
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& scene, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,

@@ -148,7 +148,7 @@ struct Image {
 // frames as golden-frame updates and boosts them: measured 55 dB at 10x the bytes), key frames
 // only where asked. `monochrome10`: the 10-bit monochrome stream of a plane.
 Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, int cpuUsed,
-                   unsigned profile, bool monochrome10) {
+                   unsigned profile, bool monochrome10, int lookahead = 0) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
       quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
     return Status(StatusCode::kInvalidArgument,
@@ -164,6 +164,10 @@ Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, i
   cfg.g_profile = profile;
   cfg.rc_end_usage = AOM_Q;
   cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);
+  if (lookahead > 0) {  // libaom's own structure: its quantizer per frame around the level
+    cfg.g_lag_in_frames = static_cast<unsigned>(lookahead);
+    cfg.rc_min_quantizer = 0, cfg.rc_max_quantizer = 63;
+  }
   cfg.kf_mode = AOM_KF_DISABLED;
   if (monochrome10) {
     cfg.g_bit_depth = AOM_BITS_10;
@@ -204,6 +208,14 @@ std::vector<uint8_t> TakeUnit(aom_codec_ctx_t* ctx) {
 }
 
 }  // namespace
+
+bool Av1IsKeyFrame(std::span<const uint8_t> unit) {
+  aom_codec_stream_info_t si{};
+  return !unit.empty() &&
+         aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) ==
+             AOM_CODEC_OK &&
+         si.is_kf != 0;
+}
 
 struct Av1Encoder::Impl {
   aom_codec_ctx_t ctx{};
@@ -290,6 +302,75 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
     return Status(StatusCode::kInternal, "AV1: no reconstruction");
   if (recon) *recon = ImageToRgb(&out, m.settings.layout);
   return unit;
+}
+
+struct Av1LookaheadEncoder::Impl {
+  aom_codec_ctx_t ctx{};
+  bool open = false;
+  Av1Layout layout = Av1Layout::kYcocg444;
+  int width = 0, height = 0;
+  int64_t pts = 0;
+  ~Impl() {
+    if (open) aom_codec_destroy(&ctx);
+  }
+};
+
+Av1LookaheadEncoder::Av1LookaheadEncoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Av1LookaheadEncoder::~Av1LookaheadEncoder() = default;
+
+ibr::StatusOr<std::unique_ptr<Av1LookaheadEncoder>> Av1LookaheadEncoder::Create(
+    int width, int height, const Av1Settings& s, int lookahead) {
+  if (lookahead < 1 || lookahead > 48)
+    return Status(StatusCode::kInvalidArgument, "AV1: look-ahead of 1..48 frames");
+  auto impl = std::make_unique<Impl>();
+  impl->layout = s.layout, impl->width = width, impl->height = height;
+  IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, s.quantizer, s.cpuUsed,
+                                  Subsampled(s.layout) ? 0 : 1, false, lookahead));
+  impl->open = true;
+  if (s.layout == Av1Layout::kGbr444)
+    aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
+  return std::unique_ptr<Av1LookaheadEncoder>(new Av1LookaheadEncoder(std::move(impl)));
+}
+
+// Every packet libaom has ready: one temporal unit each (hidden alt-ref frames travel inside
+// the unit of the next shown frame).
+ibr::StatusOr<std::vector<std::vector<uint8_t>>> Av1LookaheadEncoder::Units() {
+  std::vector<std::vector<uint8_t>> units;
+  aom_codec_iter_t it = nullptr;
+  while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&impl_->ctx, &it))
+    if (pkt->kind == AOM_CODEC_CX_FRAME_PKT) {
+      const auto* p = static_cast<const uint8_t*>(pkt->data.frame.buf);
+      units.emplace_back(p, p + pkt->data.frame.sz);
+    }
+  return units;
+}
+
+ibr::StatusOr<std::vector<std::vector<uint8_t>>> Av1LookaheadEncoder::Push(
+    std::span<const uint8_t> rgb) {
+  Impl& m = *impl_;
+  if (rgb.size() != static_cast<size_t>(m.width) * m.height * 3)
+    return Status(StatusCode::kInvalidArgument, "AV1: picture of the wrong size");
+  Image src(m.width, m.height, m.layout);
+  if (!src.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
+  RgbToImage(rgb, m.layout, &src.img);
+  if (aom_codec_encode(&m.ctx, &src.img, m.pts++, 1, 0) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, std::string("AV1: encode failed: ") +
+                                             aom_codec_error_detail(&m.ctx));
+  return Units();
+}
+
+ibr::StatusOr<std::vector<std::vector<uint8_t>>> Av1LookaheadEncoder::Flush() {
+  std::vector<std::vector<uint8_t>> all;
+  for (int64_t round = 0; round <= impl_->pts; ++round) {  // at most one unit a frame is left
+    if (aom_codec_encode(&impl_->ctx, nullptr, 0, 1, 0) != AOM_CODEC_OK)
+      return Status(StatusCode::kInternal, std::string("AV1: flush failed: ") +
+                                               aom_codec_error_detail(&impl_->ctx));
+    auto units = Units();
+    if (!units.ok()) return units.status();
+    if (units->empty()) break;
+    for (auto& u : *units) all.push_back(std::move(u));
+  }
+  return all;
 }
 
 struct Av1Decoder::Impl {

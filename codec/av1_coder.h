@@ -33,6 +33,9 @@ struct Av1Settings {
   Av1Layout layout = Av1Layout::kYcocg444;
 };
 
+// Whether a temporal unit starts with a key frame (false for bytes that are not a unit).
+bool Av1IsKeyFrame(std::span<const uint8_t> unit);
+
 // Whether the frame `sinceKey` frames after a key frame (1 = the next one) can take a warp.
 inline bool WarpAllowed(uint32_t sinceKey) { return sinceKey >= 2; }
 
@@ -53,6 +56,31 @@ class Av1Encoder {
  private:
   struct Impl;
   explicit Av1Encoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The whole sequence known ahead (an archive of a path no frame of which takes the warp):
+// libaom's own look-ahead coding, as its good-quality mode does by default: `lookahead` frames
+// held back, alt-ref frames (temporally filtered, hidden), a quantizer per frame around the
+// constant-quality level. No warp can be offered (frames are not coded in display order).
+// Units still come out one per frame, in display order, each showing exactly one frame.
+class Av1LookaheadEncoder {
+ public:
+  static ibr::StatusOr<std::unique_ptr<Av1LookaheadEncoder>> Create(int width, int height,
+                                                                    const Av1Settings& settings,
+                                                                    int lookahead);
+  ~Av1LookaheadEncoder();
+  Av1LookaheadEncoder(const Av1LookaheadEncoder&) = delete;
+  Av1LookaheadEncoder& operator=(const Av1LookaheadEncoder&) = delete;
+  // Takes the next frame (RGB); returns the units that came out (zero or more, in order).
+  ibr::StatusOr<std::vector<std::vector<uint8_t>>> Push(std::span<const uint8_t> rgb);
+  // After the last frame: the units still held back.
+  ibr::StatusOr<std::vector<std::vector<uint8_t>>> Flush();
+
+ private:
+  struct Impl;
+  explicit Av1LookaheadEncoder(std::unique_ptr<Impl> impl);
+  ibr::StatusOr<std::vector<std::vector<uint8_t>>> Units();
   std::unique_ptr<Impl> impl_;
 };
 

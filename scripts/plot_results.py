@@ -34,7 +34,8 @@ def plot_run(out, name, res):
              "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green"),
              "libx264 zerolatency": ("<", "tab:purple"), "libx264rgb": (">", "tab:cyan"),
              "libx265 GBR": ("D", "tab:olive"), "ibrac-video": ("*", "tab:red"),
-             "ibrac-video-nowarp": ("P", "tab:pink"), "libaom-av1": ("h", "tab:brown"),
+             "ibrac-video-nowarp": ("P", "tab:pink"),
+             "ibrac-video-lowdelay": ("X", "tab:red"), "libaom-av1": ("h", "tab:brown"),
              "libaom-av1 4:4:4": ("H", "tab:orange"), "libsvtav1": ("d", "tab:gray")}
     for fam, ms in families.items():
         marker, color = style.get(fam, ("x", "black"))
@@ -43,7 +44,8 @@ def plot_run(out, name, res):
         label = {"ibrac": "ibrac (settings)", "mpeg1video": "MPEG-1", "libx264": "H.264 x264 veryslow",
                  "libx265": "HEVC x265 slow", "libx264 zerolatency": "H.264 x264 zerolatency (streaming)",
                  "libx264rgb": "H.264 x264 RGB 4:4:4 veryslow", "libx265 GBR": "HEVC x265 GBR 4:4:4 slow",
-                 "ibrac-video": "ibrac video (AV1 + warp)", "ibrac-video-nowarp": "ibrac video, no warp",
+                 "ibrac-video": "ibrac video (defaults)", "ibrac-video-nowarp": "ibrac video, low delay, no warp",
+                 "ibrac-video-lowdelay": "ibrac video, low delay (AV1 + warp)",
                  "libaom-av1": "AV1 libaom good", "libaom-av1 4:4:4": "AV1 libaom 4:4:4 good",
                  "libsvtav1": "AV1 SVT-AV1 preset 8"}.get(fam, fam)
         order = sorted(range(len(xs)), key=lambda i: xs[i])

@@ -103,6 +103,17 @@ else
   [ "$n" -ge 3 ] && [ "$(wc -l <"$dir/vcut.err")" -eq 1 ] && echo "ok   truncated video archive: $n frames, then: $(cat "$dir/vcut.err")" ||
     { echo "FAIL truncated video archive: $n frames, stderr: $(cat "$dir/vcut.err")"; fail=1; }
 fi
+# A slow path: the look-ahead coding by default (no warp, no depth, frames out late), read by the
+# same decoder; --lookahead 0 forces the low-delay coding.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --size 64x48 \
+  --coding video -o "$dir/vslow.ibrac" --quiet
+check "$decode" "$dir/vslow.ibrac" --out "$dir/vslow" --quiet
+[ "$(ls "$dir"/vslow/*.png | wc -l)" -eq 10 ] || { echo "FAIL look-ahead archive: $(ls "$dir"/vslow | wc -l) frames"; fail=1; }
+"$ibrac" verify "$dir/vslow.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "over 10 frames: min [3-9][0-9]" ||
+  { echo "FAIL verify of the look-ahead archive"; fail=1; }
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --size 64x48 \
+  --coding video --lookahead 0 -o "$dir/vslow0.ibrac" --quiet
+cmp -s "$dir/vslow.ibrac" "$dir/vslow0.ibrac" && { echo "FAIL --lookahead 0 changed nothing"; fail=1; }
 "$ibrac" encode "$dir/head.nrrd" --coding video --quality 64 -o "$dir/bad.ibrac" 2>/dev/null &&
   { echo "FAIL --quality 64 accepted"; fail=1; }
 exit $fail

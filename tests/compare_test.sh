@@ -9,7 +9,7 @@ rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
 "$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
   --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 --av1-crf 40 --svt-crf 44 --video-quality 32 \
-  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 svt-av1 video video-nowarp \
+  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 svt-av1 video video-lowdelay video-nowarp \
   --out "$dir/cmp" --quiet
 /usr/bin/python3 - "$dir/cmp" <<'PY'
 import json, math, os, sys
@@ -39,8 +39,11 @@ for m in r["methods"]:
     elif m["family"].startswith("ibrac-video"):
         check(m["bitExact"] and m["decodedFrames"] == n and 20 < m["psnrMean"] < 80,
               m["method"] + " decoded from its archive bit-exactly")
-        check(m["depthBitsPerPixel"] == 0 if "no warp" in m["method"] else m["depthBitsPerPixel"] > 0,
+        warp = m["family"] != "ibrac-video-nowarp" and m["lookahead"] == 0
+        check(m["depthBitsPerPixel"] > 0 if warp else m["depthBitsPerPixel"] == 0,
               m["method"] + " sends depth only with the warp")
+        if m["family"] != "ibrac-video":
+            check(m["lookahead"] == 0, m["method"] + " has no look-ahead")
     elif m["family"] != "ibrac":
         check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
         check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")

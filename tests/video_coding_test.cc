@@ -13,6 +13,7 @@
 #include "codec/av1_coder.h"
 #include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
+#include "codec/lookahead_video.h"
 #include "codec/warp_video.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
@@ -397,6 +398,89 @@ TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
   std::vector<uint8_t> badMask = change;
   badMask[4 + 1 + 3] = 0x80;  // a mask bit past the 21 fields
   EXPECT_FALSE(codec::ParseVideoPayload(badMask, 64, 64, &cams[0]).ok());
+}
+
+// Look-ahead coding (a slow path's archive): frames out late but in order, one per camera, the
+// first alone a key frame, no warp and no depth; any VideoDecoder reads them exactly. Paths
+// shorter than the look-ahead, a single frame and a still camera included.
+TEST(VideoCoding, LookaheadFramesComeOutInOrderAndDecodeExactly) {
+  Scene scene(Head());
+  const ibr::Vec3 c = scene.bounds.Center();
+  const Camera still = LookAt(c + ibr::Vec3(0, -300, 0), c, 48, 48);
+  const std::vector<std::vector<Camera>> paths = {
+      Orbit(scene.bounds, 12, 24, 48), {still}, {still, still, still}, Orbit(scene.bounds, 3, 3, 48)};
+  for (size_t k = 0; k < paths.size(); ++k)
+    for (int lookahead : {1, 4, 35}) {
+      codec::VideoStreamInfo info = scene.Info(paths[k][0]);
+      codec::VideoSettings s;
+      s.av1.cpuUsed = 8;
+      auto enc = codec::LookaheadVideoEncoder::Create(*scene.caster, info, s, lookahead).value();
+      Encoded out;
+      for (const Camera& cam : paths[k]) {
+        auto frames = enc->Encode(cam);
+        ASSERT_TRUE(frames.ok()) << frames.status().ToString();
+        for (auto& e : *frames) out.frames.push_back(e.frame), out.finals.push_back(e.finalImage);
+      }
+      auto rest = enc->Finish();
+      ASSERT_TRUE(rest.ok()) << rest.status().ToString();
+      for (auto& e : *rest) out.frames.push_back(e.frame), out.finals.push_back(e.finalImage);
+      ASSERT_EQ(out.frames.size(), paths[k].size()) << k << " lookahead " << lookahead;
+      for (size_t i = 0; i < out.frames.size(); ++i) {
+        const codec::VideoFrame& f = out.frames[i];
+        EXPECT_EQ(f.frameIndex, i);
+        EXPECT_EQ(f.key, i == 0);
+        EXPECT_TRUE(!f.anchor && !f.warped && f.depth.empty());
+        EXPECT_EQ(f.camera.pose().eye.x, paths[k][i].pose().eye.x);
+      }
+      ExpectDecodesExactly(info, out, 2);
+    }
+  codec::VideoStreamInfo info = scene.Info(still);
+  EXPECT_FALSE(codec::LookaheadVideoEncoder::Create(*scene.caster, info, {}, 0).ok());
+  auto enc = codec::LookaheadVideoEncoder::Create(*scene.caster, info, {}, 4).value();
+  EXPECT_FALSE(enc->Encode(LookAt(c + ibr::Vec3(0, -300, 0), c, 32, 48)).ok());  // another size
+}
+
+// Bytes and mean PSNR of a path through the low-delay (lookahead 0) or the look-ahead coding.
+std::pair<double, double> RatePsnr(const Scene& scene, const std::vector<Camera>& cams,
+                                   int quantizer, int lookahead) {
+  codec::VideoStreamInfo info = scene.Info(cams[0]);
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 6, s.av1.quantizer = quantizer;
+  s.warp = false;
+  std::vector<codec::EncodedVideoFrame> frames;
+  if (lookahead == 0) {
+    auto enc = codec::VideoEncoder::Create(*scene.caster, info, s).value();
+    for (const Camera& cam : cams) frames.push_back(enc->Encode(cam).value());
+  } else {
+    auto enc = codec::LookaheadVideoEncoder::Create(*scene.caster, info, s, lookahead).value();
+    for (const Camera& cam : cams) {
+      auto out = enc->Encode(cam);
+      for (auto& f : *out) frames.push_back(std::move(f));
+    }
+    auto rest = enc->Finish();
+    for (auto& f : *rest) frames.push_back(std::move(f));
+  }
+  double bytes = 0, psnr = 0;
+  for (const auto& f : frames) {
+    bytes += static_cast<double>(f.frame.unit.size());
+    psnr += ibr::Psnr(f.finalImage, f.render) / static_cast<double>(frames.size());
+  }
+  return {bytes, psnr};
+}
+
+// The look-ahead pays where the camera moves slowly (libaom's alt-ref frames): at the PSNR it
+// reaches, the low-delay coding (interpolated between two of its levels) needs more bytes.
+TEST(VideoCoding, LookaheadSpendsFewerBitsOnASlowPath) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 24, 24, 96);  // 1 degree a frame
+  for (int q : {32, 40}) {
+    auto [ra, pa] = RatePsnr(scene, cams, q, 35);
+    auto [r0, p0] = RatePsnr(scene, cams, q, 0);
+    auto [r1, p1] = RatePsnr(scene, cams, q - 12, 0);
+    ASSERT_TRUE(p0 <= pa && pa <= p1) << q << ": " << p0 << " " << pa << " " << p1;
+    const double lowDelay = r0 * std::pow(r1 / r0, (pa - p0) / (p1 - p0));  // log-rate line
+    EXPECT_LT(ra, 0.95 * lowDelay) << "quality " << q;
+  }
 }
 
 }  // namespace
