@@ -435,8 +435,9 @@ int RunIbrac(int argc, char** argv) {
     cmd->add_option("--anchor-every", video->anchorEvery,
                     "video: send a frame's depth every N frames (default 6)")
         ->check(CLI::Range(1, 1000000));
-    cmd->add_option("--layout", video->layout, "video: gbr444, ycocg444 or ycocg420")
-        ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420"}));
+    cmd->add_option("--layout", video->layout,
+                    "video: gbr444, ycocg444, ycocg420 or ycocg-r10 (reversible YCoCg-R, 10-bit; the default)")
+        ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420", "ycocg-r10"}));
     cmd->add_flag("!--no-warp", video->warp,
                   "video: plain AV1, no warp offered (the ablation's baseline)");
     cmd->add_option("--warp-min-degrees", video->warpMinDegrees,

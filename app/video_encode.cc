@@ -16,7 +16,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
                                                       codec::Av1Layout* layout) {
   if (!codec::ParseAv1Layout(v.layout, layout))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
-                       "--layout must be gbr444, ycocg444 or ycocg420");
+                       "--layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
   if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 || v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "--quality 0..63, --speed 0..8, --anchor-every at least 1");

@@ -14,7 +14,7 @@ struct VideoOptions {
   int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
   int speed = 4;     // libaom cpu-used
   int anchorEvery = 6;
-  std::string layout = "ycocg444";
+  std::string layout = "ycocg-r10";  // measured best: docs/evaluation.md
   bool warp = true;
   double warpMinDegrees = 6.0;  // the warp only while the camera moves this much a frame
   bool predictedReferences = true;

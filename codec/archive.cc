@@ -141,7 +141,7 @@ std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
 Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* h) {
   ByteReader p(payload);
   const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
-  if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout > 2 || references > 1 ||
+  if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout >= kAv1LayoutCount || references > 1 ||
       depth > 1)
     return Status(StatusCode::kCorrupt, "video coding parameters out of range");
   h->coding = Coding::kVideo;

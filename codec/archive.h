@@ -44,7 +44,7 @@ struct ArchiveHeader {
   std::string metaJson;
   // The video coding (version 2): its layout; the anchors' depth uses depthQuantum.
   Coding coding = Coding::kPaper;
-  Av1Layout layout = Av1Layout::kYcocg444;
+  Av1Layout layout = Av1Layout::kYcocgR444x10;
   bool predictedReferences = true;
   bool lossyDepth = true;
   ibr::PredictionSettings Prediction() const;

@@ -19,12 +19,14 @@ const char* Av1LayoutName(Av1Layout layout) {
     case Av1Layout::kGbr444: return "gbr444";
     case Av1Layout::kYcocg444: return "ycocg444";
     case Av1Layout::kYcocg420: return "ycocg420";
+    case Av1Layout::kYcocgR444x10: return "ycocg-r10";
   }
   return "?";
 }
 
 bool ParseAv1Layout(const std::string& name, Av1Layout* layout) {
-  for (Av1Layout l : {Av1Layout::kGbr444, Av1Layout::kYcocg444, Av1Layout::kYcocg420})
+  for (Av1Layout l : {Av1Layout::kGbr444, Av1Layout::kYcocg444, Av1Layout::kYcocg420,
+                      Av1Layout::kYcocgR444x10})
     if (name == Av1LayoutName(l)) {
       *layout = l;
       return true;
@@ -35,11 +37,36 @@ bool ParseAv1Layout(const std::string& name, Av1Layout* layout) {
 namespace {
 
 bool Subsampled(Av1Layout layout) { return layout == Av1Layout::kYcocg420; }
+bool TenBit(Av1Layout layout) { return layout == Av1Layout::kYcocgR444x10; }
+
+// RGB into the 10-bit YCoCg-R image (reversible: YCoCgRToRgb gives the same RGB back).
+void RgbToYcocgR(std::span<const uint8_t> rgb, aom_image_t* img) {
+  const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
+  for (int y = 0; y < h; ++y) {
+    auto* py = reinterpret_cast<uint16_t*>(img->planes[0] + static_cast<ptrdiff_t>(y) * img->stride[0]);
+    auto* pu = reinterpret_cast<uint16_t*>(img->planes[1] + static_cast<ptrdiff_t>(y) * img->stride[1]);
+    auto* pv = reinterpret_cast<uint16_t*>(img->planes[2] + static_cast<ptrdiff_t>(y) * img->stride[2]);
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+      const int co = r - b, t = b + (co >> 1), cg = g - t;
+      py[x] = static_cast<uint16_t>(4 * (t + (cg >> 1)));
+      pu[x] = static_cast<uint16_t>(2 * co + 512), pv[x] = static_cast<uint16_t>(2 * cg + 512);
+    }
+  }
+}
+
+// A decoded 10-bit sample pair back to YCoCg-R's integers (nearest, halves away from 512).
+int Unscale(int v, int offset, int scale) {
+  const int d = v - offset;
+  return d >= 0 ? (d + scale / 2) / scale : -((-d + scale / 2) / scale);
+}
 
 uint8_t Clamp255(int v) { return static_cast<uint8_t>(std::clamp(v, 0, 255)); }
 
 // RGB into an 8-bit image of the layout's format (integer arithmetic only: both sides agree).
 void RgbToImage(std::span<const uint8_t> rgb, Av1Layout layout, aom_image_t* img) {
+  if (TenBit(layout)) return RgbToYcocgR(rgb, img);
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
   const bool sub = Subsampled(layout);
   std::vector<int> co, cg;
@@ -109,6 +136,12 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
         p[2] = static_cast<uint8_t>(u);
         continue;
       }
+      if (TenBit(layout)) {
+        const int yy = Unscale(a, 0, 4), co = Unscale(u, 512, 2), cg = Unscale(v, 512, 2);
+        const int t = yy - (cg >> 1), g = cg + t, b = t - (co >> 1);
+        p[0] = Clamp255(b + co), p[1] = Clamp255(g), p[2] = Clamp255(b);
+        continue;
+      }
       const int co = u - 128, cg = v - 128;
       p[0] = Clamp255(a + co - cg), p[1] = Clamp255(a + cg), p[2] = Clamp255(a - co - cg);
     }
@@ -116,8 +149,10 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
 }
 
 aom_img_fmt_t Format(Av1Layout layout) {
+  if (TenBit(layout)) return AOM_IMG_FMT_I44416;
   return Subsampled(layout) ? AOM_IMG_FMT_I420 : AOM_IMG_FMT_I444;
 }
+unsigned BitDepth(Av1Layout layout) { return TenBit(layout) ? 10 : 8; }
 
 // Frame t after a key frame (t >= 1) predicts from LAST = frame t - 1 in slot (t + 2) % 3 and
 // LAST2 = frame t - 2 in slot (t + 1) % 3, takes the warp (or, without one, frame t - 3) in slot
@@ -129,13 +164,14 @@ int Last2Slot(uint32_t t) { return static_cast<int>((t + 1) % 3); }
 int WarpSlot(uint32_t t) { return static_cast<int>(t % 3); }
 constexpr int kLast2Ref = 1, kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6 (aomcx.h)
 
-// An owned 8-bit image of the layout's format.
+// An owned image of the layout's format (8 or 16 bits a sample).
 struct Image {
   aom_image_t img{};
   bool ok = false;
   Image(int w, int h, Av1Layout layout) {
     ok = aom_img_alloc(&img, Format(layout), static_cast<unsigned>(w), static_cast<unsigned>(h),
                        32) != nullptr;
+    if (ok) img.bit_depth = BitDepth(layout);
   }
   ~Image() {
     if (ok) aom_img_free(&img);
@@ -148,7 +184,7 @@ struct Image {
 // frames as golden-frame updates and boosts them: measured 55 dB at 10x the bytes), key frames
 // only where asked. `monochrome10`: the 10-bit monochrome stream of a plane.
 Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, int cpuUsed,
-                   unsigned profile, bool monochrome10, int lookahead = 0) {
+                   unsigned profile, bool monochrome10, int lookahead = 0, bool tenBit = false) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
       quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
     return Status(StatusCode::kInvalidArgument,
@@ -169,12 +205,10 @@ Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, i
     cfg.rc_min_quantizer = 0, cfg.rc_max_quantizer = 63;
   }
   cfg.kf_mode = AOM_KF_DISABLED;
-  if (monochrome10) {
-    cfg.g_bit_depth = AOM_BITS_10;
-    cfg.g_input_bit_depth = 10;
-    cfg.monochrome = 1;
-  }
-  if (aom_codec_enc_init(ctx, iface, &cfg, monochrome10 ? AOM_CODEC_USE_HIGHBITDEPTH : 0) !=
+  tenBit = tenBit || monochrome10;
+  if (tenBit) cfg.g_bit_depth = AOM_BITS_10, cfg.g_input_bit_depth = 10;
+  cfg.monochrome = monochrome10;
+  if (aom_codec_enc_init(ctx, iface, &cfg, tenBit ? AOM_CODEC_USE_HIGHBITDEPTH : 0) !=
       AOM_CODEC_OK)
     return Status(StatusCode::kInternal, "AV1: encoder init failed");
   aom_codec_control(ctx, AOME_SET_CPUUSED, cpuUsed);
@@ -237,7 +271,7 @@ ibr::StatusOr<std::unique_ptr<Av1Encoder>> Av1Encoder::Create(int width, int hei
   auto impl = std::make_unique<Impl>();
   impl->settings = s, impl->width = width, impl->height = height;
   IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, s.quantizer, s.cpuUsed,
-                                  Subsampled(s.layout) ? 0 : 1, false));
+                                  Subsampled(s.layout) ? 0 : 1, false, 0, TenBit(s.layout)));
   impl->open = true;
   if (s.layout == Av1Layout::kGbr444)
     aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
@@ -325,7 +359,8 @@ ibr::StatusOr<std::unique_ptr<Av1LookaheadEncoder>> Av1LookaheadEncoder::Create(
   auto impl = std::make_unique<Impl>();
   impl->layout = s.layout, impl->width = width, impl->height = height;
   IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, s.quantizer, s.cpuUsed,
-                                  Subsampled(s.layout) ? 0 : 1, false, lookahead));
+                                  Subsampled(s.layout) ? 0 : 1, false, lookahead,
+                                  TenBit(s.layout)));
   impl->open = true;
   if (s.layout == Av1Layout::kGbr444)
     aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
@@ -426,7 +461,8 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
   if (!img) return Status(StatusCode::kCorrupt, "AV1: the unit holds no frame to show");
   const aom_img_fmt_t want = Format(m.layout);
   if (img->d_w != static_cast<unsigned>(m.width) || img->d_h != static_cast<unsigned>(m.height) ||
-      (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != want || img->bit_depth != 8)
+      (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != (want & ~AOM_IMG_FMT_HIGHBITDEPTH) ||
+      img->bit_depth != BitDepth(m.layout))
     return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
   m.sinceKey = sinceKey;
   return ImageToRgb(img, m.layout);

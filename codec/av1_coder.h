@@ -22,15 +22,18 @@ namespace codec {
 
 // How RGB enters the codec's three planes. GBR: G as luma, B and R as chroma, 4:4:4 (no
 // conversion); YCoCg: an integer lossy transform (Y = (R + 2G + B) / 4 ...), 4:4:4 or with
-// chroma subsampled 4:2:0. Both sides convert with the same integer code.
-enum class Av1Layout : uint8_t { kGbr444 = 0, kYcocg444 = 1, kYcocg420 = 2 };
+// chroma subsampled 4:2:0; YCoCg-R 10-bit: the reversible YCoCg-R in a 10-bit 4:4:4 stream
+// (Y x 4, Co x 2 + 512, Cg x 2 + 512: every plane on the scale of YCoCg x 4), so the transform
+// loses nothing and the codec works at 10 bits. Both sides convert with the same integer code.
+enum class Av1Layout : uint8_t { kGbr444 = 0, kYcocg444 = 1, kYcocg420 = 2, kYcocgR444x10 = 3 };
+inline constexpr uint8_t kAv1LayoutCount = 4;
 const char* Av1LayoutName(Av1Layout layout);
 bool ParseAv1Layout(const std::string& name, Av1Layout* layout);
 
 struct Av1Settings {
   int quantizer = 32;  // libaom's constant-quality level, 0..63 (the quality knob)
   int cpuUsed = 4;     // libaom's speed, 0..8 (good-quality mode)
-  Av1Layout layout = Av1Layout::kYcocg444;
+  Av1Layout layout = Av1Layout::kYcocgR444x10;
 };
 
 // Whether a temporal unit starts with a key frame (false for bytes that are not a unit).

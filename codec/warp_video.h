@@ -45,7 +45,7 @@ struct VideoStreamInfo {
   ibr::Box3 bounds;
   ibr::PredictionSettings prediction;
   double depthQuantum = 0.5;  // of the anchors' depth, mm
-  Av1Layout layout = Av1Layout::kYcocg444;
+  Av1Layout layout = Av1Layout::kYcocgR444x10;
   bool predictedReferences = true;  // every decoded frame predicts the next (else anchors only)
   bool lossyDepth = true;  // anchors' depth by AV1 (codec/depth_coder.h), else lossless planes
 };

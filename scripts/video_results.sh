@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 vol=${1:-/usr/share/mricron/templates/ch2.nii.gz}
 out=out/video-results
 mkdir -p "$out"
-codecs=(--default-setting-only --codecs x265 av1 av1-444 svt-av1 video video-nowarp
+codecs=(--default-setting-only --codecs x265 av1 av1-444 svt-av1 video video-lowdelay video-nowarp
   --x265-crf 12 16 20 24 28 --av1-crf 16 24 32 40 --svt-crf 20 28 36 44 --video-quality 16 24 32 40)
 run() {  # name, then the scene options
   local name=$1

@@ -77,7 +77,7 @@ Coded CodeSequence(codec::Av1Layout layout, W warpOf, D decoderWarpOf) {
 
 TEST(Av1Coder, DecoderEqualsTheEncodersReconstructionForEveryLayout) {
   for (auto layout : {codec::Av1Layout::kGbr444, codec::Av1Layout::kYcocg444,
-                      codec::Av1Layout::kYcocg420}) {
+                      codec::Av1Layout::kYcocg420, codec::Av1Layout::kYcocgR444x10}) {
     auto warp = [](int t) { return MovingDisc(96, 64, t - 1); };
     Coded c = CodeSequence(layout, warp, warp);
     EXPECT_EQ(c.mismatches, 0) << codec::Av1LayoutName(layout);
@@ -85,14 +85,40 @@ TEST(Av1Coder, DecoderEqualsTheEncodersReconstructionForEveryLayout) {
   }
 }
 
+// YCoCg-R in 10 bits is reversible: at quantizer 0 (AV1's lossless mode) the RGB comes back
+// exactly; the 8-bit YCoCg drops bits in the transform itself.
+TEST(Av1Coder, TenBitYcocgRIsLosslessAtQuantizerZero) {
+  for (auto layout : {codec::Av1Layout::kYcocgR444x10, codec::Av1Layout::kYcocg444}) {
+    codec::Av1Settings s;
+    s.layout = layout, s.quantizer = 0, s.cpuUsed = 8;
+    auto enc = codec::Av1Encoder::Create(96, 64, s).value();
+    auto dec = codec::Av1Decoder::Create(96, 64, layout).value();
+    for (int t = 0; t < 3; ++t) {
+      const std::vector<uint8_t> src = MovingDisc(96, 64, t);
+      std::vector<uint8_t> recon;
+      auto unit = enc->Encode(src, {}, t == 0, &recon);
+      ASSERT_TRUE(unit.ok()) << unit.status().ToString();
+      auto shown = dec->Decode(*unit, {});
+      ASSERT_TRUE(shown.ok()) << shown.status().ToString();
+      EXPECT_EQ(*shown, recon);
+      if (layout == codec::Av1Layout::kYcocgR444x10)
+        EXPECT_EQ(*shown, src) << t;
+      else
+        EXPECT_NE(*shown, src) << t;
+    }
+  }
+}
+
 TEST(Av1Coder, TheWarpIsUsedAsAReference) {
   auto none = [](int) { return std::vector<uint8_t>(); };
   auto oracle = [](int t) { return MovingDisc(96, 64, t); };
   auto wrong = [](int t) { return MovingDisc(96, 64, t + 3); };
-  const Coded plain = CodeSequence(codec::Av1Layout::kYcocg444, none, none);
-  const Coded withOracle = CodeSequence(codec::Av1Layout::kYcocg444, oracle, oracle);
-  // The frame itself as the extra reference: the six frames after the first two cost little.
-  EXPECT_LT(withOracle.bytes * 10, plain.bytes * 8) << withOracle.bytes << " vs " << plain.bytes;
+  for (auto layout : {codec::Av1Layout::kYcocg444, codec::Av1Layout::kYcocgR444x10}) {
+    const Coded plain = CodeSequence(layout, none, none);
+    const Coded withOracle = CodeSequence(layout, oracle, oracle);
+    // The frame itself as the extra reference: the six frames after the first two cost little.
+    EXPECT_LT(withOracle.bytes * 10, plain.bytes * 8) << withOracle.bytes << " vs " << plain.bytes;
+  }
   // A decoder handed another warp than the encoder's rebuilds other pictures.
   const Coded diverged = CodeSequence(codec::Av1Layout::kYcocg444, oracle, wrong);
   EXPECT_GT(diverged.mismatches, 0);
