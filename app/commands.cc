@@ -73,9 +73,7 @@ bool ParseVec(const std::string& s, ibr::Vec3* v) {
 }
 
 vol::Volume LoadOrDie(const std::string& path, const std::string& series) {
-  vol::LoadOptions options;
-  options.seriesUid = series;
-  return Unwrap(vol::LoadVolume(path, options));
+  return Unwrap(ReadVolume(path, series));
 }
 
 // ---- info ---------------------------------------------------------------------------------
@@ -595,7 +593,7 @@ int RunIbrac(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    return cli.exit(e) == 0 ? 0 : 2;  // --help; else a usage error: exit 2, as tools do
   }
   std::optional<tbb::global_control> limit;
   if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);

@@ -175,7 +175,7 @@ int RunServe(const ServeOptions& o) {
     SceneOptions so = o.scene;
     so.volume = v;
     auto scene = PrepareScene(so);
-    if (!scene.ok()) return Fail(v + ": " + scene.status().message());
+    if (!scene.ok()) return Fail(scene.status().message());  // names the file
     codec::ArchiveHeader header = scene->Header();
     if (video) {
       header.coding = codec::Coding::kVideo;

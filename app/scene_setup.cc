@@ -7,6 +7,7 @@
 
 #include "codec/correction_coder.h"
 #include "codec/plane_coder.h"
+#include "volume/reader_process.h"
 #include "volume/volume_io.h"
 
 namespace app {
@@ -51,12 +52,31 @@ codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
 }
 
 namespace {
+std::string& VolumeReader() {
+  static std::string helper;  // empty: in this process
+  return helper;
+}
+}  // namespace
+
+void ReadVolumesInChildProcess(const std::string& helper) { VolumeReader() = helper; }
+
+ibr::StatusOr<vol::Volume> ReadVolume(const std::string& path, const std::string& series) {
+  vol::LoadOptions lo;
+  lo.seriesUid = series;
+  if (VolumeReader().empty()) return vol::LoadVolume(path, lo);
+  return vol::LoadVolumeInChild(VolumeReader(), path, lo);
+}
+
+ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::string& folder) {
+  if (VolumeReader().empty()) return vol::ListDicomSeries(folder);
+  return vol::ListDicomSeriesInChild(VolumeReader(), folder);
+}
+
+namespace {
 ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& series,
                            vol::TransferFunction tf, vol::RenderSettings rs) {
   Scene s;
-  vol::LoadOptions lo;
-  lo.seriesUid = series;
-  auto volume = vol::LoadVolume(volumePath, lo);
+  auto volume = ReadVolume(volumePath, series);
   if (!volume.ok()) return volume.status();
   s.volume = std::make_unique<vol::Volume>(std::move(volume).value());
   s.tf = std::move(tf);

@@ -10,6 +10,7 @@
 #include "ibr/encoder.h"
 #include "volume/ray_caster.h"
 #include "volume/volume.h"
+#include "volume/volume_io.h"
 
 namespace app {
 
@@ -58,6 +59,13 @@ struct Scene {
 ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& volumeBounds);
 // Fails with a one-line message on any bad option or input.
 ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o);
+
+// Where volumes and DICOM folders are read: in this process (the default), or, once set, in a
+// child process of `helper` (vol::LoadVolumeInChild: a library that aborts on hostile bytes
+// ends the child, not the GUI or the server). ibrac and ibrac-gui set it in main().
+void ReadVolumesInChildProcess(const std::string& helper);
+ibr::StatusOr<vol::Volume> ReadVolume(const std::string& path, const std::string& series);
+ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::string& folder);
 // Rebuilds R_M from an archive's META JSON and a volume (for verify).
 ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::string& metaJson);
 

@@ -15,3 +15,6 @@ target_link_libraries(codec_compare PRIVATE volume codec CLI11::CLI11 fmt::fmt O
 
 add_executable(remote_load remote_load.cc)
 target_link_libraries(remote_load PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
+
+add_executable(reader_process_bench reader_process_bench.cc)
+target_link_libraries(reader_process_bench PRIVATE volume)

@@ -15,7 +15,9 @@ add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_cast
   phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc video_coding_test.cc)
 target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
-target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  IBRAC_BIN="$<TARGET_FILE:ibrac>")
+add_dependencies(volume_tests ibrac)  # the child-process reader's helper
 if(IBRAC_SANITIZE)
   target_sources(volume_tests PRIVATE lsan_suppressions.cc)
 endif()
@@ -36,7 +38,8 @@ if(IBRAC_BUILD_UI)
   # The GUI under Xvfb (scripts/test.sh runs ctest inside xvfb-run).
   add_executable(gui_tests gui_test.cc)
   target_link_libraries(gui_tests PRIVATE ui_gui GTest::gtest)
-  target_compile_definitions(gui_tests PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>")
+  target_compile_definitions(gui_tests PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>"
+    IBRAC_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   if(IBRAC_SANITIZE)
     target_sources(gui_tests PRIVATE gui_sanitizer_options.cc)
     target_sources(ibrac-gui PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gui_sanitizer_options.cc)

@@ -41,8 +41,16 @@ cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac" && echo "ok   a failed export keeps the
 [ ! -e "$dir/t1.ibrac.partial" ] || { echo "FAIL a finished export left its .partial"; fail=1; }
 # An interrupted export: killed midway, the old archive stays and the .partial reads up to its
 # last complete frame.
-timeout -s KILL 1.5 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 2000 --size 128x128 \
-  -o "$dir/keep.ibrac" --quiet >/dev/null 2>&1
+# Killed once the .partial holds a few frames (however long loading takes on a busy machine).
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 2000 --size 128x128 \
+  -o "$dir/keep.ibrac" --quiet >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 600); do
+  [ "$(stat -c %s "$dir/keep.ibrac.partial" 2>/dev/null || echo 0)" -gt 100000 ] && break
+  sleep 0.1
+done
+kill -KILL $pid
+wait $pid 2>/dev/null
 cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac" && echo "ok   an interrupted export keeps the existing archive" ||
   { echo "FAIL an interrupted export replaced the existing archive"; fail=1; }
 "$ibrac" info "$dir/keep.ibrac.partial" >"$dir/partial.txt" 2>"$dir/err"

@@ -14,7 +14,7 @@ expect_error() {  # expect_error NAME ARGS... : exit 1 or 2, one stderr line, no
   local rc=$?
   local lines
   lines=$(wc -l <"$dir/err")
-  if [ "$rc" -ne 1 ] && [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] && [ "$rc" -eq 1 ]; then
+  if { [ "$rc" -ne 1 ] && [ "$rc" -ne 2 ]; } || { [ "$rc" -eq 1 ] && [ "$lines" -ne 1 ]; }; then
     echo "FAIL $name: rc=$rc, $lines stderr lines:"
     cat "$dir/err"
     fail=1
@@ -35,6 +35,23 @@ expect_ok() {
   fi
 }
 
+# DICOM RT Dose (issue 14): one frame without Number of Frames makes GDCM assert while ITK
+# probes it: read in a child process, it is one line and exit 1, never an abort, in every command
+# that reads volumes; a dose grid of five frames loads with the Grid Frame Offset Vector's spacing.
+/usr/bin/python3 "$(dirname "$0")/make_rtdose.py" "$dir/rtdose"
+expect_error rtdose-one-frame info "$dir/rtdose/rtdose_one_frame.dcm"
+grep -q "refused" "$dir/err" || { echo "FAIL the RT Dose refusal does not say so"; fail=1; }
+expect_error rtdose-one-frame-render render "$dir/rtdose/rtdose_one_frame.dcm" --frames 1 --out "$dir/rd"
+printf 'a-token-of-sixteen-chars-or-more\n' >"$dir/token" && chmod 600 "$dir/token"
+timeout 60 "$ibrac" serve "$dir/rtdose/rtdose_one_frame.dcm" --listen 127.0.0.1:0 --token-file "$dir/token" \
+  >/dev/null 2>"$dir/err"
+rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q refused "$dir/err" &&
+  echo "ok   rtdose-one-frame-serve: $(cat "$dir/err")" ||
+  { echo "FAIL serve on the RT Dose: rc=$rc $(cat "$dir/err")"; fail=1; }
+expect_ok rtdose-grid info "$dir/rtdose/rtdose_grid.dcm"
+grep -q "6 x 8 x 5" "$dir/out" && grep -q "2 x 2.5 x 3 mm" "$dir/out" ||
+  { echo "FAIL RT Dose grid geometry: $(head -3 "$dir/out" | tr '\n' ' ')"; fail=1; }
 printf 'not a volume\n' >"$dir/text.nii"
 head -c 3000 /dev/urandom >"$dir/random.nrrd"
 expect_error missing-file info "$dir/none.nii.gz"

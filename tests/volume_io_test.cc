@@ -12,6 +12,7 @@
 
 #include "test_util.h"
 #include "volume/phantom.h"
+#include "volume/reader_process.h"
 
 namespace vol {
 namespace {
@@ -150,6 +151,38 @@ TEST(VolumeIo, DicomSeriesRoundTripAndSeriesChoice) {
   ExpectSameVoxels(v, LoadVolume(dir + "/two/a", pick).value());
   pick.seriesUid = "9.9.9";
   EXPECT_FALSE(LoadVolume(dir + "/two/a", pick).ok());
+}
+
+// Read in a child process (issue 14), a volume and a DICOM folder's list come back as read in
+// this one: the same voxels, geometry, range, series and errors; a missing helper is one line.
+TEST(VolumeIo, TheChildProcessReaderGivesWhatThisProcessReads) {
+  std::string dir = TestDir();
+  Volume v = SmallHead(/*oblique=*/true);
+  ASSERT_TRUE(WriteVolume(v, dir + "/head.nrrd").ok());
+  ASSERT_TRUE(WriteDicomSeries(v, dir + "/two", "1.2.3.4.301", "first").ok());
+  ASSERT_TRUE(WriteDicomSeries(v, dir + "/b", "1.2.3.4.302", "second").ok());
+  for (const auto& e : fs::directory_iterator(dir + "/b"))
+    fs::rename(e.path(), dir + "/two/b_" + e.path().filename().string());
+  Volume here = LoadVolume(dir + "/head.nrrd").value();
+  auto there = LoadVolumeInChild(IBRAC_BIN, dir + "/head.nrrd");
+  ASSERT_TRUE(there.ok()) << there.status().ToString();
+  ExpectSameVoxels(here, *there);
+  ExpectSameGeometry(here.geometry(), there->geometry(), 0);
+  EXPECT_EQ(here.Fingerprint(), there->Fingerprint());
+  EXPECT_EQ(here.minValue(), there->minValue());
+  EXPECT_EQ(here.maxValue(), there->maxValue());
+  auto series = ListDicomSeriesInChild(IBRAC_BIN, dir + "/two");
+  ASSERT_TRUE(series.ok()) << series.status().ToString();
+  ASSERT_EQ(series->size(), 2u);
+  EXPECT_EQ((*series)[0].uid, ListDicomSeries(dir + "/two").value()[0].uid);
+  EXPECT_EQ((*series)[1].description, ListDicomSeries(dir + "/two").value()[1].description);
+  auto refused = LoadVolumeInChild(IBRAC_BIN, dir + "/two");  // two series, none chosen
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), LoadVolume(dir + "/two").status().code());
+  EXPECT_EQ(refused.status().message(), LoadVolume(dir + "/two").status().message());
+  auto noHelper = LoadVolumeInChild(dir + "/no-such-program", dir + "/head.nrrd");
+  ASSERT_FALSE(noHelper.ok());
+  EXPECT_EQ(noHelper.status().message().find('\n'), std::string::npos);
 }
 
 // ---- bad input: one clear line and an error code, never a crash ---------------------------

@@ -9,9 +9,14 @@
 #include <cstdio>
 
 #include "app/archive_commands.h"
+#include "app/scene_setup.h"
+#include "volume/reader_process.h"
 #include "ui/main_window.h"
 
 int main(int argc, char** argv) {
+  // A volume is read in a child process of this program (before Qt starts in that child).
+  if (auto child = vol::RunVolumeReaderChild(argc, argv)) return *child;
+  app::ReadVolumesInChildProcess(vol::ThisProgram());
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication application(argc, argv);
   QCoreApplication::setOrganizationName("ibrac");

@@ -477,7 +477,7 @@ bool MainWindow::openDicomFolder(const QString& folder,
   error_.clear();
   app::SceneOptions o = controlsOptions();
   o.volume = folder.toStdString();
-  auto series = vol::ListDicomSeries(o.volume);
+  auto series = app::ReadDicomSeriesList(o.volume);
   if (!series.ok()) {
     fail(Qs(series.status().message()));
     return false;

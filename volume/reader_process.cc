@@ -1,0 +1,225 @@
+#include "volume/reader_process.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <string_view>
+
+extern char** environ;
+
+namespace vol {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+namespace {
+
+constexpr std::string_view kChildFlag = "--ibrac-volume-reader";
+constexpr int kResultFd = 3;
+
+// ---- the child's side: results as native bytes (same program, same machine) --------------
+
+bool WriteAll(int fd, const void* data, size_t n) {
+  const auto* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t k = ::write(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k, n -= static_cast<size_t>(k);
+  }
+  return true;
+}
+template <typename T>
+bool Put(int fd, const T& v) { return WriteAll(fd, &v, sizeof v); }
+bool PutString(int fd, const std::string& s) {
+  return Put(fd, static_cast<uint32_t>(s.size())) && WriteAll(fd, s.data(), s.size());
+}
+bool PutError(int fd, const Status& s) {
+  return Put(fd, uint8_t{0}) && Put(fd, static_cast<uint8_t>(s.code())) && PutString(fd, s.message());
+}
+
+bool PutVolume(int fd, const Volume& v) {
+  const VolumeGeometry& g = v.geometry();
+  double numbers[15] = {g.spacing.x, g.spacing.y, g.spacing.z, g.origin.x, g.origin.y, g.origin.z};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) numbers[6 + 3 * r + c] = g.direction.m[r][c];
+  return Put(fd, uint8_t{1}) && Put(fd, static_cast<uint8_t>(v.type())) && Put(fd, g.dims) &&
+         WriteAll(fd, numbers, sizeof numbers) && WriteAll(fd, v.raw(), v.ByteSize());
+}
+
+bool PutSeries(int fd, const std::vector<DicomSeriesInfo>& list) {
+  if (!Put(fd, uint8_t{1}) || !Put(fd, static_cast<uint32_t>(list.size()))) return false;
+  for (const DicomSeriesInfo& s : list)
+    if (!PutString(fd, s.uid) || !Put(fd, static_cast<uint64_t>(s.fileCount)) ||
+        !PutString(fd, s.description))
+      return false;
+  return true;
+}
+
+// ---- the parent's side -----------------------------------------------------------------
+
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;  // the read end of the result pipe
+};
+
+ibr::StatusOr<Child> Spawn(const std::string& helper, std::vector<std::string> args) {
+  int p[2];
+  if (::pipe2(p, O_CLOEXEC) != 0) return Status(StatusCode::kIoError, "cannot make a pipe");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, p[1], kResultFd);  // dup2 clears close-on-exec
+  args.insert(args.begin(), {helper, std::string(kChildFlag)});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  Child c;
+  const int rc = posix_spawn(&c.pid, helper.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(p[1]);
+  if (rc != 0) {
+    ::close(p[0]);
+    return Status(StatusCode::kInternal, "cannot start the volume reader " + helper + ": " +
+                                             std::strerror(rc));
+  }
+  c.fd = p[0];
+  return c;
+}
+
+bool ReadAll(int fd, void* data, size_t n) {
+  auto* p = static_cast<char*>(data);
+  while (n > 0) {
+    const ssize_t k = ::read(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k, n -= static_cast<size_t>(k);
+  }
+  return true;
+}
+template <typename T>
+bool Get(int fd, T* v) { return ReadAll(fd, v, sizeof *v); }
+bool GetString(int fd, std::string* s) {
+  uint32_t n = 0;
+  if (!Get(fd, &n) || n > (1u << 20)) return false;
+  s->resize(n);
+  return ReadAll(fd, s->data(), n);
+}
+
+// Waits for the child; a death by signal or a failed exchange becomes the one-line error.
+Status Finish(const Child& c, const std::string& path, bool exchanged) {
+  ::close(c.fd);
+  int status = 0;
+  while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status))
+    return Status(StatusCode::kCorrupt,
+                  path + ": the reader crashed on this file (" + strsignal(WTERMSIG(status)) +
+                      " in a library reading it); the file is refused");
+  if (!exchanged || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return Status(StatusCode::kInternal, path + ": the volume reader failed");
+  return Status::Ok();
+}
+
+// The child's error message, when it sent one; true when the answer is a result.
+bool ReadHeader(int fd, Status* error, bool* exchanged) {
+  uint8_t ok = 0;
+  if (!Get(fd, &ok)) return *exchanged = false;
+  if (ok == 1) return true;
+  uint8_t code = 0;
+  std::string message;
+  *exchanged = Get(fd, &code) && GetString(fd, &message);
+  *error = Status(static_cast<StatusCode>(code), message);
+  return false;
+}
+
+ibr::StatusOr<Volume> ReadVolume(int fd) {
+  uint8_t type = 0;
+  VolumeGeometry g;
+  double numbers[15];
+  if (!Get(fd, &type) || type > static_cast<uint8_t>(ScalarType::kFloat32) || !Get(fd, &g.dims) ||
+      !ReadAll(fd, numbers, sizeof numbers))
+    return Status(StatusCode::kInternal, "short answer");
+  g.spacing = {numbers[0], numbers[1], numbers[2]};
+  g.origin = {numbers[3], numbers[4], numbers[5]};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) g.direction.m[r][c] = numbers[6 + 3 * r + c];
+  auto v = Volume::Allocate(g, static_cast<ScalarType>(type));
+  if (!v.ok()) return v.status();
+  if (!ReadAll(fd, v->raw(), v->ByteSize())) return Status(StatusCode::kInternal, "short answer");
+  v->UpdateRange();
+  return v;
+}
+
+}  // namespace
+
+std::string ThisProgram() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("/proc/self/exe") : p.string();
+}
+
+ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
+                                        const LoadOptions& options) {
+  auto child = Spawn(helper, {"load", path, options.seriesUid, std::to_string(options.maxBytes)});
+  if (!child.ok()) return child.status();
+  Status error = Status::Ok();
+  bool exchanged = true;
+  ibr::StatusOr<Volume> v = Status(StatusCode::kInternal, "no answer");
+  if (ReadHeader(child->fd, &error, &exchanged)) {
+    v = ReadVolume(child->fd);
+    exchanged = v.ok();
+  }
+  Status ended = Finish(*child, path, exchanged);
+  if (!ended.ok()) return ended;
+  if (!error.ok()) return error;
+  return v;
+}
+
+ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
+                                                                   const std::string& folder) {
+  auto child = Spawn(helper, {"list", folder});
+  if (!child.ok()) return child.status();
+  Status error = Status::Ok();
+  bool exchanged = true;
+  std::vector<DicomSeriesInfo> list;
+  if (ReadHeader(child->fd, &error, &exchanged)) {
+    uint32_t n = 0;
+    exchanged = Get(child->fd, &n) && n < (1u << 20);
+    for (uint32_t i = 0; exchanged && i < n; ++i) {
+      DicomSeriesInfo s;
+      uint64_t files = 0;
+      exchanged = GetString(child->fd, &s.uid) && Get(child->fd, &files) &&
+                  GetString(child->fd, &s.description);
+      s.fileCount = files;
+      list.push_back(std::move(s));
+    }
+  }
+  Status ended = Finish(*child, folder, exchanged);
+  if (!ended.ok()) return ended;
+  if (!error.ok()) return error;
+  return list;
+}
+
+std::optional<int> RunVolumeReaderChild(int argc, char** argv) {
+  if (argc < 2 || argv[1] != kChildFlag) return std::nullopt;
+  const std::string_view what = argc > 2 ? argv[2] : "";
+  bool sent = false;
+  if (what == "load" && argc == 6) {
+    LoadOptions o;
+    o.seriesUid = argv[4];
+    o.maxBytes = std::stoull(argv[5]);
+    auto v = LoadVolume(argv[3], o);
+    sent = v.ok() ? PutVolume(kResultFd, *v) : PutError(kResultFd, v.status());
+  } else if (what == "list" && argc == 4) {
+    auto l = ListDicomSeries(argv[3]);
+    sent = l.ok() ? PutSeries(kResultFd, *l) : PutError(kResultFd, l.status());
+  }
+  return sent ? 0 : 2;
+}
+
+}  // namespace vol

@@ -1,0 +1,29 @@
+// Reading untrusted files in a child process: GDCM, ITK, nifti and VTK's readers assert or
+// crash on some hostile bytes (issue 14: a single-frame RT Dose ends the process in a GDCM
+// assertion), and an abort in the GUI or the server must not end them. The child is `helper`
+// re-executed (a program whose main() first calls RunVolumeReaderChild, usually this one:
+// /proc/self/exe); it loads with LoadVolume / ListDicomSeries and sends the result back
+// through a pipe. A child that dies gives a one-line error naming the file and the signal.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "volume/volume_io.h"
+
+namespace vol {
+
+ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
+                                        const LoadOptions& options = {});
+ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
+                                                                   const std::string& folder);
+
+// The program that reads: this one (/proc/self/exe).
+std::string ThisProgram();
+
+// At the start of main(): when argv is the child's (`--ibrac-volume-reader ...`), reads, writes
+// the result to file descriptor 3 and returns the exit code; else nullopt.
+std::optional<int> RunVolumeReaderChild(int argc, char** argv);
+
+}  // namespace vol
