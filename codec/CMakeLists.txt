@@ -1,5 +1,5 @@
 # codec: bit-exact serialization. Depends on ibr types and zlib only.
-add_library(codec STATIC codec.cc camera_coder.cc av1_coder.cc depth_coder.cc warp_video.cc lookahead_video.cc raw_sequence.cc entropy.cc plane_coder.cc
+add_library(codec STATIC camera_coder.cc av1_coder.cc depth_coder.cc warp_video.cc lookahead_video.cc raw_sequence.cc entropy.cc plane_coder.cc
   residual_coder.cc archive.cc archive_decoder.cc
   correction_coder.cc frame_payload.cc net_message.cc)
 target_link_libraries(codec PUBLIC ibr PRIVATE ZLIB::ZLIB zstd::libzstd_shared PkgConfig::AOM)

@@ -43,6 +43,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
 }
 
 EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
+  if (cache_.empty()) return EncodeIFrame(camera);  // nothing to predict from yet
   auto t0 = Clock::now();
   const uint32_t refId = cache_.newestId();
   ImageBasedRenderer ri(cache_.newest(), bounds_, settings_.prediction);

@@ -56,7 +56,8 @@ class Encoder {
   Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings);
   // Encodes the next frame of a sequence, choosing I-frame or prediction by the policy.
   EncodedFrame Encode(const Camera& camera);
-  // Encodes predicted from the newest I-frame regardless of the policy (there must be one).
+  // Encodes predicted from the newest I-frame regardless of the policy (an I-frame when there
+  // is none yet).
   EncodedFrame EncodePredicted(const Camera& camera);
   EncodedFrame EncodeIFrame(const Camera& camera);
   const EncoderSettings& settings() const { return settings_; }

@@ -25,6 +25,7 @@ class IFrameCache {
     return nullptr;
   }
   bool empty() const { return entries_.empty(); }
+  // The newest entry; the cache must not be empty.
   uint32_t newestId() const { return entries_.back().id; }
   const Frame& newest() const { return *entries_.back().frame; }
 

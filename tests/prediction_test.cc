@@ -316,6 +316,17 @@ TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
   EXPECT_EQ(jump.frames[1].type, ibr::FrameType::kIFrame);
 }
 
+// Asked for a predicted frame before any I-frame exists, the encoder makes the I-frame.
+TEST(EncoderDecoder, APredictedFrameWithoutAnIFrameIsAnIFrame) {
+  Scene scene(Head(32), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 2, 20, 32);
+  ibr::EncoderSettings s;
+  s.prediction.concavityThreshold = scene.voxel;
+  ibr::Encoder enc(*scene.caster, scene.bounds, s);
+  EXPECT_EQ(enc.EncodePredicted(cams[0]).type, ibr::FrameType::kIFrame);
+  EXPECT_EQ(enc.EncodePredicted(cams[1]).type, ibr::FrameType::kPredicted);
+}
+
 TEST(EncoderDecoder, DecoderRefusesWrongResidualsAndUnknownReferences) {
   Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
   auto cams = Orbit(scene.bounds, 2, 20, 48);
