@@ -239,7 +239,7 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(
       WriteChunk(kVFrm, EncodeVideoPayload(f, lastCamera_ ? &*lastCamera_ : nullptr)));
-  index_.push_back({2, f.frameIndex, f.frameIndex, at});
+  if (f.key) index_.push_back({2, f.frameIndex, f.frameIndex, at});  // the seek points only
   lastCamera_ = f.camera;
   return Status::Ok();
 }
@@ -405,10 +405,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     } else if (type == kMeta) {
       h.metaJson.assign(reinterpret_cast<const char*>(payload.data()), payload.size());
     } else if (type == kDone) {
-      bool matches = s.sawIndex && s.index.size() == r->frames_.size() && pos == bytes.size();
-      for (size_t i = 0; matches && i < s.index.size(); ++i)
-        matches = s.index[i].first == r->frames_[i].frameIndex &&
-                  s.index[i].second == r->frames_[i].chunkOffset;
+      const bool matches = s.sawIndex && pos == bytes.size() && r->IndexMatches(s.index);
       if (!matches) r->damage_ = Corrupt(at, "the index does not match the frames");
       r->complete_ = matches;
       break;
@@ -423,6 +420,25 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
     r->damage_ = Status(StatusCode::kNeedMoreBytes,
                         "the archive has no end marker (an interrupted export?)");
   return r;
+}
+
+// Every frame in order; or, in a video-coded archive, its key frames (written so since the
+// camera change; earlier version-2 files list every frame).
+bool ArchiveReader::IndexMatches(
+    const std::vector<std::pair<uint32_t, uint64_t>>& index) const {
+  for (bool keysOnly : {false, true}) {
+    if (keysOnly && header_.coding != Coding::kVideo) break;
+    size_t i = 0;
+    bool matches = true;
+    for (const StoredFrame& f : frames_) {
+      if (keysOnly && !f.video.key) continue;
+      matches = matches && i < index.size() && index[i].first == f.frameIndex &&
+                index[i].second == f.chunkOffset;
+      ++i;
+    }
+    if (matches && i == index.size()) return true;
+  }
+  return false;
 }
 
 int ArchiveReader::FindIFrame(uint32_t id) const {

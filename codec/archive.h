@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "codec/correction_coder.h"
@@ -126,6 +127,7 @@ class ArchiveReader {
                        ChunkState* state);
   ibr::Status AddCorrection(std::span<const uint8_t> payload, uint64_t at);
   ibr::Status ReadIndex(std::span<const uint8_t> payload, uint64_t at, ChunkState* state);
+  bool IndexMatches(const std::vector<std::pair<uint32_t, uint64_t>>& index) const;
   ArchiveHeader header_;
   std::vector<StoredFrame> frames_;
   bool complete_ = false;
