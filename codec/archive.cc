@@ -21,6 +21,13 @@ namespace {
 constexpr uint8_t kMagic[8] = {'I', 'B', 'R', 'A', 'C', '\r', '\n', 0x1a};
 constexpr size_t kFileHeaderBytes = 12;  // magic + version
 constexpr size_t kChunkOverhead = 12;    // type + length + CRC
+// A fuzzing build (-DIBRAC_FUZZ_NO_CRC, the libFuzzer targets only) lets mutated chunks through
+// to the parsers and decoders behind the CRC, as libjxl and draco do; never in a shipped build.
+#ifdef IBRAC_FUZZ_NO_CRC
+constexpr bool kCheckCrc = false;
+#else
+constexpr bool kCheckCrc = true;
+#endif
 
 constexpr uint32_t FourCC(const char (&s)[5]) {
   return static_cast<uint32_t>(s[0]) | static_cast<uint32_t>(s[1]) << 8 |
@@ -58,7 +65,7 @@ Status ChunkAt(std::span<const uint8_t> all, size_t pos, uint32_t* type,
                   "chunk " + Name(*type) + " at byte " + std::to_string(pos) + " claims " +
                       std::to_string(length) + " bytes, the file ends first");
   ByteReader crc(all.subspan(pos + 8 + length, 4));
-  if (ibr::Crc32(all.data() + pos, 8 + length) != crc.U32())
+  if (kCheckCrc && ibr::Crc32(all.data() + pos, 8 + length) != crc.U32())
     return Corrupt(pos, Name(*type) + " fails its CRC");
   *payload = all.subspan(pos + 8, length);
   return Status::Ok();

@@ -67,7 +67,13 @@ ibr::StatusOr<Message> MessageParser::Next() {
   if (have < 12 + static_cast<size_t>(length))
     return Status(StatusCode::kNeedMoreBytes, "message body incomplete");
   ByteReader c(all.subspan(start_ + 8 + length, 4));
-  if (ibr::Crc32(buffer_.data() + start_, 8 + length) != c.U32()) {
+#ifdef IBRAC_FUZZ_NO_CRC  // a fuzzing build: see codec/archive.cc
+  const bool crcFails = false;
+  (void)c;
+#else
+  const bool crcFails = ibr::Crc32(buffer_.data() + start_, 8 + length) != c.U32();
+#endif
+  if (crcFails) {
     failed_ = true;
     return Status(StatusCode::kCorrupt, "message fails its CRC");
   }

@@ -2,6 +2,11 @@
 # replays the corpus plus deterministic mutants; with clang, configure with
 # -DIBRAC_LIBFUZZER=ON for coverage-guided fuzzing (docs/testing.md).
 option(IBRAC_LIBFUZZER "Build fuzz targets with libFuzzer (clang)" OFF)
+# The libFuzzer build also lets mutated chunks and messages past their CRCs (codec/archive.cc),
+# so coverage grows behind them; the plain build below keeps every check.
+if(IBRAC_LIBFUZZER)
+  target_compile_definitions(codec PRIVATE IBRAC_FUZZ_NO_CRC)
+endif()
 function(ibrac_fuzz name source corpus mutants)
   if(IBRAC_LIBFUZZER)
     add_executable(${name} ${source})
@@ -23,3 +28,4 @@ ibrac_fuzz(tf_fuzz tf_fuzz.cc tf 400 volume)
 ibrac_fuzz(volume_fuzz volume_fuzz.cc volume 200 volume)
 ibrac_fuzz(archive_fuzz archive_fuzz.cc archive 300 codec)
 ibrac_fuzz(net_fuzz net_fuzz.cc net 2000 codec)
+ibrac_fuzz(payload_fuzz payload_fuzz.cc payload 200 codec)
