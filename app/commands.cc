@@ -19,6 +19,7 @@
 #include "app/compare.h"
 #include "app/decode_command.h"
 #include "app/frame_io.h"
+#include "app/connect.h"
 #include "app/remote.h"
 #include "app/simulate.h"
 #include "ibr/camera_path.h"

@@ -13,7 +13,7 @@
 #include <fmt/core.h>
 
 #include "app/png_writer.h"
-#include "app/remote.h"
+#include "app/connect.h"
 #include "codec/byte_io.h"
 #include "codec/frame_payload.h"
 #include "ibr/camera_path.h"

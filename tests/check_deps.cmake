@@ -1,3 +1,4 @@
+cmake_policy(VERSION 3.20)
 # Fails when ibr/ or codec/ names VTK, ITK or Qt in its CMakeLists or its sources' includes.
 foreach(dir ibr codec)
   file(GLOB files ${ROOT}/${dir}/*.h ${ROOT}/${dir}/*.cc ${ROOT}/${dir}/CMakeLists.txt)
@@ -9,3 +10,28 @@ foreach(dir ibr codec)
   endforeach()
 endforeach()
 message(STATUS "ibr/ and codec/ are free of VTK, ITK and Qt")
+
+# The thin client's sources reach no scene, volume or model renderer through an include either
+# (issue 13: remote_client.cc once reached volume/ray_caster.h through app/remote.h): their
+# includes, followed through app/ headers, name nothing of app/scene_setup.h or volume/.
+set(client_files connect.h remote_client.h remote_client.cc remote_io.h remote_io.cc png_writer.h)
+set(seen "")
+set(queue ${client_files})
+while(queue)
+  list(POP_FRONT queue f)
+  if(f IN_LIST seen OR NOT EXISTS ${ROOT}/app/${f})
+    continue()
+  endif()
+  list(APPEND seen ${f})
+  file(STRINGS ${ROOT}/app/${f} includes REGEX "^#include \"")
+  foreach(line ${includes})
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${line}")
+    if(inc MATCHES "^volume/|^app/scene_setup.h|^app/remote.h|^ui/")
+      message(FATAL_ERROR "app/${f} includes ${inc}: the client side must not reach the scene")
+    endif()
+    if(inc MATCHES "^app/(.+)$")
+      list(APPEND queue ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+endwhile()
+message(STATUS "the client side (${seen}) includes no scene or volume header")
