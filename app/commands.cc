@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -309,6 +310,355 @@ void RunPhantom(const PhantomOptions& o) {
              v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), ms, o.out);
 }
 
+// What the subcommand on the command line runs, set while parsing (CLI11 calls the callback of
+// the subcommand it parsed); it keeps the subcommand's options alive.
+using Runner = std::function<int()>;
+template <typename F>
+void OnChosen(CLI::App* cmd, Runner* chosen, F run) {
+  cmd->callback([chosen, run] { *chosen = run; });
+}
+
+// Options shared by simulate, encode, compare, sweep and serve: the scene, the path and the
+// encoder's settings.
+void AddScene(CLI::App* cmd, SceneOptions* o) {
+  cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required();
+  cmd->add_option("--series", o->series, "DICOM series UID");
+  cmd->add_option("--path", o->path, "camera path JSON (default: a generated orbit or zoom)");
+  cmd->add_option("--generator", o->generator, "orbit or zoom, without --path")
+      ->check(CLI::IsMember({"orbit", "zoom"}));
+  cmd->add_option("--frames", o->frames, "frames of the generated path")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
+  cmd->add_option("--size", o->size, "image size WxH");
+  cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+  cmd->add_option("--depth-quantum", o->depthQuantum,
+                  "I-frame depth quantum, mm: a power of two from 1/64 to 1 (default 1/8)");
+  cmd->add_option("--opacity-scale", o->opacityScale, "multiply the transfer function's opacities");
+  cmd->add_option("--level-shift", o->levelShift, "move the transfer function along the data axis");
+  cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--light", o->light, "scene or camera");
+  cmd->add_option("--threshold", o->threshold, "concavity threshold, mm (0: one voxel)")
+      ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--iframe-threshold", o->iframeThreshold,
+                  "a new I-frame when the residual passes this fraction")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--iframe-step", o->iframeStep,
+                  "I-frame colour quantization step (1: lossless, 2..32: lossy)")
+      ->check(CLI::Range(1, 32));
+  cmd->add_option("--max-error", o->maxError,
+                  "error-bounded mode: correct every pixel further than this from the full "
+                  "render (0: exact; renders every frame fully)")
+      ->check(CLI::Range(0, 64));
+  cmd->add_option("--hint-margin", o->hintMargin,
+                  "start residual rays at the walk's hint minus this (mm); < 0: exact");
+}
+
+// The coding and the video coding's knobs, shared by encode and serve.
+void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
+  cmd->add_option("--coding", *coding,
+                  "paper (lossless I-frames and residual, format v1) or video (AV1 with "
+                  "R_I's warp as a reference, format v2)")
+      ->check(CLI::IsMember({"paper", "video"}));
+  cmd->add_option("--quality", video->quality,
+                  "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
+      ->check(CLI::Range(0, 63));
+  cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
+      ->check(CLI::Range(0, 8));
+  cmd->add_option("--anchor-every", video->anchorEvery,
+                  "video: send a frame's depth every N frames (default 6)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option(
+         "--layout", video->layout,
+         "video: gbr444, ycocg444, ycocg420 or ycocg-r10 (reversible YCoCg-R, 10-bit; the default)")
+      ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420", "ycocg-r10"}));
+  cmd->add_flag("!--no-warp", video->warp,
+                "video: plain AV1, no warp offered (the ablation's baseline)");
+  cmd->add_option("--warp-min-degrees", video->warpMinDegrees,
+                  "video: offer the warp only while the camera moves at least this much a "
+                  "frame (default 6 for encode, 0 for serve: always)")
+      ->check(CLI::Range(0.0, 360.0));
+  cmd->add_option("--depth-quality", video->depthQuality,
+                  "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
+                  "quality + 24, at most 63)")
+      ->check(CLI::Range(-1, 63));
+  cmd->add_flag("--lossless-depth", video->losslessDepth,
+                "video: the anchors' depth as lossless planes");
+  cmd->add_flag("!--no-predicted-references", video->predictedReferences,
+                "video: only anchors (frames with depth sent) are warped from");
+}
+
+void AddInfoCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<InfoOptions>();
+  auto* cmd = cli->add_subcommand(
+      "info",
+      "describe a volume (dimensions, spacing, bounds, range) or an .ibrac archive "
+      "(per frame: type, reference, residual pixels, bytes, bits per pixel, checksum)");
+  cmd->add_option("volume", o->volume, "volume file, DICOM folder or .ibrac archive")->required();
+  cmd->add_option("--series", o->series, "DICOM series UID when the folder holds several");
+  cmd->add_flag("--json", o->json, "print JSON");
+  OnChosen(cmd, chosen, [o] {
+    if (IsArchive(o->volume)) return RunArchiveInfo(o->volume, o->json);
+    RunInfo(*o);
+    return 0;
+  });
+}
+
+void AddRenderCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<RenderOptions>();
+  auto* cmd = cli->add_subcommand("render", "render a camera path with R_M to PNG + EXR depth");
+  cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required();
+  cmd->add_option("--series", o->series, "DICOM series UID");
+  cmd->add_option("--path", o->path, "camera path JSON (default: an orbit)");
+  cmd->add_option("--frames", o->frames, "frames of the default orbit")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--size", o->size, "image size WxH (overrides the path's)");
+  cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+  cmd->add_option("--step", o->step, "sample distance in mm (0: half the smallest spacing)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--light", o->light, "light fixed to the scene or the camera");
+  cmd->add_flag("!--no-depth", o->depth, "skip the EXR depth files");
+  cmd->add_flag("--stats", o->stats, "print renderer counters and peak memory");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  OnChosen(cmd, chosen, [o] {
+    RunRender(*o);
+    return 0;
+  });
+}
+
+void AddPathCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<PathOptions>();
+  auto* cmd = cli->add_subcommand("path", "generate a camera path JSON");
+  cmd->add_option("kind", o->kind, "orbit, zoom or keyframes")
+      ->required()
+      ->check(CLI::IsMember({"orbit", "zoom", "keyframes"}));
+  cmd->add_option("--volume", o->volume, "volume whose bounds the path is relative to");
+  cmd->add_option("--series", o->series, "DICOM series UID");
+  cmd->add_option("--frames", o->frames, "number of frames")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--size", o->size, "image size WxH");
+  cmd->add_option("--fov", o->fov, "vertical field of view, degrees");
+  cmd->add_option("--degrees", o->degrees, "orbit: total angle");
+  cmd->add_option("--axis", o->axis, "orbit: axis x,y,z (LPS)");
+  cmd->add_option("--elevation", o->elevation, "orbit: degrees above the orbit plane");
+  cmd->add_option("--distance", o->distance, "orbit: distance in bounding radii");
+  cmd->add_option("--start", o->start, "zoom: start distance in bounding radii");
+  cmd->add_option("--end", o->end, "zoom: end distance in bounding radii");
+  cmd->add_option("--direction", o->direction, "zoom: centre-to-eye direction x,y,z");
+  cmd->add_option("--up", o->up, "zoom: up x,y,z");
+  cmd->add_option("--key", o->keys, "keyframes: eye x,y,z relative to the centre in radii");
+  cmd->add_option("-o,--out", o->out, "output file (default: stdout)");
+  OnChosen(cmd, chosen, [o] {
+    RunPath(*o);
+    return 0;
+  });
+}
+
+void AddPhantomCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<PhantomOptions>();
+  auto* cmd = cli->add_subcommand("phantom", "generate a synthetic phantom volume");
+  cmd->add_option("kind", o->kind, "sphere, slab, notch, head or vhct")->required();
+  cmd->add_option("--size", o->size, "N or NXxNYxNZ voxels");
+  cmd->add_option("--spacing", o->spacing, "voxel spacing x,y,z in mm");
+  cmd->add_flag("--oblique", o->oblique, "rotate the grid (an oblique acquisition)");
+  cmd->add_option("--dicom-series", o->dicomSeries, "series UID for a DICOM folder");
+  cmd->add_option("--out", o->out, "file (.nii[.gz] .nrrd .mha .vti) or DICOM folder")->required();
+  OnChosen(cmd, chosen, [o] {
+    RunPhantom(*o);
+    return 0;
+  });
+}
+
+void AddTfCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<std::pair<std::string, std::string>>();  // preset, output file
+  auto* cmd = cli->add_subcommand("tf", "print a transfer-function preset (or file) as JSON");
+  cmd->add_option("preset", o->first, "preset name or JSON file")->required();
+  cmd->add_option("-o,--out", o->second, "output file (default: stdout)");
+  OnChosen(cmd, chosen, [o] {
+    std::string text = vol::TransferFunctionToJson(Unwrap(vol::LoadTransferFunction(o->first)));
+    if (o->second.empty()) {
+      std::cout << text;
+    } else {
+      std::ofstream f(o->second, std::ios::binary);
+      f << text;
+      if (!f) throw CommandError{"cannot write " + o->second};
+    }
+    return 0;
+  });
+}
+
+void AddSimulateCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto* cmd = cli->add_subcommand(
+      "simulate",
+      "encode a path in memory, decode it without the volume, check bit-exactness, "
+      "measure residual, PSNR and speed against full R_M renders");
+  AddScene(cmd, &o->scene);
+  cmd->add_option("--out", o->out, "write final frames and plate1.png here");
+  cmd->add_option("--json", o->json, "write per-frame figures as JSON");
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  cmd->add_option("--dump", o->dump, "write the encoded sequence as a raw dump (tests)");
+  cmd->add_option("--archive", o->archive,
+                  "also write an .ibrac archive, then decode it from the file and check it");
+  OnChosen(cmd, chosen, [o] { return RunSimulate(*o); });
+}
+
+void AddEncodeCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<EncodeOptions>();
+  auto* cmd = cli->add_subcommand("encode", "encode a camera path into an .ibrac archive");
+  AddScene(cmd, &o->scene);
+  cmd->add_option("--residual-coder", o->residualCoder, "predicted-zstd or raw-zlib")
+      ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
+  cmd->add_option("-o,--out", o->out, "output archive")->required();
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  AddVideo(cmd, &o->coding, &o->video);
+  cmd->add_option("--lookahead", o->video.lookahead,
+                  "video: libaom look-ahead frames (no warp then); 0: the low-delay coding "
+                  "with the warp; default -1: 35 when no frame of the path moves by "
+                  "--warp-min-degrees, else 0")
+      ->check(CLI::Range(-1, 48));
+  OnChosen(cmd, chosen, [o] { return RunEncode(*o); });
+}
+
+void AddCompareCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<CompareOptions>();
+  auto* cmd = cli->add_subcommand(
+      "compare", "ibrac at several settings against MPEG-1, H.264 and HEVC on the same frames");
+  AddScene(cmd, &o->scene);
+  cmd->add_option("--out", o->out, "output folder (results.json, results.md)")->required();
+  cmd->add_option("--x264-crf", o->x264Crf, "x264 CRF values");
+  cmd->add_option("--x265-crf", o->x265Crf, "x265 CRF values");
+  cmd->add_option("--rgb-crf", o->rgbCrf, "CRF values of the RGB (4:4:4) x264 and x265 runs");
+  cmd->add_option("--x264-zerolatency-crf", o->x264ZerolatencyCrf,
+                  "x264 zerolatency (streaming) CRF values");
+  cmd->add_option("--codecs", o->codecs, "video codecs to run")
+      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
+                             "av1", "av1-444", "av1-lowdelay", "svt-av1", "video", "video-lowdelay",
+                             "video-nowarp"}));
+  cmd->add_option("--av1-crf", o->av1Crf, "libaom AV1 CRF values");
+  cmd->add_option("--svt-crf", o->svtCrf, "SVT-AV1 CRF values");
+  cmd->add_option("--video-quality", o->videoQuality,
+                  "qualities of ibrac's video coding (AV1 quantizer 0..63)");
+  cmd->add_flag("--default-setting-only", o->defaultSettingOnly, "only ibrac's default setting");
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  OnChosen(cmd, chosen, [o] { return RunCompare(*o); });
+}
+
+void AddSweepCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<SweepOptions>();
+  auto* cmd = cli->add_subcommand(
+      "sweep", "every speed/accuracy and bits/quality knob, one at a time, measured as a curve");
+  AddScene(cmd, &o->scene);
+  cmd->add_option("--out", o->out, "output folder (o->json, o->md)")->required();
+  cmd->add_option("--sizes", o->sizes, "image sides to sweep");
+  OnChosen(cmd, chosen, [o] { return RunSweep(*o); });
+}
+
+void AddServeCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<ServeOptions>();
+  auto* cmd = cli->add_subcommand(
+      "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
+  AddScene(cmd, &o->scene);
+  // A live session keeps the warp on however slowly the camera moves: the client's immediate
+  // preview of a new pose is the warp of its last frame, which needs the depth.
+  o->video.warpMinDegrees = 0;
+  AddVideo(cmd, &o->coding, &o->video);
+  cmd->add_option("more", o->moreVolumes, "further volumes (a client picks one with --volume N)");
+  cmd->add_option("--listen", o->listen, "HOST:PORT (port 0: any free one, printed)");
+  cmd->add_option("--token-file", o->tokenFile, "file holding the shared token")->required();
+  cmd->add_option("--max-sessions", o->maxSessions, "concurrent clients")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--timeout", o->timeoutSeconds, "seconds a client may stay silent")
+      ->check(CLI::Range(1, 3600));
+  cmd->add_option("--tls-cert", o->tls.certFile, "TLS: the server's certificate chain (PEM)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--tls-key", o->tls.keyFile, "TLS: its private key (PEM)")
+      ->check(CLI::ExistingFile);
+  OnChosen(cmd, chosen, [o] { return RunServe(*o); });
+}
+
+void AddConnectCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<ConnectOptions>();
+  auto* cmd = cli->add_subcommand(
+      "connect", "receive frames from an ibrac server and decode them with R_I (no volume)");
+  cmd->add_option("address", o->address, "HOST:PORT")->required();
+  cmd->add_option("--token-file", o->tokenFile, "file holding the shared token")->required();
+  auto* pathOpt =
+      cmd->add_option("--path", o->path, "camera path JSON (relative to the server's scene)");
+  cmd->add_flag("--interactive", o->interactive,
+                "poses from standard input, one command a line: orbit DEG, tilt DEG, zoom F, "
+                "iframe, quit; "
+                "writes view_preview.png at once and view.png when the exact frame arrives")
+      ->excludes(pathOpt);
+  auto* tlsFlag = cmd->add_flag("--tls", o->tls.enabled, "TLS, verifying the server's certificate");
+  cmd->add_option("--tls-ca", o->tls.caFile, "trust this certificate (PEM) instead of the system's")
+      ->check(CLI::ExistingFile)
+      ->needs(tlsFlag);
+  cmd->add_option("--volume", o->volume, "which of the server's volumes (0: the first)");
+  cmd->add_option("--timeout", o->timeoutSeconds, "seconds to wait for the server")
+      ->check(CLI::Range(1, 3600));
+  cmd->add_option("--shape-mbps", o->shapeMbps,
+                  "through an in-process link of this rate (Mbit/s each way), for measuring")
+      ->check(CLI::Range(0.01, 100000.0));
+  cmd->add_option("--shape-delay-ms", o->shapeDelayMs, "and this one-way delay (ms)")
+      ->check(CLI::Range(0.0, 10000.0));
+  cmd->add_option("--frames", o->frames, "frames of the default orbit")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--out", o->out, "output folder for the frames")->required();
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  cmd->add_flag("--preview", o->preview,
+                "also write the image shown at once, before the residual arrives");
+  OnChosen(cmd, chosen, [o] { return RunConnect(*o); });
+}
+
+void AddDecodeCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<DecodeOptions>();
+  auto* cmd = cli->add_subcommand("decode", "decode an archive to PNG frames (no volume)");
+  cmd->add_option("archive", o->archive, "an .ibrac archive")->required();
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  OnChosen(cmd, chosen, [o] { return RunDecode(*o); });
+}
+
+void AddVerifyCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<std::pair<std::string, std::string>>();  // archive, volume
+  auto* cmd = cli->add_subcommand(
+      "verify", "re-render every frame of an archive with R_M and report PSNR per frame");
+  cmd->add_option("archive", o->first, "an .ibrac archive")->required();
+  cmd->add_option("volume", o->second, "the volume it was encoded from")->required();
+  OnChosen(cmd, chosen, [o] { return RunVerify(o->first, o->second); });
+}
+
+// The main job: encode a 120-frame orbit of the sample MR head into an archive (rendering every
+// frame fully too, for PSNR and speed), decode the archive without the volume, check every
+// frame bit for bit, and draw the Plate 1 contact sheet.
+int RunDemo(const RenderOptions& demo) {
+  SimulateOptions s;
+  s.scene.volume = demo.volume;
+  s.scene.frames = demo.frames;
+  s.out = demo.out;
+  s.json = (fs::path(demo.out) / "frames.json").string();
+  s.archive = (fs::path(demo.out) / "head.ibrac").string();
+  std::error_code ec;
+  fs::create_directories(demo.out, ec);
+  fmt::print(
+      "ibrac demo: {} frames of {} at 512x512 -> {} (final frames, plate1.png: "
+      "I-frame | extracted | residual)\n",
+      s.scene.frames, s.scene.volume, s.archive);
+  return RunSimulate(s);
+}
+
+void AddDemoCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<RenderOptions>();
+  auto* cmd = cli->add_subcommand(
+      "demo",
+      "the main job: encode a 120-frame orbit of the sample MR head into an archive, decode it "
+      "without the volume (bit-exact check, residual, PSNR, bits, speed-ups, plate1.png)");
+  cmd->add_option("--out", o->out, "output folder")->default_val("out/demo");
+  cmd->add_option("--frames", o->frames, "frames")->default_val(120);
+  OnChosen(cmd, chosen, [o] { return RunDemo(*o); });
+}
+
 }  // namespace
 
 int RunIbrac(int argc, char** argv) {
@@ -317,280 +667,12 @@ int RunIbrac(int argc, char** argv) {
   int threads = 0;
   cli.add_option("--threads", threads, "worker threads (0: all cores); results do not depend on it")
       ->check(CLI::Range(0, 1024));
-
-  InfoOptions info;
-  auto* infoCmd = cli.add_subcommand(
-      "info",
-      "describe a volume (dimensions, spacing, bounds, range) or an .ibrac archive "
-      "(per frame: type, reference, residual pixels, bytes, bits per pixel, checksum)");
-  infoCmd->add_option("volume", info.volume, "volume file, DICOM folder or .ibrac archive")
-      ->required();
-  infoCmd->add_option("--series", info.series, "DICOM series UID when the folder holds several");
-  infoCmd->add_flag("--json", info.json, "print JSON");
-
-  RenderOptions render;
-  auto* renderCmd =
-      cli.add_subcommand("render", "render a camera path with R_M to PNG + EXR depth");
-  renderCmd->add_option("volume", render.volume, "volume file or DICOM folder")->required();
-  renderCmd->add_option("--series", render.series, "DICOM series UID");
-  renderCmd->add_option("--path", render.path, "camera path JSON (default: an orbit)");
-  renderCmd->add_option("--frames", render.frames, "frames of the default orbit")
-      ->check(CLI::Range(1, 100000));
-  renderCmd->add_option("--size", render.size, "image size WxH (overrides the path's)");
-  renderCmd->add_option("--tf", render.tf, "transfer function: preset or JSON file");
-  renderCmd
-      ->add_option("--step", render.step, "sample distance in mm (0: half the smallest spacing)")
-      ->check(CLI::Range(0.0, 1e6));
-  renderCmd->add_option("--light", render.light, "light fixed to the scene or the camera");
-  renderCmd->add_flag("!--no-depth", render.depth, "skip the EXR depth files");
-  renderCmd->add_flag("--stats", render.stats, "print renderer counters and peak memory");
-  renderCmd->add_option("--out", render.out, "output folder")->required();
-
-  PathOptions path;
-  auto* pathCmd = cli.add_subcommand("path", "generate a camera path JSON");
-  pathCmd->add_option("kind", path.kind, "orbit, zoom or keyframes")
-      ->required()
-      ->check(CLI::IsMember({"orbit", "zoom", "keyframes"}));
-  pathCmd->add_option("--volume", path.volume, "volume whose bounds the path is relative to");
-  pathCmd->add_option("--series", path.series, "DICOM series UID");
-  pathCmd->add_option("--frames", path.frames, "number of frames")->check(CLI::Range(1, 1000000));
-  pathCmd->add_option("--size", path.size, "image size WxH");
-  pathCmd->add_option("--fov", path.fov, "vertical field of view, degrees");
-  pathCmd->add_option("--degrees", path.degrees, "orbit: total angle");
-  pathCmd->add_option("--axis", path.axis, "orbit: axis x,y,z (LPS)");
-  pathCmd->add_option("--elevation", path.elevation, "orbit: degrees above the orbit plane");
-  pathCmd->add_option("--distance", path.distance, "orbit: distance in bounding radii");
-  pathCmd->add_option("--start", path.start, "zoom: start distance in bounding radii");
-  pathCmd->add_option("--end", path.end, "zoom: end distance in bounding radii");
-  pathCmd->add_option("--direction", path.direction, "zoom: centre-to-eye direction x,y,z");
-  pathCmd->add_option("--up", path.up, "zoom: up x,y,z");
-  pathCmd->add_option("--key", path.keys, "keyframes: eye x,y,z relative to the centre in radii");
-  pathCmd->add_option("-o,--out", path.out, "output file (default: stdout)");
-
-  PhantomOptions phantom;
-  auto* phantomCmd = cli.add_subcommand("phantom", "generate a synthetic phantom volume");
-  phantomCmd->add_option("kind", phantom.kind, "sphere, slab, notch, head or vhct")->required();
-  phantomCmd->add_option("--size", phantom.size, "N or NXxNYxNZ voxels");
-  phantomCmd->add_option("--spacing", phantom.spacing, "voxel spacing x,y,z in mm");
-  phantomCmd->add_flag("--oblique", phantom.oblique, "rotate the grid (an oblique acquisition)");
-  phantomCmd->add_option("--dicom-series", phantom.dicomSeries, "series UID for a DICOM folder");
-  phantomCmd->add_option("--out", phantom.out, "file (.nii[.gz] .nrrd .mha .vti) or DICOM folder")
-      ->required();
-
-  std::string tfName;
-  std::string tfOut;
-  auto* tfCmd = cli.add_subcommand("tf", "print a transfer-function preset (or file) as JSON");
-  tfCmd->add_option("preset", tfName, "preset name or JSON file")->required();
-  tfCmd->add_option("-o,--out", tfOut, "output file (default: stdout)");
-
-  // Options shared by simulate and encode: the scene, the path and the encoder's settings.
-  auto addScene = [](CLI::App* cmd, SceneOptions* o) {
-    cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required();
-    cmd->add_option("--series", o->series, "DICOM series UID");
-    cmd->add_option("--path", o->path, "camera path JSON (default: a generated orbit or zoom)");
-    cmd->add_option("--generator", o->generator, "orbit or zoom, without --path")
-        ->check(CLI::IsMember({"orbit", "zoom"}));
-    cmd->add_option("--frames", o->frames, "frames of the generated path")
-        ->check(CLI::Range(1, 100000));
-    cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
-    cmd->add_option("--size", o->size, "image size WxH");
-    cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
-    cmd->add_option("--depth-quantum", o->depthQuantum,
-                    "I-frame depth quantum, mm: a power of two from 1/64 to 1 (default 1/8)");
-    cmd->add_option("--opacity-scale", o->opacityScale,
-                    "multiply the transfer function's opacities");
-    cmd->add_option("--level-shift", o->levelShift,
-                    "move the transfer function along the data axis");
-    cmd->add_option("--step", o->step, "R_M sample distance, mm")->check(CLI::Range(0.0, 1e6));
-    cmd->add_option("--light", o->light, "scene or camera");
-    cmd->add_option("--threshold", o->threshold, "concavity threshold, mm (0: one voxel)")
-        ->check(CLI::Range(0.0, 1e9));
-    cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
-        ->check(CLI::Range(1, 1000000));
-    cmd->add_option("--iframe-threshold", o->iframeThreshold,
-                    "a new I-frame when the residual passes this fraction")
-        ->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--iframe-step", o->iframeStep,
-                    "I-frame colour quantization step (1: lossless, 2..32: lossy)")
-        ->check(CLI::Range(1, 32));
-    cmd->add_option("--max-error", o->maxError,
-                    "error-bounded mode: correct every pixel further than this from the full "
-                    "render (0: exact; renders every frame fully)")
-        ->check(CLI::Range(0, 64));
-    cmd->add_option("--hint-margin", o->hintMargin,
-                    "start residual rays at the walk's hint minus this (mm); < 0: exact");
-  };
-  // The coding and the video coding's knobs, shared by encode and serve.
-  auto addVideo = [](CLI::App* cmd, std::string* coding, VideoOptions* video) {
-    cmd->add_option("--coding", *coding,
-                    "paper (lossless I-frames and residual, format v1) or video (AV1 with "
-                    "R_I's warp as a reference, format v2)")
-        ->check(CLI::IsMember({"paper", "video"}));
-    cmd->add_option("--quality", video->quality,
-                    "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
-        ->check(CLI::Range(0, 63));
-    cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
-        ->check(CLI::Range(0, 8));
-    cmd->add_option("--anchor-every", video->anchorEvery,
-                    "video: send a frame's depth every N frames (default 6)")
-        ->check(CLI::Range(1, 1000000));
-    cmd->add_option("--layout", video->layout,
-                    "video: gbr444, ycocg444, ycocg420 or ycocg-r10 (reversible YCoCg-R, 10-bit; the default)")
-        ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420", "ycocg-r10"}));
-    cmd->add_flag("!--no-warp", video->warp,
-                  "video: plain AV1, no warp offered (the ablation's baseline)");
-    cmd->add_option("--warp-min-degrees", video->warpMinDegrees,
-                    "video: offer the warp only while the camera moves at least this much a "
-                    "frame (default 6 for encode, 0 for serve: always)")
-        ->check(CLI::Range(0.0, 360.0));
-    cmd->add_option("--depth-quality", video->depthQuality,
-                    "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
-                    "quality + 24, at most 63)")
-        ->check(CLI::Range(-1, 63));
-    cmd->add_flag("--lossless-depth", video->losslessDepth,
-                  "video: the anchors' depth as lossless planes");
-    cmd->add_flag("!--no-predicted-references", video->predictedReferences,
-                  "video: only anchors (frames with depth sent) are warped from");
-  };
-  SimulateOptions sim;
-  auto* simCmd = cli.add_subcommand(
-      "simulate",
-      "encode a path in memory, decode it without the volume, check bit-exactness, "
-      "measure residual, PSNR and speed against full R_M renders");
-  addScene(simCmd, &sim.scene);
-  simCmd->add_option("--out", sim.out, "write final frames and plate1.png here");
-  simCmd->add_option("--json", sim.json, "write per-frame figures as JSON");
-  simCmd->add_flag("--quiet", sim.quiet, "summary only");
-  simCmd->add_option("--dump", sim.dump, "write the encoded sequence as a raw dump (tests)");
-  simCmd->add_option("--archive", sim.archive,
-                     "also write an .ibrac archive, then decode it from the file and check it");
-
-  EncodeOptions encode;
-  auto* encodeCmd = cli.add_subcommand("encode", "encode a camera path into an .ibrac archive");
-  addScene(encodeCmd, &encode.scene);
-  encodeCmd->add_option("--residual-coder", encode.residualCoder, "predicted-zstd or raw-zlib")
-      ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
-  encodeCmd->add_option("-o,--out", encode.out, "output archive")->required();
-  encodeCmd->add_flag("--quiet", encode.quiet, "summary only");
-  addVideo(encodeCmd, &encode.coding, &encode.video);
-  encodeCmd->add_option("--lookahead", encode.video.lookahead,
-                        "video: libaom look-ahead frames (no warp then); 0: the low-delay coding "
-                        "with the warp; default -1: 35 when no frame of the path moves by "
-                        "--warp-min-degrees, else 0")
-      ->check(CLI::Range(-1, 48));
-
-  CompareOptions compare;
-  auto* compareCmd = cli.add_subcommand(
-      "compare", "ibrac at several settings against MPEG-1, H.264 and HEVC on the same frames");
-  addScene(compareCmd, &compare.scene);
-  compareCmd->add_option("--out", compare.out, "output folder (results.json, results.md)")
-      ->required();
-  compareCmd->add_option("--x264-crf", compare.x264Crf, "x264 CRF values");
-  compareCmd->add_option("--x265-crf", compare.x265Crf, "x265 CRF values");
-  compareCmd->add_option("--rgb-crf", compare.rgbCrf,
-                         "CRF values of the RGB (4:4:4) x264 and x265 runs");
-  compareCmd->add_option("--x264-zerolatency-crf", compare.x264ZerolatencyCrf,
-                         "x264 zerolatency (streaming) CRF values");
-  compareCmd->add_option("--codecs", compare.codecs, "video codecs to run")
-      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
-                             "av1", "av1-444", "av1-lowdelay", "svt-av1", "video",
-                             "video-lowdelay", "video-nowarp"}));
-  compareCmd->add_option("--av1-crf", compare.av1Crf, "libaom AV1 CRF values");
-  compareCmd->add_option("--svt-crf", compare.svtCrf, "SVT-AV1 CRF values");
-  compareCmd->add_option("--video-quality", compare.videoQuality,
-                         "qualities of ibrac's video coding (AV1 quantizer 0..63)");
-  compareCmd->add_flag("--default-setting-only", compare.defaultSettingOnly,
-                       "only ibrac's default setting");
-  compareCmd->add_flag("--quiet", compare.quiet, "summary only");
-
-  SweepOptions sweep;
-  auto* sweepCmd = cli.add_subcommand(
-      "sweep", "every speed/accuracy and bits/quality knob, one at a time, measured as a curve");
-  addScene(sweepCmd, &sweep.scene);
-  sweepCmd->add_option("--out", sweep.out, "output folder (sweep.json, sweep.md)")->required();
-  sweepCmd->add_option("--sizes", sweep.sizes, "image sides to sweep");
-
-  ServeOptions serve;
-  auto* serveCmd = cli.add_subcommand(
-      "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
-  addScene(serveCmd, &serve.scene);
-  // A live session keeps the warp on however slowly the camera moves: the client's immediate
-  // preview of a new pose is the warp of its last frame, which needs the depth.
-  serve.video.warpMinDegrees = 0;
-  addVideo(serveCmd, &serve.coding, &serve.video);
-  serveCmd->add_option("more", serve.moreVolumes,
-                       "further volumes (a client picks one with --volume N)");
-  serveCmd->add_option("--listen", serve.listen, "HOST:PORT (port 0: any free one, printed)");
-  serveCmd->add_option("--token-file", serve.tokenFile, "file holding the shared token")
-      ->required();
-  serveCmd->add_option("--max-sessions", serve.maxSessions, "concurrent clients")
-      ->check(CLI::Range(1, 1024));
-  serveCmd->add_option("--timeout", serve.timeoutSeconds, "seconds a client may stay silent")
-      ->check(CLI::Range(1, 3600));
-  serveCmd
-      ->add_option("--tls-cert", serve.tls.certFile, "TLS: the server's certificate chain (PEM)")
-      ->check(CLI::ExistingFile);
-  serveCmd->add_option("--tls-key", serve.tls.keyFile, "TLS: its private key (PEM)")
-      ->check(CLI::ExistingFile);
-
-  ConnectOptions connect;
-  auto* connectCmd = cli.add_subcommand(
-      "connect", "receive frames from an ibrac server and decode them with R_I (no volume)");
-  connectCmd->add_option("address", connect.address, "HOST:PORT")->required();
-  connectCmd->add_option("--token-file", connect.tokenFile, "file holding the shared token")
-      ->required();
-  auto* pathOpt = connectCmd->add_option("--path", connect.path,
-                                         "camera path JSON (relative to the server's scene)");
-  connectCmd
-      ->add_flag("--interactive", connect.interactive,
-                 "poses from standard input, one command a line: orbit DEG, tilt DEG, zoom F, "
-                 "iframe, quit; "
-                 "writes view_preview.png at once and view.png when the exact frame arrives")
-      ->excludes(pathOpt);
-  auto* tlsFlag =
-      connectCmd->add_flag("--tls", connect.tls.enabled, "TLS, verifying the server's certificate");
-  connectCmd
-      ->add_option("--tls-ca", connect.tls.caFile,
-                   "trust this certificate (PEM) instead of the system's")
-      ->check(CLI::ExistingFile)
-      ->needs(tlsFlag);
-  connectCmd->add_option("--volume", connect.volume,
-                         "which of the server's volumes (0: the first)");
-  connectCmd->add_option("--timeout", connect.timeoutSeconds, "seconds to wait for the server")
-      ->check(CLI::Range(1, 3600));
-  connectCmd
-      ->add_option("--shape-mbps", connect.shapeMbps,
-                   "through an in-process link of this rate (Mbit/s each way), for measuring")
-      ->check(CLI::Range(0.01, 100000.0));
-  connectCmd->add_option("--shape-delay-ms", connect.shapeDelayMs, "and this one-way delay (ms)")
-      ->check(CLI::Range(0.0, 10000.0));
-  connectCmd->add_option("--frames", connect.frames, "frames of the default orbit")
-      ->check(CLI::Range(1, 100000));
-  connectCmd->add_option("--out", connect.out, "output folder for the frames")->required();
-  connectCmd->add_flag("--quiet", connect.quiet, "summary only");
-  connectCmd->add_flag("--preview", connect.preview,
-                       "also write the image shown at once, before the residual arrives");
-
-  DecodeOptions decode;
-  auto* decodeCmd = cli.add_subcommand("decode", "decode an archive to PNG frames (no volume)");
-  decodeCmd->add_option("archive", decode.archive, "an .ibrac archive")->required();
-  decodeCmd->add_option("--out", decode.out, "output folder")->required();
-  decodeCmd->add_flag("--quiet", decode.quiet, "summary only");
-
-  std::string verifyArchive, verifyVolume;
-  auto* verifyCmd = cli.add_subcommand(
-      "verify", "re-render every frame of an archive with R_M and report PSNR per frame");
-  verifyCmd->add_option("archive", verifyArchive, "an .ibrac archive")->required();
-  verifyCmd->add_option("volume", verifyVolume, "the volume it was encoded from")->required();
-
-  RenderOptions demo;
-  auto* demoCmd = cli.add_subcommand(
-      "demo",
-      "the main job: encode a 120-frame orbit of the sample MR head into an archive, decode it "
-      "without the volume (bit-exact check, residual, PSNR, bits, speed-ups, plate1.png)");
-  demoCmd->add_option("--out", demo.out, "output folder")->default_val("out/demo");
-  demoCmd->add_option("--frames", demo.frames, "frames")->default_val(120);
-
+  Runner chosen;
+  for (auto add :
+       {AddInfoCommand, AddRenderCommand, AddPathCommand, AddPhantomCommand, AddTfCommand,
+        AddSimulateCommand, AddEncodeCommand, AddCompareCommand, AddSweepCommand, AddServeCommand,
+        AddConnectCommand, AddDecodeCommand, AddVerifyCommand, AddDemoCommand})
+    add(&cli, &chosen);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -599,49 +681,7 @@ int RunIbrac(int argc, char** argv) {
   std::optional<tbb::global_control> limit;
   if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
   try {
-    if (*infoCmd) {
-      if (IsArchive(info.volume)) return RunArchiveInfo(info.volume, info.json);
-      RunInfo(info);
-    }
-    if (*encodeCmd) return RunEncode(encode);
-    if (*compareCmd) return RunCompare(compare);
-    if (*sweepCmd) return RunSweep(sweep);
-    if (*serveCmd) return RunServe(serve);
-    if (*connectCmd) return RunConnect(connect);
-    if (*decodeCmd) return RunDecode(decode);
-    if (*verifyCmd) return RunVerify(verifyArchive, verifyVolume);
-    if (*renderCmd) RunRender(render);
-    if (*pathCmd) RunPath(path);
-    if (*phantomCmd) RunPhantom(phantom);
-    if (*tfCmd) {
-      std::string text = vol::TransferFunctionToJson(Unwrap(vol::LoadTransferFunction(tfName)));
-      if (tfOut.empty()) {
-        std::cout << text;
-      } else {
-        std::ofstream f(tfOut, std::ios::binary);
-        f << text;
-        if (!f) throw CommandError{"cannot write " + tfOut};
-      }
-    }
-    if (*simCmd) return RunSimulate(sim);
-    if (*demoCmd) {
-      // The main job: encode a 120-frame orbit of the sample MR head into an archive (rendering
-      // every frame fully too, for PSNR and speed), decode the archive without the volume,
-      // check every frame bit for bit, and draw the Plate 1 contact sheet.
-      SimulateOptions s;
-      s.scene.volume = demo.volume;
-      s.scene.frames = demo.frames;
-      s.out = demo.out;
-      s.json = (fs::path(demo.out) / "frames.json").string();
-      s.archive = (fs::path(demo.out) / "head.ibrac").string();
-      std::error_code ec;
-      fs::create_directories(demo.out, ec);
-      fmt::print(
-          "ibrac demo: {} frames of {} at 512x512 -> {} (final frames, plate1.png: "
-          "I-frame | extracted | residual)\n",
-          s.scene.frames, s.scene.volume, s.archive);
-      return RunSimulate(s);
-    }
+    return chosen ? chosen() : 0;
   } catch (const CommandError& e) {
     std::fprintf(stderr, "ibrac: %s\n", e.message.c_str());
     return 1;
@@ -649,7 +689,6 @@ int RunIbrac(int argc, char** argv) {
     std::fprintf(stderr, "ibrac: %s\n", e.what());
     return 1;
   }
-  return 0;
 }
 
 }  // namespace app
