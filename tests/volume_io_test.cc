@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -180,6 +181,19 @@ TEST(VolumeIo, TheChildProcessReaderGivesWhatThisProcessReads) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), LoadVolume(dir + "/two").status().code());
   EXPECT_EQ(refused.status().message(), LoadVolume(dir + "/two").status().message());
+  // A reader that hangs (here a helper that only sleeps) is stopped at the timeout.
+  const std::string sleeper = dir + "/sleeper.sh";
+  std::ofstream(sleeper) << "#!/bin/sh\nexec sleep 60\n";
+  fs::permissions(sleeper, fs::perms::owner_all);
+  LoadOptions impatient;
+  impatient.readerTimeoutSeconds = 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto hung = LoadVolumeInChild(sleeper, dir + "/head.nrrd", impatient);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
+  ASSERT_FALSE(hung.ok());
+  EXPECT_NE(hung.status().message().find("longer than 1 s"), std::string::npos)
+      << hung.status().message();
+  EXPECT_FALSE(ListDicomSeriesInChild(sleeper, dir + "/two", 1).ok());
   auto noHelper = LoadVolumeInChild(dir + "/no-such-program", dir + "/head.nrrd");
   ASSERT_FALSE(noHelper.ok());
   EXPECT_EQ(noHelper.status().message().find('\n'), std::string::npos);

@@ -5,7 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <csignal>
+#include <mutex>
+#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <string_view>
@@ -68,6 +71,37 @@ struct Child {
   int fd = -1;  // the read end of the result pipe
 };
 
+// Kills the child when it has not answered within the timeout (a reader that hangs on hostile
+// bytes). Stopped before the child is reaped, so it never signals a recycled pid.
+class Watchdog {
+ public:
+  Watchdog(pid_t pid, double seconds)
+      : thread_([this, pid, seconds] {
+          std::unique_lock lock(mutex_);
+          if (!done_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return stop_; })) {
+            fired_ = true;
+            ::kill(pid, SIGKILL);
+          }
+        }) {}
+  // Stops watching; whether the child was killed for taking too long.
+  bool Stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    done_.notify_one();
+    if (thread_.joinable()) thread_.join();
+    return fired_;
+  }
+  ~Watchdog() { Stop(); }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_;
+  bool stop_ = false, fired_ = false;
+  std::thread thread_;
+};
+
 ibr::StatusOr<Child> Spawn(const std::string& helper, std::vector<std::string> args) {
   int p[2];
   if (::pipe2(p, O_CLOEXEC) != 0) return Status(StatusCode::kIoError, "cannot make a pipe");
@@ -110,12 +144,19 @@ bool GetString(int fd, std::string* s) {
   return ReadAll(fd, s->data(), n);
 }
 
-// Waits for the child; a death by signal or a failed exchange becomes the one-line error.
-Status Finish(const Child& c, const std::string& path, bool exchanged) {
+// Waits for the child; a timeout, a death by signal or a failed exchange becomes the one-line
+// error.
+Status Finish(const Child& c, Watchdog* watchdog, double timeoutSeconds, const std::string& path,
+              bool exchanged) {
   ::close(c.fd);
+  const bool late = watchdog->Stop();
   int status = 0;
   while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
   }
+  if (late)
+    return Status(StatusCode::kCorrupt, path + ": the reader took longer than " +
+                                            std::to_string(static_cast<int>(timeoutSeconds)) +
+                                            " s on this file and was stopped; the file is refused");
   if (WIFSIGNALED(status))
     return Status(StatusCode::kCorrupt,
                   path + ": the reader crashed on this file (" + strsignal(WTERMSIG(status)) +
@@ -167,6 +208,7 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
                                         const LoadOptions& options) {
   auto child = Spawn(helper, {"load", path, options.seriesUid, std::to_string(options.maxBytes)});
   if (!child.ok()) return child.status();
+  Watchdog watchdog(child->pid, options.readerTimeoutSeconds);
   Status error = Status::Ok();
   bool exchanged = true;
   ibr::StatusOr<Volume> v = Status(StatusCode::kInternal, "no answer");
@@ -174,16 +216,18 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
     v = ReadVolume(child->fd);
     exchanged = v.ok();
   }
-  Status ended = Finish(*child, path, exchanged);
+  Status ended = Finish(*child, &watchdog, options.readerTimeoutSeconds, path, exchanged);
   if (!ended.ok()) return ended;
   if (!error.ok()) return error;
   return v;
 }
 
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
-                                                                   const std::string& folder) {
+                                                                   const std::string& folder,
+                                                                   double timeoutSeconds) {
   auto child = Spawn(helper, {"list", folder});
   if (!child.ok()) return child.status();
+  Watchdog watchdog(child->pid, timeoutSeconds);
   Status error = Status::Ok();
   bool exchanged = true;
   std::vector<DicomSeriesInfo> list;
@@ -199,7 +243,7 @@ ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::st
       list.push_back(std::move(s));
     }
   }
-  Status ended = Finish(*child, folder, exchanged);
+  Status ended = Finish(*child, &watchdog, timeoutSeconds, folder, exchanged);
   if (!ended.ok()) return ended;
   if (!error.ok()) return error;
   return list;

@@ -3,7 +3,8 @@
 // assertion), and an abort in the GUI or the server must not end them. The child is `helper`
 // re-executed (a program whose main() first calls RunVolumeReaderChild, usually this one:
 // /proc/self/exe); it loads with LoadVolume / ListDicomSeries and sends the result back
-// through a pipe. A child that dies gives a one-line error naming the file and the signal.
+// through a pipe. A child that dies gives a one-line error naming the file and the signal; one
+// that takes longer than the timeout is killed and gives one too.
 #pragma once
 
 #include <optional>
@@ -17,7 +18,8 @@ namespace vol {
 ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
                                         const LoadOptions& options = {});
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
-                                                                   const std::string& folder);
+                                                                   const std::string& folder,
+                                                                   double timeoutSeconds = 600);
 
 // The program that reads: this one (/proc/self/exe).
 std::string ThisProgram();
