@@ -369,7 +369,7 @@ ibr::StatusOr<std::unique_ptr<Av1LookaheadEncoder>> Av1LookaheadEncoder::Create(
 
 // Every packet libaom has ready: one temporal unit each (hidden alt-ref frames travel inside
 // the unit of the next shown frame).
-ibr::StatusOr<std::vector<std::vector<uint8_t>>> Av1LookaheadEncoder::Units() {
+std::vector<std::vector<uint8_t>> Av1LookaheadEncoder::Units() {
   std::vector<std::vector<uint8_t>> units;
   aom_codec_iter_t it = nullptr;
   while (const aom_codec_cx_pkt_t* pkt = aom_codec_get_cx_data(&impl_->ctx, &it))
@@ -400,10 +400,9 @@ ibr::StatusOr<std::vector<std::vector<uint8_t>>> Av1LookaheadEncoder::Flush() {
     if (aom_codec_encode(&impl_->ctx, nullptr, 0, 1, 0) != AOM_CODEC_OK)
       return Status(StatusCode::kInternal, std::string("AV1: flush failed: ") +
                                                aom_codec_error_detail(&impl_->ctx));
-    auto units = Units();
-    if (!units.ok()) return units.status();
-    if (units->empty()) break;
-    for (auto& u : *units) all.push_back(std::move(u));
+    std::vector<std::vector<uint8_t>> units = Units();
+    if (units.empty()) break;
+    for (auto& u : units) all.push_back(std::move(u));
   }
   return all;
 }

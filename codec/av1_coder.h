@@ -83,7 +83,7 @@ class Av1LookaheadEncoder {
  private:
   struct Impl;
   explicit Av1LookaheadEncoder(std::unique_ptr<Impl> impl);
-  ibr::StatusOr<std::vector<std::vector<uint8_t>>> Units();
+  std::vector<std::vector<uint8_t>> Units();
   std::unique_ptr<Impl> impl_;
 };
 

@@ -169,7 +169,10 @@ Status Finish(const Child& c, Watchdog* watchdog, double timeoutSeconds, const s
 // The child's error message, when it sent one; true when the answer is a result.
 bool ReadHeader(int fd, Status* error, bool* exchanged) {
   uint8_t ok = 0;
-  if (!Get(fd, &ok)) return *exchanged = false;
+  if (!Get(fd, &ok)) {
+    *exchanged = false;
+    return false;
+  }
   if (ok == 1) return true;
   uint8_t code = 0;
   std::string message;
