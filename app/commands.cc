@@ -339,6 +339,14 @@ void AddScene(CLI::App* cmd, SceneOptions* o) {
   cmd->add_option("--light", o->light, "scene or camera");
   cmd->add_option("--threshold", o->threshold, "concavity threshold, mm (0: one voxel)")
       ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--connectivity", o->connectivity,
+                  "when neighbouring samples are joined: surface (the gap continues the local "
+                  "slope, default) or paper (the raw depth difference)")
+      ->check(CLI::IsMember({"paper", "surface"}));
+  cmd->add_option("--front-rule", o->frontRule,
+                  "on (default): a ray through the faint matter in front of an I-frame's depth is "
+                  "not a definite miss; off: the paper's rule")
+      ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--iframe-threshold", o->iframeThreshold,

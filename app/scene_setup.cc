@@ -28,6 +28,7 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
                       {"sampleDistance", caster->sampleDistance()},
                       {"light", o.light},
                       {"concavityThreshold", encoder.prediction.concavityThreshold},
+                      {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
                       {"iframeEvery", encoder.policy.iframeEvery},
                       {"iframeThreshold", encoder.policy.residualThreshold},
                       {"hintMargin", encoder.hintMargin},
@@ -44,6 +45,7 @@ codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
   h.background = caster->background();
   h.bounds = bounds;
   h.concavityThreshold = es.prediction.concavityThreshold;
+  h.predictionRules = ibr::PredictionRuleBits(es.prediction);
   h.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
   h.depthQuantum = es.depthQuantum;
   h.volumeFingerprint = volume->Fingerprint();
@@ -139,6 +141,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   const auto& sp = s.volume->geometry().spacing;
   s.encoder.prediction.concavityThreshold =
       o.threshold > 0 ? o.threshold : std::min({sp.x, sp.y, sp.z});
+  s.encoder.prediction.connectivity =
+      o.connectivity == "paper" ? ibr::Connectivity::kPaper : ibr::Connectivity::kSurface;
+  s.encoder.prediction.frontRule = o.frontRule != "off";
   s.encoder.policy.iframeEvery = o.iframeEvery;
   s.encoder.policy.residualThreshold = o.iframeThreshold;
   s.encoder.hintMargin = o.hintMargin;

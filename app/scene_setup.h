@@ -29,6 +29,8 @@ struct SceneOptions {
   double step = 0;  // R_M sample distance, mm (0: half the smallest spacing)
   std::string light = "scene";
   double threshold = 0;  // concavity threshold, mm (0: one voxel, the smallest spacing)
+  std::string connectivity = "surface";  // ibr::Connectivity: surface or paper
+  std::string frontRule = "on";          // ibr::PredictionSettings::frontRule: on or off
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
   double hintMargin = -1;                           // < 0: exact residual rendering

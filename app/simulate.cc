@@ -30,240 +30,349 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// What one frame measured.
+struct FrameFigures {
+  bool predicted = false;
+  double psnr = 0, fullMs = 0, decodeMs = 0;
+  uint64_t chunkBytes = 0;
+  uint64_t lost = 0;  // visible pixels shown as background (ibr::LostToBackground)
+};
+
+// Sums over the path.
+struct Totals {
+  double full = 0, enc = 0, fullP = 0, encP = 0, decP = 0, predict = 0, residual = 0;
+  double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity();
+  int psnrCount = 0, predicted = 0;
+  uint64_t residualPixels = 0, pixelsP = 0, iframeBytes = 0, predictedBytes = 0;
+  uint64_t lostTotal = 0, lostMax = 0;
+  uint64_t byRule[static_cast<int>(ibr::PossibleHitRule::kCount)] = {};
+  void Add(const ibr::EncodedFrame& enc, const FrameFigures& f) {
+    full += f.fullMs;
+    enc.type == ibr::FrameType::kIFrame ? void(iframeBytes += f.chunkBytes)
+                                        : void(predictedBytes += f.chunkBytes);
+    this->enc += enc.totalMs;
+    if (!f.predicted) return;
+    ++predicted;
+    fullP += f.fullMs;
+    encP += enc.totalMs;
+    decP += f.decodeMs;
+    predict += enc.predictMs;
+    residual += enc.residualMs;
+    residualPixels += enc.residualPixels;
+    pixelsP += enc.finalImage.PixelCount();
+    lostTotal += f.lost;
+    lostMax = std::max(lostMax, f.lost);
+    for (int r = 0; r < static_cast<int>(ibr::PossibleHitRule::kCount); ++r)
+      byRule[r] += enc.possibleByRule[r];
+    if (std::isfinite(f.psnr)) {
+      psnrSum += f.psnr;
+      ++psnrCount;
+    }
+    psnrMin = std::min(psnrMin, f.psnr);
+  }
+  // Each rule's share of the possible hits (docs/prediction.md).
+  nlohmann::json RuleShares() const {
+    nlohmann::json shares = nlohmann::json::object();
+    for (int r = 1; r < static_cast<int>(ibr::PossibleHitRule::kCount); ++r)
+      shares[ibr::PossibleHitRuleName(static_cast<ibr::PossibleHitRule>(r))] =
+          pixelsP ? static_cast<double>(byRule[r]) / pixelsP : 0.0;
+    return shares;
+  }
+  nlohmann::json Summary(size_t frames) const {
+    return {{"frames", frames},
+            {"possibleHitsByRule", RuleShares()},
+            {"predictedFrames", predicted},
+            {"meanResidualFraction", pixelsP ? static_cast<double>(residualPixels) / pixelsP : 0.0},
+            {"psnrMean", psnrCount ? psnrSum / psnrCount : 0.0},
+            {"psnrMin", std::isfinite(psnrMin) ? psnrMin : 0.0},
+            {"lostToBackgroundTotal", lostTotal},
+            {"lostToBackgroundMax", lostMax},
+            {"encodeSpeedup", enc > 0 ? full / enc : 0.0},
+            {"decodeSpeedupPredicted", decP > 0 ? fullP / decP : 0.0},
+            {"encodeSpeedupPredicted", encP > 0 ? fullP / encP : 0.0},
+            {"shareRI", encP > 0 ? predict / encP : 0.0},
+            {"shareResidual", encP > 0 ? residual / encP : 0.0}};
+  }
+};
+
+nlohmann::json FrameJson(size_t i, const ibr::EncodedFrame& enc, const FrameFigures& f) {
+  const double pixels = static_cast<double>(enc.finalImage.PixelCount());
+  return {{"frame", i},
+          {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
+          {"reference", enc.referenceId},
+          {"residualPixels", enc.residualPixels},
+          {"definiteHits", enc.classPixels[0]},
+          {"definiteMisses", enc.classPixels[1]},
+          {"possibleHits", enc.classPixels[2]},
+          {"lostToBackground", f.lost},
+          {"possibleByRule",
+           std::vector<uint64_t>(std::begin(enc.possibleByRule) + 1, std::end(enc.possibleByRule))},
+          {"walkSteps", enc.walkSteps},
+          {"residualFraction", enc.residualPixels / pixels},
+          {"psnr", std::isfinite(f.psnr) ? nlohmann::json(f.psnr) : nlohmann::json("inf")},
+          {"fullMs", f.fullMs},
+          {"encodeMs", enc.totalMs},
+          {"predictMs", enc.predictMs},
+          {"residualMs", enc.residualMs},
+          {"decodeMs", f.decodeMs},
+          {"checksum", enc.checksum}};
+}
+
+void PrintFrame(size_t i, const ibr::EncodedFrame& enc, const FrameFigures& f, bool archive) {
+  const double pixels = static_cast<double>(enc.finalImage.PixelCount());
+  fmt::print(
+      "{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
+      "{:5.1f})  {:6.1f}  {:5d}{}\n",
+      i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId, enc.residualPixels,
+      100 * enc.residualPixels / pixels, static_cast<double>(enc.walkSteps) / pixels, f.psnr,
+      f.fullMs, enc.totalMs, enc.predictMs, enc.residualMs, f.decodeMs, f.lost,
+      archive ? fmt::format("  {:8d}", f.chunkBytes) : std::string());
+  std::fflush(stdout);
+}
+
+// Plate 1: rows of I-frame | extracted image | residual image.
+ibr::Status WritePlate(const std::vector<ibr::Frame>& sheet, ibr::CameraPose pose,
+                       const std::string& file) {
+  const int w = pose.width, h = pose.height;
+  const int rows = static_cast<int>(sheet.size() / 3);
+  pose.width = 3 * w;
+  pose.height = rows * h;
+  ibr::Frame contact(ibr::Camera::FromPose(pose).value());
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const ibr::Frame& f = sheet[r * 3 + c];
+      for (int y = 0; y < h; ++y)
+        for (int xx = 0; xx < w; ++xx)
+          contact.color[static_cast<size_t>(r * h + y) * 3 * w + c * w + xx] =
+              f.color[static_cast<size_t>(y) * w + xx];
+    }
+  return WriteColorPng(contact, file);
+}
+
+class SimulateRun {
+ public:
+  SimulateRun(const SimulateOptions& o, const Scene& scene)
+      : o_(o),
+        scene_(scene),
+        encoder_(*scene.caster, scene.bounds, scene.encoder),
+        decoder_(scene.bounds, scene.Prediction(), scene.encoder.policy.cachedIFrames) {
+    raw_.bounds = scene.bounds;
+    raw_.prediction = scene.Prediction();
+  }
+  int Run();
+
+ private:
+  ibr::Status Open();
+  ibr::Status Step(size_t i);
+  ibr::Status Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded, FrameFigures* f);
+  ibr::Status Export(size_t i, ibr::EncodedFrame* enc, const ibr::Frame& truth, FrameFigures* f);
+  void PrintSummary(const nlohmann::json& summary) const;
+  ibr::Status CheckArchive(nlohmann::json* summary);
+
+  const SimulateOptions& o_;
+  const Scene& scene_;
+  ibr::Encoder encoder_;
+  ibr::Decoder decoder_;
+  Totals totals_;
+  nlohmann::json perFrame_ = nlohmann::json::array();
+  std::vector<ibr::Frame> sheet_;  // I-frame | extracted | residual, for a few frames
+  std::shared_ptr<const ibr::Frame> currentIFrame_;
+  std::unique_ptr<codec::ArchiveWriter> writer_;
+  std::vector<uint32_t> checksums_;
+  codec::RawSequence raw_;
+};
+
+ibr::Status SimulateRun::Open() {
+  if (!o_.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(o_.out, ec);
+    if (ec)
+      return ibr::Status(ibr::StatusCode::kIoError,
+                         "cannot create " + o_.out + ": " + ec.message());
+  }
+  if (!o_.archive.empty()) {
+    codec::ArchiveHeader header = scene_.Header(scene_.encoder);
+    header.metaJson = scene_.MetaJson(o_.scene);
+    auto created = codec::ArchiveWriter::Create(o_.archive, header);
+    if (!created.ok()) return created.status();
+    writer_ = std::move(created).value();
+  }
+  if (o_.quiet) return ibr::Status::Ok();
+  const ibr::EncoderSettings& es = scene_.encoder;
+  const ibr::CameraPose& p0 = scene_.path.poses[0];
+  fmt::print(
+      "{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
+      "every {} or above {:.0f}% residual\n",
+      scene_.path.poses.size(), p0.width, p0.height, o_.scene.volume, o_.scene.tf, o_.scene.light,
+      es.prediction.concavityThreshold, es.policy.iframeEvery, 100 * es.policy.residualThreshold);
+  fmt::print(
+      "frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
+      "R_M)     dec_ms   lost{}\n",
+      writer_ ? "     bytes" : "");
+  return ibr::Status::Ok();
+}
+
+ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded,
+                                FrameFigures* f) {
+  if (enc.type == ibr::FrameType::kIFrame) {
+    decoder_.AddIFrame(enc.referenceId, enc.iframe);
+    currentIFrame_ = enc.iframe;
+    *decoded = enc.finalImage;
+    return ibr::Status::Ok();
+  }
+  auto d0 = Clock::now();
+  auto out = decoder_.DecodePredicted(enc.referenceId, enc.camera, enc.residual, enc.checksum);
+  f->decodeMs = Ms(d0, Clock::now());
+  if (!out.ok()) return out.status();
+  if (out->color != enc.finalImage.color)
+    return ibr::Status(ibr::StatusCode::kInternal, "decoder and encoder final images differ");
+  *decoded = std::move(out).value();
+  return ibr::Status::Ok();
+}
+
+ibr::Status SimulateRun::Export(size_t i, ibr::EncodedFrame* enc, const ibr::Frame& truth,
+                                FrameFigures* f) {
+  auto w0 = Clock::now();
+  auto exported = WriteFrame(writer_.get(), static_cast<uint32_t>(i), *enc, scene_.iframeStep,
+                             &truth, scene_.maxError);
+  if (!exported.ok()) return exported.status();
+  f->chunkBytes = exported->frameBytes + exported->correctionBytes;
+  checksums_.back() = exported->shownChecksum;
+  enc->totalMs += Ms(w0, Clock::now());  // coding and writing are part of encoding
+  return ibr::Status::Ok();
+}
+
+ibr::Status SimulateRun::Step(size_t i) {
+  auto cam = ibr::Camera::FromPose(scene_.path.poses[i]);
+  if (!cam.ok()) return cam.status();
+  FrameFigures f;
+  ibr::Frame truth(*cam);
+  auto t0 = Clock::now();
+  scene_.caster->RenderFrame(&truth);
+  f.fullMs = Ms(t0, Clock::now());
+  ibr::EncodedFrame enc = encoder_.Encode(*cam);
+  f.predicted = enc.type == ibr::FrameType::kPredicted;
+  ibr::Frame final(*cam);
+  if (auto s = Decode(enc, &final, &f); !s.ok())
+    return ibr::Status(s.code(), fmt::format("frame {}: {}", i, s.message()));
+  f.psnr = ibr::Psnr(final, truth);
+  if (f.predicted) f.lost = ibr::LostToBackground(enc.classes, truth);
+  if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
+  checksums_.push_back(enc.checksum);
+  if (writer_)
+    if (auto s = Export(i, &enc, truth, &f); !s.ok()) return s;
+  totals_.Add(enc, f);
+  if (!o_.quiet) PrintFrame(i, enc, f, writer_ != nullptr);
+  perFrame_.push_back(FrameJson(i, enc, f));
+  if (o_.out.empty()) return ibr::Status::Ok();
+  std::string base = (fs::path(o_.out) / fmt::format("frame_{:04d}", i)).string();
+  if (auto s = WriteColorPng(final, base + "_final.png"); !s.ok()) return s;
+  if (f.predicted && sheet_.size() < 12 && i % 4 == 2) {
+    sheet_.push_back(*currentIFrame_);
+    sheet_.push_back(ExtractedImage(enc));
+    sheet_.push_back(ResidualImage(enc, scene_.caster->background()));
+  }
+  return ibr::Status::Ok();
+}
+
+void SimulateRun::PrintSummary(const nlohmann::json& s) const {
+  fmt::print("all {} frames decoded bit-exactly ({} predicted)\n", scene_.path.poses.size(),
+             totals_.predicted);
+  fmt::print(
+      "residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
+      "frames: mean {:.2f} dB, min {:.2f} dB; visible pixels lost to the background: {} in "
+      "all, at most {} in a frame\n",
+      100.0 * s["meanResidualFraction"].get<double>(), s["psnrMean"].get<double>(),
+      s["psnrMin"].get<double>(), totals_.lostTotal, totals_.lostMax);
+  std::string rules;
+  for (const auto& [name, share] : s["possibleHitsByRule"].items())
+    rules +=
+        fmt::format("{}{} {:.2f}%", rules.empty() ? "" : ", ", name, 100 * share.get<double>());
+  fmt::print("possible hits by rule, % of pixels per predicted frame: {}\n", rules);
+  const double shareRI = s["shareRI"].get<double>(),
+               shareResidual = s["shareResidual"].get<double>();
+  fmt::print(
+      "speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
+      "predicted frames: R_I {:.0f}%, residual R_M {:.0f}%{} of encode time), decode "
+      "{:.2f}x on predicted frames (in memory)\n",
+      s["encodeSpeedup"].get<double>(), s["encodeSpeedupPredicted"].get<double>(), 100 * shareRI,
+      100 * shareResidual,
+      o_.archive.empty() ? std::string()
+                         : fmt::format(", coding {:.0f}%", 100 * (1 - shareRI - shareResidual)),
+      s["decodeSpeedupPredicted"].get<double>());
+}
+
+ibr::Status SimulateRun::CheckArchive(nlohmann::json* summary) {
+  if (auto st = writer_->Finish(); !st.ok()) return st;
+  const uint64_t total = writer_->bytesWritten();
+  writer_.reset();
+  // The client's path: the file alone, no volume, no R_M.
+  auto reader = codec::ArchiveReader::Open(o_.archive);
+  if (!reader.ok()) return reader.status();
+  if (!(*reader)->complete()) return (*reader)->damage();
+  codec::ArchiveDecoder adec(**reader);
+  double decodeMs = 0;
+  for (size_t k = 0; k < (*reader)->frameCount(); ++k) {
+    auto d0 = Clock::now();
+    auto frame = adec.DecodeFrame(k);
+    decodeMs += Ms(d0, Clock::now());
+    if (!frame.ok())
+      return ibr::Status(ibr::StatusCode::kCorrupt,
+                         fmt::format("archive frame {}: {}", k, frame.status().message()));
+    if (ibr::FrameChecksum(*frame) != checksums_[k])
+      return ibr::Status(ibr::StatusCode::kCorrupt,
+                         fmt::format("archive frame {} differs from the encoder's final image", k));
+  }
+  const ibr::CameraPose& p0 = scene_.path.poses[0];
+  const double framePixels = static_cast<double>(p0.width) * p0.height;
+  const double n = static_cast<double>(scene_.path.poses.size());
+  const int predicted = totals_.predicted;
+  const double residualBpp =
+      predicted ? 8.0 * totals_.predictedBytes / (framePixels * predicted) : 0.0;
+  fmt::print(
+      "archive {}: {} bytes, {:.4f} bits per pixel with I-frames ({:.4f} residual only, "
+      "per predicted frame); decoded from the file alone, every frame bit-exact, in "
+      "{:.1f} ms per frame ({:.2f}x faster than full rendering)\n",
+      o_.archive, total, 8.0 * total / (framePixels * n), residualBpp, decodeMs / n,
+      decodeMs > 0 ? totals_.full / decodeMs : 0.0);
+  (*summary)["archiveBytes"] = total;
+  (*summary)["bitsPerPixel"] = 8.0 * total / (framePixels * n);
+  (*summary)["residualBitsPerPixel"] = residualBpp;
+  (*summary)["iframeBytes"] = totals_.iframeBytes;
+  (*summary)["archiveDecodeSpeedup"] = decodeMs > 0 ? totals_.full / decodeMs : 0.0;
+  return ibr::Status::Ok();
+}
+
+int SimulateRun::Run() {
+  if (auto s = Open(); !s.ok()) return Fail(s.message());
+  for (size_t i = 0; i < scene_.path.poses.size(); ++i)
+    if (auto s = Step(i); !s.ok()) return Fail(s.message());
+  if (!o_.out.empty() && !sheet_.empty())
+    if (auto s =
+            WritePlate(sheet_, scene_.path.poses[0], (fs::path(o_.out) / "plate1.png").string());
+        !s.ok())
+      return Fail(s.message());
+  nlohmann::json summary = totals_.Summary(scene_.path.poses.size());
+  PrintSummary(summary);
+  if (!o_.dump.empty())
+    if (auto s = codec::WriteRawSequence(raw_, o_.dump); !s.ok()) return Fail(s.message());
+  if (writer_)
+    if (auto s = CheckArchive(&summary); !s.ok()) return Fail(s.message());
+  if (!o_.json.empty()) {
+    std::ofstream f(o_.json);
+    f << nlohmann::json{{"summary", summary}, {"frames", perFrame_}}.dump(1) << "\n";
+    if (!f) return Fail("cannot write " + o_.json);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int RunSimulate(const SimulateOptions& o) {
   auto scene = PrepareScene(o.scene);
   if (!scene.ok()) return Fail(scene.status().message());
-  const vol::RayCaster& rm = *scene->caster;
-  const ibr::Box3 bounds = scene->bounds;
-  const ibr::CameraPath& path = scene->path;
-  const ibr::EncoderSettings& es = scene->encoder;
-  const int w = path.poses[0].width, h = path.poses[0].height;
-  ibr::Encoder encoder(rm, bounds, es);
-  const ibr::PredictionSettings ds = scene->Prediction();
-  ibr::Decoder decoder(bounds, ds, es.policy.cachedIFrames);
-
-  if (!o.out.empty()) {
-    std::error_code ec;
-    fs::create_directories(o.out, ec);
-    if (ec) return Fail("cannot create " + o.out + ": " + ec.message());
-  }
-  if (!o.quiet) {
-    fmt::print(
-        "{} frames {}x{} of {}, tf {}, light {}, concavity threshold {:.3g} mm, I-frame "
-        "every {} or above {:.0f}% residual\n",
-        path.poses.size(), w, h, o.scene.volume, o.scene.tf, o.scene.light,
-        es.prediction.concavityThreshold, es.policy.iframeEvery, 100 * es.policy.residualThreshold);
-    fmt::print(
-        "frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
-        "R_M)     dec_ms{}\n",
-        o.archive.empty() ? "" : "     bytes");
-  }
-  nlohmann::json perFrame = nlohmann::json::array();
-  double sumFull = 0, sumEnc = 0, sumDec = 0, sumPredict = 0, sumResidual = 0;
-  double sumFullP = 0, sumEncP = 0, sumDecP = 0;
-  double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity();
-  int psnrCount = 0, predicted = 0;
-  uint64_t residualTotal = 0, pixelsP = 0;
-  std::vector<ibr::Frame> sheet;  // I-frame | extracted | residual, for a few frames
-  std::shared_ptr<const ibr::Frame> currentIFrame;
-  std::unique_ptr<codec::ArchiveWriter> writer;
-  if (!o.archive.empty()) {
-    codec::ArchiveHeader header = scene->Header(es);
-    header.metaJson = scene->MetaJson(o.scene);
-    auto created = codec::ArchiveWriter::Create(o.archive, header);
-    if (!created.ok()) return Fail(created.status().message());
-    writer = std::move(created).value();
-  }
-  uint64_t iframeBytes = 0, predictedBytes = 0;
-  std::vector<uint32_t> checksums;
-  codec::RawSequence raw;
-  raw.bounds = bounds;
-  raw.prediction = ds;
-  for (size_t i = 0; i < path.poses.size(); ++i) {
-    auto cam = ibr::Camera::FromPose(path.poses[i]);
-    if (!cam.ok()) return Fail(cam.status().message());
-    ibr::Frame truth(*cam);
-    auto t0 = Clock::now();
-    rm.RenderFrame(&truth);
-    double fullMs = Ms(t0, Clock::now());
-    ibr::EncodedFrame enc = encoder.Encode(*cam);
-    double decMs = 0;
-    const ibr::Frame* final = &enc.finalImage;
-    ibr::Frame decodedStore(*cam);
-    if (enc.type == ibr::FrameType::kIFrame) {
-      decoder.AddIFrame(enc.referenceId, enc.iframe);
-      currentIFrame = enc.iframe;
-    } else {
-      auto d0 = Clock::now();
-      auto decoded = decoder.DecodePredicted(enc.referenceId, *cam, enc.residual, enc.checksum);
-      decMs = Ms(d0, Clock::now());
-      if (!decoded.ok()) return Fail(fmt::format("frame {}: {}", i, decoded.status().message()));
-      if (decoded->color != enc.finalImage.color)
-        return Fail(fmt::format("frame {}: decoder and encoder final images differ", i));
-      decodedStore = std::move(decoded).value();
-      final = &decodedStore;
-    }
-    double psnr = ibr::Psnr(*final, truth);
-    if (!o.dump.empty()) raw.frames.push_back(codec::ToRawFrame(enc));
-    checksums.push_back(enc.checksum);
-    uint64_t chunkBytes = 0;
-    if (writer) {
-      auto w0 = Clock::now();
-      auto exported = WriteFrame(writer.get(), static_cast<uint32_t>(i), enc, scene->iframeStep,
-                                 &truth, scene->maxError);
-      if (!exported.ok()) return Fail(exported.status().message());
-      chunkBytes = exported->frameBytes + exported->correctionBytes;
-      (enc.type == ibr::FrameType::kIFrame ? iframeBytes : predictedBytes) += chunkBytes;
-      checksums.back() = exported->shownChecksum;
-      enc.totalMs += Ms(w0, Clock::now());  // coding and writing are part of encoding
-    }
-    double resid = static_cast<double>(enc.residualPixels) / (static_cast<double>(w) * h);
-    sumFull += fullMs;
-    sumEnc += enc.totalMs;
-    sumDec += enc.type == ibr::FrameType::kIFrame ? 0 : decMs;
-    if (enc.type == ibr::FrameType::kPredicted) {
-      ++predicted;
-      sumFullP += fullMs;
-      sumEncP += enc.totalMs;
-      sumDecP += decMs;
-      sumPredict += enc.predictMs;
-      sumResidual += enc.residualMs;
-      residualTotal += enc.residualPixels;
-      pixelsP += static_cast<uint64_t>(w) * h;
-      if (std::isfinite(psnr)) {
-        psnrSum += psnr;
-        ++psnrCount;
-      }
-      psnrMin = std::min(psnrMin, psnr);
-    }
-    if (!o.quiet)
-      fmt::print(
-          "{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
-          "{:5.1f})  {:6.1f}{}\n",
-          i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId, enc.residualPixels,
-          100 * resid, static_cast<double>(enc.walkSteps) / (static_cast<double>(w) * h), psnr,
-          fullMs, enc.totalMs, enc.predictMs, enc.residualMs, decMs,
-          writer ? fmt::format("  {:8d}", chunkBytes) : std::string());
-    std::fflush(stdout);
-    perFrame.push_back(
-        {{"frame", i},
-         {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
-         {"reference", enc.referenceId},
-         {"residualPixels", enc.residualPixels},
-         {"definiteHits", enc.classPixels[0]},
-         {"definiteMisses", enc.classPixels[1]},
-         {"possibleHits", enc.classPixels[2]},
-         {"walkSteps", enc.walkSteps},
-         {"residualFraction", resid},
-         {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
-         {"fullMs", fullMs},
-         {"encodeMs", enc.totalMs},
-         {"predictMs", enc.predictMs},
-         {"residualMs", enc.residualMs},
-         {"decodeMs", decMs},
-         {"checksum", enc.checksum}});
-    if (!o.out.empty()) {
-      std::string base = (fs::path(o.out) / fmt::format("frame_{:04d}", i)).string();
-      if (auto s = WriteColorPng(*final, base + "_final.png"); !s.ok()) return Fail(s.message());
-      if (enc.type == ibr::FrameType::kPredicted && sheet.size() < 12 && i % 4 == 2) {
-        sheet.push_back(*currentIFrame);
-        sheet.push_back(ExtractedImage(enc));
-        sheet.push_back(ResidualImage(enc, rm.background()));
-      }
-    }
-  }
-  if (!o.out.empty() && !sheet.empty()) {
-    // Plate 1: rows of I-frame | extracted image | residual image.
-    const int rows = static_cast<int>(sheet.size() / 3);
-    ibr::CameraPose pose = path.poses[0];
-    pose.width = 3 * w;
-    pose.height = rows * h;
-    ibr::Frame contact(ibr::Camera::FromPose(pose).value());
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < 3; ++c) {
-        const ibr::Frame& f = sheet[r * 3 + c];
-        for (int y = 0; y < h; ++y)
-          for (int xx = 0; xx < w; ++xx)
-            contact.color[static_cast<size_t>(r * h + y) * 3 * w + c * w + xx] =
-                f.color[static_cast<size_t>(y) * w + xx];
-      }
-    if (auto s = WriteColorPng(contact, (fs::path(o.out) / "plate1.png").string()); !s.ok())
-      return Fail(s.message());
-  }
-  nlohmann::json summary = {
-      {"frames", path.poses.size()},
-      {"predictedFrames", predicted},
-      {"meanResidualFraction", pixelsP ? static_cast<double>(residualTotal) / pixelsP : 0.0},
-      {"psnrMean", psnrCount ? psnrSum / psnrCount : 0.0},
-      {"psnrMin", std::isfinite(psnrMin) ? psnrMin : 0.0},
-      {"encodeSpeedup", sumEnc > 0 ? sumFull / sumEnc : 0.0},
-      {"decodeSpeedupPredicted", sumDecP > 0 ? sumFullP / sumDecP : 0.0},
-      {"encodeSpeedupPredicted", sumEncP > 0 ? sumFullP / sumEncP : 0.0},
-      {"shareRI", sumEncP > 0 ? sumPredict / sumEncP : 0.0},
-      {"shareResidual", sumEncP > 0 ? sumResidual / sumEncP : 0.0}};
-  fmt::print("all {} frames decoded bit-exactly ({} predicted)\n", path.poses.size(), predicted);
-  fmt::print(
-      "residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
-      "frames: mean {:.2f} dB, min {:.2f} dB\n",
-      100.0 * summary["meanResidualFraction"].get<double>(), summary["psnrMean"].get<double>(),
-      summary["psnrMin"].get<double>());
-  const double shareRI = summary["shareRI"].get<double>(),
-               shareResidual = summary["shareResidual"].get<double>();
-  fmt::print(
-      "speed-up over full R_M rendering: encode {:.2f}x over all frames ({:.2f}x on "
-      "predicted frames: R_I {:.0f}%, residual R_M {:.0f}%{} of encode time), decode "
-      "{:.2f}x on predicted frames (in memory)\n",
-      summary["encodeSpeedup"].get<double>(), summary["encodeSpeedupPredicted"].get<double>(),
-      100 * shareRI, 100 * shareResidual,
-      o.archive.empty() ? std::string()
-                        : fmt::format(", coding {:.0f}%", 100 * (1 - shareRI - shareResidual)),
-      summary["decodeSpeedupPredicted"].get<double>());
-  if (!o.dump.empty())
-    if (auto s = codec::WriteRawSequence(raw, o.dump); !s.ok()) return Fail(s.message());
-  if (writer) {
-    if (auto st = writer->Finish(); !st.ok()) return Fail(st.message());
-    const uint64_t total = writer->bytesWritten();
-    writer.reset();
-    // The client's path: the file alone, no volume, no R_M.
-    auto reader = codec::ArchiveReader::Open(o.archive);
-    if (!reader.ok()) return Fail(reader.status().message());
-    if (!(*reader)->complete()) return Fail((*reader)->damage().message());
-    codec::ArchiveDecoder adec(**reader);
-    double archiveDecodeMs = 0;
-    for (size_t k = 0; k < (*reader)->frameCount(); ++k) {
-      auto d0 = Clock::now();
-      auto frame = adec.DecodeFrame(k);
-      archiveDecodeMs += Ms(d0, Clock::now());
-      if (!frame.ok())
-        return Fail(fmt::format("archive frame {}: {}", k, frame.status().message()));
-      if (ibr::FrameChecksum(*frame) != checksums[k])
-        return Fail(fmt::format("archive frame {} differs from the encoder's final image", k));
-    }
-    const double framePixels = static_cast<double>(w) * h;
-    const double n = static_cast<double>(path.poses.size());
-    fmt::print(
-        "archive {}: {} bytes, {:.4f} bits per pixel with I-frames ({:.4f} residual only, "
-        "per predicted frame); decoded from the file alone, every frame bit-exact, in "
-        "{:.1f} ms per frame ({:.2f}x faster than full rendering)\n",
-        o.archive, total, 8.0 * total / (framePixels * n),
-        predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0, archiveDecodeMs / n,
-        archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0);
-    summary["archiveBytes"] = total;
-    summary["bitsPerPixel"] = 8.0 * total / (framePixels * n);
-    summary["residualBitsPerPixel"] =
-        predicted ? 8.0 * predictedBytes / (framePixels * predicted) : 0.0;
-    summary["iframeBytes"] = iframeBytes;
-    summary["archiveDecodeSpeedup"] = archiveDecodeMs > 0 ? sumFull / archiveDecodeMs : 0.0;
-  }
-  if (!o.json.empty()) {
-    std::ofstream f(o.json);
-    f << nlohmann::json{{"summary", summary}, {"frames", perFrame}}.dump(1) << "\n";
-    if (!f) return Fail("cannot write " + o.json);
-  }
-  (void)sumDec;
-  return 0;
+  SimulateRun run(o, *scene);
+  return run.Run();
 }
 
 }  // namespace app

@@ -77,6 +77,7 @@ ibr::PredictionSettings ArchiveHeader::Prediction() const {
   ibr::PredictionSettings p;
   p.concavityThreshold = concavityThreshold;
   p.background = background;
+  (void)ibr::SetPredictionRuleBits(predictionRules, &p);  // checked when parsed
   return p;
 }
 
@@ -84,6 +85,8 @@ VideoStreamInfo ArchiveHeader::Video() const {
   VideoStreamInfo v;
   v.width = width, v.height = height, v.bounds = bounds;
   v.prediction = Prediction();
+  // The warp predicts from anchors that carry no front plane: the paper's rules.
+  (void)ibr::SetPredictionRuleBits(0, &v.prediction);
   v.depthQuantum = depthQuantum;
   v.layout = layout;
   v.predictedReferences = predictedReferences;
@@ -106,6 +109,7 @@ std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
   p.U32(h.cachedIFrames);
   p.U64(h.volumeFingerprint);
   p.U64(h.transferFunctionFingerprint);
+  if (h.predictionRules != 0) p.U8(h.predictionRules);  // absent: the paper's (older readers)
   return std::move(p.bytes());
 }
 
@@ -122,6 +126,11 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
   h.volumeFingerprint = p.U64();
   h.transferFunctionFingerprint = p.U64();
   if (!p.ok()) return Status(StatusCode::kCorrupt, "HEAD chunk too short");
+  if (p.remaining() > 0) {
+    h.predictionRules = p.U8();
+    ibr::PredictionSettings check;
+    if (auto s = ibr::SetPredictionRuleBits(h.predictionRules, &check); !s.ok()) return s;
+  }
   if (w < 1 || hh < 1 || w > static_cast<uint32_t>(ibr::kMaxImageSide) ||
       hh > static_cast<uint32_t>(ibr::kMaxImageSide))
     return Status(StatusCode::kCorrupt, "image size out of range");

@@ -1,5 +1,6 @@
 #include "codec/frame_payload.h"
 
+#include <cmath>
 #include <string>
 
 #include "codec/byte_io.h"
@@ -11,6 +12,17 @@ namespace codec {
 
 using ibr::Status;
 using ibr::StatusCode;
+
+namespace {
+// The front plane as the depth coder takes it: how far in front of the depth each pixel's
+// front lies (a multiple of the quantum, >= 0; background stays background).
+ibr::Frame FrontGapFrame(const ibr::Frame& f) {
+  ibr::Frame gap(f.camera);
+  for (size_t i = 0; i < f.PixelCount(); ++i)
+    gap.depth[i] = std::isfinite(f.depth[i]) ? f.depth[i] - f.front[i] : ibr::kBackgroundDepth;
+  return gap;
+}
+}  // namespace
 
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
                                          uint32_t checksum, int colorStep, Entropy entropy,
@@ -29,6 +41,12 @@ std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const
   p.U8(static_cast<uint8_t>(entropy));
   p.U32(static_cast<uint32_t>(depth.size()));
   p.Bytes(depth);
+  if (!f.front.empty()) {  // the front plane, as its gap in front of the depth
+    std::vector<uint8_t> front = EncodeDepthPlane(FrontGapFrame(f), depthQuantum, entropy);
+    p.U8(static_cast<uint8_t>(entropy));
+    p.U32(static_cast<uint32_t>(front.size()));
+    p.Bytes(front);
+  }
   return std::move(p.bytes());
 }
 
@@ -75,11 +93,20 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
     uint32_t dl = p.U32();
     ok = ok && p.Take(dl, &data);
     if (ok) f.depth.assign(data, data + dl);
+    uint8_t fe = 2;
+    if (ok && p.ok() && p.remaining() > 0) {  // the optional front plane
+      fe = p.U8();
+      uint32_t fl = p.U32();
+      ok = p.Take(fl, &data) && fl > 0;
+      if (ok) f.front.assign(data, data + fl);
+    }
     auto known = [](uint8_t e) { return e == 1 || e == 2; };
-    if (!known(ce) || !known(de) || f.colorStep < 1 || f.colorStep > kMaxColorStep)
+    if (!known(ce) || !known(de) || !known(fe) || f.colorStep < 1 ||
+        f.colorStep > kMaxColorStep)
       return Status(StatusCode::kCorrupt, "unknown plane coder");
     f.colorEntropy = static_cast<Entropy>(ce);
     f.depthEntropy = static_cast<Entropy>(de);
+    f.frontEntropy = static_cast<Entropy>(fe);
   } else {
     uint8_t coder = p.U8();
     f.residualPixels = p.U32();
@@ -114,6 +141,19 @@ ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQ
   ibr::Frame frame(f.camera);
   IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
   IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, depthQuantum, f.depthEntropy, &frame));
+  if (!f.front.empty()) {
+    ibr::Frame gap(f.camera);
+    IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.front, depthQuantum, f.frontEntropy, &gap));
+    frame.front.resize(frame.PixelCount());
+    for (size_t i = 0; i < frame.PixelCount(); ++i) {
+      // Both are multiples of the quantum below 2^24 of them: the difference is exact.
+      if (std::isfinite(frame.depth[i]) != std::isfinite(gap.depth[i]) ||
+          gap.depth[i] > frame.depth[i])
+        return Status(StatusCode::kCorrupt, "front plane disagrees with the depth plane");
+      frame.front[i] = std::isfinite(frame.depth[i]) ? frame.depth[i] - gap.depth[i]
+                                                     : ibr::kBackgroundDepth;
+    }
+  }
   if (ibr::FrameChecksum(frame) != f.checksum)
     return Status(StatusCode::kCorrupt, "I-frame " + std::to_string(f.id) + " checksum differs");
   return frame;

@@ -27,9 +27,11 @@ struct StoredFrame {
   ibr::Camera camera;
   uint32_t checksum = 0;  // FrameChecksum of the final image
   // I-frame planes
-  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd;
+  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd,
+          frontEntropy = Entropy::kZstd;
   uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
   std::vector<uint8_t> color, depth;
+  std::vector<uint8_t> front;  // optional: the front plane (ibr::Frame::front), coded as a gap
   // residual
   ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
   uint32_t residualPixels = 0;

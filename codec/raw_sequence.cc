@@ -13,7 +13,7 @@ using ibr::StatusCode;
 
 namespace {
 constexpr char kMagic[8] = {'I', 'B', 'R', 'A', 'C', 'R', 'A', 'W'};
-constexpr uint32_t kVersion = 0;
+constexpr uint32_t kVersion = 1;  // 1: prediction rules and the optional front plane
 constexpr uint32_t kMaxFrames = 1000000;
 }  // namespace
 
@@ -34,6 +34,7 @@ Status WriteRawSequence(const RawSequence& seq, const std::string& path) {
   for (int i = 0; i < 3; ++i) w.F64(seq.bounds.lo[i]);
   for (int i = 0; i < 3; ++i) w.F64(seq.bounds.hi[i]);
   w.F64(seq.prediction.concavityThreshold);
+  w.U8(ibr::PredictionRuleBits(seq.prediction));
   w.U32(static_cast<uint32_t>(seq.frames.size()));
   for (const RawFrame& f : seq.frames) {
     w.U8(static_cast<uint8_t>(f.type));
@@ -48,6 +49,8 @@ Status WriteRawSequence(const RawSequence& seq, const std::string& path) {
         w.U8(c.a);
       }
       for (float d : f.iframe->depth) w.F32(d);
+      w.U8(f.iframe->front.empty() ? 0 : 1);
+      for (float d : f.iframe->front) w.F32(d);
     } else {
       w.U32(static_cast<uint32_t>(f.residual.size()));
       w.Bytes(f.residual);
@@ -75,6 +78,8 @@ ibr::StatusOr<RawSequence> ReadRawSequence(const std::string& path) {
   for (int i = 0; i < 3; ++i) seq.bounds.lo[i] = r.F64();
   for (int i = 0; i < 3; ++i) seq.bounds.hi[i] = r.F64();
   seq.prediction.concavityThreshold = r.F64();
+  if (auto st = ibr::SetPredictionRuleBits(r.U8(), &seq.prediction); !st.ok())
+    return Status(st.code(), path + ": " + st.message());
   const uint32_t count = r.U32();
   if (!r.ok()) return r.status(path);
   if (count > kMaxFrames) return Status(StatusCode::kTooLarge, path + ": too many frames");
@@ -95,6 +100,12 @@ ibr::StatusOr<RawSequence> ReadRawSequence(const std::string& path) {
       auto frame = std::make_shared<ibr::Frame>(f.camera);
       for (size_t p = 0; p < pixels; ++p) frame->color[p] = {r.U8(), r.U8(), r.U8(), r.U8()};
       for (size_t p = 0; p < pixels; ++p) frame->depth[p] = r.F32();
+      if (r.U8() != 0) {
+        if (r.remaining() < pixels * 4)
+          return Status(StatusCode::kNeedMoreBytes, path + ": I-frame ends early");
+        frame->front.resize(pixels);
+        for (size_t p = 0; p < pixels; ++p) frame->front[p] = r.F32();
+      }
       f.iframe = frame;
     } else {
       uint32_t n = r.U32();

@@ -1,6 +1,7 @@
 #include "ibr/encoder.h"
 
 #include <chrono>
+#include <cstdlib>
 
 #include <tbb/parallel_for.h>
 
@@ -27,6 +28,7 @@ Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const Encode
 EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   auto t0 = Clock::now();
   auto frame = std::make_shared<Frame>(camera);
+  if (settings_.prediction.frontRule) frame->front.assign(frame->PixelCount(), kBackgroundDepth);
   renderer_.RenderFrame(frame.get());
   // The I-frame predicts as a decoder rebuilds it from a lossless archive.
   NormalizeIFrame(frame.get(), settings_.depthQuantum);
@@ -80,6 +82,8 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   out.residualPixels = out.order.size();
   out.walkSteps = stats.walkSteps;
   for (int c = 0; c < 3; ++c) out.classPixels[c] = stats.pixels[c];
+  for (int r = 0; r < static_cast<int>(PossibleHitRule::kCount); ++r)
+    out.possibleByRule[r] = stats.possibleByRule[r];
   auto t2 = Clock::now();
   out.predictMs = Ms(t0, t1);
   out.residualMs = Ms(t1, t2);

@@ -47,6 +47,7 @@ struct EncodedFrame {
   std::vector<uint32_t> order;      // the possible-hit pixels in scanline order
   uint64_t residualPixels = 0;
   uint64_t classPixels[3] = {0, 0, 0};  // R_I's counters by PixelClass (predicted frames)
+  uint64_t possibleByRule[static_cast<int>(PossibleHitRule::kCount)] = {};  // and their rules
   uint64_t walkSteps = 0;
   double predictMs = 0, residualMs = 0, totalMs = 0;
 };

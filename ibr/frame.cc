@@ -18,7 +18,12 @@ void NormalizeIFrame(Frame* f, double quantum) {
       const double k = std::clamp(std::nearbyint(d / quantum), 0.0, 16777215.0);
       f->depth[i] = static_cast<float>(k * quantum);
       f->color[i].a = 255;
+      if (!f->front.empty()) {
+        const double kf = std::clamp(std::floor(f->front[i] / quantum), 0.0, k);
+        f->front[i] = static_cast<float>(kf * quantum);
+      }
     } else {
+      if (!f->front.empty()) f->front[i] = kBackgroundDepth;
       f->depth[i] = kBackgroundDepth;
       f->color[i].a = 0;
     }

@@ -24,6 +24,8 @@ struct Frame {
   Camera camera;
   std::vector<Rgba8> color;
   std::vector<float> depth;
+  // Optional (empty unless asked for): where each ray first met anything visible, camera depth.
+  std::vector<float> front;
 
   explicit Frame(const Camera& cam)
       : camera(cam),

@@ -8,32 +8,125 @@
 
 namespace ibr {
 
+uint8_t PredictionRuleBits(const PredictionSettings& s) {
+  return static_cast<uint8_t>((s.connectivity == Connectivity::kSurface ? 1 : 0) |
+                              (s.frontRule ? 2 : 0));
+}
+
+Status SetPredictionRuleBits(uint8_t bits, PredictionSettings* s) {
+  if (bits & ~3u) return Status(StatusCode::kCorrupt, "unknown prediction rules");
+  s->connectivity = (bits & 1) ? Connectivity::kSurface : Connectivity::kPaper;
+  s->frontRule = (bits & 2) != 0;
+  return Status::Ok();
+}
+
+const char* PossibleHitRuleName(PossibleHitRule rule) {
+  switch (rule) {
+    case PossibleHitRule::kNone:
+      return "none";
+    case PossibleHitRule::kUnseenStart:
+      return "unseen start";
+    case PossibleHitRule::kBehindFirst:
+      return "behind at the first pixel";
+    case PossibleHitRule::kUnconnected:
+      return "unconnected crossing";
+    case PossibleHitRule::kGuard:
+      return "silhouette guard";
+    case PossibleHitRule::kLeavesImage:
+      return "leaves the image";
+    case PossibleHitRule::kFront:
+      return "front of the depth";
+    case PossibleHitRule::kCount:
+      break;
+  }
+  return "?";
+}
+
+namespace {
+// The eight neighbours, as bit positions of ImageBasedRenderer::links_.
+constexpr int kNeighbourX[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+constexpr int kNeighbourY[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+constexpr int NeighbourBit(int dx, int dy) {
+  constexpr int kTable[9] = {5, 6, 7, 4, -1, 0, 3, 2, 1};  // index (dy + 1) * 3 + dx + 1
+  return kTable[(dy + 1) * 3 + dx + 1];
+}
+}  // namespace
+
 ImageBasedRenderer::ImageBasedRenderer(const Frame& iframe, const Box3& bounds,
                                        const PredictionSettings& settings)
     : iframe_(iframe), bounds_(bounds), settings_(settings) {
   // Points closer than this to the reference camera are treated as unseen by it.
   nearDepth_ = std::max(1e-6, 1e-4 * bounds.Radius());
-  // Guard depths: a sample only tells what lies on the ray through its pixel's centre. Next to a
-  // nearer neighbour (a silhouette against the background, or an occluding edge, by more than
-  // the concavity threshold) the nearer surface may reach into this pixel between the centres,
-  // so a walk that gets behind that neighbour's depth here is only a possible hit.
+  BuildPlanes(iframe);
+}
+
+bool ImageBasedRenderer::Connected(int p, int dx, int dy) const {
+  return (links_[p] >> NeighbourBit(dx, dy)) & 1;
+}
+
+void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
   const int W = iframe.width(), H = iframe.height();
+  const double threshold = settings_.concavityThreshold;
+  const bool surface = settings_.connectivity == Connectivity::kSurface;
+  const float* depth = iframe.depth.data();
+  auto depthAt = [&](int x, int y) {
+    return x >= 0 && x < W && y >= 0 && y < H ? static_cast<double>(depth[y * W + x])
+                                              : static_cast<double>(kBackgroundDepth);
+  };
+  // Connected when the gap is under the threshold or (kSurface) continues the slope on either
+  // side: a second difference under the threshold (infinite depths never pass).
+  auto connected = [&](int x, int y, int dx, int dy) {
+    const double p = depthAt(x, y), q = depthAt(x + dx, y + dy);
+    if (!std::isfinite(p) || !std::isfinite(q)) return false;
+    if (std::fabs(q - p) < threshold) return true;
+    if (!surface) return false;
+    // A plane's inverse depth is linear across the image: each sample extrapolated from the two
+    // on its other side must land within the threshold, from both sides (a one-sample ramp
+    // across a step does not pass for a surface).
+    auto extrapolated = [](double a, double b) {  // the depth after b on the line through a, b
+      const double inv = 2.0 / b - 1.0 / a;
+      return inv > 0 ? 1.0 / inv : static_cast<double>(kBackgroundDepth);
+    };
+    const double before = depthAt(x - dx, y - dy), after = depthAt(x + 2 * dx, y + 2 * dy);
+    return std::isfinite(before) && std::isfinite(after) &&
+           std::fabs(q - extrapolated(before, p)) < threshold &&
+           std::fabs(p - extrapolated(after, q)) < threshold;
+  };
   invDepth_.resize(iframe.PixelCount());
   invGuard_.assign(iframe.PixelCount(), 0.0f);
+  links_.assign(iframe.PixelCount(), 0);
+  const bool front = settings_.frontRule;
+  invFront_.assign(front ? iframe.PixelCount() : 0, 0.0f);
   tbb::parallel_for(0, H, [&](int y) {
     for (int x = 0; x < W; ++x) {
       const size_t i = static_cast<size_t>(y) * W + x;
-      float nearest = iframe.depth[i];
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          int nx = x + dx, ny = y + dy;
-          if (nx >= 0 && nx < W && ny >= 0 && ny < H)
-            nearest = std::min(nearest, iframe.depth[static_cast<size_t>(ny) * W + nx]);
+      const double d = depth[i];
+      // Guard depth: a sample only tells what lies on the ray through its pixel's centre. Next
+      // to a nearer neighbour it is not connected to (a silhouette against the background, or
+      // an occluding edge), the nearer surface may reach into this pixel between the centres,
+      // so a walk that gets behind that neighbour's depth here is only a possible hit.
+      double nearest = kBackgroundDepth;
+      bool edge = false;  // next to a farther unconnected neighbour or the background
+      uint8_t bits = 0;
+      for (int k = 0; k < 8; ++k) {
+        const int nx = x + kNeighbourX[k], ny = y + kNeighbourY[k];
+        if (connected(x, y, kNeighbourX[k], kNeighbourY[k])) {
+          bits |= static_cast<uint8_t>(1u << k);
+          continue;
         }
+        const double n = depthAt(nx, ny);
+        if (n < d) nearest = std::min(nearest, n);
+        if (!(n < d) && nx >= 0 && nx < W && ny >= 0 && ny < H) edge = true;
+      }
+      links_[i] = bits;
       // Inverse depths in float: both sides compute them identically from the same I-frame.
-      invDepth_[i] = std::isfinite(iframe.depth[i]) ? 1.0f / iframe.depth[i] : 0.0f;
-      if (!(static_cast<double>(iframe.depth[i]) - nearest < settings.concavityThreshold))
-        invGuard_[i] = 1.0f / nearest;
+      invDepth_[i] = std::isfinite(depth[i]) ? 1.0f / depth[i] : 0.0f;
+      if (std::isfinite(nearest)) invGuard_[i] = 1.0f / static_cast<float>(nearest);
+      if (front && std::isfinite(d)) {
+        const double f = iframe.front.empty() ? d : static_cast<double>(iframe.front[i]);
+        const double near = edge ? std::max(nearDepth_, f - threshold) : f;
+        invFront_[i] = static_cast<float>(1.0 / near);
+      }
     }
   });
 }
@@ -91,11 +184,9 @@ uint8_t Lerp8(uint8_t a, uint8_t b, double t) {
 
 template <typename TargetDepth>
 ImageBasedRenderer::Result ImageBasedRenderer::InterpolateHit(int pixel, double qx, double qy,
-                                                              double threshold,
                                                               TargetDepth targetDepth) const {
   const Camera& ref = iframe_.camera;
   const int W = ref.width(), H = ref.height();
-  const double center = iframe_.depth[pixel];
   // The four sample centres around (qx, qy); a neighbour not connected to the hit pixel (a
   // depth gap over the threshold, background, or outside the image) is replaced by it.
   const double fx = qx - 0.5, fy = qy - 0.5;
@@ -105,9 +196,10 @@ ImageBasedRenderer::Result ImageBasedRenderer::InterpolateHit(int pixel, double 
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 2; ++i) {
       const double w = (i ? wx : 1 - wx) * (j ? wy : 1 - wy);
-      int x = x0 + i, y = y0 + j;
+      const int x = x0 + i, y = y0 + j;
+      const int dx = x - pixel % W, dy = y - pixel / W;
       int n = (x >= 0 && x < W && y >= 0 && y < H) ? y * W + x : pixel;
-      if (n != pixel && !(std::fabs(iframe_.depth[n] - center) < threshold)) n = pixel;
+      if (n != pixel && !Connected(pixel, dx, dy)) n = pixel;
       const Rgba8 c = iframe_.color[n];
       r += w * c.r;
       g += w * c.g;
@@ -124,18 +216,30 @@ ImageBasedRenderer::Result ImageBasedRenderer::InterpolateHit(int pixel, double 
   return hit;
 }
 
-ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target, int x, int y,
-                                                            uint64_t* steps) const {
-  const Camera& ref = iframe_.camera;
-  const int W = ref.width(), H = ref.height();
-  Result miss{PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
+// The part of a target ray R_I walks: its projection into the I-frame from screen parameter
+// s0 to s1, with the ray's inverse reference depth linear in s.
+struct ImageBasedRenderer::Segment {
+  double xa, ya, lx, ly;  // screen point at s = 0 and the line's direction
+  double s0, s1;
+  double invZa, dInv;  // 1 / reference depth at s = 0, and its change per unit s
+  double zE, zD, ta;   // reference depth along the ray is zE + t zD; ta: t at s = 0
+  bool farEndSeen, farEndInImage;
+  double InvDepthAt(double s) const { return invZa + s * dInv; }
+  // Target depth t of the ray point whose reference depth is z.
+  double TargetDepth(double z) const { return zD != 0.0 ? (z - zE) / zD : ta; }
+};
 
+// Steps 1-3 (docs/prediction.md): clip the ray, project it. False with `*out` set when the pixel
+// is decided before any walk (a definite miss, or an unseen first part).
+bool ImageBasedRenderer::ProjectRay(const Camera& target, int x, int y, Segment* seg,
+                                    Result* out) const {
+  const Camera& ref = iframe_.camera;
+  *out = {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
   // 1. The target ray, clipped to the scene's bounding volume. t is target camera depth.
   const Vec3 e = target.eye();
   const Vec3 d = target.RayDirection(x + 0.5, y + 0.5);
   double tA, tB;
-  if (!ClipToBox(e, d, bounds_, &tA, &tB)) return miss;  // never enters the scene
-
+  if (!ClipToBox(e, d, bounds_, &tA, &tB)) return false;  // never enters the scene
   // 2. Clip to the front of the reference camera: its depth along the ray is affine in t.
   const Vec3 f = ref.forward();
   const double zE = Dot(e - ref.eye(), f), zD = Dot(d, f);
@@ -147,40 +251,73 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
   } else if (zE <= nearDepth_) {
     ta = tb + 1;  // parallel to the near plane and behind it
   }
-  const float startHint = static_cast<float>(tA);
-  Result possible{PixelClass::kPossibleHit, {0, 0, 0, 0}, kBackgroundDepth, startHint};
+  *out = {PixelClass::kPossibleHit,
+          {0, 0, 0, 0},
+          kBackgroundDepth,
+          static_cast<float>(tA),
+          PossibleHitRule::kUnseenStart};
   // A part of the ray in the scene that lies behind the reference camera comes first: unseen.
-  if (ta > tA || !(ta < tb)) return possible;
-  const bool farEndSeen = tb >= tB;  // the visible segment reaches the bounding volume's exit
-
+  if (ta > tA || !(ta < tb)) return false;
   // 3. Project the segment's ends into the I-frame. 1/z interpolates linearly in screen space.
   //    A segment that starts outside the image has an unseen first part: a possible hit.
   double xa, ya, xb, yb;
-  const Vec3 pa = e + ta * d, pb = e + tb * d;
-  if (!ref.Project(pa, &xa, &ya) || !ref.Project(pb, &xb, &yb)) return possible;
-  const double za = zE + ta * zD, zb = zE + tb * zD;
+  if (!ref.Project(e + ta * d, &xa, &ya) || !ref.Project(e + tb * d, &xb, &yb)) return false;
   double s0 = 0.0, s1 = 1.0;
-  if (!ClipToImage(xa, ya, xb, yb, W, H, &s0, &s1)) return possible;  // never inside the image
-  if (s0 > 0.0) return possible;  // starts outside the image: its first part is unseen
-  const bool farEndInImage = s1 >= 1.0;
+  if (!ClipToImage(xa, ya, xb, yb, ref.width(), ref.height(), &s0, &s1)) return false;
+  if (s0 > 0.0) return false;  // starts outside the image: its first part is unseen
+  const double invZa = 1.0 / (zE + ta * zD), invZb = 1.0 / (zE + tb * zD);
+  *seg = {xa, ya, xb - xa, yb - ya, s0, s1, invZa, invZb - invZa, zE, zD, ta, tb >= tB, s1 >= 1.0};
+  return true;
+}
 
-  // Ray depth seen from the reference camera at screen parameter s.
-  const double invZa = 1.0 / za, invZb = 1.0 / zb;
-  auto rayDepth = [&](double s) { return 1.0 / (invZa + s * (invZb - invZa)); };
-  // Target depth t of the ray point whose reference depth is z.
-  auto targetDepth = [&](double z) { return zD != 0.0 ? (z - zE) / zD : ta; };
+ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target, int x, int y,
+                                                            uint64_t* steps) const {
+  Segment seg;
+  Result decided;
+  if (!ProjectRay(target, x, y, &seg, &decided)) return decided;
+  return Walk(seg, steps);
+}
 
-  // 4. Walk the pixels whose areas the projected line crosses (a 2D DDA, 4-connected), from
-  // the near end. The ray's reference depth is monotonic along the line, so comparing it with
-  // the stored depth where the line enters and where it leaves each pixel finds every pixel
-  // the ray passes behind. Comparisons use inverse depth, which is linear in s: no division
-  // per step (1/z <= 1/D is z >= D for positive depths; background has 1/D = 0).
-  const double threshold = settings_.concavityThreshold;
-  const double lx = xb - xa, ly = yb - ya;
-  const double dInv = invZb - invZa;
-  auto invDepthAt = [&](double s) { return invZa + s * dInv; };
-  int ix = std::clamp(static_cast<int>(std::floor(xa + s0 * lx)), 0, W - 1);
-  int iy = std::clamp(static_cast<int>(std::floor(ya + s0 * ly)), 0, H - 1);
+ImageBasedRenderer::Result ImageBasedRenderer::CrossBorder(const Segment& seg, int prevPixel,
+                                                           int pixel, double invIn) const {
+  Result possible{PixelClass::kPossibleHit, {0, 0, 0, 0}, kBackgroundDepth, 0.0f};
+  const double zIn = 1.0 / invIn;
+  possible.hint = static_cast<float>(seg.TargetDepth(zIn));
+  if (prevPixel < 0) {  // behind a surface it was never in front of
+    possible.rule = PossibleHitRule::kBehindFirst;
+    return possible;
+  }
+  const int W = iframe_.width();
+  if (!Connected(prevPixel, pixel % W - prevPixel % W, pixel / W - prevPixel / W)) {
+    // Crossing between unconnected samples: the surface between them is unknown.
+    possible.rule = PossibleHitRule::kUnconnected;
+    return possible;
+  }
+  // Definite hit on the border of two connected samples: interpolate where the ray meets the
+  // surface linearly joining them.
+  const double stored = iframe_.depth[pixel], prevStored = iframe_.depth[prevPixel];
+  const double g0 = prevStored - zIn, g1 = stored - zIn;  // g0 > 0 >= g1
+  const double alpha = g0 > g1 ? g0 / (g0 - g1) : 1.0;
+  const Rgba8 c0 = iframe_.color[prevPixel], c1 = iframe_.color[pixel];
+  Result hit;
+  hit.cls = PixelClass::kDefiniteHit;
+  hit.color = {Lerp8(c0.r, c1.r, alpha), Lerp8(c0.g, c1.g, alpha), Lerp8(c0.b, c1.b, alpha),
+               Lerp8(c0.a, c1.a, alpha)};
+  hit.depth = static_cast<float>(seg.TargetDepth(prevStored + alpha * (stored - prevStored)));
+  hit.hint = 0.0f;
+  return hit;
+}
+
+// Step 4: walk the pixels whose areas the projected line crosses (a 2D DDA, 4-connected), from
+// the near end. The ray's reference depth is monotonic along the line, so comparing it with the
+// stored depth where the line enters and where it leaves each pixel finds every pixel the ray
+// passes behind. Comparisons use inverse depth, which is linear in s: no division per step
+// (1/z <= 1/D is z >= D for positive depths; background has 1/D = 0).
+ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t* steps) const {
+  const int W = iframe_.width(), H = iframe_.height();
+  const double xa = seg.xa, ya = seg.ya, lx = seg.lx, ly = seg.ly, s1 = seg.s1;
+  int ix = std::clamp(static_cast<int>(std::floor(xa + seg.s0 * lx)), 0, W - 1);
+  int iy = std::clamp(static_cast<int>(std::floor(ya + seg.s0 * ly)), 0, H - 1);
   const int stepX = lx > 0 ? 1 : (lx < 0 ? -1 : 0);
   const int stepY = ly > 0 ? 1 : (ly < 0 ? -1 : 0);
   const double invLx = stepX ? 1.0 / lx : 0.0, invLy = stepY ? 1.0 / ly : 0.0;
@@ -194,18 +331,18 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
   };
   double nextX = borderX(ix), nextY = borderY(iy);
   int prevPixel = -1;
-  double sIn = s0, invIn = invDepthAt(s0);
+  double sIn = seg.s0, invIn = seg.InvDepthAt(seg.s0);
   const int64_t maxSteps = static_cast<int64_t>(W) + H + 4;
-  bool reachedEnd = false;
-  const float* invStoredPlane = invDepth_.data();
-  const float* invGuardPlane = invGuard_.data();
+  bool reachedEnd = false, touchedFront = false;
+  const float* invFront = invFront_.empty() ? nullptr : invFront_.data();
   for (int64_t step = 0; step < maxSteps; ++step) {
     const int pixel = iy * W + ix;
     const double sOut = std::min({nextX, nextY, s1});
-    const double invOut = invDepthAt(sOut);
-    const double invStored = invStoredPlane[pixel];
+    const double invOut = seg.InvDepthAt(sOut);
+    const double invStored = invDepth_[pixel];
     ++*steps;
-    const double invGuard = invGuardPlane[pixel];
+    if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
+    const double invGuard = invGuard_[pixel];
     if (invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
@@ -213,43 +350,21 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
       auto offCentre = [&](double sv) {
         return std::fabs(xa + sv * lx - cx) > 1e-3 || std::fabs(ya + sv * ly - cy) > 1e-3;
       };
-      if (offCentre(sIn) || offCentre(sOut)) {
-        possible.hint = static_cast<float>(targetDepth(1.0 / std::max(invIn, invGuard)));
-        return possible;
-      }
+      if (offCentre(sIn) || offCentre(sOut))
+        return {PixelClass::kPossibleHit,
+                {0, 0, 0, 0},
+                kBackgroundDepth,
+                static_cast<float>(seg.TargetDepth(1.0 / std::max(invIn, invGuard))),
+                PossibleHitRule::kGuard};
     }
-    if (invIn <= invStored) {
-      // Behind this pixel's surface where the line enters it.
-      const double zIn = 1.0 / invIn;
-      if (prevPixel < 0) {
-        // Behind a surface it was never in front of.
-        possible.hint = static_cast<float>(targetDepth(zIn));
-        return possible;
-      }
-      const double stored = iframe_.depth[pixel], prevStored = iframe_.depth[prevPixel];
-      if (!(std::isfinite(prevStored) && std::fabs(stored - prevStored) < threshold)) {
-        // Crossing between unconnected samples: the surface between them is unknown.
-        possible.hint = static_cast<float>(targetDepth(zIn));
-        return possible;
-      }
-      // Definite hit on the border of two connected samples: interpolate where the ray meets
-      // the surface linearly joining them.
-      const double g0 = prevStored - zIn, g1 = stored - zIn;  // g0 > 0 >= g1
-      const double alpha = g0 > g1 ? g0 / (g0 - g1) : 1.0;
-      const Rgba8 c0 = iframe_.color[prevPixel], c1 = iframe_.color[pixel];
-      Result hit;
-      hit.cls = PixelClass::kDefiniteHit;
-      hit.color = {Lerp8(c0.r, c1.r, alpha), Lerp8(c0.g, c1.g, alpha), Lerp8(c0.b, c1.b, alpha),
-                   Lerp8(c0.a, c1.a, alpha)};
-      hit.depth = static_cast<float>(targetDepth(prevStored + alpha * (stored - prevStored)));
-      hit.hint = 0.0f;
-      return hit;
-    }
+    // Behind this pixel's surface where the line enters it.
+    if (invIn <= invStored) return CrossBorder(seg, prevPixel, pixel, invIn);
     if (invOut <= invStored) {
       // Definite hit inside this pixel: the ray meets its surface sample. Colour and depth are
       // interpolated bilinearly at the crossing point from the neighbours connected to it.
-      const double sHit = dInv != 0 ? (invStored - invZa) / dInv : sIn;
-      return InterpolateHit(pixel, xa + sHit * lx, ya + sHit * ly, threshold, targetDepth);
+      const double sHit = seg.dInv != 0 ? (invStored - seg.invZa) / seg.dInv : sIn;
+      return InterpolateHit(pixel, xa + sHit * lx, ya + sHit * ly,
+                            [&](double z) { return seg.TargetDepth(z); });
     }
     if (sOut >= s1) {
       reachedEnd = true;
@@ -270,11 +385,21 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target
       break;
     }
   }
-  // In front of every sample it passed.
-  if (reachedEnd && farEndSeen && farEndInImage) return miss;
+  const float endHint = static_cast<float>(seg.TargetDepth(1.0 / seg.InvDepthAt(s1)));
+  // In front of every sample it passed: a miss, unless it went through the faint matter in
+  // front of a sample's depth (the front rule).
+  if (reachedEnd && seg.farEndSeen && seg.farEndInImage) {
+    if (!touchedFront)
+      return {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
+    return {
+        PixelClass::kPossibleHit, {0, 0, 0, 0}, kBackgroundDepth, endHint, PossibleHitRule::kFront};
+  }
   // It leaves the image, or meets the reference near plane, while still inside the scene.
-  possible.hint = static_cast<float>(targetDepth(rayDepth(s1)));
-  return possible;
+  return {PixelClass::kPossibleHit,
+          {0, 0, 0, 0},
+          kBackgroundDepth,
+          endHint,
+          PossibleHitRule::kLeavesImage};
 }
 
 void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) const {
@@ -283,6 +408,7 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
   tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
                     [&](const tbb::blocked_range<int>& rows) {
                       uint64_t steps = 0, counts[3] = {0, 0, 0};
+                      uint64_t byRule[static_cast<int>(PossibleHitRule::kCount)] = {};
                       for (int y = rows.begin(); y != rows.end(); ++y)
                         for (int x = 0; x < W; ++x) {
                           const size_t i = static_cast<size_t>(y) * W + x;
@@ -291,10 +417,14 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
                           out->frame.color[i] = r.color;
                           out->frame.depth[i] = r.depth;
                           out->hints[i] = r.hint;
+                          out->rules[i] = r.rule;
                           ++counts[static_cast<int>(r.cls)];
+                          ++byRule[static_cast<int>(r.rule)];
                         }
                       if (stats) {
                         for (int c = 0; c < 3; ++c) stats->pixels[c] += counts[c];
+                        for (int c = 1; c < static_cast<int>(PossibleHitRule::kCount); ++c)
+                          stats->possibleByRule[c] += byRule[c];
                         stats->walkSteps += steps;
                       }
                     });

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ibr/frame.h"
+#include "ibr/status.h"
 #include "ibr/vec.h"
 
 namespace ibr {
@@ -14,32 +15,70 @@ namespace ibr {
 // The paper's three confidence classes.
 enum class PixelClass : uint8_t { kDefiniteHit = 0, kDefiniteMiss = 1, kPossibleHit = 2 };
 
+// Why R_I called a pixel a possible hit (kNone for the other classes), in the order the walk
+// tests them (docs/prediction.md).
+enum class PossibleHitRule : uint8_t {
+  kNone = 0,
+  kUnseenStart,  // the ray's first part lies behind the reference camera or outside the image
+  kBehindFirst,  // behind the stored depth at the first pixel: a surface it was never in front of
+  kUnconnected,  // crossing between two samples that are not connected
+  kGuard,        // behind a nearer, unconnected neighbour's depth off the pixel's centre
+  kLeavesImage,  // leaves the image (or meets the reference near plane) inside the scene
+  kFront,        // would be a miss, but passed through matter the I-frame saw in front of its depth
+  kCount
+};
+const char* PossibleHitRuleName(PossibleHitRule rule);
+
+// When two neighbouring I-frame samples are joined by a surface (a definite hit may interpolate
+// between them): kPaper, the paper's literal test, their depths differ by less than the
+// concavity threshold; kSurface also joins them when the gap continues the local depth slope
+// (the depth's second difference along that direction, from either side, is under the
+// threshold): a steep smooth surface is not a discontinuity (DESIGN.md rule 2).
+enum class Connectivity : uint8_t { kPaper = 0, kSurface = 1 };
+
 struct PredictionSettings {
   // Two neighbouring I-frame samples are connected when their depths differ by less than this
   // (world mm along the reference view axis). One voxel by default: set it from the volume.
   double concavityThreshold = 1.0;
   Rgba8 background{0, 0, 0, 0};  // colour of a definite miss (the renderer's background)
+  Connectivity connectivity = Connectivity::kPaper;
+  // The I-frame carries a front plane (Frame::front, where each ray first met anything
+  // visible): a ray that would be a definite miss but passed behind a sample's front, or within
+  // the threshold of it beside a depth discontinuity, is a possible hit (kFront): the faint
+  // matter in front of the depth surface is seen by a grazing ray. Needs Frame::front.
+  bool frontRule = false;
 };
+
+// The rules as a stream header's byte carries them (docs/format.md): bit 0 kSurface, bit 1 the
+// front rule. 0, the paper's rules, is what every archive before these rules holds.
+uint8_t PredictionRuleBits(const PredictionSettings& settings);
+Status SetPredictionRuleBits(uint8_t bits, PredictionSettings* settings);  // kCorrupt: unknown
 
 // The extracted image I_E: a class per pixel, colour and depth where R_I decided, and for a
 // possible hit the target-camera depth where the walk suggests R_M start searching.
 struct ExtractedImage {
   Frame frame;
   std::vector<PixelClass> classes;
+  std::vector<PossibleHitRule> rules;  // why, for each possible hit
   std::vector<float> hints;
   ExtractedImage(const ExtractedImage&) = default;
   ExtractedImage& operator=(const ExtractedImage&) = default;
   ExtractedImage(ExtractedImage&&) = default;
   ExtractedImage& operator=(ExtractedImage&&) = default;
   explicit ExtractedImage(const Camera& camera)
-      : frame(camera), classes(frame.PixelCount()), hints(frame.PixelCount(), 0.0f) {}
+      : frame(camera),
+        classes(frame.PixelCount()),
+        rules(frame.PixelCount(), PossibleHitRule::kNone),
+        hints(frame.PixelCount(), 0.0f) {}
 };
 
 struct PredictionStats {
   std::atomic<uint64_t> pixels[3] = {0, 0, 0};  // by PixelClass
+  std::atomic<uint64_t> possibleByRule[static_cast<int>(PossibleHitRule::kCount)] = {};
   std::atomic<uint64_t> walkSteps{0};
   void Reset() {
     for (auto& p : pixels) p = 0;
+    for (auto& p : possibleByRule) p = 0;
     walkSteps = 0;
   }
 };
@@ -63,19 +102,28 @@ class ImageBasedRenderer {
     Rgba8 color;
     float depth;
     float hint;
+    PossibleHitRule rule = PossibleHitRule::kNone;
   };
+  // Whether I-frame pixel `p` is connected to its neighbour at (dx, dy), |dx|, |dy| <= 1.
+  bool Connected(int p, int dx, int dy) const;
+  void BuildPlanes(const Frame& iframe);
+  struct Segment;
   Result PredictPixel(const Camera& target, int x, int y, uint64_t* steps) const;
+  bool ProjectRay(const Camera& target, int x, int y, Segment* seg, Result* decided) const;
+  Result Walk(const Segment& seg, uint64_t* steps) const;
+  Result CrossBorder(const Segment& seg, int prevPixel, int pixel, double invIn) const;
   template <typename TargetDepth>
-  Result InterpolateHit(int pixel, double qx, double qy, double threshold,
-                        TargetDepth targetDepth) const;
+  Result InterpolateHit(int pixel, double qx, double qy, TargetDepth targetDepth) const;
 
   const Frame& iframe_;
   Box3 bounds_;
   PredictionSettings settings_;
   double nearDepth_;
-  // Per I-frame pixel: 1 / depth (0 for background), and 1 / the nearer neighbour's depth where
-  // a guard applies (0 elsewhere).
-  std::vector<float> invDepth_, invGuard_;  // the reference camera's near plane (camera depth)
+  // Per I-frame pixel: 1 / depth (0 for background); 1 / the nearer neighbour's depth where a
+  // guard applies (0 elsewhere); with the front rule, 1 / the depth a passing ray must stay in
+  // front of to be a miss; and a bit per neighbour (kNeighbours order) that is connected.
+  std::vector<float> invDepth_, invGuard_, invFront_;
+  std::vector<uint8_t> links_;
 };
 
 }  // namespace ibr

@@ -1,5 +1,6 @@
 #include "ibr/image_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +17,21 @@ double Psnr(const Frame& a, const Frame& b) {
   if (sum == 0) return std::numeric_limits<double>::infinity();
   double mse = static_cast<double>(sum) / (3.0 * n);
   return 10.0 * std::log10(255.0 * 255.0 / mse);
+}
+
+}  // namespace ibr
+
+namespace ibr {
+
+uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& truth,
+                          int minChannel) {
+  uint64_t lost = 0;
+  const size_t n = std::min(classes.size(), truth.PixelCount());
+  for (size_t i = 0; i < n; ++i) {
+    const Rgba8 c = truth.color[i];
+    if (classes[i] == PixelClass::kDefiniteMiss && std::max({c.r, c.g, c.b}) > minChannel) ++lost;
+  }
+  return lost;
 }
 
 }  // namespace ibr

@@ -1,9 +1,19 @@
-// Image quality: PSNR between two final images (RGB, 8 bits), as every report of ours uses it.
+// Image quality: PSNR between two final images (RGB, 8 bits), as every report of ours uses it,
+// and the pixels a prediction lost to the background.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "ibr/frame.h"
+#include "ibr/image_based_renderer.h"
 
 namespace ibr {
 // 10 log10(255^2 / MSE) over the R, G and B of every pixel; +inf for identical images.
 double Psnr(const Frame& a, const Frame& b);
+
+// Pixels R_I called definite misses (shown as background) where the full render `truth` shows
+// something: an R, G or B above `minChannel` (DESIGN.md rule 2: should be zero).
+uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& truth,
+                          int minChannel = 40);
 }  // namespace ibr

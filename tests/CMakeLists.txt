@@ -96,6 +96,8 @@ add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
 add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh
   $<TARGET_FILE:ibrac> $<TARGET_FILE:ibrac-decode> ${CMAKE_BINARY_DIR}/test_tmp/archive_cli)
+add_test(NAME prediction_rules_on_a_brain COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prediction_rules_test.sh
+  $<TARGET_FILE:ibrac> ${CMAKE_BINARY_DIR}/test_tmp/prediction_rules)
 add_test(NAME compare_harness COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.sh
   $<TARGET_FILE:ibrac> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_tmp/compare)
 

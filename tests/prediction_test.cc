@@ -10,6 +10,7 @@
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
 #include "ibr/image_based_renderer.h"
+#include "ibr/image_metrics.h"
 #include "scene_util.h"
 #include "test_util.h"
 #include "volume/phantom.h"
@@ -22,7 +23,6 @@ using ibr::CameraPose;
 using ibr::Frame;
 using ibr::PixelClass;
 using ibr::Vec3;
-
 
 vol::TransferFunction Opaque(double threshold) {
   vol::TransferFunction tf;
@@ -48,9 +48,13 @@ struct Scene {
     caster->RenderFrame(&f);
     return f;
   }
-  ibr::ExtractedImage Predict(const Frame& iframe, const Camera& target, double threshold) const {
+  ibr::ExtractedImage Predict(const Frame& iframe, const Camera& target, double threshold,
+                              ibr::Connectivity connectivity = ibr::Connectivity::kPaper,
+                              bool frontRule = false) const {
     ibr::PredictionSettings ps;
     ps.concavityThreshold = threshold;
+    ps.connectivity = connectivity;
+    ps.frontRule = frontRule;
     ps.background = caster->background();
     ibr::ImageBasedRenderer ri(iframe, bounds, ps);
     ibr::ExtractedImage out(target);
@@ -192,6 +196,80 @@ TEST(Prediction, NotchDeeperThanTheThresholdGivesPossibleHitsThatARaisedThreshol
   const int loose = inGroove(scene.Predict(iframe, target, 12.0));
   EXPECT_GT(tight, 10);
   EXPECT_EQ(loose, 0);
+  // The groove's walls are a true discontinuity: the surface test keeps them possible hits.
+  EXPECT_GT(inGroove(scene.Predict(iframe, target, 1.0, ibr::Connectivity::kSurface, true)), 10);
+}
+
+TEST(Prediction, SteepPlaneIsDefiniteHitsWithTheSurfaceTestAndPossibleWithThePapers) {
+  // The slab's top face (z = +2 mm) seen 80 degrees off its normal: neighbouring samples differ
+  // by about 2.8 mm of depth (three voxels), a steep smooth surface, not a discontinuity.
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kSlab;
+  spec.dims = {300, 300, 8};
+  Scene scene(vol::MakePhantom(spec).value(), Opaque(50));
+  const double a = 80.0 * 3.14159265358979 / 180;
+  Camera ref = LookAt({0, -60 * std::sin(a), 2 + 60 * std::cos(a)}, {0, 0, 2}, 64, 64, 30);
+  Camera target =
+      LookAt({0.3, -60 * std::sin(a) + 0.2, 2 + 60 * std::cos(a)}, {0.3, 0.2, 2}, 64, 64, 30);
+  Frame iframe = scene.Render(ref);
+  auto possibleInCentre = [&](const ibr::ExtractedImage& e, int* plane) {
+    int n = 0;
+    *plane = 0;
+    for (int y = 24; y < 56; ++y)  // rows well below the slab's far edge (row 17)
+      for (int x = 8; x < 56; ++x) {
+        if (!std::isfinite(iframe.depth[y * 64 + x])) continue;
+        ++*plane;
+        n += e.classes[y * 64 + x] == PixelClass::kPossibleHit;
+      }
+    return n;
+  };
+  int plane = 0;
+  const int paper = possibleInCentre(scene.Predict(iframe, target, scene.voxel), &plane);
+  const int surface = possibleInCentre(
+      scene.Predict(iframe, target, scene.voxel, ibr::Connectivity::kSurface, true), &plane);
+  ASSERT_GT(plane, 1000);
+  EXPECT_GT(paper, plane / 2);  // the paper's literal test: most of the plane is residual
+  EXPECT_EQ(surface, 0);
+}
+
+TEST(Prediction, RaysThroughTheFaintMatterInFrontOfTheDepthAreNotMisses) {
+  // A hand-made I-frame looking down at the plane z = 0 (depth 100) whose rays first met
+  // visible matter 3 mm higher (front 97): the faint layer a volume's depth (where opacity
+  // reaches 0.5) lies behind. Horizontal target rays at z = 1.5 pass in front of every stored
+  // depth and leave the scene's box (its top at z = 2.5) inside the image: the paper's rules call
+  // them definite misses, the front rule possible hits.
+  Camera ref = LookAt({0, 0, 100}, {0, 0, 0}, 64, 64, 70, {0, 1, 0});
+  Frame iframe(ref);
+  iframe.front.assign(iframe.PixelCount(), 97.0f);
+  for (size_t i = 0; i < iframe.PixelCount(); ++i) {
+    iframe.color[i] = {200, 180, 160, 255};
+    iframe.depth[i] = 100.0f;
+  }
+  const ibr::Box3 bounds{{-40, -40, -10}, {40, 40, 2.5}};
+  Camera target = LookAt({-100, 0, 1.5}, {0, 0, 1.5}, 16, 16, 0.5, {0, 0, 1});
+  for (auto connectivity : {ibr::Connectivity::kPaper, ibr::Connectivity::kSurface}) {
+    for (bool front : {false, true}) {
+      ibr::PredictionSettings ps;
+      ps.concavityThreshold = 1.0;
+      ps.connectivity = connectivity;
+      ps.frontRule = front;
+      ibr::ImageBasedRenderer ri(iframe, bounds, ps);
+      ibr::ExtractedImage e(target);
+      ri.Extract(&e);
+      int byFront = 0;
+      for (auto rule : e.rules) byFront += rule == ibr::PossibleHitRule::kFront;
+      EXPECT_EQ(Count(e, PixelClass::kDefiniteMiss), front ? 0 : 256) << front;
+      EXPECT_EQ(byFront, front ? 256 : 0);
+    }
+  }
+  // Front at the depth (nothing faint in front): the front rule changes nothing.
+  iframe.front.assign(iframe.PixelCount(), 100.0f);
+  ibr::PredictionSettings ps;
+  ps.frontRule = true;
+  ibr::ImageBasedRenderer ri(iframe, bounds, ps);
+  ibr::ExtractedImage e(target);
+  ri.Extract(&e);
+  EXPECT_EQ(Count(e, PixelClass::kDefiniteMiss), 256);
 }
 
 TEST(Prediction, RaysLeavingTheImageArePossibleHits) {
@@ -219,19 +297,21 @@ TEST(Prediction, RaysLeavingTheImageArePossibleHits) {
 
 struct Encoded {
   std::vector<ibr::EncodedFrame> frames;
+  ibr::PredictionSettings prediction;  // the rules the decoder must apply
 };
 
 Encoded EncodePath(const Scene& scene, const std::vector<Camera>& cams, ibr::EncoderSettings s) {
   s.prediction.concavityThreshold = scene.voxel;
   ibr::Encoder enc(*scene.caster, scene.bounds, s);
   Encoded out;
+  out.prediction = s.prediction;
   for (const Camera& c : cams) out.frames.push_back(enc.Encode(c));
   return out;
 }
 
 // Decodes every frame and checks it equals the encoder's final image bit for bit.
 void ExpectDecodesExactly(const Scene& scene, const Encoded& enc) {
-  ibr::PredictionSettings ps;
+  ibr::PredictionSettings ps = enc.prediction;
   ps.concavityThreshold = scene.voxel;
   ps.background = scene.caster->background();
   ibr::Decoder dec(scene.bounds, ps);
@@ -258,6 +338,8 @@ TEST(EncoderDecoder, DecoderMatchesEncoderAtOneTwoAndEightThreads) {
   ibr::EncoderSettings s;
   s.policy.iframeEvery = 5;
   s.policy.residualThreshold = 1.0;
+  s.prediction.connectivity = ibr::Connectivity::kSurface;  // and the front plane's threads
+  s.prediction.frontRule = true;
   std::vector<Encoded> runs;
   for (int threads : {1, 2, 8}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -278,25 +360,29 @@ TEST(EncoderDecoder, DecoderMatchesEncoderAtOneTwoAndEightThreads) {
 TEST(EncoderDecoder, ResidualPixelsEqualTheFullRender) {
   Scene scene(Head(), vol::PresetTransferFunction("ct-bone").value());
   auto cams = Orbit(scene.bounds, 3, 10, 80);
-  ibr::EncoderSettings s;
-  s.policy.residualThreshold = 1.0;
-  Encoded enc = EncodePath(scene, cams, s);
-  int predicted = 0;
-  for (const auto& f : enc.frames) {
-    if (f.type != ibr::FrameType::kPredicted) continue;
-    ++predicted;
-    Frame truth = scene.Render(f.camera);
-    for (size_t i = 0; i < truth.PixelCount(); ++i)
-      if (f.classes[i] == PixelClass::kPossibleHit) {
-        ASSERT_EQ(f.finalImage.color[i].r, truth.color[i].r);
-        ASSERT_EQ(f.finalImage.color[i].g, truth.color[i].g);
-        ASSERT_EQ(f.finalImage.color[i].b, truth.color[i].b);
-      } else if (f.classes[i] == PixelClass::kDefiniteMiss) {
-        // A miss shows background; the full render agrees (nothing visible was dropped).
-        ASSERT_EQ(truth.color[i].a, 0) << i;
-      }
+  for (bool newRules : {false, true}) {
+    ibr::EncoderSettings s;
+    s.policy.residualThreshold = 1.0;
+    s.prediction.connectivity = newRules ? ibr::Connectivity::kSurface : ibr::Connectivity::kPaper;
+    s.prediction.frontRule = newRules;
+    Encoded enc = EncodePath(scene, cams, s);
+    int predicted = 0;
+    for (const auto& f : enc.frames) {
+      if (f.type != ibr::FrameType::kPredicted) continue;
+      ++predicted;
+      Frame truth = scene.Render(f.camera);
+      for (size_t i = 0; i < truth.PixelCount(); ++i)
+        if (f.classes[i] == PixelClass::kPossibleHit) {
+          ASSERT_EQ(f.finalImage.color[i].r, truth.color[i].r);
+          ASSERT_EQ(f.finalImage.color[i].g, truth.color[i].g);
+          ASSERT_EQ(f.finalImage.color[i].b, truth.color[i].b);
+        } else if (f.classes[i] == PixelClass::kDefiniteMiss) {
+          // A miss shows background; the full render agrees (nothing visible was dropped).
+          ASSERT_EQ(truth.color[i].a, 0) << i;
+        }
+    }
+    EXPECT_EQ(predicted, 2);
   }
-  EXPECT_EQ(predicted, 2);
 }
 
 TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
@@ -355,14 +441,19 @@ TEST(EncoderDecoder, DecoderRefusesWrongResidualsAndUnknownReferences) {
 
 // ---- extremes: finite, and bit-exact between encoder and decoder ---------------------------
 
+// With the paper's rules and with the surface test and the front rule (the defaults of ibrac).
 void ExpectExtremeOk(const Scene& scene, const std::vector<Camera>& cams) {
-  ibr::EncoderSettings s;
-  s.policy.iframeEvery = 100;
-  s.policy.residualThreshold = 1.0;  // always predict, however bad
-  Encoded enc = EncodePath(scene, cams, s);
-  for (const auto& f : enc.frames)
-    for (float d : f.finalImage.depth) ASSERT_FALSE(std::isnan(d));
-  ExpectDecodesExactly(scene, enc);
+  for (bool newRules : {false, true}) {
+    ibr::EncoderSettings s;
+    s.policy.iframeEvery = 100;
+    s.policy.residualThreshold = 1.0;  // always predict, however bad
+    s.prediction.connectivity = newRules ? ibr::Connectivity::kSurface : ibr::Connectivity::kPaper;
+    s.prediction.frontRule = newRules;
+    Encoded enc = EncodePath(scene, cams, s);
+    for (const auto& f : enc.frames)
+      for (float d : f.finalImage.depth) ASSERT_FALSE(std::isnan(d));
+    ExpectDecodesExactly(scene, enc);
+  }
 }
 
 TEST(Extremes, CameraInsideTheVolume) {

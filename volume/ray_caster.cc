@@ -192,7 +192,8 @@ ibr::Rgba8 RayCaster::background() const {
 
 template <typename T>
 void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-                        Rgba8* outColor, float* outDepth, uint64_t counters[3]) const {
+                        Rgba8* outColor, float* outDepth, float* outFront,
+                        uint64_t counters[3]) const {
   const auto& dims = volume_.dims();
   const Sampler s{{dims[0], dims[1], dims[2]},
                   static_cast<size_t>(dims[0]),
@@ -220,6 +221,7 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   auto background = [&] {
     *outColor = {ToByte(bgR), ToByte(bgG), ToByte(bgB), 0};
     *outDepth = ibr::kBackgroundDepth;
+    if (outFront) *outFront = ibr::kBackgroundDepth;
   };
   if (!(t0 < t1)) return background();
 
@@ -375,6 +377,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     *outDepth = static_cast<float>(firstDepth);  // faint pixel: where it first became visible
   else
     *outDepth = ibr::kBackgroundDepth;
+  if (outFront)
+    *outFront = firstDepth >= 0 ? static_cast<float>(firstDepth) : ibr::kBackgroundDepth;
 }
 
 template <typename T>
@@ -384,7 +388,8 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame*
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       size_t i = static_cast<size_t>(y) * w + x;
-      CastRay(data, frame->camera, x, y, 0.0f, &frame->color[i], &frame->depth[i], counters);
+      CastRay(data, frame->camera, x, y, 0.0f, &frame->color[i], &frame->depth[i],
+              frame->front.empty() ? nullptr : &frame->front[i], counters);
     }
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
@@ -415,7 +420,7 @@ void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* f
                           if (p.index >= count) continue;  // out of frame: ignored
                           CastRay(data, frame->camera, static_cast<int>(p.index % w),
                                   static_cast<int>(p.index / w), p.depthHint,
-                                  &frame->color[p.index], &frame->depth[p.index], counters);
+                                  &frame->color[p.index], &frame->depth[p.index], nullptr, counters);
                         }
                         stats_.rays += r.size();
                         stats_.samples += counters[0];

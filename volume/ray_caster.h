@@ -65,7 +65,7 @@ class RayCaster final : public ibr::ModelRenderer {
   void RenderTile(const T* data, int x0, int x1, int y0, int y1, ibr::Frame* frame) const;
   template <typename T>
   void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-               ibr::Rgba8* color, float* depth, uint64_t counters[3]) const;
+               ibr::Rgba8* color, float* depth, float* front, uint64_t counters[3]) const;
 
   const Volume& volume_;
   TransferFunction tf_;  // resolved to data values
