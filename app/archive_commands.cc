@@ -23,6 +23,16 @@
 
 namespace app {
 
+namespace {
+// The header's prediction rules as `info` prints them (docs/prediction.md).
+std::string RulesName(uint8_t bits) {
+  ibr::PredictionSettings p;
+  if (!ibr::SetPredictionRuleBits(bits, &p).ok()) return "unknown";
+  std::string name = p.connectivity == ibr::Connectivity::kSurface ? "surface" : "paper";
+  return name + (p.frontRule ? " + front" : "");
+}
+}  // namespace
+
 bool IsArchive(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char m[8] = {};
@@ -163,18 +173,18 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         {"bytes", r.fileBytes()},
         {"complete", r.complete()},
         {"damage", r.complete() ? "" : r.damage().message()},
+        {"predictionRules", RulesName(h.predictionRules)},
         {"volumeFingerprint", fmt::format("{:016x}", h.volumeFingerprint)},
         {"transferFunctionFingerprint", fmt::format("{:016x}", h.transferFunctionFingerprint)},
         {"frames", frames}};
     std::cout << j.dump(1) << "\n";
   } else {
     fmt::print(
-        "{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), depth quantum {} mm, volume "
-        "{:016x}, "
-        "transfer function {:016x}\n",
+        "{}: {}x{}, {} frames, {} bytes ({:.4f} bits per pixel), depth quantum {} mm, "
+        "prediction rules {}, volume {:016x}, transfer function {:016x}\n",
         archive, h.width, h.height, r.frameCount(), r.fileBytes(),
         r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.depthQuantum,
-        h.volumeFingerprint, h.transferFunctionFingerprint);
+        RulesName(h.predictionRules), h.volumeFingerprint, h.transferFunctionFingerprint);
     fmt::print("frame type ref  residual_px     bytes   bits/px  checksum\n");
     for (const auto& f : frames)
       fmt::print("{:5d}  {}  {:3d}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
@@ -221,3 +231,11 @@ int RunVerify(const std::string& archive, const std::string& volume) {
 }
 
 }  // namespace app
+
+// The header's prediction rules as `info` prints them (docs/prediction.md).
+std::string RulesName(uint8_t bits) {
+  ibr::PredictionSettings p;
+  if (!ibr::SetPredictionRuleBits(bits, &p).ok()) return "unknown";
+  std::string name = p.connectivity == ibr::Connectivity::kSurface ? "surface" : "paper";
+  return name + (p.frontRule ? " + front" : "");
+}

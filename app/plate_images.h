@@ -11,7 +11,12 @@ namespace app {
 ibr::Frame ResidualImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final,
                          ibr::Rgba8 background);
 ibr::Frame ResidualImage(const ibr::EncodedFrame& f, ibr::Rgba8 background);
-// The extracted image I_E: R_I's hits and misses, possible hits marked magenta.
-ibr::Frame ExtractedImage(const std::vector<ibr::PixelClass>& classes, const ibr::Frame& final);
+// The colour that marks a possible hit made by `rule` (docs/prediction.md): orange unseen start,
+// yellow behind at the first pixel, red unconnected crossing, magenta silhouette guard, cyan
+// leaves the image, green the front rule.
+ibr::Rgba8 PossibleHitColor(ibr::PossibleHitRule rule);
+// The extracted image I_E: R_I's hits and misses, possible hits coloured by their rule.
+ibr::Frame ExtractedImage(const std::vector<ibr::PixelClass>& classes,
+                          const std::vector<ibr::PossibleHitRule>& rules, const ibr::Frame& final);
 ibr::Frame ExtractedImage(const ibr::EncodedFrame& f);
 }  // namespace app

@@ -85,8 +85,9 @@ VideoStreamInfo ArchiveHeader::Video() const {
   VideoStreamInfo v;
   v.width = width, v.height = height, v.bounds = bounds;
   v.prediction = Prediction();
-  // The warp predicts from anchors that carry no front plane: the paper's rules.
-  (void)ibr::SetPredictionRuleBits(0, &v.prediction);
+  // The warp predicts from anchors that carry no front plane: the header's connectivity, never
+  // the front rule.
+  v.prediction.frontRule = false;
   v.depthQuantum = depthQuantum;
   v.layout = layout;
   v.predictedReferences = predictedReferences;
@@ -109,7 +110,9 @@ std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
   p.U32(h.cachedIFrames);
   p.U64(h.volumeFingerprint);
   p.U64(h.transferFunctionFingerprint);
-  if (h.predictionRules != 0) p.U8(h.predictionRules);  // absent: the paper's (older readers)
+  // Absent: the paper's (what older readers expect). The video coding has no front rule.
+  const uint8_t rules = h.coding == Coding::kVideo ? h.predictionRules & 1 : h.predictionRules;
+  if (rules != 0) p.U8(rules);
   return std::move(p.bytes());
 }
 

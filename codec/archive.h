@@ -37,7 +37,7 @@ struct ArchiveHeader {
   ibr::Box3 bounds;                                 // the scene's bounding volume R_I clips to
   double concavityThreshold = 1.0;                  // mm
   // R_I's rules (ibr::PredictionRuleBits); 0, the paper's, in files written before they existed.
-  // The video coding's warp applies the paper's rules whatever this says (Video()).
+  // The video coding's warp applies its connectivity, never the front rule (Video()).
   uint8_t predictionRules = 0;
   double depthQuantum = ibr::kDefaultDepthQuantum;  // of the I-frames' depth, mm
   uint32_t cachedIFrames = 4;

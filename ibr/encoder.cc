@@ -78,6 +78,7 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   }
   out.checksum = FrameChecksum(out.finalImage);
   out.classes = std::move(extracted.classes);
+  out.rules = std::move(extracted.rules);
   out.order = std::move(order);
   out.residualPixels = out.order.size();
   out.walkSteps = stats.walkSteps;

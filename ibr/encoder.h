@@ -43,8 +43,9 @@ struct EncodedFrame {
   std::vector<uint8_t> residual;
   uint32_t checksum = 0;  // FrameChecksum of the final image
   Frame finalImage;
-  std::vector<PixelClass> classes;  // empty for an I-frame
-  std::vector<uint32_t> order;      // the possible-hit pixels in scanline order
+  std::vector<PixelClass> classes;     // empty for an I-frame
+  std::vector<PossibleHitRule> rules;  // why, for each possible hit (empty for an I-frame)
+  std::vector<uint32_t> order;         // the possible-hit pixels in scanline order
   uint64_t residualPixels = 0;
   uint64_t classPixels[3] = {0, 0, 0};  // R_I's counters by PixelClass (predicted frames)
   uint64_t possibleByRule[static_cast<int>(PossibleHitRule::kCount)] = {};  // and their rules

@@ -92,6 +92,12 @@ foreach(kind camera_change lookahead)
     ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_${kind})
 endforeach()
 
+# A version-1 archive with the prediction rules and the front plane: its HEAD, IFRM and PFRM.
+add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_rules_front.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/rules_mutations HEAD,IFRM,PFRM)
+
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
 add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh

@@ -4,7 +4,10 @@ camera, flags) are changed and the chunk's CRC mended, so the AV1 and depth deco
 Every file must give a clean error (exit 1, one line) or decode with every checksum matching:
 never a crash, a hang or a silently wrong picture.
 
-Usage: video_mutations.py IBRAC_DECODE ARCHIVE N SCRATCH_DIR"""
+Also used on a version-1 archive's chunks (the fifth argument: chunk types, comma-separated;
+default VFRM).
+
+Usage: video_mutations.py IBRAC_DECODE ARCHIVE N SCRATCH_DIR [CHUNK_TYPES]"""
 import os
 import random
 import struct
@@ -13,6 +16,7 @@ import sys
 import zlib
 
 decode, archive, n, scratch = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+types = [t.encode() for t in (sys.argv[5] if len(sys.argv) > 5 else "VFRM").split(",")]
 os.makedirs(scratch, exist_ok=True)
 data = open(archive, "rb").read()
 chunks, pos = [], 12
@@ -20,8 +24,8 @@ while pos + 12 <= len(data):
     length = struct.unpack("<I", data[pos + 4:pos + 8])[0]
     chunks.append((data[pos:pos + 4], pos, length))
     pos += 12 + length
-frames = [c for c in chunks if c[0] == b"VFRM"]
-assert frames, "no VFRM chunk in " + archive
+frames = [c for c in chunks if c[0] in types]
+assert frames, f"no {types} chunk in " + archive
 rng = random.Random(12)
 codes = {}
 bad = 0

@@ -171,7 +171,7 @@ MainWindow::MainWindow(QWidget* parent)
   row->addLayout(left);
 
   auto* grid = new QGridLayout;
-  const char* names[3] = {"Reference (I-frame)", "Extracted (possible hits magenta)",
+  const char* names[3] = {"Reference (I-frame)", "Extracted (possible hits by rule)",
                           "Residual (Plate 1)"};
   for (int i = 0; i < 3; ++i) {
     auto* box = new QVBoxLayout;
@@ -180,6 +180,11 @@ MainWindow::MainWindow(QWidget* parent)
     panes_[i]->setFixedSize(kPaneSide, kPaneSide);
     panes_[i]->setStyleSheet("background: black");
     panes_[i]->setObjectName(QString("pane%1").arg(i));
+    if (i == 1)
+      panes_[i]->setToolTip(
+          "Possible hits by the rule that made them: magenta silhouette guard, red unconnected "
+          "crossing, yellow behind at the first pixel, orange unseen start, cyan leaves the "
+          "image, green the front rule");
     box->addWidget(panes_[i]);
     grid->addLayout(box, i / 2, i % 2);
   }

@@ -104,7 +104,7 @@ ibr::StatusOr<Panes> Study::Decode(size_t k) {
   auto reference = decoder_->DecodeFrame(ref->second);
   if (!reference.ok()) return reference.status();
   p.reference = std::move(*reference);
-  p.extracted = app::ExtractedImage(extracted.classes, *final);
+  p.extracted = app::ExtractedImage(extracted.classes, extracted.rules, *final);
   p.residual = app::ResidualImage(extracted.classes, *final, header().background);
   return p;
 }
