@@ -182,6 +182,10 @@ uint8_t Lerp8(uint8_t a, uint8_t b, double t) {
 
 }  // namespace
 
+ImageBasedRenderer::Result ImageBasedRenderer::Possible(double hint, PossibleHitRule rule) {
+  return {PixelClass::kPossibleHit, {0, 0, 0, 0}, kBackgroundDepth, static_cast<float>(hint), rule};
+}
+
 template <typename TargetDepth>
 ImageBasedRenderer::Result ImageBasedRenderer::InterpolateHit(int pixel, double qx, double qy,
                                                               TargetDepth targetDepth) const {
@@ -351,11 +355,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
         return std::fabs(xa + sv * lx - cx) > 1e-3 || std::fabs(ya + sv * ly - cy) > 1e-3;
       };
       if (offCentre(sIn) || offCentre(sOut))
-        return {PixelClass::kPossibleHit,
-                {0, 0, 0, 0},
-                kBackgroundDepth,
-                static_cast<float>(seg.TargetDepth(1.0 / std::max(invIn, invGuard))),
-                PossibleHitRule::kGuard};
+        return Possible(seg.TargetDepth(1.0 / std::max(invIn, invGuard)), PossibleHitRule::kGuard);
     }
     // Behind this pixel's surface where the line enters it.
     if (invIn <= invStored) return CrossBorder(seg, prevPixel, pixel, invIn);
@@ -385,21 +385,15 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
       break;
     }
   }
-  const float endHint = static_cast<float>(seg.TargetDepth(1.0 / seg.InvDepthAt(s1)));
+  const double endHint = seg.TargetDepth(1.0 / seg.InvDepthAt(s1));
   // In front of every sample it passed: a miss, unless it went through the faint matter in
   // front of a sample's depth (the front rule).
-  if (reachedEnd && seg.farEndSeen && seg.farEndInImage) {
-    if (!touchedFront)
-      return {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
-    return {
-        PixelClass::kPossibleHit, {0, 0, 0, 0}, kBackgroundDepth, endHint, PossibleHitRule::kFront};
-  }
+  if (reachedEnd && seg.farEndSeen && seg.farEndInImage)
+    return touchedFront
+               ? Possible(endHint, PossibleHitRule::kFront)
+               : Result{PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
   // It leaves the image, or meets the reference near plane, while still inside the scene.
-  return {PixelClass::kPossibleHit,
-          {0, 0, 0, 0},
-          kBackgroundDepth,
-          endHint,
-          PossibleHitRule::kLeavesImage};
+  return Possible(endHint, PossibleHitRule::kLeavesImage);
 }
 
 void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) const {

@@ -108,6 +108,7 @@ class ImageBasedRenderer {
   bool Connected(int p, int dx, int dy) const;
   void BuildPlanes(const Frame& iframe);
   struct Segment;
+  static Result Possible(double hint, PossibleHitRule rule);
   Result PredictPixel(const Camera& target, int x, int y, uint64_t* steps) const;
   bool ProjectRay(const Camera& target, int x, int y, Segment* seg, Result* decided) const;
   Result Walk(const Segment& seg, uint64_t* steps) const;
