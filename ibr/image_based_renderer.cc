@@ -92,6 +92,11 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
            std::fabs(q - extrapolated(before, p)) < threshold &&
            std::fabs(p - extrapolated(after, q)) < threshold;
   };
+  auto frontAt = [&](int x, int y) {  // the front plane, or the depth where there is none
+    const double d = depthAt(x, y);
+    return iframe.front.empty() || !std::isfinite(d) ? d
+                                                     : static_cast<double>(iframe.front[y * W + x]);
+  };
   invDepth_.resize(iframe.PixelCount());
   invGuard_.assign(iframe.PixelCount(), 0.0f);
   links_.assign(iframe.PixelCount(), 0);
@@ -105,8 +110,8 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
       // to a nearer neighbour it is not connected to (a silhouette against the background, or
       // an occluding edge), the nearer surface may reach into this pixel between the centres,
       // so a walk that gets behind that neighbour's depth here is only a possible hit.
-      double nearest = kBackgroundDepth;
-      bool edge = false;  // next to a farther unconnected neighbour or the background
+      double nearest = kBackgroundDepth, nearestFront = kBackgroundDepth;
+      bool edge = false;  // next to a farther unconnected neighbour, the background or the border
       uint8_t bits = 0;
       for (int k = 0; k < 8; ++k) {
         const int nx = x + kNeighbourX[k], ny = y + kNeighbourY[k];
@@ -115,17 +120,24 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
           continue;
         }
         const double n = depthAt(nx, ny);
-        if (n < d) nearest = std::min(nearest, n);
-        if (!(n < d) && nx >= 0 && nx < W && ny >= 0 && ny < H) edge = true;
+        if (n < d) {
+          nearest = std::min(nearest, n);
+          nearestFront = std::min(nearestFront, frontAt(nx, ny));
+        }
+        if (!(n < d)) edge = true;  // the image border too: beyond it is unknown
       }
       links_[i] = bits;
       // Inverse depths in float: both sides compute them identically from the same I-frame.
       invDepth_[i] = std::isfinite(depth[i]) ? 1.0f / depth[i] : 0.0f;
       if (std::isfinite(nearest)) invGuard_[i] = 1.0f / static_cast<float>(nearest);
-      if (front && std::isfinite(d)) {
-        const double f = iframe.front.empty() ? d : static_cast<double>(iframe.front[i]);
-        const double near = edge ? std::max(nearDepth_, f - threshold) : f;
-        invFront_[i] = static_cast<float>(1.0 / near);
+      if (front) {
+        // Where a passing ray must stay in front to be a miss: the sample's own front, one
+        // threshold nearer beside a discontinuity, and a nearer unconnected neighbour's front
+        // one threshold nearer (its matter may reach into this pixel between the centres).
+        double near = edge ? frontAt(x, y) - threshold : frontAt(x, y);
+        near = std::min(near, nearestFront - threshold);
+        if (std::isfinite(near))
+          invFront_[i] = static_cast<float>(1.0 / std::max(nearDepth_, near));
       }
     }
   });
