@@ -19,8 +19,11 @@ void NormalizeIFrame(Frame* f, double quantum) {
       f->depth[i] = static_cast<float>(k * quantum);
       f->color[i].a = 255;
       if (!f->front.empty()) {
+        // The gap to the depth, in quanta, rounded up to whole steps: only nearer (safer).
+        const double step = std::max(1.0, kFrontGapStep / quantum);
         const double kf = std::clamp(std::floor(f->front[i] / quantum), 0.0, k);
-        f->front[i] = static_cast<float>(kf * quantum);
+        const double gap = std::ceil((k - kf) / step) * step;
+        f->front[i] = static_cast<float>(std::max(0.0, k - gap) * quantum);
       }
     } else {
       if (!f->front.empty()) f->front[i] = kBackgroundDepth;

@@ -45,8 +45,16 @@ inline constexpr double kDefaultDepthQuantum = 1.0 / 8.0;
 inline constexpr double kFinestDepthQuantum = 1.0 / 64.0;  // archives before the choice existed
 bool IsValidDepthQuantum(double quantum);
 
+// An I-frame's front plane lies in front of its depth by whole steps of this (mm, or one quantum
+// when the quantum is coarser): a conservative front that codes cheaply. Measured on the ch2
+// orbit (docs/prediction.md): steps of 1/8, 0.5, 2 and 8 mm cost 1.59, 1.47, 1.36 and 1.33 bpp
+// for 6.20, 6.21, 6.26 and 6.45 % residual.
+inline constexpr double kFrontGapStep = 2.0;
+
 // Makes a rendered frame an I-frame as every decoder will hold it: depth rounded to the
-// quantum (clamped to [0, 2^24 quanta]), alpha 255 where depth is finite and 0 elsewhere.
+// quantum (clamped to [0, 2^24 quanta]), alpha 255 where depth is finite and 0 elsewhere; the
+// front plane, if any, floored to the quantum and then to whole kFrontGapStep in front of the
+// depth.
 void NormalizeIFrame(Frame* frame, double quantum);
 
 // The final image a viewer shows: R, G, B bytes in scanline order (alpha dropped).
