@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Seeds for payload_fuzz from the archive corpus: every IFRM, PFRM and VFRM payload, and the
-colour plane, depth plane and residual inside them, each behind payload_fuzz's selector byte and
+colour plane, depth plane (and front plane) and residual inside them, each behind payload_fuzz's selector byte and
 the archive's width and height. Usage: make_payload_seeds.py ARCHIVE_CORPUS OUT_DIR"""
 import os
 import struct
@@ -35,6 +35,10 @@ for name in sorted(os.listdir(src)):
             at += 6 + clen
             dlen = struct.unpack("<I", body[at + 1:at + 5])[0]
             seed(4, w, h, body[at + 5:at + 5 + dlen])
+            at += 5 + dlen
+            if at < len(body):  # the optional front plane, coded as a depth plane
+                flen = struct.unpack("<I", body[at + 1:at + 5])[0]
+                seed(4, w, h, body[at + 5:at + 5 + flen])
         elif tag == b"PFRM":
             seed(1, w, h, body)
             at = 4 + 4 + 176 + 4 + 1 + 4
