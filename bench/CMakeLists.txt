@@ -18,3 +18,6 @@ target_link_libraries(remote_load PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
 
 add_executable(reader_process_bench reader_process_bench.cc)
 target_link_libraries(reader_process_bench PRIVATE volume)
+
+add_executable(two_reference_oracle two_reference_oracle.cc)
+target_link_libraries(two_reference_oracle PRIVATE ibrac_app CLI11::CLI11 fmt::fmt)
