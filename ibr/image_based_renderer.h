@@ -31,9 +31,10 @@ const char* PossibleHitRuleName(PossibleHitRule rule);
 
 // When two neighbouring I-frame samples are joined by a surface (a definite hit may interpolate
 // between them): kPaper, the paper's literal test, their depths differ by less than the
-// concavity threshold; kSurface also joins them when the gap continues the local depth slope
-// (the depth's second difference along that direction, from either side, is under the
-// threshold): a steep smooth surface is not a discontinuity (DESIGN.md rule 2).
+// concavity threshold; kSurface also joins them when the gap continues the local surface: each
+// sample, extrapolated in inverse depth (linear across the image for a plane) from the two on
+// the other's far side, lands within the threshold, from both sides. A steep smooth surface is
+// not a discontinuity (DESIGN.md rule 2); a step with one in-between sample still is.
 enum class Connectivity : uint8_t { kPaper = 0, kSurface = 1 };
 
 struct PredictionSettings {
@@ -43,9 +44,10 @@ struct PredictionSettings {
   Rgba8 background{0, 0, 0, 0};  // colour of a definite miss (the renderer's background)
   Connectivity connectivity = Connectivity::kPaper;
   // The I-frame carries a front plane (Frame::front, where each ray first met anything
-  // visible): a ray that would be a definite miss but passed behind a sample's front, or within
-  // the threshold of it beside a depth discontinuity, is a possible hit (kFront): the faint
-  // matter in front of the depth surface is seen by a grazing ray. Needs Frame::front.
+  // visible): a ray that would be a definite miss but passed behind a sample's front (one
+  // threshold nearer beside a discontinuity or the image border, and a nearer unconnected
+  // neighbour's front one threshold nearer) is a possible hit (kFront): the faint matter in
+  // front of the depth surface is seen by a grazing ray. Without Frame::front, the depth.
   bool frontRule = false;
 };
 
