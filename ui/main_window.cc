@@ -215,13 +215,18 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   QMainWindow::closeEvent(event);
 }
 
+QAction* MainWindow::addMenuAction(QMenu* menu, const QString& text, const QKeySequence& key,
+                                   std::function<void()> fn) {
+  QAction* a = menu->addAction(text);
+  a->setShortcut(key);
+  connect(a, &QAction::triggered, this, std::move(fn));
+  return a;
+}
+
 void MainWindow::buildMenus() {
   auto act = [this](QMenu* m, const QString& text, const QKeySequence& key,
                     std::function<void()> fn) {
-    QAction* a = m->addAction(text);
-    a->setShortcut(key);
-    connect(a, &QAction::triggered, this, std::move(fn));
-    return a;
+    return addMenuAction(m, text, key, std::move(fn));
   };
   QMenu* file = menuBar()->addMenu("&File");
   act(file, "Open &volume...", QKeySequence::Open, [this] {
@@ -289,13 +294,18 @@ void MainWindow::buildMenus() {
   });
   file->addSeparator();
   act(file, "&Quit", QKeySequence::Quit, [this] { close(); });
+  buildViewMenu();
+}
 
+void MainWindow::buildViewMenu() {
   QMenu* view = menuBar()->addMenu("&View");
-  act(view, "&Play / pause", QKeySequence(Qt::Key_Space),
-      [this] { setPlaying(!playTimer_->isActive()); });
-  act(view, "Step &forward", QKeySequence(Qt::Key_Right), [this] { showFrame(current_ + 1); });
-  act(view, "Step &back", QKeySequence(Qt::Key_Left), [this] { showFrame(current_ - 1); });
-  act(view, "&Live mode", QKeySequence(Qt::Key_L), [this] { setLive(!live_); });
+  addMenuAction(view, "&Play / pause", QKeySequence(Qt::Key_Space),
+                [this] { setPlaying(!playTimer_->isActive()); });
+  addMenuAction(view, "Step &forward", QKeySequence(Qt::Key_Right),
+                [this] { showFrame(current_ + 1); });
+  addMenuAction(view, "Step &back", QKeySequence(Qt::Key_Left),
+                [this] { showFrame(current_ - 1); });
+  addMenuAction(view, "&Live mode", QKeySequence(Qt::Key_L), [this] { setLive(!live_); });
 }
 
 void MainWindow::buildTimeline() {

@@ -17,6 +17,8 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QAction;
+class QKeySequence;
 class QMenu;
 class QSlider;
 class QSpinBox;
@@ -83,6 +85,9 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildMenus();
+  void buildViewMenu();
+  QAction* addMenuAction(QMenu* menu, const QString& text, const QKeySequence& key,
+                         std::function<void()> fn);
   void buildControls();
   void buildTimeline();
   void loadControls(const app::SceneOptions& o);
