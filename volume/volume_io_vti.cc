@@ -25,6 +25,25 @@ using ibr::Status;
 using ibr::StatusCode;
 using ibr::StatusOr;
 
+namespace {
+// The scalar type a VTK array is kept as: its own where we have it, signed chars widened to
+// int16, everything else converted to float32.
+ScalarType KeptType(int vtkType) {
+  switch (vtkType) {
+    case VTK_UNSIGNED_CHAR:
+      return ScalarType::kUInt8;
+    case VTK_SHORT:
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+      return ScalarType::kInt16;
+    case VTK_UNSIGNED_SHORT:
+      return ScalarType::kUInt16;
+    default:
+      return ScalarType::kFloat32;
+  }
+}
+}  // namespace
+
 StatusOr<Volume> LoadVolumeVti(const std::string& path, const LoadOptions& options) {
   vtkObject::GlobalWarningDisplayOff();  // errors come back through our Status instead
   vtkNew<vtkXMLImageDataReader> reader;
@@ -63,37 +82,14 @@ StatusOr<Volume> LoadVolumeVti(const std::string& path, const LoadOptions& optio
   // VTK's origin is the world point of extent (0,0,0); shift to our index 0 = first voxel.
   Vec3 first = g.WorldFromVoxel()(Vec3(extent[0], extent[2], extent[4]));
   g.origin = first;
-  ScalarType type;
-  switch (scalars->GetDataType()) {
-    case VTK_UNSIGNED_CHAR:
-      type = ScalarType::kUInt8;
-      break;
-    case VTK_SHORT:
-      type = ScalarType::kInt16;
-      break;
-    case VTK_UNSIGNED_SHORT:
-      type = ScalarType::kUInt16;
-      break;
-    case VTK_FLOAT:
-      type = ScalarType::kFloat32;
-      break;
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-      type = ScalarType::kInt16;
-      break;
-    default:
-      type = ScalarType::kFloat32;
-      break;
-  }
+  const ScalarType type = KeptType(scalars->GetDataType());
   IBR_RETURN_IF_ERROR(ValidateGeometry(g, type, options.maxBytes));
   const size_t n = g.VoxelCount();
   if (static_cast<size_t>(scalars->GetNumberOfTuples()) != n)
     return Status(StatusCode::kCorrupt, "scalar count does not match the image extent");
-  bool native = (scalars->GetDataType() == VTK_UNSIGNED_CHAR && type == ScalarType::kUInt8) ||
-                (scalars->GetDataType() == VTK_SHORT && type == ScalarType::kInt16) ||
-                (scalars->GetDataType() == VTK_UNSIGNED_SHORT && type == ScalarType::kUInt16) ||
-                (scalars->GetDataType() == VTK_FLOAT && type == ScalarType::kFloat32);
-  if (native) {
+  const int vtkType = scalars->GetDataType();
+  if (vtkType == VTK_UNSIGNED_CHAR || vtkType == VTK_SHORT || vtkType == VTK_UNSIGNED_SHORT ||
+      vtkType == VTK_FLOAT) {  // stored as it is kept
     // Keep the VTK array alive instead of copying it.
     scalars->Register(nullptr);
     std::shared_ptr<void> owner(
