@@ -7,13 +7,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
 #include <fmt/core.h>
 
-#include "app/png_writer.h"
 #include "app/connect.h"
+#include "app/png_writer.h"
 #include "codec/byte_io.h"
 #include "codec/frame_payload.h"
 #include "ibr/camera_path.h"
@@ -34,8 +35,7 @@ ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
                                                     const ibr::Camera* previous) {
   const bool video = h.coding == codec::Coding::kVideo;
   if (video != (m.type == codec::MessageType::kVideoFrame) ||
-      (!video && m.type != codec::MessageType::kIFrame &&
-       m.type != codec::MessageType::kPredicted))
+      (!video && m.type != codec::MessageType::kIFrame && m.type != codec::MessageType::kPredicted))
     return Status(StatusCode::kCorrupt, "unexpected message from the server");
   if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height, previous);
   return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
@@ -148,6 +148,62 @@ bool ApplyCommand(const std::string& line, ibr::CameraPose* pose, bool* iframe, 
 
 }  // namespace
 
+namespace {
+
+using ShowPose = std::function<Status(const ibr::CameraPose&, bool, const std::string&)>;
+
+// `connect --interactive`: a first orbit pose, then commands on stdin move the camera.
+ibr::StatusOr<size_t> PlayInteractive(const codec::ArchiveHeader& header, const ShowPose& show) {
+  ibr::OrbitParams op;
+  op.frames = 1;
+  auto start = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
+  if (!start.ok()) return start.status();
+  ibr::CameraPose pose = start->poses[0];
+  IBR_RETURN_IF_ERROR(show(pose, false, "view"));
+  size_t frames = 1;
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    bool iframe = false, quit = false;
+    ibr::CameraPose next = pose;
+    if (!ApplyCommand(line, &next, &iframe, &quit)) {
+      std::fprintf(
+          stderr,
+          "ibrac connect: unknown command '%s' (orbit DEG, tilt DEG, zoom F, iframe, quit)\n",
+          line.c_str());
+      continue;
+    }
+    if (quit) break;
+    if (!ibr::Camera::FromPose(next).ok()) {
+      std::fprintf(stderr, "ibrac connect: that move gives no valid camera; ignored\n");
+      continue;
+    }
+    pose = next;
+    IBR_RETURN_IF_ERROR(show(pose, iframe, "view"));
+    ++frames;
+  }
+  return frames;
+}
+
+// A camera path file or a generated orbit, every pose in turn.
+ibr::StatusOr<size_t> PlayPath(const ConnectOptions& o, const codec::ArchiveHeader& header,
+                               const ShowPose& show) {
+  ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
+  if (!o.path.empty()) {
+    path = ibr::LoadCameraPath(o.path, header.bounds, header.width, header.height);
+  } else {
+    ibr::OrbitParams op;
+    op.frames = o.frames;
+    path = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
+  }
+  if (!path.ok()) return path.status();
+  for (size_t k = 0; k < path->poses.size(); ++k)
+    if (auto s = show(path->poses[k], false, fmt::format("frame_{:04d}", k)); !s.ok())
+      return Status(s.code(), fmt::format("frame {}: {}", k, s.message()));
+  return path->poses.size();
+}
+
+}  // namespace
+
 int RunConnect(const ConnectOptions& o) {
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return ClientFail(token.status().message());
@@ -201,49 +257,9 @@ int RunConnect(const ConnectOptions& o) {
     return Status::Ok();
   };
 
-  size_t frames = 0;
-  if (o.interactive) {
-    ibr::OrbitParams op;
-    op.frames = 1;
-    auto start = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
-    if (!start.ok()) return ClientFail(start.status().message());
-    ibr::CameraPose pose = start->poses[0];
-    if (auto s = show(pose, false, "view"); !s.ok()) return ClientFail(s.message());
-    ++frames;
-    std::string line;
-    while (std::getline(std::cin, line)) {
-      bool iframe = false, quit = false;
-      ibr::CameraPose next = pose;
-      if (!ApplyCommand(line, &next, &iframe, &quit)) {
-        std::fprintf(
-            stderr,
-            "ibrac connect: unknown command '%s' (orbit DEG, tilt DEG, zoom F, iframe, quit)\n",
-            line.c_str());
-        continue;
-      }
-      if (quit) break;
-      if (!ibr::Camera::FromPose(next).ok()) {
-        std::fprintf(stderr, "ibrac connect: that move gives no valid camera; ignored\n");
-        continue;
-      }
-      pose = next;
-      if (auto s = show(pose, iframe, "view"); !s.ok()) return ClientFail(s.message());
-      ++frames;
-    }
-  } else {
-    ibr::StatusOr<ibr::CameraPath> path = Status(StatusCode::kInternal, "");
-    if (!o.path.empty()) {
-      path = ibr::LoadCameraPath(o.path, header.bounds, header.width, header.height);
-    } else {
-      ibr::OrbitParams op;
-      op.frames = o.frames;
-      path = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
-    }
-    if (!path.ok()) return ClientFail(path.status().message());
-    for (; frames < path->poses.size(); ++frames)
-      if (auto s = show(path->poses[frames], false, fmt::format("frame_{:04d}", frames)); !s.ok())
-        return ClientFail(fmt::format("frame {}: {}", frames, s.message()));
-  }
+  auto played = o.interactive ? PlayInteractive(header, show) : PlayPath(o, header, show);
+  if (!played.ok()) return ClientFail(played.status().message());
+  const size_t frames = *played;
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
