@@ -1,6 +1,7 @@
 #include "app/compare.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,7 @@ struct IbracSetting {
   int maxError = -1;            // >= 0: the error-bounded layer
   double hintMargin = -1;       // >= 0: residual rays start at the hint minus this
   double iframeThreshold = -1;  // >= 0: replaces the policy's residual threshold
+  int rules = -1;  // >= 0: R_I's rules (ibr::PredictionRuleBits) instead of the scene's
 };
 
 // One ibrac setting through the archive and back: bytes, PSNR against `truth`, speed against
@@ -90,6 +92,8 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
   if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
   if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
   if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
+  if (st.rules >= 0)
+    IBR_RETURN_IF_ERROR(ibr::SetPredictionRuleBits(static_cast<uint8_t>(st.rules), &es.prediction));
   if (st.iframeStep > 1) {
     const int step = st.iframeStep;
     es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
@@ -271,9 +275,8 @@ ibr::StatusOr<json> CodecRow(const std::vector<ibr::Frame>& truth, const CodecRu
   auto run = RunVideoCodec(truth, v.encoder, v.options, v.label);
   if (!run.ok()) return run.status();
   if (run->decodedFrames != n)
-    return ibr::Status(ibr::StatusCode::kInternal,
-                       "decoded " + std::to_string(run->decodedFrames) + " frames of " +
-                           std::to_string(n));
+    return ibr::Status(ibr::StatusCode::kInternal, "decoded " + std::to_string(run->decodedFrames) +
+                                                       " frames of " + std::to_string(n));
   Summary sum = Summarize(run->psnr);
   if (!quiet)
     fmt::print(
@@ -392,8 +395,8 @@ int RunCompare(const CompareOptions& o) {
   // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
   for (const char* variant : {"video", "video-lowdelay", "video-nowarp"})
     if (std::find(o.codecs.begin(), o.codecs.end(), variant) != o.codecs.end())
-      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant,
-                                 o.out, o.quiet, &methods);
+      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant, o.out,
+                                 o.quiet, &methods);
           !st.ok())
         return Fail(st.message());
   for (const CodecRun& v : CodecRuns(o)) {
@@ -407,6 +410,65 @@ int RunCompare(const CompareOptions& o) {
   fmt::print("wrote {}/results.json and results.md\n", o.out);
   return 0;
 }
+
+namespace {
+
+// The encoder's knobs for `sweep`, as "knob|value" and the setting.
+std::vector<std::pair<std::string, IbracSetting>> EncoderKnobs() {
+  auto setting = [](std::string label, auto edit) {
+    IbracSetting st{std::move(label)};
+    edit(st);
+    return st;
+  };
+  std::vector<std::pair<std::string, IbracSetting>> encoderKnobs;
+  for (double t : {0.5, 1.0, 2.0, 4.0})
+    encoderKnobs.push_back({fmt::format("concavity threshold|{} voxel", t),
+                            setting(fmt::format("threshold {} voxels", t),
+                                    [&](IbracSetting& s) { s.thresholdScale = t; })});
+  for (int every : {3, 6, 12, 24})
+    encoderKnobs.push_back({fmt::format("I-frame every|{}", every),
+                            setting(fmt::format("I-frame every {}", every), [&](IbracSetting& s) {
+                              s.iframeEvery = every;
+                              s.iframeThreshold = 1.0;
+                            })});
+  for (double f : {0.1, 0.25, 0.5})
+    encoderKnobs.push_back({fmt::format("I-frame threshold|{}", f),
+                            setting(fmt::format("I-frame threshold {}", f), [&](IbracSetting& s) {
+                              s.iframeEvery = 1000000;
+                              s.iframeThreshold = f;
+                            })});
+  for (double m : {-1.0, 0.0, 3.0})
+    encoderKnobs.push_back({m < 0 ? std::string("hint|exact") : fmt::format("hint|margin {} mm", m),
+                            setting(m < 0 ? "exact residual" : fmt::format("hint margin {}", m),
+                                    [&](IbracSetting& s) { s.hintMargin = m; })});
+  for (int rules : {0, 1, 2, 3})  // paper, surface, front, both (docs/prediction.md)
+    encoderKnobs.push_back(
+        {fmt::format("prediction rules|{}",
+                     std::array{"paper", "surface", "front", "surface + front"}[rules]),
+         setting(fmt::format("rules {}", rules), [&](IbracSetting& s) { s.rules = rules; })});
+  return encoderKnobs;
+}
+
+// sweep.json and sweep.md in `o.out`.
+void WriteSweep(const SweepOptions& o, const json& points) {
+  std::ofstream js(fs::path(o.out) / "sweep.json");
+  js << json{{"volume", o.scene.volume}, {"frames", o.scene.frames}, {"points", points}}.dump(1)
+     << "\n";
+  std::ofstream md(fs::path(o.out) / "sweep.md");
+  md << "| knob | value | bits/pixel | PSNR sequence dB | PSNR min dB | encode speed-up | decode "
+        "speed-up |\n|---|---|---|---|---|---|---|\n";
+  for (const json& p : points) {
+    auto num = [](const json& v) {
+      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
+    };
+    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f}x | {:.2f}x |\n",
+                      p["knob"].get<std::string>(), p["value"].get<std::string>(),
+                      p["bitsPerPixel"].get<double>(), num(p["psnrSequence"]), num(p["psnrMin"]),
+                      p["encodeSpeedup"].get<double>(), p["decodeSpeedup"].get<double>());
+  }
+}
+
+}  // namespace
 
 int RunSweep(const SweepOptions& o) {
   std::error_code ec;
@@ -434,32 +496,7 @@ int RunSweep(const SweepOptions& o) {
     }
     return ibr::Status::Ok();
   };
-  auto setting = [](std::string label, auto edit) {
-    IbracSetting st{std::move(label)};
-    edit(st);
-    return st;
-  };
-  std::vector<std::pair<std::string, IbracSetting>> encoderKnobs;
-  for (double t : {0.5, 1.0, 2.0, 4.0})
-    encoderKnobs.push_back({fmt::format("concavity threshold|{} voxel", t),
-                            setting(fmt::format("threshold {} voxels", t),
-                                    [&](IbracSetting& s) { s.thresholdScale = t; })});
-  for (int every : {3, 6, 12, 24})
-    encoderKnobs.push_back({fmt::format("I-frame every|{}", every),
-                            setting(fmt::format("I-frame every {}", every), [&](IbracSetting& s) {
-                              s.iframeEvery = every;
-                              s.iframeThreshold = 1.0;
-                            })});
-  for (double f : {0.1, 0.25, 0.5})
-    encoderKnobs.push_back({fmt::format("I-frame threshold|{}", f),
-                            setting(fmt::format("I-frame threshold {}", f), [&](IbracSetting& s) {
-                              s.iframeEvery = 1000000;
-                              s.iframeThreshold = f;
-                            })});
-  for (double m : {-1.0, 0.0, 3.0})
-    encoderKnobs.push_back({m < 0 ? std::string("hint|exact") : fmt::format("hint|margin {} mm", m),
-                            setting(m < 0 ? "exact residual" : fmt::format("hint margin {}", m),
-                                    [&](IbracSetting& s) { s.hintMargin = m; })});
+  const auto encoderKnobs = EncoderKnobs();
   // The encoder's knobs on the default scene: split "knob|value".
   {
     auto scene = PrepareScene(o.scene);
@@ -498,21 +535,7 @@ int RunSweep(const SweepOptions& o) {
   }
   fs::remove(fs::path(o.out) / "setting.ibrac", ec);
   fs::remove(fs::path(o.out) / "ibrac.ibrac", ec);
-  std::ofstream js(fs::path(o.out) / "sweep.json");
-  js << json{{"volume", o.scene.volume}, {"frames", o.scene.frames}, {"points", points}}.dump(1)
-     << "\n";
-  std::ofstream md(fs::path(o.out) / "sweep.md");
-  md << "| knob | value | bits/pixel | PSNR sequence dB | PSNR min dB | encode speed-up | decode "
-        "speed-up |\n|---|---|---|---|---|---|---|\n";
-  for (const json& p : points) {
-    auto num = [](const json& v) {
-      return v.is_string() ? std::string("inf") : fmt::format("{:.2f}", v.get<double>());
-    };
-    md << fmt::format("| {} | {} | {:.4f} | {} | {} | {:.2f}x | {:.2f}x |\n",
-                      p["knob"].get<std::string>(), p["value"].get<std::string>(),
-                      p["bitsPerPixel"].get<double>(), num(p["psnrSequence"]), num(p["psnrMin"]),
-                      p["encodeSpeedup"].get<double>(), p["decodeSpeedup"].get<double>());
-  }
+  WriteSweep(o, points);
   fmt::print("wrote {}/sweep.json and sweep.md ({} points)\n", o.out, points.size());
   return 0;
 }
