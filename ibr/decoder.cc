@@ -31,21 +31,21 @@ Decoder::Decoder(const Box3& bounds, const PredictionSettings& settings, int cac
     : bounds_(bounds), settings_(settings), cache_(cachedIFrames) {}
 
 void Decoder::AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe) {
-  cache_.Add(id, std::move(iframe));
+  cache_.Add(id, std::move(iframe), bounds_, settings_);
 }
 
 bool Decoder::HasIFrame(uint32_t id) const { return cache_.Find(id) != nullptr; }
 
 StatusOr<Decoder::Prediction> Decoder::Predict(uint32_t referenceId, const Camera& camera) const {
   const Frame* ref = cache_.Find(referenceId);
-  if (!ref)
+  const ImageBasedRenderer* ri = cache_.FindRenderer(referenceId);
+  if (!ref || !ri)
     return Status(StatusCode::kNotFound,
                   "I-frame " + std::to_string(referenceId) + " is not cached");
   if (ref->width() != camera.width() || ref->height() != camera.height())
     return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
-  ImageBasedRenderer ri(*ref, bounds_, settings_);
   Prediction p{ExtractedImage(camera), {}};
-  ri.Extract(&p.extracted);
+  ri->Extract(&p.extracted);
   p.order = PossibleHitsInScanlineOrder(p.extracted);
   return p;
 }

@@ -38,7 +38,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   out.referenceId = nextId_++;
   out.iframe = frame;
   out.checksum = FrameChecksum(*frame);
-  cache_.Add(out.referenceId, frame);
+  cache_.Add(out.referenceId, frame, bounds_, settings_.prediction);
   sinceIFrame_ = 0;
   out.totalMs = out.residualMs = Ms(t0, Clock::now());
   return out;
@@ -48,7 +48,7 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   if (cache_.empty()) return EncodeIFrame(camera);  // nothing to predict from yet
   auto t0 = Clock::now();
   const uint32_t refId = cache_.newestId();
-  ImageBasedRenderer ri(cache_.newest(), bounds_, settings_.prediction);
+  const ImageBasedRenderer& ri = cache_.newestRenderer();
   ExtractedImage extracted(camera);
   PredictionStats stats;
   ri.Extract(&extracted, &stats);
