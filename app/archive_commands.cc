@@ -33,6 +33,11 @@ std::string RulesName(uint8_t bits) {
 }
 }  // namespace
 
+std::string ReferenceNames(const ibr::References& refs) {
+  return refs.second ? fmt::format("{}+{}", refs.primary, *refs.second)
+                     : std::to_string(refs.primary);
+}
+
 bool IsArchive(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char m[8] = {};
@@ -40,10 +45,24 @@ bool IsArchive(const std::string& path) {
   return in && std::string(m, 5) == "IBRAC" && m[5] == '\r' && m[6] == '\n';
 }
 
+ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& s) {
+  const int w = s.path.poses[0].width, h = s.path.poses[0].height;
+  std::vector<ibr::Camera> cameras;
+  for (const ibr::CameraPose& pose : s.path.poses) {
+    auto cam = ibr::Camera::FromPose(pose);
+    if (!cam.ok()) return cam.status();
+    if (cam->width() != w || cam->height() != h)
+      return ibr::Status(ibr::StatusCode::kInvalidArgument, "every frame must have one size");
+    cameras.push_back(*cam);
+  }
+  return cameras;
+}
+
 ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options,
                                            const std::string& out, codec::ResidualCoder coder,
                                            const FrameObserver& observer) {
-  const int w = s.path.poses[0].width, h = s.path.poses[0].height;
+  auto cameras = PathCameras(s);
+  if (!cameras.ok()) return cameras.status();
   codec::ArchiveHeader header = s.Header();
   header.metaJson = s.MetaJson(options);
   // Written beside the target and renamed when complete: an existing archive is never lost to
@@ -52,22 +71,21 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
   auto writer = codec::ArchiveWriter::Create(partial, header);
   if (!writer.ok()) return writer.status();
   ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
+  ibr::PathEncoder path(encoder, *cameras);
   EncodeSummary sum;
-  const size_t n = s.path.poses.size();
+  const size_t n = cameras->size();
   std::error_code ec;
-  for (size_t i = 0; i < n; ++i) {
-    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
-    if (!cam.ok()) return cam.status();
-    if (cam->width() != w || cam->height() != h)
-      return ibr::Status(ibr::StatusCode::kInvalidArgument, "every frame must have one size");
+  for (;;) {
     auto t0 = Clock::now();
-    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    std::optional<ibr::PathFrame> next = path.Next();
+    if (!next) break;
+    const ibr::EncodedFrame& enc = next->frame;
     std::optional<ibr::Frame> truth;
     if (s.maxError >= 0) {
-      truth.emplace(*cam);
+      truth.emplace(enc.camera);
       s.caster->RenderFrame(&*truth);
     }
-    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, s.iframeStep,
+    auto exported = WriteFrame(writer->get(), next->index, enc, s.iframeStep,
                                truth ? &*truth : nullptr, s.maxError, coder);
     const double ms = Ms(t0, Clock::now());
     sum.encodeMs += ms;
@@ -79,7 +97,7 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
       sum.residualBytes += bytes;
       sum.residualPixels += enc.residualPixels;
     }
-    if (observer && !observer(i, n, enc, bytes, ms)) {
+    if (observer && !observer({next->index, sum.frames, n, bytes, ms}, enc)) {
       sum.cancelled = true;
       break;
     }
@@ -110,18 +128,18 @@ int RunEncode(const EncodeOptions& o) {
   Scene& s = *scene;
   const int w = s.path.poses[0].width, h = s.path.poses[0].height;
   const bool bar = isatty(2);
-  if (!o.quiet) fmt::print("frame type ref  residual_px  resid%     bytes      ms\n");
-  auto observer = [&](size_t i, size_t n, const ibr::EncodedFrame& enc, uint64_t bytes, double ms) {
+  if (!o.quiet) fmt::print("frame type  refs     residual_px  resid%     bytes      ms\n");
+  auto observer = [&](const EncodeProgress& p, const ibr::EncodedFrame& enc) {
     if (!o.quiet)
-      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8d}  {:6.1f}\n", i,
-                 enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId,
+      fmt::print("{:5d}  {}  {:>7}  {:11d}  {:6.2f}  {:8d}  {:6.1f}\n", p.index,
+                 enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', ReferenceNames(enc.references()),
                  enc.residualPixels, 100.0 * enc.residualPixels / (static_cast<double>(w) * h),
-                 bytes, ms);
+                 p.bytes, p.ms);
     if (bar) {
-      int done = static_cast<int>(40 * (i + 1) / n);
+      int done = static_cast<int>(40 * p.done / p.count);
       std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(done, '#').c_str(),
-                   std::string(40 - done, '.').c_str(), i + 1, n);
-      if (i + 1 == n) std::fprintf(stderr, "\n");
+                   std::string(40 - done, '.').c_str(), p.done, p.count);
+      if (p.done == p.count) std::fprintf(stderr, "\n");
     }
     std::fflush(stdout);
     return true;
@@ -158,6 +176,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
     frames.push_back({{"frame", f.frameIndex},
                       {"type", FrameTypeName(f)},
                       {"reference", f.id},
+                      {"references", ReferenceNames(f.references())},
                       {"residualPixels", f.residualPixels},
                       {"bytes", f.chunkBytes},
                       {"bitsPerPixel", 8.0 * f.chunkBytes / px},
@@ -185,10 +204,10 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         archive, h.width, h.height, r.frameCount(), r.fileBytes(),
         r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.depthQuantum,
         RulesName(h.predictionRules), h.volumeFingerprint, h.transferFunctionFingerprint);
-    fmt::print("frame type ref  residual_px     bytes   bits/px  checksum\n");
+    fmt::print("frame type  refs     residual_px     bytes   bits/px  checksum\n");
     for (const auto& f : frames)
-      fmt::print("{:5d}  {}  {:3d}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
-                 f["type"].get<std::string>(), f["reference"].get<int>(),
+      fmt::print("{:5d}  {}  {:>7}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
+                 f["type"].get<std::string>(), f["references"].get<std::string>(),
                  f["residualPixels"].get<int>(), f["bytes"].get<uint64_t>(),
                  f["bitsPerPixel"].get<double>(), f["checksum"].get<std::string>());
   }

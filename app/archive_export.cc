@@ -10,7 +10,7 @@ ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t i
   ibr::Status st =
       enc.type == ibr::FrameType::kIFrame
           ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum, iframeStep)
-          : writer->AddPredicted(index, enc.referenceId, enc.finalImage, enc.order, enc.residual,
+          : writer->AddPredicted(index, enc.references(), enc.finalImage, enc.order, enc.residual,
                                  enc.checksum, coder);
   if (!st.ok()) return st;
   out.shownChecksum = enc.checksum;

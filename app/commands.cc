@@ -349,6 +349,10 @@ void AddScene(CLI::App* cmd, SceneOptions* o) {
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--references", o->references,
+                  "over a known path (encode, simulate, compare): both (default: a frame between "
+                  "two I-frames is predicted from both) or newest (the newest I-frame, as live)")
+      ->check(CLI::IsMember({"both", "newest"}));
   cmd->add_option("--iframe-threshold", o->iframeThreshold,
                   "a new I-frame when the residual passes this fraction")
       ->check(CLI::Range(0.0, 1.0));

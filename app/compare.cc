@@ -21,6 +21,7 @@
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
 #include "ibr/image_metrics.h"
+#include "ibr/path_encoder.h"
 #include "volume/transfer_function.h"
 
 namespace app {
@@ -75,10 +76,126 @@ struct IbracSetting {
   double hintMargin = -1;       // >= 0: residual rays start at the hint minus this
   double iframeThreshold = -1;  // >= 0: replaces the policy's residual threshold
   int rules = -1;  // >= 0: R_I's rules (ibr::PredictionRuleBits) instead of the scene's
+  int references = -1;  // >= 0: ibr::ReferenceChoice instead of the scene's
 };
 
+ibr::StatusOr<ibr::EncoderSettings> SettingEncoder(const Scene& scene, const IbracSetting& st) {
+  ibr::EncoderSettings es = scene.encoder;
+  es.prediction.concavityThreshold = scene.encoder.prediction.concavityThreshold * st.thresholdScale;
+  if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
+  if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
+  if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
+  if (st.references >= 0) es.policy.references = static_cast<ibr::ReferenceChoice>(st.references);
+  if (st.rules >= 0)
+    IBR_RETURN_IF_ERROR(ibr::SetPredictionRuleBits(static_cast<uint8_t>(st.rules), &es.prediction));
+  if (st.iframeStep > 1) {
+    const int step = st.iframeStep;
+    es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  }
+  return es;
+}
+
+// What encoding one setting measured, by position in the path.
+struct SettingRun {
+  explicit SettingRun(size_t n)
+      : encMs(n), residualFraction(n), frameBytes(n), types(n), checksums(n) {}
+  std::vector<double> encMs, residualFraction;
+  std::vector<uint64_t> frameBytes;
+  std::vector<std::string> types;
+  std::vector<uint32_t> checksums;
+  uint64_t total = 0, predictedBytes = 0, correctionBytes = 0, correctionAlternative = 0;
+  int predicted = 0;
+};
+
+// Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
+json Fig6(const Scene& scene, const ibr::PathFrame& f, uint64_t bytes, const std::string& outDir) {
+  ibr::Frame residualImage = ResidualImage(f.frame, scene.caster->background());
+  const std::string base = (fs::path(outDir) / "fig6_residual").string();
+  return {{"frame", f.index},
+          {"residualPixels", f.frame.residualPixels},
+          {"ibracBytes", bytes},
+          {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
+          {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
+          {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
+}
+
+// Encodes the truth frames' cameras into `file` (ibr::PathEncoder, as `ibrac encode`).
+ibr::StatusOr<SettingRun> EncodeSetting(const Scene& scene, const std::vector<ibr::Frame>& truth,
+                                        const IbracSetting& st, const std::string& file,
+                                        const std::string& outDir, json* fig6) {
+  auto es = SettingEncoder(scene, st);
+  if (!es.ok()) return es.status();
+  auto writer = codec::ArchiveWriter::Create(file, scene.Header(*es));
+  if (!writer.ok()) return writer.status();
+  ibr::Encoder encoder(*scene.caster, scene.bounds, *es);
+  std::vector<ibr::Camera> cameras;
+  for (const ibr::Frame& t : truth) cameras.push_back(t.camera);
+  ibr::PathEncoder path(encoder, std::move(cameras));
+  SettingRun run(truth.size());
+  const double pixels = static_cast<double>(truth[0].PixelCount());
+  bool fig6Done = fig6 == nullptr;
+  for (;;) {
+    auto t0 = Clock::now();
+    std::optional<ibr::PathFrame> next = path.Next();
+    if (!next) break;
+    const size_t i = next->index;
+    const ibr::EncodedFrame& enc = next->frame;
+    auto exported =
+        WriteFrame(writer->get(), next->index, enc, st.iframeStep, &truth[i], st.maxError);
+    if (!exported.ok()) return exported.status();
+    run.encMs[i] = Ms(t0, Clock::now());
+    run.frameBytes[i] = exported->frameBytes + exported->correctionBytes;
+    run.correctionBytes += exported->correctionBytes;
+    run.correctionAlternative +=
+        exported->correctionBytes ? exported->correctionAlternativeBytes : 0;
+    run.types[i] = enc.type == ibr::FrameType::kIFrame ? "I" : "P";
+    run.checksums[i] = exported->shownChecksum;
+    run.residualFraction[i] = static_cast<double>(enc.residualPixels) / pixels;
+    if (enc.type != ibr::FrameType::kPredicted) continue;
+    ++run.predicted;
+    run.predictedBytes += run.frameBytes[i];
+    if (!fig6Done && i >= truth.size() / 3) {
+      fig6Done = true;
+      *fig6 = Fig6(scene, *next, run.frameBytes[i], outDir);
+    }
+  }
+  IBR_RETURN_IF_ERROR((*writer)->Finish());
+  run.total = (*writer)->bytesWritten();
+  return run;
+}
+
+// Decodes `file` alone (C of Fig. 9): bit-exactness and the error bound checked, not assumed.
+ibr::Status DecodeSetting(const std::string& file, const std::vector<ibr::Frame>& truth,
+                          const IbracSetting& st, const SettingRun& run,
+                          std::vector<double>* decMs, std::vector<double>* psnr) {
+  auto reader = codec::ArchiveReader::Open(file);
+  if (!reader.ok()) return reader.status();
+  if ((*reader)->frameCount() != truth.size())
+    return ibr::Status(ibr::StatusCode::kInternal, st.label + ": frames missing");
+  codec::ArchiveDecoder dec(**reader);
+  for (size_t k = 0; k < truth.size(); ++k) {
+    auto t0 = Clock::now();
+    auto frame = dec.DecodeFrame(k);
+    decMs->push_back(Ms(t0, Clock::now()));
+    if (!frame.ok()) return frame.status();
+    if (ibr::FrameChecksum(*frame) != run.checksums[k])
+      return ibr::Status(ibr::StatusCode::kInternal, st.label + ": not bit-exact");
+    psnr->push_back(ibr::Psnr(*frame, truth[k]));
+    if (st.maxError < 0) continue;
+    int worst = 0;  // the guarantee, checked on what the client shows
+    for (size_t p = 0; p < frame->PixelCount(); ++p) {
+      const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
+      worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+    }
+    if (worst > st.maxError)
+      return ibr::Status(ibr::StatusCode::kInternal,
+                         fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
+  }
+  return ibr::Status::Ok();
+}
+
 // One ibrac setting through the archive and back: bytes, PSNR against `truth`, speed against
-// `fullTotal` ms of full rendering; bit-exactness and the error bound are checked, not assumed.
+// `fullTotal` ms of full rendering.
 ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::Frame>& truth,
                                     double fullTotal, const IbracSetting& st,
                                     const std::string& outDir, bool quiet, json* perFrame,
@@ -86,91 +203,17 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
   const size_t n = truth.size();
   const int w = truth[0].width(), h = truth[0].height();
   const double pixels = static_cast<double>(w) * h * n;
-  ibr::EncoderSettings es = scene.encoder;
-  const double voxel = scene.encoder.prediction.concavityThreshold;
-  es.prediction.concavityThreshold = voxel * st.thresholdScale;
-  if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
-  if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
-  if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
-  if (st.rules >= 0)
-    IBR_RETURN_IF_ERROR(ibr::SetPredictionRuleBits(static_cast<uint8_t>(st.rules), &es.prediction));
-  if (st.iframeStep > 1) {
-    const int step = st.iframeStep;
-    es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
-  }
-  const codec::ArchiveHeader header = scene.Header(es);
   const std::string file =
       (fs::path(outDir) / (st.label == "ibrac" ? "ibrac.ibrac" : "setting.ibrac")).string();
-  auto writer = codec::ArchiveWriter::Create(file, header);
-  if (!writer.ok()) return writer.status();
-  ibr::Encoder encoder(*scene.caster, scene.bounds, es);
-  std::vector<double> encMs, residualFraction;
-  std::vector<uint64_t> frameBytes;
-  std::vector<std::string> types;
-  std::vector<uint32_t> checksums;
-  uint64_t predictedBytes = 0, correctionBytes = 0, correctionAlternative = 0;
-  int predicted = 0;
-  bool fig6Done = fig6 == nullptr;
-  for (size_t i = 0; i < n; ++i) {
-    auto t0 = Clock::now();
-    ibr::EncodedFrame enc = encoder.Encode(truth[i].camera);
-    auto exported = WriteFrame(writer->get(), static_cast<uint32_t>(i), enc, st.iframeStep,
-                               &truth[i], st.maxError);
-    if (!exported.ok()) return exported.status();
-    encMs.push_back(Ms(t0, Clock::now()));
-    frameBytes.push_back(exported->frameBytes + exported->correctionBytes);
-    correctionBytes += exported->correctionBytes;
-    correctionAlternative += exported->correctionBytes ? exported->correctionAlternativeBytes : 0;
-    types.push_back(enc.type == ibr::FrameType::kIFrame ? "I" : "P");
-    checksums.push_back(exported->shownChecksum);
-    residualFraction.push_back(static_cast<double>(enc.residualPixels) /
-                               (static_cast<double>(w) * h));
-    if (enc.type == ibr::FrameType::kPredicted) {
-      ++predicted;
-      predictedBytes += frameBytes.back();
-    }
-    // Fig. 6: the residual image of one predicted frame, coded as images, against our stream.
-    if (!fig6Done && enc.type == ibr::FrameType::kPredicted && i >= n / 3) {
-      fig6Done = true;
-      ibr::Frame residualImage = ResidualImage(enc, scene.caster->background());
-      const std::string base = (fs::path(outDir) / "fig6_residual").string();
-      json f6 = {{"frame", i},
-                 {"residualPixels", enc.residualPixels},
-                 {"ibracBytes", frameBytes.back()},
-                 {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
-                 {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
-                 {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
-      *fig6 = f6;
-    }
-  }
-  IBR_RETURN_IF_ERROR((*writer)->Finish());
-  const uint64_t total = (*writer)->bytesWritten();
-  writer->reset();
-  // Decode from the file alone (C of Fig. 9); PSNR against the ground truth.
-  auto reader = codec::ArchiveReader::Open(file);
-  if (!reader.ok()) return reader.status();
-  codec::ArchiveDecoder dec(**reader);
+  auto encoded = EncodeSetting(scene, truth, st, file, outDir, fig6);
+  if (!encoded.ok()) return encoded.status();
+  const SettingRun& run = *encoded;
+  const uint64_t total = run.total;
+  const int predicted = run.predicted;
+  const uint64_t predictedBytes = run.predictedBytes;
   std::vector<double> decMs, psnr;
-  for (size_t k = 0; k < n; ++k) {
-    auto t0 = Clock::now();
-    auto frame = dec.DecodeFrame(k);
-    decMs.push_back(Ms(t0, Clock::now()));
-    if (!frame.ok()) return frame.status();
-    if (ibr::FrameChecksum(*frame) != checksums[k])
-      return ibr::Status(ibr::StatusCode::kInternal, st.label + ": not bit-exact");
-    psnr.push_back(ibr::Psnr(*frame, truth[k]));
-    if (st.maxError >= 0) {  // the guarantee, checked on what the client shows
-      int worst = 0;
-      for (size_t p = 0; p < frame->PixelCount(); ++p) {
-        const ibr::Rgba8 a = frame->color[p], b = truth[k].color[p];
-        worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
-      }
-      if (worst > st.maxError)
-        return ibr::Status(
-            ibr::StatusCode::kInternal,
-            fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
-    }
-  }
+  IBR_RETURN_IF_ERROR(DecodeSetting(file, truth, st, run, &decMs, &psnr));
+  const std::vector<double>& encMs = run.encMs;
   double encTotal = 0, decTotal = 0;
   for (size_t k = 0; k < n; ++k) {
     encTotal += encMs[k];
@@ -191,13 +234,17 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
       {"encodeSpeedup", fullTotal / encTotal},
       {"decodeSpeedup", fullTotal / decTotal},
       {"bitExact", true},
-      {"correctionBytes", correctionBytes},
-      {"correctionOtherCodingBytes", correctionAlternative}};
+      {"correctionBytes", run.correctionBytes},
+      {"correctionOtherCodingBytes", run.correctionAlternative}};
   if (perFrame) {
     json psnrJson = json::array();
     for (double p : psnr) psnrJson.push_back(Num(p));
-    *perFrame = {{"type", types},    {"bytes", frameBytes}, {"residualFraction", residualFraction},
-                 {"psnr", psnrJson}, {"encodeMs", encMs},   {"decodeMs", decMs}};
+    *perFrame = {{"type", run.types},
+                 {"bytes", run.frameBytes},
+                 {"residualFraction", run.residualFraction},
+                 {"psnr", psnrJson},
+                 {"encodeMs", encMs},
+                 {"decodeMs", decMs}};
   }
   if (!quiet)
     fmt::print(
@@ -446,6 +493,10 @@ std::vector<std::pair<std::string, IbracSetting>> EncoderKnobs() {
         {fmt::format("prediction rules|{}",
                      std::array{"paper", "surface", "front", "surface + front"}[rules]),
          setting(fmt::format("rules {}", rules), [&](IbracSetting& s) { s.rules = rules; })});
+  for (int refs : {0, 1})  // ibr::ReferenceChoice
+    encoderKnobs.push_back({fmt::format("references|{}", refs ? "both" : "newest"),
+                            setting(fmt::format("references {}", refs ? "both" : "newest"),
+                                    [&](IbracSetting& s) { s.references = refs; })});
   return encoderKnobs;
 }
 

@@ -31,6 +31,9 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
                       {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
                       {"iframeEvery", encoder.policy.iframeEvery},
                       {"iframeThreshold", encoder.policy.residualThreshold},
+                      {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth
+                                         ? "both"
+                                         : "newest"},
                       {"hintMargin", encoder.hintMargin},
                       {"depthQuantum", encoder.depthQuantum},
                       {"iframeStep", iframeStep},
@@ -146,6 +149,8 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.prediction.frontRule = o.frontRule != "off";
   s.encoder.policy.iframeEvery = o.iframeEvery;
   s.encoder.policy.residualThreshold = o.iframeThreshold;
+  s.encoder.policy.references =
+      o.references == "newest" ? ibr::ReferenceChoice::kNewest : ibr::ReferenceChoice::kBoth;
   s.encoder.hintMargin = o.hintMargin;
   if (!ibr::IsValidDepthQuantum(o.depthQuantum))
     return bad("--depth-quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");

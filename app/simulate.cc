@@ -1,4 +1,5 @@
 #include "app/simulate.h"
+#include "app/archive_commands.h"
 #include "app/archive_export.h"
 #include "app/command_util.h"
 
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -21,6 +23,7 @@
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
+#include "ibr/path_encoder.h"
 #include "ibr/image_metrics.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
@@ -100,6 +103,7 @@ nlohmann::json FrameJson(size_t i, const ibr::EncodedFrame& enc, const FrameFigu
   return {{"frame", i},
           {"type", enc.type == ibr::FrameType::kIFrame ? "I" : "P"},
           {"reference", enc.referenceId},
+          {"references", ReferenceNames(enc.references())},
           {"residualPixels", enc.residualPixels},
           {"definiteHits", enc.classPixels[0]},
           {"definiteMisses", enc.classPixels[1]},
@@ -121,9 +125,10 @@ nlohmann::json FrameJson(size_t i, const ibr::EncodedFrame& enc, const FrameFigu
 void PrintFrame(size_t i, const ibr::EncodedFrame& enc, const FrameFigures& f, bool archive) {
   const double pixels = static_cast<double>(enc.finalImage.PixelCount());
   fmt::print(
-      "{:5d}  {}  {:3d}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
+      "{:5d}  {}  {:>7}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
       "{:5.1f})  {:6.1f}  {:5d}{}\n",
-      i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', enc.referenceId, enc.residualPixels,
+      i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', ReferenceNames(enc.references()),
+      enc.residualPixels,
       100 * enc.residualPixels / pixels, static_cast<double>(enc.walkSteps) / pixels, f.psnr,
       f.fullMs, enc.totalMs, enc.predictMs, enc.residualMs, f.decodeMs, f.lost,
       archive ? fmt::format("  {:8d}", f.chunkBytes) : std::string());
@@ -163,7 +168,7 @@ class SimulateRun {
 
  private:
   ibr::Status Open();
-  ibr::Status Step(size_t i);
+  ibr::Status Step(ibr::PathFrame& next);
   ibr::Status Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded, FrameFigures* f);
   ibr::Status Export(size_t i, ibr::EncodedFrame* enc, const ibr::Frame& truth, FrameFigures* f);
   void PrintSummary(const nlohmann::json& summary) const;
@@ -176,9 +181,9 @@ class SimulateRun {
   Totals totals_;
   nlohmann::json perFrame_ = nlohmann::json::array();
   std::vector<ibr::Frame> sheet_;  // I-frame | extracted | residual, for a few frames
-  std::shared_ptr<const ibr::Frame> currentIFrame_;
+  std::map<uint32_t, std::shared_ptr<const ibr::Frame>> iframes_;  // the newest, by id
   std::unique_ptr<codec::ArchiveWriter> writer_;
-  std::vector<uint32_t> checksums_;
+  std::vector<uint32_t> checksums_;  // what a decoder shows, by position in the path
   codec::RawSequence raw_;
 };
 
@@ -206,7 +211,7 @@ ibr::Status SimulateRun::Open() {
       scene_.path.poses.size(), p0.width, p0.height, o_.scene.volume, o_.scene.tf, o_.scene.light,
       es.prediction.concavityThreshold, es.policy.iframeEvery, 100 * es.policy.residualThreshold);
   fmt::print(
-      "frame type ref  residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
+      "frame type  refs     residual_px  resid%  steps/px   PSNR_dB  full_ms  enc_ms (R_I + "
       "R_M)     dec_ms   lost{}\n",
       writer_ ? "     bytes" : "");
   return ibr::Status::Ok();
@@ -216,12 +221,13 @@ ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decode
                                 FrameFigures* f) {
   if (enc.type == ibr::FrameType::kIFrame) {
     decoder_.AddIFrame(enc.referenceId, enc.iframe);
-    currentIFrame_ = enc.iframe;
+    iframes_[enc.referenceId] = enc.iframe;
+    if (iframes_.size() > 8) iframes_.erase(iframes_.begin());
     *decoded = enc.finalImage;
     return ibr::Status::Ok();
   }
   auto d0 = Clock::now();
-  auto out = decoder_.DecodePredicted(enc.referenceId, enc.camera, enc.residual, enc.checksum);
+  auto out = decoder_.DecodePredicted(enc.references(), enc.camera, enc.residual, enc.checksum);
   f->decodeMs = Ms(d0, Clock::now());
   if (!out.ok()) return out.status();
   if (out->color != enc.finalImage.color)
@@ -237,38 +243,37 @@ ibr::Status SimulateRun::Export(size_t i, ibr::EncodedFrame* enc, const ibr::Fra
                              &truth, scene_.maxError);
   if (!exported.ok()) return exported.status();
   f->chunkBytes = exported->frameBytes + exported->correctionBytes;
-  checksums_.back() = exported->shownChecksum;
+  checksums_[i] = exported->shownChecksum;
   enc->totalMs += Ms(w0, Clock::now());  // coding and writing are part of encoding
   return ibr::Status::Ok();
 }
 
-ibr::Status SimulateRun::Step(size_t i) {
-  auto cam = ibr::Camera::FromPose(scene_.path.poses[i]);
-  if (!cam.ok()) return cam.status();
+ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
+  const size_t i = next.index;
+  ibr::EncodedFrame& enc = next.frame;
   FrameFigures f;
-  ibr::Frame truth(*cam);
+  ibr::Frame truth(enc.camera);
   auto t0 = Clock::now();
   scene_.caster->RenderFrame(&truth);
   f.fullMs = Ms(t0, Clock::now());
-  ibr::EncodedFrame enc = encoder_.Encode(*cam);
   f.predicted = enc.type == ibr::FrameType::kPredicted;
-  ibr::Frame final(*cam);
+  ibr::Frame final(enc.camera);
   if (auto s = Decode(enc, &final, &f); !s.ok())
     return ibr::Status(s.code(), fmt::format("frame {}: {}", i, s.message()));
   f.psnr = ibr::Psnr(final, truth);
   if (f.predicted) f.lost = ibr::LostToBackground(enc.classes, truth);
   if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
-  checksums_.push_back(enc.checksum);
+  checksums_[i] = enc.checksum;
   if (writer_)
     if (auto s = Export(i, &enc, truth, &f); !s.ok()) return s;
   totals_.Add(enc, f);
   if (!o_.quiet) PrintFrame(i, enc, f, writer_ != nullptr);
-  perFrame_.push_back(FrameJson(i, enc, f));
+  perFrame_[i] = FrameJson(i, enc, f);
   if (o_.out.empty()) return ibr::Status::Ok();
   std::string base = (fs::path(o_.out) / fmt::format("frame_{:04d}", i)).string();
   if (auto s = WriteColorPng(final, base + "_final.png"); !s.ok()) return s;
   if (f.predicted && sheet_.size() < 12 && i % 4 == 2) {
-    sheet_.push_back(*currentIFrame_);
+    sheet_.push_back(*iframes_.at(enc.referenceId));  // the primary reference
     sheet_.push_back(ExtractedImage(enc));
     sheet_.push_back(ResidualImage(enc, scene_.caster->background()));
   }
@@ -345,8 +350,15 @@ ibr::Status SimulateRun::CheckArchive(nlohmann::json* summary) {
 
 int SimulateRun::Run() {
   if (auto s = Open(); !s.ok()) return Fail(s.message());
-  for (size_t i = 0; i < scene_.path.poses.size(); ++i)
-    if (auto s = Step(i); !s.ok()) return Fail(s.message());
+  auto cameras = PathCameras(scene_);
+  if (!cameras.ok()) return Fail(cameras.status().message());
+  checksums_.assign(cameras->size(), 0);
+  perFrame_ = nlohmann::json::array();
+  for (size_t i = 0; i < cameras->size(); ++i) perFrame_.push_back(nullptr);
+  // The frames in encoding order (ibr::PathEncoder); printed so, reported by position.
+  ibr::PathEncoder path(encoder_, std::move(cameras).value());
+  while (std::optional<ibr::PathFrame> next = path.Next())
+    if (auto s = Step(*next); !s.ok()) return Fail(s.message());
   if (!o_.out.empty() && !sheet_.empty())
     if (auto s =
             WritePlate(sheet_, scene_.path.poses[0], (fs::path(o_.out) / "plate1.png").string());

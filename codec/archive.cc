@@ -1,9 +1,11 @@
 #include "codec/archive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <set>
 
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
@@ -234,7 +236,7 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
   return Status::Ok();
 }
 
-Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
+Status ArchiveWriter::AddPredicted(uint32_t frameIndex, const ibr::References& refs,
                                    const ibr::Frame& final, std::span<const uint32_t> order,
                                    std::span<const uint8_t> samples, uint32_t checksum,
                                    ResidualCoder coder) {
@@ -243,10 +245,10 @@ Status ArchiveWriter::AddPredicted(uint32_t frameIndex, uint32_t referenceId,
   if (coding_ != Coding::kPaper)
     return Status(StatusCode::kInvalidArgument, "a predicted frame in a video-coded archive");
   const std::vector<uint8_t> payload =
-      EncodePredictedPayload(frameIndex, referenceId, final, order, samples, checksum, coder);
+      EncodePredictedPayload(frameIndex, refs, final, order, samples, checksum, coder);
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, payload));
-  index_.push_back({1, frameIndex, referenceId, at});
+  index_.push_back({1, frameIndex, refs.primary, at});
   return Status::Ok();
 }
 
@@ -308,6 +310,7 @@ struct ArchiveReader::ChunkState {
   uint32_t version = kArchiveVersion;
   bool haveVidc = false, sawIndex = false;
   std::vector<std::pair<uint32_t, uint64_t>> index;  // (frameIndex, offset) from INDX
+  std::set<uint32_t> frameIndices;                     // the paper's coding: each once
 };
 
 Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
@@ -323,6 +326,8 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height);
   if (!parsed.ok()) return Corrupt(at, parsed.status().message());
   StoredFrame f = std::move(parsed).value();
+  if (!video && !s->frameIndices.insert(f.frameIndex).second)
+    return Corrupt(at, "frame " + std::to_string(f.frameIndex) + " occurs twice");
   f.chunkOffset = at;
   f.chunkBytes = kChunkOverhead + payload.size();
   frames_.push_back(std::move(f));
@@ -438,6 +443,13 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
   if (r->damage_.ok() && !r->complete_)
     r->damage_ = Status(StatusCode::kNeedMoreBytes,
                         "the archive has no end marker (an interrupted export?)");
+  // The paper's coding may store a frame after the I-frame that follows it (two references):
+  // frames are read in file order and offered in display order. The video coding's are both.
+  if (s.version == kArchiveVersion)
+    std::stable_sort(r->frames_.begin(), r->frames_.end(),
+                     [](const StoredFrame& a, const StoredFrame& b) {
+                       return a.frameIndex < b.frameIndex;
+                     });
   return r;
 }
 

@@ -75,8 +75,9 @@ class ArchiveWriter {
   ibr::Status AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
                         uint32_t checksum, int colorStep = 1, Entropy entropy = Entropy::kZstd);
   // `final` is the final image (residual pixels filled), `order` the possible hits in scanline
-  // order, `samples` their RGB.
-  ibr::Status AddPredicted(uint32_t frameIndex, uint32_t referenceId, const ibr::Frame& final,
+  // order, `samples` their RGB. Frames may come in any order (a frame after the I-frame that
+  // follows it); each frame index once.
+  ibr::Status AddPredicted(uint32_t frameIndex, const ibr::References& references, const ibr::Frame& final,
                            std::span<const uint32_t> order, std::span<const uint8_t> samples,
                            uint32_t checksum, ResidualCoder coder = ResidualCoder::kPredictedZstd);
   // A frame of the video coding (the header's coding must be kVideo).
@@ -114,6 +115,7 @@ class ArchiveReader {
   static ibr::StatusOr<std::unique_ptr<ArchiveReader>> Open(const std::string& path);
   const ArchiveHeader& header() const { return header_; }
   size_t frameCount() const { return frames_.size(); }
+  // In display order (by frame index), whatever order the file stores them in.
   const StoredFrame& frame(size_t k) const { return frames_[k]; }
   // Index of the stored I-frame with this id, or -1.
   int FindIFrame(uint32_t id) const;

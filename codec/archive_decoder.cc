@@ -72,11 +72,13 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
     if (f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*frame));
     return frame;
   }
-  if (!decoder_.HasIFrame(f.id))
-    return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
-                                             ": its I-frame " + std::to_string(f.id) +
-                                             " was not received");
-  auto prediction = decoder_.Predict(f.id, f.camera);
+  const ibr::References refs = f.references();
+  for (int k = 0; k < refs.count(); ++k)
+    if (!decoder_.HasIFrame(refs[k]))
+      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
+                                               ": its I-frame " + std::to_string(refs[k]) +
+                                               " was not received");
+  auto prediction = decoder_.Predict(refs, f.camera);
   if (!prediction.ok()) return prediction.status();
   if (prediction->order.size() != f.residualPixels)
     return Status(StatusCode::kCorrupt,
@@ -99,18 +101,23 @@ ibr::StatusOr<ibr::Frame> ArchiveDecoder::DecodeFrame(size_t k, ibr::ExtractedIm
   if (k >= reader_.frameCount()) return Status(StatusCode::kInvalidArgument, "no such frame");
   const StoredFrame& f = reader_.frame(k);
   if (f.type == ChunkFrameType::kVideo) return DecodeVideoFrame(k);
-  // Random access: a predicted frame's I-frame is decoded from the archive when not cached.
-  if (f.type == ChunkFrameType::kPredicted && !stream_.HasIFrame(f.id)) {
-    int ik = reader_.FindIFrame(f.id);
-    if (ik < 0)
-      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
-                                               ": its I-frame " + std::to_string(f.id) +
-                                               " is not in the archive");
-    auto iframe = reader_.DecodeIFrame(static_cast<size_t>(ik));
-    if (!iframe.ok()) return iframe.status();
-    stream_.AddIFrame(f.id, *iframe);
-  }
+  // Random access: a predicted frame's I-frames are decoded from the archive when not cached.
+  if (f.type == ChunkFrameType::kPredicted)
+    for (int r = 0; r < f.references().count(); ++r)
+      IBR_RETURN_IF_ERROR(CacheIFrame(f.frameIndex, f.references()[r]));
   return stream_.Decode(f, extracted);
+}
+
+ibr::Status ArchiveDecoder::CacheIFrame(uint32_t frameIndex, uint32_t id) {
+  if (stream_.HasIFrame(id)) return Status::Ok();
+  const int k = reader_.FindIFrame(id);
+  if (k < 0)
+    return Status(StatusCode::kNotFound, "frame " + std::to_string(frameIndex) + ": its I-frame " +
+                                             std::to_string(id) + " is not in the archive");
+  auto iframe = reader_.DecodeIFrame(static_cast<size_t>(k));
+  if (!iframe.ok()) return iframe.status();
+  stream_.AddIFrame(id, *iframe);
+  return Status::Ok();
 }
 
 // A video frame depends on every frame since its key frame: decode on from the last one

@@ -10,8 +10,9 @@
 
 namespace codec {
 
-// Decodes frames in the order they arrive (a network stream): an I-frame is kept for the
-// frames that follow; a predicted frame needs its I-frame received before it (kNotFound).
+// Decodes frames in the order they arrive (a network stream, or an archive in file order): an
+// I-frame is kept for the frames that follow; a predicted frame needs its I-frames received
+// before it (kNotFound).
 class StreamDecoder {
  public:
   explicit StreamDecoder(const ArchiveHeader& header);
@@ -41,12 +42,13 @@ class StreamDecoder {
 class ArchiveDecoder {
  public:
   explicit ArchiveDecoder(const ArchiveReader& reader);
-  // Frame k's final image. Fails kNotFound when its I-frame is missing from the archive,
+  // Frame k (display order)'s final image. Fails kNotFound when an I-frame it needs is missing from the archive,
   // kCorrupt when a stream is damaged or the checksum differs.
   ibr::StatusOr<ibr::Frame> DecodeFrame(size_t k, ibr::ExtractedImage* extracted = nullptr);
 
  private:
   ibr::StatusOr<ibr::Frame> DecodeVideoFrame(size_t k);
+  ibr::Status CacheIFrame(uint32_t frameIndex, uint32_t id);  // decodes it unless cached
   const ArchiveReader& reader_;
   StreamDecoder stream_;
 };

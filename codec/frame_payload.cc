@@ -50,14 +50,14 @@ std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const
   return std::move(p.bytes());
 }
 
-std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
+std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, const ibr::References& refs,
                                             const ibr::Frame& final,
                                             std::span<const uint32_t> order,
                                             std::span<const uint8_t> samples, uint32_t checksum,
                                             ResidualCoder coder) {
   ByteWriter p;
   p.U32(frameIndex);
-  p.U32(referenceId);
+  p.U32(refs.primary);
   WriteCamera(final.camera, &p);
   p.U32(checksum);
   std::vector<uint8_t> coded = EncodeResidual(final, order, samples, coder);
@@ -65,6 +65,7 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t refere
   p.U32(static_cast<uint32_t>(order.size()));
   p.U32(static_cast<uint32_t>(coded.size()));
   p.Bytes(coded);
+  if (refs.second) p.U32(*refs.second);
   return std::move(p.bytes());
 }
 
@@ -113,7 +114,10 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
     uint32_t len = p.U32();
     ok = p.Take(len, &data);
     if (ok) f.residual.assign(data, data + len);
+    if (ok && p.ok() && p.remaining() > 0) f.secondId = p.U32();  // the optional second reference
     if (coder != 1 && coder != 2) return Status(StatusCode::kCorrupt, "unknown residual coder");
+    if (f.secondId == f.id)
+      return Status(StatusCode::kCorrupt, "a predicted frame names one reference twice");
     if (f.residualPixels > static_cast<uint64_t>(width) * height)
       return Status(StatusCode::kCorrupt, "residual count larger than the image");
     f.residualCoder = static_cast<ResidualCoder>(coder);

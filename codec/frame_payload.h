@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "codec/warp_video.h"
 #include "ibr/camera.h"
 #include "ibr/frame.h"
+#include "ibr/references.h"
 #include "ibr/status.h"
 
 namespace codec {
@@ -23,7 +25,9 @@ enum class ChunkFrameType : uint8_t { kIFrame = 0, kPredicted = 1, kVideo = 2 };
 struct StoredFrame {
   ChunkFrameType type = ChunkFrameType::kIFrame;
   uint32_t frameIndex = 0;
-  uint32_t id = 0;  // an I-frame's own id, or a predicted frame's reference I-frame id
+  uint32_t id = 0;  // an I-frame's own id, or a predicted frame's (primary) reference I-frame id
+  std::optional<uint32_t> secondId;  // a predicted frame's second reference, if any
+  ibr::References references() const { return {id, secondId}; }
   ibr::Camera camera;
   uint32_t checksum = 0;  // FrameChecksum of the final image
   // I-frame planes
@@ -50,8 +54,9 @@ struct StoredFrame {
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
                                          uint32_t checksum, int colorStep, Entropy entropy,
                                          double depthQuantum);
-// `final` is the final image, `order` the possible hits in scanline order, `samples` their RGB.
-std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, uint32_t referenceId,
+// `final` is the final image, `order` the possible hits in scanline order, `samples` their RGB;
+// a second reference is written after the residual (docs/format.md, PFRM).
+std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, const ibr::References& references,
                                             const ibr::Frame& final,
                                             std::span<const uint32_t> order,
                                             std::span<const uint8_t> samples, uint32_t checksum,

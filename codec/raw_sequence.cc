@@ -13,12 +13,12 @@ using ibr::StatusCode;
 
 namespace {
 constexpr char kMagic[8] = {'I', 'B', 'R', 'A', 'C', 'R', 'A', 'W'};
-constexpr uint32_t kVersion = 1;  // 1: prediction rules and the optional front plane
+constexpr uint32_t kVersion = 2;  // 1: prediction rules, the front plane; 2: two references
 constexpr uint32_t kMaxFrames = 1000000;
 }  // namespace
 
 RawFrame ToRawFrame(const ibr::EncodedFrame& f) {
-  RawFrame r{f.type, f.referenceId, f.camera, f.checksum, f.iframe, f.residual};
+  RawFrame r{f.type, f.references(), f.camera, f.checksum, f.iframe, f.residual};
   return r;
 }
 
@@ -38,7 +38,9 @@ Status WriteRawSequence(const RawSequence& seq, const std::string& path) {
   w.U32(static_cast<uint32_t>(seq.frames.size()));
   for (const RawFrame& f : seq.frames) {
     w.U8(static_cast<uint8_t>(f.type));
-    w.U32(f.referenceId);
+    w.U32(f.references.primary);
+    w.U8(f.references.second ? 1 : 0);
+    w.U32(f.references.second.value_or(0));
     WriteCamera(f.camera, &w);
     w.U32(f.checksum);
     if (f.type == ibr::FrameType::kIFrame) {
@@ -88,7 +90,10 @@ ibr::StatusOr<RawSequence> ReadRawSequence(const std::string& path) {
     uint8_t type = r.U8();
     if (type > 1) return Status(StatusCode::kCorrupt, path + ": bad frame type");
     f.type = static_cast<ibr::FrameType>(type);
-    f.referenceId = r.U32();
+    f.references.primary = r.U32();
+    const bool second = r.U8() != 0;
+    const uint32_t secondId = r.U32();
+    if (second) f.references.second = secondId;
     auto cam = ReadCamera(&r);
     if (!cam.ok()) return Status(cam.status().code(), path + ": " + cam.status().message());
     f.camera = *cam;

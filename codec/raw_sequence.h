@@ -13,7 +13,7 @@ namespace codec {
 
 struct RawFrame {
   ibr::FrameType type = ibr::FrameType::kIFrame;
-  uint32_t referenceId = 0;
+  ibr::References references;  // an I-frame's own id as the primary
   ibr::Camera camera;
   uint32_t checksum = 0;
   std::shared_ptr<const ibr::Frame> iframe;  // I-frames

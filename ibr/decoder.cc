@@ -36,16 +36,19 @@ void Decoder::AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe) {
 
 bool Decoder::HasIFrame(uint32_t id) const { return cache_.Find(id) != nullptr; }
 
-StatusOr<Decoder::Prediction> Decoder::Predict(uint32_t referenceId, const Camera& camera) const {
-  const Frame* ref = cache_.Find(referenceId);
-  const ImageBasedRenderer* ri = cache_.FindRenderer(referenceId);
-  if (!ref || !ri)
-    return Status(StatusCode::kNotFound,
-                  "I-frame " + std::to_string(referenceId) + " is not cached");
-  if (ref->width() != camera.width() || ref->height() != camera.height())
-    return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
+StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs,
+                                                const Camera& camera) const {
+  const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
+  for (int k = 0; k < refs.count(); ++k) {
+    const Frame* ref = cache_.Find(refs[k]);
+    renderers[k] = cache_.FindRenderer(refs[k]);
+    if (!ref || !renderers[k])
+      return Status(StatusCode::kNotFound, "I-frame " + std::to_string(refs[k]) + " is not cached");
+    if (ref->width() != camera.width() || ref->height() != camera.height())
+      return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
+  }
   Prediction p{ExtractedImage(camera), {}};
-  ri->Extract(&p.extracted);
+  ExtractFromReferences(std::span(renderers, refs.count()), &p.extracted);
   p.order = PossibleHitsInScanlineOrder(p.extracted);
   return p;
 }
@@ -71,10 +74,10 @@ StatusOr<Frame> Decoder::Compose(Prediction p, std::span<const uint8_t> residual
   return std::move(f);
 }
 
-StatusOr<Frame> Decoder::DecodePredicted(uint32_t referenceId, const Camera& camera,
+StatusOr<Frame> Decoder::DecodePredicted(const References& references, const Camera& camera,
                                          std::span<const uint8_t> residual, uint32_t checksum,
                                          ExtractedImage* extractedOut) const {
-  auto p = Predict(referenceId, camera);
+  auto p = Predict(references, camera);
   if (!p.ok()) return p.status();
   if (extractedOut) *extractedOut = p->extracted;
   return Compose(std::move(p).value(), residual, checksum);

@@ -10,6 +10,7 @@
 #include "ibr/iframe_cache.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/reference_policy.h"
+#include "ibr/references.h"
 #include "ibr/status.h"
 
 namespace ibr {
@@ -20,10 +21,11 @@ class Decoder {
   // Keeps an I-frame (evicting the oldest beyond the cache size).
   void AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe);
   bool HasIFrame(uint32_t id) const;
-  // Rebuilds a predicted frame. Fails kNotFound for an unknown reference, kCorrupt when the
+  // Rebuilds a predicted frame from its references (ibr/references.h). Fails kNotFound for an
+  // unknown reference, kCorrupt when the
   // residual does not hold exactly 3 bytes per possible hit or when the final image's checksum
   // differs from `checksum` (the decoder diverged: it says so instead of showing a wrong picture).
-  StatusOr<Frame> DecodePredicted(uint32_t referenceId, const Camera& camera,
+  StatusOr<Frame> DecodePredicted(const References& references, const Camera& camera,
                                   std::span<const uint8_t> residual, uint32_t checksum,
                                   ExtractedImage* extracted = nullptr) const;
 
@@ -34,7 +36,7 @@ class Decoder {
     ExtractedImage extracted;
     std::vector<uint32_t> order;  // possible-hit pixels in scanline order
   };
-  StatusOr<Prediction> Predict(uint32_t referenceId, const Camera& camera) const;
+  StatusOr<Prediction> Predict(const References& references, const Camera& camera) const;
   StatusOr<Frame> Compose(Prediction prediction, std::span<const uint8_t> residual,
                           uint32_t checksum) const;
 

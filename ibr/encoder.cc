@@ -1,6 +1,7 @@
 #include "ibr/encoder.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 
 #include <tbb/parallel_for.h>
@@ -46,12 +47,22 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
 
 EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   if (cache_.empty()) return EncodeIFrame(camera);  // nothing to predict from yet
+  return EncodePredicted(camera, References(cache_.newestId()));
+}
+
+EncodedFrame Encoder::EncodePredicted(const Camera& camera, const References& refs) {
   auto t0 = Clock::now();
-  const uint32_t refId = cache_.newestId();
-  const ImageBasedRenderer& ri = cache_.newestRenderer();
+  const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
+  for (int k = 0; k < refs.count(); ++k) {
+    renderers[k] = cache_.FindRenderer(refs[k]);
+    if (!renderers[k]) {  // a caller's bug (PathEncoder chooses only cached I-frames)
+      std::fprintf(stderr, "ibr::Encoder: reference %u is not cached\n", refs[k]);
+      std::abort();
+    }
+  }
   ExtractedImage extracted(camera);
   PredictionStats stats;
-  ri.Extract(&extracted, &stats);
+  ExtractFromReferences(std::span(renderers, refs.count()), &extracted, &stats);
   auto t1 = Clock::now();
   std::vector<uint32_t> order = PossibleHitsInScanlineOrder(extracted);
   std::vector<PixelRequest> requests(order.size());
@@ -65,7 +76,8 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
   renderer_.RenderPixels(requests, &extracted.frame);
   EncodedFrame out(camera, std::move(extracted.frame));
   out.type = FrameType::kPredicted;
-  out.referenceId = refId;
+  out.referenceId = refs.primary;
+  out.secondReferenceId = refs.second;
   out.residual.resize(order.size() * 3);
   for (size_t n = 0; n < order.size(); ++n) {
     const Rgba8& c = out.finalImage.color[order[n]];

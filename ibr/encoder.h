@@ -6,12 +6,14 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "ibr/iframe_cache.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/model_renderer.h"
 #include "ibr/reference_policy.h"
+#include "ibr/references.h"
 
 namespace ibr {
 
@@ -38,6 +40,8 @@ struct EncodedFrame {
   EncodedFrame(const Camera& c, Frame f) : camera(c), finalImage(std::move(f)) {}
   FrameType type = FrameType::kIFrame;
   uint32_t referenceId = 0;  // the I-frame predicted from (an I-frame's own id)
+  std::optional<uint32_t> secondReferenceId;  // a predicted frame's second reference, if any
+  References references() const { return {referenceId, secondReferenceId}; }
   Camera camera;
   std::shared_ptr<const Frame> iframe;
   std::vector<uint8_t> residual;
@@ -61,6 +65,9 @@ class Encoder {
   // Encodes predicted from the newest I-frame regardless of the policy (an I-frame when there
   // is none yet).
   EncodedFrame EncodePredicted(const Camera& camera);
+  // Encodes predicted from these cached I-frames (ibr/references.h; each must be cached:
+  // EncodeIFrame's ids, at most policy.cachedIFrames back).
+  EncodedFrame EncodePredicted(const Camera& camera, const References& references);
   EncodedFrame EncodeIFrame(const Camera& camera);
   const EncoderSettings& settings() const { return settings_; }
 

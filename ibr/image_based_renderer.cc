@@ -436,4 +436,26 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
                     });
 }
 
+void ImageBasedRenderer::Refine(ExtractedImage* out, PredictionStats* stats) const {
+  const Camera& target = out->frame.camera;
+  const int W = target.width();
+  tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
+                    [&](const tbb::blocked_range<int>& rows) {
+                      uint64_t steps = 0;
+                      for (int y = rows.begin(); y != rows.end(); ++y)
+                        for (int x = 0; x < W; ++x) {
+                          const size_t i = static_cast<size_t>(y) * W + x;
+                          if (out->classes[i] != PixelClass::kPossibleHit) continue;
+                          Result r = PredictPixel(target, x, y, &steps);
+                          if (r.cls == PixelClass::kPossibleHit) continue;
+                          out->classes[i] = r.cls;
+                          out->frame.color[i] = r.color;
+                          out->frame.depth[i] = r.depth;
+                          out->hints[i] = r.hint;
+                          out->rules[i] = PossibleHitRule::kNone;
+                        }
+                      if (stats) stats->walkSteps += steps;
+                    });
+}
+
 }  // namespace ibr

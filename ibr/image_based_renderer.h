@@ -94,6 +94,10 @@ class ImageBasedRenderer {
   // depends only on the I-frame, the cameras and the settings: the same at any thread count
   // and, built with -ffp-contract=off and no fast-math, on any machine.
   void Extract(ExtractedImage* out, PredictionStats* stats = nullptr) const;
+  // Predicts again only the pixels `out` holds as possible hits (from another reference) and
+  // takes this I-frame's decision wherever it makes one; `out`'s other pixels are kept. Adds only
+  // walk steps to `stats` (the caller counts the merged classes: ExtractFromReferences).
+  void Refine(ExtractedImage* out, PredictionStats* stats = nullptr) const;
 
   const Frame& iframe() const { return iframe_; }
   const PredictionSettings& settings() const { return settings_; }

@@ -1,7 +1,16 @@
-// When the encoder renders a new I-frame (reference frame) instead of predicting.
+// When the encoder renders a new I-frame (reference frame) instead of predicting, and which
+// cached I-frames a predicted frame uses.
 #pragma once
 
+#include <cstdint>
+
 namespace ibr {
+
+// kNewest: the newest I-frame (a live session, where the next pose is not known). kBoth: where
+// the path is known (archive export, ibr::PathEncoder), a frame between two I-frames is
+// predicted from both (ibr/references.h), the nearer in the path first; the I-frame after it is
+// encoded before it, so encoding order differs from display order.
+enum class ReferenceChoice : uint8_t { kNewest = 0, kBoth = 1 };
 
 struct ReferencePolicy {
   // A new I-frame at least every `iframeEvery` frames (1: every frame is an I-frame).
@@ -9,8 +18,9 @@ struct ReferencePolicy {
   // ... or as soon as a predicted frame's residual exceeds this fraction of its pixels: that
   // frame is then rendered whole and becomes the new I-frame.
   double residualThreshold = 0.25;
-  // How many I-frames the encoder and decoder keep (prediction uses the newest).
+  // How many I-frames the encoder and decoder keep (kBoth needs 2).
   int cachedIFrames = 4;
+  ReferenceChoice references = ReferenceChoice::kBoth;
 };
 
 }  // namespace ibr

@@ -97,6 +97,11 @@ add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_rules_front.ibrac 150
   ${CMAKE_BINARY_DIR}/test_tmp/rules_mutations HEAD,IFRM,PFRM)
+# Two references: predicted frames stored after the I-frame that follows them, naming both.
+add_test(NAME two_reference_archive_mutations COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_two_references.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/two_reference_mutations PFRM,IFRM,INDX)
 
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)

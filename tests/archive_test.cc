@@ -4,15 +4,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 #include <gtest/gtest.h>
 
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/camera_coder.h"
+#include "codec/frame_payload.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/encoder.h"
+#include "ibr/path_encoder.h"
 #include "test_util.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
@@ -27,8 +30,10 @@ struct Encoded {
   std::vector<uint32_t> checksums;
 };
 
-// A deterministic little scene: the CT head phantom, an orbit with both frame types.
-Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h = 48) {
+// A deterministic little scene: the CT head phantom, an orbit with both frame types. With
+// `both`, through ibr::PathEncoder: frames between two I-frames from both, stored after them.
+Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h = 48,
+                      bool both = false) {
   vol::PhantomSpec spec;
   spec.kind = vol::PhantomKind::kHead;
   spec.dims = {40, 40, 40};
@@ -40,6 +45,7 @@ Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h
   es.prediction.concavityThreshold = 5.5;
   es.policy.iframeEvery = 4;
   es.policy.residualThreshold = 1.0;
+  es.policy.references = both ? ibr::ReferenceChoice::kBoth : ibr::ReferenceChoice::kNewest;
   ibr::Encoder enc(*rc, rc->visibleBounds(), es);
   codec::ArchiveHeader header;
   header.width = w;
@@ -52,18 +58,24 @@ Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h
   ibr::OrbitParams op;
   op.frames = frames;
   op.degrees = 40;
-  auto poses = ibr::GenerateOrbit(op, v.geometry().WorldBounds(), w, h).value().poses;
-  Encoded out{path, {}, {}};
-  for (size_t i = 0; i < poses.size(); ++i) {
-    auto f = enc.Encode(ibr::Camera::FromPose(poses[i]).value());
+  std::vector<ibr::Camera> cameras;
+  const ibr::CameraPath orbit = ibr::GenerateOrbit(op, v.geometry().WorldBounds(), w, h).value();
+  for (const auto& pose : orbit.poses)
+    cameras.push_back(ibr::Camera::FromPose(pose).value());
+  Encoded out{path, std::vector<std::vector<ibr::Rgba8>>(cameras.size()),
+              std::vector<uint32_t>(cameras.size())};
+  ibr::PathEncoder encoder(enc, cameras);
+  while (auto next = encoder.Next()) {
+    const ibr::EncodedFrame& f = next->frame;
+    const uint32_t i = next->index;
     if (f.type == ibr::FrameType::kIFrame)
       EXPECT_TRUE(writer->AddIFrame(i, f.referenceId, *f.iframe, f.checksum).ok());
     else
       EXPECT_TRUE(
-          writer->AddPredicted(i, f.referenceId, f.finalImage, f.order, f.residual, f.checksum)
+          writer->AddPredicted(i, f.references(), f.finalImage, f.order, f.residual, f.checksum)
               .ok());
-    out.finals.push_back(f.finalImage.color);
-    out.checksums.push_back(f.checksum);
+    out.finals[i] = f.finalImage.color;
+    out.checksums[i] = f.checksum;
   }
   EXPECT_TRUE(writer->Finish().ok());
   return out;
@@ -244,17 +256,96 @@ TEST(Archive, InterruptedExportReadsUpToItsLastCompleteFrame) {
 }
 
 TEST(Archive, GoldenFileOfVersion1DecodesToItsChecksums) {
-  const std::string golden = IBRAC_TEST_DATA "/golden_v1.ibrac";
-  if (std::getenv("IBRAC_REGENERATE_GOLDEN")) EncodeArchive(golden, 6, 48, 40);
-  auto r = codec::ArchiveReader::Open(golden);
-  ASSERT_TRUE(r.ok()) << r.status().message() << " (regenerate with IBRAC_REGENERATE_GOLDEN=1)";
-  EXPECT_TRUE((*r)->complete());
-  ASSERT_EQ((*r)->frameCount(), 6u);
-  codec::ArchiveDecoder dec(**r);
-  // Every final image equals the encoder's, byte for byte: its checksum is checked on decode.
-  // (Re-encoding is not compared byte for byte: R_M and the path generator use libm, whose
-  // last bit may differ between CPUs; the decoder side uses none.)
-  for (size_t k = 0; k < 6; ++k) EXPECT_TRUE(dec.DecodeFrame(k).ok()) << k;
+  // One reference per frame (before two existed), and two (frames stored after their I-frames).
+  for (bool both : {false, true}) {
+    const std::string golden = IBRAC_TEST_DATA + std::string(both ? "/golden_v1_two_references.ibrac"
+                                                                : "/golden_v1.ibrac");
+    // Regenerating writes only the two-reference file: the other is kept as written in 2026-12
+    // (archives written before two references existed must still decode).
+    if (both && std::getenv("IBRAC_REGENERATE_GOLDEN")) EncodeArchive(golden, 6, 48, 40, both);
+    auto r = codec::ArchiveReader::Open(golden);
+    ASSERT_TRUE(r.ok()) << r.status().message() << " (regenerate with IBRAC_REGENERATE_GOLDEN=1)";
+    EXPECT_TRUE((*r)->complete());
+    ASSERT_EQ((*r)->frameCount(), 6u);
+    EXPECT_EQ((*r)->frame(1).secondId.has_value(), both) << golden;
+    codec::ArchiveDecoder dec(**r);
+    // Every final image equals the encoder's, byte for byte: its checksum is checked on decode.
+    // (Re-encoding is not compared byte for byte: R_M and the path generator use libm, whose
+    // last bit may differ between CPUs; the decoder side uses none.)
+    for (size_t k = 0; k < 6; ++k) EXPECT_TRUE(dec.DecodeFrame(k).ok()) << golden << " " << k;
+  }
+}
+
+// Two references: a frame is stored after the I-frame that follows it, read in display order,
+// and decodes from its two I-frames alone; a cut keeps what was stored before it.
+TEST(Archive, FramesAfterTheirSecondReferenceReadInDisplayOrder) {
+  const std::string dir = TestDir();
+  Encoded e = EncodeArchive(dir + "/b.ibrac", 8, 64, 48, true);
+  auto r = codec::ArchiveReader::Open(e.path).value();
+  ASSERT_TRUE(r->complete()) << r->damage().message();
+  ASSERT_EQ(r->frameCount(), 8u);
+  for (size_t k = 0; k < 8; ++k) EXPECT_EQ(r->frame(k).frameIndex, k);
+  EXPECT_LT(r->frame(4).chunkOffset, r->frame(1).chunkOffset);  // I4 is stored before P1
+  EXPECT_EQ(r->frame(1).secondId, std::optional(r->frame(4).id));
+  EXPECT_EQ(r->frame(3).id, r->frame(4).id);  // nearer to I4: it is the primary
+  EXPECT_FALSE(r->frame(6).secondId.has_value());  // after the last I-frame: one reference
+  EXPECT_EQ(DecodeAll(*r, e), 8u);
+  for (size_t k : {3u, 1u, 6u}) {
+    codec::ArchiveDecoder fresh(*r);
+    auto f = fresh.DecodeFrame(k);
+    ASSERT_TRUE(f.ok()) << k << ": " << f.status().message();
+    EXPECT_EQ(f->color, e.finals[k]) << k;
+  }
+  // Cut after I4 (file order 0, 4, 1, ...): frames 0 and 4, both decodable.
+  std::vector<uint8_t> b = ReadAll(e.path);
+  b.resize(r->frame(4).chunkOffset + r->frame(4).chunkBytes);
+  WriteAll(dir + "/cut.ibrac", b);
+  auto cut = codec::ArchiveReader::Open(dir + "/cut.ibrac").value();
+  ASSERT_EQ(cut->frameCount(), 2u);
+  EXPECT_EQ(cut->frame(1).frameIndex, 4u);
+  EXPECT_EQ(DecodeAll(*cut, e), 2u);
+}
+
+TEST(Archive, AFrameIndexTwiceOrAReferenceNamedTwiceIsDamage) {
+  const std::string dir = TestDir();
+  Encoded e = EncodeArchive(dir + "/a.ibrac", 2);
+  auto r = codec::ArchiveReader::Open(e.path).value();
+  codec::ArchiveDecoder dec(*r);
+  ibr::Frame i0 = dec.DecodeFrame(0).value();
+  codec::ArchiveHeader h = r->header();
+  auto w = codec::ArchiveWriter::Create(dir + "/twice.ibrac", h).value();
+  ASSERT_TRUE(w->AddIFrame(0, 0, i0, r->frame(0).checksum).ok());
+  ASSERT_TRUE(w->AddIFrame(0, 1, i0, r->frame(0).checksum).ok());
+  ASSERT_TRUE(w->Finish().ok());
+  auto twice = codec::ArchiveReader::Open(dir + "/twice.ibrac").value();
+  EXPECT_EQ(twice->frameCount(), 1u);
+  EXPECT_NE(twice->damage().message().find("frame 0 occurs twice"), std::string::npos)
+      << twice->damage().message();
+  const std::vector<uint8_t> payload = codec::EncodePredictedPayload(
+      1, ibr::References(0, 0u), i0, {}, {}, ibr::FrameChecksum(i0),
+      codec::ResidualCoder::kPredictedZstd);
+  auto parsed = codec::ParseFramePayload(false, payload, h.width, h.height);
+  EXPECT_EQ(parsed.status().code(), ibr::StatusCode::kCorrupt);
+}
+
+// A second reference the archive does not hold: the frame fails kNotFound, others decode.
+TEST(Archive, AMissingSecondReferenceFailsThatFrameOnly) {
+  const std::string dir = TestDir();
+  Encoded e = EncodeArchive(dir + "/a.ibrac", 2);
+  auto r = codec::ArchiveReader::Open(e.path).value();
+  codec::ArchiveDecoder dec(*r);
+  ibr::Frame i0 = dec.DecodeFrame(0).value();
+  auto w = codec::ArchiveWriter::Create(dir + "/m.ibrac", r->header()).value();
+  ASSERT_TRUE(w->AddIFrame(0, 0, i0, r->frame(0).checksum).ok());
+  ASSERT_TRUE(
+      w->AddPredicted(1, ibr::References(0, 7u), i0, {}, {}, ibr::FrameChecksum(i0)).ok());
+  ASSERT_TRUE(w->Finish().ok());
+  auto m = codec::ArchiveReader::Open(dir + "/m.ibrac").value();
+  ASSERT_TRUE(m->complete());
+  codec::ArchiveDecoder md(*m);
+  EXPECT_TRUE(md.DecodeFrame(0).ok());
+  auto f = md.DecodeFrame(1);
+  EXPECT_EQ(f.status().code(), ibr::StatusCode::kNotFound) << f.status().message();
 }
 
 }  // namespace

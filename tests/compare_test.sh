@@ -66,7 +66,7 @@ echo "plots written"
 import json, sys
 pts = json.load(open(sys.argv[1]))["points"]
 knobs = {p["knob"] for p in pts}
-need = {"concavity threshold", "I-frame every", "I-frame threshold", "hint", "prediction rules", "ray step", "light", "image size"}
+need = {"concavity threshold", "I-frame every", "I-frame threshold", "hint", "prediction rules", "references", "ray step", "light", "image size"}
 missing = need - knobs
 print("sweep knobs:", sorted(knobs))
 sys.exit(1 if missing or any(p["bytes"] <= 0 or p["encodeSpeedup"] <= 0 for p in pts) else 0)

@@ -54,10 +54,10 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < seq->frames.size(); ++i) {
     const codec::RawFrame& f = seq->frames[i];
     if (f.type == ibr::FrameType::kIFrame) {
-      decoder.AddIFrame(f.referenceId, f.iframe);
+      decoder.AddIFrame(f.references.primary, f.iframe);
       continue;
     }
-    auto decoded = decoder.DecodePredicted(f.referenceId, f.camera, f.residual, f.checksum);
+    auto decoded = decoder.DecodePredicted(f.references, f.camera, f.residual, f.checksum);
     if (!decoded.ok()) {
       std::fprintf(stderr, "decode_check: frame %zu: %s\n", i, decoded.status().message().c_str());
       return 1;

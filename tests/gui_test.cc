@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,7 @@
 #include "codec/archive_decoder.h"
 #include "codec/frame_payload.h"
 #include "ibr/image_metrics.h"
+#include "ibr/path_encoder.h"
 #include "test_util.h"
 #include "ui/frame_image.h"
 #include "ui/main_window.h"
@@ -87,19 +89,33 @@ TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
   ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o))
       << window->error().toStdString();
   ASSERT_EQ(window->frameCount(), o.frames);
-  // The library on its own: the same scene, the same encoder, frame by frame.
+  // The library on its own: the same scene, the same encoder over the same path (its frames
+  // come in encoding order), then frame by frame in display order.
   auto scene = app::PrepareScene(o);
   ASSERT_TRUE(scene.ok());
   ibr::Encoder encoder(*scene->caster, scene->bounds, scene->encoder);
-  std::shared_ptr<const ibr::Frame> iframe;
+  auto cameras = app::PathCameras(*scene);
+  ASSERT_TRUE(cameras.ok());
+  ibr::PathEncoder path(encoder, *cameras);
+  std::map<uint32_t, ibr::EncodedFrame> frames;
+  std::map<uint32_t, std::shared_ptr<const ibr::Frame>> iframes;  // by id
+  while (auto next = path.Next()) {
+    if (next->frame.type == ibr::FrameType::kIFrame)
+      iframes[next->frame.referenceId] = std::make_shared<ibr::Frame>(next->frame.finalImage);
+    frames.emplace(next->index, std::move(next->frame));
+  }
+  ASSERT_EQ(frames.size(), static_cast<size_t>(o.frames));
+  EXPECT_TRUE(std::any_of(frames.begin(), frames.end(),
+                          [](const auto& f) { return f.second.secondReferenceId.has_value(); }))
+      << "the export predicts from two references";
   for (int k = 0; k < o.frames; ++k) {
     window->showFrame(k);
     ASSERT_EQ(window->currentFrame(), k);
-    auto cam = ibr::Camera::FromPose(scene->path.poses[k]);
-    ibr::EncodedFrame enc = encoder.Encode(*cam);
+    const ibr::EncodedFrame& enc = frames.at(k);
+    const ibr::Camera* cam = &enc.camera;
+    std::shared_ptr<const ibr::Frame> iframe = iframes.at(enc.referenceId);  // the primary
     ibr::Frame truth(*cam);
     scene->caster->RenderFrame(&truth);
-    if (enc.type == ibr::FrameType::kIFrame) iframe = std::make_shared<ibr::Frame>(enc.finalImage);
     EXPECT_EQ(window->paneImage(0), ui::FrameToImage(*iframe)) << "reference pane, frame " << k;
     EXPECT_EQ(window->paneImage(1), ui::FrameToImage(app::ExtractedImage(enc)))
         << "extracted pane, frame " << k;

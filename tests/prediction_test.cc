@@ -1,6 +1,8 @@
 // R_I and the encoder/decoder pair on analytic scenes (issue 3, item 5).
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -11,6 +13,8 @@
 #include "ibr/encoder.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/image_metrics.h"
+#include "ibr/path_encoder.h"
+#include "ibr/references.h"
 #include "scene_util.h"
 #include "test_util.h"
 #include "volume/phantom.h"
@@ -309,6 +313,22 @@ Encoded EncodePath(const Scene& scene, const std::vector<Camera>& cams, ibr::Enc
   return out;
 }
 
+// The same over a known path (ibr::PathEncoder: two references with the default policy); the
+// frames in encoding order, `index` their positions in the path.
+Encoded EncodeKnownPath(const Scene& scene, const std::vector<Camera>& cams,
+                        ibr::EncoderSettings s, std::vector<uint32_t>* index = nullptr) {
+  s.prediction.concavityThreshold = scene.voxel;
+  ibr::Encoder enc(*scene.caster, scene.bounds, s);
+  ibr::PathEncoder path(enc, cams);
+  Encoded out;
+  out.prediction = s.prediction;
+  while (auto next = path.Next()) {
+    if (index) index->push_back(next->index);
+    out.frames.push_back(std::move(next->frame));
+  }
+  return out;
+}
+
 // Decodes every frame and checks it equals the encoder's final image bit for bit.
 void ExpectDecodesExactly(const Scene& scene, const Encoded& enc) {
   ibr::PredictionSettings ps = enc.prediction;
@@ -321,7 +341,7 @@ void ExpectDecodesExactly(const Scene& scene, const Encoded& enc) {
       dec.AddIFrame(f.referenceId, f.iframe);
       continue;
     }
-    auto decoded = dec.DecodePredicted(f.referenceId, f.camera, f.residual, f.checksum);
+    auto decoded = dec.DecodePredicted(f.references(), f.camera, f.residual, f.checksum);
     ASSERT_TRUE(decoded.ok()) << i << ": " << decoded.status().message();
     ASSERT_EQ(decoded->color, f.finalImage.color) << i;
     ASSERT_EQ(ibr::FrameChecksum(*decoded), f.checksum);
@@ -453,6 +473,12 @@ void ExpectExtremeOk(const Scene& scene, const std::vector<Camera>& cams) {
     for (const auto& f : enc.frames)
       for (float d : f.finalImage.depth) ASSERT_FALSE(std::isnan(d));
     ExpectDecodesExactly(scene, enc);
+    // And from two references: an I-frame every third frame, the ones between from both.
+    s.policy.iframeEvery = 3;
+    Encoded both = EncodeKnownPath(scene, cams, s);
+    for (const auto& f : both.frames)
+      for (float d : f.finalImage.depth) ASSERT_FALSE(std::isnan(d));
+    ExpectDecodesExactly(scene, both);
   }
 }
 
@@ -534,6 +560,140 @@ TEST(Extremes, CameraThatDoesNotMoveOverManyFrames) {
     EXPECT_EQ(enc.frames[i].checksum, enc.frames[0].checksum);
   }
   ExpectDecodesExactly(scene, enc);
+}
+
+// ---- two references (issue 11 item 2) ------------------------------------------------------
+
+// Each span's closing I-frame is encoded before the frames it closes, which are predicted from
+// both ends, the nearer first (the earlier on a tie); frames after the path's last I-frame have
+// only it.
+TEST(TwoReferences, EachSpansIFrameComesFirstAndItsFramesUseBothEnds) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 10, 45, 48);
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 4;
+  s.policy.residualThreshold = 1.0;
+  std::vector<uint32_t> index;
+  Encoded enc = EncodeKnownPath(scene, cams, s, &index);
+  EXPECT_EQ(index, (std::vector<uint32_t>{0, 4, 1, 2, 3, 8, 5, 6, 7, 9}));
+  std::map<uint32_t, const ibr::EncodedFrame*> at;
+  for (size_t k = 0; k < index.size(); ++k) at[index[k]] = &enc.frames[k];
+  const uint32_t i0 = at[0]->referenceId, i4 = at[4]->referenceId, i8 = at[8]->referenceId;
+  for (uint32_t k : {0u, 4u, 8u}) EXPECT_EQ(at[k]->type, ibr::FrameType::kIFrame) << k;
+  auto refs = [&](uint32_t k) {
+    EXPECT_EQ(at[k]->type, ibr::FrameType::kPredicted) << k;
+    return std::pair(at[k]->referenceId, at[k]->secondReferenceId);
+  };
+  EXPECT_EQ(refs(1), std::pair(i0, std::optional(i4)));
+  EXPECT_EQ(refs(2), std::pair(i0, std::optional(i4)));  // a tie: the earlier first
+  EXPECT_EQ(refs(3), std::pair(i4, std::optional(i0)));
+  EXPECT_EQ(refs(7), std::pair(i8, std::optional(i4)));
+  EXPECT_EQ(refs(9), std::pair(i8, std::optional<uint32_t>()));
+  ExpectDecodesExactly(scene, enc);
+}
+
+// Per pixel: the primary's decision; where it leaves a possible hit, the second's; a possible
+// hit only where neither decides (with the primary's rule).
+TEST(TwoReferences, MergeTakesThePrimaryThenTheSecondDecision) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 3, 30, 96);
+  ibr::PredictionSettings ps;
+  ps.concavityThreshold = scene.voxel;
+  ps.connectivity = ibr::Connectivity::kSurface;
+  ps.background = scene.caster->background();
+  Frame a = scene.Render(cams[0]), b = scene.Render(cams[2]);
+  ibr::NormalizeIFrame(&a, ibr::kDefaultDepthQuantum);
+  ibr::NormalizeIFrame(&b, ibr::kDefaultDepthQuantum);
+  ibr::ImageBasedRenderer ra(a, scene.bounds, ps), rb(b, scene.bounds, ps);
+  ibr::ExtractedImage ea(cams[1]), eb(cams[1]), merged(cams[1]);
+  ra.Extract(&ea);
+  rb.Extract(&eb);
+  const ibr::ImageBasedRenderer* both[] = {&ra, &rb};
+  ibr::PredictionStats stats;
+  ibr::ExtractFromReferences(both, &merged, &stats);
+  int fromSecond = 0, possible = 0;
+  for (size_t i = 0; i < merged.classes.size(); ++i) {
+    const bool aDecides = ea.classes[i] != PixelClass::kPossibleHit;
+    const ibr::ExtractedImage& want =
+        aDecides || eb.classes[i] == PixelClass::kPossibleHit ? ea : eb;
+    ASSERT_EQ(merged.classes[i], want.classes[i]) << i;
+    ASSERT_EQ(merged.frame.color[i], want.frame.color[i]) << i;
+    ASSERT_EQ(merged.frame.depth[i], want.frame.depth[i]) << i;
+    ASSERT_EQ(merged.rules[i], want.rules[i]) << i;
+    fromSecond += &want == &eb;
+    possible += merged.classes[i] == PixelClass::kPossibleHit;
+  }
+  EXPECT_GT(fromSecond, 0);  // the second reference decided something the first could not
+  EXPECT_LT(possible, Count(ea, PixelClass::kPossibleHit));
+  EXPECT_EQ(stats.pixels[static_cast<int>(PixelClass::kPossibleHit)], possible);
+}
+
+// On an orbit, the I-frame after a frame removes most of what the one before leaves: fewer
+// residual pixels over the same frames, each still exactly R_M's (the residual is rendered).
+TEST(TwoReferences, TheIFrameAfterShrinksTheResidualAndItStaysExact) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-bone").value());
+  auto cams = Orbit(scene.bounds, 13, 72, 96);
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 6;
+  s.policy.residualThreshold = 1.0;
+  s.prediction.connectivity = ibr::Connectivity::kSurface;
+  s.prediction.frontRule = true;
+  s.policy.references = ibr::ReferenceChoice::kNewest;
+  uint64_t newest = 0, both = 0;
+  for (const auto& f : EncodeKnownPath(scene, cams, s).frames) newest += f.residualPixels;
+  s.policy.references = ibr::ReferenceChoice::kBoth;
+  Encoded enc = EncodeKnownPath(scene, cams, s);
+  for (const auto& f : enc.frames) {
+    both += f.residualPixels;
+    if (f.type != ibr::FrameType::kPredicted) continue;
+    Frame truth = scene.Render(f.camera);
+    for (size_t i = 0; i < truth.PixelCount(); ++i)
+      if (f.classes[i] == PixelClass::kPossibleHit)
+        ASSERT_EQ(f.finalImage.color[i].g, truth.color[i].g) << i;
+  }
+  EXPECT_LT(both, newest * 3 / 4) << both << " of " << newest;
+  ExpectDecodesExactly(scene, enc);
+}
+
+// A frame whose residual passes the threshold becomes an I-frame, and the rest of its span
+// predicts from it in place of the span's first I-frame.
+TEST(TwoReferences, AThresholdIFrameInASpanReplacesTheEarlierReference) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 7, 6, 96);
+  cams[2] = Orbit(scene.bounds, 2, 360, 96)[1];  // half a turn away: nothing predicts it
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 6;
+  s.policy.residualThreshold = 0.3;
+  std::vector<uint32_t> index;
+  Encoded enc = EncodeKnownPath(scene, cams, s, &index);
+  ASSERT_EQ(index, (std::vector<uint32_t>{0, 6, 1, 2, 3, 4, 5}));
+  ASSERT_EQ(enc.frames[3].type, ibr::FrameType::kIFrame);  // frame 2
+  const uint32_t i2 = enc.frames[3].referenceId, i6 = enc.frames[1].referenceId;
+  ASSERT_EQ(enc.frames[4].type, ibr::FrameType::kPredicted);  // frame 3
+  EXPECT_EQ(enc.frames[4].references().primary, i2);
+  EXPECT_EQ(enc.frames[4].secondReferenceId, std::optional(i6));
+  ExpectDecodesExactly(scene, enc);
+}
+
+TEST(TwoReferences, DecoderRefusesAMissingSecondReference) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 3, 20, 48);
+  ibr::EncoderSettings s;
+  s.policy.iframeEvery = 2;
+  s.policy.residualThreshold = 1.0;
+  Encoded enc = EncodeKnownPath(scene, cams, s);  // I0, I2, P1 from both
+  ASSERT_EQ(enc.frames.size(), 3u);
+  const ibr::EncodedFrame& p = enc.frames[2];
+  ASSERT_TRUE(p.secondReferenceId.has_value());
+  ibr::PredictionSettings ps;
+  ps.concavityThreshold = scene.voxel;
+  ps.background = scene.caster->background();
+  ibr::Decoder dec(scene.bounds, ps);
+  dec.AddIFrame(enc.frames[0].referenceId, enc.frames[0].iframe);
+  auto missing = dec.DecodePredicted(p.references(), p.camera, p.residual, p.checksum);
+  EXPECT_EQ(missing.status().code(), ibr::StatusCode::kNotFound);
+  dec.AddIFrame(enc.frames[1].referenceId, enc.frames[1].iframe);
+  EXPECT_TRUE(dec.DecodePredicted(p.references(), p.camera, p.residual, p.checksum).ok());
 }
 
 }  // namespace

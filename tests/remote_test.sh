@@ -69,7 +69,9 @@ np=$(ls "$dir"/net/*_preview.png 2>/dev/null | wc -l)
 [ "$np" -eq 11 ] && echo "ok   11 immediate previews" || { echo "FAIL $np previews"; fail=1; }
 rm -f "$dir"/net/*_preview.png
 # The same frames through the archive: bit for bit.
-"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" -o "$dir/a.ibrac" --quiet >/dev/null
+# A live session predicts from the newest I-frame (the next pose is unknown): the archive
+# that must match it is encoded so (the export's default predicts from both neighbours).
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --references newest -o "$dir/a.ibrac" --quiet >/dev/null
 "$ibrac" decode "$dir/a.ibrac" --out "$dir/arc" --quiet >/dev/null
 n=0
 for f in "$dir"/arc/*.png; do
@@ -89,7 +91,7 @@ if [ -n "$load" ]; then
 fi
 
 # The server's second volume, and one it does not have.
-"$ibrac" encode "$dir/sphere.nrrd" --tf ct-skin --path "$dir/p.json" -o "$dir/s.ibrac" --quiet >/dev/null
+"$ibrac" encode "$dir/sphere.nrrd" --tf ct-skin --path "$dir/p.json" --references newest -o "$dir/s.ibrac" --quiet >/dev/null
 "$ibrac" decode "$dir/s.ibrac" --out "$dir/sarc" --quiet >/dev/null
 if "$ibrac" connect "127.0.0.1:$port" --token-file "$dir/token" --volume 1 --path "$dir/p.json" --out "$dir/snet" \
     --quiet >"$dir/s.log" 2>&1; then

@@ -924,10 +924,10 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
   progress.setWindowModality(Qt::WindowModal);
   progress.setMinimumDuration(300);
   auto sum = app::EncodeArchive(scene, o, file.toStdString(), codec::ResidualCoder::kPredictedZstd,
-                                [&](size_t i, size_t, const ibr::EncodedFrame&, uint64_t, double) {
-                                  progress.setValue(static_cast<int>(i + 1));
+                                [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) {
+                                  progress.setValue(static_cast<int>(p.done));
                                   QCoreApplication::processEvents();
-                                  if (cancelAfter_ >= 0 && static_cast<int>(i + 1) >= cancelAfter_)
+                                  if (cancelAfter_ >= 0 && static_cast<int>(p.done) >= cancelAfter_)
                                     progress.cancel();
                                   return !progress.wasCanceled();
                                 });

@@ -54,7 +54,7 @@ Status Study::Load(const std::string& archive) {
     st.reference = f.id;
     st.residualPercent = 100.0 * f.residualPixels / pixels;
     st.bytes = f.chunkBytes;
-    if (k < old.size()) st.psnr = old[k].psnr;  // measured while encoding
+    if (f.frameIndex < old.size()) st.psnr = old[f.frameIndex].psnr;  // measured while encoding
     if (st.iframe) iframeIndex_[f.id] = k;
     stats_.push_back(st);
   }
@@ -64,16 +64,14 @@ Status Study::Load(const std::string& archive) {
 ibr::StatusOr<app::EncodeSummary> Study::Encode(const std::string& archive,
                                                 const Progress& progress, bool psnr) {
   if (!scene_) return Status(StatusCode::kInvalidArgument, "no volume is loaded");
-  std::vector<FrameStats> measured;
-  auto observer = [&](size_t i, size_t n, const ibr::EncodedFrame& enc, uint64_t, double) {
-    FrameStats st;
+  std::vector<FrameStats> measured(scene_->path.poses.size());  // in display order
+  auto observer = [&](const app::EncodeProgress& p, const ibr::EncodedFrame& enc) {
     if (psnr) {
       ibr::Frame truth(enc.camera);
       scene_->caster->RenderFrame(&truth);
-      st.psnr = ibr::Psnr(enc.finalImage, truth);
+      measured[p.index].psnr = ibr::Psnr(enc.finalImage, truth);
     }
-    measured.push_back(st);
-    return progress ? progress(i + 1, n) : true;
+    return progress ? progress(p.done, p.count) : true;
   };
   auto sum = app::EncodeArchive(*scene_, options_, archive, codec::ResidualCoder::kPredictedZstd,
                                 observer);
