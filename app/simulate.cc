@@ -37,6 +37,7 @@ namespace fs = std::filesystem;
 struct FrameFigures {
   bool predicted = false;
   double psnr = 0, fullMs = 0, decodeMs = 0;
+  double previewPsnr = 0;  // the extracted image, possible hits filled (ibr::FillPossibleHits)
   uint64_t chunkBytes = 0;
   uint64_t lost = 0;  // visible pixels shown as background (ibr::LostToBackground)
 };
@@ -45,6 +46,7 @@ struct FrameFigures {
 struct Totals {
   double full = 0, enc = 0, fullP = 0, encP = 0, decP = 0, predict = 0, residual = 0;
   double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity();
+  double previewSum = 0, previewMin = std::numeric_limits<double>::infinity();
   int psnrCount = 0, predicted = 0;
   uint64_t residualPixels = 0, pixelsP = 0, iframeBytes = 0, predictedBytes = 0;
   uint64_t lostTotal = 0, lostMax = 0;
@@ -69,9 +71,11 @@ struct Totals {
       byRule[r] += enc.possibleByRule[r];
     if (std::isfinite(f.psnr)) {
       psnrSum += f.psnr;
+      previewSum += f.previewPsnr;
       ++psnrCount;
     }
     psnrMin = std::min(psnrMin, f.psnr);
+    previewMin = std::min(previewMin, f.previewPsnr);
   }
   // Each rule's share of the possible hits (docs/prediction.md).
   nlohmann::json RuleShares() const {
@@ -88,6 +92,8 @@ struct Totals {
             {"meanResidualFraction", pixelsP ? static_cast<double>(residualPixels) / pixelsP : 0.0},
             {"psnrMean", psnrCount ? psnrSum / psnrCount : 0.0},
             {"psnrMin", std::isfinite(psnrMin) ? psnrMin : 0.0},
+            {"previewPsnrMean", psnrCount ? previewSum / psnrCount : 0.0},
+            {"previewPsnrMin", std::isfinite(previewMin) ? previewMin : 0.0},
             {"lostToBackgroundTotal", lostTotal},
             {"lostToBackgroundMax", lostMax},
             {"encodeSpeedup", enc > 0 ? full / enc : 0.0},
@@ -114,6 +120,8 @@ nlohmann::json FrameJson(size_t i, const ibr::EncodedFrame& enc, const FrameFigu
           {"walkSteps", enc.walkSteps},
           {"residualFraction", enc.residualPixels / pixels},
           {"psnr", std::isfinite(f.psnr) ? nlohmann::json(f.psnr) : nlohmann::json("inf")},
+          {"previewPsnr",
+           std::isfinite(f.previewPsnr) ? nlohmann::json(f.previewPsnr) : nlohmann::json("inf")},
           {"fullMs", f.fullMs},
           {"encodeMs", enc.totalMs},
           {"predictMs", enc.predictMs},
@@ -261,7 +269,13 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
   if (auto s = Decode(enc, &final, &f); !s.ok())
     return ibr::Status(s.code(), fmt::format("frame {}: {}", i, s.message()));
   f.psnr = ibr::Psnr(final, truth);
-  if (f.predicted) f.lost = ibr::LostToBackground(enc.classes, truth);
+  if (f.predicted) {
+    f.lost = ibr::LostToBackground(enc.classes, truth);
+    ibr::ExtractedImage extracted(enc.camera);
+    extracted.frame = enc.finalImage;
+    extracted.classes = enc.classes;
+    f.previewPsnr = ibr::Psnr(ibr::FillPossibleHits(extracted), truth);
+  }
   if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
   checksums_[i] = enc.checksum;
   if (writer_)
@@ -285,10 +299,11 @@ void SimulateRun::PrintSummary(const nlohmann::json& s) const {
              totals_.predicted);
   fmt::print(
       "residual {:.2f}% of pixels per predicted frame; PSNR vs full render over predicted "
-      "frames: mean {:.2f} dB, min {:.2f} dB; visible pixels lost to the background: {} in "
-      "all, at most {} in a frame\n",
+      "frames: mean {:.2f} dB, min {:.2f} dB (the preview before the residual: {:.2f} / {:.2f}); "
+      "visible pixels lost to the background: {} in all, at most {} in a frame\n",
       100.0 * s["meanResidualFraction"].get<double>(), s["psnrMean"].get<double>(),
-      s["psnrMin"].get<double>(), totals_.lostTotal, totals_.lostMax);
+      s["psnrMin"].get<double>(), s["previewPsnrMean"].get<double>(),
+      s["previewPsnrMin"].get<double>(), totals_.lostTotal, totals_.lostMax);
   std::string rules;
   for (const auto& [name, share] : s["possibleHitsByRule"].items())
     rules +=

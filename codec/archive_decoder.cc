@@ -1,6 +1,7 @@
 #include "codec/archive_decoder.h"
 
 #include "codec/residual_coder.h"
+#include "ibr/image_metrics.h"
 
 namespace codec {
 
@@ -38,22 +39,7 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) cons
   if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
   auto p = decoder_.Predict(newestIFrame_, camera);
   if (!p.ok()) return p.status();
-  ibr::Frame f = std::move(p->extracted.frame);
-  const int w = f.width(), h = f.height();
-  std::vector<uint8_t> decided(f.PixelCount());
-  for (size_t i = 0; i < f.PixelCount(); ++i)
-    decided[i] = p->extracted.classes[i] != ibr::PixelClass::kPossibleHit;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t i = static_cast<size_t>(y) * w + x;
-      if (decided[i]) continue;
-      if (x > 0) {
-        f.color[i] = f.color[i - 1];
-      } else if (y > 0) {
-        f.color[i] = f.color[i - w];
-      }
-    }
-  return f;
+  return ibr::FillPossibleHits(p->extracted);
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,

@@ -34,4 +34,20 @@ uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& t
   return lost;
 }
 
+Frame FillPossibleHits(const ExtractedImage& extracted) {
+  Frame f = extracted.frame;
+  const int w = f.width(), h = f.height();
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (extracted.classes[i] != PixelClass::kPossibleHit) continue;
+      if (x > 0) {
+        f.color[i] = f.color[i - 1];
+      } else if (y > 0) {
+        f.color[i] = f.color[i - w];
+      }
+    }
+  return f;
+}
+
 }  // namespace ibr

@@ -16,4 +16,9 @@ double Psnr(const Frame& a, const Frame& b);
 // something: an R, G or B above `minChannel` (DESIGN.md rule 2: should be zero).
 uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& truth,
                           int minChannel = 40);
+
+// The extracted image as a client previews it before the residual arrives: each possible-hit
+// pixel takes the colour of its nearest decided neighbour to the left (or, in the first column,
+// the pixel above), in scanline order.
+Frame FillPossibleHits(const ExtractedImage& extracted);
 }  // namespace ibr
