@@ -5,11 +5,14 @@
 # paths: ch2 orbit (3 degrees a frame) and zoom at 512x512, the orbit at 256x256, ch2better
 # (0.5 mm) at 192x160 turning 90 degrees in 24 frames, and inia19 (a 0.5 mm brain) at 512x512
 # with 10 degrees a frame. About 40 minutes on 2 cores. Prints a markdown table.
-# Usage: scripts/prediction_ablation.sh [OUT_DIR]
+# Usage: scripts/prediction_ablation.sh [OUT_DIR [CONFIG...]]   (CONFIG: paper, front, surface,
+# both, paper+2refs, all; default every one; results already in OUT_DIR are kept)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/prediction-ablation}
 mkdir -p "$out"
+shift $(($# > 0 ? 1 : 0))
+wanted=" ${*:-paper front surface both paper+2refs all} "
 t=/usr/share/mricron/templates
 paths=(
   "ch2-orbit-512|$t/ch2.nii.gz --frames 120"
@@ -27,6 +30,7 @@ rules=("paper|--connectivity paper --front-rule off $one"
   "all|--connectivity surface --front-rule on --references both")
 for p in "${paths[@]}"; do
   for r in "${rules[@]}"; do
+    [[ $wanted == *" ${r%%|*} "* ]] || continue
     # shellcheck disable=SC2086
     build/bin/ibrac simulate ${p#*|} ${r#*|} --quiet --json "$out/${p%%|*}.${r%%|*}.json" >/dev/null
   done
