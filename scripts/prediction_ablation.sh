@@ -13,6 +13,9 @@ out=${1:-out/prediction-ablation}
 mkdir -p "$out"
 shift $(($# > 0 ? 1 : 0))
 wanted=" ${*:-paper front surface both paper+2refs all} "
+# A copy of the binary: rebuilding while this runs must not change or break it.
+ibrac="$out/ibrac"
+cp build/bin/ibrac "$ibrac"
 t=/usr/share/mricron/templates
 paths=(
   "ch2-orbit-512|$t/ch2.nii.gz --frames 120"
@@ -32,7 +35,8 @@ for p in "${paths[@]}"; do
   for r in "${rules[@]}"; do
     [[ $wanted == *" ${r%%|*} "* ]] || continue
     # shellcheck disable=SC2086
-    build/bin/ibrac simulate ${p#*|} ${r#*|} --quiet --json "$out/${p%%|*}.${r%%|*}.json" >/dev/null
+    [ -f "$out/${p%%|*}.${r%%|*}.json" ] && continue  # measured already
+    "$ibrac" simulate ${p#*|} ${r#*|} --quiet --json "$out/${p%%|*}.${r%%|*}.json" >/dev/null
   done
 done
 /usr/bin/python3 - "$out" <<'PY'

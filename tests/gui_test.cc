@@ -130,7 +130,9 @@ TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
     EXPECT_EQ(st.iframe, enc.type == ibr::FrameType::kIFrame);
     EXPECT_NEAR(st.residualPercent, 100.0 * enc.residualPixels / (96.0 * 96.0), 1e-9);
     const double psnr = ibr::Psnr(enc.finalImage, truth);
-    if (std::isfinite(psnr)) EXPECT_DOUBLE_EQ(st.psnr, psnr) << "frame " << k;
+    if (std::isfinite(psnr)) {
+      EXPECT_DOUBLE_EQ(st.psnr, psnr) << "frame " << k;
+    }
   }
   Screenshot("gui_volume");
 }

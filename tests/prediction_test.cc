@@ -648,8 +648,9 @@ TEST(TwoReferences, TheIFrameAfterShrinksTheResidualAndItStaysExact) {
     if (f.type != ibr::FrameType::kPredicted) continue;
     Frame truth = scene.Render(f.camera);
     for (size_t i = 0; i < truth.PixelCount(); ++i) {
-      if (f.classes[i] == PixelClass::kPossibleHit)
+      if (f.classes[i] == PixelClass::kPossibleHit) {
         ASSERT_EQ(f.finalImage.color[i].g, truth.color[i].g) << i;
+      }
     }
   }
   EXPECT_LT(both, newest * 3 / 4) << both << " of " << newest;
