@@ -38,13 +38,6 @@ std::string ReferenceNames(const ibr::References& refs) {
                      : std::to_string(refs.primary);
 }
 
-bool IsArchive(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char m[8] = {};
-  in.read(m, 8);
-  return in && std::string(m, 5) == "IBRAC" && m[5] == '\r' && m[6] == '\n';
-}
-
 ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& s) {
   const int w = s.path.poses[0].width, h = s.path.poses[0].height;
   std::vector<ibr::Camera> cameras;

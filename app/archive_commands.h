@@ -48,8 +48,6 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(
 ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& scene);
 // "3" or "3+4": a predicted frame's references as the commands print them.
 std::string ReferenceNames(const ibr::References& references);
-// True when the file starts with the archive magic.
-bool IsArchive(const std::string& path);
 int RunArchiveInfo(const std::string& archive, bool json);
 int RunVerify(const std::string& archive, const std::string& volume);
 

@@ -23,6 +23,7 @@
 #include "app/connect.h"
 #include "app/remote.h"
 #include "app/simulate.h"
+#include "codec/archive.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "volume/phantom.h"
@@ -411,7 +412,7 @@ void AddInfoCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--series", o->series, "DICOM series UID when the folder holds several");
   cmd->add_flag("--json", o->json, "print JSON");
   OnChosen(cmd, chosen, [o] {
-    if (IsArchive(o->volume)) return RunArchiveInfo(o->volume, o->json);
+    if (codec::IsArchiveFile(o->volume)) return RunArchiveInfo(o->volume, o->json);
     RunInfo(*o);
     return 0;
   });

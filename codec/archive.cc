@@ -305,6 +305,13 @@ Status ArchiveWriter::Finish() {
 
 // ---- reader --------------------------------------------------------------------------------
 
+bool IsArchiveFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  uint8_t m[8] = {};
+  in.read(reinterpret_cast<char*>(m), 8);
+  return in && std::memcmp(m, kMagic, 8) == 0;
+}
+
 // What reading knows between the chunks after HEAD.
 struct ArchiveReader::ChunkState {
   uint32_t version = kArchiveVersion;

@@ -55,6 +55,10 @@ struct ArchiveHeader {
   VideoStreamInfo Video() const;
 };
 
+// True when the file at `path` starts with the archive magic (docs/format.md): what the CLI and
+// the GUI use to tell an archive from a volume.
+bool IsArchiveFile(const std::string& path);
+
 // The HEAD payload, shared with the network's WLCM message.
 std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& header);
 ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload);

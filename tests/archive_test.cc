@@ -348,4 +348,17 @@ TEST(Archive, AMissingSecondReferenceFailsThatFrameOnly) {
   EXPECT_EQ(f.status().code(), ibr::StatusCode::kNotFound) << f.status().message();
 }
 
+TEST(Archive, IsArchiveFileReadsTheMagicOnly) {
+  const std::string dir = TestDir();
+  Encoded e = EncodeArchive(dir + "/a.ibrac", 2);
+  EXPECT_TRUE(codec::IsArchiveFile(e.path));
+  std::vector<uint8_t> b = ReadAll(e.path);
+  WriteAll(dir + "/short", std::vector<uint8_t>(b.begin(), b.begin() + 7));
+  EXPECT_FALSE(codec::IsArchiveFile(dir + "/short"));
+  b[7] = 0;  // the DOS end-of-file byte
+  WriteAll(dir + "/other", b);
+  EXPECT_FALSE(codec::IsArchiveFile(dir + "/other"));
+  EXPECT_FALSE(codec::IsArchiveFile(dir + "/missing"));
+}
+
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "app/archive_commands.h"
 #include "app/scene_setup.h"
+#include "codec/archive.h"
 #include "volume/reader_process.h"
 #include "ui/main_window.h"
 
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
   if (!files.isEmpty()) {
     const QString file = files.first();
     bool ok = false;
-    if (app::IsArchive(file.toStdString())) {
+    if (codec::IsArchiveFile(file.toStdString())) {
       ok = window.openArchive(file);
     } else {
       app::SceneOptions o;

@@ -49,6 +49,7 @@
 #include "app/plate_images.h"
 #include "app/remote_client.h"
 #include "app/video_export.h"
+#include "codec/archive.h"
 #include "ibr/camera_path.h"
 #include "ui/frame_image.h"
 #include "ui/ibr_pass.h"
@@ -1009,7 +1010,7 @@ void MainWindow::rebuildRecentMenu() {
   QSettings settings;  // organisation and application names set by main()
   for (const QString& f : settings.value("recentFiles").toStringList()) {
     recentMenu_->addAction(f, this, [this, f] {
-      const bool ok = app::IsArchive(f.toStdString()) ? openArchive(f) : openVolume(f);
+      const bool ok = codec::IsArchiveFile(f.toStdString()) ? openArchive(f) : openVolume(f);
       if (!ok) QMessageBox::warning(this, "ibrac", error_);
     });
   }
