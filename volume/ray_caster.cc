@@ -190,6 +190,161 @@ ibr::Rgba8 RayCaster::background() const {
           ToByte(static_cast<float>(bg.z)), 0};
 }
 
+namespace {
+
+// Clips the ray o + t d (voxel space, t the camera depth) to the grid's box [-0.5, n - 0.5] and
+// to the front of the camera; false when nothing is left.
+bool ClipToGrid(const Vec3& o, const Vec3& d, const std::array<int, 3>& dims, double* t0,
+                double* t1) {
+  *t0 = 0.0;
+  *t1 = 1e300;
+  for (int a = 0; a < 3; ++a) {
+    double lo = -0.5, hi = dims[a] - 0.5;
+    if (d[a] == 0.0) {
+      if (o[a] < lo || o[a] > hi) *t1 = -1;
+      continue;
+    }
+    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    *t0 = std::max(*t0, ta);
+    *t1 = std::min(*t1, tb);
+  }
+  return *t0 < *t1;
+}
+
+// What a ray's samples share for shading (floats, as the samples use them): the light and
+// half-way vectors, the Phong terms, the world-from-voxel gradient matrix.
+struct RayShading {
+  float Lx, Ly, Lz, Hx, Hy, Hz;
+  float ambient, diffuse, specular, specularPower;
+  float G00, G01, G02, G10, G11, G12, G20, G21, G22;
+  bool shade;
+  const std::vector<OpacityPoint>* gradientOpacity;  // empty: none
+};
+
+// The gradient's part of a sample: its opacity modulation and Phong shading of (cr, cg, cb).
+// False when the sample becomes transparent.
+template <typename T>
+[[gnu::always_inline]] inline bool ShadeSample(const T* data, const Sampler& s, double px, double py, double pz,
+                 const RayShading& r, float* alpha, float* cr, float* cg, float* cb) {
+  float grad[3];
+  Gradient(data, s, px, py, pz, grad);
+  const float gx = grad[0], gy = grad[1], gz = grad[2];
+  float wx = r.G00 * gx + r.G01 * gy + r.G02 * gz;
+  float wy = r.G10 * gx + r.G11 * gy + r.G12 * gz;
+  float wz = r.G20 * gx + r.G21 * gy + r.G22 * gz;
+  float gmag = std::sqrt(wx * wx + wy * wy + wz * wz);
+  if (!r.gradientOpacity->empty()) {
+    *alpha *= static_cast<float>(EvalOpacity(*r.gradientOpacity, gmag));
+    if (!(*alpha > 0.0f)) return false;
+  }
+  if (!r.shade) return true;
+  float intensity = r.ambient + r.diffuse;  // a flat region (no gradient) is lit fully
+  float spec = 0.0f;
+  if (gmag > 0.0f) {
+    float inv = 1.0f / gmag;
+    float nx = wx * inv, ny = wy * inv, nz = wz * inv;
+    // Two-sided: the gradient's sign depends on which side is brighter, not on the view.
+    float ndl = std::fabs(nx * r.Lx + ny * r.Ly + nz * r.Lz);
+    intensity = r.ambient + r.diffuse * ndl;
+    if (r.specular > 0.0f)
+      spec = r.specular * std::pow(std::fabs(nx * r.Hx + ny * r.Hy + nz * r.Hz), r.specularPower);
+  }
+  *cr = *cr * intensity + spec;
+  *cg = *cg * intensity + spec;
+  *cb = *cb * intensity + spec;
+  return true;
+}
+
+// Front-to-back compositing along one ray, and where it became visible and opaque.
+struct RayComposite {
+  float R = 0, G = 0, B = 0, A = 0;
+  double depth = -1.0, firstDepth = -1.0;
+  // One sample at camera depth t (dt after the previous lattice point); true when opaque
+  // enough to stop.
+  [[gnu::always_inline]] bool Add(double t, double dt, float alpha, float cr, float cg, float cb, float depthOpacity,
+           float terminationOpacity) {
+    const float w = (1.0f - A) * alpha;
+    R += w * cr;
+    G += w * cg;
+    B += w * cb;
+    A += w;
+    if (firstDepth < 0) firstDepth = t;
+    if (depth < 0 && A >= depthOpacity) {
+      // Linear in accumulated opacity between this sample and the previous lattice point.
+      const float tau = depthOpacity;
+      depth = t - dt * static_cast<double>((A - tau) / w);
+    }
+    return A >= terminationOpacity;
+  }
+  // Over the background; depth at the depth opacity, else where it first became visible.
+  void Write(float bgR, float bgG, float bgB, Rgba8* color, float* outDepth, float* front) const {
+    const float rest = 1.0f - A;
+    *color = {ToByte(R + rest * bgR), ToByte(G + rest * bgG), ToByte(B + rest * bgB), ToByte(A)};
+    if (depth >= 0)
+      *outDepth = static_cast<float>(depth);
+    else if (firstDepth >= 0)
+      *outDepth = static_cast<float>(firstDepth);  // faint pixel: where it first became visible
+    else
+      *outDepth = ibr::kBackgroundDepth;
+    if (front) *front = firstDepth >= 0 ? static_cast<float>(firstDepth) : ibr::kBackgroundDepth;
+  }
+};
+
+}  // namespace
+
+// Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every lattice
+// point before the exit, skip an empty cell's points. Cell boundaries are computed afresh for
+// each cell (no accumulated error): interior faces at multiples of kSize, the outer faces at
+// -0.5 and n - 0.5.
+template <typename SampleFn>
+inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k, int64_t kEnd,
+                                SampleFn& sampleAt, uint64_t* skipped) const {
+  const auto& dims = volume_.dims();
+  const std::array<int, 3>& cells = grid_.cells();
+  constexpr int kS = MacroCellGrid::kSize;
+  const double tStart = k * dt;
+  int c[3];
+  double invD[3], tNext[3];
+  int step[3];
+  for (int a = 0; a < 3; ++a) {
+    double pa = o[a] + tStart * d[a];
+    c[a] = std::clamp(static_cast<int>(std::max(pa, 0.0)), 0, dims[a] - 1) / kS;
+    step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
+    invD[a] = d[a] != 0 ? 1.0 / d[a] : 0.0;
+  }
+  auto face = [&](int a) -> double {  // parameter where the ray leaves cell c[a] along axis a
+    if (step[a] == 0) return 1e300;
+    double plane = step[a] > 0 ? (c[a] == cells[a] - 1 ? dims[a] - 0.5 : (c[a] + 1.0) * kS)
+                               : (c[a] == 0 ? -0.5 : c[a] * static_cast<double>(kS));
+    return (plane - o[a]) * invD[a];
+  };
+  for (int a = 0; a < 3; ++a) tNext[a] = face(a);
+  const double invDt = 1.0 / dt;
+  while (k <= kEnd) {
+    int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+    const double tExit = tNext[a];
+    // Lattice points strictly before the exit belong to this cell.
+    const double q = tExit * invDt;
+    int64_t kExit = static_cast<int64_t>(q);
+    kExit += static_cast<double>(kExit) < q;  // ceil without a libm call
+    const int64_t kLast = std::min(kExit - 1, kEnd);
+    size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
+    if (emptyCell_[cell]) {
+      if (kLast >= k) {
+        ++*skipped;
+        k = kLast + 1;
+      }
+    } else {
+      for (; k <= kLast; ++k)
+        if (sampleAt(k)) return;
+    }
+    c[a] += step[a];
+    if (c[a] < 0 || c[a] >= cells[a]) return;
+    tNext[a] = face(a);
+  }
+}
+
 template <typename T>
 void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
                         Rgba8* outColor, float* outDepth, float* outFront,
@@ -202,29 +357,15 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const Vec3 o = voxelFromWorld_(camera.eye());
   const Vec3 d = voxelFromWorld_.ApplyToVector(dirWorld);
   const Vec3& bg = settings_.background;
-
-  // Clip to the grid's box [-0.5, n - 0.5] and to the front of the camera (t is camera depth).
-  double t0 = 0.0, t1 = 1e300;
-  for (int a = 0; a < 3; ++a) {
-    double lo = -0.5, hi = dims[a] - 0.5;
-    if (d[a] == 0.0) {
-      if (o[a] < lo || o[a] > hi) t1 = -1;
-      continue;
-    }
-    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
   const float bgR = static_cast<float>(bg.x), bgG = static_cast<float>(bg.y),
               bgB = static_cast<float>(bg.z);
-  auto background = [&] {
+  double t0, t1;
+  if (!ClipToGrid(o, d, dims, &t0, &t1)) {
     *outColor = {ToByte(bgR), ToByte(bgG), ToByte(bgB), 0};
     *outDepth = ibr::kBackgroundDepth;
     if (outFront) *outFront = ibr::kBackgroundDepth;
-  };
-  if (!(t0 < t1)) return background();
-
+    return;
+  }
   const double dirLength = ibr::Length(dirWorld);
   const double dt = sampleDistance_ / dirLength;  // camera-depth step for sampleDistance mm
   // Samples sit on a lattice anchored at the eye, so skipping and hints never shift them.
@@ -233,24 +374,26 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
 
   const Vec3 toEye = (-1.0 / dirLength) * dirWorld;
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
-  const float Lx = light.x, Ly = light.y, Lz = light.z;
   const Shading& sh = tf_.shading;
   const bool needGradient = sh.enabled || !tf_.gradientOpacity.empty();
   Vec3 half = ibr::Normalize(light + toEye);
-  const float Hx = half.x, Hy = half.y, Hz = half.z;
-  const float ambient = sh.ambient, diffuse = sh.diffuse, specular = sh.specular;
   const Mat3& G = worldGradientFromVoxelGradient_;
-  const std::array<int, 3>& cells = grid_.cells();
+  const RayShading shading{static_cast<float>(light.x), static_cast<float>(light.y),
+                           static_cast<float>(light.z), static_cast<float>(half.x),
+                           static_cast<float>(half.y), static_cast<float>(half.z),
+                           static_cast<float>(sh.ambient), static_cast<float>(sh.diffuse),
+                           static_cast<float>(sh.specular), static_cast<float>(sh.specularPower),
+                           static_cast<float>(G.m[0][0]), static_cast<float>(G.m[0][1]),
+                           static_cast<float>(G.m[0][2]), static_cast<float>(G.m[1][0]),
+                           static_cast<float>(G.m[1][1]), static_cast<float>(G.m[1][2]),
+                           static_cast<float>(G.m[2][0]), static_cast<float>(G.m[2][1]),
+                           static_cast<float>(G.m[2][2]), sh.enabled, &tf_.gradientOpacity};
   const float* lut = lut_.rgba.data();
-
-  float R = 0, Gc = 0, B = 0, A = 0;
-  double depth = -1.0, firstDepth = -1.0;
+  RayComposite ray;
   uint64_t samples = 0, shaded = 0, skipped = 0;
   const float lutLo = lut_.lo, lutScale = lut_.scale;
   const float depthOpacity = static_cast<float>(settings_.depthOpacity);
   const float terminationOpacity = static_cast<float>(settings_.terminationOpacity);
-  const float G00 = G.m[0][0], G01 = G.m[0][1], G02 = G.m[0][2], G10 = G.m[1][0], G11 = G.m[1][1],
-              G12 = G.m[1][2], G20 = G.m[2][0], G21 = G.m[2][1], G22 = G.m[2][2];
   // One lattice sample; returns true when the ray is opaque enough to stop.
   auto sampleAt = [&](int64_t kk) -> bool {
     const double t = kk * dt;
@@ -268,117 +411,20 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     float cb = e[2] + fr * (e[6] - e[2]);
     if (needGradient) {
       ++shaded;
-      float grad[3];
-      Gradient(data, s, px, py, pz, grad);
-      const float gx = grad[0], gy = grad[1], gz = grad[2];
-      float wx = G00 * gx + G01 * gy + G02 * gz;
-      float wy = G10 * gx + G11 * gy + G12 * gz;
-      float wz = G20 * gx + G21 * gy + G22 * gz;
-      float gmag = std::sqrt(wx * wx + wy * wy + wz * wz);
-      if (!tf_.gradientOpacity.empty()) {
-        alpha *= static_cast<float>(EvalOpacity(tf_.gradientOpacity, gmag));
-        if (!(alpha > 0.0f)) return false;
-      }
-      if (sh.enabled) {
-        float intensity = ambient + diffuse;  // a flat region (no gradient) is lit fully
-        float spec = 0.0f;
-        if (gmag > 0.0f) {
-          float inv = 1.0f / gmag;
-          float nx = wx * inv, ny = wy * inv, nz = wz * inv;
-          // Two-sided: the gradient's sign depends on which side is brighter, not on the view.
-          float ndl = std::fabs(nx * Lx + ny * Ly + nz * Lz);
-          intensity = ambient + diffuse * ndl;
-          if (specular > 0.0f)
-            spec = specular * std::pow(std::fabs(nx * Hx + ny * Hy + nz * Hz),
-                                       static_cast<float>(sh.specularPower));
-        }
-        cr = cr * intensity + spec;
-        cg = cg * intensity + spec;
-        cb = cb * intensity + spec;
-      }
+      if (!ShadeSample(data, s, px, py, pz, shading, &alpha, &cr, &cg, &cb)) return false;
     }
-    const float w = (1.0f - A) * alpha;
-    R += w * cr;
-    Gc += w * cg;
-    B += w * cb;
-    A += w;
-    if (firstDepth < 0) firstDepth = t;
-    if (depth < 0 && A >= depthOpacity) {
-      // Linear in accumulated opacity between this sample and the previous lattice point.
-      const float tau = depthOpacity;
-      depth = t - dt * static_cast<double>((A - tau) / w);
-    }
-    return A >= terminationOpacity;
+    return ray.Add(t, dt, alpha, cr, cg, cb, depthOpacity, terminationOpacity);
   };
-
   if (!settings_.emptySpaceSkipping) {
     for (; k <= kEnd; ++k)
       if (sampleAt(k)) break;
   } else {
-    // Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every
-    // lattice point before the exit, skip an empty cell's points. Cell boundaries are computed
-    // afresh for each cell (no accumulated error): interior faces at multiples of kSize, the
-    // outer faces at -0.5 and n - 0.5.
-    constexpr int kS = MacroCellGrid::kSize;
-    const double tStart = k * dt;
-    int c[3];
-    double invD[3], tNext[3];
-    int step[3];
-    for (int a = 0; a < 3; ++a) {
-      double pa = o[a] + tStart * d[a];
-      c[a] = std::clamp(static_cast<int>(std::max(pa, 0.0)), 0, dims[a] - 1) / kS;
-      step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
-      invD[a] = d[a] != 0 ? 1.0 / d[a] : 0.0;
-    }
-    auto face = [&](int a) -> double {  // parameter where the ray leaves cell c[a] along axis a
-      if (step[a] == 0) return 1e300;
-      double plane = step[a] > 0 ? (c[a] == cells[a] - 1 ? dims[a] - 0.5 : (c[a] + 1.0) * kS)
-                                 : (c[a] == 0 ? -0.5 : c[a] * static_cast<double>(kS));
-      return (plane - o[a]) * invD[a];
-    };
-    for (int a = 0; a < 3; ++a) tNext[a] = face(a);
-    const double invDt = 1.0 / dt;
-    while (k <= kEnd) {
-      int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
-      const double tExit = tNext[a];
-      // Lattice points strictly before the exit belong to this cell.
-      const double q = tExit * invDt;
-      int64_t kExit = static_cast<int64_t>(q);
-      kExit += static_cast<double>(kExit) < q;  // ceil without a libm call
-      const int64_t kLast = std::min(kExit - 1, kEnd);
-      size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
-      if (emptyCell_[cell]) {
-        if (kLast >= k) {
-          ++skipped;
-          k = kLast + 1;
-        }
-      } else {
-        bool done = false;
-        for (; k <= kLast; ++k)
-          if (sampleAt(k)) {
-            done = true;
-            break;
-          }
-        if (done) break;
-      }
-      c[a] += step[a];
-      if (c[a] < 0 || c[a] >= cells[a]) break;
-      tNext[a] = face(a);
-    }
+    MarchMacroCells(o, d, dt, k, kEnd, sampleAt, &skipped);
   }
   counters[0] += samples;
   counters[1] += shaded;
   counters[2] += skipped;
-  const float rest = 1.0f - A;
-  *outColor = {ToByte(R + rest * bgR), ToByte(Gc + rest * bgG), ToByte(B + rest * bgB), ToByte(A)};
-  if (depth >= 0)
-    *outDepth = static_cast<float>(depth);
-  else if (firstDepth >= 0)
-    *outDepth = static_cast<float>(firstDepth);  // faint pixel: where it first became visible
-  else
-    *outDepth = ibr::kBackgroundDepth;
-  if (outFront)
-    *outFront = firstDepth >= 0 ? static_cast<float>(firstDepth) : ibr::kBackgroundDepth;
+  ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront);
 }
 
 template <typename T>
