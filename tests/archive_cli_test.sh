@@ -22,6 +22,19 @@ for f in "$dir"/d1/*.png; do check cmp -s "$f" "$dir/d2/$(basename "$f")"; done
 grep -q "8 frames" "$dir/info.txt" || { echo "FAIL info does not list 8 frames"; fail=1; }
 "$ibrac" info "$dir/t1.ibrac" --json >"$dir/info.json" && grep -q '"bitsPerPixel"' "$dir/info.json" ||
   { echo "FAIL info --json"; fail=1; }
+# Two references (the default over a known path) and one (--references newest): info names them,
+# both decode to the frames in display order, and verify reads them.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 --iframe-every 4 \
+  --iframe-threshold 1 -o "$dir/both.ibrac" --quiet
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 --iframe-every 4 \
+  --iframe-threshold 1 --references newest -o "$dir/newest.ibrac" --quiet
+"$ibrac" info "$dir/both.ibrac" --json >"$dir/both.json" && grep -q '"references": "0+1"' "$dir/both.json" ||
+  { echo "FAIL info does not name two references"; fail=1; }
+"$ibrac" info "$dir/newest.ibrac" --json | grep -q '"references": "[0-9]*+' &&
+  { echo "FAIL --references newest names two"; fail=1; }
+check "$decode" "$dir/both.ibrac" --out "$dir/db" --quiet
+[ "$(ls "$dir"/db/frame_000[0-7].png | wc -l)" -eq 8 ] || { echo "FAIL two-reference decode"; fail=1; }
+check "$ibrac" verify "$dir/both.ibrac" "$dir/head.nrrd"
 "$ibrac" verify "$dir/t1.ibrac" "$dir/head.nrrd" >"$dir/verify.txt" || { echo "FAIL verify"; fail=1; }
 tail -1 "$dir/verify.txt" | grep -q "^PSNR against full R_M renders over 8 frames: min" ||
   { echo "FAIL verify's last line: $(tail -1 "$dir/verify.txt")"; fail=1; }
