@@ -177,7 +177,8 @@ class SimulateRun {
  private:
   ibr::Status Open();
   ibr::Status Step(ibr::PathFrame& next);
-  ibr::Status Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded, FrameFigures* f);
+  ibr::Status Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded, FrameFigures* f,
+                     ibr::ExtractedImage* extracted);
   ibr::Status Export(size_t i, ibr::EncodedFrame* enc, const ibr::Frame& truth, FrameFigures* f);
   void PrintSummary(const nlohmann::json& summary) const;
   ibr::Status CheckArchive(nlohmann::json* summary);
@@ -226,7 +227,7 @@ ibr::Status SimulateRun::Open() {
 }
 
 ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded,
-                                FrameFigures* f) {
+                                FrameFigures* f, ibr::ExtractedImage* extracted) {
   if (enc.type == ibr::FrameType::kIFrame) {
     decoder_.AddIFrame(enc.referenceId, enc.iframe);
     iframes_[enc.referenceId] = enc.iframe;
@@ -234,9 +235,15 @@ ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decode
     *decoded = enc.finalImage;
     return ibr::Status::Ok();
   }
+  // Decoding is timed without the copy of the extracted image kept for the preview.
   auto d0 = Clock::now();
-  auto out = decoder_.DecodePredicted(enc.references(), enc.camera, enc.residual, enc.checksum);
+  auto prediction = decoder_.Predict(enc.references(), enc.camera);
   f->decodeMs = Ms(d0, Clock::now());
+  if (!prediction.ok()) return prediction.status();
+  *extracted = prediction->extracted;
+  auto d1 = Clock::now();
+  auto out = decoder_.Compose(std::move(prediction).value(), enc.residual, enc.checksum);
+  f->decodeMs += Ms(d1, Clock::now());
   if (!out.ok()) return out.status();
   if (out->color != enc.finalImage.color)
     return ibr::Status(ibr::StatusCode::kInternal, "decoder and encoder final images differ");
@@ -266,15 +273,15 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
   f.fullMs = Ms(t0, Clock::now());
   f.predicted = enc.type == ibr::FrameType::kPredicted;
   ibr::Frame final(enc.camera);
-  if (auto s = Decode(enc, &final, &f); !s.ok())
+  ibr::ExtractedImage extracted(enc.camera);
+  if (auto s = Decode(enc, &final, &f, &extracted); !s.ok())
     return ibr::Status(s.code(), fmt::format("frame {}: {}", i, s.message()));
   f.psnr = ibr::Psnr(final, truth);
   if (f.predicted) {
     f.lost = ibr::LostToBackground(enc.classes, truth);
-    ibr::ExtractedImage extracted(enc.camera);
-    extracted.frame = enc.finalImage;
-    extracted.classes = enc.classes;
-    f.previewPsnr = ibr::Psnr(ibr::FillPossibleHits(extracted), truth);
+    // The preview from this frame's extraction, filled from its primary reference.
+    f.previewPsnr = ibr::Psnr(
+        ibr::FillPossibleHits(extracted, iframes_.at(enc.referenceId).get()), truth);
   }
   if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
   checksums_[i] = enc.checksum;

@@ -39,7 +39,7 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) cons
   if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
   auto p = decoder_.Predict(newestIFrame_, camera);
   if (!p.ok()) return p.status();
-  return ibr::FillPossibleHits(p->extracted);
+  return ibr::FillPossibleHits(p->extracted, decoder_.FindIFrame(newestIFrame_));
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,

@@ -22,8 +22,9 @@ class StreamDecoder {
   // Keeps an I-frame decoded elsewhere (random access into an archive).
   void AddIFrame(uint32_t id, const ibr::Frame& iframe);
   // What a client can show at once for a new camera, before the server's residual arrives: R_I
-  // from the newest I-frame, each possible-hit pixel filled from its nearest decided neighbour
-  // to the left (or above). kNotFound before the first I-frame.
+  // from the newest I-frame, each possible-hit pixel filled from the I-frame where the walk's
+  // hint projects, or from its left neighbour (ibr::FillPossibleHits). kNotFound before the
+  // first I-frame.
   ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
   // Video coding: whether `frame` follows the last one decoded (else SeekVideo first).
   bool VideoContinues(const StoredFrame& frame) const;

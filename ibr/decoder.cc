@@ -36,6 +36,8 @@ void Decoder::AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe) {
 
 bool Decoder::HasIFrame(uint32_t id) const { return cache_.Find(id) != nullptr; }
 
+const Frame* Decoder::FindIFrame(uint32_t id) const { return cache_.Find(id); }
+
 StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs,
                                                 const Camera& camera) const {
   const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};

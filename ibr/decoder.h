@@ -21,6 +21,7 @@ class Decoder {
   // Keeps an I-frame (evicting the oldest beyond the cache size).
   void AddIFrame(uint32_t id, std::shared_ptr<const Frame> iframe);
   bool HasIFrame(uint32_t id) const;
+  const Frame* FindIFrame(uint32_t id) const;  // nullptr when not cached
   // Rebuilds a predicted frame from its references (ibr/references.h). Fails kNotFound for an
   // unknown reference, kCorrupt when the
   // residual does not hold exactly 3 bytes per possible hit or when the final image's checksum

@@ -34,14 +34,33 @@ uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& t
   return lost;
 }
 
-Frame FillPossibleHits(const ExtractedImage& extracted) {
+namespace {
+// The reference's colour where the hint of target pixel (x, y) projects, if on a stored surface.
+bool HintColor(const Frame& reference, const Camera& target, int x, int y, float hint, Rgba8* c) {
+  if (!(hint > 0)) return false;
+  const Vec3 p = target.eye() + target.RayDirection(x + 0.5, y + 0.5) * static_cast<double>(hint);
+  double px, py;
+  if (!reference.camera.Project(p, &px, &py) || !(px >= 0 && py >= 0 && px < reference.width() &&
+                                                  py < reference.height()))
+    return false;
+  const size_t j = static_cast<size_t>(py) * reference.width() + static_cast<size_t>(px);
+  if (reference.depth[j] == kBackgroundDepth) return false;
+  *c = reference.color[j];
+  c->a = 255;
+  return true;
+}
+}  // namespace
+
+Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) {
   Frame f = extracted.frame;
   const int w = f.width(), h = f.height();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
       if (extracted.classes[i] != PixelClass::kPossibleHit) continue;
-      if (x > 0) {
+      if (reference && HintColor(*reference, f.camera, x, y, extracted.hints[i], &f.color[i])) {
+        continue;
+      } else if (x > 0) {
         f.color[i] = f.color[i - 1];
       } else if (y > 0) {
         f.color[i] = f.color[i - w];

@@ -17,8 +17,9 @@ double Psnr(const Frame& a, const Frame& b);
 uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& truth,
                           int minChannel = 40);
 
-// The extracted image as a client previews it before the residual arrives: each possible-hit
-// pixel takes the colour of its nearest decided neighbour to the left (or, in the first column,
-// the pixel above), in scanline order.
-Frame FillPossibleHits(const ExtractedImage& extracted);
+// The extracted image as a client previews it before the residual arrives. A possible hit takes
+// the colour of `reference` (the I-frame it was predicted from, if given) where the walk's hint
+// (a target-camera depth) projects, when that lands on a stored surface; else, in scanline
+// order, the colour of its nearest neighbour to the left (or, in the first column, above).
+Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference = nullptr);
 }  // namespace ibr

@@ -698,4 +698,25 @@ TEST(TwoReferences, DecoderRefusesAMissingSecondReference) {
   EXPECT_TRUE(dec.DecodePredicted(p.references(), p.camera, p.residual, p.checksum).ok());
 }
 
+// The preview (the extracted image before the residual): possible hits filled from the I-frame
+// where the walk's hint projects come closer to the full render than a fill from the left, and
+// decided pixels are untouched.
+TEST(Preview, HintFillFromTheReferenceBeatsTheLeftNeighbour) {
+  Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 3, 30, 128);
+  Frame iframe = scene.Render(cams[0]);
+  ibr::NormalizeIFrame(&iframe, ibr::kDefaultDepthQuantum);
+  ibr::ExtractedImage e = scene.Predict(iframe, cams[2], scene.voxel, ibr::Connectivity::kSurface);
+  ASSERT_GT(Count(e, PixelClass::kPossibleHit), 100);
+  const Frame truth = scene.Render(cams[2]);
+  const Frame left = ibr::FillPossibleHits(e), hinted = ibr::FillPossibleHits(e, &iframe);
+  for (size_t i = 0; i < e.classes.size(); ++i) {
+    if (e.classes[i] != PixelClass::kPossibleHit) {
+      ASSERT_EQ(hinted.color[i], e.frame.color[i]) << i;
+    }
+  }
+  EXPECT_GT(ibr::Psnr(hinted, truth), ibr::Psnr(left, truth) + 0.5)
+      << ibr::Psnr(hinted, truth) << " vs " << ibr::Psnr(left, truth);
+}
+
 }  // namespace
