@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -190,7 +189,6 @@ class SimulateRun {
   Totals totals_;
   nlohmann::json perFrame_ = nlohmann::json::array();
   std::vector<ibr::Frame> sheet_;  // I-frame | extracted | residual, for a few frames
-  std::map<uint32_t, std::shared_ptr<const ibr::Frame>> iframes_;  // the newest, by id
   std::unique_ptr<codec::ArchiveWriter> writer_;
   std::vector<uint32_t> checksums_;  // what a decoder shows, by position in the path
   codec::RawSequence raw_;
@@ -230,8 +228,6 @@ ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decode
                                 FrameFigures* f, ibr::ExtractedImage* extracted) {
   if (enc.type == ibr::FrameType::kIFrame) {
     decoder_.AddIFrame(enc.referenceId, enc.iframe);
-    iframes_[enc.referenceId] = enc.iframe;
-    if (iframes_.size() > 8) iframes_.erase(iframes_.begin());
     *decoded = enc.finalImage;
     return ibr::Status::Ok();
   }
@@ -281,7 +277,7 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
     f.lost = ibr::LostToBackground(enc.classes, truth);
     // The preview from this frame's extraction, filled from its primary reference.
     f.previewPsnr = ibr::Psnr(
-        ibr::FillPossibleHits(extracted, iframes_.at(enc.referenceId).get()), truth);
+        ibr::FillPossibleHits(extracted, decoder_.FindIFrame(enc.referenceId)), truth);
   }
   if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
   checksums_[i] = enc.checksum;
@@ -294,7 +290,7 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
   std::string base = (fs::path(o_.out) / fmt::format("frame_{:04d}", i)).string();
   if (auto s = WriteColorPng(final, base + "_final.png"); !s.ok()) return s;
   if (f.predicted && sheet_.size() < 12 && i % 4 == 2) {
-    sheet_.push_back(*iframes_.at(enc.referenceId));  // the primary reference
+    sheet_.push_back(*decoder_.FindIFrame(enc.referenceId));  // the primary, just decoded from
     sheet_.push_back(ExtractedImage(enc));
     sheet_.push_back(ResidualImage(enc, scene_.caster->background()));
   }

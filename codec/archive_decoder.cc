@@ -58,14 +58,10 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
     if (f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*frame));
     return frame;
   }
-  const ibr::References refs = f.references();
-  for (int k = 0; k < refs.count(); ++k)
-    if (!decoder_.HasIFrame(refs[k]))
-      return Status(StatusCode::kNotFound, "frame " + std::to_string(f.frameIndex) +
-                                               ": its I-frame " + std::to_string(refs[k]) +
-                                               " was not received");
-  auto prediction = decoder_.Predict(refs, f.camera);
-  if (!prediction.ok()) return prediction.status();
+  auto prediction = decoder_.Predict(f.references(), f.camera);
+  if (!prediction.ok())
+    return Status(prediction.status().code(),
+                  "frame " + std::to_string(f.frameIndex) + ": " + prediction.status().message());
   if (prediction->order.size() != f.residualPixels)
     return Status(StatusCode::kCorrupt,
                   "frame " + std::to_string(f.frameIndex) + ": the stream holds " +

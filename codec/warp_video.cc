@@ -10,6 +10,7 @@
 #include "codec/depth_coder.h"
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
+#include "ibr/image_metrics.h"
 
 namespace codec {
 
@@ -91,21 +92,11 @@ namespace {
 // projects, when it lands on a stored surface; else the previous frame's pixel.
 const uint8_t* FillPossibleHit(const ibr::Frame& anchor, const ibr::Camera& camera, int x, int y,
                                float hint, std::span<const uint8_t> previous, uint8_t* scratch) {
-  const size_t i = static_cast<size_t>(y) * camera.width() + x;
-  if (hint > 0) {
-    const ibr::Vec3 p = camera.eye() + camera.RayDirection(x + 0.5, y + 0.5) * double(hint);
-    double px, py;
-    if (anchor.camera.Project(p, &px, &py) && px >= 0 && py >= 0 && px < anchor.width() &&
-        py < anchor.height()) {
-      const size_t j = static_cast<size_t>(py) * anchor.width() + static_cast<size_t>(px);
-      if (anchor.depth[j] != ibr::kBackgroundDepth) {
-        const ibr::Rgba8& c = anchor.color[j];
-        scratch[0] = c.r, scratch[1] = c.g, scratch[2] = c.b;
-        return scratch;
-      }
-    }
-  }
-  return &previous[3 * i];
+  ibr::Rgba8 c;
+  if (!ibr::ColorAtHint(anchor, camera, x, y, hint, &c))
+    return &previous[3 * (static_cast<size_t>(y) * camera.width() + x)];
+  scratch[0] = c.r, scratch[1] = c.g, scratch[2] = c.b;
+  return scratch;
 }
 
 }  // namespace

@@ -41,14 +41,12 @@ const Frame* Decoder::FindIFrame(uint32_t id) const { return cache_.Find(id); }
 StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs,
                                                 const Camera& camera) const {
   const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
-  for (int k = 0; k < refs.count(); ++k) {
-    const Frame* ref = cache_.Find(refs[k]);
-    renderers[k] = cache_.FindRenderer(refs[k]);
-    if (!ref || !renderers[k])
-      return Status(StatusCode::kNotFound, "I-frame " + std::to_string(refs[k]) + " is not cached");
-    if (ref->width() != camera.width() || ref->height() != camera.height())
+  if (auto missing = cache_.FindRenderers(refs, renderers))
+    return Status(StatusCode::kNotFound, "I-frame " + std::to_string(*missing) + " is not cached");
+  for (int k = 0; k < refs.count(); ++k)
+    if (renderers[k]->iframe().width() != camera.width() ||
+        renderers[k]->iframe().height() != camera.height())
       return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
-  }
   Prediction p{ExtractedImage(camera), {}};
   ExtractFromReferences(std::span(renderers, refs.count()), &p.extracted);
   p.order = PossibleHitsInScanlineOrder(p.extracted);

@@ -53,12 +53,10 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera) {
 EncodedFrame Encoder::EncodePredicted(const Camera& camera, const References& refs) {
   auto t0 = Clock::now();
   const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
-  for (int k = 0; k < refs.count(); ++k) {
-    renderers[k] = cache_.FindRenderer(refs[k]);
-    if (!renderers[k]) {  // a caller's bug (PathEncoder chooses only cached I-frames)
-      std::fprintf(stderr, "ibr::Encoder: reference %u is not cached\n", refs[k]);
-      std::abort();
-    }
+  if (auto missing = cache_.FindRenderers(refs, renderers)) {
+    // A caller's bug: PathEncoder chooses only cached I-frames.
+    std::fprintf(stderr, "ibr::Encoder: reference %u is not cached\n", *missing);
+    std::abort();
   }
   ExtractedImage extracted(camera);
   PredictionStats stats;

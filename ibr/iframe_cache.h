@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 
 #include "ibr/frame.h"
 #include "ibr/image_based_renderer.h"
+#include "ibr/references.h"
 
 namespace ibr {
 
@@ -33,11 +35,16 @@ class IFrameCache {
     const Entry* e = FindEntry(id);
     return e ? e->renderer.get() : nullptr;
   }
+  // R_I on each of `refs` into `out` (primary first); the first id not cached, if any.
+  std::optional<uint32_t> FindRenderers(const References& refs,
+                                        const ImageBasedRenderer* out[2]) const {
+    for (int k = 0; k < refs.count(); ++k)
+      if (!(out[k] = FindRenderer(refs[k]))) return refs[k];
+    return std::nullopt;
+  }
   bool empty() const { return entries_.empty(); }
-  // The newest entry; the cache must not be empty.
+  // The newest entry's id; the cache must not be empty.
   uint32_t newestId() const { return entries_.back().id; }
-  const Frame& newest() const { return *entries_.back().frame; }
-  const ImageBasedRenderer& newestRenderer() const { return *entries_.back().renderer; }
 
  private:
   struct Entry {

@@ -34,9 +34,8 @@ uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& t
   return lost;
 }
 
-namespace {
-// The reference's colour where the hint of target pixel (x, y) projects, if on a stored surface.
-bool HintColor(const Frame& reference, const Camera& target, int x, int y, float hint, Rgba8* c) {
+bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, float hint,
+                 Rgba8* c) {
   if (!(hint > 0)) return false;
   const Vec3 p = target.eye() + target.RayDirection(x + 0.5, y + 0.5) * static_cast<double>(hint);
   double px, py;
@@ -49,7 +48,6 @@ bool HintColor(const Frame& reference, const Camera& target, int x, int y, float
   c->a = 255;
   return true;
 }
-}  // namespace
 
 Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) {
   Frame f = extracted.frame;
@@ -58,7 +56,7 @@ Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) 
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
       if (extracted.classes[i] != PixelClass::kPossibleHit) continue;
-      if (reference && HintColor(*reference, f.camera, x, y, extracted.hints[i], &f.color[i])) {
+      if (reference && ColorAtHint(*reference, f.camera, x, y, extracted.hints[i], &f.color[i])) {
         continue;
       } else if (x > 0) {
         f.color[i] = f.color[i - 1];

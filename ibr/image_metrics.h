@@ -17,6 +17,12 @@ double Psnr(const Frame& a, const Frame& b);
 uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& truth,
                           int minChannel = 40);
 
+// The colour of `reference` where the walk's hint of target pixel (x, y) (a target-camera depth,
+// ExtractedImage::hints) projects, when that lands on a stored surface: what a possible hit is
+// filled with before its residual (the preview, the video coding's warp). False otherwise.
+bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, float hint,
+                 Rgba8* color);
+
 // The extracted image as a client previews it before the residual arrives. A possible hit takes
 // the colour of `reference` (the I-frame it was predicted from, if given) where the walk's hint
 // (a target-camera depth) projects, when that lands on a stored surface; else, in scanline
