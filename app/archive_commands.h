@@ -28,10 +28,10 @@ int RunEncode(const EncodeOptions& options);
 // after it is written and returns false to stop: the archive is then finished with the frames
 // written so far (a valid shorter archive; none at all when no frame was written).
 struct EncodeProgress {
-  size_t index;         // the frame's position in the path
-  size_t done, count;   // frames written so far (this one included), frames in the path
-  uint64_t bytes;       // of this frame's chunks
-  double ms;            // to encode and write it
+  size_t index;        // the frame's position in the path
+  size_t done, count;  // frames written so far (this one included), frames in the path
+  uint64_t bytes;      // of this frame's chunks
+  double ms;           // to encode and write it
 };
 using FrameObserver = std::function<bool(const EncodeProgress&, const ibr::EncodedFrame&)>;
 struct EncodeSummary {

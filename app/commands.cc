@@ -18,9 +18,9 @@
 
 #include "app/archive_commands.h"
 #include "app/compare.h"
+#include "app/connect.h"
 #include "app/decode_command.h"
 #include "app/frame_io.h"
-#include "app/connect.h"
 #include "app/remote.h"
 #include "app/simulate.h"
 #include "codec/archive.h"

@@ -75,13 +75,14 @@ struct IbracSetting {
   int maxError = -1;            // >= 0: the error-bounded layer
   double hintMargin = -1;       // >= 0: residual rays start at the hint minus this
   double iframeThreshold = -1;  // >= 0: replaces the policy's residual threshold
-  int rules = -1;  // >= 0: R_I's rules (ibr::PredictionRuleBits) instead of the scene's
+  int rules = -1;       // >= 0: R_I's rules (ibr::PredictionRuleBits) instead of the scene's
   int references = -1;  // >= 0: ibr::ReferenceChoice instead of the scene's
 };
 
 ibr::StatusOr<ibr::EncoderSettings> SettingEncoder(const Scene& scene, const IbracSetting& st) {
   ibr::EncoderSettings es = scene.encoder;
-  es.prediction.concavityThreshold = scene.encoder.prediction.concavityThreshold * st.thresholdScale;
+  es.prediction.concavityThreshold =
+      scene.encoder.prediction.concavityThreshold * st.thresholdScale;
   if (st.hintMargin >= 0) es.hintMargin = st.hintMargin;
   if (st.iframeThreshold >= 0) es.policy.residualThreshold = st.iframeThreshold;
   if (st.iframeEvery > 0) es.policy.iframeEvery = st.iframeEvery;
@@ -166,8 +167,8 @@ ibr::StatusOr<SettingRun> EncodeSetting(const Scene& scene, const std::vector<ib
 
 // Decodes `file` alone (C of Fig. 9): bit-exactness and the error bound checked, not assumed.
 ibr::Status DecodeSetting(const std::string& file, const std::vector<ibr::Frame>& truth,
-                          const IbracSetting& st, const SettingRun& run,
-                          std::vector<double>* decMs, std::vector<double>* psnr) {
+                          const IbracSetting& st, const SettingRun& run, std::vector<double>* decMs,
+                          std::vector<double>* psnr) {
   auto reader = codec::ArchiveReader::Open(file);
   if (!reader.ok()) return reader.status();
   if ((*reader)->frameCount() != truth.size())
@@ -188,8 +189,9 @@ ibr::Status DecodeSetting(const std::string& file, const std::vector<ibr::Frame>
       worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
     }
     if (worst > st.maxError)
-      return ibr::Status(ibr::StatusCode::kInternal,
-                         fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
+      return ibr::Status(
+          ibr::StatusCode::kInternal,
+          fmt::format("{}: frame {} is {} from the full render", st.label, k, worst));
   }
   return ibr::Status::Ok();
 }
@@ -239,12 +241,9 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
   if (perFrame) {
     json psnrJson = json::array();
     for (double p : psnr) psnrJson.push_back(Num(p));
-    *perFrame = {{"type", run.types},
-                 {"bytes", run.frameBytes},
-                 {"residualFraction", run.residualFraction},
-                 {"psnr", psnrJson},
-                 {"encodeMs", encMs},
-                 {"decodeMs", decMs}};
+    *perFrame = {
+        {"type", run.types}, {"bytes", run.frameBytes}, {"residualFraction", run.residualFraction},
+        {"psnr", psnrJson},  {"encodeMs", encMs},       {"decodeMs", decMs}};
   }
   if (!quiet)
     fmt::print(

@@ -22,22 +22,21 @@ ibr::PredictionSettings Scene::Prediction() const {
 }
 
 std::string Scene::MetaJson(const SceneOptions& o) const {
-  nlohmann::json j = {{"source", o.volume},
-                      {"volumeFingerprint", volume->Fingerprint()},
-                      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
-                      {"sampleDistance", caster->sampleDistance()},
-                      {"light", o.light},
-                      {"concavityThreshold", encoder.prediction.concavityThreshold},
-                      {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
-                      {"iframeEvery", encoder.policy.iframeEvery},
-                      {"iframeThreshold", encoder.policy.residualThreshold},
-                      {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth
-                                         ? "both"
-                                         : "newest"},
-                      {"hintMargin", encoder.hintMargin},
-                      {"depthQuantum", encoder.depthQuantum},
-                      {"iframeStep", iframeStep},
-                      {"maxError", maxError}};
+  nlohmann::json j = {
+      {"source", o.volume},
+      {"volumeFingerprint", volume->Fingerprint()},
+      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
+      {"sampleDistance", caster->sampleDistance()},
+      {"light", o.light},
+      {"concavityThreshold", encoder.prediction.concavityThreshold},
+      {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
+      {"iframeEvery", encoder.policy.iframeEvery},
+      {"iframeThreshold", encoder.policy.residualThreshold},
+      {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
+      {"hintMargin", encoder.hintMargin},
+      {"depthQuantum", encoder.depthQuantum},
+      {"iframeStep", iframeStep},
+      {"maxError", maxError}};
   return j.dump();
 }
 

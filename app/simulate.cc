@@ -22,8 +22,8 @@
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
-#include "ibr/path_encoder.h"
 #include "ibr/image_metrics.h"
+#include "ibr/path_encoder.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
 
@@ -135,9 +135,9 @@ void PrintFrame(size_t i, const ibr::EncodedFrame& enc, const FrameFigures& f, b
       "{:5d}  {}  {:>7}  {:11d}  {:6.2f}  {:8.2f}  {:8.2f}  {:7.1f}  {:6.1f} ({:5.1f} + "
       "{:5.1f})  {:6.1f}  {:5d}{}\n",
       i, enc.type == ibr::FrameType::kIFrame ? 'I' : 'P', ReferenceNames(enc.references()),
-      enc.residualPixels,
-      100 * enc.residualPixels / pixels, static_cast<double>(enc.walkSteps) / pixels, f.psnr,
-      f.fullMs, enc.totalMs, enc.predictMs, enc.residualMs, f.decodeMs, f.lost,
+      enc.residualPixels, 100 * enc.residualPixels / pixels,
+      static_cast<double>(enc.walkSteps) / pixels, f.psnr, f.fullMs, enc.totalMs, enc.predictMs,
+      enc.residualMs, f.decodeMs, f.lost,
       archive ? fmt::format("  {:8d}", f.chunkBytes) : std::string());
   std::fflush(stdout);
 }
@@ -224,8 +224,8 @@ ibr::Status SimulateRun::Open() {
   return ibr::Status::Ok();
 }
 
-ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded,
-                                FrameFigures* f, ibr::ExtractedImage* extracted) {
+ibr::Status SimulateRun::Decode(const ibr::EncodedFrame& enc, ibr::Frame* decoded, FrameFigures* f,
+                                ibr::ExtractedImage* extracted) {
   if (enc.type == ibr::FrameType::kIFrame) {
     decoder_.AddIFrame(enc.referenceId, enc.iframe);
     *decoded = enc.finalImage;
@@ -276,8 +276,8 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
   if (f.predicted) {
     f.lost = ibr::LostToBackground(enc.classes, truth);
     // The preview from this frame's extraction, filled from its primary reference.
-    f.previewPsnr = ibr::Psnr(
-        ibr::FillPossibleHits(extracted, decoder_.FindIFrame(enc.referenceId)), truth);
+    f.previewPsnr =
+        ibr::Psnr(ibr::FillPossibleHits(extracted, decoder_.FindIFrame(enc.referenceId)), truth);
   }
   if (!o_.dump.empty()) raw_.frames.push_back(codec::ToRawFrame(enc));
   checksums_[i] = enc.checksum;

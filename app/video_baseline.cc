@@ -124,9 +124,9 @@ Status CodecLoop::DrainDecoder() {
     uint8_t* dst[1] = {rgb_.data()};
     int stride[1] = {3 * w_};
     // The decoder's own output format (an RGB H.264 stream decodes to planar GBR).
-    av_.toRgb = sws_getCachedContext(av_.toRgb, w_, h_, static_cast<AVPixelFormat>(av_.out->format),
-                                     w_, h_, AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr, nullptr,
-                                     nullptr);
+    av_.toRgb =
+        sws_getCachedContext(av_.toRgb, w_, h_, static_cast<AVPixelFormat>(av_.out->format), w_, h_,
+                             AV_PIX_FMT_RGB24, SWS_BICUBIC, nullptr, nullptr, nullptr);
     if (!av_.toRgb)
       return Status(StatusCode::kInternal, "no conversion from the decoder's pixel format");
     sws_scale(av_.toRgb, av_.out->data, av_.out->linesize, 0, h_, dst, stride);

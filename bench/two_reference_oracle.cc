@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <memory>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include "app/scene_setup.h"
 #include "ibr/image_based_renderer.h"

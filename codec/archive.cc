@@ -317,7 +317,7 @@ struct ArchiveReader::ChunkState {
   uint32_t version = kArchiveVersion;
   bool haveVidc = false, sawIndex = false;
   std::vector<std::pair<uint32_t, uint64_t>> index;  // (frameIndex, offset) from INDX
-  std::set<uint32_t> frameIndices;                     // the paper's coding: each once
+  std::set<uint32_t> frameIndices;                   // the paper's coding: each once
 };
 
 Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
@@ -453,10 +453,9 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
   // The paper's coding may store a frame after the I-frame that follows it (two references):
   // frames are read in file order and offered in display order. The video coding's are both.
   if (s.version == kArchiveVersion)
-    std::stable_sort(r->frames_.begin(), r->frames_.end(),
-                     [](const StoredFrame& a, const StoredFrame& b) {
-                       return a.frameIndex < b.frameIndex;
-                     });
+    std::stable_sort(
+        r->frames_.begin(), r->frames_.end(),
+        [](const StoredFrame& a, const StoredFrame& b) { return a.frameIndex < b.frameIndex; });
   return r;
 }
 

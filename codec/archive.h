@@ -81,9 +81,10 @@ class ArchiveWriter {
   // `final` is the final image (residual pixels filled), `order` the possible hits in scanline
   // order, `samples` their RGB. Frames may come in any order (a frame after the I-frame that
   // follows it); each frame index once.
-  ibr::Status AddPredicted(uint32_t frameIndex, const ibr::References& references, const ibr::Frame& final,
-                           std::span<const uint32_t> order, std::span<const uint8_t> samples,
-                           uint32_t checksum, ResidualCoder coder = ResidualCoder::kPredictedZstd);
+  ibr::Status AddPredicted(uint32_t frameIndex, const ibr::References& references,
+                           const ibr::Frame& final, std::span<const uint32_t> order,
+                           std::span<const uint8_t> samples, uint32_t checksum,
+                           ResidualCoder coder = ResidualCoder::kPredictedZstd);
   // A frame of the video coding (the header's coding must be kVideo).
   ibr::Status AddVideoFrame(const VideoFrame& frame);
   // The error-bounded layer of the frame just added (docs/format.md, CORR).

@@ -43,8 +43,8 @@ class StreamDecoder {
 class ArchiveDecoder {
  public:
   explicit ArchiveDecoder(const ArchiveReader& reader);
-  // Frame k (display order)'s final image. Fails kNotFound when an I-frame it needs is missing from the archive,
-  // kCorrupt when a stream is damaged or the checksum differs.
+  // Frame k (display order)'s final image. Fails kNotFound when an I-frame it needs is missing from
+  // the archive, kCorrupt when a stream is damaged or the checksum differs.
   ibr::StatusOr<ibr::Frame> DecodeFrame(size_t k, ibr::ExtractedImage* extracted = nullptr);
 
  private:

@@ -38,8 +38,7 @@ bool Decoder::HasIFrame(uint32_t id) const { return cache_.Find(id) != nullptr; 
 
 const Frame* Decoder::FindIFrame(uint32_t id) const { return cache_.Find(id); }
 
-StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs,
-                                                const Camera& camera) const {
+StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs, const Camera& camera) const {
   const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
   if (auto missing = cache_.FindRenderers(refs, renderers))
     return Status(StatusCode::kNotFound, "I-frame " + std::to_string(*missing) + " is not cached");

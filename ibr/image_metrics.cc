@@ -34,13 +34,12 @@ uint64_t LostToBackground(const std::vector<PixelClass>& classes, const Frame& t
   return lost;
 }
 
-bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, float hint,
-                 Rgba8* c) {
+bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, float hint, Rgba8* c) {
   if (!(hint > 0)) return false;
   const Vec3 p = target.eye() + target.RayDirection(x + 0.5, y + 0.5) * static_cast<double>(hint);
   double px, py;
-  if (!reference.camera.Project(p, &px, &py) || !(px >= 0 && py >= 0 && px < reference.width() &&
-                                                  py < reference.height()))
+  if (!reference.camera.Project(p, &px, &py) ||
+      !(px >= 0 && py >= 0 && px < reference.width() && py < reference.height()))
     return false;
   const size_t j = static_cast<size_t>(py) * reference.width() + static_cast<size_t>(px);
   if (reference.depth[j] == kBackgroundDepth) return false;

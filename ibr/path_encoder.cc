@@ -22,8 +22,8 @@ bool PathEncoder::PlanSpan() {
   after_.reset();
   closing_.reset();
   if (spanEnd_ + 1 >= n) return false;
-  const uint64_t end = spanEnd_ + static_cast<uint64_t>(
-                                      std::max(1, encoder_.settings().policy.iframeEvery));
+  const uint64_t end =
+      spanEnd_ + static_cast<uint64_t>(std::max(1, encoder_.settings().policy.iframeEvery));
   if (end < n) {
     closing_ = static_cast<uint32_t>(end);
     queue_.push_back(*closing_);
@@ -47,8 +47,7 @@ PathFrame PathEncoder::EncodeInSpan(uint32_t index) {
     refs = after_->index - index < index - before_->index ? References(after_->id, before_->id)
                                                           : References(before_->id, after_->id);
   EncodedFrame f = encoder_.EncodePredicted(camera, refs);
-  const double fraction =
-      static_cast<double>(f.residualPixels) / camera.width() / camera.height();
+  const double fraction = static_cast<double>(f.residualPixels) / camera.width() / camera.height();
   if (fraction <= encoder_.settings().policy.residualThreshold) return {index, std::move(f)};
   EncodedFrame iframe = encoder_.EncodeIFrame(camera);
   iframe.totalMs += f.totalMs;  // the wasted prediction is part of the cost

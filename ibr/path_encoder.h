@@ -38,10 +38,10 @@ class PathEncoder {
   Encoder& encoder_;
   std::vector<Camera> cameras_;
   bool both_;
-  uint32_t next_ = 0;                         // kNewest: the next frame
-  std::deque<uint32_t> queue_;                // kBoth: the span's frames in encoding order
-  uint32_t spanEnd_ = 0;                      // the span's last frame
-  std::optional<uint32_t> closing_;           // the span's closing I-frame, if it has one
+  uint32_t next_ = 0;                // kNewest: the next frame
+  std::deque<uint32_t> queue_;       // kBoth: the span's frames in encoding order
+  uint32_t spanEnd_ = 0;             // the span's last frame
+  std::optional<uint32_t> closing_;  // the span's closing I-frame, if it has one
   std::optional<Anchor> before_, after_;
   int addedAfterClosing_ = 0;  // I-frames encoded since after_ (the cache drops the oldest)
 };

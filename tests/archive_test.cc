@@ -60,8 +60,7 @@ Encoded EncodeArchive(const std::string& path, int frames = 8, int w = 64, int h
   op.degrees = 40;
   std::vector<ibr::Camera> cameras;
   const ibr::CameraPath orbit = ibr::GenerateOrbit(op, v.geometry().WorldBounds(), w, h).value();
-  for (const auto& pose : orbit.poses)
-    cameras.push_back(ibr::Camera::FromPose(pose).value());
+  for (const auto& pose : orbit.poses) cameras.push_back(ibr::Camera::FromPose(pose).value());
   Encoded out{path, std::vector<std::vector<ibr::Rgba8>>(cameras.size()),
               std::vector<uint32_t>(cameras.size())};
   ibr::PathEncoder encoder(enc, cameras);
@@ -258,8 +257,9 @@ TEST(Archive, InterruptedExportReadsUpToItsLastCompleteFrame) {
 TEST(Archive, GoldenFileOfVersion1DecodesToItsChecksums) {
   // One reference per frame (before two existed), and two (frames stored after their I-frames).
   for (bool both : {false, true}) {
-    const std::string golden = IBRAC_TEST_DATA + std::string(both ? "/golden_v1_two_references.ibrac"
-                                                                : "/golden_v1.ibrac");
+    const std::string golden =
+        IBRAC_TEST_DATA +
+        std::string(both ? "/golden_v1_two_references.ibrac" : "/golden_v1.ibrac");
     // Regenerating writes only the two-reference file: the other is kept as written in 2026-12
     // (archives written before two references existed must still decode).
     if (both && std::getenv("IBRAC_REGENERATE_GOLDEN")) EncodeArchive(golden, 6, 48, 40, both);
@@ -287,7 +287,7 @@ TEST(Archive, FramesAfterTheirSecondReferenceReadInDisplayOrder) {
   for (size_t k = 0; k < 8; ++k) EXPECT_EQ(r->frame(k).frameIndex, k);
   EXPECT_LT(r->frame(4).chunkOffset, r->frame(1).chunkOffset);  // I4 is stored before P1
   EXPECT_EQ(r->frame(1).secondId, std::optional(r->frame(4).id));
-  EXPECT_EQ(r->frame(3).id, r->frame(4).id);  // nearer to I4: it is the primary
+  EXPECT_EQ(r->frame(3).id, r->frame(4).id);       // nearer to I4: it is the primary
   EXPECT_FALSE(r->frame(6).secondId.has_value());  // after the last I-frame: one reference
   EXPECT_EQ(DecodeAll(*r, e), 8u);
   for (size_t k : {3u, 1u, 6u}) {
@@ -321,9 +321,9 @@ TEST(Archive, AFrameIndexTwiceOrAReferenceNamedTwiceIsDamage) {
   EXPECT_EQ(twice->frameCount(), 1u);
   EXPECT_NE(twice->damage().message().find("frame 0 occurs twice"), std::string::npos)
       << twice->damage().message();
-  const std::vector<uint8_t> payload = codec::EncodePredictedPayload(
-      1, ibr::References(0, 0u), i0, {}, {}, ibr::FrameChecksum(i0),
-      codec::ResidualCoder::kPredictedZstd);
+  const std::vector<uint8_t> payload =
+      codec::EncodePredictedPayload(1, ibr::References(0, 0u), i0, {}, {}, ibr::FrameChecksum(i0),
+                                    codec::ResidualCoder::kPredictedZstd);
   auto parsed = codec::ParseFramePayload(false, payload, h.width, h.height);
   EXPECT_EQ(parsed.status().code(), ibr::StatusCode::kCorrupt);
 }
@@ -337,8 +337,7 @@ TEST(Archive, AMissingSecondReferenceFailsThatFrameOnly) {
   ibr::Frame i0 = dec.DecodeFrame(0).value();
   auto w = codec::ArchiveWriter::Create(dir + "/m.ibrac", r->header()).value();
   ASSERT_TRUE(w->AddIFrame(0, 0, i0, r->frame(0).checksum).ok());
-  ASSERT_TRUE(
-      w->AddPredicted(1, ibr::References(0, 7u), i0, {}, {}, ibr::FrameChecksum(i0)).ok());
+  ASSERT_TRUE(w->AddPredicted(1, ibr::References(0, 7u), i0, {}, {}, ibr::FrameChecksum(i0)).ok());
   ASSERT_TRUE(w->Finish().ok());
   auto m = codec::ArchiveReader::Open(dir + "/m.ibrac").value();
   ASSERT_TRUE(m->complete());

@@ -105,9 +105,9 @@ TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
     frames.emplace(next->index, std::move(next->frame));
   }
   ASSERT_EQ(frames.size(), static_cast<size_t>(o.frames));
-  EXPECT_TRUE(std::any_of(frames.begin(), frames.end(),
-                          [](const auto& f) { return f.second.secondReferenceId.has_value(); }))
-      << "the export predicts from two references";
+  EXPECT_TRUE(std::any_of(frames.begin(), frames.end(), [](const auto& f) {
+    return f.second.secondReferenceId.has_value();
+  })) << "the export predicts from two references";
   for (int k = 0; k < o.frames; ++k) {
     window->showFrame(k);
     ASSERT_EQ(window->currentFrame(), k);

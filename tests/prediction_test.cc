@@ -315,8 +315,8 @@ Encoded EncodePath(const Scene& scene, const std::vector<Camera>& cams, ibr::Enc
 
 // The same over a known path (ibr::PathEncoder: two references with the default policy); the
 // frames in encoding order, `index` their positions in the path.
-Encoded EncodeKnownPath(const Scene& scene, const std::vector<Camera>& cams,
-                        ibr::EncoderSettings s, std::vector<uint32_t>* index = nullptr) {
+Encoded EncodeKnownPath(const Scene& scene, const std::vector<Camera>& cams, ibr::EncoderSettings s,
+                        std::vector<uint32_t>* index = nullptr) {
   s.prediction.concavityThreshold = scene.voxel;
   ibr::Encoder enc(*scene.caster, scene.bounds, s);
   ibr::PathEncoder path(enc, cams);

@@ -11,8 +11,8 @@
 #include "app/archive_commands.h"
 #include "app/scene_setup.h"
 #include "codec/archive.h"
-#include "volume/reader_process.h"
 #include "ui/main_window.h"
+#include "volume/reader_process.h"
 
 int main(int argc, char** argv) {
   // A volume is read in a child process of this program (before Qt starts in that child).

@@ -225,8 +225,9 @@ struct RayShading {
 // The gradient's part of a sample: its opacity modulation and Phong shading of (cr, cg, cb).
 // False when the sample becomes transparent.
 template <typename T>
-[[gnu::always_inline]] inline bool ShadeSample(const T* data, const Sampler& s, double px, double py, double pz,
-                 const RayShading& r, float* alpha, float* cr, float* cg, float* cb) {
+[[gnu::always_inline]] inline bool ShadeSample(const T* data, const Sampler& s, double px,
+                                               double py, double pz, const RayShading& r,
+                                               float* alpha, float* cr, float* cg, float* cb) {
   float grad[3];
   Gradient(data, s, px, py, pz, grad);
   const float gx = grad[0], gy = grad[1], gz = grad[2];
@@ -262,8 +263,8 @@ struct RayComposite {
   double depth = -1.0, firstDepth = -1.0;
   // One sample at camera depth t (dt after the previous lattice point); true when opaque
   // enough to stop.
-  [[gnu::always_inline]] bool Add(double t, double dt, float alpha, float cr, float cg, float cb, float depthOpacity,
-           float terminationOpacity) {
+  [[gnu::always_inline]] bool Add(double t, double dt, float alpha, float cr, float cg, float cb,
+                                  float depthOpacity, float terminationOpacity) {
     const float w = (1.0f - A) * alpha;
     R += w * cr;
     G += w * cg;
@@ -298,8 +299,8 @@ struct RayComposite {
 // each cell (no accumulated error): interior faces at multiples of kSize, the outer faces at
 // -0.5 and n - 0.5.
 template <typename SampleFn>
-inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k, int64_t kEnd,
-                                SampleFn& sampleAt, uint64_t* skipped) const {
+inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k,
+                                       int64_t kEnd, SampleFn& sampleAt, uint64_t* skipped) const {
   const auto& dims = volume_.dims();
   const std::array<int, 3>& cells = grid_.cells();
   constexpr int kS = MacroCellGrid::kSize;
@@ -378,16 +379,27 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const bool needGradient = sh.enabled || !tf_.gradientOpacity.empty();
   Vec3 half = ibr::Normalize(light + toEye);
   const Mat3& G = worldGradientFromVoxelGradient_;
-  const RayShading shading{static_cast<float>(light.x), static_cast<float>(light.y),
-                           static_cast<float>(light.z), static_cast<float>(half.x),
-                           static_cast<float>(half.y), static_cast<float>(half.z),
-                           static_cast<float>(sh.ambient), static_cast<float>(sh.diffuse),
-                           static_cast<float>(sh.specular), static_cast<float>(sh.specularPower),
-                           static_cast<float>(G.m[0][0]), static_cast<float>(G.m[0][1]),
-                           static_cast<float>(G.m[0][2]), static_cast<float>(G.m[1][0]),
-                           static_cast<float>(G.m[1][1]), static_cast<float>(G.m[1][2]),
-                           static_cast<float>(G.m[2][0]), static_cast<float>(G.m[2][1]),
-                           static_cast<float>(G.m[2][2]), sh.enabled, &tf_.gradientOpacity};
+  const RayShading shading{static_cast<float>(light.x),
+                           static_cast<float>(light.y),
+                           static_cast<float>(light.z),
+                           static_cast<float>(half.x),
+                           static_cast<float>(half.y),
+                           static_cast<float>(half.z),
+                           static_cast<float>(sh.ambient),
+                           static_cast<float>(sh.diffuse),
+                           static_cast<float>(sh.specular),
+                           static_cast<float>(sh.specularPower),
+                           static_cast<float>(G.m[0][0]),
+                           static_cast<float>(G.m[0][1]),
+                           static_cast<float>(G.m[0][2]),
+                           static_cast<float>(G.m[1][0]),
+                           static_cast<float>(G.m[1][1]),
+                           static_cast<float>(G.m[1][2]),
+                           static_cast<float>(G.m[2][0]),
+                           static_cast<float>(G.m[2][1]),
+                           static_cast<float>(G.m[2][2]),
+                           sh.enabled,
+                           &tf_.gradientOpacity};
   const float* lut = lut_.rgba.data();
   RayComposite ray;
   uint64_t samples = 0, shaded = 0, skipped = 0;

@@ -67,8 +67,9 @@ class RayCaster final : public ibr::ModelRenderer {
   void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
                ibr::Rgba8* color, float* depth, float* front, uint64_t counters[3]) const;
   template <typename SampleFn>
-  [[gnu::always_inline]] inline void MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k, int64_t kEnd,
-                       SampleFn& sampleAt, uint64_t* skipped) const;
+  [[gnu::always_inline]] inline void MarchMacroCells(const Vec3& o, const Vec3& d, double dt,
+                                                     int64_t k, int64_t kEnd, SampleFn& sampleAt,
+                                                     uint64_t* skipped) const;
 
   const Volume& volume_;
   TransferFunction tf_;  // resolved to data values
