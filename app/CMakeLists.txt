@@ -1,6 +1,6 @@
 # app: the command lines. ibrac_decode is the client side (ibr, codec, libpng: no VTK, ITK, Qt
 # or model renderer); ibrac_app is the server side and links everything.
-add_library(ibrac_decode STATIC decode_command.cc png_writer.cc remote_io.cc remote_client.cc
+add_library(ibrac_decode STATIC decode_command.cc file_output.cc png_writer.cc remote_io.cc remote_client.cc
   link_shaper.cc)
 target_link_libraries(ibrac_decode PUBLIC codec ibr PRIVATE PNG::PNG CLI11::CLI11 fmt::fmt TBB::tbb
   asio_standalone OpenSSL::SSL OpenSSL::Crypto)

@@ -1,4 +1,5 @@
 #include "app/archive_commands.h"
+#include "app/file_output.h"
 #include "app/archive_export.h"
 #include "app/command_util.h"
 
@@ -59,8 +60,9 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
   codec::ArchiveHeader header = s.Header();
   header.metaJson = s.MetaJson(options);
   // Written beside the target and renamed when complete: an existing archive is never lost to
-  // a failed or interrupted export, and the .partial file reads up to its last complete frame.
-  const std::string partial = out + ".partial";
+  // a failed or interrupted export; a failed one leaves nothing (app/file_output.h), a killed
+  // one a .partial file that reads up to its last complete frame.
+  const std::string partial = PartialName(out);
   auto writer = codec::ArchiveWriter::Create(partial, header);
   if (!writer.ok()) return writer.status();
   ibr::Encoder encoder(*s.caster, s.bounds, s.encoder);
@@ -82,7 +84,7 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
                                truth ? &*truth : nullptr, s.maxError, coder);
     const double ms = Ms(t0, Clock::now());
     sum.encodeMs += ms;
-    if (!exported.ok()) return exported.status();
+    if (!exported.ok()) return Commit(out, exported.status());
     const uint64_t bytes = exported->frameBytes + exported->correctionBytes;
     ++sum.frames;
     if (enc.type == ibr::FrameType::kPredicted) {
@@ -95,16 +97,13 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
       break;
     }
   }
-  if (auto st = (*writer)->Finish(); !st.ok()) return st;
+  if (auto st = (*writer)->Finish(); !st.ok()) return Commit(out, st);
   sum.bytes = (*writer)->bytesWritten();
   if (sum.frames == 0) {
     std::filesystem::remove(partial, ec);
     return sum;
   }
-  std::filesystem::rename(partial, out, ec);
-  if (ec)
-    return ibr::Status(ibr::StatusCode::kIoError,
-                       "cannot rename " + partial + " to " + out + ": " + ec.message());
+  if (auto st = Commit(out, ibr::Status::Ok()); !st.ok()) return st;
   return sum;
 }
 

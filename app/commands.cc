@@ -20,7 +20,9 @@
 #include "app/compare.h"
 #include "app/connect.h"
 #include "app/decode_command.h"
+#include "app/file_output.h"
 #include "app/frame_io.h"
+#include "app/png_writer.h"
 #include "app/remote.h"
 #include "app/simulate.h"
 #include "codec/archive.h"
@@ -99,6 +101,7 @@ void RunInfo(const InfoOptions& o) {
     j["direction"] = {{g.direction.m[0][0], g.direction.m[0][1], g.direction.m[0][2]},
                       {g.direction.m[1][0], g.direction.m[1][1], g.direction.m[1][2]},
                       {g.direction.m[2][0], g.direction.m[2][1], g.direction.m[2][2]}};
+    j["shearDegrees"] = g.ShearDegrees();
     j["bounds"] = {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
     j["scalarType"] = vol::ScalarTypeName(v.type());
     j["range"] = {v.minValue(), v.maxValue()};
@@ -114,6 +117,9 @@ void RunInfo(const InfoOptions& o) {
   for (int r = 0; r < 3; ++r)
     fmt::print("{}  [{:9.6f} {:9.6f} {:9.6f}]\n", r == 0 ? "direction " : "          ",
                g.direction.m[r][0], g.direction.m[r][1], g.direction.m[r][2]);
+  if (g.ShearDegrees() > 0.01)
+    fmt::print("sheared     {:.3g} degrees (gantry tilt: the slices keep their positions)\n",
+               g.ShearDegrees());
   fmt::print("bounds      ({:.6g}, {:.6g}, {:.6g}) .. ({:.6g}, {:.6g}, {:.6g}) mm\n", b.lo.x,
              b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   fmt::print("scalars     {}, range [{:.6g}, {:.6g}]\n", vol::ScalarTypeName(v.type()),
@@ -178,7 +184,7 @@ void RunRender(const RenderOptions& o) {
     double ms = std::chrono::duration<double, std::milli>(Clock::now() - f0).count();
     totalMs += ms;
     std::string base = (fs::path(o.out) / fmt::format("frame_{:04d}", i)).string();
-    Check(WriteColorPng(frame, base + ".png"));
+    Check(WritePng(frame, base + ".png"));
     if (o.depth) Check(WriteDepthExr(frame, base + "_depth.exr"));
     fmt::print("frame {:4d}  {:8.1f} ms  {}x{}  crc {:08x}", i, ms, frame.width(), frame.height(),
                ibr::FrameChecksum(frame));
@@ -259,9 +265,7 @@ void RunPath(const PathOptions& o) {
   if (o.out.empty()) {
     std::cout << text;
   } else {
-    std::ofstream f(o.out, std::ios::binary);
-    f << text;
-    if (!f) throw CommandError{"cannot write " + o.out};
+    Check(WriteTextReplacing(o.out, text));
   }
 }
 
@@ -492,9 +496,7 @@ void AddTfCommand(CLI::App* cli, Runner* chosen) {
     if (o->second.empty()) {
       std::cout << text;
     } else {
-      std::ofstream f(o->second, std::ios::binary);
-      f << text;
-      if (!f) throw CommandError{"cannot write " + o->second};
+      Check(WriteTextReplacing(o->second, text));
     }
     return 0;
   });

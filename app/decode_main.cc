@@ -1,4 +1,8 @@
 // ibrac-decode: the client-side decoder. Links ibr, codec and libpng only.
+#include "app/file_output.h"
 #include "app/decode_command.h"
 
-int main(int argc, char** argv) { return app::RunDecodeMain(argc, argv); }
+int main(int argc, char** argv) {
+  app::ReportFileSizeLimitAsError();
+  return app::RunDecodeMain(argc, argv);
+}

@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "app/file_output.h"
+
 namespace app {
 
 using ibr::Status;
@@ -11,19 +13,16 @@ using ibr::StatusCode;
 
 namespace {
 Status Write(const std::string& path, const OIIO::ImageSpec& spec, const void* pixels) {
+  // The format comes from the final name; the bytes go to the partial file.
   auto out = OIIO::ImageOutput::create(path);
   if (!out) return Status(StatusCode::kIoError, "cannot create " + path + ": " + OIIO::geterror());
-  if (!out->open(path, spec) || !out->write_image(spec.format, pixels) || !out->close())
-    return Status(StatusCode::kIoError, "cannot write " + path + ": " + out->geterror());
-  return Status::Ok();
+  return WriteReplacing(path, [&](const std::string& partial) {
+    if (!out->open(partial, spec) || !out->write_image(spec.format, pixels) || !out->close())
+      return Status(StatusCode::kIoError, "cannot write " + path + ": " + out->geterror());
+    return Status::Ok();
+  });
 }
 }  // namespace
-
-Status WriteColorPng(const ibr::Frame& frame, const std::string& path) {
-  std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
-  OIIO::ImageSpec spec(frame.width(), frame.height(), 3, OIIO::TypeDesc::UINT8);
-  return Write(path, spec, rgb.data());
-}
 
 Status WriteDepthExr(const ibr::Frame& frame, const std::string& path) {
   OIIO::ImageSpec spec(frame.width(), frame.height(), 1, OIIO::TypeDesc::FLOAT);

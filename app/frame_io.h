@@ -1,4 +1,4 @@
-// Writing frames as image files: PNG colour and EXR float depth (OpenImageIO).
+// Writing depth as an image file: EXR float depth (OpenImageIO). Colour: app/png_writer.h.
 #pragma once
 
 #include <string>
@@ -7,7 +7,6 @@
 #include "ibr/status.h"
 
 namespace app {
-ibr::Status WriteColorPng(const ibr::Frame& frame, const std::string& path);
 // Depth as a one-channel float EXR, +inf for background, bit-exact.
 ibr::Status WriteDepthExr(const ibr::Frame& frame, const std::string& path);
 }  // namespace app

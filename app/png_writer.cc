@@ -2,7 +2,11 @@
 
 #include <png.h>
 
+#include <cerrno>
+#include <cstring>
 #include <vector>
+
+#include "app/file_output.h"
 
 namespace app {
 
@@ -13,9 +17,14 @@ ibr::Status WritePng(const ibr::Frame& frame, const std::string& path) {
   image.height = static_cast<png_uint_32>(frame.height());
   image.format = PNG_FORMAT_RGB;
   std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
-  if (!png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr))
-    return ibr::Status(ibr::StatusCode::kIoError, "cannot write " + path + ": " + image.message);
-  return ibr::Status::Ok();
+  return WriteReplacing(path, [&](const std::string& partial) {
+    errno = 0;
+    if (!png_image_write_to_file(&image, partial.c_str(), 0, rgb.data(), 0, nullptr))
+      return ibr::Status(ibr::StatusCode::kIoError,
+                         "cannot write " + path + ": " +
+                             (errno ? std::strerror(errno) : std::string(image.message)));
+    return ibr::Status::Ok();
+  });
 }
 
 }  // namespace app

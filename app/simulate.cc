@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/frame_io.h"
+#include "app/png_writer.h"
 #include "app/plate_images.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
@@ -158,7 +159,7 @@ ibr::Status WritePlate(const std::vector<ibr::Frame>& sheet, ibr::CameraPose pos
           contact.color[static_cast<size_t>(r * h + y) * 3 * w + c * w + xx] =
               f.color[static_cast<size_t>(y) * w + xx];
     }
-  return WriteColorPng(contact, file);
+  return WritePng(contact, file);
 }
 
 class SimulateRun {
@@ -288,7 +289,7 @@ ibr::Status SimulateRun::Step(ibr::PathFrame& next) {
   perFrame_[i] = FrameJson(i, enc, f);
   if (o_.out.empty()) return ibr::Status::Ok();
   std::string base = (fs::path(o_.out) / fmt::format("frame_{:04d}", i)).string();
-  if (auto s = WriteColorPng(final, base + "_final.png"); !s.ok()) return s;
+  if (auto s = WritePng(final, base + "_final.png"); !s.ok()) return s;
   if (f.predicted && sheet_.size() < 12 && i % 4 == 2) {
     sheet_.push_back(*decoder_.FindIFrame(enc.referenceId));  // the primary, just decoded from
     sheet_.push_back(ExtractedImage(enc));

@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "app/command_util.h"
+#include "app/file_output.h"
 #include "codec/archive.h"
 #include "codec/lookahead_video.h"
 #include "ibr/image_metrics.h"
@@ -92,6 +93,48 @@ int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
   return kLookahead;
 }
 
+namespace {
+
+// Encodes the path's frames into `writer`, in display order.
+ibr::StatusOr<VideoSummary> WriteVideoFrames(Scene& s, PathEncoder& encoder,
+                                             codec::ArchiveWriter& writer,
+                                             const VideoObserver& observer) {
+  VideoSummary sum;
+  const size_t n = s.path.poses.size();
+  // Writes the frames that came out; false once the observer cancels.
+  auto write = [&](std::vector<codec::EncodedVideoFrame> frames) -> ibr::StatusOr<bool> {
+    for (const codec::EncodedVideoFrame& e : frames) {
+      const uint64_t before = writer.bytesWritten();
+      IBR_RETURN_IF_ERROR(writer.AddVideoFrame(e.frame));
+      const double psnr = ibr::Psnr(e.finalImage, e.render);
+      Add(&sum, e, writer.bytesWritten() - before, psnr);
+      if (observer && !observer(sum.frames - 1, n, e, psnr)) return false;
+    }
+    return true;
+  };
+  ibr::StatusOr<bool> going = true;
+  for (size_t i = 0; i < n && *going; ++i) {
+    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
+    if (!cam.ok()) return cam.status();
+    auto frames = encoder.Encode(*cam);
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
+  }
+  if (*going) {
+    auto frames = encoder.Finish();
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
+  }
+  sum.cancelled = !*going;
+  IBR_RETURN_IF_ERROR(writer.Finish());
+  sum.bytes = writer.bytesWritten();
+  return sum;
+}
+
+}  // namespace
+
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,
                                                const VideoObserver& observer) {
@@ -102,47 +145,13 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
   header.lossyDepth = !video.losslessDepth;
   auto settings = VideoSettingsFrom(video, &header.layout);
   if (!settings.ok()) return settings.status();
-  const std::string partial = out + ".partial";
-  auto writer = codec::ArchiveWriter::Create(partial, header);
-  if (!writer.ok()) return writer.status();
   auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, s.path));
   if (!encoder.ok()) return encoder.status();
-  VideoSummary sum;
-  const size_t n = s.path.poses.size();
-  // Writes the frames that came out; false once the observer cancels.
-  auto write = [&](std::vector<codec::EncodedVideoFrame> frames) -> ibr::StatusOr<bool> {
-    for (const codec::EncodedVideoFrame& e : frames) {
-      const uint64_t before = (*writer)->bytesWritten();
-      IBR_RETURN_IF_ERROR((*writer)->AddVideoFrame(e.frame));
-      const double psnr = ibr::Psnr(e.finalImage, e.render);
-      Add(&sum, e, (*writer)->bytesWritten() - before, psnr);
-      if (observer && !observer(sum.frames - 1, n, e, psnr)) return false;
-    }
-    return true;
-  };
-  ibr::StatusOr<bool> going = true;
-  for (size_t i = 0; i < n && *going; ++i) {
-    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
-    if (!cam.ok()) return cam.status();
-    auto frames = encoder->Encode(*cam);
-    if (!frames.ok()) return frames.status();
-    going = write(std::move(frames).value());
-    if (!going.ok()) return going.status();
-  }
-  if (*going) {
-    auto frames = encoder->Finish();
-    if (!frames.ok()) return frames.status();
-    going = write(std::move(frames).value());
-    if (!going.ok()) return going.status();
-  }
-  sum.cancelled = !*going;
-  IBR_RETURN_IF_ERROR((*writer)->Finish());
-  sum.bytes = (*writer)->bytesWritten();
-  std::error_code ec;
-  std::filesystem::rename(partial, out, ec);
-  if (ec)
-    return ibr::Status(ibr::StatusCode::kIoError,
-                       "cannot rename " + partial + " to " + out + ": " + ec.message());
+  // Written beside the target and renamed when complete (app/file_output.h).
+  auto writer = codec::ArchiveWriter::Create(PartialName(out), header);
+  if (!writer.ok()) return writer.status();
+  auto sum = WriteVideoFrames(s, *encoder, **writer, observer);
+  IBR_RETURN_IF_ERROR(Commit(out, sum.status()));
   return sum;
 }
 

@@ -1,6 +1,7 @@
 #include "codec/archive.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -174,13 +175,22 @@ Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* 
 
 // ---- writer --------------------------------------------------------------------------------
 
+namespace {
+// "cannot write F: No space left on device": the system's reason, read from errno at once.
+Status FileError(const char* what, const std::string& path) {
+  const int err = errno;
+  return Status(StatusCode::kIoError, std::string(what) + " " + path +
+                                          (err ? std::string(": ") + std::strerror(err) : ""));
+}
+}  // namespace
+
 ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::string& path,
                                                                     const ArchiveHeader& h) {
   if (h.width < 1 || h.height < 1 || h.width > ibr::kMaxImageSide || h.height > ibr::kMaxImageSide)
     return Status(StatusCode::kInvalidArgument, "archive image size out of range");
   auto w = std::unique_ptr<ArchiveWriter>(new ArchiveWriter());
   w->file_ = std::fopen(path.c_str(), "wb");
-  if (!w->file_) return Status(StatusCode::kIoError, "cannot create " + path);
+  if (!w->file_) return FileError("cannot create", path);
   w->path_ = path;
   w->width_ = h.width;
   w->height_ = h.height;
@@ -190,7 +200,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   for (uint8_t b : kMagic) file.U8(b);
   file.U32(h.coding == Coding::kVideo ? kVideoArchiveVersion : kArchiveVersion);
   if (std::fwrite(file.bytes().data(), 1, file.bytes().size(), w->file_) != file.bytes().size())
-    return Status(StatusCode::kIoError, "cannot write " + path);
+    return FileError("cannot write", path);
   w->offset_ = file.bytes().size();
   IBR_RETURN_IF_ERROR(w->WriteChunk(kHead, EncodeHeaderPayload(h)));
   if (!h.metaJson.empty())
@@ -214,7 +224,7 @@ Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload
   c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
   if (std::fwrite(c.bytes().data(), 1, c.bytes().size(), file_) != c.bytes().size() ||
       std::fflush(file_) != 0)
-    return Status(StatusCode::kIoError, "cannot write " + path_);
+    return FileError("cannot write", path_);
   lastChunk_ = c.bytes().size();
   offset_ += c.bytes().size();
   return Status::Ok();
@@ -297,7 +307,7 @@ Status ArchiveWriter::Finish() {
   IBR_RETURN_IF_ERROR(WriteChunk(kDone, d.bytes()));
   if (std::fclose(file_) != 0) {
     file_ = nullptr;
-    return Status(StatusCode::kIoError, "cannot close " + path_);
+    return FileError("cannot close", path_);
   }
   file_ = nullptr;
   return Status::Ok();

@@ -137,4 +137,33 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --s
 cmp -s "$dir/vslow.ibrac" "$dir/vslow0.ibrac" && { echo "FAIL --lookahead 0 changed nothing"; fail=1; }
 "$ibrac" encode "$dir/head.nrrd" --coding video --quality 64 -o "$dir/bad.ibrac" 2>/dev/null &&
   { echo "FAIL --quality 64 accepted"; fail=1; }
+# Out of space (issue 14): under a file-size limit (RLIMIT_FSIZE: writes fail as on a full disk)
+# encode (both codings), decode and render fail in one line with exit 1, the archive already
+# under the name is unchanged, and nothing half-written is left under a final name.
+one_line_failure() {  # NAME: rc 1, one line naming the reason
+  if [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "File too large" "$dir/err"; then
+    echo "ok   $1: $(cat "$dir/err")"
+  else
+    echo "FAIL $1: rc=$rc $(cat "$dir/err")"; fail=1
+  fi
+}
+cp "$dir/t1.ibrac" "$dir/keep.ibrac"
+for coding in paper video; do
+  (ulimit -f 2; exec "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 16 --size 96x64 \
+    --coding $coding -o "$dir/keep.ibrac" --quiet) 2>"$dir/err"
+  rc=$?
+  one_line_failure "encode-$coding-out-of-space"
+  check cmp -s "$dir/t1.ibrac" "$dir/keep.ibrac"
+  [ ! -e "$dir/keep.ibrac.partial" ] || { echo "FAIL $coding encode left keep.ibrac.partial"; fail=1; }
+done
+mkdir -p "$dir/full"
+(ulimit -f 1; exec "$decode" "$dir/t1.ibrac" --out "$dir/full" --quiet) 2>"$dir/err"
+rc=$?
+one_line_failure decode-out-of-space
+(ulimit -f 1; exec "$ibrac" render "$dir/head.nrrd" --tf ct-skin --frames 2 --size 200x200 \
+  --out "$dir/full") >/dev/null 2>"$dir/err"
+rc=$?
+one_line_failure render-out-of-space
+[ -z "$(ls -A "$dir/full")" ] || { echo "FAIL half-written files: $(ls "$dir/full")"; fail=1; }
+
 exit $fail

@@ -35,10 +35,10 @@ expect_ok() {
   fi
 }
 
-# DICOM RT Dose (issue 14): one frame without Number of Frames makes GDCM assert while ITK
+# DICOM written by tests/make_dicom.py (issue 14). RT Dose: one frame without Number of Frames makes GDCM assert while ITK
 # probes it: read in a child process, it is one line and exit 1, never an abort, in every command
 # that reads volumes; a dose grid of five frames loads with the Grid Frame Offset Vector's spacing.
-/usr/bin/python3 "$(dirname "$0")/make_rtdose.py" "$dir/rtdose"
+/usr/bin/python3 "$(dirname "$0")/make_dicom.py" "$dir/rtdose" || { echo "FAIL make_dicom.py"; fail=1; }
 expect_error rtdose-one-frame info "$dir/rtdose/rtdose_one_frame.dcm"
 grep -q "refused" "$dir/err" || { echo "FAIL the RT Dose refusal does not say so"; fail=1; }
 expect_error rtdose-one-frame-render render "$dir/rtdose/rtdose_one_frame.dcm" --frames 1 --out "$dir/rd"
@@ -52,6 +52,30 @@ rc=$?
 expect_ok rtdose-grid info "$dir/rtdose/rtdose_grid.dcm"
 grep -q "6 x 8 x 5" "$dir/out" && grep -q "2 x 2.5 x 3 mm" "$dir/out" ||
   { echo "FAIL RT Dose grid geometry: $(head -3 "$dir/out" | tr '\n' ' ')"; fail=1; }
+# CT series whose slices ITK would stack into a silently wrong grid are refused in one line; a
+# gantry tilt keeps its slice positions (a sheared grid; the file holds 6 digits, so 15 degrees
+# within 1e-4); an enhanced MR's frames are one volume.
+expect_error series-missing-slice info "$dir/rtdose/series_missing"
+grep -q "missing slice" "$dir/err" || { echo "FAIL no missing slice named: $(cat "$dir/err")"; fail=1; }
+expect_error series-uneven info "$dir/rtdose/series_uneven"
+grep -q "uneven slice spacing" "$dir/err" || { echo "FAIL uneven spacing: $(cat "$dir/err")"; fail=1; }
+expect_error series-two-at-one-position info "$dir/rtdose/series_duplicate"
+expect_error series-orientations info "$dir/rtdose/series_orientations"
+expect_ok series-regular info "$dir/rtdose/series_regular"
+grep -q "6 x 8 x 6" "$dir/out" && grep -q "1.25 x 1.5 x 2.5 mm" "$dir/out" && ! grep -q sheared "$dir/out" ||
+  { echo "FAIL regular series geometry: $(head -4 "$dir/out" | tr '\n' ' ')"; fail=1; }
+expect_ok series-gantry-tilt info "$dir/rtdose/series_tilt" --json
+/usr/bin/python3 - "$dir/out" <<'PY' || { echo "FAIL tilted series geometry: $(tr -d '\n ' <"$dir/out")"; fail=1; }
+import json, sys
+j = json.load(open(sys.argv[1]))
+axis = [row[2] for row in j["direction"]]
+assert abs(j["shearDegrees"] - 15) < 1e-4 and abs(axis[2] - 1) < 1e-9, j
+assert abs(j["spacing"][2] - 2.5) < 1e-9 and j["origin"] == [-10, -20, 30], j
+PY
+expect_ok series-gantry-tilt-render render "$dir/rtdose/series_tilt" --frames 1 --size 32x32 --out "$dir/tilt"
+expect_ok enhanced-mr info "$dir/rtdose/enhanced_mr.dcm"
+grep -q "6 x 8 x 4" "$dir/out" && grep -q "1.25 x 1.5 x 3 mm" "$dir/out" && grep -q "(-10, -20, 30)" "$dir/out" ||
+  { echo "FAIL enhanced MR geometry: $(head -4 "$dir/out" | tr '\n' ' ')"; fail=1; }
 printf 'not a volume\n' >"$dir/text.nii"
 head -c 3000 /dev/urandom >"$dir/random.nrrd"
 expect_error missing-file info "$dir/none.nii.gz"

@@ -341,7 +341,7 @@ TEST_F(GuiTest, BadInputIsOneLineAndChangesNothing) {
   EXPECT_FALSE(window->connectTo("127.0.0.1:1", QString::fromStdString(dir + "/no-token")));
   // A file a library aborts on (GDCM asserts on this RT Dose, issue 14), read in a child process
   // as ibrac-gui does: one line, and the window lives on to open a good volume.
-  ASSERT_EQ(std::system(("/usr/bin/python3 " IBRAC_TESTS_DIR "/make_rtdose.py " + dir).c_str()), 0);
+  ASSERT_EQ(std::system(("/usr/bin/python3 " IBRAC_TESTS_DIR "/make_dicom.py " + dir).c_str()), 0);
   app::ReadVolumesInChildProcess(IBRAC_BIN);
   EXPECT_FALSE(window->openVolume(QString::fromStdString(dir + "/rtdose_one_frame.dcm")));
   EXPECT_NE(window->error().indexOf("refused"), -1) << window->error().toStdString();

@@ -158,6 +158,61 @@ TEST(RayCaster, SphereDepthHoldsOnAnObliqueAnisotropicGrid) {
   CheckSphereDepth(spec, 0.5 * 0.375 + 0.5 * 1.2);
 }
 
+// A gantry-tilted DICOM series is a sheared grid: the third axis leans 20 degrees off the
+// slice normal (volume/dicom_slices.h).
+ibr::Mat3 ShearedDirection() {
+  const double t = 20 * 3.14159265358979323846 / 180;
+  ibr::Mat3 d;
+  d.m[1][2] = std::sin(t);
+  d.m[2][2] = std::cos(t);
+  return d;
+}
+
+TEST(RayCaster, SphereDepthHoldsOnAShearedGrid) {
+  PhantomSpec spec;
+  spec.dims = {64, 64, 70};
+  spec.direction = ShearedDirection();
+  CheckSphereDepth(spec, 0.5 * 0.5 + 0.5);
+}
+
+// RMS colour difference over the pixels both frames hit.
+double ShadedRms(const Frame& a, const Frame& b) {
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < a.depth.size(); ++i) {
+    if (a.depth[i] == ibr::kBackgroundDepth || b.depth[i] == ibr::kBackgroundDepth) continue;
+    const ibr::Rgba8 p = a.color[i], q = b.color[i];
+    for (double d : {p.r - q.r, p.g - q.g, p.b - q.b}) sum += d * d;
+    n += 3;
+  }
+  EXPECT_GT(n, 900);
+  return std::sqrt(sum / std::max(n, 1));
+}
+
+// Shading takes the gradient in world space: on a sheared grid it needs the inverse transpose of
+// the grid's matrix, not direction / spacing. The same sphere on a sheared grid differs from the
+// plain grid's picture no more than on an oblique orthonormal grid, where only the resampling
+// differs (measured: oblique 11.8, sheared 8.9; with direction / spacing 21.9).
+TEST(RayCaster, ShadingOnAShearedGridMatchesAPlainGrid) {
+  PhantomSpec plain;
+  plain.dims = {64, 64, 64};
+  PhantomSpec oblique = plain;
+  oblique.direction = ObliqueDirection();
+  PhantomSpec sheared = plain;
+  sheared.dims = {64, 64, 70};
+  sheared.direction = ShearedDirection();
+  Vec3 center;
+  double r;
+  SpherePhantomGeometry(plain, &center, &r);
+  Camera cam = LookAt(center + Vec3(20, -3.2 * r, 15), center, 64, 64, 55);
+  auto render = [&](const PhantomSpec& spec) {
+    return Render(MakePhantom(spec).value(), Opaque(127.5, true), cam);
+  };
+  const Frame reference = render(plain);
+  const double floor = ShadedRms(reference, render(oblique));
+  EXPECT_LT(ShadedRms(reference, render(sheared)), 1.25 * floor);
+}
+
 TEST(RayCaster, PixelListMatchesWholeFrameBitForBit) {
   Volume v = Head();
   TransferFunction tf = PresetTransferFunction("ct-skin").value();

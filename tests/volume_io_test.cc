@@ -12,6 +12,7 @@
 #include <itkImageFileReader.h>
 
 #include "test_util.h"
+#include "volume/dicom_slices.h"
 #include "volume/phantom.h"
 #include "volume/reader_process.h"
 
@@ -343,5 +344,76 @@ TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
   EXPECT_EQ(r.status().code(), ibr::StatusCode::kCorrupt);
   EXPECT_NE(r.status().message().find("non-finite"), std::string::npos);
 }
+}  // namespace
+}  // namespace vol
+
+namespace vol {
+namespace {
+
+std::vector<DicomSlice> Axial(const std::vector<double>& z, Vec3 row = {1, 0, 0},
+                              Vec3 column = {0, 1, 0}) {
+  std::vector<DicomSlice> out;
+  for (size_t i = 0; i < z.size(); ++i) {
+    DicomSlice s;
+    s.file = "/dir/s" + std::to_string(i) + ".dcm";
+    s.hasGeometry = true;
+    s.position = {-10, -20, z[i]};
+    s.row = row;
+    s.column = column;
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(DicomSlices, ARegularStackInAnyOrderIsSortedAlongItsNormal) {
+  auto stack = StackSlices(Axial({5, 0, 10, 2.5, 7.5}));
+  ASSERT_TRUE(stack.ok()) << stack.status().ToString();
+  EXPECT_EQ(stack->files.front(), "/dir/s1.dcm");
+  EXPECT_EQ(stack->files.back(), "/dir/s2.dcm");
+  EXPECT_NEAR(stack->spacing, 2.5, 1e-12);
+  EXPECT_EQ(stack->axis, Vec3(0, 0, 1));
+  EXPECT_EQ(stack->tiltDegrees, 0);
+  EXPECT_EQ(stack->origin, Vec3(-10, -20, 0));
+}
+
+TEST(DicomSlices, AMissingSliceUnevenSpacingAndATwinAreRefused) {
+  auto missing = StackSlices(Axial({0, 2.5, 5, 10, 12.5}));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("s2.dcm and s3.dcm"), std::string::npos);
+  EXPECT_NE(missing.status().message().find("missing slice"), std::string::npos);
+  auto uneven = StackSlices(Axial({0, 2.5, 5, 8, 10.5}));
+  ASSERT_FALSE(uneven.ok());
+  EXPECT_EQ(uneven.status().message().find("missing slice"), std::string::npos);
+  auto twin = StackSlices(Axial({0, 2.5, 2.5, 5}));
+  ASSERT_FALSE(twin.ok());
+  EXPECT_NE(twin.status().message().find("one position"), std::string::npos);
+  // Rounding of the decimal strings is not unevenness.
+  EXPECT_TRUE(StackSlices(Axial({0, 2.501, 4.999, 7.5})).ok());
+}
+
+TEST(DicomSlices, MixedOrientationsAndMissingPositionsAreRefused) {
+  auto slices = Axial({0, 2.5, 5});
+  slices[2].column = {0, 0.96592582628906831, 0.25881904510252074};
+  EXPECT_NE(StackSlices(slices).status().message().find("different orientations"),
+            std::string::npos);
+  slices = Axial({0, 2.5, 5});
+  slices[1].hasGeometry = false;
+  EXPECT_NE(StackSlices(slices).status().message().find("s1.dcm has no Image Position"),
+            std::string::npos);
+  slices = Axial({0, 2.5, 5});
+  slices[1].position.x += 1;  // off the line through the others
+  EXPECT_NE(StackSlices(slices).status().message().find("off the line"), std::string::npos);
+}
+
+TEST(DicomSlices, AGantryTiltKeepsTheSlicePositionsAsAShearedGrid) {
+  const double t = 15 * 3.14159265358979323846 / 180;
+  // The slice planes lean 15 degrees; the table, and so the positions, move along z.
+  auto stack = StackSlices(Axial({0, 2.5, 5, 7.5}, {1, 0, 0}, {0, std::cos(t), -std::sin(t)}));
+  ASSERT_TRUE(stack.ok()) << stack.status().ToString();
+  EXPECT_NEAR(stack->tiltDegrees, 15, 1e-9);
+  EXPECT_NEAR(stack->axis.z, 1, 1e-12);
+  EXPECT_NEAR(stack->spacing, 2.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace vol

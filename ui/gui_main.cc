@@ -8,6 +8,7 @@
 #include <QTimer>
 #include <cstdio>
 
+#include "app/file_output.h"
 #include "app/archive_commands.h"
 #include "app/scene_setup.h"
 #include "codec/archive.h"
@@ -17,6 +18,7 @@
 int main(int argc, char** argv) {
   // A volume is read in a child process of this program (before Qt starts in that child).
   if (auto child = vol::RunVolumeReaderChild(argc, argv)) return *child;
+  app::ReportFileSizeLimitAsError();
   app::ReadVolumesInChildProcess(vol::ThisProgram());
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication application(argc, argv);

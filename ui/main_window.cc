@@ -33,7 +33,6 @@
 #include <QtCharts/QValueAxis>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <map>
 
 #include <vtkCallbackCommand.h>
@@ -45,6 +44,7 @@
 #include <vtkRendererCollection.h>
 #include <vtkUnsignedCharArray.h>
 
+#include "app/file_output.h"
 #include "app/archive_commands.h"
 #include "app/plate_images.h"
 #include "app/remote_client.h"
@@ -900,7 +900,10 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
     path.poses = liveState_->poses;
     // Kept beside the archive, so `ibrac encode --path` reproduces it.
     const std::string pathFile = file.toStdString() + ".path.json";
-    std::ofstream(pathFile) << ibr::CameraPathToJson(path);
+    if (auto st = app::WriteTextReplacing(pathFile, ibr::CameraPathToJson(path)); !st.ok()) {
+      fail(Qs(st.message()));
+      return false;
+    }
     o.path = pathFile;
     auto reread = app::MakePath(o, scene.volume->geometry().WorldBounds());
     if (!reread.ok()) {

@@ -1,7 +1,7 @@
 # volume: the Volume, loaders (ITK, VTK), transfer functions, phantoms and R_M.
 add_library(volume STATIC
   volume.cc transfer_function.cc phantom.cc macro_cell_grid.cc ray_caster.cc
-  volume_io.cc volume_io_itk.cc volume_io_vti.cc reader_process.cc)
+  volume_io.cc dicom_slices.cc volume_io_itk.cc volume_io_vti.cc reader_process.cc)
 target_link_libraries(volume PUBLIC ibr TBB::tbb ZLIB::ZLIB
   PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES}
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -41,10 +41,13 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   settings_.sampleDistance = sampleDistance_;
   settings_.sceneLight = ibr::Normalize(s.sceneLight);
   voxelFromWorld_ = g.VoxelFromWorld();
-  // d value / d world = direction * diag(1 / spacing) * (d value / d voxel).
+  // d value / d world = (d voxel / d world)^T (d value / d voxel): the voxel-from-world
+  // matrix transposed, which is direction * diag(1 / spacing) on an orthonormal grid (computed
+  // so there, as before) and corrects the gradient on a sheared one (a gantry tilt).
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
       worldGradientFromVoxelGradient_.m[r][c] = g.direction.m[r][c] / g.spacing[c];
+  if (g.ShearDegrees() > 1e-6) worldGradientFromVoxelGradient_ = voxelFromWorld_.linear.Transposed();
 
   // Lookup table over the data range with step-corrected opacity.
   lut_.lo = static_cast<float>(volume.minValue());

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -45,6 +46,17 @@ Affine3 VolumeGeometry::WorldFromVoxel() const {
     for (int c = 0; c < 3; ++c) a.linear.m[r][c] = direction.m[r][c] * spacing[c];
   a.offset = origin;
   return a;
+}
+
+double VolumeGeometry::ShearDegrees() const {
+  double worst = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b) {
+      Vec3 u = ibr::Normalize(direction.Column(a)), v = ibr::Normalize(direction.Column(b));
+      double cosine = std::clamp(ibr::Dot(u, v), -1.0, 1.0);
+      worst = std::max(worst, std::abs(90.0 - std::acos(cosine) * 180.0 / 3.14159265358979323846));
+    }
+  return worst;
 }
 
 Affine3 VolumeGeometry::VoxelFromWorld() const {

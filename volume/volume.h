@@ -27,9 +27,13 @@ struct VolumeGeometry {
   std::array<int, 3> dims{1, 1, 1};
   Vec3 spacing{1, 1, 1};
   Vec3 origin{0, 0, 0};
-  Mat3 direction;  // columns are the world directions of the voxel axes (orthonormal)
+  // Columns: the world directions of the voxel axes, unit length; orthonormal but for a DICOM
+  // series scanned with a gantry tilt, whose third axis follows the table (a sheared grid).
+  Mat3 direction;
 
   Affine3 WorldFromVoxel() const;
+  // The largest departure from a right angle between two voxel axes, degrees (0: not sheared).
+  double ShearDegrees() const;
   Affine3 VoxelFromWorld() const;
   // World box of the grid's cells, [-0.5, n-0.5] per axis: the scene's bounding volume.
   Box3 WorldBounds() const;

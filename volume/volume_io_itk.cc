@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
+#include <gdcmScanner.h>
 #include <gdcmUIDGenerator.h>
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
@@ -20,6 +22,7 @@
 #include <itkMetaDataObject.h>
 #include <itkNumericSeriesFileNames.h>
 
+#include "volume/dicom_slices.h"
 #include "volume/volume_io.h"
 #include "volume/volume_io_internal.h"
 
@@ -205,9 +208,37 @@ StatusOr<Volume> ReadWithIO(itk::ImageIOBase* io, const std::string& path,
   return std::move(volume).value();
 }
 
+// Each file's Image Position and Orientation (Patient), read by GDCM's scanner (headers only).
+StatusOr<std::vector<DicomSlice>> ScanSlices(const std::vector<std::string>& files) {
+  const gdcm::Tag position(0x0020, 0x0032), orientation(0x0020, 0x0037);
+  gdcm::Scanner scanner;
+  scanner.AddTag(position);
+  scanner.AddTag(orientation);
+  if (!scanner.Scan(files)) return Status(StatusCode::kIoError, "cannot read the DICOM series");
+  std::vector<DicomSlice> slices;
+  for (const std::string& f : files) {
+    DicomSlice s;
+    s.file = f;
+    const char* p = scanner.GetValue(f.c_str(), position);
+    const char* o = scanner.GetValue(f.c_str(), orientation);
+    double v[6];
+    s.hasGeometry = p && o && std::sscanf(p, "%lf\\%lf\\%lf", &v[0], &v[1], &v[2]) == 3;
+    if (s.hasGeometry) s.position = {v[0], v[1], v[2]};
+    s.hasGeometry = s.hasGeometry && std::sscanf(o, "%lf\\%lf\\%lf\\%lf\\%lf\\%lf", &v[0], &v[1],
+                                                 &v[2], &v[3], &v[4], &v[5]) == 6;
+    if (s.hasGeometry) {
+      s.row = {v[0], v[1], v[2]};
+      s.column = {v[3], v[4], v[5]};
+    }
+    slices.push_back(s);
+  }
+  return slices;
+}
+
 template <typename T>
-StatusOr<Volume> ReadDicomTyped(const std::vector<std::string>& files, const LoadOptions& options,
-                                ScalarType type) {
+StatusOr<Volume> ReadDicomTyped(const std::vector<std::string>& files,
+                                const std::optional<SliceStack>& stack,
+                                const LoadOptions& options, ScalarType type) {
   using Image = itk::Image<T, 3>;
   auto reader = itk::ImageSeriesReader<Image>::New();
   auto io = itk::GDCMImageIO::New();
@@ -222,6 +253,13 @@ StatusOr<Volume> ReadDicomTyped(const std::vector<std::string>& files, const Loa
     g.spacing[i] = image->GetSpacing()[i];
     g.origin[i] = image->GetOrigin()[i];
     for (int r = 0; r < 3; ++r) g.direction.m[r][i] = image->GetDirection()[r][i];
+  }
+  if (stack) {  // the checked stack's slice axis (sheared when the gantry was tilted)
+    g.origin = stack->origin;
+    g.spacing[2] = stack->spacing;
+    g.direction.m[0][2] = stack->axis.x;
+    g.direction.m[1][2] = stack->axis.y;
+    g.direction.m[2][2] = stack->axis.z;
   }
   IBR_RETURN_IF_ERROR(ValidateGeometry(g, type, options.maxBytes));
   reader->Update();
@@ -261,6 +299,15 @@ StatusOr<Volume> LoadDicomFolder(const std::string& folder, const LoadOptions& o
     uid = *it;
   }
   std::vector<std::string> files = names->GetFileNames(uid);
+  std::optional<SliceStack> stack;
+  if (files.size() > 1) {
+    auto slices = ScanSlices(files);
+    if (!slices.ok()) return slices.status();
+    auto stacked = StackSlices(std::move(slices).value());
+    if (!stacked.ok()) return stacked.status();
+    stack = std::move(stacked).value();
+    files = stack->files;
+  }
   auto probe = itk::GDCMImageIO::New();
   probe->SetFileName(files.front());
   probe->ReadImageInformation();
@@ -271,13 +318,13 @@ StatusOr<Volume> LoadDicomFolder(const std::string& folder, const LoadOptions& o
     type = ConvertedType(probe->GetComponentType());
   switch (type) {
     case ScalarType::kUInt8:
-      return ReadDicomTyped<uint8_t>(files, options, type);
+      return ReadDicomTyped<uint8_t>(files, stack, options, type);
     case ScalarType::kInt16:
-      return ReadDicomTyped<int16_t>(files, options, type);
+      return ReadDicomTyped<int16_t>(files, stack, options, type);
     case ScalarType::kUInt16:
-      return ReadDicomTyped<uint16_t>(files, options, type);
+      return ReadDicomTyped<uint16_t>(files, stack, options, type);
     case ScalarType::kFloat32:
-      return ReadDicomTyped<float>(files, options, type);
+      return ReadDicomTyped<float>(files, stack, options, type);
   }
   return Status(StatusCode::kInternal, "unreachable");
 }
