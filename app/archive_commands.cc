@@ -1,7 +1,7 @@
 #include "app/archive_commands.h"
-#include "app/file_output.h"
 #include "app/archive_export.h"
 #include "app/command_util.h"
+#include "app/file_output.h"
 
 #include <unistd.h>
 

@@ -1,6 +1,6 @@
 // ibrac-decode: the client-side decoder. Links ibr, codec and libpng only.
-#include "app/file_output.h"
 #include "app/decode_command.h"
+#include "app/file_output.h"
 
 int main(int argc, char** argv) {
   app::ReportFileSizeLimitAsError();

@@ -22,8 +22,8 @@ Status Commit(const std::string& path, Status written) {
   std::filesystem::rename(partial, path, ec);
   if (ec) {
     std::filesystem::remove(partial, ec);
-    return Status(StatusCode::kIoError, "cannot rename " + partial + " to " + path + ": " +
-                                            ec.message());
+    return Status(StatusCode::kIoError,
+                  "cannot rename " + partial + " to " + path + ": " + ec.message());
   }
   return Status::Ok();
 }

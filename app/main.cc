@@ -1,6 +1,6 @@
 // ibrac: the command line. All logic lives in app/commands.cc.
-#include "app/file_output.h"
 #include "app/commands.h"
+#include "app/file_output.h"
 #include "app/scene_setup.h"
 #include "volume/reader_process.h"
 

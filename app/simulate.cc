@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/frame_io.h"
-#include "app/png_writer.h"
 #include "app/plate_images.h"
+#include "app/png_writer.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/raw_sequence.h"

@@ -8,8 +8,8 @@
 #include <QTimer>
 #include <cstdio>
 
-#include "app/file_output.h"
 #include "app/archive_commands.h"
+#include "app/file_output.h"
 #include "app/scene_setup.h"
 #include "codec/archive.h"
 #include "ui/main_window.h"

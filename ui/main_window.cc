@@ -44,8 +44,8 @@
 #include <vtkRendererCollection.h>
 #include <vtkUnsignedCharArray.h>
 
-#include "app/file_output.h"
 #include "app/archive_commands.h"
+#include "app/file_output.h"
 #include "app/plate_images.h"
 #include "app/remote_client.h"
 #include "app/video_export.h"

@@ -45,7 +45,8 @@ Status CheckOrientations(const std::vector<DicomSlice>& slices) {
 // The gaps between sorted positions along `axis` are all equal, and no slice lies off the line.
 Status CheckSpacing(const std::vector<DicomSlice>& s, Vec3 axis, double spacing) {
   std::vector<double> gaps;
-  for (size_t i = 0; i + 1 < s.size(); ++i) gaps.push_back(Dot(s[i + 1].position - s[i].position, axis));
+  for (size_t i = 0; i + 1 < s.size(); ++i)
+    gaps.push_back(Dot(s[i + 1].position - s[i].position, axis));
   std::vector<double> sorted = gaps;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double median = sorted[sorted.size() / 2];

@@ -47,7 +47,8 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
       worldGradientFromVoxelGradient_.m[r][c] = g.direction.m[r][c] / g.spacing[c];
-  if (g.ShearDegrees() > 1e-6) worldGradientFromVoxelGradient_ = voxelFromWorld_.linear.Transposed();
+  if (g.ShearDegrees() > 1e-6)
+    worldGradientFromVoxelGradient_ = voxelFromWorld_.linear.Transposed();
 
   // Lookup table over the data range with step-corrected opacity.
   lut_.lo = static_cast<float>(volume.minValue());

@@ -237,8 +237,8 @@ StatusOr<std::vector<DicomSlice>> ScanSlices(const std::vector<std::string>& fil
 
 template <typename T>
 StatusOr<Volume> ReadDicomTyped(const std::vector<std::string>& files,
-                                const std::optional<SliceStack>& stack,
-                                const LoadOptions& options, ScalarType type) {
+                                const std::optional<SliceStack>& stack, const LoadOptions& options,
+                                ScalarType type) {
   using Image = itk::Image<T, 3>;
   auto reader = itk::ImageSeriesReader<Image>::New();
   auto io = itk::GDCMImageIO::New();
