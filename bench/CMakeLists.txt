@@ -15,6 +15,15 @@ target_link_libraries(codec_compare PRIVATE volume codec CLI11::CLI11 fmt::fmt O
 
 add_executable(remote_load remote_load.cc)
 target_link_libraries(remote_load PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
+add_executable(remote_soak remote_soak.cc)
+target_link_libraries(remote_soak PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
+# A short soak as a test (the 30-minute run: docs/testing.md): good clients coming and going
+# with misbehaving ones, zero errors, no descriptor kept.
+if(IBRAC_BUILD_TESTS)
+  add_test(NAME soak_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh 20 5
+    ${CMAKE_BINARY_DIR}/test_tmp/soak)
+  set_tests_properties(soak_short PROPERTIES TIMEOUT 120 ENVIRONMENT "BIN=$<TARGET_FILE_DIR:ibrac>")
+endif()
 
 add_executable(reader_process_bench reader_process_bench.cc)
 target_link_libraries(reader_process_bench PRIVATE volume)
