@@ -278,17 +278,7 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
 Status ArchiveWriter::AddCorrection(uint32_t frameIndex, const Correction& c) {
   if (index_.empty() || index_.back().frameIndex != frameIndex)
     return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
-  ByteWriter p;
-  p.U32(frameIndex);
-  p.U8(static_cast<uint8_t>(c.coding));
-  p.U8(c.maxError);
-  p.U32(c.pixels);
-  p.U32(c.checksum);
-  p.U32(static_cast<uint32_t>(c.mask.size()));
-  p.Bytes(c.mask);
-  p.U32(static_cast<uint32_t>(c.values.size()));
-  p.Bytes(c.values);
-  return WriteChunk(kCorr, p.bytes());
+  return WriteChunk(kCorr, EncodeCorrectionPayload(frameIndex, c));
 }
 
 Status ArchiveWriter::Finish() {
@@ -354,27 +344,12 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
 Status ArchiveReader::AddCorrection(std::span<const uint8_t> payload, uint64_t at) {
   if (frames_.empty() || frames_.back().corrected)
     return Corrupt(at, "a correction without its frame");
-  ByteReader p(payload);
   StoredFrame& f = frames_.back();
-  const uint32_t fi = p.U32();
-  Correction c;
-  const uint8_t coding = p.U8();
-  c.coding = static_cast<CorrectionCoding>(coding);
-  c.maxError = p.U8();
-  c.pixels = p.U32();
-  c.checksum = p.U32();
-  const uint8_t* data;
-  uint32_t ml = p.U32();
-  bool ok = p.Take(ml, &data);
-  if (ok) c.mask.assign(data, data + ml);
-  uint32_t vl = p.U32();
-  ok = ok && p.Take(vl, &data);
-  if (ok) c.values.assign(data, data + vl);
-  if (!ok || !p.ok() || p.remaining() != 0 || fi != f.frameIndex || coding < 1 || coding > 2 ||
-      c.maxError > kMaxCorrectionError ||
-      c.pixels > static_cast<uint64_t>(header_.width) * header_.height)
+  auto parsed =
+      ParseCorrectionPayload(payload, static_cast<uint64_t>(header_.width) * header_.height);
+  if (!parsed.ok() || parsed->frameIndex != f.frameIndex)
     return Corrupt(at, "CORR fields out of range");
-  f.correction = std::move(c);
+  f.correction = std::move(parsed->correction);
   f.corrected = true;
   f.correctionBytes = kChunkOverhead + payload.size();
   return Status::Ok();

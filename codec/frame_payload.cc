@@ -163,4 +163,42 @@ ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQ
   return frame;
 }
 
+std::vector<uint8_t> EncodeCorrectionPayload(uint32_t frameIndex, const Correction& c) {
+  ByteWriter p;
+  p.U32(frameIndex);
+  p.U8(static_cast<uint8_t>(c.coding));
+  p.U8(c.maxError);
+  p.U32(c.pixels);
+  p.U32(c.checksum);
+  p.U32(static_cast<uint32_t>(c.mask.size()));
+  p.Bytes(c.mask);
+  p.U32(static_cast<uint32_t>(c.values.size()));
+  p.Bytes(c.values);
+  return p.bytes();
+}
+
+ibr::StatusOr<ParsedCorrection> ParseCorrectionPayload(std::span<const uint8_t> payload,
+                                                       uint64_t pixels) {
+  ByteReader p(payload);
+  ParsedCorrection out;
+  out.frameIndex = p.U32();
+  Correction& c = out.correction;
+  const uint8_t coding = p.U8();
+  c.coding = static_cast<CorrectionCoding>(coding);
+  c.maxError = p.U8();
+  c.pixels = p.U32();
+  c.checksum = p.U32();
+  const uint8_t* data;
+  uint32_t ml = p.U32();
+  bool ok = p.Take(ml, &data);
+  if (ok) c.mask.assign(data, data + ml);
+  uint32_t vl = p.U32();
+  ok = ok && p.Take(vl, &data);
+  if (ok) c.values.assign(data, data + vl);
+  if (!ok || !p.ok() || p.remaining() != 0 || coding < 1 || coding > 2 ||
+      c.maxError > kMaxCorrectionError || c.pixels > pixels)
+    return ibr::Status(ibr::StatusCode::kCorrupt, "CORR fields out of range");
+  return out;
+}
+
 }  // namespace codec

@@ -71,6 +71,16 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
 ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
                                                   int height, const ibr::Camera* previous);
 
+// The error-bounded layer of frame `frameIndex` (a CORR chunk, docs/format.md).
+std::vector<uint8_t> EncodeCorrectionPayload(uint32_t frameIndex, const Correction& correction);
+struct ParsedCorrection {
+  uint32_t frameIndex = 0;
+  Correction correction;
+};
+// For frames of `pixels` pixels; fails kCorrupt with a one-line reason.
+ibr::StatusOr<ParsedCorrection> ParseCorrectionPayload(std::span<const uint8_t> payload,
+                                                       uint64_t pixels);
+
 // An I-frame's planes, decoded and checked against its checksum.
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe, double depthQuantum);
 

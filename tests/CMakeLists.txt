@@ -102,6 +102,11 @@ add_test(NAME two_reference_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_two_references.ibrac 150
   ${CMAKE_BINARY_DIR}/test_tmp/two_reference_mutations PFRM,IFRM,INDX)
+# The error-bounded layer: CORR chunks (mask and values, difference image) behind their CRCs.
+add_test(NAME correction_archive_mutations COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_error_bound.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/correction_mutations CORR)
 
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Seeds for payload_fuzz from the archive corpus: every IFRM, PFRM and VFRM payload, and the
-colour plane, depth plane (and front plane) and residual inside them, each behind payload_fuzz's selector byte and
+colour plane, depth plane (and front plane) and residual inside them, and every CORR payload, each behind payload_fuzz's selector byte and
 the archive's width and height. Usage: make_payload_seeds.py ARCHIVE_CORPUS OUT_DIR"""
 import os
 import struct
@@ -46,4 +46,6 @@ for name in sorted(os.listdir(src)):
             seed(5, w, h, body[at + 4:at + 4 + rlen])
         elif tag == b"VFRM":
             seed(2, w, h, body)
+        elif tag == b"CORR":
+            seed(6, w, h, body)
 print("wrote %d seeds to %s" % (n, out))

@@ -8,6 +8,7 @@
 //   3  a colour plane, decoded by each entropy coder and step 1 and 4
 //   4  a depth plane, decoded by each entropy coder
 //   5  a residual, decoded by each coder for every third pixel of a textured frame
+//   6  a CORR payload (the error-bounded layer), parsed, then applied to a textured frame
 // Never a crash, a hang or a huge allocation; the seeds are tests/fuzz/make_payload_seeds.py's.
 #include <cstdint>
 #include <span>
@@ -45,14 +46,25 @@ void VideoFrame(std::span<const uint8_t> payload, int w, int h) {
   }
 }
 
+ibr::Frame Textured(int w, int h) {
+  ibr::Frame frame(CameraOf(w, h));
+  for (size_t i = 0; i < frame.PixelCount(); ++i)
+    frame.color[i] = {static_cast<uint8_t>(i * 7), static_cast<uint8_t>(i * 13),
+                      static_cast<uint8_t>(i), 255};
+  return frame;
+}
+
+void Correction(std::span<const uint8_t> payload, int w, int h) {
+  auto parsed = codec::ParseCorrectionPayload(payload, static_cast<uint64_t>(w) * h);
+  if (!parsed.ok()) return;
+  ibr::Frame frame = Textured(w, h);
+  (void)codec::ApplyCorrection(parsed->correction, &frame);
+}
+
 void Residual(std::span<const uint8_t> data, int w, int h) {
-  ibr::Frame extracted(CameraOf(w, h));
+  ibr::Frame extracted = Textured(w, h);
   std::vector<uint32_t> order;
-  for (size_t i = 0; i < extracted.PixelCount(); ++i) {
-    extracted.color[i] = {static_cast<uint8_t>(i * 7), static_cast<uint8_t>(i * 13),
-                          static_cast<uint8_t>(i), 255};
-    if (i % 3 == 0) order.push_back(static_cast<uint32_t>(i));
-  }
+  for (size_t i = 0; i < extracted.PixelCount(); i += 3) order.push_back(static_cast<uint32_t>(i));
   std::vector<uint8_t> samples;
   for (auto coder : {codec::ResidualCoder::kRawZlib, codec::ResidualCoder::kPredictedZstd})
     (void)codec::DecodeResidual(data, coder, extracted, order, &samples);
@@ -65,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int w = data[1] | (data[2] << 8), h = data[3] | (data[4] << 8);
   if (w < 1 || h < 1 || w > 256 || h > 256) return 0;
   const std::span<const uint8_t> payload(data + 5, size - 5);
-  switch (data[0] % 6) {
+  switch (data[0] % 7) {
     case 0:
       if (auto f = codec::ParseFramePayload(true, payload, w, h); f.ok())
         (void)codec::DecodeIFramePlanes(*f, 0.125);
@@ -91,6 +103,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       break;
     case 5:
       Residual(payload, w, h);
+      break;
+    case 6:
+      Correction(payload, w, h);
       break;
   }
   return 0;
