@@ -9,8 +9,8 @@ target_link_libraries(ibrac-decode PRIVATE ibrac_decode)
 
 add_library(ibrac_app STATIC commands.cc frame_io.cc simulate.cc archive_commands.cc
   scene_setup.cc plate_images.cc video_baseline.cc compare.cc archive_export.cc
-  remote_server.cc video_export.cc video_encode.cc compare_video.cc)
-target_link_libraries(ibrac_app PUBLIC volume ibr codec ibrac_decode
+  remote_server.cc remote_catalog.cc video_export.cc video_encode.cc compare_video.cc)
+target_link_libraries(ibrac_app PUBLIC volume ibr codec pacs ibrac_decode
   PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb
   PkgConfig::FFMPEG asio_standalone)
 add_executable(ibrac main.cc)

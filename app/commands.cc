@@ -325,8 +325,8 @@ void OnChosen(CLI::App* cmd, Runner* chosen, F run) {
 
 // Options shared by simulate, encode, compare, sweep and serve: the scene, the path and the
 // encoder's settings.
-void AddScene(CLI::App* cmd, SceneOptions* o) {
-  cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required();
+void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired = true) {
+  cmd->add_option("volume", o->volume, "volume file or DICOM folder")->required(volumeRequired);
   cmd->add_option("--series", o->series, "DICOM series UID");
   cmd->add_option("--path", o->path, "camera path JSON (default: a generated orbit or zoom)");
   cmd->add_option("--generator", o->generator, "orbit or zoom, without --path")
@@ -573,7 +573,7 @@ void AddServeCommand(CLI::App* cli, Runner* chosen) {
   auto o = std::make_shared<ServeOptions>();
   auto* cmd = cli->add_subcommand(
       "serve", "keep the volume and stream I-frames and residuals to clients (docs/protocol.md)");
-  AddScene(cmd, &o->scene);
+  AddScene(cmd, &o->scene, false);
   // A live session keeps the warp on however slowly the camera moves: the client's immediate
   // preview of a new pose is the warp of its last frame, which needs the depth.
   o->video.warpMinDegrees = 0;
@@ -589,6 +589,20 @@ void AddServeCommand(CLI::App* cli, Runner* chosen) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--tls-key", o->tls.keyFile, "TLS: its private key (PEM)")
       ->check(CLI::ExistingFile);
+  auto* pacs = cmd->add_option("--pacs", o->pacs.url,
+                               "DICOMweb root of a PACS (QIDO-RS, WADO-RS): its series are offered "
+                               "in the study list and retrieved when a client opens one");
+  cmd->add_option("--pacs-user", o->pacs.user, "PACS user (basic authentication)")->needs(pacs);
+  cmd->add_option("--pacs-password-file", o->pacs.passwordFile, "file holding the PACS password")
+      ->check(CLI::ExistingFile)
+      ->needs(pacs);
+  cmd->add_option("--pacs-ca", o->pacs.caFile, "HTTPS: trust this certificate (PEM)")
+      ->check(CLI::ExistingFile)
+      ->needs(pacs);
+  cmd->add_option("--pacs-cache", o->pacsCache, "folder for retrieved series")->needs(pacs);
+  cmd->add_option("--pacs-cache-mb", o->pacsCacheMb, "at most this many MiB of retrieved series")
+      ->check(CLI::Range(1, 1 << 24))
+      ->needs(pacs);
   OnChosen(cmd, chosen, [o] { return RunServe(*o); });
 }
 
@@ -609,7 +623,14 @@ void AddConnectCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--tls-ca", o->tls.caFile, "trust this certificate (PEM) instead of the system's")
       ->check(CLI::ExistingFile)
       ->needs(tlsFlag);
-  cmd->add_option("--volume", o->volume, "which of the server's volumes (0: the first)");
+  auto* volumeOpt =
+      cmd->add_option("--volume", o->volume, "which of the server's volumes (0: the first)");
+  cmd->add_option("--series", o->series, "a series of the server's PACS (its Series Instance UID)")
+      ->excludes(volumeOpt);
+  auto* listFlag = cmd->add_flag("--list", o->list,
+                                 "print the studies the server offers (patient, date, modality, "
+                                 "series) and stop");
+  cmd->add_flag("--json", o->json, "with --list: as JSON")->needs(listFlag);
   cmd->add_option("--timeout", o->timeoutSeconds, "seconds to wait for the server")
       ->check(CLI::Range(1, 3600));
   cmd->add_option("--shape-mbps", o->shapeMbps,
@@ -619,11 +640,17 @@ void AddConnectCommand(CLI::App* cli, Runner* chosen) {
       ->check(CLI::Range(0.0, 10000.0));
   cmd->add_option("--frames", o->frames, "frames of the default orbit")
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--out", o->out, "output folder for the frames")->required();
+  cmd->add_option("--out", o->out, "output folder for the frames (required but with --list)");
   cmd->add_flag("--quiet", o->quiet, "summary only");
   cmd->add_flag("--preview", o->preview,
                 "also write the image shown at once, before the residual arrives");
-  OnChosen(cmd, chosen, [o] { return RunConnect(*o); });
+  OnChosen(cmd, chosen, [o] {
+    if (!o->list && o->out.empty()) {  // a usage error, as CLI11's
+      std::fprintf(stderr, "--out is required (but with --list)\nRun with --help for more information.\n");
+      return 2;
+    }
+    return RunConnect(*o);
+  });
 }
 
 void AddDecodeCommand(CLI::App* cli, Runner* chosen) {

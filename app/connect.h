@@ -21,6 +21,9 @@ struct ConnectOptions {
   bool interactive = false;  // poses from commands on standard input (orbit DEG, tilt DEG, zoom F)
   ClientTls tls;
   uint32_t volume = 0;      // which of the server's volumes
+  std::string series;       // or a DICOM series (Series Instance UID) of the server's PACS
+  bool list = false;        // print the studies the server offers and stop
+  bool json = false;        // the list as JSON
   double shapeMbps = 0;     // > 0: through an in-process link of this rate
   double shapeDelayMs = 0;  // and this one-way delay
 };

@@ -54,7 +54,7 @@ ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOp
   std::unique_ptr<RemoteSession> s(new RemoteSession);
   s->socket_ = std::move(*socket);
   IBR_RETURN_IF_ERROR(
-      s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, o.volume)));
+      s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, o.volume, o.series)));
   auto welcome = s->socket_->Receive();
   if (!welcome.ok()) return welcome.status();
   if (welcome->type == codec::MessageType::kError)
@@ -67,6 +67,22 @@ ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOp
   s->header_ = std::move(parsed->header);
   s->decoder_.emplace(s->header_);
   return s;
+}
+
+ibr::StatusOr<std::vector<codec::StudyEntry>> ListStudies(const RemoteOptions& o) {
+  auto socket =
+      MessageSocket::Connect(o.address, o.tls, codec::kMaxServerPayload, o.timeoutSeconds);
+  if (!socket.ok()) return socket.status();
+  IBR_RETURN_IF_ERROR(
+      (*socket)->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, codec::kListStudies)));
+  auto m = (*socket)->Receive();
+  if (!m.ok()) return m.status();
+  if (m->type == codec::MessageType::kError)
+    return Status(StatusCode::kInvalidArgument, "server: " + ErrorText(*m));
+  if (m->type != codec::MessageType::kStudies)
+    return Status(StatusCode::kCorrupt, "the server sent no study list");
+  (void)(*socket)->Send(codec::MessageType::kBye, {});
+  return codec::ParseStudyList(m->payload);
 }
 
 Status RemoteSession::SendPose(const ibr::CameraPose& pose) {
@@ -204,10 +220,33 @@ ibr::StatusOr<size_t> PlayPath(const ConnectOptions& o, const codec::ArchiveHead
 
 }  // namespace
 
+// `connect --list`: one line per series (or JSON), patient data as the server's PACS has it.
+int PrintStudies(const RemoteOptions& ro, bool json) {
+  auto studies = ListStudies(ro);
+  if (!studies.ok()) return ClientFail(studies.status().message());
+  if (json) {
+    const std::vector<uint8_t> text = codec::EncodeStudyList(*studies);
+    fmt::print("{}\n", std::string(text.begin(), text.end()));
+    return 0;
+  }
+  fmt::print("{:<24} {:<12} {:<8} {:<6} {:<28} {:>6}  {}\n", "patient", "id", "date", "mod.",
+             "study / series", "files", "open with");
+  for (const codec::StudyEntry& st : *studies) {
+    fmt::print("{:<24} {:<12} {:<8} {:<6} {:<28}\n", st.patientName, st.patientId, st.studyDate,
+               st.modalities, st.description);
+    for (const codec::SeriesEntry& se : st.series)
+      fmt::print("{:<24} {:<12} {:<8} {:<6} {:<28} {:>6}  {}\n", "", "", "", se.modality,
+                 "  " + se.description, se.instances,
+                 se.uid.empty() ? fmt::format("--volume {}", se.index) : "--series " + se.uid);
+  }
+  return 0;
+}
+
 int RunConnect(const ConnectOptions& o) {
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return ClientFail(token.status().message());
-  RemoteOptions ro{o.address, *token, o.tls, o.timeoutSeconds, o.volume};
+  RemoteOptions ro{o.address, *token, o.tls, o.timeoutSeconds, o.volume, o.series};
+  if (o.list) return PrintStudies(ro, o.json);
   std::unique_ptr<LinkShaper> shaper;
   if (o.shapeMbps > 0 || o.shapeDelayMs > 0) {
     auto started =

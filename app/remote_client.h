@@ -10,6 +10,7 @@
 #include "app/remote_io.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
+#include "codec/study_list.h"
 
 namespace app {
 
@@ -19,7 +20,11 @@ struct RemoteOptions {
   ClientTls tls;
   int timeoutSeconds = 30;
   uint32_t volume = 0;  // which of the server's volumes
+  std::string series;   // or (protocol 3) a DICOM series by its Series Instance UID
 };
+
+// The studies the server offers (protocol 3): patient, date, modality, description, series.
+ibr::StatusOr<std::vector<codec::StudyEntry>> ListStudies(const RemoteOptions& options);
 
 class RemoteSession {
  public:

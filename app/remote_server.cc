@@ -9,6 +9,7 @@
 
 #include "app/command_util.h"
 #include "app/remote.h"
+#include "app/remote_catalog.h"
 #include "app/remote_io.h"
 #include "codec/archive.h"
 #include "codec/byte_io.h"
@@ -24,11 +25,6 @@ void SendError(MessageSocket* s, uint32_t code, const std::string& text) {
   w.Bytes(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
   (void)s->Send(codec::MessageType::kError, w.bytes());
 }
-
-struct Served {
-  Scene scene;
-  codec::ArchiveHeader header;
-};
 
 // The next pose from the client (the newest of those queued), or nothing when the session
 // ends. An IREQ sets *iframe.
@@ -113,8 +109,23 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
   }
 }
 
-void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served,
-             const std::string& token, const codec::VideoSettings* video) {
+// The study list (protocol 3), then BYE: the session ends.
+void SendStudies(MessageSocket& sock, Catalog& catalog, uint32_t version) {
+  if (version < 3) {
+    SendError(&sock, 11, "the study list needs protocol 3");
+    return;
+  }
+  auto studies = catalog.Studies();
+  if (!studies.ok()) {
+    SendError(&sock, 12, studies.status().message());
+    return;
+  }
+  if (sock.Send(codec::MessageType::kStudies, codec::EncodeStudyList(*studies)).ok())
+    (void)sock.Send(codec::MessageType::kBye, {});
+}
+
+void Session(MessageSocket& sock, uint32_t id, Catalog& catalog, const std::string& token,
+             const codec::VideoSettings* video) {
   if (!sock.ServerHandshake().ok()) return;
   auto hello = sock.Receive();
   if (!hello.ok() || hello->type != codec::MessageType::kHello) {
@@ -130,17 +141,18 @@ void Session(MessageSocket& sock, uint32_t id, const std::vector<Served>& served
     SendError(&sock, 3, "authentication failed");
     return;
   }
-  if (claimed->volume >= served.size()) {
-    SendError(&sock, 7,
-              fmt::format("no volume {}: this server has {} (0..{})", claimed->volume,
-                          served.size(), served.size() - 1));
+  if (claimed->volume == codec::kListStudies && claimed->series.empty())
+    return SendStudies(sock, catalog, claimed->version);
+  auto served = catalog.Open(*claimed);
+  if (!served.ok()) {
+    SendError(&sock, claimed->series.empty() ? 7 : 10, served.status().message());
     return;
   }
   if (video && claimed->version < 2) {
     SendError(&sock, 8, "this server streams the video coding: the client needs protocol 2");
     return;
   }
-  const Served& s = served[claimed->volume];
+  const Served& s = **served;
   codec::Welcome welcome{claimed->version, id, s.header};
   if (!sock.Send(codec::MessageType::kWelcome, codec::EncodeWelcome(welcome)).ok()) return;
   if (video) {
@@ -167,25 +179,18 @@ int RunServe(const ServeOptions& o) {
   } else if (o.coding != "paper") {
     return Fail("--coding must be paper or video");
   }
-  // Every volume the server will ever reach, loaded now; a client names one by its index.
-  std::vector<Served> served;
-  std::vector<std::string> volumes{o.scene.volume};
-  volumes.insert(volumes.end(), o.moreVolumes.begin(), o.moreVolumes.end());
-  for (const std::string& v : volumes) {
-    SceneOptions so = o.scene;
-    so.volume = v;
-    auto scene = PrepareScene(so);
-    if (!scene.ok()) return Fail(scene.status().message());  // names the file
-    codec::ArchiveHeader header = scene->Header();
+  // The files, loaded now (a client names one by its index), and the PACS's series.
+  auto catalog = Catalog::Create(o, [&](const Scene& scene) {
+    codec::ArchiveHeader header = scene.Header();
     if (video) {
       header.coding = codec::Coding::kVideo;
       header.layout = video->av1.layout;
       header.predictedReferences = o.video.predictedReferences;
       header.lossyDepth = !o.video.losslessDepth;
     }
-    fmt::print("volume {}: {} ({}x{} frames)\n", served.size(), v, header.width, header.height);
-    served.push_back({std::move(*scene), header});
-  }
+    return header;
+  });
+  if (!catalog.ok()) return Fail(catalog.status().message());
   auto listener = MessageListener::Open(o.listen, o.tls);
   if (!listener.ok()) return Fail(listener.status().message());
   fmt::print("listening on {}:{}{}\n", host, (*listener)->port(), o.tls.enabled() ? " (TLS)" : "");
@@ -203,8 +208,8 @@ int RunServe(const ServeOptions& o) {
       continue;
     }
     ++active;
-    std::thread([sock, id = next++, &served, t = *token, &active, &video] {
-      Session(*sock, id, served, t, video ? &*video : nullptr);
+    std::thread([sock, id = next++, c = catalog->get(), t = *token, &active, &video] {
+      Session(*sock, id, *c, t, video ? &*video : nullptr);
       --active;
     }).detach();
   }

@@ -23,6 +23,7 @@ bool KnownType(uint32_t t) {
     case MessageType::kPredicted:
     case MessageType::kVideoFrame:
     case MessageType::kError:
+    case MessageType::kStudies:
       return true;
   }
   return false;
@@ -89,15 +90,26 @@ ibr::StatusOr<Message> MessageParser::Next() {
   return m;
 }
 
-std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume) {
+std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume,
+                                 const std::string& series) {
   ByteWriter w;
   for (char c : kHelloMagic) w.U8(static_cast<uint8_t>(c));
   w.U32(kProtocolVersion);
   w.U32(static_cast<uint32_t>(token.size()));
   w.Bytes(std::span(reinterpret_cast<const uint8_t*>(token.data()), token.size()));
   w.U32(volume);
+  w.U32(static_cast<uint32_t>(series.size()));
+  w.Bytes(std::span(reinterpret_cast<const uint8_t*>(series.data()), series.size()));
   return std::move(w.bytes());
 }
+
+namespace {
+// A series UID: digits and dots only (DICOM PS3.5 9.1), at most 64.
+bool ValidUid(const std::string& uid) {
+  return uid.size() <= kMaxSeriesUidBytes &&
+         std::all_of(uid.begin(), uid.end(), [](char c) { return c == '.' || (c >= '0' && c <= '9'); });
+}
+}  // namespace
 
 ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload) {
   ByteReader r(payload);
@@ -106,15 +118,22 @@ ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload) {
       return Status(StatusCode::kCorrupt, "not an ibrac client");
   const uint32_t version = r.U32();
   if (!r.ok()) return Status(StatusCode::kCorrupt, "hello too short");
-  if (version != 1 && version != kProtocolVersion)
+  if (version < 1 || version > kProtocolVersion)
     return Status(StatusCode::kUnsupported, "protocol version " + std::to_string(version) +
-                                                ", this server speaks 1 and " +
+                                                ", this server speaks 1 to " +
                                                 std::to_string(kProtocolVersion));
   const uint32_t n = r.U32();
   const uint8_t* data;
   if (!r.ok() || n > kMaxTokenBytes || !r.Take(n, &data))
     return Status(StatusCode::kCorrupt, "hello token malformed");
-  Hello hello{std::string(reinterpret_cast<const char*>(data), n), r.U32(), version};
+  Hello hello{std::string(reinterpret_cast<const char*>(data), n), r.U32(), version, ""};
+  if (version >= 3) {
+    const uint32_t m = r.U32();
+    if (!r.ok() || m > kMaxSeriesUidBytes || !r.Take(m, &data))
+      return Status(StatusCode::kCorrupt, "hello series malformed");
+    hello.series.assign(reinterpret_cast<const char*>(data), m);
+    if (!ValidUid(hello.series)) return Status(StatusCode::kCorrupt, "hello series is not a UID");
+  }
   if (!r.ok() || r.remaining() != 0) return Status(StatusCode::kCorrupt, "hello malformed");
   return hello;
 }
@@ -143,12 +162,12 @@ ibr::StatusOr<Welcome> ParseWelcome(std::span<const uint8_t> payload) {
   w.version = r.U32();
   w.session = r.U32();
   if (!r.ok()) return Status(StatusCode::kCorrupt, "welcome too short");
-  if (w.version != 1 && w.version != kProtocolVersion)
+  if (w.version < 1 || w.version > kProtocolVersion)
     return Status(StatusCode::kUnsupported, "the server speaks protocol " +
-                                                std::to_string(w.version) + ", we speak 1 and " +
+                                                std::to_string(w.version) + ", we speak 1 to " +
                                                 std::to_string(kProtocolVersion));
   std::span<const uint8_t> head = payload.subspan(8), video;
-  if (w.version == kProtocolVersion) {
+  if (w.version >= 2) {
     const uint8_t* data = nullptr;
     const uint32_t headBytes = r.U32();
     if (!r.ok() || !r.Take(headBytes, &data)) return Status(StatusCode::kCorrupt, "welcome malformed");

@@ -15,8 +15,9 @@
 namespace codec {
 
 // Version 2 adds the video coding: the WLCM says which coding the session streams, and video
-// frames travel as VFRM. A server still serves paper-coded sessions to version-1 clients.
-inline constexpr uint32_t kProtocolVersion = 2;
+// frames travel as VFRM. Version 3 adds the study list (STDY) and a session opened by a DICOM
+// series' identifier. A server still serves paper-coded sessions to version-1 clients.
+inline constexpr uint32_t kProtocolVersion = 3;
 
 enum class MessageType : uint32_t {
   kHello = 0x4f4c4548,      // "HELO" client -> server: version, token
@@ -28,6 +29,7 @@ enum class MessageType : uint32_t {
   kPredicted = 0x4d524650,  // "PFRM" server -> client: a predicted frame (frame payload)
   kVideoFrame = 0x4d524656, // "VFRM" server -> client: a frame of the video coding (protocol 2)
   kError = 0x52525245,      // "ERRR" server -> client: code and one line
+  kStudies = 0x59445453,    // "STDY" server -> client: the study list (protocol 3), then BYE
 };
 
 // What either side accepts at most, per direction (a client's messages are tiny).
@@ -61,15 +63,20 @@ class MessageParser {
 };
 
 // Payloads of the client's messages.
-// The HELO: the token, and which of the server's volumes (0: the first) the session is for.
+// The HELO: the token, and which of the server's volumes (0: the first) the session is for, or
+// (protocol 3) a DICOM series by its Series Instance UID, or kListStudies: send the study list.
+inline constexpr uint32_t kListStudies = 0xffffffffu;
+inline constexpr uint32_t kMaxSeriesUidBytes = 64;  // DICOM's limit for a UID
 struct Hello {
   std::string token;
   uint32_t volume = 0;
-  uint32_t version = kProtocolVersion;  // 1 or 2
+  uint32_t version = kProtocolVersion;  // 1 to 3
+  std::string series;                   // protocol 3: not empty opens this series
 };
-std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume = 0);
-// Fails kUnsupported for a version other than 1 or 2, kCorrupt otherwise; the token is returned for a
-// constant-time comparison by the server.
+std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume = 0,
+                                 const std::string& series = "");
+// Fails kUnsupported for a version other than 1 to 3, kCorrupt otherwise; the token is returned
+// for a constant-time comparison by the server.
 ibr::StatusOr<Hello> DecodeHello(std::span<const uint8_t> payload);
 std::vector<uint8_t> EncodePose(const ibr::CameraPose& pose);
 // Validated as a camera (ibr::Camera::FromPose).

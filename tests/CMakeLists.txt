@@ -10,6 +10,10 @@ add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc net
 target_link_libraries(ibr_tests PRIVATE ibr codec GTest::gtest_main)
 target_include_directories(ibr_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
+add_executable(pacs_tests dicomweb_test.cc)
+target_link_libraries(pacs_tests PRIVATE pacs GTest::gtest_main)
+target_include_directories(pacs_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(pacs_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
   phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc video_coding_test.cc)
@@ -124,3 +128,6 @@ gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IB
 add_test(NAME remote_loopback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_test.sh $<TARGET_FILE:ibrac>
   ${CMAKE_BINARY_DIR}/test_tmp/remote $<$<TARGET_EXISTS:remote_load>:$<TARGET_FILE:remote_load>>)
 set_tests_properties(remote_loopback PROPERTIES TIMEOUT 120)
+add_test(NAME pacs_dicomweb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pacs_test.sh $<TARGET_FILE:ibrac>
+  ${CMAKE_BINARY_DIR}/test_tmp/pacs)
+set_tests_properties(pacs_dicomweb PROPERTIES TIMEOUT 180)

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "codec/study_list.h"
 #include "test_util.h"
 
 namespace {
@@ -84,6 +85,51 @@ TEST(NetMessage, HelloAndPoseAreValidated) {
   EXPECT_FALSE(codec::ConstantTimeEquals("abc", "abd"));
   EXPECT_FALSE(codec::ConstantTimeEquals("abc", "abcd"));
   EXPECT_FALSE(codec::ConstantTimeEquals("", "a"));
+}
+
+// Protocol 3: a session opened by a series UID, and the study list.
+TEST(NetMessage, AHelloNamesASeriesByItsUidOnly) {
+  auto hello = codec::DecodeHello(codec::EncodeHello("token", 0, "1.2.840.113619.2.55"));
+  ASSERT_TRUE(hello.ok()) << hello.status().ToString();
+  EXPECT_EQ(hello->series, "1.2.840.113619.2.55");
+  EXPECT_EQ(hello->version, 3u);
+  EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("token", codec::kListStudies))->volume,
+            codec::kListStudies);
+  // Not a UID (a path, a query), or longer than DICOM allows: refused.
+  for (const std::string& bad : std::vector<std::string>{"../../etc", "1.2&x=3", std::string(65, '1')})
+    EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("token", 0, bad)).status().code(),
+              ibr::StatusCode::kCorrupt)
+        << bad;
+  // A version-2 HELO has no series field and still decodes.
+  auto v2 = codec::EncodeHello("token", 1);
+  v2.resize(v2.size() - 4);  // drop the empty series
+  v2[8] = 2;
+  auto old = codec::DecodeHello(v2);
+  ASSERT_TRUE(old.ok()) << old.status().ToString();
+  EXPECT_EQ(old->volume, 1u);
+  EXPECT_TRUE(old->series.empty());
+}
+
+TEST(StudyList, RoundTripsAndRefusesWhatIsNotAList) {
+  codec::StudyEntry study{"1.2.3", "Doe^Jane", "ID7", "20261216", "CT head", "CT\\SR", {}};
+  study.series.push_back({"1.2.3.4", -1, "CT", "axial 1 mm", 312});
+  study.series.push_back({"", 2, "", "head.nrrd", 0});
+  auto back = codec::ParseStudyList(codec::EncodeStudyList({study}));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->size(), 1u);
+  EXPECT_EQ((*back)[0].patientName, "Doe^Jane");
+  EXPECT_EQ((*back)[0].modalities, "CT\\SR");
+  ASSERT_EQ((*back)[0].series.size(), 2u);
+  EXPECT_EQ((*back)[0].series[0].instances, 312u);
+  EXPECT_EQ((*back)[0].series[1].index, 2);
+  for (const std::string bad : {"", "[]", "{\"studies\": 3}", "{\"studies\": [{\"uid\": 1}]}",
+                                "{\"studies\": [", "\xff\xfe"}) {
+    std::vector<uint8_t> bytes(bad.begin(), bad.end());
+    EXPECT_EQ(codec::ParseStudyList(bytes).status().code(), ibr::StatusCode::kCorrupt) << bad;
+  }
+  // Invalid UTF-8 from a PACS is replaced, never a throw.
+  study.patientName = "M\xfcller";
+  EXPECT_TRUE(codec::ParseStudyList(codec::EncodeStudyList({study})).ok());
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 // Fuzz target: the network message parser and the payloads of both directions' small messages
-// (HELO, POSE; the WLCM and a VFRM's fields as a client parses them), fed in pieces.
+// (HELO, POSE; the WLCM, a VFRM's fields and the STDY study list as a client parses them), fed
+// in pieces.
 #include <cstdint>
 
 #include "codec/net_message.h"
+#include "codec/study_list.h"
 #include "codec/warp_video.h"
 #include "ibr/camera.h"
 
@@ -28,6 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)codec::ParseWelcome(m->payload);
       (void)codec::ParseVideoPayload(m->payload, 64, 64);
       (void)codec::ParseVideoPayload(m->payload, 64, 64, &previous);
+      (void)codec::ParseStudyList(m->payload);
     }
   }
   return 0;
