@@ -646,7 +646,8 @@ void AddConnectCommand(CLI::App* cli, Runner* chosen) {
                 "also write the image shown at once, before the residual arrives");
   OnChosen(cmd, chosen, [o] {
     if (!o->list && o->out.empty()) {  // a usage error, as CLI11's
-      std::fprintf(stderr, "--out is required (but with --list)\nRun with --help for more information.\n");
+      std::fprintf(stderr,
+                   "--out is required (but with --list)\nRun with --help for more information.\n");
       return 2;
     }
     return RunConnect(*o);

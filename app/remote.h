@@ -23,10 +23,10 @@ struct ServeOptions {
   ServerTls tls;
   std::string coding = "paper";  // or video: AV1 with the warp (protocol 2 clients only)
   VideoOptions video;
-  pacs::PacsOptions pacs;         // url not empty: the PACS's series too (protocol 3 clients)
-  std::string pacsCache;          // default: $XDG_CACHE_HOME/ibrac/pacs or ~/.cache/ibrac/pacs
+  pacs::PacsOptions pacs;  // url not empty: the PACS's series too (protocol 3 clients)
+  std::string pacsCache;   // default: $XDG_CACHE_HOME/ibrac/pacs or ~/.cache/ibrac/pacs
   uint64_t pacsCacheMb = 4096;
-  int pacsLoaded = 4;             // series kept loaded in memory (the least recently used go)
+  int pacsLoaded = 4;  // series kept loaded in memory (the least recently used go)
 };
 int RunServe(const ServeOptions& options);
 

@@ -15,7 +15,8 @@ namespace {
 std::string DefaultCache() {
   const char* xdg = std::getenv("XDG_CACHE_HOME");
   const char* home = std::getenv("HOME");
-  const std::string base = xdg && *xdg ? xdg : std::string(home && *home ? home : "/tmp") + "/.cache";
+  const std::string base =
+      xdg && *xdg ? xdg : std::string(home && *home ? home : "/tmp") + "/.cache";
   return base + "/ibrac/pacs";
 }
 
@@ -91,7 +92,8 @@ ibr::StatusOr<std::shared_ptr<const Served>> Catalog::OpenSeries(const std::stri
   auto folder = cache_->Folder(*study, uid);
   if (!folder.ok()) return folder.status();
   auto served = Load(*folder);
-  if (!served.ok()) return Status(served.status().code(), "series " + uid + ": " + served.status().message());
+  if (!served.ok())
+    return Status(served.status().code(), "series " + uid + ": " + served.status().message());
   fmt::print("series {} loaded ({}x{} frames)\n", uid, (*served)->header.width,
              (*served)->header.height);
   std::fflush(stdout);

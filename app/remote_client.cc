@@ -53,8 +53,8 @@ ibr::StatusOr<std::unique_ptr<RemoteSession>> RemoteSession::Open(const RemoteOp
   if (!socket.ok()) return socket.status();
   std::unique_ptr<RemoteSession> s(new RemoteSession);
   s->socket_ = std::move(*socket);
-  IBR_RETURN_IF_ERROR(
-      s->socket_->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, o.volume, o.series)));
+  IBR_RETURN_IF_ERROR(s->socket_->Send(codec::MessageType::kHello,
+                                       codec::EncodeHello(o.token, o.volume, o.series)));
   auto welcome = s->socket_->Receive();
   if (!welcome.ok()) return welcome.status();
   if (welcome->type == codec::MessageType::kError)
@@ -73,8 +73,8 @@ ibr::StatusOr<std::vector<codec::StudyEntry>> ListStudies(const RemoteOptions& o
   auto socket =
       MessageSocket::Connect(o.address, o.tls, codec::kMaxServerPayload, o.timeoutSeconds);
   if (!socket.ok()) return socket.status();
-  IBR_RETURN_IF_ERROR(
-      (*socket)->Send(codec::MessageType::kHello, codec::EncodeHello(o.token, codec::kListStudies)));
+  IBR_RETURN_IF_ERROR((*socket)->Send(codec::MessageType::kHello,
+                                      codec::EncodeHello(o.token, codec::kListStudies)));
   auto m = (*socket)->Receive();
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)

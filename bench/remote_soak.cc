@@ -117,7 +117,8 @@ std::string PrintWindow(int i, double atSeconds, const Window& w, const Server& 
       Percentile(w.latencyMs, 0.99), w.errors, s.rssKiB, s.descriptors);
   std::fflush(stdout);
   return fmt::format(
-      "{{\"window\": {}, \"atSeconds\": {:.1f}, \"frames\": {}, \"sessions\": {}, \"p50Ms\": {:.2f}, "
+      "{{\"window\": {}, \"atSeconds\": {:.1f}, \"frames\": {}, \"sessions\": {}, \"p50Ms\": "
+      "{:.2f}, "
       "\"p99Ms\": {:.2f}, \"errors\": {}, \"rssKiB\": {}, \"descriptors\": {}}}",
       i, atSeconds, w.latencyMs.size(), w.sessions, Percentile(w.latencyMs, 0.5),
       Percentile(w.latencyMs, 0.99), w.errors, s.rssKiB, s.descriptors);
@@ -149,8 +150,8 @@ int main(int argc, char** argv) {
   const Server first = Sample(pid);
   fmt::print("start: server RSS {} KiB, {} descriptors\n", first.rssKiB, first.descriptors);
   const auto start = Clock::now();
-  const auto end = start + std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(seconds));
+  const auto end =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   Record record;
   std::vector<std::thread> threads;
   for (int c = 0; c < clients; ++c)

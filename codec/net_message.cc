@@ -106,8 +106,9 @@ std::vector<uint8_t> EncodeHello(const std::string& token, uint32_t volume,
 namespace {
 // A series UID: digits and dots only (DICOM PS3.5 9.1), at most 64.
 bool ValidUid(const std::string& uid) {
-  return uid.size() <= kMaxSeriesUidBytes &&
-         std::all_of(uid.begin(), uid.end(), [](char c) { return c == '.' || (c >= '0' && c <= '9'); });
+  return uid.size() <= kMaxSeriesUidBytes && std::all_of(uid.begin(), uid.end(), [](char c) {
+           return c == '.' || (c >= '0' && c <= '9');
+         });
 }
 }  // namespace
 

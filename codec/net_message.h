@@ -20,16 +20,16 @@ namespace codec {
 inline constexpr uint32_t kProtocolVersion = 3;
 
 enum class MessageType : uint32_t {
-  kHello = 0x4f4c4548,      // "HELO" client -> server: version, token
-  kWelcome = 0x4d434c57,    // "WLCM" server -> client: version, session, the scene header
-  kPose = 0x45534f50,       // "POSE" client -> server: a camera pose
-  kIRequest = 0x51455249,   // "IREQ" client -> server: send a new I-frame
-  kBye = 0x20455942,        // "BYE " either way: closing
-  kIFrame = 0x4d524649,     // "IFRM" server -> client: an I-frame (frame payload)
-  kPredicted = 0x4d524650,  // "PFRM" server -> client: a predicted frame (frame payload)
-  kVideoFrame = 0x4d524656, // "VFRM" server -> client: a frame of the video coding (protocol 2)
-  kError = 0x52525245,      // "ERRR" server -> client: code and one line
-  kStudies = 0x59445453,    // "STDY" server -> client: the study list (protocol 3), then BYE
+  kHello = 0x4f4c4548,       // "HELO" client -> server: version, token
+  kWelcome = 0x4d434c57,     // "WLCM" server -> client: version, session, the scene header
+  kPose = 0x45534f50,        // "POSE" client -> server: a camera pose
+  kIRequest = 0x51455249,    // "IREQ" client -> server: send a new I-frame
+  kBye = 0x20455942,         // "BYE " either way: closing
+  kIFrame = 0x4d524649,      // "IFRM" server -> client: an I-frame (frame payload)
+  kPredicted = 0x4d524650,   // "PFRM" server -> client: a predicted frame (frame payload)
+  kVideoFrame = 0x4d524656,  // "VFRM" server -> client: a frame of the video coding (protocol 2)
+  kError = 0x52525245,       // "ERRR" server -> client: code and one line
+  kStudies = 0x59445453,     // "STDY" server -> client: the study list (protocol 3), then BYE
 };
 
 // What either side accepts at most, per direction (a client's messages are tiny).

@@ -27,7 +27,8 @@ std::vector<uint8_t> EncodeStudyList(const std::vector<StudyEntry>& studies) {
                     {"series", series}});
   }
   // Invalid UTF-8 from a PACS is replaced, never a throw.
-  const std::string text = json{{"studies", list}}.dump(-1, ' ', false, json::error_handler_t::replace);
+  const std::string text =
+      json{{"studies", list}}.dump(-1, ' ', false, json::error_handler_t::replace);
   return {text.begin(), text.end()};
 }
 

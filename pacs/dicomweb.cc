@@ -49,8 +49,10 @@ std::string Text(const json& dataset, const char* tag) {
   std::string out;
   for (const json& v : (*it)["Value"]) {
     std::string one;
-    if (v.is_string()) one = v.get<std::string>();
-    else if (v.is_number_integer()) one = std::to_string(v.get<long long>());
+    if (v.is_string())
+      one = v.get<std::string>();
+    else if (v.is_number_integer())
+      one = std::to_string(v.get<long long>());
     else if (v.is_object() && v.contains("Alphabetic") && v["Alphabetic"].is_string())
       one = v["Alphabetic"].get<std::string>();
     out += (out.empty() ? "" : "\\") + one;
@@ -127,9 +129,8 @@ Status DicomWebClient::Get(const std::string& path, const std::string& accept, s
   long code = 0;
   curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &code);
   if (code == 401 || code == 403)
-    return Status(StatusCode::kIoError,
-                  "PACS " + options_.url + " refused the credentials (HTTP " +
-                      std::to_string(code) + ")");
+    return Status(StatusCode::kIoError, "PACS " + options_.url + " refused the credentials (HTTP " +
+                                            std::to_string(code) + ")");
   if (code != 200 && code != 204)
     return Status(StatusCode::kIoError,
                   "PACS " + options_.url + path + ": HTTP " + std::to_string(code));
@@ -156,8 +157,9 @@ ibr::StatusOr<std::vector<codec::StudyEntry>> DicomWebClient::ListStudies() {
     e.description = Text(s, "00081030");
     e.modalities = Text(s, "00080061");
     body.clear();
-    IBR_RETURN_IF_ERROR(Get("/studies/" + e.uid + "/series?includefield=0008103E&includefield=00201209",
-                            "application/dicom+json", &body, nullptr));
+    IBR_RETURN_IF_ERROR(
+        Get("/studies/" + e.uid + "/series?includefield=0008103E&includefield=00201209",
+            "application/dicom+json", &body, nullptr));
     auto series = ParseArray(body, "QIDO-RS series");
     if (!series.ok()) return series.status();
     for (const json& r : *series) {
@@ -196,7 +198,8 @@ ibr::StatusOr<size_t> DicomWebClient::RetrieveSeries(const std::string& study,
                           "multipart/related; type=\"application/dicom\"", &body, &type));
   auto parts = SplitMultipart(body, type);
   if (!parts.ok()) return parts.status();
-  if (parts->empty()) return Status(StatusCode::kNotFound, "PACS has no instance of series " + series);
+  if (parts->empty())
+    return Status(StatusCode::kNotFound, "PACS has no instance of series " + series);
   for (size_t i = 0; i < parts->size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "/%05zu.dcm", i);
@@ -215,7 +218,8 @@ ibr::StatusOr<std::vector<std::string>> SplitMultipart(const std::string& body,
     return Status(StatusCode::kCorrupt, "PACS answer is not multipart/related: " + contentType);
   std::string boundary = contentType.substr(at + 9);
   boundary = boundary.substr(0, boundary.find(';'));
-  if (boundary.size() >= 2 && boundary.front() == '"') boundary = boundary.substr(1, boundary.size() - 2);
+  if (boundary.size() >= 2 && boundary.front() == '"')
+    boundary = boundary.substr(1, boundary.size() - 2);
   if (boundary.empty() || boundary.size() > 70)
     return Status(StatusCode::kCorrupt, "multipart boundary malformed");
   const std::string delimiter = "--" + boundary;

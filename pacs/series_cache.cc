@@ -47,7 +47,8 @@ ibr::StatusOr<std::string> SeriesCache::Folder(const std::string& study,
     return files.status();
   }
   fs::rename(partial, done, ec);
-  if (ec) return Status(StatusCode::kIoError, "cannot rename " + partial.string() + ": " + ec.message());
+  if (ec)
+    return Status(StatusCode::kIoError, "cannot rename " + partial.string() + ": " + ec.message());
   Evict(series);
   return done.string();
 }

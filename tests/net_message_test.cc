@@ -96,7 +96,8 @@ TEST(NetMessage, AHelloNamesASeriesByItsUidOnly) {
   EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("token", codec::kListStudies))->volume,
             codec::kListStudies);
   // Not a UID (a path, a query), or longer than DICOM allows: refused.
-  for (const std::string& bad : std::vector<std::string>{"../../etc", "1.2&x=3", std::string(65, '1')})
+  for (const std::string& bad :
+       std::vector<std::string>{"../../etc", "1.2&x=3", std::string(65, '1')})
     EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("token", 0, bad)).status().code(),
               ibr::StatusCode::kCorrupt)
         << bad;
