@@ -28,6 +28,7 @@
 #include "test_util.h"
 #include "ui/frame_image.h"
 #include "ui/main_window.h"
+#include "ui/study_dialog.h"
 #include "ui/study.h"
 #include "volume/phantom.h"
 #include "volume/volume_io.h"
@@ -402,6 +403,87 @@ TEST_F(GuiTest, ConnectsToARealServerAndShowsItsExactFrames) {
     window->show();
     ConnectDragAndCheck({"--coding", coding, "--speed", "8"}, std::string("gui_remote_") + coding);
   }
+}
+
+// The connect dialog's study list: sortable by any column (files as numbers), filtered by a
+// text in any column, case-insensitively; the chosen row names its series or volume.
+TEST_F(GuiTest, TheStudyListSortsFiltersAndNamesTheChosenSeries) {
+  codec::StudyEntry a{"1.2.1", "Doe^Jane", "P1", "20261201", "CT head", "CT", {}};
+  a.series = {{"1.2.1.1", -1, "CT", "axial 5 mm", 40}, {"1.2.1.2", -1, "CT", "axial 1 mm", 312}};
+  codec::StudyEntry b{"1.2.2", "Roe^Richard", "P2", "20261215", "MR brain", "MR", {}};
+  b.series = {{"1.2.2.1", -1, "MR", "T1 MPRAGE", 176}};
+  ui::StudyDialog dialog({a, b});
+  ASSERT_EQ(dialog.visibleRows(), 3);
+  EXPECT_EQ(dialog.cell(0, 0), "Roe^Richard") << "newest study first";
+  EXPECT_EQ(dialog.cell(0, 2), "2026-12-15");
+  dialog.sortBy(6, Qt::DescendingOrder);
+  EXPECT_EQ(dialog.cell(0, 6), "312");
+  EXPECT_EQ(dialog.cell(2, 6), "40") << "files sort as numbers";
+  dialog.setFilter("doe^");
+  ASSERT_EQ(dialog.visibleRows(), 2);
+  dialog.setFilter("mprage");
+  ASSERT_EQ(dialog.visibleRows(), 1);
+  dialog.select(0);
+  std::string uid;
+  int index = 0;
+  ASSERT_TRUE(dialog.chosen(&uid, &index));
+  EXPECT_EQ(uid, "1.2.2.1");
+  EXPECT_EQ(index, -1);
+  dialog.setFilter("nothing like it");
+  EXPECT_EQ(dialog.visibleRows(), 0);
+}
+
+// Through a real server: its list (two volume files), the one chosen by a filter opens.
+TEST_F(GuiTest, ConnectsToTheSeriesChosenInTheServersStudyList) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kSphere;
+  spec.dims = {32, 32, 32};
+  ASSERT_TRUE(vol::WriteVolume(vol::MakePhantom(spec).value(), dir + "/sphere.nrrd").ok());
+  std::ofstream(dir + "/token") << "gui-token\n";
+  QProcess server;
+  server.setProcessChannelMode(QProcess::MergedChannels);
+  server.start(IBRAC_BIN, {"serve", QString::fromStdString(o.volume),
+                           QString::fromStdString(dir + "/sphere.nrrd"), "--size", "64x64",
+                           "--listen", "127.0.0.1:0", "--token-file",
+                           QString::fromStdString(dir + "/token")});
+  ASSERT_TRUE(server.waitForStarted(5000));
+  QString port;
+  for (int i = 0; i < 200 && port.isEmpty(); ++i) {
+    server.waitForReadyRead(100);
+    while (server.canReadLine() && port.isEmpty()) {
+      QString line = server.readLine();
+      if (line.startsWith("listening on 127.0.0.1:")) port = line.mid(23).trimmed();
+    }
+  }
+  ASSERT_FALSE(port.isEmpty()) << "the server did not start";
+  window = std::make_unique<ui::MainWindow>();
+  window->show();
+  int rows = 0;
+  ASSERT_TRUE(window->chooseAndConnect("127.0.0.1:" + port, QString::fromStdString(dir + "/token"),
+                                       [&](ui::StudyDialog& d) {
+                                         rows = d.visibleRows();
+                                         d.setFilter("sphere");
+                                         d.select(0);
+                                         return d.visibleRows() == 1;
+                                       }))
+      << window->error().toStdString();
+  EXPECT_EQ(rows, 2);
+  for (int i = 0; i < 300 && window->remoteFramesReceived() < 1; ++i) {
+    QApplication::processEvents();
+    QThread::msleep(10);
+  }
+  EXPECT_GE(window->remoteFramesReceived(), 1);
+  EXPECT_EQ(window->mainView()->width(), 64);
+  // Cancelled: nothing connects, and the reason is one line.
+  EXPECT_FALSE(window->chooseAndConnect("127.0.0.1:" + port,
+                                        QString::fromStdString(dir + "/token"),
+                                        [](ui::StudyDialog&) { return false; }));
+  EXPECT_EQ(window->error(), "no series chosen");
+  window.reset();
+  server.kill();
+  server.waitForFinished();
 }
 
 void GuiTest::ConnectDragAndCheck(const QStringList& serveOptions, const std::string& shot) {

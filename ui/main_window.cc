@@ -54,6 +54,7 @@
 #include "ui/frame_image.h"
 #include "ui/ibr_pass.h"
 #include "ui/remote_link.h"
+#include "ui/study_dialog.h"
 #include "ui/study.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
@@ -258,12 +259,10 @@ void MainWindow::buildMenus() {
     QString address = QInputDialog::getText(this, "Connect", "Server HOST:PORT", QLineEdit::Normal,
                                             "127.0.0.1:7000", &ok);
     if (!ok) return;
-    const int volume = QInputDialog::getInt(this, "Connect", "Volume (0: the server's first)", 0, 0,
-                                            1 << 20, 1, &ok);
-    if (!ok) return;
     QString token = QFileDialog::getOpenFileName(this, "The server's token file");
     if (token.isEmpty()) return;
-    if (!connectTo(address, token, {}, volume)) QMessageBox::warning(this, "ibrac", error_);
+    if (!chooseAndConnect(address, token, [](StudyDialog& d) { return d.exec() == QDialog::Accepted; }))
+      QMessageBox::warning(this, "ibrac", error_);
   });
   recentMenu_ = file->addMenu("&Recent");
   file->addSeparator();
@@ -580,14 +579,37 @@ bool MainWindow::openArchive(const QString& path) {
   return true;
 }
 
-bool MainWindow::connectTo(const QString& address, const QString& tokenFile, const QString& caFile,
-                           int volume) {
+bool MainWindow::chooseAndConnect(const QString& address, const QString& tokenFile,
+                                  const std::function<bool(StudyDialog&)>& choose) {
   auto token = app::ReadToken(tokenFile.toStdString());
   if (!token.ok()) {
     fail(Qs(token.status().message()));
     return false;
   }
-  app::RemoteOptions ro{address.toStdString(), *token, {}, 30, static_cast<uint32_t>(volume)};
+  auto studies = app::ListStudies({address.toStdString(), *token});
+  if (!studies.ok()) {
+    fail(Qs(studies.status().message()));
+    return false;
+  }
+  StudyDialog dialog(*studies, this);
+  std::string series;
+  int volume = 0;
+  if (!choose(dialog) || !dialog.chosen(&series, &volume)) {
+    fail("no series chosen");
+    return false;
+  }
+  return connectTo(address, tokenFile, {}, std::max(volume, 0), series);
+}
+
+bool MainWindow::connectTo(const QString& address, const QString& tokenFile, const QString& caFile,
+                           int volume, const std::string& series) {
+  auto token = app::ReadToken(tokenFile.toStdString());
+  if (!token.ok()) {
+    fail(Qs(token.status().message()));
+    return false;
+  }
+  app::RemoteOptions ro{address.toStdString(), *token, {}, 120, static_cast<uint32_t>(volume),
+                        series};
   if (!caFile.isEmpty()) ro.tls = {true, caFile.toStdString()};
   auto session = app::RemoteSession::Open(ro);
   if (!session.ok()) {

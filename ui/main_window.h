@@ -38,6 +38,7 @@ class IbrPass;
 class RemoteLink;
 class Study;
 struct LiveState;
+class StudyDialog;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -53,8 +54,12 @@ class MainWindow : public QMainWindow {
   // A DICOM folder; with several series `choose` gets their descriptions and returns the index
   // of the one to open (< 0: cancel).
   bool openDicomFolder(const QString& folder, const std::function<int(const QStringList&)>& choose);
+  // `series` not empty: that DICOM series of the server's PACS (protocol 3), else `volume`.
   bool connectTo(const QString& address, const QString& tokenFile, const QString& caFile = {},
-                 int volume = 0);
+                 int volume = 0, const std::string& series = {});
+  // The connect dialog's choice: the server's study list, then the series the user picks.
+  bool chooseAndConnect(const QString& address, const QString& tokenFile,
+                        const std::function<bool(StudyDialog&)>& choose);
   // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
   // was written, also when cancelled.
   bool exportArchive(const QString& file, const QString& kind, QString* message);
