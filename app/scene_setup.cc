@@ -118,7 +118,7 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (auto early = MakePath(o, ibr::Box3{{0, 0, 0}, {1, 1, 1}}); !early.ok() && o.path.empty())
     return early.status();  // a bad --size, before loading the volume
   if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
-  auto tf = vol::LoadTransferFunction(o.tf);
+  auto tf = o.tfJson.empty() ? vol::LoadTransferFunction(o.tf) : vol::ParseTransferFunction(o.tfJson);
   if (!tf.ok()) return tf.status();
   if (!(o.opacityScale > 0) || o.opacityScale > 100 || !std::isfinite(o.levelShift))
     return bad("--opacity-scale must be in (0, 100] and --level-shift finite");

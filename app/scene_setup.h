@@ -23,6 +23,7 @@ struct SceneOptions {
   double degrees = 360;  // of the generated orbit
   std::string size;      // WxH; empty: the path file's size, or 512x512 for a generated path
   std::string tf = "mr-skin";
+  std::string tfJson;       // not empty: this transfer function (JSON, the GUI's editor) instead
   double opacityScale = 1;  // multiplies the transfer function's opacities (clamped to 1)
   double levelShift =
       0;            // moves its points along the data axis (its units: fractions when relative)

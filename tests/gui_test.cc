@@ -29,6 +29,7 @@
 #include "ui/frame_image.h"
 #include "ui/main_window.h"
 #include "ui/study_dialog.h"
+#include "ui/tf_editor.h"
 #include "ui/study.h"
 #include "volume/phantom.h"
 #include "volume/volume_io.h"
@@ -171,6 +172,56 @@ TEST_F(GuiTest, ExportGivesTheCliBytesAndCancelLeavesAValidShorterArchive) {
   auto video = Bytes(mp4);
   ASSERT_GT(video.size(), 100u);
   EXPECT_EQ(std::string(video.begin() + 4, video.begin() + 8), "ftyp");
+}
+
+// The transfer-function editor: a real mouse drag of a control point re-renders the live view
+// at once; points are added and removed (two stay); the export keeps the edited function beside
+// the archive, and `ibrac encode --tf` with it gives the same bytes.
+TEST_F(GuiTest, TransferFunctionEditsRenderLiveAndExportAsTheCliWould) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  ui::TransferFunctionEditor* editor = window->transferFunctionEditor();
+  ASSERT_EQ(editor->pointCount(), 4);  // ct-skin
+  window->setLive(true);
+  QApplication::processEvents();
+  const QImage before = window->mainViewPixels();
+  QWidget* viewport = editor->chartView()->viewport();
+  const QPointF at = editor->pointPosition(1), to = at + QPointF(0, -60);
+  auto send = [&](QEvent::Type type, QPointF p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, p, viewport->mapToGlobal(p.toPoint()), button, buttons, Qt::NoModifier);
+    QApplication::sendEvent(viewport, &e);
+  };
+  ASSERT_EQ(editor->pointAt(at), 1);
+  send(QEvent::MouseButtonPress, at, Qt::LeftButton, Qt::LeftButton);
+  send(QEvent::MouseMove, to, Qt::NoButton, Qt::LeftButton);
+  send(QEvent::MouseButtonRelease, to, Qt::LeftButton, Qt::NoButton);
+  const vol::TransferFunction edited = editor->transferFunction();
+  EXPECT_GT(edited.opacity[1].a, 0.2) << "the drag did not raise the point";
+  EXPECT_EQ(edited.name, "edited");
+  EXPECT_TRUE(window->live());
+  QApplication::processEvents();
+  EXPECT_NE(window->mainViewPixels(), before) << "the live view did not re-render";
+  const int k = editor->addPoint(1000, 0.5);
+  EXPECT_EQ(editor->pointCount(), 5);
+  EXPECT_LT(editor->transferFunction().opacity[k - 1].x, 1000);
+  EXPECT_TRUE(editor->removePoint(k));
+  while (editor->pointCount() > 2) ASSERT_TRUE(editor->removePoint(2));
+  EXPECT_FALSE(editor->removePoint(0)) << "fewer than two points";
+  editor->setTransferFunction(edited);
+  editor->movePoint(1, edited.opacity[1].x, edited.opacity[1].a);  // applies it again
+  QString message;
+  const std::string gui = dir + "/edited.ibrac", cli = dir + "/edited_cli.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(gui), "orbit", &message))
+      << window->error().toStdString();
+  ASSERT_TRUE(fs::exists(gui + ".tf.json"));
+  app::EncodeOptions eo;
+  eo.scene = o;
+  eo.scene.tf = gui + ".tf.json";
+  eo.out = cli;
+  eo.quiet = true;
+  ASSERT_EQ(app::RunEncode(eo), 0);
+  EXPECT_EQ(Bytes(gui), Bytes(cli)) << "the edited function's export differs from ibrac encode";
 }
 
 TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
@@ -357,7 +408,7 @@ TEST_F(GuiTest, ChartClickTogglesAndControls) {
   app::SceneOptions o = HeadScene(dir, 10);
   ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
   // A click on the chart jumps to the frame under the cursor.
-  auto* chart = window->findChild<QtCharts::QChartView*>();
+  auto* chart = window->findChild<QtCharts::QChartView*>("timeline");
   ASSERT_NE(chart, nullptr);
   QApplication::processEvents();
   auto series = chart->chart()->series().first();

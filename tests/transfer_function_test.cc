@@ -33,6 +33,20 @@ TEST(TransferFunction, EveryPresetIsValidAndRoundTripsThroughJson) {
   EXPECT_EQ(PresetTransferFunction("nope").status().code(), ibr::StatusCode::kNotFound);
 }
 
+// The CT presets show what their names say, in Hounsfield units.
+TEST(TransferFunction, CtPresetsShowTheirTissue) {
+  auto opacity = [](const char* preset, double hu) {
+    return EvalOpacity(PresetTransferFunction(preset).value().opacity, hu);
+  };
+  EXPECT_GT(opacity("ct-lung", -650), 0.1);  // parenchyma
+  EXPECT_EQ(opacity("ct-lung", -1000), 0);   // air
+  EXPECT_EQ(opacity("ct-lung", 40), 0);      // soft tissue
+  EXPECT_EQ(opacity("ct-angio", 40), 0);     // soft tissue
+  EXPECT_GT(opacity("ct-angio", 300), 0.6);  // contrast in the vessels
+  EXPECT_EQ(opacity("ct-bone", 300), EvalOpacity(PresetTransferFunction("ct-bone")->opacity, 300));
+  EXPECT_LT(opacity("ct-bone", 300), opacity("ct-angio", 300));  // vessels are not bone
+}
+
 TEST(TransferFunction, RelativePositionsResolveToTheDataRange) {
   TransferFunction tf = PresetTransferFunction("mr-skin").value();
   ASSERT_TRUE(tf.relative);

@@ -4,7 +4,7 @@
 add_library(ui STATIC frame_image.cc)
 target_link_libraries(ui PUBLIC ibr Qt5::Gui)
 
-add_library(ui_gui STATIC study.cc study_dialog.cc ibr_pass.cc remote_link.cc main_window.cc)
+add_library(ui_gui STATIC study.cc study_dialog.cc tf_editor.cc ibr_pass.cc remote_link.cc main_window.cc)
 set_target_properties(ui_gui PROPERTIES AUTOMOC ON)
 target_link_libraries(ui_gui PUBLIC ui ibrac_app Qt5::Widgets Qt5::Charts VTK::GUISupportQt
   VTK::RenderingOpenGL2 VTK::RenderingCore VTK::InteractionStyle PRIVATE fmt::fmt)

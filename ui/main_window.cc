@@ -55,6 +55,7 @@
 #include "ui/ibr_pass.h"
 #include "ui/remote_link.h"
 #include "ui/study_dialog.h"
+#include "ui/tf_editor.h"
 #include "ui/study.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
@@ -369,6 +370,7 @@ void MainWindow::buildTimeline() {
     s->attachAxis(s == psnrSeries_ ? axisRight_ : s == bytesSeries_ ? axisBytes_ : axisLeft_);
   }
   chart_ = new TimelineChart(chart, [this](int k) { showFrame(k); });
+  chart_->setObjectName("timeline");
   chart_->setMinimumHeight(180);
   v->addWidget(chart_);
   dock->setWidget(w);
@@ -434,10 +436,47 @@ void MainWindow::buildControls() {
   loadControls(defaults);
   dock->setWidget(controls_);
   addDockWidget(Qt::RightDockWidgetArea, dock);
+  buildTransferFunctionEditor();
+}
+
+void MainWindow::buildTransferFunctionEditor() {
+  auto* dock = new QDockWidget("Transfer function", this);
+  dock->setObjectName("transferFunction");
+  tfEditor_ = new TransferFunctionEditor;
+  if (auto preset = vol::PresetTransferFunction(tf_->currentText().toStdString()); preset.ok())
+    tfEditor_->setTransferFunction(*preset);
+  connect(tf_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    editedTf_.clear();  // a preset chosen: the editor starts from it
+    if (auto preset = vol::PresetTransferFunction(name.toStdString()); preset.ok())
+      tfEditor_->setTransferFunction(*preset);
+  });
+  connect(tfEditor_, &TransferFunctionEditor::changed, this, [this] {
+    if (!applyTransferFunction()) statusBar()->showMessage("Error: " + error_);
+  });
+  dock->setWidget(tfEditor_);
+  addDockWidget(Qt::RightDockWidgetArea, dock);
+}
+
+bool MainWindow::applyTransferFunction() {
+  editedTf_ = vol::TransferFunctionToJson(tfEditor_->transferFunction());
+  if (!study_ || !study_->hasVolume()) return true;  // kept for the next volume
+  if (auto st = study_->Reconfigure(controlsOptions()); !st.ok()) {
+    fail(Qs(st.message()));
+    return false;
+  }
+  // The live view shows the change at once (a fresh encoder on the new R_M).
+  setLive(false);
+  setLive(true);
+  view_->renderWindow()->Render();
+  return true;
 }
 
 void MainWindow::loadControls(const app::SceneOptions& o) {
   tf_->setCurrentText(Qs(o.tf));
+  editedTf_ = o.tfJson;
+  if (auto tf = o.tfJson.empty() ? vol::LoadTransferFunction(o.tf) : vol::ParseTransferFunction(o.tfJson);
+      tf.ok() && tfEditor_)
+    tfEditor_->setTransferFunction(*tf);
   opacity_->setValue(o.opacityScale);
   level_->setValue(o.levelShift);
   light_->setCurrentText(Qs(o.light));
@@ -454,6 +493,7 @@ void MainWindow::loadControls(const app::SceneOptions& o) {
 app::SceneOptions MainWindow::controlsOptions() const {
   app::SceneOptions o = study_ && study_->hasVolume() ? study_->options() : app::SceneOptions{};
   o.tf = tf_->currentText().toStdString();
+  o.tfJson = editedTf_;
   o.opacityScale = opacity_->value();
   o.levelShift = level_->value();
   o.light = light_->currentText().toStdString();
@@ -515,6 +555,10 @@ void MainWindow::adopt(std::unique_ptr<Study> study, const QString& path) {
   study_ = std::move(study);
   currentFinal_.reset();
   addRecent(path);
+  if (study_->hasVolume()) {
+    const vol::Volume& v = *study_->scene()->volume;
+    tfEditor_->setHistogram(vol::Histogram(v, 256), v.minValue(), v.maxValue());
+  }
 }
 
 bool MainWindow::applyControls() {
@@ -913,6 +957,12 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
   }
   app::Scene& scene = *study_->scene();
   app::SceneOptions o = study_->options();
+  if (!o.tfJson.empty()) {  // an edited function, kept so `ibrac encode --tf FILE.tf.json` agrees
+    if (auto st = app::WriteTextReplacing(file.toStdString() + ".tf.json", o.tfJson); !st.ok()) {
+      fail(Qs(st.message()));
+      return false;
+    }
+  }
   ibr::CameraPath path;
   if (kind == "recorded") {
     if (liveState_->poses.empty()) {

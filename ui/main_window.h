@@ -39,6 +39,7 @@ class RemoteLink;
 class Study;
 struct LiveState;
 class StudyDialog;
+class TransferFunctionEditor;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -66,6 +67,10 @@ class MainWindow : public QMainWindow {
   bool exportVideo(const QString& file, QString* message);
   // Re-encodes the sequence with the controls' settings.
   bool applyControls();
+  // The transfer-function editor (a dock): its edits re-render the live view at once; Apply
+  // re-encodes the sequence with them; exports keep them (FILE.tf.json beside the archive).
+  TransferFunctionEditor* transferFunctionEditor() const { return tfEditor_; }
+  bool applyTransferFunction();
 
   void showFrame(int k);
   int currentFrame() const { return current_; }
@@ -94,6 +99,7 @@ class MainWindow : public QMainWindow {
   QAction* addMenuAction(QMenu* menu, const QString& text, const QKeySequence& key,
                          std::function<void()> fn);
   void buildControls();
+  void buildTransferFunctionEditor();
   void buildTimeline();
   void loadControls(const app::SceneOptions& o);
   app::SceneOptions controlsOptions() const;
@@ -149,6 +155,8 @@ class MainWindow : public QMainWindow {
   QMenu* recentMenu_ = nullptr;
   // Controls.
   QComboBox* tf_ = nullptr;
+  TransferFunctionEditor* tfEditor_ = nullptr;
+  std::string editedTf_;  // the editor's function as JSON; empty: the preset as it is
   QDoubleSpinBox* opacity_ = nullptr;
   QDoubleSpinBox* level_ = nullptr;
   QComboBox* light_ = nullptr;

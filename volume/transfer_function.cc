@@ -96,7 +96,7 @@ Status ValidateTransferFunction(const TransferFunction& tf) {
 }
 
 std::vector<std::string> PresetNames() {
-  return {"mr-skin", "mr-brain", "ct-bone", "ct-soft", "ct-skin"};
+  return {"mr-skin", "mr-brain", "ct-bone", "ct-soft", "ct-skin", "ct-lung", "ct-angio"};
 }
 
 ibr::StatusOr<TransferFunction> PresetTransferFunction(const std::string& name) {
@@ -124,6 +124,16 @@ ibr::StatusOr<TransferFunction> PresetTransferFunction(const std::string& name) 
   } else if (name == "ct-skin") {
     tf.opacity = {{-1024, 0.0}, {-500, 0.0}, {-200, 0.7}, {3071, 0.9}};
     tf.color = {{-500, 0.75, 0.5, 0.4}, {0, 0.93, 0.72, 0.62}, {1000, 1.0, 0.95, 0.9}};
+  } else if (name == "ct-lung") {
+    // Lung parenchyma (-900..-500 HU) faint, air and soft tissue transparent (Slicer's CT-Lung).
+    tf.opacity = {{-1024, 0.0}, {-900, 0.0}, {-750, 0.12}, {-500, 0.12}, {-350, 0.0}, {3071, 0.0}};
+    tf.color = {{-900, 0.75, 0.45, 0.4}, {-600, 0.95, 0.7, 0.65}, {-350, 1.0, 0.85, 0.8}};
+  } else if (name == "ct-angio") {
+    // Contrast-filled vessels (150..500 HU) red and opaque, soft tissue clear, bone white (as
+    // Slicer's CT-AAA).
+    tf.opacity = {{-1024, 0.0}, {120, 0.0}, {220, 0.6}, {500, 0.8}, {3071, 0.9}};
+    tf.color = {{120, 0.6, 0.1, 0.08}, {250, 0.9, 0.25, 0.18}, {500, 1.0, 0.85, 0.75},
+                {1200, 1.0, 1.0, 0.97}};
   } else {
     std::string names;
     for (const auto& n : PresetNames()) names += (names.empty() ? "" : ", ") + n;

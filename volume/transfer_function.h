@@ -51,7 +51,7 @@ double MaxOpacity(const std::vector<OpacityPoint>& points, double lo, double hi)
 // Fails kInvalidArgument on unsorted or non-finite points, opacity outside [0, 1], an empty list.
 ibr::Status ValidateTransferFunction(const TransferFunction& tf);
 
-// Presets: mr-skin, mr-brain, ct-bone, ct-soft, ct-skin. Unknown name: kNotFound.
+// Presets: mr-skin, mr-brain, ct-bone, ct-soft, ct-skin, ct-lung, ct-angio. Unknown: kNotFound.
 ibr::StatusOr<TransferFunction> PresetTransferFunction(const std::string& name);
 std::vector<std::string> PresetNames();
 

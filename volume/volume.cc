@@ -217,4 +217,17 @@ uint64_t Volume::Fingerprint() const {
   return h;
 }
 
+std::vector<uint64_t> Histogram(const Volume& v, int bins) {
+  std::vector<uint64_t> counts(std::max(bins, 1), 0);
+  const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+  const double scale = span > 0 ? (counts.size() - 1e-9) / span : 0;
+  DispatchScalar(v.type(), const_cast<void*>(v.raw()), [&](const auto* data) {
+    for (size_t i = 0, n = v.VoxelCount(); i < n; ++i) {
+      const double x = (static_cast<double>(data[i]) - lo) * scale;
+      ++counts[std::clamp(static_cast<size_t>(x > 0 ? x : 0), size_t{0}, counts.size() - 1)];
+    }
+  });
+  return counts;
+}
+
 }  // namespace vol

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ibr/status.h"
 #include "ibr/vec.h"
@@ -111,5 +112,9 @@ decltype(auto) DispatchScalar(ScalarType t, void* data, F&& f) {
   }
   return f(static_cast<float*>(data));
 }
+
+// Voxel counts in `bins` equal bins over [minValue, maxValue] (the GUI's transfer-function
+// editor); one bin holds everything when the volume is constant.
+std::vector<uint64_t> Histogram(const Volume& v, int bins);
 
 }  // namespace vol
