@@ -210,6 +210,30 @@ TEST_F(GuiTest, TransferFunctionEditsRenderLiveAndExportAsTheCliWould) {
   EXPECT_FALSE(editor->removePoint(0)) << "fewer than two points";
   editor->setTransferFunction(edited);
   editor->movePoint(1, edited.opacity[1].x, edited.opacity[1].a);  // applies it again
+
+  // Window/level: Ctrl+drag on the view, down raises the level (the inner points move up the
+  // data axis, the ends stay), right widens the window; the view re-renders, the camera stays.
+  QWidget* view = window->mainView();
+  const QImage leveled = window->mainViewPixels();
+  auto drag = [&](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, p, view->mapToGlobal(p), button, buttons, Qt::ControlModifier);
+    QApplication::sendEvent(view, &e);
+  };
+  drag(QEvent::MouseButtonPress, {100, 100}, Qt::LeftButton, Qt::LeftButton);
+  drag(QEvent::MouseMove, {100, 130}, Qt::NoButton, Qt::LeftButton);
+  drag(QEvent::MouseButtonRelease, {100, 130}, Qt::LeftButton, Qt::NoButton);
+  const vol::TransferFunction wl = editor->transferFunction();
+  ASSERT_EQ(wl.opacity.size(), edited.opacity.size());
+  EXPECT_GT(wl.opacity[1].x, edited.opacity[1].x) << "the level did not rise";
+  EXPECT_EQ(wl.opacity.front().x, edited.opacity.front().x);
+  EXPECT_EQ(wl.opacity.back().x, edited.opacity.back().x);
+  QApplication::processEvents();
+  EXPECT_NE(window->mainViewPixels(), leveled) << "window/level did not re-render";
+  drag(QEvent::MouseButtonPress, {100, 100}, Qt::LeftButton, Qt::LeftButton);
+  drag(QEvent::MouseMove, {160, 100}, Qt::NoButton, Qt::LeftButton);
+  drag(QEvent::MouseButtonRelease, {160, 100}, Qt::LeftButton, Qt::NoButton);
+  const auto& o2 = editor->transferFunction().opacity;
+  EXPECT_GT(o2[2].x - o2[1].x, wl.opacity[2].x - wl.opacity[1].x) << "the window did not widen";
   QString message;
   const std::string gui = dir + "/edited.ibrac", cli = dir + "/edited_cli.ibrac";
   ASSERT_TRUE(window->exportArchive(QString::fromStdString(gui), "orbit", &message))

@@ -155,6 +155,7 @@ MainWindow::MainWindow(QWidget* parent)
     if (!w->live_ && ((w->study_ && w->study_->hasVolume()) || w->remote_)) w->setLive(true);
   });
   style->AddObserver(vtkCommand::StartInteractionEvent, onStart);
+  view_->installEventFilter(this);  // Ctrl+drag: window/level, before VTK sees it
   left->addWidget(view_);
   auto* toggles = new QHBoxLayout;
   liveToggle_ = new QCheckBox("Live (L)");
@@ -457,6 +458,28 @@ void MainWindow::buildTransferFunctionEditor() {
   addDockWidget(Qt::RightDockWidgetArea, dock);
 }
 
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+  const auto type = event->type();
+  if (watched != view_ || (type != QEvent::MouseButtonPress && type != QEvent::MouseMove &&
+                           type != QEvent::MouseButtonRelease))
+    return QMainWindow::eventFilter(watched, event);
+  auto* mouse = static_cast<QMouseEvent*>(event);
+  if (type == QEvent::MouseButtonPress && mouse->button() == Qt::LeftButton &&
+      (mouse->modifiers() & Qt::ControlModifier) && study_ && study_->hasVolume()) {
+    windowing_ = true;
+    windowFrom_ = mouse->pos();
+    windowStart_ = std::make_unique<vol::TransferFunction>(tfEditor_->transferFunction());
+    return true;
+  }
+  if (!windowing_) return QMainWindow::eventFilter(watched, event);
+  if (type == QEvent::MouseButtonRelease) windowing_ = false;
+  const QPoint d = mouse->pos() - windowFrom_;
+  const vol::Volume& v = *study_->scene()->volume;
+  tfEditor_->setWindowLevel(*windowStart_, std::exp(d.x() / 150.0),
+                            (v.maxValue() - v.minValue()) * d.y() / 300.0);
+  return true;
+}
+
 bool MainWindow::applyTransferFunction() {
   editedTf_ = vol::TransferFunctionToJson(tfEditor_->transferFunction());
   if (!study_ || !study_->hasVolume()) return true;  // kept for the next volume
@@ -630,7 +653,10 @@ bool MainWindow::chooseAndConnect(const QString& address, const QString& tokenFi
     fail(Qs(token.status().message()));
     return false;
   }
-  auto studies = app::ListStudies({address.toStdString(), *token});
+  app::RemoteOptions ro;
+  ro.address = address.toStdString();
+  ro.token = *token;
+  auto studies = app::ListStudies(ro);
   if (!studies.ok()) {
     fail(Qs(studies.status().message()));
     return false;
@@ -652,8 +678,12 @@ bool MainWindow::connectTo(const QString& address, const QString& tokenFile, con
     fail(Qs(token.status().message()));
     return false;
   }
-  app::RemoteOptions ro{address.toStdString(), *token, {}, 120, static_cast<uint32_t>(volume),
-                        series};
+  app::RemoteOptions ro;
+  ro.address = address.toStdString();
+  ro.token = *token;
+  ro.timeoutSeconds = 120;  // a PACS series may be retrieved and loaded first
+  ro.volume = static_cast<uint32_t>(volume);
+  ro.series = series;
   if (!caFile.isEmpty()) ro.tls = {true, caFile.toStdString()};
   auto session = app::RemoteSession::Open(ro);
   if (!session.ok()) {

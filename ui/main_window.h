@@ -26,6 +26,10 @@ class QTimer;
 class QToolButton;
 class QVTKOpenGLNativeWidget;
 
+namespace vol {
+struct TransferFunction;
+}  // namespace vol
+
 namespace QtCharts {
 class QChartView;
 class QLineSeries;
@@ -71,6 +75,13 @@ class MainWindow : public QMainWindow {
   // re-encodes the sequence with them; exports keep them (FILE.tf.json beside the archive).
   TransferFunctionEditor* transferFunctionEditor() const { return tfEditor_; }
   bool applyTransferFunction();
+
+ protected:
+  // Ctrl+drag on the main view: window/level of the transfer function (right widens the window,
+  // down raises the level), re-rendered as the mouse moves.
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+ public:
 
   void showFrame(int k);
   int currentFrame() const { return current_; }
@@ -157,6 +168,9 @@ class MainWindow : public QMainWindow {
   QComboBox* tf_ = nullptr;
   TransferFunctionEditor* tfEditor_ = nullptr;
   std::string editedTf_;  // the editor's function as JSON; empty: the preset as it is
+  bool windowing_ = false;  // a Ctrl+drag on the view is under way
+  QPoint windowFrom_;
+  std::unique_ptr<vol::TransferFunction> windowStart_;
   QDoubleSpinBox* opacity_ = nullptr;
   QDoubleSpinBox* level_ = nullptr;
   QComboBox* light_ = nullptr;

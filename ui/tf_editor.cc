@@ -150,6 +150,28 @@ void TransferFunctionEditor::setStopColor(int i, double r, double g, double b) {
   emit changed();
 }
 
+void TransferFunctionEditor::setWindowLevel(const vol::TransferFunction& start, double scale,
+                                            double shift) {
+  tf_ = start;
+  const size_t n = tf_.opacity.size();
+  const size_t first = n > 2 ? 1 : 0, last = n > 2 ? n - 2 : n - 1;
+  double centre = 0;
+  for (size_t i = first; i <= last; ++i) centre += tf_.opacity[i].x;
+  centre /= static_cast<double>(last - first + 1);
+  const double move = FromData(lo_ + shift) - FromData(lo_);  // in the function's units
+  auto map = [&](double x) { return centre + (x - centre) * scale + move; };
+  for (size_t i = first; i <= last; ++i) tf_.opacity[i].x = map(tf_.opacity[i].x);
+  // Keep the order: the ends stay outside the moved points.
+  if (n > 2) {
+    tf_.opacity.front().x = std::min(tf_.opacity.front().x, tf_.opacity[1].x);
+    tf_.opacity.back().x = std::max(tf_.opacity.back().x, tf_.opacity[n - 2].x);
+  }
+  for (vol::ColorPoint& c : tf_.color) c.x = map(c.x);
+  tf_.name = "edited";
+  redraw();
+  emit changed();
+}
+
 QPointF TransferFunctionEditor::pointPosition(int i) const {
   return chart_->mapToPosition({ToData(tf_.opacity[i].x), tf_.opacity[i].a}, points_);
 }

@@ -39,6 +39,10 @@ class TransferFunctionEditor : public QWidget {
   int addPoint(double x, double a);  // returns its index
   bool removePoint(int i);           // at least two points stay
   void setStopColor(int i, double r, double g, double b);
+  // Window/level (the view's Ctrl+drag): from `start`, the inner opacity points (all but the
+  // first and last) and every colour stop scale by `scale` about their centre and move by
+  // `shift` data units.
+  void setWindowLevel(const vol::TransferFunction& start, double scale, double shift);
   // The point the mouse at `pos` (chart view coordinates) would grab, or -1; where point i is.
   int pointAt(QPointF pos) const;
   QPointF pointPosition(int i) const;
