@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # A real PACS behind a real server (issue 16): Orthanc with its DICOMweb plugin on loopback, with
-# basic authentication, holding series this test writes; `ibrac serve --pacs` lists and
+# basic authentication, behind a TLS terminator (socat, as nginx in front of Orthanc in its
+# deployment guide; Debian's Orthanc 1.10 crashed on its own first HTTPS request) with a
+# certificate made here, holding series this test writes; `ibrac serve --pacs` lists and
 # retrieves them; `ibrac connect --list` shows them and `--series UID` opens one, whose frames
 # equal those of a server reading the same series from a folder, bit for bit. Also: wrong PACS
-# credentials, an unknown series, a series the loader refuses (a missing slice), the cache's
+# credentials, a PACS certificate the server does not trust, an unknown series, a series the loader refuses (a missing slice), the cache's
 # size limit. Usage: pacs_test.sh IBRAC DIR
 set -u
 ibrac=$1
@@ -25,6 +27,11 @@ wait_port() {
 }
 
 http=$(free_port)
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$dir/key.pem" -out "$dir/cert.pem" -days 2 \
+  -subj /CN=localhost -addext "subjectAltName=IP:127.0.0.1,DNS:localhost" 2>/dev/null
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$dir/other_key.pem" -out "$dir/other.pem" -days 2 \
+  -subj /CN=localhost -addext "subjectAltName=IP:127.0.0.1" 2>/dev/null
+cat "$dir/cert.pem" "$dir/key.pem" >"$dir/orthanc.pem"
 cat >"$dir/orthanc.json" <<JSON
 { "Name": "ibrac-test", "StorageDirectory": "$dir/orthanc-db", "IndexDirectory": "$dir/orthanc-db",
   "HttpPort": $http, "DicomServerEnabled": false, "RemoteAccessAllowed": false,
@@ -34,37 +41,54 @@ cat >"$dir/orthanc.json" <<JSON
 JSON
 /usr/sbin/Orthanc "$dir/orthanc.json" >"$dir/orthanc.log" 2>&1 &
 pids+=($!)
-pacs="http://127.0.0.1:$http/dicom-web"
+https=$(free_port)
+socat "OPENSSL-LISTEN:$https,bind=127.0.0.1,reuseaddr,fork,cert=$dir/orthanc.pem,verify=0" \
+  "TCP:127.0.0.1:$http" 2>"$dir/socat.log" &
+pids+=($!)
+pacs="https://127.0.0.1:$https/dicom-web"
+rest() { curl -sf --cacert "$dir/cert.pem" -u radiologist:s3cret-pass "$@"; }
 for _ in $(seq 100); do
-  curl -sf -u radiologist:s3cret-pass "http://127.0.0.1:$http/system" >/dev/null && break
+  rest "https://127.0.0.1:$https/system" >/dev/null && break
   sleep 0.1
 done
-curl -sf -u radiologist:s3cret-pass "http://127.0.0.1:$http/system" >/dev/null ||
+rest "https://127.0.0.1:$https/system" >/dev/null ||
   { echo "FAIL Orthanc did not start: $(tail -3 "$dir/orthanc.log")"; exit 1; }
-echo "ok   Orthanc on port $http"
+echo "ok   Orthanc on port $http, HTTPS on $https"
 
 # The series: a 96^3 head phantom (1.8 MB), and the generated CT series (one with a slice missing).
 "$ibrac" phantom head --size 96 --out "$dir/head_dicom" --dicom-series 1.2.826.0.1.3680043.9.7777.96 >/dev/null
 /usr/bin/python3 "$here/make_dicom.py" "$dir/gen" >/dev/null
 for f in "$dir"/head_dicom/*.dcm "$dir"/gen/series_regular/*.dcm "$dir"/gen/series_missing/*.dcm; do
-  curl -sf -u radiologist:s3cret-pass -X POST --data-binary "@$f" \
-    "http://127.0.0.1:$http/instances" >/dev/null || { echo "FAIL upload $f"; fail=1; }
+  rest -X POST --data-binary "@$f" "https://127.0.0.1:$https/instances" >/dev/null ||
+    { echo "FAIL upload $f"; fail=1; }
 done
 
 printf 's3cret-pass\n' >"$dir/password"
 printf 'wrong\n' >"$dir/wrong_password"
 printf 'a-token-of-sixteen-chars-or-more\n' >"$dir/token" && chmod 600 "$dir/token"
 scene=(--tf ct-skin --size 64x64)
-if timeout 60 "$ibrac" serve --pacs "$pacs" --pacs-user radiologist --pacs-password-file \
-    "$dir/wrong_password" "${scene[@]}" --token-file "$dir/token" >/dev/null 2>"$dir/err"; then
-  echo "FAIL a server started with wrong PACS credentials"; fail=1
-else
-  [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "refused the credentials" "$dir/err" &&
-    echo "ok   wrong PACS password: $(cat "$dir/err")" || { echo "FAIL wrong password: $(cat "$dir/err")"; fail=1; }
-fi
+# Refused at start, in one line: wrong credentials; a certificate the server does not trust
+# (the system's store, another one).
+refused_at_start() {  # NAME PATTERN SERVE_ARGS...
+  local name=$1 pattern=$2
+  shift 2
+  if timeout 60 "$ibrac" serve --pacs "$pacs" "$@" "${scene[@]}" --token-file "$dir/token" \
+      >/dev/null 2>"$dir/err"; then
+    echo "FAIL a server started with $name"; fail=1
+  else
+    [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "$pattern" "$dir/err" &&
+      echo "ok   $name: $(cat "$dir/err")" || { echo "FAIL $name: $(cat "$dir/err")"; fail=1; }
+  fi
+}
+refused_at_start "wrong PACS password" "refused the credentials" --pacs-user radiologist \
+  --pacs-password-file "$dir/wrong_password" --pacs-ca "$dir/cert.pem"
+refused_at_start "an untrusted PACS certificate" "certificate" --pacs-user radiologist \
+  --pacs-password-file "$dir/password"
+refused_at_start "another PACS certificate" "certificate" --pacs-user radiologist \
+  --pacs-password-file "$dir/password" --pacs-ca "$dir/other.pem"
 
 "$ibrac" serve --pacs "$pacs" --pacs-user radiologist --pacs-password-file "$dir/password" \
-  --pacs-cache "$dir/cache" --pacs-cache-mb 1 "${scene[@]}" --listen 127.0.0.1:0 \
+  --pacs-ca "$dir/cert.pem" --pacs-cache "$dir/cache" --pacs-cache-mb 1 "${scene[@]}" --listen 127.0.0.1:0 \
   --token-file "$dir/token" >"$dir/serve.log" 2>&1 &
 pids+=($!)
 port=$(wait_port "$dir/serve.log") || { echo "FAIL serve --pacs: $(cat "$dir/serve.log")"; exit 1; }
