@@ -1,8 +1,14 @@
 #include "pacs/dicomweb.h"
 
 #include <curl/curl.h>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -27,19 +33,48 @@ bool IsUid(const std::string& s) {
 
 struct Sink {
   std::string* out;
+  std::FILE* file;  // or this
   size_t limit;
-  bool overflow = false;
+  size_t bytes = 0;
+  bool overflow = false, failed = false;
 };
 
 size_t Write(char* data, size_t size, size_t n, void* user) {
   auto* sink = static_cast<Sink*>(user);
-  if (sink->out->size() + size * n > sink->limit) {
+  if (sink->bytes + size * n > sink->limit) {
     sink->overflow = true;
     return 0;  // curl stops with CURLE_WRITE_ERROR
   }
-  sink->out->append(data, size * n);
+  sink->bytes += size * n;
+  if (!sink->file) {
+    sink->out->append(data, size * n);
+  } else if (std::fwrite(data, 1, size * n, sink->file) != size * n) {
+    sink->failed = true;
+    return 0;
+  }
   return size * n;
 }
+
+// A file's bytes, mapped read-only (the page cache holds them, not the heap).
+class Mapped {
+ public:
+  explicit Mapped(const std::string& path) {
+    const int fd = open(path.c_str(), O_RDONLY);
+    struct stat st;
+    if (fd >= 0 && fstat(fd, &st) == 0 && st.st_size > 0) {
+      void* p = mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p != MAP_FAILED) data_ = {static_cast<const char*>(p), static_cast<size_t>(st.st_size)};
+    }
+    if (fd >= 0) close(fd);
+  }
+  ~Mapped() {
+    if (!data_.empty()) munmap(const_cast<char*>(data_.data()), data_.size());
+  }
+  std::string_view bytes() const { return data_; }
+
+ private:
+  std::string_view data_;
+};
 
 // A DICOM JSON attribute's first value as text ("" when absent); a person name's alphabetic
 // form; several values joined by backslashes, as DICOM writes them.
@@ -100,12 +135,15 @@ ibr::StatusOr<std::unique_ptr<DicomWebClient>> DicomWebClient::Create(const Pacs
 DicomWebClient::~DicomWebClient() = default;
 
 Status DicomWebClient::Get(const std::string& path, const std::string& accept, std::string* out,
-                           std::string* type) {
+                           std::string* type, const std::string& file) {
   std::unique_ptr<CURL, void (*)(CURL*)> curl(curl_easy_init(), curl_easy_cleanup);
   if (!curl) return Status(StatusCode::kInternal, "curl_easy_init failed");
   CURL* h = curl.get();
   const std::string url = options_.url + path;
-  Sink sink{out, path.find("/series/") != std::string::npos ? kMaxSeriesBytes : kMaxListBytes};
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> to(
+      file.empty() ? nullptr : std::fopen(file.c_str(), "wb"), std::fclose);
+  if (!file.empty() && !to) return Status(StatusCode::kIoError, "cannot create " + file);
+  Sink sink{out, to.get(), file.empty() ? kMaxListBytes : kMaxSeriesBytes};
   curl_slist* headers = curl_slist_append(nullptr, ("Accept: " + accept).c_str());
   std::unique_ptr<curl_slist, void (*)(curl_slist*)> keep(headers, curl_slist_free_all);
   curl_easy_setopt(h, CURLOPT_URL, url.c_str());
@@ -124,6 +162,8 @@ Status DicomWebClient::Get(const std::string& path, const std::string& accept, s
   if (!options_.caFile.empty()) curl_easy_setopt(h, CURLOPT_CAINFO, options_.caFile.c_str());
   const CURLcode rc = curl_easy_perform(h);
   if (sink.overflow) return Status(StatusCode::kTooLarge, "PACS answer too large for " + path);
+  if (sink.failed || (to && std::fflush(to.get()) != 0))
+    return Status(StatusCode::kIoError, "cannot write " + file + ": " + std::strerror(errno));
   if (rc != CURLE_OK)
     return Status(StatusCode::kIoError, "PACS " + options_.url + ": " + curl_easy_strerror(rc));
   long code = 0;
@@ -193,13 +233,16 @@ ibr::StatusOr<size_t> DicomWebClient::RetrieveSeries(const std::string& study,
                                                      const std::string& folder) {
   if (!IsUid(study) || !IsUid(series))
     return Status(StatusCode::kInvalidArgument, "not a DICOM UID: " + study + " / " + series);
-  std::string body, type;
+  // The body goes to a file beside the parts, mapped to split it, then deleted.
+  const std::string response = folder + "/response.multipart";
+  std::string type;
   IBR_RETURN_IF_ERROR(Get("/studies/" + study + "/series/" + series,
-                          "multipart/related; type=\"application/dicom\"", &body, &type));
-  auto parts = SplitMultipart(body, type);
+                          "multipart/related; type=\"application/dicom\"", nullptr, &type,
+                          response));
+  const Mapped body(response);
+  auto parts = SplitMultipart(body.bytes(), type);
   if (!parts.ok()) return parts.status();
-  if (parts->empty())
-    return Status(StatusCode::kNotFound, "PACS has no instance of series " + series);
+  if (parts->empty()) return Status(StatusCode::kNotFound, "PACS has no instance of series " + series);
   for (size_t i = 0; i < parts->size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "/%05zu.dcm", i);
@@ -208,11 +251,12 @@ ibr::StatusOr<size_t> DicomWebClient::RetrieveSeries(const std::string& study,
     f.close();
     if (!f) return Status(StatusCode::kIoError, "cannot write " + folder + name);
   }
+  std::remove(response.c_str());
   return parts->size();
 }
 
-ibr::StatusOr<std::vector<std::string>> SplitMultipart(const std::string& body,
-                                                       const std::string& contentType) {
+ibr::StatusOr<std::vector<std::string_view>> SplitMultipart(std::string_view body,
+                                                            const std::string& contentType) {
   const auto at = contentType.find("boundary=");
   if (contentType.rfind("multipart/related", 0) != 0 || at == std::string::npos)
     return Status(StatusCode::kCorrupt, "PACS answer is not multipart/related: " + contentType);
@@ -223,14 +267,14 @@ ibr::StatusOr<std::vector<std::string>> SplitMultipart(const std::string& body,
   if (boundary.empty() || boundary.size() > 70)
     return Status(StatusCode::kCorrupt, "multipart boundary malformed");
   const std::string delimiter = "--" + boundary;
-  std::vector<std::string> parts;
+  std::vector<std::string_view> parts;
   size_t pos = body.find(delimiter);
   while (pos != std::string::npos) {
     pos += delimiter.size();
     if (body.compare(pos, 2, "--") == 0) return parts;  // the closing delimiter
     const size_t headersEnd = body.find("\r\n\r\n", pos);
     if (headersEnd == std::string::npos) break;
-    const size_t next = body.find("\r\n" + delimiter, headersEnd + 4);
+    const size_t next = body.find(std::string("\r\n") + delimiter, headersEnd + 4);
     if (next == std::string::npos) break;
     parts.push_back(body.substr(headersEnd + 4, next - headersEnd - 4));
     pos = next + 2;

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "codec/study_list.h"
@@ -37,15 +38,17 @@ class DicomWebClient {
 
  private:
   DicomWebClient() = default;
-  // GET url + path with an Accept header; the body into `out`, the Content-Type into `type`.
+  // GET url + path with an Accept header; the body into `out` (or, with `file`, into that file:
+  // a series is not held in memory), the Content-Type into `type`.
   ibr::Status Get(const std::string& path, const std::string& accept, std::string* out,
-                  std::string* type);
+                  std::string* type, const std::string& file = "");
   PacsOptions options_;
   std::string password_;
 };
 
-// The parts of a multipart/related body (RFC 2387), given its Content-Type header's boundary.
-ibr::StatusOr<std::vector<std::string>> SplitMultipart(const std::string& body,
-                                                       const std::string& contentType);
+// The parts of a multipart/related body (RFC 2387), given its Content-Type header's boundary;
+// views into `body`.
+ibr::StatusOr<std::vector<std::string_view>> SplitMultipart(std::string_view body,
+                                                            const std::string& contentType);
 
 }  // namespace pacs
