@@ -32,9 +32,33 @@ std::vector<uint8_t> EncodeStudyList(const std::vector<StudyEntry>& studies) {
   return {text.begin(), text.end()};
 }
 
+namespace {
+// The list nests four deep; a server that sends more (a megabyte of brackets would make the
+// parser build as many nested values) is refused before parsing.
+bool NestsAtMost(std::span<const uint8_t> text, int limit) {
+  int depth = 0;
+  bool inString = false, escaped = false;
+  for (uint8_t c : text) {
+    if (inString) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return false;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return true;
+}
+}  // namespace
+
 ibr::StatusOr<std::vector<StudyEntry>> ParseStudyList(std::span<const uint8_t> payload) {
   if (payload.size() > kMaxStudyListBytes)
     return Status(StatusCode::kCorrupt, "study list larger than its bound");
+  if (!NestsAtMost(payload, 8)) return Status(StatusCode::kCorrupt, "study list nested too deep");
   try {
     const json j = json::parse(payload.begin(), payload.end());
     std::vector<StudyEntry> out;

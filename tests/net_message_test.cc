@@ -124,10 +124,17 @@ TEST(StudyList, RoundTripsAndRefusesWhatIsNotAList) {
   EXPECT_EQ((*back)[0].series[0].instances, 312u);
   EXPECT_EQ((*back)[0].series[1].index, 2);
   for (const std::string bad : {"", "[]", "{\"studies\": 3}", "{\"studies\": [{\"uid\": 1}]}",
-                                "{\"studies\": [", "\xff\xfe"}) {
+                                "{\"studies\": [", "\xff\xfe",
+                                "{\"studies\": [[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]}"}) {
     std::vector<uint8_t> bytes(bad.begin(), bad.end());
     EXPECT_EQ(codec::ParseStudyList(bytes).status().code(), ibr::StatusCode::kCorrupt) << bad;
   }
+  // A valid list with a deeply nested extra field: refused before the parser builds it.
+  const std::string deep = "{\"studies\": [], \"x\": " + std::string(20, '[') + std::string(20, ']') + "}";
+  auto nested = codec::ParseStudyList(std::vector<uint8_t>(deep.begin(), deep.end()));
+  EXPECT_NE(nested.status().message().find("nested too deep"), std::string::npos);
+  const std::string shallow = "{\"studies\": [], \"x\": [[1]]}";
+  EXPECT_TRUE(codec::ParseStudyList(std::vector<uint8_t>(shallow.begin(), shallow.end())).ok());
   // Invalid UTF-8 from a PACS is replaced, never a throw.
   study.patientName = "M\xfcller";
   EXPECT_TRUE(codec::ParseStudyList(codec::EncodeStudyList({study})).ok());
