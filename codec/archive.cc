@@ -374,7 +374,12 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::Open(const std::str
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status(StatusCode::kNotFound, "cannot open " + path);
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  const std::span<const uint8_t> all(bytes);
+  return FromBytes(bytes, path);
+}
+
+ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::FromBytes(
+    std::span<const uint8_t> bytes, const std::string& path) {
+  const std::span<const uint8_t> all = bytes;
   auto r = std::unique_ptr<ArchiveReader>(new ArchiveReader());
   r->fileBytes_ = bytes.size();
   if (bytes.size() < kFileHeaderBytes || std::memcmp(bytes.data(), kMagic, 8) != 0)

@@ -118,6 +118,9 @@ class ArchiveReader {
   // header). A damaged or truncated body gives every intact frame before the damage, and
   // damage() says what and where.
   static ibr::StatusOr<std::unique_ptr<ArchiveReader>> Open(const std::string& path);
+  // The same from bytes in memory (`name` for the messages); the reader copies what it keeps.
+  static ibr::StatusOr<std::unique_ptr<ArchiveReader>> FromBytes(std::span<const uint8_t> bytes,
+                                                                 const std::string& name);
   const ArchiveHeader& header() const { return header_; }
   size_t frameCount() const { return frames_.size(); }
   // In display order (by frame index), whatever order the file stores them in.
