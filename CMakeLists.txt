@@ -31,6 +31,14 @@ if(IBRAC_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
+# Coverage-guided fuzzing (clang; docs/testing.md): every library is built with the fuzzer's
+# coverage counters and the sanitizers, not only the fuzz targets' own files (which alone left
+# libFuzzer blind to the parsers and ASan to their memory errors); the targets link libFuzzer.
+option(IBRAC_LIBFUZZER "Build fuzz targets with libFuzzer (clang)" OFF)
+if(IBRAC_LIBFUZZER)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(cmake/Dependencies.cmake)
 

@@ -1,7 +1,6 @@
 # Fuzz targets. In normal builds each links the plain corpus runner (fuzz_main.cc) and CI
 # replays the corpus plus deterministic mutants; with clang, configure with
 # -DIBRAC_LIBFUZZER=ON for coverage-guided fuzzing (docs/testing.md).
-option(IBRAC_LIBFUZZER "Build fuzz targets with libFuzzer (clang)" OFF)
 # The libFuzzer build also lets mutated chunks and messages past their CRCs (codec/archive.cc),
 # so coverage grows behind them; the plain build below keeps every check.
 if(IBRAC_LIBFUZZER)
@@ -10,8 +9,7 @@ endif()
 function(ibrac_fuzz name source corpus mutants)
   if(IBRAC_LIBFUZZER)
     add_executable(${name} ${source})
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)  # compiled as every library is
   else()
     add_executable(${name} ${source} fuzz_main.cc)
   endif()
