@@ -27,3 +27,12 @@ ibrac_fuzz(volume_fuzz volume_fuzz.cc volume 200 volume)
 ibrac_fuzz(archive_fuzz archive_fuzz.cc archive 300 codec)
 ibrac_fuzz(net_fuzz net_fuzz.cc net 2000 codec)
 ibrac_fuzz(payload_fuzz payload_fuzz.cc payload 200 codec)
+# What coverage-guided runs found (the minimized corpora of docs/testing.md's table, libFuzzer's
+# -merge=1), replayed once each: every input that reached new code stays a regression input.
+foreach(target payload net archive path)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/found/${target})
+    add_test(NAME ${target}_fuzz_found
+      COMMAND ${target}_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/found/${target})
+    set_tests_properties(${target}_fuzz_found PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
+  endif()
+endforeach()
