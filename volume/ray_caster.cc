@@ -226,6 +226,19 @@ struct RayShading {
   const std::vector<OpacityPoint>* gradientOpacity;  // empty: none
 };
 
+// A ray's shading terms (`light` and the direction to the eye, unit; G the gradient matrix).
+RayShading MakeRayShading(const Vec3& light, const Vec3& toEye, const TransferFunction& tf,
+                          const Mat3& G) {
+  const Shading& sh = tf.shading;
+  const Vec3 half = ibr::Normalize(light + toEye);
+  auto f = [](double v) { return static_cast<float>(v); };
+  return {f(light.x),         f(light.y),    f(light.z),    f(half.x),      f(half.y),
+          f(half.z),          f(sh.ambient), f(sh.diffuse), f(sh.specular), f(sh.specularPower),
+          f(G.m[0][0]),       f(G.m[0][1]),  f(G.m[0][2]),  f(G.m[1][0]),   f(G.m[1][1]),
+          f(G.m[1][2]),       f(G.m[2][0]),  f(G.m[2][1]),  f(G.m[2][2]),   sh.enabled,
+          &tf.gradientOpacity};
+}
+
 // The gradient's part of a sample: its opacity modulation and Phong shading of (cr, cg, cb).
 // False when the sample becomes transparent.
 template <typename T>
@@ -379,31 +392,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
 
   const Vec3 toEye = (-1.0 / dirLength) * dirWorld;
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
-  const Shading& sh = tf_.shading;
-  const bool needGradient = sh.enabled || !tf_.gradientOpacity.empty();
-  Vec3 half = ibr::Normalize(light + toEye);
-  const Mat3& G = worldGradientFromVoxelGradient_;
-  const RayShading shading{static_cast<float>(light.x),
-                           static_cast<float>(light.y),
-                           static_cast<float>(light.z),
-                           static_cast<float>(half.x),
-                           static_cast<float>(half.y),
-                           static_cast<float>(half.z),
-                           static_cast<float>(sh.ambient),
-                           static_cast<float>(sh.diffuse),
-                           static_cast<float>(sh.specular),
-                           static_cast<float>(sh.specularPower),
-                           static_cast<float>(G.m[0][0]),
-                           static_cast<float>(G.m[0][1]),
-                           static_cast<float>(G.m[0][2]),
-                           static_cast<float>(G.m[1][0]),
-                           static_cast<float>(G.m[1][1]),
-                           static_cast<float>(G.m[1][2]),
-                           static_cast<float>(G.m[2][0]),
-                           static_cast<float>(G.m[2][1]),
-                           static_cast<float>(G.m[2][2]),
-                           sh.enabled,
-                           &tf_.gradientOpacity};
+  const bool needGradient = tf_.shading.enabled || !tf_.gradientOpacity.empty();
+  const RayShading shading = MakeRayShading(light, toEye, tf_, worldGradientFromVoxelGradient_);
   const float* lut = lut_.rgba.data();
   RayComposite ray;
   uint64_t samples = 0, shaded = 0, skipped = 0;
@@ -482,7 +472,8 @@ void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* f
                           if (p.index >= count) continue;  // out of frame: ignored
                           CastRay(data, frame->camera, static_cast<int>(p.index % w),
                                   static_cast<int>(p.index / w), p.depthHint,
-                                  &frame->color[p.index], &frame->depth[p.index], nullptr, counters);
+                                  &frame->color[p.index], &frame->depth[p.index], nullptr,
+                                  counters);
                         }
                         stats_.rays += r.size();
                         stats_.samples += counters[0];
