@@ -20,14 +20,6 @@ uint64_t FolderBytes(const fs::path& p) {
 }
 }  // namespace
 
-uint64_t SeriesCache::Bytes() const {
-  uint64_t n = 0;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(folder_, ec))
-    if (e.is_directory(ec)) n += FolderBytes(e.path());
-  return n;
-}
-
 ibr::StatusOr<std::string> SeriesCache::Folder(const std::string& study,
                                                const std::string& series) {
   std::lock_guard lock(mutex_);

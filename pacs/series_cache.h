@@ -18,7 +18,6 @@ class SeriesCache {
       : client_(client), folder_(std::move(folder)), maxBytes_(maxBytes) {}
   // The folder holding the series' files, fetched first if it is not here.
   ibr::StatusOr<std::string> Folder(const std::string& study, const std::string& series);
-  uint64_t Bytes() const;  // on disk now
 
  private:
   void Evict(const std::string& keep);

@@ -646,16 +646,26 @@ bool MainWindow::openArchive(const QString& path) {
   return true;
 }
 
-bool MainWindow::chooseAndConnect(const QString& address, const QString& tokenFile,
-                                  const std::function<bool(StudyDialog&)>& choose) {
+// The connection's options: the address, the token read from its file, TLS when a CA is given.
+bool MainWindow::remoteOptions(const QString& address, const QString& tokenFile,
+                               const QString& caFile, app::RemoteOptions* ro) {
   auto token = app::ReadToken(tokenFile.toStdString());
   if (!token.ok()) {
     fail(Qs(token.status().message()));
     return false;
   }
+  ro->address = address.toStdString();
+  ro->token = *token;
+  ro->timeoutSeconds = 120;  // a PACS series may be retrieved and loaded first
+  if (!caFile.isEmpty()) ro->tls = {true, caFile.toStdString()};
+  return true;
+}
+
+bool MainWindow::chooseAndConnect(const QString& address, const QString& tokenFile,
+                                  const std::function<bool(StudyDialog&)>& choose,
+                                  const QString& caFile) {
   app::RemoteOptions ro;
-  ro.address = address.toStdString();
-  ro.token = *token;
+  if (!remoteOptions(address, tokenFile, caFile, &ro)) return false;
   auto studies = app::ListStudies(ro);
   if (!studies.ok()) {
     fail(Qs(studies.status().message()));
@@ -668,23 +678,15 @@ bool MainWindow::chooseAndConnect(const QString& address, const QString& tokenFi
     fail("no series chosen");
     return false;
   }
-  return connectTo(address, tokenFile, {}, std::max(volume, 0), series);
+  return connectTo(address, tokenFile, caFile, std::max(volume, 0), series);
 }
 
 bool MainWindow::connectTo(const QString& address, const QString& tokenFile, const QString& caFile,
                            int volume, const std::string& series) {
-  auto token = app::ReadToken(tokenFile.toStdString());
-  if (!token.ok()) {
-    fail(Qs(token.status().message()));
-    return false;
-  }
   app::RemoteOptions ro;
-  ro.address = address.toStdString();
-  ro.token = *token;
-  ro.timeoutSeconds = 120;  // a PACS series may be retrieved and loaded first
+  if (!remoteOptions(address, tokenFile, caFile, &ro)) return false;
   ro.volume = static_cast<uint32_t>(volume);
   ro.series = series;
-  if (!caFile.isEmpty()) ro.tls = {true, caFile.toStdString()};
   auto session = app::RemoteSession::Open(ro);
   if (!session.ok()) {
     fail(Qs(session.status().message()));

@@ -29,6 +29,9 @@ class QVTKOpenGLNativeWidget;
 namespace vol {
 struct TransferFunction;
 }  // namespace vol
+namespace app {
+struct RemoteOptions;
+}  // namespace app
 
 namespace QtCharts {
 class QChartView;
@@ -64,7 +67,8 @@ class MainWindow : public QMainWindow {
                  int volume = 0, const std::string& series = {});
   // The connect dialog's choice: the server's study list, then the series the user picks.
   bool chooseAndConnect(const QString& address, const QString& tokenFile,
-                        const std::function<bool(StudyDialog&)>& choose);
+                        const std::function<bool(StudyDialog&)>& choose,
+                        const QString& caFile = {});
   // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
   // was written, also when cancelled.
   bool exportArchive(const QString& file, const QString& kind, QString* message);
@@ -111,6 +115,8 @@ class MainWindow : public QMainWindow {
                          std::function<void()> fn);
   void buildControls();
   void buildTransferFunctionEditor();
+  bool remoteOptions(const QString& address, const QString& tokenFile, const QString& caFile,
+                     app::RemoteOptions* options);
   void buildTimeline();
   void loadControls(const app::SceneOptions& o);
   app::SceneOptions controlsOptions() const;

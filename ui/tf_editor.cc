@@ -109,14 +109,18 @@ void TransferFunctionEditor::redrawStrip() {
   strip_->setPixmap(pixmap);
 }
 
-void TransferFunctionEditor::movePoint(int i, double x, double a) {
-  if (i < 0 || i >= pointCount()) return;
+void TransferFunctionEditor::placePoint(int i, double x, double a) {
   double fx = FromData(x);
   if (i > 0) fx = std::max(fx, tf_.opacity[i - 1].x);
   if (i + 1 < pointCount()) fx = std::min(fx, tf_.opacity[i + 1].x);
   tf_.opacity[i] = {fx, std::clamp(a, 0.0, 1.0)};
   tf_.name = "edited";
   redraw();
+}
+
+void TransferFunctionEditor::movePoint(int i, double x, double a) {
+  if (i < 0 || i >= pointCount()) return;
+  placePoint(i, x, a);
   emit changed();
 }
 
@@ -212,15 +216,10 @@ bool TransferFunctionEditor::eventFilter(QObject* watched, QEvent* event) {
   } else if (type == QEvent::MouseButtonPress && mouse->button() == Qt::LeftButton) {
     dragging_ = pointAt(mouse->pos());
   } else if (type == QEvent::MouseMove && dragging_ >= 0) {
-    const double fx = std::clamp(FromData(value.x()),
-                                 dragging_ > 0 ? tf_.opacity[dragging_ - 1].x : -1e300,
-                                 dragging_ + 1 < pointCount() ? tf_.opacity[dragging_ + 1].x : 1e300);
-    tf_.opacity[dragging_] = {fx, std::clamp(value.y(), 0.0, 1.0)};  // shown; applied on release
-    redraw();
+    placePoint(dragging_, value.x(), value.y());  // shown; applied on release
   } else if (type == QEvent::MouseButtonRelease && dragging_ >= 0) {
-    const int i = dragging_;
     dragging_ = -1;
-    movePoint(i, ToData(tf_.opacity[i].x), tf_.opacity[i].a);
+    emit changed();
   }
   return true;
 }

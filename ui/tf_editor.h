@@ -55,6 +55,8 @@ class TransferFunctionEditor : public QWidget {
   bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
+  // Moves point i to (x, a) kept between its neighbours and within [0, 1]; no changed().
+  void placePoint(int i, double x, double a);
   double ToData(double x) const;  // the function's position -> data value
   double FromData(double v) const;
   void redraw();
