@@ -31,6 +31,11 @@ class ByteWriter {
     std::memcpy(&b, &v, 4);
     U32(b);
   }
+  // LEB128: seven bits a byte, low first, the top bit set on every byte but the last.
+  void Varint(uint32_t v) {
+    for (; v >= 0x80; v >>= 7) bytes_.push_back(static_cast<uint8_t>(v | 0x80));
+    bytes_.push_back(static_cast<uint8_t>(v));
+  }
   void Bytes(std::span<const uint8_t> b) {
     if (!b.empty()) bytes_.insert(bytes_.end(), b.begin(), b.end());
   }
@@ -76,6 +81,22 @@ class ByteReader {
     uint64_t v = 0;
     for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
     return v;
+  }
+  // A LEB128 u32 in its shortest form; anything else (more than 5 bytes, a value above 2^32 - 1,
+  // a superfluous zero byte) fails the reader like data that ends early (ok() false).
+  uint32_t Varint() {
+    uint64_t v = 0;
+    for (int i = 0; i < 5; ++i) {
+      const uint8_t b = U8();
+      if (!ok_) return 0;
+      v |= static_cast<uint64_t>(b & 0x7f) << (7 * i);
+      if (!(b & 0x80)) {
+        if ((i > 0 && b == 0) || v > 0xffffffffu) break;
+        return static_cast<uint32_t>(v);
+      }
+    }
+    ok_ = false;
+    return 0;
   }
   double F64() {
     uint64_t b = U64();

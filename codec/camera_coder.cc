@@ -33,6 +33,18 @@ ibr::StatusOr<ibr::Camera> CameraOf(const Fields& f, uint32_t w, uint32_t h) {
   p.width = static_cast<int>(w), p.height = static_cast<int>(h);
   return ibr::Camera::FromExact(p, Get(f, 10), Get(f, 13), Get(f, 16), f[19], f[20]);
 }
+// The pose change's fields: eye, target, up, fov (f[0..9]) and tan(fovY / 2) (f[19]).
+constexpr int kPoseFields = 11;
+constexpr int PoseField(int bit) { return bit < 10 ? bit : 19; }
+
+ibr::StatusOr<ibr::Camera> CameraFromPose(const Fields& f, const ibr::Camera& previous) {
+  ibr::CameraPose p = previous.pose();
+  p.eye = Get(f, 0), p.target = Get(f, 3), p.up = Get(f, 6);
+  p.fovYDegrees = f[9];
+  auto c = ibr::Camera::FromPoseAndTangent(p, f[19]);
+  if (!c.ok()) return ibr::Status(ibr::StatusCode::kCorrupt, c.status().message());
+  return c;
+}
 }  // namespace
 
 void WriteCamera(const ibr::Camera& c, ByteWriter* out) {
@@ -72,6 +84,37 @@ ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& pr
   if (!in->ok()) return in->status("camera change");
   return CameraOf(f, static_cast<uint32_t>(previous.width()),
                   static_cast<uint32_t>(previous.height()));
+}
+
+bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWriter* out) {
+  const Fields f = FieldsOf(c), p = FieldsOf(previous);
+  auto rebuilt = CameraFromPose(f, previous);
+  if (!rebuilt.ok() || c.width() != previous.width() || c.height() != previous.height())
+    return false;
+  const Fields r = FieldsOf(*rebuilt);
+  for (int i = 0; i < kFields; ++i)
+    if (std::bit_cast<uint64_t>(r[i]) != std::bit_cast<uint64_t>(f[i])) return false;
+  uint32_t mask = 0;
+  for (int bit = 0; bit < kPoseFields; ++bit)
+    if (std::bit_cast<uint64_t>(f[PoseField(bit)]) != std::bit_cast<uint64_t>(p[PoseField(bit)]))
+      mask |= 1u << bit;
+  out->U8(static_cast<uint8_t>(mask));
+  out->U8(static_cast<uint8_t>(mask >> 8));
+  for (int bit = 0; bit < kPoseFields; ++bit)
+    if (mask & (1u << bit)) out->F64(f[PoseField(bit)]);
+  return true;
+}
+
+ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous) {
+  Fields f = FieldsOf(previous);
+  const uint32_t mask = in->U8() | (static_cast<uint32_t>(in->U8()) << 8);
+  if (!in->ok()) return in->status("camera pose change");
+  if (mask >> kPoseFields)
+    return ibr::Status(ibr::StatusCode::kCorrupt, "camera pose change mask out of range");
+  for (int bit = 0; bit < kPoseFields; ++bit)
+    if (mask & (1u << bit)) f[PoseField(bit)] = in->F64();
+  if (!in->ok()) return in->status("camera pose change");
+  return CameraFromPose(f, previous);
 }
 
 }  // namespace codec

@@ -18,4 +18,12 @@ ibr::StatusOr<ibr::Camera> ReadCamera(ByteReader* in);
 // them (f64). 4 bytes for a still camera, 28 for a zoom that moves only the eye.
 void WriteCameraDelta(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
 ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& previous);
+
+// Smaller still, for a camera whose basis and tan(fovX / 2) follow from its pose and tan(fovY / 2)
+// by ibr::Camera::FromPoseAndTangent (every camera FromPose built): a u16 mask of the 11 doubles
+// eye, target, up, fov, tan(fovY / 2) that differ from `previous`, then each (f64); the decoder
+// rebuilds the rest with IEEE operations only. 18 bytes for an orbit step in a plane. Writes
+// nothing and returns false when the rebuilt camera would not equal `camera` bit for bit.
+bool WritePoseChange(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
+ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous);
 }  // namespace codec

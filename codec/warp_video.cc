@@ -20,6 +20,10 @@ using ibr::StatusCode;
 namespace {
 
 constexpr uint8_t kKeyFlag = 1, kAnchorFlag = 2, kWarpFlag = 4, kCameraChangeFlag = 8;
+// Compact fields (docs/format.md): LEB128 lengths, the depth's only on an anchor.
+constexpr uint8_t kCompactFlag = 16;
+// The camera as a pose change (codec::WritePoseChange) in place of the 21-double change.
+constexpr uint8_t kPoseChangeFlag = 32;
 constexpr uint32_t kMaxUnitBytes = 64u << 20;
 
 using Clock = std::chrono::steady_clock;
@@ -30,22 +34,51 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const ibr::Camera* previous) {
-  ByteWriter p;
+  ByteWriter p, camera;
   p.U32(f.frameIndex);
-  const bool change = previous && !f.key;
-  p.U8(static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
-                            (f.warped ? kWarpFlag : 0) | (change ? kCameraChangeFlag : 0)));
-  if (change)
-    WriteCameraDelta(f.camera, *previous, &p);
+  uint8_t flags = static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
+                                       (f.warped ? kWarpFlag : 0) | kCompactFlag);
+  if (!previous || f.key)
+    WriteCamera(f.camera, &camera);
+  else if (WritePoseChange(f.camera, *previous, &camera))
+    flags |= kPoseChangeFlag;
   else
-    WriteCamera(f.camera, &p);
+    WriteCameraDelta(f.camera, *previous, &camera), flags |= kCameraChangeFlag;
+  p.U8(flags);
+  p.Bytes(camera.bytes());
   p.U32(f.checksum);
-  p.U32(static_cast<uint32_t>(f.unit.size()));
+  p.Varint(static_cast<uint32_t>(f.unit.size()));
   p.Bytes(f.unit);
-  p.U32(static_cast<uint32_t>(f.depth.size()));
-  p.Bytes(f.depth);
+  if (f.anchor) {
+    p.Varint(static_cast<uint32_t>(f.depth.size()));
+    p.Bytes(f.depth);
+  }
   return std::move(p.bytes());
 }
+
+namespace {
+
+// The camera as the flags say: whole, as a change of the 21 doubles, or as a pose change.
+ibr::StatusOr<ibr::Camera> ReadFrameCamera(ByteReader* p, uint8_t flags, bool key,
+                                           const ibr::Camera* previous) {
+  const bool change = flags & kCameraChangeFlag, pose = flags & kPoseChangeFlag;
+  if ((change || pose) && (key || !previous))
+    return Status(StatusCode::kCorrupt, "VFRM camera change without a previous frame");
+  if (change && pose) return Status(StatusCode::kCorrupt, "VFRM has two camera changes");
+  if (pose) return ReadPoseChange(p, *previous);
+  return change ? ReadCameraDelta(p, *previous) : ReadCamera(p);
+}
+
+// A length, u32 or (compact) LEB128, followed by that many bytes (at most 64 MiB).
+bool ReadSized(ByteReader* p, bool compact, bool nonEmpty, std::vector<uint8_t>* out) {
+  const uint8_t* data = nullptr;
+  const uint32_t n = compact ? p->Varint() : p->U32();
+  if (!p->ok() || (nonEmpty && n == 0) || n > kMaxUnitBytes || !p->Take(n, &data)) return false;
+  out->assign(data, data + n);
+  return true;
+}
+
+}  // namespace
 
 ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
                                             int height, const ibr::Camera* previous) {
@@ -53,27 +86,22 @@ ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, in
   VideoFrame f;
   f.frameIndex = p.U32();
   const uint8_t flags = p.U8();
-  if (!p.ok() || (flags & ~(kKeyFlag | kAnchorFlag | kWarpFlag | kCameraChangeFlag)) != 0)
+  constexpr uint8_t kKnown =
+      kKeyFlag | kAnchorFlag | kWarpFlag | kCameraChangeFlag | kCompactFlag | kPoseChangeFlag;
+  if (!p.ok() || (flags & ~kKnown) != 0)
     return Status(StatusCode::kCorrupt, "VFRM flags out of range");
   f.key = flags & kKeyFlag, f.anchor = flags & kAnchorFlag, f.warped = flags & kWarpFlag;
-  const bool change = flags & kCameraChangeFlag;
-  if (change && (f.key || !previous))
-    return Status(StatusCode::kCorrupt, "VFRM camera change without a previous frame");
-  auto camera = change ? ReadCameraDelta(&p, *previous) : ReadCamera(&p);
+  const bool compact = flags & kCompactFlag;
+  auto camera = ReadFrameCamera(&p, flags, f.key, previous);
   if (!camera.ok()) return camera.status();
   f.camera = *camera;
   if (f.camera.width() != width || f.camera.height() != height)
     return Status(StatusCode::kCorrupt, "VFRM camera size differs from the header's");
   f.checksum = p.U32();
-  const uint8_t* data = nullptr;
-  const uint32_t unitBytes = p.U32();
-  if (!p.ok() || unitBytes == 0 || unitBytes > kMaxUnitBytes || !p.Take(unitBytes, &data))
+  if (!ReadSized(&p, compact, true, &f.unit))
     return Status(StatusCode::kCorrupt, "VFRM unit length out of range");
-  f.unit.assign(data, data + unitBytes);
-  const uint32_t depthBytes = p.U32();
-  if (!p.ok() || depthBytes > kMaxUnitBytes || !p.Take(depthBytes, &data))
+  if ((!compact || f.anchor) && !ReadSized(&p, compact, compact, &f.depth))
     return Status(StatusCode::kCorrupt, "VFRM depth length out of range");
-  f.depth.assign(data, data + depthBytes);
   if (p.remaining() != 0 || f.anchor != !f.depth.empty() || (f.key && f.warped))
     return Status(StatusCode::kCorrupt, "VFRM fields disagree");
   return f;

@@ -10,6 +10,12 @@ bool Finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::is
 }  // namespace
 
 StatusOr<Camera> Camera::FromPose(const CameraPose& pose) {
+  return FromPoseAndTangent(pose, std::tan(pose.fovYDegrees * (std::numbers::pi / 360.0)));
+}
+
+StatusOr<Camera> Camera::FromPoseAndTangent(const CameraPose& pose, double tanHalfFovY) {
+  if (!std::isfinite(tanHalfFovY) || !(tanHalfFovY > 0))
+    return Status(StatusCode::kInvalidArgument, "camera field of view tangent is not positive");
   if (!Finite(pose.eye) || !Finite(pose.target) || !Finite(pose.up) ||
       !std::isfinite(pose.fovYDegrees))
     return Status(StatusCode::kInvalidArgument, "camera has a non-finite value");
@@ -34,7 +40,7 @@ StatusOr<Camera> Camera::FromPose(const CameraPose& pose) {
     return Status(StatusCode::kInvalidArgument, "camera up is parallel to the view direction");
   c.right_ = (1.0 / rightLength) * right;
   c.up_ = Cross(c.right_, c.forward_);
-  c.tanHalfFovY_ = std::tan(pose.fovYDegrees * (std::numbers::pi / 360.0));
+  c.tanHalfFovY_ = tanHalfFovY;
   c.tanHalfFovX_ = c.tanHalfFovY_ * static_cast<double>(pose.width) / pose.height;
   return c;
 }

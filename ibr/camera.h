@@ -29,6 +29,10 @@ class Camera {
   // Fails (kInvalidArgument) when eye == target, up is parallel to the view direction, the field of
   // view is outside (0, 180) degrees, a value is not finite, or a side is outside [1, 16384].
   static StatusOr<Camera> FromPose(const CameraPose& pose);
+  // The same with tan(fovY / 2) given: everything else (the basis, tan(fovX / 2)) is computed
+  // from the pose with IEEE operations only (no library function), so a decoder that receives the
+  // pose and the tangent exactly rebuilds the very same camera (codec's pose change).
+  static StatusOr<Camera> FromPoseAndTangent(const CameraPose& pose, double tanHalfFovY);
   // Rebuilds a camera from exactly transmitted values (a decoder must not recompute the
   // tangent of the field of view: DESIGN.md rule 4). Fails kCorrupt when a value is not finite,
   // the basis is not orthonormal to 1e-9, a tangent is not positive or a side is out of range.

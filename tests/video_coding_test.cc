@@ -422,8 +422,71 @@ TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
   f.key = true;
   EXPECT_EQ(codec::EncodeVideoPayload(f, &cams[0]).size(), full.size());  // key frames stand alone
   std::vector<uint8_t> badMask = change;
-  badMask[4 + 1 + 3] = 0x80;  // a mask bit past the 21 fields
+  badMask[4 + 1 + 1] = 0x80;  // a pose-change mask bit past the 11 fields
   EXPECT_FALSE(codec::ParseVideoPayload(badMask, 64, 64, &cams[0]).ok());
+}
+
+// A camera FromPose built travels as its pose change (the basis rebuilt by IEEE operations
+// alone): an orbit step in a plane is 2 + 2 x 8 bytes where the 21-double change took 4 + 9 x 8.
+// A camera whose basis is not FromPose's falls back to the 21-double change; a payload written
+// before the compact fields (u32 lengths, a depth length on every frame) still reads.
+TEST(VideoCoding, PoseChangeIsExactAndFallsBackWhenTheBasisIsNotRebuilt) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 3, 30, 64);
+  ibr::CameraPose zoomed = cams[1].pose();
+  zoomed.fovYDegrees = 20;
+  for (const auto& [cam, prev, most] : {std::tuple{cams[1], cams[0], 2 + 3 * 8},
+                                        {cams[1], cams[1], 2},
+                                        {Camera::FromPose(zoomed).value(), cams[1], 2 + 2 * 8}}) {
+    codec::ByteWriter w;
+    ASSERT_TRUE(codec::WritePoseChange(cam, prev, &w));
+    EXPECT_LE(w.bytes().size(), static_cast<size_t>(most));
+    codec::ByteReader r(w.bytes());
+    auto back = codec::ReadPoseChange(&r, prev);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    codec::ByteWriter a, b;
+    codec::WriteCamera(cam, &a);
+    codec::WriteCamera(*back, &b);
+    EXPECT_EQ(a.bytes(), b.bytes());  // every double, bit for bit
+  }
+  // One ulp off in the basis: still a valid camera, but not the one the pose rebuilds.
+  ibr::Vec3 forward = cams[1].forward();
+  forward.x = std::nextafter(forward.x, 2.0);
+  const Camera odd = Camera::FromExact(cams[1].pose(), forward, cams[1].right(), cams[1].up(),
+                                       cams[1].tanHalfFovY(), cams[1].tanHalfFovX())
+                         .value();
+  codec::ByteWriter none;
+  EXPECT_FALSE(codec::WritePoseChange(odd, cams[0], &none));
+  EXPECT_TRUE(none.bytes().empty());
+  codec::VideoFrame f;
+  f.frameIndex = 1, f.camera = odd, f.unit = {1, 2, 3};
+  auto parsed = codec::ParseVideoPayload(codec::EncodeVideoPayload(f, &cams[0]), 64, 64, &cams[0]);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_EQ(parsed->camera.forward().x, forward.x);
+  // The layout before the compact fields: flags 8 (camera change) alone, u32 lengths.
+  codec::ByteWriter old;
+  old.U32(1), old.U8(8);
+  codec::WriteCameraDelta(cams[1], cams[0], &old);
+  old.U32(0xabcd), old.U32(3), old.Bytes(f.unit), old.U32(0);
+  auto legacy = codec::ParseVideoPayload(old.bytes(), 64, 64, &cams[0]);
+  ASSERT_TRUE(legacy.ok()) << legacy.status().ToString();
+  EXPECT_EQ(legacy->checksum, 0xabcdu);
+  EXPECT_EQ(legacy->unit, f.unit);
+  // Both camera changes at once, and a length that is not LEB128's shortest form, are damage.
+  f.camera = cams[1];
+  std::vector<uint8_t> both = codec::EncodeVideoPayload(f, &cams[0]);
+  both[4] |= 8;
+  EXPECT_FALSE(codec::ParseVideoPayload(both, 64, 64, &cams[0]).ok());
+  const std::vector<uint8_t> overlong = {0x83, 0x00}, huge = {0xff, 0xff, 0xff, 0xff, 0x7f};
+  for (const auto& bytes : {overlong, huge}) {
+    codec::ByteReader r(bytes);
+    r.Varint();
+    EXPECT_FALSE(r.ok());
+  }
+  const std::vector<uint8_t> big = {0xff, 0xff, 0xff, 0xff, 0x0f};
+  codec::ByteReader r(big);
+  EXPECT_EQ(r.Varint(), 0xffffffffu);
+  EXPECT_TRUE(r.ok());
 }
 
 // Look-ahead coding (a slow path's archive): frames out late but in order, one per camera, the

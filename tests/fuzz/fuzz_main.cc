@@ -3,6 +3,7 @@
 // truncations, byte insertions and duplications). A crash or a sanitizer report fails the run.
 // Built with clang's -fsanitize=fuzzer instead, the same target is a coverage-guided fuzzer.
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -54,15 +55,19 @@ std::vector<uint8_t> Mutate(const std::vector<uint8_t>& in, std::mt19937& rng) {
 
 int main(int argc, char** argv) {
   int mutants = 0;
+  double seconds = 0;
   std::vector<std::string> dirs;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--mutate") == 0 && i + 1 < argc)
       mutants = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
     else
       dirs.push_back(argv[i]);
   }
   // IBRAC_FUZZ_LAST=FILE keeps the input being run, so a crash leaves its reproducer behind.
   const char* lastFile = std::getenv("IBRAC_FUZZ_LAST");
+  size_t runs = 0;
   auto run = [&](const std::vector<uint8_t>& bytes) {
     if (lastFile) {
       std::ofstream last(lastFile, std::ios::binary | std::ios::trunc);
@@ -70,9 +75,9 @@ int main(int argc, char** argv) {
                  static_cast<std::streamsize>(bytes.size()));
     }
     LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
+    ++runs;
   };
-  size_t runs = 0;
-  std::mt19937 rng(12345);
+  std::vector<std::vector<uint8_t>> inputs;
   for (const auto& dir : dirs) {
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator(dir))
@@ -80,14 +85,24 @@ int main(int argc, char** argv) {
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       std::ifstream in(f, std::ios::binary);
-      std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-      run(bytes);
-      ++runs;
-      for (int m = 0; m < mutants; ++m) {
-        std::vector<uint8_t> mutant = Mutate(bytes, rng);
-        run(mutant);
-        ++runs;
-      }
+      inputs.emplace_back((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      run(inputs.back());
+    }
+  }
+  // Mutants round-robin over the inputs: N rounds (--mutate N), or rounds until --seconds S have
+  // passed, with a progress line a minute so a run stopped from outside still reports.
+  std::mt19937 rng(12345);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  double nextReport = 60;
+  for (int round = 0; !inputs.empty() && (round < mutants || elapsed() < seconds); ++round) {
+    for (const auto& bytes : inputs) run(Mutate(bytes, rng));
+    if (elapsed() >= nextReport) {
+      std::printf("ran %zu inputs in %.0f s\n", runs, elapsed());
+      std::fflush(stdout);
+      nextReport += 60;
     }
   }
   std::printf("ran %zu inputs\n", runs);
