@@ -381,6 +381,12 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
   cmd->add_option("--quality", video->quality,
                   "video: AV1 constant-quality level, 0 best .. 63 (default 32)")
       ->check(CLI::Range(0, 63));
+  cmd->add_option("--bitrate", video->bitrateKbps,
+                  "video: hold the colour near this many kbit/s at --fps frames a second (rate "
+                  "control, the low-delay coding; --quality is where it starts)")
+      ->check(CLI::Range(1.0, 1e7));
+  cmd->add_option("--fps", video->fps, "video: the frame rate --bitrate assumes (default 30)")
+      ->check(CLI::Range(0.1, 1000.0));
   cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
       ->check(CLI::Range(0, 8));
   cmd->add_option("--anchor-every", video->anchorEvery,

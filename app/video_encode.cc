@@ -18,9 +18,16 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   if (!codec::ParseAv1Layout(v.layout, layout))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "--layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
-  if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 || v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
+  if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
+      v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "--quality 0..63, --speed 0..8, --anchor-every at least 1");
+  if (v.bitrateKbps < 0 || !(v.fps > 0))
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--bitrate must be at least 0 and --fps above 0");
+  if (v.bitrateKbps > 0 && v.lookahead > 0)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--bitrate is the low-delay coding's: it cannot go with --lookahead");
   codec::VideoSettings s;
   s.av1.quantizer = v.quality;
   s.av1.cpuUsed = v.speed;
@@ -29,6 +36,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   s.warp = v.warp;
   s.warpMinDegrees = v.warpMinDegrees;
   s.depthQuality = v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + 24);
+  s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
   return s;
 }
 
@@ -83,6 +91,7 @@ ibr::StatusOr<PathEncoder> MakePathEncoder(const Scene& s, const codec::ArchiveH
 }  // namespace
 
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
+  if (video.bitrateKbps > 0) return 0;  // rate control is the low-delay coding's
   if (video.lookahead >= 0) return video.lookahead;
   if (!video.warp) return kLookahead;
   if (video.warpMinDegrees <= 0) return 0;

@@ -26,6 +26,10 @@ struct VideoOptions {
   // coding with the warp. -1 (auto): kLookahead frames when no frame of the path would take
   // the warp (it moves less than warpMinDegrees everywhere, or no warp), else 0.
   int lookahead = -1;
+  // Rate control: above 0, the colour's quantizer follows this many kilobits a second at `fps`
+  // frames a second (the low-delay coding; --quality is where it starts).
+  double bitrateKbps = 0;
+  double fps = 30;
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 

@@ -30,3 +30,6 @@ target_link_libraries(reader_process_bench PRIVATE volume)
 
 add_executable(two_reference_oracle two_reference_oracle.cc)
 target_link_libraries(two_reference_oracle PRIVATE ibrac_app CLI11::CLI11 fmt::fmt)
+
+add_executable(warp_quality warp_quality.cc)
+target_link_libraries(warp_quality PRIVATE ibrac_app CLI11::CLI11 fmt::fmt)

@@ -184,7 +184,8 @@ struct Image {
 // frames as golden-frame updates and boosts them: measured 55 dB at 10x the bytes), key frames
 // only where asked. `monochrome10`: the 10-bit monochrome stream of a plane.
 Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, int cpuUsed,
-                   unsigned profile, bool monochrome10, int lookahead = 0, bool tenBit = false) {
+                   unsigned profile, bool monochrome10, int lookahead = 0, bool tenBit = false,
+                   aom_codec_enc_cfg_t* config = nullptr) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384 || quantizer < 0 ||
       quantizer > 63 || cpuUsed < 0 || cpuUsed > 8)
     return Status(StatusCode::kInvalidArgument,
@@ -211,6 +212,7 @@ Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, i
   if (aom_codec_enc_init(ctx, iface, &cfg, tenBit ? AOM_CODEC_USE_HIGHBITDEPTH : 0) !=
       AOM_CODEC_OK)
     return Status(StatusCode::kInternal, "AV1: encoder init failed");
+  if (config) *config = cfg;
   aom_codec_control(ctx, AOME_SET_CPUUSED, cpuUsed);
   aom_codec_control(ctx, AOME_SET_CQ_LEVEL, quantizer);
   aom_codec_control(ctx, AV1E_SET_COLOR_RANGE, AOM_CR_FULL_RANGE);
@@ -253,6 +255,7 @@ bool Av1IsKeyFrame(std::span<const uint8_t> unit) {
 
 struct Av1Encoder::Impl {
   aom_codec_ctx_t ctx{};
+  aom_codec_enc_cfg_t cfg{};
   bool open = false;
   Av1Settings settings;
   int width = 0, height = 0;
@@ -271,11 +274,25 @@ ibr::StatusOr<std::unique_ptr<Av1Encoder>> Av1Encoder::Create(int width, int hei
   auto impl = std::make_unique<Impl>();
   impl->settings = s, impl->width = width, impl->height = height;
   IBR_RETURN_IF_ERROR(OpenEncoder(&impl->ctx, width, height, s.quantizer, s.cpuUsed,
-                                  Subsampled(s.layout) ? 0 : 1, false, 0, TenBit(s.layout)));
+                                  Subsampled(s.layout) ? 0 : 1, false, 0, TenBit(s.layout),
+                                  &impl->cfg));
   impl->open = true;
   if (s.layout == Av1Layout::kGbr444)
     aom_codec_control(&impl->ctx, AV1E_SET_MATRIX_COEFFICIENTS, AOM_CICP_MC_IDENTITY);
   return std::unique_ptr<Av1Encoder>(new Av1Encoder(std::move(impl)));
+}
+
+Status Av1Encoder::SetQuantizer(int quantizer) {
+  Impl& m = *impl_;
+  if (quantizer < 0 || quantizer > 63)
+    return Status(StatusCode::kInvalidArgument, "AV1: quantizer 0..63");
+  if (quantizer == m.settings.quantizer) return Status::Ok();
+  m.cfg.rc_min_quantizer = m.cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);
+  if (aom_codec_enc_config_set(&m.ctx, &m.cfg) != AOM_CODEC_OK ||
+      aom_codec_control(&m.ctx, AOME_SET_CQ_LEVEL, quantizer) != AOM_CODEC_OK)
+    return Status(StatusCode::kInternal, "AV1: the quantizer could not be changed");
+  m.settings.quantizer = quantizer;
+  return Status::Ok();
 }
 
 ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> rgb,

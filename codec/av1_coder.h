@@ -55,6 +55,8 @@ class Av1Encoder {
   ibr::StatusOr<std::vector<uint8_t>> Encode(std::span<const uint8_t> rgb,
                                              std::span<const uint8_t> warp, bool key,
                                              std::vector<uint8_t>* recon);
+  // The quantizer (0..63) of the frames after this call (rate control: codec/rate_control.h).
+  ibr::Status SetQuantizer(int quantizer);
 
  private:
   struct Impl;

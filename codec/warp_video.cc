@@ -210,6 +210,7 @@ ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
   if (!coder.ok()) return coder.status();
   auto e = std::unique_ptr<VideoEncoder>(new VideoEncoder(renderer, info, s));
   e->av1_ = std::move(coder).value();
+  if (s.targetBytesPerFrame > 0) e->rate_.emplace(s.targetBytesPerFrame, s.av1.quantizer);
   if (info.lossyDepth) {
     auto depth = Av1PlaneEncoder::Create(info.width, info.height, s.depthQuality, s.av1.cpuUsed);
     if (!depth.ok()) return depth.status();
@@ -241,6 +242,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   Warp warp = state_.PredictFor(f);
   auto t2 = Clock::now();
   std::vector<uint8_t> recon;
+  if (rate_) IBR_RETURN_IF_ERROR(av1_->SetQuantizer(rate_->quantizer()));
   auto unit = av1_->Encode(ibr::RgbBytes(render),
                            f.warped ? std::span<const uint8_t>(warp.rgb) : std::span<const uint8_t>(),
                            f.key, &recon);
@@ -262,6 +264,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp.depth)));
   sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;
   forceAnchor_ = false;
+  if (rate_) rate_->Update(out.frame.unit.size() + out.frame.depth.size(), out.frame.key);
   auto t3 = Clock::now();
   out.possibleHits = warp.possibleHits;
   out.renderMs = Ms(t0, t1), out.warpMs = Ms(t1, t2), out.codeMs = Ms(t2, t3);

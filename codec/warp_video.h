@@ -16,6 +16,7 @@
 
 #include "codec/av1_coder.h"
 #include "codec/entropy.h"
+#include "codec/rate_control.h"
 #include "ibr/frame.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/model_renderer.h"
@@ -32,6 +33,10 @@ struct VideoSettings {
   // frame to the next (CameraMotionDegrees); below it the codec's own motion search predicts
   // as well and the depth would be wasted (measured: docs/evaluation.md). 0: always.
   double warpMinDegrees = 6.0;
+  // Rate control (`--bitrate`): when above 0, each frame's quantizer follows this budget of
+  // bytes per frame (codec::RateController), starting from av1.quantizer. 0: av1.quantizer on
+  // every frame.
+  double targetBytesPerFrame = 0;
 };
 
 // How far the view moved between two cameras, in degrees: the turn of the view direction plus
@@ -139,6 +144,7 @@ class VideoEncoder {
   VideoState state_;
   std::unique_ptr<Av1Encoder> av1_;
   std::unique_ptr<Av1PlaneEncoder> depth_;
+  std::optional<RateController> rate_;
   uint32_t nextIndex_ = 0, sinceAnchor_ = 0;
   bool forceAnchor_ = false;
   std::optional<ibr::Camera> previousCamera_;

@@ -137,6 +137,16 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --s
 cmp -s "$dir/vslow.ibrac" "$dir/vslow0.ibrac" && { echo "FAIL --lookahead 0 changed nothing"; fail=1; }
 "$ibrac" encode "$dir/head.nrrd" --coding video --quality 64 -o "$dir/bad.ibrac" 2>/dev/null &&
   { echo "FAIL --quality 64 accepted"; fail=1; }
+# Rate control: --bitrate gives the low-delay coding on a slow path too (it differs from the
+# look-ahead archive) and decodes; with --lookahead it is one line and exit 1.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --size 64x48 \
+  --coding video --bitrate 40 -o "$dir/vrate.ibrac" --quiet
+check "$decode" "$dir/vrate.ibrac" --out "$dir/vrate" --quiet
+cmp -s "$dir/vslow.ibrac" "$dir/vrate.ibrac" && { echo "FAIL --bitrate changed nothing"; fail=1; }
+"$ibrac" encode "$dir/head.nrrd" --coding video --bitrate 40 --lookahead 8 -o "$dir/bad.ibrac" 2>"$dir/err"
+rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "lookahead" "$dir/err" &&
+  echo "ok   $(cat "$dir/err")" || { echo "FAIL --bitrate with --lookahead: rc=$rc $(cat "$dir/err")"; fail=1; }
 # Out of space (issue 14): under a file-size limit (RLIMIT_FSIZE: writes fail as on a full disk)
 # encode (both codings), decode and render fail in one line with exit 1, the archive already
 # under the name is unchanged, and nothing half-written is left under a final name.

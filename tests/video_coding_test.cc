@@ -573,3 +573,51 @@ TEST(VideoCoding, LookaheadSpendsFewerBitsOnASlowPath) {
 }
 
 }  // namespace
+
+// Rate control on a model of AV1 (bytes halve every 8 quantizer steps, a scene whose cost jumps
+// 4x and back, a still stretch of tiny frames): the bytes of 30 frames once settled stay within
+// 15 % of the budget, and the first frame after the still stretch is no burst.
+TEST(RateControl, FollowsTheBudgetThroughChangesOfContent) {
+  for (double target : {1000.0, 4000.0}) {
+    codec::RateController rate(target, 32);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> noise(0.85, 1.15);
+    double window = 0;
+    for (int frame = 0; frame < 240; ++frame) {
+      const double complexity =
+          frame >= 90 && frame < 150 ? 4.0 : (frame >= 180 && frame < 210 ? 0.01 : 1.0);
+      const double model = 5e4 * complexity * std::exp2(-rate.quantizer() / 8.0) * noise(rng);
+      const size_t bytes = frame == 0 ? static_cast<size_t>(8 * model) : static_cast<size_t>(model);
+      if (frame == 210) EXPECT_LT(static_cast<double>(bytes), 2.0 * target);
+      rate.Update(bytes, frame == 0);
+      window += static_cast<double>(bytes);
+      if (frame % 30 == 29) {
+        // Settled: 30 frames after the start, the jump up (90) and the jump back (150).
+        const bool settled = frame == 59 || frame == 89 || frame == 149 || frame == 239;
+        if (settled) EXPECT_NEAR(window / 30, target, 0.15 * target) << "frames to " << frame;
+        if (frame == 209) EXPECT_LT(window / 30, target);  // still: below
+        window = 0;
+      }
+    }
+  }
+}
+
+// The real encoder with --bitrate: two budgets 4x apart give bytes within 20 % of each (frames
+// after the first 10), and the stream still decodes bit for bit.
+TEST(VideoCoding, BitrateHoldsTheBudgetAndDecodesExactly) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 60, 360, 64);
+  codec::VideoStreamInfo info = scene.Info(cams[0]);
+  for (double target : {150.0, 600.0}) {
+    codec::VideoSettings s;
+    s.av1.cpuUsed = 8;
+    s.warpMinDegrees = 0;
+    s.targetBytesPerFrame = target;
+    Encoded enc = EncodeVideo(scene, cams, info, s);
+    double bytes = 0;
+    for (size_t i = 10; i < enc.frames.size(); ++i)
+      bytes += static_cast<double>(enc.frames[i].unit.size() + enc.frames[i].depth.size());
+    EXPECT_NEAR(bytes / (enc.frames.size() - 10), target, 0.2 * target);
+    ExpectDecodesExactly(info, enc, 2);
+  }
+}
