@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <itkImage.h>
@@ -343,6 +345,25 @@ TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), ibr::StatusCode::kCorrupt);
   EXPECT_NE(r.status().message().find("non-finite"), std::string::npos);
+  // Found by volume_fuzz on 2026-12-17: the same -inf behind a size field of 349, which the
+  // NIfTI library reads by its magic; and an absurd but finite spacing.
+  auto bad = LoadVolume(IBRAC_TEST_DATA "/nifti_bad_size_inf_sform.nii");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), ibr::StatusCode::kCorrupt);
+  std::ifstream in(IBRAC_TEST_DATA "/nifti_inf_sform.nii", std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 352u);
+  const float srow[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, huge = 1e30f;
+  std::memcpy(&bytes[280], srow, sizeof srow);
+  std::memcpy(&bytes[80], &huge, 4);  // pixdim[1]
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "ibrac_huge_pixdim.nii").string();
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  auto absurd = LoadVolume(path);
+  std::filesystem::remove(path);
+  ASSERT_FALSE(absurd.ok());
+  EXPECT_NE(absurd.status().message().find("absurd"), std::string::npos);
 }
 }  // namespace
 }  // namespace vol

@@ -71,8 +71,10 @@ std::vector<unsigned char> ReadPrefix(const std::string& path, size_t n) {
   return buf;
 }
 
+// Every value of the field range [begin, end) finite and within 1e12 (a millimetre value beyond
+// it is absurd, and vnl's float products of such values overflow to infinity too).
 template <typename T>
-bool AllFinite(const std::vector<unsigned char>& h, size_t begin, size_t end, bool swap) {
+bool AllSane(const std::vector<unsigned char>& h, size_t begin, size_t end, bool swap) {
   for (size_t off = begin; off + sizeof(T) <= end && off + sizeof(T) <= h.size();
        off += sizeof(T)) {
     unsigned char b[sizeof(T)];
@@ -80,14 +82,29 @@ bool AllFinite(const std::vector<unsigned char>& h, size_t begin, size_t end, bo
     if (swap) std::reverse(b, b + sizeof(T));
     T v;
     std::memcpy(&v, b, sizeof(T));
-    if (!std::isfinite(v)) return false;
+    if (!(std::fabs(v) <= T(1e12))) return false;
   }
   return true;
 }
 
+bool HasMagic(const std::vector<unsigned char>& h, size_t at, const char* a, const char* b) {
+  return h.size() >= at + 4 && (std::memcmp(&h[at], a, 4) == 0 || std::memcmp(&h[at], b, 4) == 0);
+}
+
+// Byte order as the NIfTI library decides it: dim[0] in 1..7 read natively means native.
+template <typename T>
+bool NeedsSwap(const std::vector<unsigned char>& h, size_t at) {
+  if (h.size() < at + sizeof(T)) return false;
+  T d;
+  std::memcpy(&d, &h[at], sizeof(T));
+  return !(d >= 1 && d <= 7);
+}
+
 // ITK's NIfTI reader inverts the header's orientation with vnl, which calls abort() on a
 // non-finite matrix. So the spacing, scaling and orientation fields of a NIfTI-1 or NIfTI-2
-// header are checked for NaN/Inf here before ITK sees the file.
+// header are checked here before ITK sees the file. A header is NIfTI by its size field or by
+// its magic (the NIfTI library reads a file whose size field is wrong but whose magic is right:
+// found by volume_fuzz, a sizeof_hdr of 349 with -inf in the sform).
 Status CheckNiftiHeader(const std::string& path) {
   std::vector<unsigned char> h = ReadPrefix(path, 540);
   if (h.size() < 4) return Status::Ok();  // too short for NIfTI: ITK gives its own error
@@ -95,17 +112,18 @@ Status CheckNiftiHeader(const std::string& path) {
   std::memcpy(&size, h.data(), 4);
   int32_t swapped = static_cast<int32_t>(__builtin_bswap32(static_cast<uint32_t>(size)));
   bool ok = true;
-  if (size == 348 || swapped == 348) {
-    bool swap = size != 348;
-    ok = AllFinite<float>(h, 76, 124, swap) && AllFinite<float>(h, 256, 328, swap);
-  } else if (size == 540 || swapped == 540) {
-    bool swap = size != 540;
-    ok = AllFinite<double>(h, 104, 168, swap) && AllFinite<double>(h, 176, 192, swap) &&
-         AllFinite<double>(h, 352, 496, swap);
+  if (size == 540 || swapped == 540 || HasMagic(h, 4, "n+2\0", "ni2\0")) {
+    const bool swap = NeedsSwap<int64_t>(h, 16);
+    ok = AllSane<double>(h, 104, 168, swap) && AllSane<double>(h, 176, 192, swap) &&
+         AllSane<double>(h, 352, 496, swap);
+  } else if (size == 348 || swapped == 348 || HasMagic(h, 344, "n+1\0", "ni1\0")) {
+    const bool swap = NeedsSwap<int16_t>(h, 40);
+    ok = AllSane<float>(h, 76, 124, swap) && AllSane<float>(h, 256, 328, swap);
   }
   if (!ok)
     return Status(StatusCode::kCorrupt,
-                  "NIfTI header has a non-finite spacing, scaling or orientation value");
+                  "NIfTI header has a non-finite or absurd (beyond 1e12) spacing, scaling or "
+                  "orientation value");
   return Status::Ok();
 }
 
