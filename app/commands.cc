@@ -358,6 +358,14 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired = true) {
                   "over a known path (encode, simulate, compare): both (default: a frame between "
                   "two I-frames is predicted from both) or newest (the newest I-frame, as live)")
       ->check(CLI::IsMember({"both", "newest"}));
+  cmd->add_option("--schedule", o->schedule,
+                  "fixed (default: an I-frame every --iframe-every frames) or cost (as soon as the "
+                  "last residual cost more than the cycle's average, the I-frame at --iframe-cost; "
+                  "--iframe-every the longest cycle; live sessions and --references newest)")
+      ->check(CLI::IsMember({"fixed", "cost"}));
+  cmd->add_option("--iframe-cost", o->iframeCost,
+                  "what an I-frame costs in residual pixels per pixel (default 0.75)")
+      ->check(CLI::Range(0.001, 1000.0));
   cmd->add_option("--iframe-threshold", o->iframeThreshold,
                   "a new I-frame when the residual passes this fraction")
       ->check(CLI::Range(0.0, 1.0));

@@ -33,6 +33,7 @@ std::string Scene::MetaJson(const SceneOptions& o) const {
       {"iframeEvery", encoder.policy.iframeEvery},
       {"iframeThreshold", encoder.policy.residualThreshold},
       {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
+      {"schedule", encoder.policy.schedule == ibr::Schedule::kCost ? "cost" : "fixed"},
       {"hintMargin", encoder.hintMargin},
       {"depthQuantum", encoder.depthQuantum},
       {"iframeStep", iframeStep},
@@ -150,6 +151,12 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.policy.residualThreshold = o.iframeThreshold;
   s.encoder.policy.references =
       o.references == "newest" ? ibr::ReferenceChoice::kNewest : ibr::ReferenceChoice::kBoth;
+  s.encoder.policy.schedule = o.schedule == "cost" ? ibr::Schedule::kCost : ibr::Schedule::kFixed;
+  s.encoder.policy.iframeCost = o.iframeCost;
+  if (s.encoder.policy.schedule == ibr::Schedule::kCost &&
+      s.encoder.policy.references == ibr::ReferenceChoice::kBoth)
+    return bad("--schedule cost decides as a live session does: it needs --references newest");
+  if (!(o.iframeCost > 0)) return bad("--iframe-cost must be above 0");
   s.encoder.hintMargin = o.hintMargin;
   if (!ibr::IsValidDepthQuantum(o.depthQuantum))
     return bad("--depth-quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");

@@ -41,6 +41,7 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   out.checksum = FrameChecksum(*frame);
   cache_.Add(out.referenceId, frame, bounds_, settings_.prediction);
   sinceIFrame_ = 0;
+  residualSinceIFrame_ = 0;
   out.totalMs = out.residualMs = Ms(t0, Clock::now());
   return out;
 }
@@ -100,12 +101,23 @@ EncodedFrame Encoder::EncodePredicted(const Camera& camera, const References& re
   out.residualMs = Ms(t1, t2);
   out.totalMs = Ms(t0, t2);
   ++sinceIFrame_;
+  residualSinceIFrame_ += static_cast<double>(out.residualPixels);
   return out;
 }
 
+bool Encoder::CycleEnds() const {
+  const ReferencePolicy& p = settings_.policy;
+  if (cache_.empty() || sinceIFrame_ + 1 >= std::max(1, p.iframeEvery)) return true;
+  if (p.schedule != Schedule::kCost || sinceIFrame_ == 0) return false;
+  // The cycle's average cost per frame (its I-frame and residuals) against the last frame's.
+  const double iframe = p.iframeCost * static_cast<double>(lastPixels_);
+  const double average = (iframe + residualSinceIFrame_) / (sinceIFrame_ + 1);
+  return static_cast<double>(lastResidual_) > average;
+}
+
 EncodedFrame Encoder::Encode(const Camera& camera) {
-  if (cache_.empty() || sinceIFrame_ + 1 >= std::max(1, settings_.policy.iframeEvery))
-    return EncodeIFrame(camera);
+  lastPixels_ = static_cast<uint64_t>(camera.width()) * camera.height();
+  if (CycleEnds()) return EncodeIFrame(camera);
   EncodedFrame predicted = EncodePredicted(camera);
   double fraction =
       static_cast<double>(predicted.residualPixels) / camera.width() / camera.height();
@@ -114,6 +126,7 @@ EncodedFrame Encoder::Encode(const Camera& camera) {
     iframe.totalMs += predicted.totalMs;  // the wasted prediction is part of the cost
     return iframe;
   }
+  lastResidual_ = predicted.residualPixels;
   return predicted;
 }
 

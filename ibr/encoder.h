@@ -78,6 +78,9 @@ class Encoder {
   IFrameCache cache_;
   uint32_t nextId_ = 0;
   int sinceIFrame_ = 0;
+  double residualSinceIFrame_ = 0;              // residual pixels of the predicted frames since it
+  uint64_t lastResidual_ = 0, lastPixels_ = 0;  // of the last predicted frame, of the frame size
+  bool CycleEnds() const;                       // Encode's decision: this frame becomes an I-frame
 };
 
 }  // namespace ibr

@@ -12,6 +12,14 @@ namespace ibr {
 // encoded before it, so encoding order differs from display order.
 enum class ReferenceChoice : uint8_t { kNewest = 0, kBoth = 1 };
 
+// kFixed: a new I-frame every `iframeEvery` frames (or past the residual threshold). kCost (a
+// live session's causal schedule, ReferenceChoice::kNewest only): a new I-frame as soon as the
+// last predicted frame's residual cost more than the average cost per frame of the I-frame's
+// cycle so far, the I-frame counted as `iframeCost` residual pixels per pixel (the rule that
+// minimizes the average when the residual grows with the distance to the reference); the
+// residual threshold still applies and `iframeEvery` becomes the longest cycle.
+enum class Schedule : uint8_t { kFixed = 0, kCost = 1 };
+
 struct ReferencePolicy {
   // A new I-frame at least every `iframeEvery` frames (1: every frame is an I-frame).
   int iframeEvery = 6;
@@ -21,6 +29,11 @@ struct ReferencePolicy {
   // How many I-frames the encoder and decoder keep (kBoth needs 2).
   int cachedIFrames = 4;
   ReferenceChoice references = ReferenceChoice::kBoth;
+  Schedule schedule = Schedule::kFixed;
+  // What an I-frame costs in residual pixels, per pixel of the frame: a lossless I-frame of the
+  // ch2 orbit at 512x512 takes about 5.8 bits a pixel, a residual pixel about 7.6 bits
+  // (docs/evaluation.md), so 0.75.
+  double iframeCost = 0.75;
 };
 
 }  // namespace ibr

@@ -422,6 +422,53 @@ TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
   EXPECT_EQ(jump.frames[1].type, ibr::FrameType::kIFrame);
 }
 
+// The cost schedule (issue 11 item 4): an I-frame exactly when the last predicted frame's residual
+// cost more than the cycle's average (the I-frame at iframeCost residual pixels a pixel), checked
+// against the rule recomputed from the frames; a still camera never renews; the longest cycle
+// and the residual threshold still apply.
+TEST(EncoderDecoder, CostScheduleRenewsWhenTheResidualPassesTheCyclesAverage) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  auto cams = Orbit(scene.bounds, 24, 120, 48);
+  const double pixels = 48.0 * 48.0;
+  for (double cost : {0.02, 0.1}) {
+    ibr::EncoderSettings s;
+    s.policy.references = ibr::ReferenceChoice::kNewest;
+    s.policy.schedule = ibr::Schedule::kCost;
+    s.policy.iframeCost = cost;
+    s.policy.iframeEvery = 1000;
+    s.policy.residualThreshold = 1.0;
+    Encoded enc = EncodePath(scene, cams, s);
+    double sum = 0;
+    int since = 0, iframes = 0;
+    uint64_t last = 0;
+    for (size_t i = 0; i < enc.frames.size(); ++i) {
+      const bool renew =
+          i == 0 || (since > 0 && static_cast<double>(last) > (cost * pixels + sum) / (since + 1));
+      ASSERT_EQ(enc.frames[i].type == ibr::FrameType::kIFrame, renew) << "frame " << i;
+      if (renew) {
+        sum = 0, since = 0, ++iframes;
+      } else {
+        last = enc.frames[i].residualPixels, sum += static_cast<double>(last), ++since;
+      }
+    }
+    EXPECT_GT(iframes, 2) << cost;  // the rule renews on this orbit, not just at the start
+    EXPECT_LT(iframes, 24) << cost;
+    ExpectDecodesExactly(scene, enc);
+  }
+  ibr::EncoderSettings s;
+  s.policy.references = ibr::ReferenceChoice::kNewest;
+  s.policy.schedule = ibr::Schedule::kCost;
+  s.policy.iframeEvery = 1000;
+  std::vector<Camera> still(12, cams[0]);
+  Encoded calm = EncodePath(scene, still, s);
+  for (size_t i = 1; i < calm.frames.size(); ++i)
+    EXPECT_EQ(calm.frames[i].type, ibr::FrameType::kPredicted) << i;
+  s.policy.iframeEvery = 5;
+  Encoded capped = EncodePath(scene, still, s);
+  for (size_t i = 0; i < capped.frames.size(); ++i)
+    EXPECT_EQ(capped.frames[i].type == ibr::FrameType::kIFrame, i % 5 == 0) << i;
+}
+
 // Asked for a predicted frame before any I-frame exists, the encoder makes the I-frame.
 TEST(EncoderDecoder, APredictedFrameWithoutAnIFrameIsAnIFrame) {
   Scene scene(Head(32), vol::PresetTransferFunction("ct-skin").value());
