@@ -591,6 +591,7 @@ void AddServeCommand(CLI::App* cli, Runner* chosen) {
   // A live session keeps the warp on however slowly the camera moves: the client's immediate
   // preview of a new pose is the warp of its last frame, which needs the depth.
   o->video.warpMinDegrees = 0;
+  o->scene.references = "newest";  // a live session predicts from the newest I-frame
   AddVideo(cmd, &o->coding, &o->video);
   cmd->add_option("more", o->moreVolumes, "further volumes (a client picks one with --volume N)");
   cmd->add_option("--listen", o->listen, "HOST:PORT (port 0: any free one, printed)");

@@ -137,6 +137,15 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --s
 cmp -s "$dir/vslow.ibrac" "$dir/vslow0.ibrac" && { echo "FAIL --lookahead 0 changed nothing"; fail=1; }
 "$ibrac" encode "$dir/head.nrrd" --coding video --quality 64 -o "$dir/bad.ibrac" 2>/dev/null &&
   { echo "FAIL --quality 64 accepted"; fail=1; }
+# The cost schedule: with newest references it encodes and decodes; with two references (the
+# default over a known path) one line and exit 1.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 40 --size 64x48 \
+  --references newest --schedule cost --iframe-every 48 -o "$dir/sched.ibrac" --quiet
+check "$decode" "$dir/sched.ibrac" --out "$dir/sched" --quiet
+"$ibrac" encode "$dir/head.nrrd" --schedule cost -o "$dir/bad.ibrac" 2>"$dir/err"
+rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "references newest" "$dir/err" &&
+  echo "ok   $(cat "$dir/err")" || { echo "FAIL --schedule cost with two references: rc=$rc $(cat "$dir/err")"; fail=1; }
 # Rate control: --bitrate gives the low-delay coding on a slow path too (it differs from the
 # look-ahead archive) and decodes; with --lookahead it is one line and exit 1.
 check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --size 64x48 \
