@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -364,6 +365,31 @@ TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
   std::filesystem::remove(path);
   ASSERT_FALSE(absurd.ok());
   EXPECT_NE(absurd.status().message().find("absurd"), std::string::npos);
+}
+
+// Found by volume_fuzz on 2026-12-17: a compressed .vti whose block size is 0 made VTK's XML
+// reader divide by zero (SIGFPE). Our own compressed file loads; the same with its first array's
+// block size zeroed is one clear error.
+TEST(VolumeIoBadInput, VtiCompressedBlockSizeZeroIsRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() / "ibrac_block0.vti").string();
+  ASSERT_TRUE(WriteVolume(SmallHead(false), path).ok());
+  ASSERT_TRUE(LoadVolume(path).ok());
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  ASSERT_NE(bytes.find("compressor="), std::string::npos);
+  const size_t data = bytes.find('_', bytes.find('>', bytes.find("<AppendedData"))) + 1;
+  ASSERT_LT(data + 12, bytes.size());
+  const bool wide = bytes.find("header_type=\"UInt64\"") != std::string::npos;
+  std::fill_n(bytes.begin() + static_cast<std::ptrdiff_t>(data + (wide ? 8 : 4)), wide ? 8 : 4,
+              '\0');
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  auto r = LoadVolume(path);
+  std::filesystem::remove(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ibr::StatusCode::kCorrupt);
+  EXPECT_NE(r.status().message().find("block size of 0"), std::string::npos);
 }
 }  // namespace
 }  // namespace vol

@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "volume/volume_io_internal.h"
@@ -127,6 +130,44 @@ Status CheckNiftiHeader(const std::string& path) {
   return Status::Ok();
 }
 
+// VTK's XML reader divides by a compressed array's block size (vtkXMLDataParser::
+// ReadCompressedData) without checking it: a zero is a floating-point exception (found by
+// volume_fuzz). So for a compressed .vti with raw appended data, every appended array's
+// compression header (blocks, block size, last block size) is checked here first. Base64 data
+// is left to VTK (and to the child process that reads untrusted files: reader_process.cc).
+Status CheckVtiCompressionHeaders(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(1 << 16, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  const size_t appended = head.find("<AppendedData");
+  if (head.find("compressor=") == std::string::npos || appended == std::string::npos)
+    return Status::Ok();
+  const size_t tagEnd = head.find('>', appended);
+  const size_t underscore = head.find('_', tagEnd);
+  if (tagEnd == std::string::npos || underscore == std::string::npos ||
+      head.substr(appended, tagEnd - appended).find("base64") != std::string::npos)
+    return Status::Ok();
+  const size_t word = head.find("header_type=\"UInt64\"") < appended ? 8 : 4;
+  const bool bigEndian = head.find("byte_order=\"BigEndian\"") < appended;
+  for (size_t at = head.find("offset=\""); at < appended; at = head.find("offset=\"", at + 1)) {
+    const unsigned long long offset = std::strtoull(head.c_str() + at + 8, nullptr, 10);
+    uint64_t h[3] = {0, 0, 0};
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(underscore + 1 + offset));
+    for (uint64_t& v : h) in.read(reinterpret_cast<char*>(&v), static_cast<std::streamsize>(word));
+    if (!in) return Status::Ok();  // past the end: VTK reports that itself
+    if (bigEndian)
+      for (uint64_t& v : h)
+        v = word == 8 ? __builtin_bswap64(v) : __builtin_bswap32(static_cast<uint32_t>(v));
+    if (h[0] > 0 && (h[1] == 0 || h[2] > h[1]))
+      return Status(StatusCode::kCorrupt, "VTI compressed array has a block size of " +
+                                              std::to_string(h[1]) + " (last block " +
+                                              std::to_string(h[2]) + ")");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& options) {
@@ -142,6 +183,10 @@ ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& opt
     if (!nifti.ok()) return Status(nifti.code(), path + ": " + nifti.message());
   }
   bool vti = path.ends_with(".vti");
+  if (vti) {
+    Status headers = CheckVtiCompressionHeaders(path);
+    if (!headers.ok()) return Status(headers.code(), path + ": " + headers.message());
+  }
   auto v = vti ? LoadVolumeVti(path, options) : LoadVolumeItk(path, options);
   if (!v.ok()) return Status(v.status().code(), path + ": " + v.status().message());
   v->UpdateRange();
