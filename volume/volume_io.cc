@@ -94,6 +94,13 @@ bool HasMagic(const std::vector<unsigned char>& h, size_t at, const char* a, con
   return h.size() >= at + 4 && (std::memcmp(&h[at], a, 4) == 0 || std::memcmp(&h[at], b, 4) == 0);
 }
 
+// The NIfTI library takes any "n+D" or "niD" (D a digit 1..9) at byte 344 as a NIfTI-1 layout
+// (volume_fuzz found "n+3" behind a wrong size field).
+bool NiftiOneMagic(const std::vector<unsigned char>& h) {
+  return h.size() >= 348 && h[344] == 'n' && (h[345] == '+' || h[345] == 'i') && h[346] >= '1' &&
+         h[346] <= '9' && h[347] == 0;
+}
+
 // Byte order as the NIfTI library decides it: dim[0] in 1..7 read natively means native.
 template <typename T>
 bool NeedsSwap(const std::vector<unsigned char>& h, size_t at) {
@@ -119,7 +126,7 @@ Status CheckNiftiHeader(const std::string& path) {
     const bool swap = NeedsSwap<int64_t>(h, 16);
     ok = AllSane<double>(h, 104, 168, swap) && AllSane<double>(h, 176, 192, swap) &&
          AllSane<double>(h, 352, 496, swap);
-  } else if (size == 348 || swapped == 348 || HasMagic(h, 344, "n+1\0", "ni1\0")) {
+  } else if (size == 348 || swapped == 348 || NiftiOneMagic(h)) {
     const bool swap = NeedsSwap<int16_t>(h, 40);
     ok = AllSane<float>(h, 76, 124, swap) && AllSane<float>(h, 256, 328, swap);
   }
