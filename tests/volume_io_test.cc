@@ -351,6 +351,7 @@ TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
   auto bad = LoadVolume(IBRAC_TEST_DATA "/nifti_bad_size_inf_sform.nii");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), ibr::StatusCode::kCorrupt);
+  EXPECT_NE(bad.status().message().find("non-finite"), std::string::npos);
   std::ifstream in(IBRAC_TEST_DATA "/nifti_inf_sform.nii", std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 352u);
@@ -365,6 +366,27 @@ TEST(VolumeIoBadInput, NonFiniteNiftiOrientationIsRefused) {
   std::filesystem::remove(path);
   ASSERT_FALSE(absurd.ok());
   EXPECT_NE(absurd.status().message().find("absurd"), std::string::npos);
+}
+
+// Found by volume_fuzz on 2026-12-17: the NIfTI library takes any "n+D" or "niD" magic (D a
+// digit) as a NIfTI-1 layout, so the -inf sform behind a wrong size field must be refused for
+// each of them, with the header check's message (not a crashed reader's).
+TEST(VolumeIoBadInput, AnyNiftiOneMagicIsChecked) {
+  std::ifstream in(IBRAC_TEST_DATA "/nifti_bad_size_inf_sform.nii", std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 348u);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "ibrac_nifti_magic.nii").string();
+  for (const char* magic : {"n+3", "ni1", "ni9", "n+1"}) {
+    std::memcpy(&bytes[344], magic, 4);
+    std::ofstream(path, std::ios::binary)
+        .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    auto r = LoadVolume(path);
+    ASSERT_FALSE(r.ok()) << magic;
+    EXPECT_NE(r.status().message().find("non-finite"), std::string::npos)
+        << magic << ": " << r.status().message();
+  }
+  std::filesystem::remove(path);
 }
 
 // Found by volume_fuzz on 2026-12-17: a compressed .vti whose block size is 0 made VTK's XML
