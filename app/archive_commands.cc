@@ -110,11 +110,8 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
 int RunEncode(const EncodeOptions& o) {
   if (o.coding == "video") return RunVideoEncode(o.scene, o.video, o.out, o.quiet);
   if (o.coding != "paper") return Fail("--coding must be paper or video");
-  if (o.residualCoder != "predicted-zstd" && o.residualCoder != "raw-zlib")
-    return Fail("--residual-coder must be predicted-zstd or raw-zlib");
-  const codec::ResidualCoder coder = o.residualCoder == "raw-zlib"
-                                         ? codec::ResidualCoder::kRawZlib
-                                         : codec::ResidualCoder::kPredictedZstd;
+  const std::optional<codec::ResidualCoder> coder = codec::ResidualCoderFromName(o.residualCoder);
+  if (!coder) return Fail("--residual-coder must be " + codec::ResidualCoderNames());
   auto scene = PrepareScene(o.scene);
   if (!scene.ok()) return Fail(scene.status().message());
   Scene& s = *scene;
@@ -136,7 +133,7 @@ int RunEncode(const EncodeOptions& o) {
     std::fflush(stdout);
     return true;
   };
-  auto sum = EncodeArchive(s, o.scene, o.out, coder, observer);
+  auto sum = EncodeArchive(s, o.scene, o.out, *coder, observer);
   if (!sum.ok()) return Fail(sum.status().message());
   const double pixels = static_cast<double>(w) * h * sum->frames;
   fmt::print(

@@ -14,7 +14,7 @@ namespace app {
 struct EncodeOptions {
   SceneOptions scene;
   std::string out;
-  std::string residualCoder = "predicted-zstd";  // or raw-zlib (the paper's)
+  std::string residualCoder = "predicted-zstd";  // codec::kResidualCoders names them
   std::string coding = "paper";                  // or video (AV1 with the warp, format v2)
   VideoOptions video;
   bool quiet = false;

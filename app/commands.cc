@@ -26,6 +26,7 @@
 #include "app/remote.h"
 #include "app/simulate.h"
 #include "codec/archive.h"
+#include "codec/residual_coder.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "volume/phantom.h"
@@ -536,8 +537,10 @@ void AddEncodeCommand(CLI::App* cli, Runner* chosen) {
   auto o = std::make_shared<EncodeOptions>();
   auto* cmd = cli->add_subcommand("encode", "encode a camera path into an .ibrac archive");
   AddScene(cmd, &o->scene);
-  cmd->add_option("--residual-coder", o->residualCoder, "predicted-zstd or raw-zlib")
-      ->check(CLI::IsMember({"predicted-zstd", "raw-zlib"}));
+  std::vector<std::string> coders;
+  for (const codec::ResidualCoderInfo& c : codec::kResidualCoders) coders.push_back(c.name);
+  cmd->add_option("--residual-coder", o->residualCoder, codec::ResidualCoderNames())
+      ->check(CLI::IsMember(coders));
   cmd->add_option("-o,--out", o->out, "output archive")->required();
   cmd->add_flag("--quiet", o->quiet, "summary only");
   AddVideo(cmd, &o->coding, &o->video);

@@ -26,7 +26,8 @@ using ibr::StatusCode;
 
 namespace {
 std::string ErrorText(const codec::Message& m) {
-  return std::string(m.payload.begin() + std::min<size_t>(4, m.payload.size()), m.payload.end());
+  auto e = codec::ParseError(m.payload);
+  return e.ok() ? e->text : e.status().message();
 }
 
 // An IFRM, PFRM or (a video-coded session's) VFRM message as a stored frame.

@@ -19,11 +19,8 @@ namespace app {
 
 namespace {
 
-void SendError(MessageSocket* s, uint32_t code, const std::string& text) {
-  codec::ByteWriter w;
-  w.U32(code);
-  w.Bytes(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
-  (void)s->Send(codec::MessageType::kError, w.bytes());
+void SendError(MessageSocket* s, codec::ErrorCode code, const std::string& text) {
+  (void)s->Send(codec::MessageType::kError, codec::EncodeError(code, text));
 }
 
 // The next pose from the client (the newest of those queued), or nothing when the session
@@ -45,12 +42,12 @@ std::optional<ibr::Camera> NextPose(MessageSocket& sock, const codec::ArchiveHea
       continue;
     }
     if (m->type != codec::MessageType::kPose) {
-      SendError(&sock, 4, "unexpected message");
+      SendError(&sock, codec::ErrorCode::kUnexpectedMessage, "unexpected message");
       return {};
     }
     auto pose = codec::DecodePose(m->payload);
     if (!pose.ok() || pose->width != header.width || pose->height != header.height) {
-      SendError(&sock, 5,
+      SendError(&sock, codec::ErrorCode::kBadPose,
                 pose.ok() ? "pose size differs from the session's" : pose.status().message());
       return {};
     }
@@ -74,7 +71,7 @@ void ServePaper(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
                                             header.depthQuantum)
                : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
                                                enc.residual, enc.checksum,
-                                               codec::ResidualCoder::kPredictedZstd);
+                                               codec::kDefaultResidualCoder);
     if (!sock.Send(iframe ? codec::MessageType::kIFrame : codec::MessageType::kPredicted, payload)
              .ok())
       return;
@@ -86,7 +83,7 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
                 const codec::VideoSettings& settings) {
   auto encoder = codec::VideoEncoder::Create(*scene.caster, header.Video(), settings);
   if (!encoder.ok()) {
-    SendError(&sock, 9, encoder.status().message());
+    SendError(&sock, codec::ErrorCode::kVideoEncoderFailed, encoder.status().message());
     return;
   }
   bool anchor = false;
@@ -98,7 +95,7 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
     anchor = false;
     auto enc = (*encoder)->Encode(*cam);
     if (!enc.ok()) {
-      SendError(&sock, 9, enc.status().message());
+      SendError(&sock, codec::ErrorCode::kVideoEncoderFailed, enc.status().message());
       return;
     }
     if (!sock.Send(codec::MessageType::kVideoFrame,
@@ -112,12 +109,12 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
 // The study list (protocol 3), then BYE: the session ends.
 void SendStudies(MessageSocket& sock, Catalog& catalog, uint32_t version) {
   if (version < 3) {
-    SendError(&sock, 11, "the study list needs protocol 3");
+    SendError(&sock, codec::ErrorCode::kStudiesNeedProtocol3, "the study list needs protocol 3");
     return;
   }
   auto studies = catalog.Studies();
   if (!studies.ok()) {
-    SendError(&sock, 12, studies.status().message());
+    SendError(&sock, codec::ErrorCode::kPacsSearchFailed, studies.status().message());
     return;
   }
   if (sock.Send(codec::MessageType::kStudies, codec::EncodeStudyList(*studies)).ok())
@@ -129,27 +126,31 @@ void Session(MessageSocket& sock, uint32_t id, Catalog& catalog, const std::stri
   if (!sock.ServerHandshake().ok()) return;
   auto hello = sock.Receive();
   if (!hello.ok() || hello->type != codec::MessageType::kHello) {
-    if (hello.ok()) SendError(&sock, 1, "expected HELO");
+    if (hello.ok()) SendError(&sock, codec::ErrorCode::kExpectedHello, "expected HELO");
     return;
   }
   auto claimed = codec::DecodeHello(hello->payload);
   if (!claimed.ok()) {
-    SendError(&sock, 2, claimed.status().message());
+    SendError(&sock, codec::ErrorCode::kMalformedHello, claimed.status().message());
     return;
   }
   if (!codec::ConstantTimeEquals(claimed->token, token)) {
-    SendError(&sock, 3, "authentication failed");
+    SendError(&sock, codec::ErrorCode::kAuthenticationFailed, "authentication failed");
     return;
   }
   if (claimed->volume == codec::kListStudies && claimed->series.empty())
     return SendStudies(sock, catalog, claimed->version);
   auto served = catalog.Open(*claimed);
   if (!served.ok()) {
-    SendError(&sock, claimed->series.empty() ? 7 : 10, served.status().message());
+    SendError(&sock,
+              claimed->series.empty() ? codec::ErrorCode::kNoSuchVolume
+                                      : codec::ErrorCode::kSeriesUnavailable,
+              served.status().message());
     return;
   }
   if (video && claimed->version < 2) {
-    SendError(&sock, 8, "this server streams the video coding: the client needs protocol 2");
+    SendError(&sock, codec::ErrorCode::kVideoNeedsProtocol2,
+              "this server streams the video coding: the client needs protocol 2");
     return;
   }
   const Served& s = **served;
@@ -203,7 +204,8 @@ int RunServe(const ServeOptions& o) {
     std::shared_ptr<MessageSocket> sock = std::move(*accepted);
     if (active.load() >= o.maxSessions) {
       std::thread([sock] {
-        if (sock->ServerHandshake().ok()) SendError(sock.get(), 6, "server full");
+        if (sock->ServerHandshake().ok())
+          SendError(sock.get(), codec::ErrorCode::kServerFull, "server full");
       }).detach();
       continue;
     }

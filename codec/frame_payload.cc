@@ -115,12 +115,13 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
     ok = p.Take(len, &data);
     if (ok) f.residual.assign(data, data + len);
     if (ok && p.ok() && p.remaining() > 0) f.secondId = p.U32();  // the optional second reference
-    if (coder != 1 && coder != 2) return Status(StatusCode::kCorrupt, "unknown residual coder");
+    const std::optional<ResidualCoder> known = ResidualCoderFromId(coder);
+    if (!known) return Status(StatusCode::kCorrupt, "unknown residual coder");
     if (f.secondId == f.id)
       return Status(StatusCode::kCorrupt, "a predicted frame names one reference twice");
     if (f.residualPixels > static_cast<uint64_t>(width) * height)
       return Status(StatusCode::kCorrupt, "residual count larger than the image");
-    f.residualCoder = static_cast<ResidualCoder>(coder);
+    f.residualCoder = *known;
   }
   if (!ok || !p.ok() || p.remaining() != 0)
     return Status(StatusCode::kCorrupt,

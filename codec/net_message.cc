@@ -219,6 +219,34 @@ ibr::StatusOr<ibr::CameraPose> DecodePose(std::span<const uint8_t> payload) {
   return p;
 }
 
+namespace {
+// One printable line: what a hostile peer sends never reaches a terminal as control bytes.
+std::string OneLine(std::string_view text) {
+  std::string line(text.substr(0, kMaxErrorTextBytes));
+  for (char& c : line)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return line;
+}
+}  // namespace
+
+std::vector<uint8_t> EncodeError(ErrorCode code, std::string_view text) {
+  ByteWriter w;
+  w.U32(static_cast<uint32_t>(code));
+  const std::string line = OneLine(text);
+  w.Bytes(std::span(reinterpret_cast<const uint8_t*>(line.data()), line.size()));
+  return w.bytes();
+}
+
+ibr::StatusOr<ErrorMessage> ParseError(std::span<const uint8_t> payload) {
+  if (payload.size() < 4) return Status(StatusCode::kCorrupt, "ERRR without a code");
+  ByteReader r(payload);
+  ErrorMessage e;
+  e.code = r.U32();
+  e.text = OneLine(
+      std::string_view(reinterpret_cast<const char*>(payload.data()) + 4, payload.size() - 4));
+  return e;
+}
+
 bool ConstantTimeEquals(const std::string& a, const std::string& b) {
   const size_t n = std::max(a.size(), b.size());
   unsigned diff = static_cast<unsigned>(a.size() ^ b.size());

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "codec/archive.h"
@@ -92,6 +93,31 @@ struct Welcome {
 };
 std::vector<uint8_t> EncodeWelcome(const Welcome& welcome);
 ibr::StatusOr<Welcome> ParseWelcome(std::span<const uint8_t> payload);
+
+// The ERRR message: a code and one line (docs/protocol.md lists the codes).
+enum class ErrorCode : uint32_t {
+  kExpectedHello = 1,
+  kMalformedHello = 2,  // or a version the server does not speak
+  kAuthenticationFailed = 3,
+  kUnexpectedMessage = 4,
+  kBadPose = 5,
+  kServerFull = 6,
+  kNoSuchVolume = 7,
+  kVideoNeedsProtocol2 = 8,
+  kVideoEncoderFailed = 9,
+  kSeriesUnavailable = 10,  // not in the PACS, retrieval failed, or the loader refused it
+  kStudiesNeedProtocol3 = 11,
+  kPacsSearchFailed = 12,
+};
+inline constexpr uint32_t kMaxErrorTextBytes = 1024;
+struct ErrorMessage {
+  uint32_t code = 0;  // a number: a newer server's code is still reported
+  std::string text;   // one line: control characters are replaced by '?' on both sides
+};
+// The text is cut to kMaxErrorTextBytes.
+std::vector<uint8_t> EncodeError(ErrorCode code, std::string_view text);
+// Fails kCorrupt without a whole code.
+ibr::StatusOr<ErrorMessage> ParseError(std::span<const uint8_t> payload);
 
 // Compares two tokens in time that depends only on their lengths.
 bool ConstantTimeEquals(const std::string& a, const std::string& b);

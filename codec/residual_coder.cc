@@ -2,6 +2,34 @@
 
 namespace codec {
 
+std::optional<ResidualCoder> ResidualCoderFromId(uint8_t id) {
+  for (const ResidualCoderInfo& c : kResidualCoders)
+    if (static_cast<uint8_t>(c.id) == id) return c.id;
+  return std::nullopt;
+}
+
+std::optional<ResidualCoder> ResidualCoderFromName(std::string_view name) {
+  for (const ResidualCoderInfo& c : kResidualCoders)
+    if (name == c.name) return c.id;
+  return std::nullopt;
+}
+
+const char* ResidualCoderName(ResidualCoder coder) {
+  for (const ResidualCoderInfo& c : kResidualCoders)
+    if (c.id == coder) return c.name;
+  return "unknown";
+}
+
+std::string ResidualCoderNames() {
+  std::string names;
+  for (size_t i = 0; i < std::size(kResidualCoders); ++i)
+    names += (i == 0                                ? ""
+              : i + 1 == std::size(kResidualCoders) ? " or "
+                                                    : ", ") +
+             std::string(kResidualCoders[i].name);
+  return names;
+}
+
 using ibr::Status;
 using ibr::StatusCode;
 

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "codec/entropy.h"
@@ -18,6 +21,22 @@ enum class ResidualCoder : uint8_t {
   // differences in a reversible colour transform, channel-planar, zstd.
   kPredictedZstd = 2,
 };
+
+// The registry every call site uses: each coder's id (as stored) and name (as the CLI spells
+// it, `--residual-coder`). What the encoder writes unless told otherwise: kDefaultResidualCoder.
+struct ResidualCoderInfo {
+  ResidualCoder id;
+  const char* name;
+};
+inline constexpr ResidualCoderInfo kResidualCoders[] = {
+    {ResidualCoder::kRawZlib, "raw-zlib"}, {ResidualCoder::kPredictedZstd, "predicted-zstd"}};
+inline constexpr ResidualCoder kDefaultResidualCoder = ResidualCoder::kPredictedZstd;
+// nullopt for an id or a name no coder has.
+std::optional<ResidualCoder> ResidualCoderFromId(uint8_t id);
+std::optional<ResidualCoder> ResidualCoderFromName(std::string_view name);
+const char* ResidualCoderName(ResidualCoder coder);
+// "raw-zlib or predicted-zstd", for messages.
+std::string ResidualCoderNames();
 
 // `extracted` is the extracted image (hits and misses filled); `order` the possible-hit pixels
 // in scanline order; `samples` their RGB (3 bytes each).

@@ -140,4 +140,23 @@ TEST(StudyList, RoundTripsAndRefusesWhatIsNotAList) {
   EXPECT_TRUE(codec::ParseStudyList(codec::EncodeStudyList({study})).ok());
 }
 
+TEST(ErrorMessage, RoundTripsAsOneLineAndRefusesAPayloadWithoutACode) {
+  auto e = codec::ParseError(codec::EncodeError(codec::ErrorCode::kServerFull, "server full"));
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  EXPECT_EQ(e->code, 6u);  // the number docs/protocol.md gives
+  EXPECT_EQ(e->text, "server full");
+  // A hostile server's escape sequence and newline reach no terminal; the text is bounded.
+  const std::vector<uint8_t> hostile = {99, 0, 0, 0, 'a', 0x1b, '[', '2', 'J', '\n', 'b'};
+  auto h = codec::ParseError(hostile);
+  ASSERT_TRUE(h.ok());
+  EXPECT_EQ(h->code, 99u);  // an unknown code is still reported
+  EXPECT_EQ(h->text, "a?[2J?b");
+  auto longText =
+      codec::ParseError(codec::EncodeError(codec::ErrorCode::kBadPose, std::string(5000, 'x')));
+  EXPECT_EQ(longText->text.size(), codec::kMaxErrorTextBytes);
+  for (size_t n = 0; n < 4; ++n)
+    EXPECT_EQ(codec::ParseError(std::vector<uint8_t>(n, 1)).status().code(),
+              ibr::StatusCode::kCorrupt);
+}
+
 }  // namespace

@@ -1031,7 +1031,7 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
   QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(n), this);
   progress.setWindowModality(Qt::WindowModal);
   progress.setMinimumDuration(300);
-  auto sum = app::EncodeArchive(scene, o, file.toStdString(), codec::ResidualCoder::kPredictedZstd,
+  auto sum = app::EncodeArchive(scene, o, file.toStdString(), codec::kDefaultResidualCoder,
                                 [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) {
                                   progress.setValue(static_cast<int>(p.done));
                                   QCoreApplication::processEvents();

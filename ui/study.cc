@@ -73,8 +73,7 @@ ibr::StatusOr<app::EncodeSummary> Study::Encode(const std::string& archive,
     }
     return progress ? progress(p.done, p.count) : true;
   };
-  auto sum = app::EncodeArchive(*scene_, options_, archive, codec::ResidualCoder::kPredictedZstd,
-                                observer);
+  auto sum = app::EncodeArchive(*scene_, options_, archive, codec::kDefaultResidualCoder, observer);
   if (!sum.ok()) return sum.status();
   if (sum->frames == 0) return *sum;  // cancelled before the first frame: no archive
   stats_ = std::move(measured);

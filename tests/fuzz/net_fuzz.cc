@@ -1,6 +1,6 @@
 // Fuzz target: the network message parser and the payloads of both directions' small messages
-// (HELO, POSE; the WLCM, a VFRM's fields and the STDY study list as a client parses them), fed
-// in pieces.
+// (HELO, POSE; the WLCM, the ERRR, a VFRM's fields and the STDY study list as a client parses
+// them), fed in pieces.
 #include <cstdint>
 
 #include "codec/net_message.h"
@@ -31,6 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)codec::ParseVideoPayload(m->payload, 64, 64);
       (void)codec::ParseVideoPayload(m->payload, 64, 64, &previous);
       (void)codec::ParseStudyList(m->payload);
+      if (auto e = codec::ParseError(m->payload); e.ok()) {
+        for (char c : e->text)
+          if (static_cast<unsigned char>(c) < 0x20) __builtin_trap();  // must be one line
+      }
     }
   }
   return 0;
