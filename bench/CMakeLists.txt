@@ -14,9 +14,9 @@ add_executable(codec_compare codec_compare.cc)
 target_link_libraries(codec_compare PRIVATE volume codec CLI11::CLI11 fmt::fmt OpenImageIO::OpenImageIO)
 
 add_executable(remote_load remote_load.cc)
-target_link_libraries(remote_load PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
+target_link_libraries(remote_load PRIVATE app_remote_client CLI11::CLI11 fmt::fmt)
 add_executable(remote_soak remote_soak.cc)
-target_link_libraries(remote_soak PRIVATE ibrac_decode CLI11::CLI11 fmt::fmt)
+target_link_libraries(remote_soak PRIVATE app_remote_client CLI11::CLI11 fmt::fmt)
 # A short soak as a test (the 30-minute run: docs/testing.md): good clients coming and going
 # with misbehaving ones, zero errors, no descriptor kept.
 if(IBRAC_BUILD_TESTS)
@@ -29,7 +29,7 @@ add_executable(reader_process_bench reader_process_bench.cc)
 target_link_libraries(reader_process_bench PRIVATE volume)
 
 add_executable(two_reference_oracle two_reference_oracle.cc)
-target_link_libraries(two_reference_oracle PRIVATE ibrac_app CLI11::CLI11 fmt::fmt)
+target_link_libraries(two_reference_oracle PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)
 
 add_executable(warp_quality warp_quality.cc)
-target_link_libraries(warp_quality PRIVATE ibrac_app CLI11::CLI11 fmt::fmt)
+target_link_libraries(warp_quality PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)

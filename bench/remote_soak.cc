@@ -18,7 +18,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
-#include "app/remote_client.h"
+#include "app/remote/remote_client.h"
 #include "ibr/camera_path.h"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
-#include "app/scene_setup.h"
+#include "app/pipeline/scene_setup.h"
 #include "ibr/image_based_renderer.h"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
-#include "app/scene_setup.h"
+#include "app/pipeline/scene_setup.h"
 #include "codec/warp_video.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/image_metrics.h"

@@ -5,6 +5,7 @@
 
 #include "ibr/checksum.h"
 #include "ibr/image_metrics.h"
+#include "ibr/stopwatch.h"
 
 namespace codec {
 
@@ -12,10 +13,8 @@ using ibr::Status;
 using ibr::StatusCode;
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+using ibr::Clock;
+using ibr::Ms;
 }  // namespace
 
 ibr::StatusOr<std::unique_ptr<LookaheadVideoEncoder>> LookaheadVideoEncoder::Create(

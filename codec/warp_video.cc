@@ -11,6 +11,7 @@
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
 #include "ibr/image_metrics.h"
+#include "ibr/stopwatch.h"
 
 namespace codec {
 
@@ -26,10 +27,8 @@ constexpr uint8_t kCompactFlag = 16;
 constexpr uint8_t kPoseChangeFlag = 32;
 constexpr uint32_t kMaxUnitBytes = 64u << 20;
 
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+using ibr::Clock;
+using ibr::Ms;
 
 }  // namespace
 

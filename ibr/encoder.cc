@@ -8,14 +8,13 @@
 
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
+#include "ibr/stopwatch.h"
 
 namespace ibr {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+using ibr::Clock;
+using ibr::Ms;
 }  // namespace
 
 Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const EncoderSettings& settings)

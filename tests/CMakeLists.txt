@@ -41,7 +41,7 @@ if(IBRAC_BUILD_UI)
   gtest_discover_tests(ui_tests DISCOVERY_TIMEOUT 60)
   # The GUI under Xvfb (scripts/test.sh runs ctest inside xvfb-run).
   add_executable(gui_tests gui_test.cc)
-  target_link_libraries(gui_tests PRIVATE ui_gui GTest::gtest)
+  target_link_libraries(gui_tests PRIVATE ui_gui ibrac_cli GTest::gtest)
   target_compile_definitions(gui_tests PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>"
     IBRAC_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   if(IBRAC_SANITIZE)
@@ -123,7 +123,7 @@ add_test(NAME compare_harness COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.s
   $<TARGET_FILE:ibrac> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_tmp/compare)
 
 add_executable(app_tests error_bound_test.cc)
-target_link_libraries(app_tests PRIVATE ibrac_app GTest::gtest_main)
+target_link_libraries(app_tests PRIVATE app_pipeline GTest::gtest_main)
 target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 add_test(NAME remote_loopback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_test.sh $<TARGET_FILE:ibrac>

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/archive_export.h"
+#include "app/pipeline/archive_export.h"
 #include "codec/archive_decoder.h"
 #include "codec/correction_coder.h"
 #include "ibr/camera_path.h"

@@ -18,8 +18,8 @@
 
 #include <gtest/gtest.h>
 
-#include "app/archive_commands.h"
-#include "app/plate_images.h"
+#include "app/cli/archive_commands.h"
+#include "app/pipeline/plate_images.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/frame_payload.h"
@@ -28,9 +28,9 @@
 #include "test_util.h"
 #include "ui/frame_image.h"
 #include "ui/main_window.h"
+#include "ui/study.h"
 #include "ui/study_dialog.h"
 #include "ui/tf_editor.h"
-#include "ui/study.h"
 #include "volume/phantom.h"
 #include "volume/volume_io.h"
 

@@ -6,7 +6,7 @@ target_link_libraries(ui PUBLIC ibr Qt5::Gui)
 
 add_library(ui_gui STATIC study.cc study_dialog.cc tf_editor.cc ibr_pass.cc remote_link.cc main_window.cc)
 set_target_properties(ui_gui PROPERTIES AUTOMOC ON)
-target_link_libraries(ui_gui PUBLIC ui ibrac_app Qt5::Widgets Qt5::Charts VTK::GUISupportQt
+target_link_libraries(ui_gui PUBLIC ui app_pipeline app_remote_client Qt5::Widgets Qt5::Charts VTK::GUISupportQt
   VTK::RenderingOpenGL2 VTK::RenderingCore VTK::InteractionStyle PRIVATE fmt::fmt)
 
 add_executable(ibrac-gui gui_main.cc)

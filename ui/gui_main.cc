@@ -8,9 +8,9 @@
 #include <QTimer>
 #include <cstdio>
 
-#include "app/archive_commands.h"
-#include "app/file_output.h"
-#include "app/scene_setup.h"
+#include "app/output/file_output.h"
+#include "app/pipeline/archive_encode.h"
+#include "app/pipeline/scene_setup.h"
 #include "codec/archive.h"
 #include "ui/main_window.h"
 #include "volume/reader_process.h"

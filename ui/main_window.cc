@@ -44,19 +44,20 @@
 #include <vtkRendererCollection.h>
 #include <vtkUnsignedCharArray.h>
 
-#include "app/archive_commands.h"
-#include "app/file_output.h"
-#include "app/plate_images.h"
-#include "app/remote_client.h"
-#include "app/video_export.h"
+#include "app/output/file_output.h"
+#include "app/pipeline/archive_encode.h"
+#include "app/pipeline/plate_images.h"
+#include "app/pipeline/video_export.h"
+#include "app/remote/remote_client.h"
 #include "codec/archive.h"
 #include "ibr/camera_path.h"
+#include "ibr/stopwatch.h"
 #include "ui/frame_image.h"
 #include "ui/ibr_pass.h"
 #include "ui/remote_link.h"
+#include "ui/study.h"
 #include "ui/study_dialog.h"
 #include "ui/tf_editor.h"
-#include "ui/study.h"
 #include "volume/ray_caster.h"
 #include "volume/transfer_function.h"
 #include "volume/volume_io.h"
@@ -897,9 +898,7 @@ void MainWindow::remoteArrived(const ibr::Frame& frame, bool iframe, size_t byte
   ++L.remoteFrames;
   if (iframe) ++L.iframes;
   L.residual = 100.0 * residualPixels / static_cast<double>(frame.PixelCount());
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - L.requested)
-          .count();
+  const double ms = ibr::MsSince(L.requested);
   liveLabel_->setText(
       QString(
           "remote: %1 frames, last %2 %3 bytes, residual %4 %, %5 I-frames; %6 ms pose to exact")

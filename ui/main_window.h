@@ -10,7 +10,7 @@
 #include <memory>
 #include <vector>
 
-#include "app/scene_setup.h"
+#include "app/pipeline/scene_setup.h"
 #include "ibr/encoder.h"
 
 class QCheckBox;

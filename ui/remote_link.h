@@ -10,7 +10,7 @@
 #include <optional>
 #include <thread>
 
-#include "app/remote_client.h"
+#include "app/remote/remote_client.h"
 
 namespace ui {
 

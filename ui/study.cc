@@ -2,7 +2,7 @@
 
 #include <fmt/core.h>
 
-#include "app/plate_images.h"
+#include "app/pipeline/plate_images.h"
 #include "ibr/image_metrics.h"
 
 namespace ui {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "app/archive_commands.h"
-#include "app/scene_setup.h"
+#include "app/pipeline/archive_encode.h"
+#include "app/pipeline/scene_setup.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 

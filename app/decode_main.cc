@@ -1,8 +1,0 @@
-// ibrac-decode: the client-side decoder. Links ibr, codec and libpng only.
-#include "app/decode_command.h"
-#include "app/file_output.h"
-
-int main(int argc, char** argv) {
-  app::ReportFileSizeLimitAsError();
-  return app::RunDecodeMain(argc, argv);
-}

@@ -1,0 +1,30 @@
+// The video coding's rows of `ibrac compare`: ibrac --coding video at a quality (default,
+// low delay, without the warp), encoded into an archive, decoded from the file alone and checked
+// bit for bit.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/pipeline/scene_setup.h"
+#include "app/pipeline/video_encode.h"
+
+namespace app {
+
+ibr::StatusOr<nlohmann::json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptions,
+                                              const std::vector<ibr::Frame>& truth,
+                                              double fullTotalMs, const VideoOptions& video,
+                                              const std::string& label, const std::string& outDir,
+                                              bool quiet);
+
+// The rows of RunVideoSetting at each quality added to `methods`, family "ibrac-" + variant:
+// "video" (the defaults: look-ahead chosen by the path), "video-lowdelay" (no look-ahead, the
+// warp where the camera moves fast), "video-nowarp" (no look-ahead, no warp: the ablation).
+ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
+                         const std::vector<ibr::Frame>& truth, double fullTotalMs,
+                         const std::vector<int>& qualities, const std::string& variant,
+                         const std::string& outDir, bool quiet, nlohmann::json* methods);
+
+}  // namespace app

@@ -1,0 +1,200 @@
+#include "app/pipeline/scene_setup.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "codec/correction_coder.h"
+#include "codec/plane_coder.h"
+#include "volume/reader_process.h"
+#include "volume/volume_io.h"
+
+namespace app {
+
+using ibr::Status;
+using ibr::StatusCode;
+
+ibr::PredictionSettings Scene::Prediction() const {
+  ibr::PredictionSettings p = encoder.prediction;
+  p.background = caster->background();
+  return p;
+}
+
+std::string Scene::MetaJson(const SceneOptions& o) const {
+  nlohmann::json j = {
+      {"source", o.volume},
+      {"volumeFingerprint", volume->Fingerprint()},
+      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
+      {"sampleDistance", caster->sampleDistance()},
+      {"light", o.light},
+      {"concavityThreshold", encoder.prediction.concavityThreshold},
+      {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
+      {"iframeEvery", encoder.policy.iframeEvery},
+      {"iframeThreshold", encoder.policy.residualThreshold},
+      {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
+      {"schedule", encoder.policy.schedule == ibr::Schedule::kCost ? "cost" : "fixed"},
+      {"hintMargin", encoder.hintMargin},
+      {"depthQuantum", encoder.depthQuantum},
+      {"iframeStep", iframeStep},
+      {"maxError", maxError}};
+  return j.dump();
+}
+
+codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
+  codec::ArchiveHeader h;
+  h.width = path.poses[0].width;
+  h.height = path.poses[0].height;
+  h.background = caster->background();
+  h.bounds = bounds;
+  h.concavityThreshold = es.prediction.concavityThreshold;
+  h.predictionRules = ibr::PredictionRuleBits(es.prediction);
+  h.cachedIFrames = static_cast<uint32_t>(es.policy.cachedIFrames);
+  h.depthQuantum = es.depthQuantum;
+  h.volumeFingerprint = volume->Fingerprint();
+  h.transferFunctionFingerprint = vol::Fingerprint(tf);
+  return h;
+}
+
+namespace {
+std::string& VolumeReader() {
+  static std::string helper;  // empty: in this process
+  return helper;
+}
+}  // namespace
+
+void ReadVolumesInChildProcess(const std::string& helper) { VolumeReader() = helper; }
+
+ibr::StatusOr<vol::Volume> ReadVolume(const std::string& path, const std::string& series) {
+  vol::LoadOptions lo;
+  lo.seriesUid = series;
+  if (VolumeReader().empty()) return vol::LoadVolume(path, lo);
+  return vol::LoadVolumeInChild(VolumeReader(), path, lo);
+}
+
+ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::string& folder) {
+  if (VolumeReader().empty()) return vol::ListDicomSeries(folder);
+  return vol::ListDicomSeriesInChild(VolumeReader(), folder);
+}
+
+namespace {
+ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& series,
+                           vol::TransferFunction tf, vol::RenderSettings rs) {
+  Scene s;
+  auto volume = ReadVolume(volumePath, series);
+  if (!volume.ok()) return volume.status();
+  s.volume = std::make_unique<vol::Volume>(std::move(volume).value());
+  s.tf = std::move(tf);
+  auto caster = vol::RayCaster::Create(*s.volume, s.tf, rs);
+  if (!caster.ok()) return caster.status();
+  s.caster = std::move(caster).value();
+  s.bounds = s.caster->visibleBounds();
+  return s;
+}
+}  // namespace
+
+ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& volumeBounds) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (!o.size.empty() &&
+      (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
+       w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide))
+    return Status(StatusCode::kInvalidArgument,
+                  "--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+  if (!o.path.empty())
+    return ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
+  if (o.generator == "zoom") {
+    ibr::ZoomParams zp;
+    zp.frames = o.frames;
+    return ibr::GenerateZoom(zp, volumeBounds, w ? w : 512, h ? h : 512);
+  }
+  ibr::OrbitParams op;
+  op.frames = o.frames;
+  op.degrees = o.degrees;
+  return ibr::GenerateOrbit(op, volumeBounds, w ? w : 512, h ? h : 512);
+}
+
+ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  if (auto early = MakePath(o, ibr::Box3{{0, 0, 0}, {1, 1, 1}}); !early.ok() && o.path.empty())
+    return early.status();  // a bad --size, before loading the volume
+  if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
+  auto tf =
+      o.tfJson.empty() ? vol::LoadTransferFunction(o.tf) : vol::ParseTransferFunction(o.tfJson);
+  if (!tf.ok()) return tf.status();
+  if (!(o.opacityScale > 0) || o.opacityScale > 100 || !std::isfinite(o.levelShift))
+    return bad("--opacity-scale must be in (0, 100] and --level-shift finite");
+  if (o.opacityScale != 1 || o.levelShift != 0) {
+    for (auto& p : tf->opacity) {
+      p.x += o.levelShift;
+      p.a = std::min(1.0, p.a * o.opacityScale);
+    }
+    for (auto& p : tf->color) p.x += o.levelShift;
+    if (auto st = vol::ValidateTransferFunction(*tf); !st.ok()) return st;
+  }
+  vol::RenderSettings rs;
+  rs.sampleDistance = o.step;
+  rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+  auto scene = Build(o.volume, o.series, *tf, rs);
+  if (!scene.ok()) return scene.status();
+  Scene& s = *scene;
+  const ibr::Box3 volumeBounds = s.volume->geometry().WorldBounds();
+  auto path = MakePath(o, volumeBounds);
+  if (!path.ok()) return path.status();
+  s.path = std::move(path).value();
+  const auto& sp = s.volume->geometry().spacing;
+  s.encoder.prediction.concavityThreshold =
+      o.threshold > 0 ? o.threshold : std::min({sp.x, sp.y, sp.z});
+  s.encoder.prediction.connectivity =
+      o.connectivity == "paper" ? ibr::Connectivity::kPaper : ibr::Connectivity::kSurface;
+  s.encoder.prediction.frontRule = o.frontRule != "off";
+  s.encoder.policy.iframeEvery = o.iframeEvery;
+  s.encoder.policy.residualThreshold = o.iframeThreshold;
+  s.encoder.policy.references =
+      o.references == "newest" ? ibr::ReferenceChoice::kNewest : ibr::ReferenceChoice::kBoth;
+  s.encoder.policy.schedule = o.schedule == "cost" ? ibr::Schedule::kCost : ibr::Schedule::kFixed;
+  s.encoder.policy.iframeCost = o.iframeCost;
+  if (s.encoder.policy.schedule == ibr::Schedule::kCost &&
+      s.encoder.policy.references == ibr::ReferenceChoice::kBoth)
+    return bad("--schedule cost decides as a live session does: it needs --references newest");
+  if (!(o.iframeCost > 0)) return bad("--iframe-cost must be above 0");
+  s.encoder.hintMargin = o.hintMargin;
+  if (!ibr::IsValidDepthQuantum(o.depthQuantum))
+    return bad("--depth-quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");
+  s.encoder.depthQuantum = o.depthQuantum;
+  if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
+    return bad("--iframe-step must be in 1.." + std::to_string(codec::kMaxColorStep));
+  s.iframeStep = o.iframeStep;
+  if (o.maxError > codec::kMaxCorrectionError)
+    return bad("--max-error must be at most " + std::to_string(codec::kMaxCorrectionError));
+  s.maxError = o.maxError;
+  if (o.iframeStep > 1) {
+    const int step = o.iframeStep;
+    s.encoder.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  }
+  return scene;
+}
+
+ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::string& metaJson) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  nlohmann::json j = nlohmann::json::parse(metaJson, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("transferFunction"))
+    return bad("the archive holds no rendering settings (META chunk)");
+  try {
+    auto tf = vol::ParseTransferFunction(j.at("transferFunction").dump());
+    if (!tf.ok()) return tf.status();
+    vol::RenderSettings rs;
+    rs.sampleDistance = j.value("sampleDistance", 0.0);
+    rs.light =
+        j.value("light", "scene") == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
+    auto scene = Build(volume, "", *tf, rs);
+    if (!scene.ok()) return scene.status();
+    if (j.value("volumeFingerprint", uint64_t{0}) != scene->volume->Fingerprint())
+      return bad(volume + " is not the volume this archive was encoded from (fingerprint differs)");
+    return scene;
+  } catch (const nlohmann::json::exception& e) {
+    return bad(std::string("META chunk: ") + e.what());
+  }
+}
+
+}  // namespace app

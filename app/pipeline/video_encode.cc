@@ -1,0 +1,167 @@
+#include "app/pipeline/video_encode.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/core.h>
+
+#include "app/output/file_output.h"
+#include "codec/archive.h"
+#include "codec/lookahead_video.h"
+#include "ibr/image_metrics.h"
+#include "ibr/stopwatch.h"
+
+namespace app {
+
+ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
+                                                      codec::Av1Layout* layout) {
+  if (!codec::ParseAv1Layout(v.layout, layout))
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
+  if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
+      v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--quality 0..63, --speed 0..8, --anchor-every at least 1");
+  if (v.bitrateKbps < 0 || !(v.fps > 0))
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--bitrate must be at least 0 and --fps above 0");
+  if (v.bitrateKbps > 0 && v.lookahead > 0)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "--bitrate is the low-delay coding's: it cannot go with --lookahead");
+  codec::VideoSettings s;
+  s.av1.quantizer = v.quality;
+  s.av1.cpuUsed = v.speed;
+  s.av1.layout = *layout;
+  s.anchorEvery = v.anchorEvery;
+  s.warp = v.warp;
+  s.warpMinDegrees = v.warpMinDegrees;
+  s.depthQuality = v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + 24);
+  s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
+  return s;
+}
+
+namespace {
+
+void Add(VideoSummary* sum, const codec::EncodedVideoFrame& e, uint64_t bytes, double psnr) {
+  ++sum->frames;
+  sum->warped += e.frame.warped;
+  sum->anchors += e.frame.anchor;
+  sum->bytes += bytes;
+  sum->depthBytes += e.frame.depth.size();
+  sum->possibleHits += e.possibleHits;
+  sum->psnrSum += psnr;
+  sum->psnrMin = std::min(sum->psnrMin, psnr);
+  sum->renderMs += e.renderMs, sum->warpMs += e.warpMs, sum->codeMs += e.codeMs;
+}
+
+// The path's frames through either encoder: the low-delay one (a frame out per camera) or the
+// look-ahead one (frames out late, the rest at Finish).
+struct PathEncoder {
+  std::unique_ptr<codec::VideoEncoder> lowDelay;
+  std::unique_ptr<codec::LookaheadVideoEncoder> lookahead;
+  ibr::StatusOr<std::vector<codec::EncodedVideoFrame>> Encode(const ibr::Camera& camera) {
+    if (lookahead) return lookahead->Encode(camera);
+    auto e = lowDelay->Encode(camera);
+    if (!e.ok()) return e.status();
+    std::vector<codec::EncodedVideoFrame> out;
+    out.push_back(std::move(e).value());
+    return out;
+  }
+  ibr::StatusOr<std::vector<codec::EncodedVideoFrame>> Finish() {
+    if (lookahead) return lookahead->Finish();
+    return std::vector<codec::EncodedVideoFrame>{};
+  }
+};
+
+ibr::StatusOr<PathEncoder> MakePathEncoder(const Scene& s, const codec::ArchiveHeader& header,
+                                           const codec::VideoSettings& settings, int lookahead) {
+  PathEncoder e;
+  if (lookahead > 0) {
+    auto enc = codec::LookaheadVideoEncoder::Create(*s.caster, header.Video(), settings, lookahead);
+    if (!enc.ok()) return enc.status();
+    e.lookahead = std::move(enc).value();
+  } else {
+    auto enc = codec::VideoEncoder::Create(*s.caster, header.Video(), settings);
+    if (!enc.ok()) return enc.status();
+    e.lowDelay = std::move(enc).value();
+  }
+  return e;
+}
+
+}  // namespace
+
+int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
+  if (video.bitrateKbps > 0) return 0;  // rate control is the low-delay coding's
+  if (video.lookahead >= 0) return video.lookahead;
+  if (!video.warp) return kLookahead;
+  if (video.warpMinDegrees <= 0) return 0;
+  for (size_t i = 1; i < path.poses.size(); ++i) {
+    auto a = ibr::Camera::FromPose(path.poses[i - 1]), b = ibr::Camera::FromPose(path.poses[i]);
+    if (a.ok() && b.ok() && codec::CameraMotionDegrees(*a, *b) >= video.warpMinDegrees) return 0;
+  }
+  return kLookahead;
+}
+
+namespace {
+
+// Encodes the path's frames into `writer`, in display order.
+ibr::StatusOr<VideoSummary> WriteVideoFrames(Scene& s, PathEncoder& encoder,
+                                             codec::ArchiveWriter& writer,
+                                             const VideoObserver& observer) {
+  VideoSummary sum;
+  const size_t n = s.path.poses.size();
+  // Writes the frames that came out; false once the observer cancels.
+  auto write = [&](std::vector<codec::EncodedVideoFrame> frames) -> ibr::StatusOr<bool> {
+    for (const codec::EncodedVideoFrame& e : frames) {
+      const uint64_t before = writer.bytesWritten();
+      IBR_RETURN_IF_ERROR(writer.AddVideoFrame(e.frame));
+      const double psnr = ibr::Psnr(e.finalImage, e.render);
+      Add(&sum, e, writer.bytesWritten() - before, psnr);
+      if (observer && !observer(sum.frames - 1, n, e, psnr)) return false;
+    }
+    return true;
+  };
+  ibr::StatusOr<bool> going = true;
+  for (size_t i = 0; i < n && *going; ++i) {
+    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
+    if (!cam.ok()) return cam.status();
+    auto frames = encoder.Encode(*cam);
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
+  }
+  if (*going) {
+    auto frames = encoder.Finish();
+    if (!frames.ok()) return frames.status();
+    going = write(std::move(frames).value());
+    if (!going.ok()) return going.status();
+  }
+  sum.cancelled = !*going;
+  IBR_RETURN_IF_ERROR(writer.Finish());
+  sum.bytes = writer.bytesWritten();
+  return sum;
+}
+
+}  // namespace
+
+ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& options,
+                                               const VideoOptions& video, const std::string& out,
+                                               const VideoObserver& observer) {
+  codec::ArchiveHeader header = s.Header();
+  header.metaJson = s.MetaJson(options);
+  header.coding = codec::Coding::kVideo;
+  header.predictedReferences = video.predictedReferences;
+  header.lossyDepth = !video.losslessDepth;
+  auto settings = VideoSettingsFrom(video, &header.layout);
+  if (!settings.ok()) return settings.status();
+  auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, s.path));
+  if (!encoder.ok()) return encoder.status();
+  // Written beside the target and renamed when complete (app/output/file_output.h).
+  auto writer = codec::ArchiveWriter::Create(PartialName(out), header);
+  if (!writer.ok()) return writer.status();
+  auto sum = WriteVideoFrames(s, *encoder, **writer, observer);
+  IBR_RETURN_IF_ERROR(Commit(out, sum.status()));
+  return sum;
+}
+
+}  // namespace app

@@ -1,0 +1,57 @@
+// The video coding of the scene's path (`ibrac encode --coding video`): the sequence coded by AV1
+// with R_I's warp as an extra reference (codec/warp_video.h), into an archive of format version 2,
+// with PSNR against R_M per frame.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "app/pipeline/scene_setup.h"
+#include "codec/warp_video.h"
+
+namespace app {
+
+struct VideoOptions {
+  int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
+  int speed = 4;     // libaom cpu-used
+  int anchorEvery = 6;
+  std::string layout = "ycocg-r10";  // measured best: docs/evaluation.md
+  bool warp = true;
+  double warpMinDegrees = 6.0;  // the warp only while the camera moves this much a frame
+  bool predictedReferences = true;
+  // AV1 quantizer of the anchors' depth; -1: min(63, quality + 24), measured best on the ch2
+  // orbit at 12 degrees a frame (docs/evaluation.md).
+  int depthQuality = -1;
+  bool losslessDepth = false;  // the anchors' depth as lossless planes (the ablation)
+  // Archive export: libaom's look-ahead coding (this many frames) instead of the low-delay
+  // coding with the warp. -1 (auto): kLookahead frames when no frame of the path would take
+  // the warp (it moves less than warpMinDegrees everywhere, or no warp), else 0.
+  int lookahead = -1;
+  // Rate control: above 0, the colour's quantizer follows this many kilobits a second at `fps`
+  // frames a second (the low-delay coding; --quality is where it starts).
+  double bitrateKbps = 0;
+  double fps = 30;
+};
+inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
+
+struct VideoSummary {
+  size_t frames = 0, warped = 0, anchors = 0;
+  uint64_t bytes = 0, depthBytes = 0, possibleHits = 0;
+  double psnrSum = 0, psnrMin = 1e300, renderMs = 0, warpMs = 0, codeMs = 0;
+  bool cancelled = false;
+};
+// Sees each frame after it is written (index, count, frame, PSNR vs R_M); false stops.
+using VideoObserver = std::function<bool(size_t, size_t, const codec::EncodedVideoFrame&, double)>;
+
+// The codec's settings from the options (fails on a bad layout or range); `layout` receives the
+// layout, which the stream's header carries.
+ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
+                                                      codec::Av1Layout* layout);
+
+// The look-ahead EncodeVideoArchive uses on `path` (0: the low-delay coding with the warp).
+int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path);
+
+ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& scene, const SceneOptions& options,
+                                               const VideoOptions& video, const std::string& out,
+                                               const VideoObserver& observer = {});
+}  // namespace app
