@@ -64,4 +64,14 @@ class [[nodiscard]] StatusOr {
     if (!_st.ok()) return _st;    \
   } while (0)
 
+// `lhs = value of expr`, or return expr's status: IBR_ASSIGN_OR_RETURN(auto v, Load(path));
+#define IBR_ASSIGN_OR_RETURN(lhs, expr) \
+  IBR_ASSIGN_OR_RETURN_IMPL(IBR_STATUS_CONCAT(_statusOr, __LINE__), lhs, expr)
+#define IBR_STATUS_CONCAT(a, b) IBR_STATUS_CONCAT_INNER(a, b)
+#define IBR_STATUS_CONCAT_INNER(a, b) a##b
+#define IBR_ASSIGN_OR_RETURN_IMPL(tmp, lhs, expr) \
+  auto tmp = (expr);                              \
+  if (!tmp.ok()) return tmp.status();             \
+  lhs = std::move(tmp).value()
+
 }  // namespace ibr

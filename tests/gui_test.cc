@@ -18,7 +18,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/cli/archive_commands.h"
+#include "app/cli/encode_command.h"
 #include "app/pipeline/plate_images.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"

@@ -1,6 +1,7 @@
 // `ibrac connect`: a RemoteSession driven by a camera path or by commands on standard input,
 // every frame written as PNG and its timing reported.
 #include "app/cli/connect_command.h"
+#include "app/cli/command_line.h"
 
 #include <algorithm>
 #include <cmath>
@@ -212,6 +213,54 @@ int RunConnect(const ConnectOptions& o) {
       mean(finalMs), Percentile(finalMs, 0.5), Percentile(finalMs, 0.99), mean(finalIMs),
       mean(finalPMs), mean(previewMs), previewMs.size());
   return 0;
+}
+
+void AddConnectCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<ConnectOptions>();
+  auto* cmd = cli->add_subcommand(
+      "connect", "receive frames from an ibrac server and decode them with R_I (no volume)");
+  cmd->add_option("address", o->address, "HOST:PORT")->required();
+  cmd->add_option("--token-file", o->tokenFile, "file holding the shared token")->required();
+  auto* pathOpt =
+      cmd->add_option("--path", o->path, "camera path JSON (relative to the server's scene)");
+  cmd->add_flag("--interactive", o->interactive,
+                "poses from standard input, one command a line: orbit DEG, tilt DEG, zoom F, "
+                "iframe, quit; "
+                "writes view_preview.png at once and view.png when the exact frame arrives")
+      ->excludes(pathOpt);
+  auto* tlsFlag = cmd->add_flag("--tls", o->tls.enabled, "TLS, verifying the server's certificate");
+  cmd->add_option("--tls-ca", o->tls.caFile, "trust this certificate (PEM) instead of the system's")
+      ->check(CLI::ExistingFile)
+      ->needs(tlsFlag);
+  auto* volumeOpt =
+      cmd->add_option("--volume", o->volume, "which of the server's volumes (0: the first)");
+  cmd->add_option("--series", o->series, "a series of the server's PACS (its Series Instance UID)")
+      ->excludes(volumeOpt);
+  auto* listFlag = cmd->add_flag("--list", o->list,
+                                 "print the studies the server offers (patient, date, modality, "
+                                 "series) and stop");
+  cmd->add_flag("--json", o->json, "with --list: as JSON")->needs(listFlag);
+  cmd->add_option("--timeout", o->timeoutSeconds, "seconds to wait for the server")
+      ->check(CLI::Range(1, 3600));
+  cmd->add_option("--shape-mbps", o->shapeMbps,
+                  "through an in-process link of this rate (Mbit/s each way), for measuring")
+      ->check(CLI::Range(0.01, 100000.0));
+  cmd->add_option("--shape-delay-ms", o->shapeDelayMs, "and this one-way delay (ms)")
+      ->check(CLI::Range(0.0, 10000.0));
+  cmd->add_option("--frames", o->frames, "frames of the default orbit")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--out", o->out, "output folder for the frames (required but with --list)");
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  cmd->add_flag("--preview", o->preview,
+                "also write the image shown at once, before the residual arrives");
+  OnChosen(cmd, chosen, [o] {
+    if (!o->list && o->out.empty()) {  // a usage error, as CLI11's
+      std::fprintf(stderr,
+                   "--out is required (but with --list)\nRun with --help for more information.\n");
+      return 2;
+    }
+    return RunConnect(*o);
+  });
 }
 
 }  // namespace app

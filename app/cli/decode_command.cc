@@ -1,4 +1,5 @@
 #include "app/cli/decode_command.h"
+#include "app/cli/command_line.h"
 
 #include <chrono>
 #include <cstdio>
@@ -82,6 +83,15 @@ int RunDecodeMain(int argc, char** argv) {
   std::optional<tbb::global_control> limit;
   if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
   return RunDecode(o);
+}
+
+void AddDecodeCommand(CLI::App* cli, Runner* chosen) {
+  auto o = std::make_shared<DecodeOptions>();
+  auto* cmd = cli->add_subcommand("decode", "decode an archive to PNG frames (no volume)");
+  cmd->add_option("archive", o->archive, "an .ibrac archive")->required();
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_flag("--quiet", o->quiet, "summary only");
+  OnChosen(cmd, chosen, [o] { return RunDecode(*o); });
 }
 
 }  // namespace app

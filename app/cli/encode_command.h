@@ -1,0 +1,25 @@
+// `ibrac encode`: a camera path into an archive, the paper's coding (format v1) or the video
+// coding (format v2).
+#pragma once
+
+#include <string>
+
+#include "app/pipeline/scene_setup.h"
+#include "app/pipeline/video_encode.h"
+#include "codec/residual_coder.h"
+
+namespace app {
+
+struct EncodeOptions {
+  SceneOptions scene;
+  std::string out;
+  std::string residualCoder = codec::ResidualCoderName(codec::kDefaultResidualCoder);
+  std::string coding = "paper";  // or video (AV1 with the warp, format v2)
+  VideoOptions video;
+  bool quiet = false;
+};
+
+// The command's exit code: 0, or 1 after the one error line.
+int RunEncode(const EncodeOptions& options);
+
+}  // namespace app
