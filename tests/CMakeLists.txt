@@ -122,7 +122,7 @@ add_test(NAME prediction_rules_on_a_brain COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pr
 add_test(NAME compare_harness COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.sh
   $<TARGET_FILE:ibrac> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test_tmp/compare)
 
-add_executable(app_tests error_bound_test.cc)
+add_executable(app_tests error_bound_test.cc live_session_test.cc)
 target_link_libraries(app_tests PRIVATE app_pipeline GTest::gtest_main)
 target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")

@@ -96,7 +96,7 @@ TEST_F(GuiTest, EachPaneShowsTheLibrarysOutputForEveryFrame) {
   auto scene = app::PrepareScene(o);
   ASSERT_TRUE(scene.ok());
   ibr::Encoder encoder(*scene->caster, scene->bounds, scene->encoder);
-  auto cameras = app::PathCameras(*scene);
+  auto cameras = app::PathCameras(scene->path);
   ASSERT_TRUE(cameras.ok());
   ibr::PathEncoder path(encoder, *cameras);
   std::map<uint32_t, ibr::EncodedFrame> frames;

@@ -46,6 +46,7 @@
 
 #include "app/output/file_output.h"
 #include "app/pipeline/archive_encode.h"
+#include "app/pipeline/live_session.h"
 #include "app/pipeline/plate_images.h"
 #include "app/pipeline/video_export.h"
 #include "app/remote/remote_client.h"
@@ -66,23 +67,21 @@ namespace ui {
 
 using namespace QtCharts;
 
+// What the window keeps of live mode besides the local session (app::LiveSession): the image
+// shown, and the remote session's counters.
 struct LiveState {
-  std::unique_ptr<ibr::Encoder> encoder;
-  std::vector<ibr::EncodedFrame> frames;  // the newest live frames (for tests and decoding checks)
-  static constexpr size_t kKeptFrames = 32;
-  size_t count = 0;                    // live frames so far
-  std::vector<ibr::CameraPose> poses;  // the recorded interaction
-  std::optional<ibr::CameraPose> last;
-  std::map<uint32_t, std::shared_ptr<const ibr::Frame>>
-      references;  // I-frames by id, for the panes
+  std::unique_ptr<app::LiveSession> session;  // a local volume's live frames
+  std::vector<ibr::CameraPose> remotePoses;   // the remote interaction
+  std::optional<ibr::CameraPose> last;        // remote: the pose shown last
   ibr::Frame image{ibr::Camera()};
-  std::chrono::steady_clock::time_point lastTime{};
-  double fps = 0, residual = 0;
   int iframes = 0;
   bool exactPending = false;  // remote: an exact frame arrived for the pose shown: draw it
   int remoteFrames = 0;
   ibr::Frame exact{ibr::Camera()};  // the last exact frame shown
-  std::chrono::steady_clock::time_point requested{};
+  ibr::Clock::time_point requested{};
+  const std::vector<ibr::CameraPose>& recorded() const {
+    return session ? session->recorded() : remotePoses;
+  }
 };
 
 namespace {
@@ -271,7 +270,7 @@ void MainWindow::buildMenus() {
   file->addSeparator();
   act(file, "&Export archive...", QKeySequence("Ctrl+E"), [this] {
     QStringList kinds{"orbit", "zoom"};
-    if (!liveState_->poses.empty()) kinds << "recorded";
+    if (!liveState_->recorded().empty()) kinds << "recorded";
     bool ok = false;
     QString kind =
         QInputDialog::getItem(this, "Export archive", "Camera path", kinds, 0, false, &ok);
@@ -837,38 +836,19 @@ const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
 
 const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
-  if (L.last && *L.last == pose) return nullptr;  // a redraw: the image stands
-  auto cam = ibr::Camera::FromPose(pose);
-  if (!cam.ok()) return nullptr;
-  app::Scene& scene = *study_->scene();
-  if (!L.encoder)
-    L.encoder = std::make_unique<ibr::Encoder>(*scene.caster, scene.bounds, scene.encoder);
-  ibr::EncodedFrame enc = L.encoder->Encode(*cam);
-  const auto now = std::chrono::steady_clock::now();
-  if (L.lastTime.time_since_epoch().count() != 0)
-    L.fps = 1.0 / std::max(1e-6, std::chrono::duration<double>(now - L.lastTime).count());
-  L.lastTime = now;
-  L.residual = 100.0 * enc.residualPixels / static_cast<double>(cam->width() * cam->height());
-  if (enc.type == ibr::FrameType::kIFrame) ++L.iframes;
-  L.image = enc.finalImage;
-  L.last = pose;
-  L.poses.push_back(pose);
+  if (!L.session) L.session = std::make_unique<app::LiveSession>(*study_->scene());
+  const ibr::EncodedFrame* enc = L.session->Show(pose);
+  if (!enc) return nullptr;  // a redraw, or no camera: the image stands
+  L.image = enc->finalImage;
   // The panes follow the live frame: its I-frame, extracted and residual images.
-  const ibr::Rgba8 background = scene.caster->background();
-  if (enc.type == ibr::FrameType::kIFrame) {
-    L.references[enc.referenceId] = std::make_shared<ibr::Frame>(enc.finalImage);
-    while (L.references.size() > 8) L.references.erase(L.references.begin());
-  }
-  if (auto ref = L.references.find(enc.referenceId); ref != L.references.end())
-    setPanes(*ref->second, app::ExtractedImage(enc), app::ResidualImage(enc, background));
-  L.frames.push_back(std::move(enc));
-  if (L.frames.size() > LiveState::kKeptFrames) L.frames.erase(L.frames.begin());
-  ++L.count;
+  if (auto ref = L.session->Reference(enc->referenceId))
+    setPanes(*ref, app::ExtractedImage(*enc),
+             app::ResidualImage(*enc, study_->scene()->caster->background()));
   liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
-                          .arg(L.fps, 0, 'f', 1)
-                          .arg(L.residual, 0, 'f', 1)
-                          .arg(L.iframes)
-                          .arg(L.count));
+                          .arg(L.session->framesPerSecond(), 0, 'f', 1)
+                          .arg(L.session->residualPercent(), 0, 'f', 1)
+                          .arg(L.session->iframes())
+                          .arg(L.session->count()));
   return &L.image;
 }
 
@@ -882,8 +862,8 @@ const ibr::Frame* MainWindow::remoteFrame(const ibr::CameraPose& pose) {
   auto cam = ibr::Camera::FromPose(pose);
   if (!cam.ok()) return nullptr;
   L.last = pose;
-  L.poses.push_back(pose);
-  L.requested = std::chrono::steady_clock::now();
+  L.remotePoses.push_back(pose);
+  L.requested = ibr::Clock::now();
   remote_->Request(pose);
   // At once, before any byte comes back: R_I from the newest cached I-frame.
   auto preview = remote_->Preview(*cam);
@@ -897,7 +877,7 @@ void MainWindow::remoteArrived(const ibr::Frame& frame, bool iframe, size_t byte
   LiveState& L = *liveState_;
   ++L.remoteFrames;
   if (iframe) ++L.iframes;
-  L.residual = 100.0 * residualPixels / static_cast<double>(frame.PixelCount());
+  const double residual = 100.0 * residualPixels / static_cast<double>(frame.PixelCount());
   const double ms = ibr::MsSince(L.requested);
   liveLabel_->setText(
       QString(
@@ -905,7 +885,7 @@ void MainWindow::remoteArrived(const ibr::Frame& frame, bool iframe, size_t byte
           .arg(L.remoteFrames)
           .arg(iframe ? "I" : "P")
           .arg(bytes)
-          .arg(L.residual, 0, 'f', 1)
+          .arg(residual, 0, 'f', 1)
           .arg(L.iframes)
           .arg(ms, 0, 'f', 0));
   // An exact frame of a pose the user has already left stays unseen: its newer pose's preview
@@ -939,12 +919,12 @@ void MainWindow::setLive(bool on) {
   if (on) {
     setPlaying(false);
     liveState_->last.reset();
-    liveState_->encoder.reset();  // a fresh encoder: its first frame is an I-frame
-    liveState_->references.clear();
+    if (liveState_->session && study_ && study_->hasVolume())
+      liveState_->session->Restart(*study_->scene());  // its next frame is an I-frame
     liveLabel_->setText("live: drag to rotate, wheel or right-drag to zoom, middle-drag to pan");
   } else {
     liveLabel_->setText(
-        QString("live: off (%1 live frames recorded)").arg(liveState_->poses.size()));
+        QString("live: off (%1 live frames recorded)").arg(liveState_->recorded().size()));
     shownChanged_ = shown_ != nullptr;  // back to the timeline's frame
   }
   view_->renderWindow()->Render();
@@ -961,7 +941,10 @@ void MainWindow::setPlaying(bool on) {
   }
 }
 
-const std::vector<ibr::EncodedFrame>& MainWindow::liveFrames() const { return liveState_->frames; }
+const std::vector<ibr::EncodedFrame>& MainWindow::liveFrames() const {
+  static const std::vector<ibr::EncodedFrame> none;
+  return liveState_->session ? liveState_->session->frames() : none;
+}
 
 QImage MainWindow::mainViewPixels() {
   vtkRenderWindow* w = view_->renderWindow();
@@ -996,11 +979,11 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
   }
   ibr::CameraPath path;
   if (kind == "recorded") {
-    if (liveState_->poses.empty()) {
+    if (liveState_->recorded().empty()) {
       fail("nothing recorded yet: drag in the main view first");
       return false;
     }
-    path.poses = liveState_->poses;
+    path.poses = liveState_->recorded();
     // Kept beside the archive, so `ibrac encode --path` reproduces it.
     const std::string pathFile = file.toStdString() + ".path.json";
     if (auto st = app::WriteTextReplacing(pathFile, ibr::CameraPathToJson(path)); !st.ok()) {
@@ -1024,22 +1007,20 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
     }
     path = std::move(*made);
   }
-  ibr::CameraPath saved = std::move(scene.path);
-  scene.path = std::move(path);
-  const size_t n = scene.path.poses.size();
+  const size_t n = path.poses.size();
   QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(n), this);
   progress.setWindowModality(Qt::WindowModal);
   progress.setMinimumDuration(300);
-  auto sum = app::EncodeArchive(scene, o, file.toStdString(), codec::kDefaultResidualCoder,
-                                [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) {
-                                  progress.setValue(static_cast<int>(p.done));
-                                  QCoreApplication::processEvents();
-                                  if (cancelAfter_ >= 0 && static_cast<int>(p.done) >= cancelAfter_)
-                                    progress.cancel();
-                                  return !progress.wasCanceled();
-                                });
+  auto sum = app::EncodeArchive(
+      scene, o, file.toStdString(), codec::kDefaultResidualCoder,
+      [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) {
+        progress.setValue(static_cast<int>(p.done));
+        QCoreApplication::processEvents();
+        if (cancelAfter_ >= 0 && static_cast<int>(p.done) >= cancelAfter_) progress.cancel();
+        return !progress.wasCanceled();
+      },
+      &path);
   progress.reset();
-  scene.path = std::move(saved);
   if (!sum.ok()) {
     fail(Qs(sum.status().message()));
     return false;

@@ -43,8 +43,6 @@ class Study {
   const app::SceneOptions& options() const { return options_; }
   // Volume mode: a new scene from changed options (transfer function, light, step, policy...).
   ibr::Status Reconfigure(const app::SceneOptions& options);
-  // Volume mode: replaces the scene's path (e.g. the recorded interaction).
-  void SetPath(ibr::CameraPath path) { scene_->path = std::move(path); }
 
   // Volume mode: encodes the scene's path into `archive` with app::EncodeArchive (the same bytes
   // as `ibrac encode` with these options) and opens it. `progress(done, total)` returns false to

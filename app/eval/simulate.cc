@@ -373,7 +373,7 @@ ibr::Status SimulateRun::CheckArchive(nlohmann::json* summary) {
 
 int SimulateRun::Run() {
   if (auto s = Open(); !s.ok()) return Fail(s.message());
-  auto cameras = PathCameras(scene_);
+  auto cameras = PathCameras(scene_.path);
   if (!cameras.ok()) return Fail(cameras.status().message());
   checksums_.assign(cameras->size(), 0);
   perFrame_ = nlohmann::json::array();

@@ -20,10 +20,12 @@ std::string ReferenceNames(const ibr::References& refs) {
                      : std::to_string(refs.primary);
 }
 
-ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& s) {
-  const int w = s.path.poses[0].width, h = s.path.poses[0].height;
+ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const ibr::CameraPath& path) {
+  if (path.poses.empty())
+    return ibr::Status(ibr::StatusCode::kInvalidArgument, "the camera path has no frame");
+  const int w = path.poses[0].width, h = path.poses[0].height;
   std::vector<ibr::Camera> cameras;
-  for (const ibr::CameraPose& pose : s.path.poses) {
+  for (const ibr::CameraPose& pose : path.poses) {
     auto cam = ibr::Camera::FromPose(pose);
     if (!cam.ok()) return cam.status();
     if (cam->width() != w || cam->height() != h)
@@ -35,10 +37,13 @@ ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& s) {
 
 ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options,
                                            const std::string& out, codec::ResidualCoder coder,
-                                           const FrameObserver& observer) {
-  auto cameras = PathCameras(s);
+                                           const FrameObserver& observer,
+                                           const ibr::CameraPath* otherPath) {
+  auto cameras = PathCameras(otherPath ? *otherPath : s.path);
   if (!cameras.ok()) return cameras.status();
   codec::ArchiveHeader header = s.Header();
+  header.width = (*cameras)[0].width();  // the path's image size
+  header.height = (*cameras)[0].height();
   header.metaJson = s.MetaJson(options);
   // Written beside the target and renamed when complete: an existing archive is never lost to
   // a failed or interrupted export; a failed one leaves nothing (app/output/file_output.h), a

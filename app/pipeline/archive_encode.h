@@ -15,7 +15,8 @@ namespace app {
 
 // The archive is written to OUT.partial and renamed when finished. `observer` sees each frame
 // after it is written and returns false to stop: the archive is then finished with the frames
-// written so far (a valid shorter archive; none at all when no frame was written).
+// written so far (a valid shorter archive; none at all when no frame was written). `path`, when
+// given, is encoded instead of the scene's (the GUI's export of another path).
 struct EncodeProgress {
   size_t index;        // the frame's position in the path
   size_t done, count;  // frames written so far (this one included), frames in the path
@@ -31,9 +32,10 @@ struct EncodeSummary {
 };
 ibr::StatusOr<EncodeSummary> EncodeArchive(
     Scene& scene, const SceneOptions& options, const std::string& out,
-    codec::ResidualCoder coder = codec::kDefaultResidualCoder, const FrameObserver& observer = {});
-// The cameras of the scene's path, all of one size.
-ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const Scene& scene);
+    codec::ResidualCoder coder = codec::kDefaultResidualCoder, const FrameObserver& observer = {},
+    const ibr::CameraPath* path = nullptr);
+// The cameras of a path, all of one size (and at least one).
+ibr::StatusOr<std::vector<ibr::Camera>> PathCameras(const ibr::CameraPath& path);
 // "3" or "3+4": a predicted frame's references as the commands print them.
 std::string ReferenceNames(const ibr::References& references);
 
