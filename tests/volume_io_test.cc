@@ -389,6 +389,30 @@ TEST(VolumeIoBadInput, AnyNiftiOneMagicIsChecked) {
   std::filesystem::remove(path);
 }
 
+// Found by volume_fuzz on 2026-12-17: a MetaImage header with NDims = -3 made ITK's MetaIO
+// loop for an hour (the child reader would have been stopped only after its 600 s timeout).
+TEST(VolumeIoBadInput, MetaImageWithAnImpossibleNDimsIsRefusedAtOnce) {
+  const std::string dir = TestDir();
+  auto header = [](const std::string& ndims) {
+    return "ObjectType = Image\nNDims = " + ndims +
+           "\nDimSize = 2 2 2\nElementSpacing = 1 1 1\nElementType = MET_SHORT\n"
+           "ElementDataFile = LOCAL\n" +
+           std::string(16, '\0');
+  };
+  for (const std::string bad : {"-3", "0", "11", "4000000000", "3x", "", "1e9"}) {
+    WriteText(dir + "/bad.mha", header(bad));
+    auto r = LoadVolume(dir + "/bad.mha");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("NDims"), std::string::npos) << bad;
+  }
+  WriteText(dir + "/lower.mhd", "ndims=-3\nElementDataFile = LOCAL\n");
+  EXPECT_NE(LoadVolume(dir + "/lower.mhd").status().message().find("NDims"), std::string::npos);
+  WriteText(dir + "/good.mha", header("3"));
+  auto good = LoadVolume(dir + "/good.mha");
+  ASSERT_TRUE(good.ok()) << good.status().ToString();
+  EXPECT_EQ(good->dims()[2], 2);
+}
+
 // Found by volume_fuzz on 2026-12-17: a compressed .vti whose block size is 0 made VTK's XML
 // reader divide by zero (SIGFPE). Our own compressed file loads; the same with its first array's
 // block size zeroed is one clear error.

@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -137,6 +138,39 @@ Status CheckNiftiHeader(const std::string& path) {
   return Status::Ok();
 }
 
+// ITK's MetaImage reader (MetaIO) reads each per-dimension field (DimSize, ElementSpacing,
+// Offset, TransformMatrix) NDims times: a negative or huge NDims is a loop that never ends
+// (volume_fuzz found NDims = -3 spinning for an hour). So a .mha/.mhd header's NDims is checked
+// first: an integer from 1 to 10, MetaIO's limit (any case of the key, as a lenient reader might).
+Status CheckMetaImageHeader(const std::string& path) {
+  const std::vector<unsigned char> prefix = ReadPrefix(path, 1 << 16);
+  const std::string text(prefix.begin(), prefix.end());
+  auto trim = [](std::string t) {
+    const size_t a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+  };
+  auto lower = [](std::string t) {
+    for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return t;
+  };
+  for (size_t at = 0; at < text.size();) {
+    const size_t end = std::min(text.find_first_of("\r\n", at), text.size());
+    const std::string line = text.substr(at, end - at);
+    at = end + 1;
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = lower(trim(line.substr(0, eq))), value = trim(line.substr(eq + 1));
+    if (key == "elementdatafile") break;  // the header ends here; data may follow
+    if (key != "ndims") continue;
+    char* stop = nullptr;
+    const long n = std::strtol(value.c_str(), &stop, 10);
+    if (value.empty() || *stop != '\0' || n < 1 || n > 10)
+      return Status(StatusCode::kCorrupt,
+                    "MetaImage header has NDims = " + value.substr(0, 32) + " (1 to 10)");
+  }
+  return Status::Ok();
+}
+
 // VTK's XML reader divides by a compressed array's block size (vtkXMLDataParser::
 // ReadCompressedData) without checking it: a zero is a floating-point exception (found by
 // volume_fuzz). So for a compressed .vti with raw appended data, every appended array's
@@ -188,6 +222,10 @@ ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& opt
   if (path.ends_with(".nii") || path.ends_with(".nii.gz")) {
     Status nifti = CheckNiftiHeader(path);
     if (!nifti.ok()) return Status(nifti.code(), path + ": " + nifti.message());
+  }
+  if (path.ends_with(".mha") || path.ends_with(".mhd")) {
+    Status meta = CheckMetaImageHeader(path);
+    if (!meta.ok()) return Status(meta.code(), path + ": " + meta.message());
   }
   bool vti = path.ends_with(".vti");
   if (vti) {
