@@ -1,9 +1,14 @@
 // The plain runner for fuzz targets, used in CI where libFuzzer is absent: replays every file
 // of the corpus folders given, then (with --mutate N) N deterministic mutants of each (bit flips,
-// truncations, byte insertions and duplications). A crash or a sanitizer report fails the run.
+// truncations, byte insertions and duplications). A crash or a sanitizer report fails the run, and
+// so does a hang: an input that runs longer than --timeout S (default 60) seconds ends the run
+// with exit code 3 (the input is kept by IBRAC_FUZZ_LAST).
 // Built with clang's -fsanitize=fuzzer instead, the same target is a coverage-guided fuzzer.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -51,22 +56,35 @@ std::vector<uint8_t> Mutate(const std::vector<uint8_t>& in, std::mt19937& rng) {
   return out;
 }
 
+int reportFd = 2;  // stderr as it was at start (a target may silence its libraries' stderr)
+
+void OnTimeout(int) {
+  static const char kLine[] = "an input ran longer than --timeout: a hang\n";
+  (void)!write(reportFd, kLine, sizeof kLine - 1);
+  _exit(3);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int mutants = 0;
   double seconds = 0;
+  unsigned timeout = 60;
   std::vector<std::string> dirs;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--mutate") == 0 && i + 1 < argc)
       mutants = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc)
       seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--timeout") == 0 && i + 1 < argc)
+      timeout = static_cast<unsigned>(std::atoi(argv[++i]));
     else
       dirs.push_back(argv[i]);
   }
   // IBRAC_FUZZ_LAST=FILE keeps the input being run, so a crash leaves its reproducer behind.
   const char* lastFile = std::getenv("IBRAC_FUZZ_LAST");
+  reportFd = dup(2);
+  std::signal(SIGALRM, OnTimeout);
   size_t runs = 0;
   auto run = [&](const std::vector<uint8_t>& bytes) {
     if (lastFile) {
@@ -74,7 +92,9 @@ int main(int argc, char** argv) {
       last.write(reinterpret_cast<const char*>(bytes.data()),
                  static_cast<std::streamsize>(bytes.size()));
     }
+    alarm(timeout);  // 0: none
     LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
+    alarm(0);
     ++runs;
   };
   std::vector<std::vector<uint8_t>> inputs;
