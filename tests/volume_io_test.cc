@@ -399,14 +399,22 @@ TEST(VolumeIoBadInput, MetaImageWithAnImpossibleNDimsIsRefusedAtOnce) {
            "ElementDataFile = LOCAL\n" +
            std::string(16, '\0');
   };
-  for (const std::string bad : {"-3", "0", "11", "4000000000", "3x", "", "1e9"}) {
+  for (const std::string bad : {"-3", "0", "11", "4000000000", "", "1e9", "-3\nNDims = 3"}) {
     WriteText(dir + "/bad.mha", header(bad));
     auto r = LoadVolume(dir + "/bad.mha");
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.status().message().find("NDims"), std::string::npos) << bad;
   }
-  WriteText(dir + "/lower.mhd", "ndims=-3\nElementDataFile = LOCAL\n");
-  EXPECT_NE(LoadVolume(dir + "/lower.mhd").status().message().find("NDims"), std::string::npos);
+  // MetaIO reads a key ended by the line's end with the value after the next '=' or ':', so a
+  // key can swallow the ElementDataFile line; it compares keys as C strings (volume_fuzz's next
+  // finds, each a hang); and any case of the key.
+  for (const std::string bad :
+       {"NDims \nElementSpa=-3\n", "ndims: -3\n", "ElementDataFile x = y\nNDims = -3\n",
+        std::string("NDims\0= -3\n", 11), "Junk \nElementDataFile = LOCAL\nx = y\nNDims = -3\n"}) {
+    WriteText(dir + "/split.mhd", "ObjectType = Image\n" + bad + "ElementDataFile = LOCAL\n");
+    EXPECT_NE(LoadVolume(dir + "/split.mhd").status().message().find("NDims"), std::string::npos)
+        << bad;
+  }
   WriteText(dir + "/good.mha", header("3"));
   auto good = LoadVolume(dir + "/good.mha");
   ASSERT_TRUE(good.ok()) << good.status().ToString();

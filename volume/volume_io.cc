@@ -138,35 +138,42 @@ Status CheckNiftiHeader(const std::string& path) {
   return Status::Ok();
 }
 
-// ITK's MetaImage reader (MetaIO) reads each per-dimension field (DimSize, ElementSpacing,
-// Offset, TransformMatrix) NDims times: a negative or huge NDims is a loop that never ends
-// (volume_fuzz found NDims = -3 spinning for an hour). So a .mha/.mhd header's NDims is checked
-// first: an integer from 1 to 10, MetaIO's limit (any case of the key, as a lenient reader might).
+// ITK's MetaImage reader (MetaIO) sizes each per-dimension field (DimSize, ElementSpacing,
+// Offset, TransformMatrix) by NDims: a negative or huge NDims is a loop that never ends
+// (volume_fuzz found NDims = -3 spinning for an hour) or a write past MetaIO's value array.
+// MetaIO takes a record's key up to '=', ':' or the line's end, and its value after the next '='
+// or ':' (across lines when the key ended the line), read as a double. Which lines start a record
+// depends on how every field before consumes text, so this over-approximates: every line whose
+// key is NDims (any case, up to a NUL as strcmp sees it) in the first 64 KiB must give a value from
+// 1 to 10, MetaIO's limit.
 Status CheckMetaImageHeader(const std::string& path) {
   const std::vector<unsigned char> prefix = ReadPrefix(path, 1 << 16);
-  const std::string text(prefix.begin(), prefix.end());
-  auto trim = [](std::string t) {
-    const size_t a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
-    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
-  };
-  auto lower = [](std::string t) {
-    for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return t;
-  };
-  for (size_t at = 0; at < text.size();) {
-    const size_t end = std::min(text.find_first_of("\r\n", at), text.size());
-    const std::string line = text.substr(at, end - at);
-    at = end + 1;
-    const size_t eq = line.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string key = lower(trim(line.substr(0, eq))), value = trim(line.substr(eq + 1));
-    if (key == "elementdatafile") break;  // the header ends here; data may follow
-    if (key != "ndims") continue;
+  std::string text(prefix.begin(), prefix.end());
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const size_t n = text.size();
+  auto isSpace = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  auto isSep = [](char c) { return c == '=' || c == ':'; };
+  for (size_t line = 0; line < n; line = text.find('\n', line) + 1) {
+    size_t p = line;
+    while (p < n && !isSep(text[p]) && isSpace(text[p]) && text[p] != '\n') ++p;
+    const size_t key = p;
+    while (p < n && !isSep(text[p]) && text[p] != '\n' && p - key < 500) ++p;
+    size_t keyEnd = std::min(p, text.find('\0', key));  // compared as a C string
+    while (keyEnd > key + 1 && (text[keyEnd - 1] == ' ' || text[keyEnd - 1] == '\t')) --keyEnd;
+    if (p >= n || text.compare(key, keyEnd - key, "ndims") != 0) {
+      if (text.find('\n', line) == std::string::npos) break;
+      continue;
+    }
+    size_t v = text.find_first_of("=:", p);  // MET_SkipToVal
+    while (v < n && (isSep(text[v]) || isSpace(text[v]))) ++v;
+    const char* value = v < n ? text.c_str() + v : "";
     char* stop = nullptr;
-    const long n = std::strtol(value.c_str(), &stop, 10);
-    if (value.empty() || *stop != '\0' || n < 1 || n > 10)
+    const double dims = std::strtod(value, &stop);
+    if (stop == value || !(dims >= 1 && dims < 11))
       return Status(StatusCode::kCorrupt,
-                    "MetaImage header has NDims = " + value.substr(0, 32) + " (1 to 10)");
+                    "MetaImage header has no NDims from 1 to 10 (\"" +
+                        std::string(value, std::min<size_t>(std::strlen(value), 16)) + "\")");
+    if (text.find('\n', line) == std::string::npos) break;
   }
   return Status::Ok();
 }
