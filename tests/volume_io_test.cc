@@ -198,6 +198,16 @@ TEST(VolumeIo, TheChildProcessReaderGivesWhatThisProcessReads) {
   EXPECT_NE(hung.status().message().find("longer than 1 s"), std::string::npos)
       << hung.status().message();
   EXPECT_FALSE(ListDicomSeriesInChild(sleeper, dir + "/two", 1).ok());
+  // Left at 0, the time a reader gets follows the input's size: half a minute for a small file
+  // (so a hostile header that hangs a library costs 30 s, not 10 minutes), more for a large one.
+  EXPECT_EQ(ReaderTimeoutSeconds(sleeper),
+            30.0 + static_cast<double>(fs::file_size(sleeper)) / (4 << 20));
+  const std::string big = dir + "/big.raw";
+  std::ofstream(big).close();
+  fs::resize_file(big, uint64_t{400} << 20);  // sparse: no disk used
+  EXPECT_DOUBLE_EQ(ReaderTimeoutSeconds(big), 130.0);
+  EXPECT_GT(ReaderTimeoutSeconds(dir), 130.0);  // a folder: its files' sizes
+  fs::remove(big);
   auto noHelper = LoadVolumeInChild(dir + "/no-such-program", dir + "/head.nrrd");
   ASSERT_FALSE(noHelper.ok());
   EXPECT_EQ(noHelper.status().message().find('\n'), std::string::npos);

@@ -207,11 +207,30 @@ std::string ThisProgram() {
   return ec ? std::string("/proc/self/exe") : p.string();
 }
 
+double ReaderTimeoutSeconds(const std::string& path) {
+  std::error_code ec;
+  uint64_t bytes = 0;
+  if (std::filesystem::is_directory(path, ec)) {
+    size_t seen = 0;
+    for (auto it = std::filesystem::recursive_directory_iterator(
+             path, std::filesystem::directory_options::skip_permission_denied, ec);
+         !ec && it != std::filesystem::recursive_directory_iterator() && seen < 1000000;
+         it.increment(ec), ++seen)
+      if (it->is_regular_file(ec)) bytes += it->file_size(ec);
+  } else {
+    bytes = std::filesystem::file_size(path, ec);
+    if (ec) bytes = 0;
+  }
+  return std::min(3600.0, 30.0 + static_cast<double>(bytes) / (4 << 20));
+}
+
 ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
                                         const LoadOptions& options) {
+  const double timeout =
+      options.readerTimeoutSeconds > 0 ? options.readerTimeoutSeconds : ReaderTimeoutSeconds(path);
   auto child = Spawn(helper, {"load", path, options.seriesUid, std::to_string(options.maxBytes)});
   if (!child.ok()) return child.status();
-  Watchdog watchdog(child->pid, options.readerTimeoutSeconds);
+  Watchdog watchdog(child->pid, timeout);
   Status error = Status::Ok();
   bool exchanged = true;
   ibr::StatusOr<Volume> v = Status(StatusCode::kInternal, "no answer");
@@ -219,7 +238,7 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
     v = ReadVolume(child->fd);
     exchanged = v.ok();
   }
-  Status ended = Finish(*child, &watchdog, options.readerTimeoutSeconds, path, exchanged);
+  Status ended = Finish(*child, &watchdog, timeout, path, exchanged);
   if (!ended.ok()) return ended;
   if (!error.ok()) return error;
   return v;
@@ -228,6 +247,7 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
                                                                    const std::string& folder,
                                                                    double timeoutSeconds) {
+  if (timeoutSeconds <= 0) timeoutSeconds = ReaderTimeoutSeconds(folder);
   auto child = Spawn(helper, {"list", folder});
   if (!child.ok()) return child.status();
   Watchdog watchdog(child->pid, timeoutSeconds);

@@ -19,7 +19,13 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
                                         const LoadOptions& options = {});
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
                                                                    const std::string& folder,
-                                                                   double timeoutSeconds = 600);
+                                                                   double timeoutSeconds = 0);
+
+// The time a reader gets for `path` (a file, or a folder's files): 30 s and 1 s per 4 MiB, at
+// most an hour, so a reader that hangs on a small hostile file is stopped within half a minute
+// (volume_fuzz found MetaIO headers that loop for ever) while a Visible-Human-scale series of
+// about 1 GB still has five minutes.
+double ReaderTimeoutSeconds(const std::string& path);
 
 // The program that reads: this one (/proc/self/exe).
 std::string ThisProgram();

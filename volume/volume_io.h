@@ -13,7 +13,9 @@ namespace vol {
 struct LoadOptions {
   std::string seriesUid;  // DICOM folder holding several series: the one to load
   size_t maxBytes = 0;    // refuse larger volumes before allocating; 0: physical memory
-  double readerTimeoutSeconds = 600;  // LoadVolumeInChild only: a reader that hangs is stopped
+  // LoadVolumeInChild only: a reader that hangs is stopped after this many seconds; 0: by the
+  // input's size (ReaderTimeoutSeconds).
+  double readerTimeoutSeconds = 0;
 };
 
 struct DicomSeriesInfo {
