@@ -6,17 +6,27 @@ find_package(GTest REQUIRED)
 set(IBRAC_TEST_ENV "IBRAC_TEST_TMP=${CMAKE_BINARY_DIR}/test_tmp")
 include(GoogleTest)
 
-add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc net_message_test.cc)
-target_link_libraries(ibr_tests PRIVATE ibr codec GTest::gtest_main)
+# One test binary per library under test. The method's tests (ibr_tests: R_I, the encoder and
+# decoder) and the codec's render their scenes with the phantoms and R_M, so they link volume.
+add_executable(ibr_tests camera_test.cc camera_path_test.cc checksum_test.cc prediction_test.cc)
+target_link_libraries(ibr_tests PRIVATE ibr volume GTest::gtest_main TBB::tbb)
 target_include_directories(ibr_tests PRIVATE ${PROJECT_SOURCE_DIR})
-gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(ibr_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
+add_executable(codec_tests codec_test.cc archive_test.cc video_coding_test.cc net_message_test.cc)
+target_link_libraries(codec_tests PRIVATE codec volume GTest::gtest_main TBB::tbb)
+target_include_directories(codec_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(codec_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(IBRAC_SANITIZE)
+  target_sources(codec_tests PRIVATE lsan_suppressions.cc)
+endif()
+gtest_discover_tests(codec_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${IBRAC_TEST_ENV}")
 add_executable(pacs_tests dicomweb_test.cc)
 target_link_libraries(pacs_tests PRIVATE pacs GTest::gtest_main)
 target_include_directories(pacs_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(pacs_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
-  phantom_test.cc prediction_test.cc codec_test.cc archive_test.cc video_coding_test.cc)
+  phantom_test.cc)
 target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
