@@ -456,6 +456,29 @@ TEST(VolumeIoBadInput, VtiCompressedBlockSizeZeroIsRefused) {
   EXPECT_EQ(r.status().code(), ibr::StatusCode::kCorrupt);
   EXPECT_NE(r.status().message().find("block size of 0"), std::string::npos);
 }
+
+// Found by volume_fuzz on 2026-12-17: a compressed .vti whose header claims 2.5 billion blocks
+// (VTK reads and allocates a size for each: the fuzzer's 60 s limit stopped it).
+TEST(VolumeIoBadInput, VtiBlockCountBeyondTheFileIsRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() / "ibrac_blocks.vti").string();
+  ASSERT_TRUE(WriteVolume(SmallHead(false), path).ok());
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const size_t data = bytes.find('_', bytes.find('>', bytes.find("<AppendedData"))) + 1;
+  const bool wide = bytes.find("header_type=\"UInt64\"") != std::string::npos;
+  const uint64_t blocks = 0x98000001u;
+  std::memcpy(&bytes[data], &blocks, wide ? 8 : 4);  // little endian, as written
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = LoadVolume(path);
+  std::filesystem::remove(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("more than the file holds"), std::string::npos)
+      << r.status().message();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+}
 }  // namespace
 }  // namespace vol
 

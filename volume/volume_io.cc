@@ -198,6 +198,9 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
     return Status::Ok();
   const size_t word = head.find("header_type=\"UInt64\"") < appended ? 8 : 4;
   const bool bigEndian = head.find("byte_order=\"BigEndian\"") < appended;
+  std::error_code ec;
+  const uint64_t fileSize = fs::file_size(path, ec);
+  if (ec) return Status::Ok();  // VTK reports that itself
   for (size_t at = head.find("offset=\""); at < appended; at = head.find("offset=\"", at + 1)) {
     const unsigned long long offset = std::strtoull(head.c_str() + at + 8, nullptr, 10);
     uint64_t h[3] = {0, 0, 0};
@@ -212,6 +215,12 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
       return Status(StatusCode::kCorrupt, "VTI compressed array has a block size of " +
                                               std::to_string(h[1]) + " (last block " +
                                               std::to_string(h[2]) + ")");
+    // One compressed size per block follows: a count the file cannot hold is damage (VTK would
+    // read and allocate for it: volume_fuzz found 2.5 billion blocks in a 727-byte file).
+    const uint64_t headerEnd = underscore + 1 + offset;
+    if (h[0] > (fileSize - std::min(fileSize, headerEnd)) / word)
+      return Status(StatusCode::kCorrupt, "VTI compressed array claims " + std::to_string(h[0]) +
+                                              " blocks, more than the file holds");
   }
   return Status::Ok();
 }
