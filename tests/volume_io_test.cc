@@ -416,11 +416,11 @@ TEST(VolumeIoBadInput, MetaImageWithAnImpossibleNDimsIsRefusedAtOnce) {
     EXPECT_NE(r.status().message().find("NDims"), std::string::npos) << bad;
   }
   // MetaIO reads a key ended by the line's end with the value after the next '=' or ':', so a
-  // key can swallow the ElementDataFile line; it compares keys as C strings (volume_fuzz's next
-  // finds, each a hang); and any case of the key.
+  // key can swallow the ElementDataFile line; it compares keys as C strings, after trimming
+  // (volume_fuzz's next finds, each a hang); and any case of the key.
   for (const std::string& bad : std::vector<std::string>{
            "NDims \nElementSpa=-3\n", "ndims: -3\n", "ElementDataFile x = y\nNDims = -3\n",
-           std::string("NDims\0= -3\n", 11),
+           std::string("NDims\0= -3\n", 11), "NDims \r=-3\n",
            "Junk \nElementDataFile = LOCAL\nx = y\nNDims = -3\n"}) {
     WriteText(dir + "/split.mhd", "ObjectType = Image\n" + bad + "ElementDataFile = LOCAL\n");
     EXPECT_NE(LoadVolume(dir + "/split.mhd").status().message().find("NDims"), std::string::npos)

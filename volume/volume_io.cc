@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -141,39 +142,28 @@ Status CheckNiftiHeader(const std::string& path) {
 // ITK's MetaImage reader (MetaIO) sizes each per-dimension field (DimSize, ElementSpacing,
 // Offset, TransformMatrix) by NDims: a negative or huge NDims is a loop that never ends
 // (volume_fuzz found NDims = -3 spinning for an hour) or a write past MetaIO's value array.
-// MetaIO takes a record's key up to '=', ':' or the line's end, and its value after the next '='
-// or ':' (across lines when the key ended the line), read as a double. Which lines start a record
-// depends on how every field before consumes text, so this over-approximates: every line whose
-// key is NDims (any case, up to a NUL as strcmp sees it) in the first 64 KiB must give a value from
-// 1 to 10, MetaIO's limit.
+// MetaIO takes a record's key up to '=', ':' or the line's end, compares it as a C string after
+// trimming, and reads the value after the next '=' or ':' (across lines when the key ended the
+// line) as a double. Which text it takes as the NDims key depends on how every record before
+// consumes text (the fuzzer found a split line, a swallowed ElementDataFile line, a NUL and a
+// CR in the key), so this over-approximates: after every "NDims" (any case) in the first 64 KiB,
+// the number after the next '=' or ':' must be from 1 to 10, MetaIO's limit.
 Status CheckMetaImageHeader(const std::string& path) {
   const std::vector<unsigned char> prefix = ReadPrefix(path, 1 << 16);
   std::string text(prefix.begin(), prefix.end());
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const size_t n = text.size();
-  auto isSpace = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
-  auto isSep = [](char c) { return c == '=' || c == ':'; };
-  for (size_t line = 0; line < n; line = text.find('\n', line) + 1) {
-    size_t p = line;
-    while (p < n && !isSep(text[p]) && isSpace(text[p]) && text[p] != '\n') ++p;
-    const size_t key = p;
-    while (p < n && !isSep(text[p]) && text[p] != '\n' && p - key < 500) ++p;
-    size_t keyEnd = std::min(p, text.find('\0', key));  // compared as a C string
-    while (keyEnd > key + 1 && (text[keyEnd - 1] == ' ' || text[keyEnd - 1] == '\t')) --keyEnd;
-    if (p >= n || text.compare(key, keyEnd - key, "ndims") != 0) {
-      if (text.find('\n', line) == std::string::npos) break;
-      continue;
-    }
-    size_t v = text.find_first_of("=:", p);  // MET_SkipToVal
-    while (v < n && (isSep(text[v]) || isSpace(text[v]))) ++v;
-    const char* value = v < n ? text.c_str() + v : "";
+  for (size_t at = text.find("ndims"); at != std::string::npos; at = text.find("ndims", at + 5)) {
+    size_t v = text.find_first_of("=:", at + 5);  // MET_SkipToVal
+    while (v < text.size() &&
+           (text[v] == '=' || text[v] == ':' || std::isspace(static_cast<unsigned char>(text[v]))))
+      ++v;
+    const char* value = v < text.size() ? text.c_str() + v : "";
     char* stop = nullptr;
     const double dims = std::strtod(value, &stop);
     if (stop == value || !(dims >= 1 && dims < 11))
       return Status(StatusCode::kCorrupt,
                     "MetaImage header has no NDims from 1 to 10 (\"" +
                         std::string(value, std::min<size_t>(std::strlen(value), 16)) + "\")");
-    if (text.find('\n', line) == std::string::npos) break;
   }
   return Status::Ok();
 }
@@ -189,20 +179,30 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<size_t>(in.gcount()));
   const size_t appended = head.find("<AppendedData");
-  if (head.find("compressor=") == std::string::npos || appended == std::string::npos)
-    return Status::Ok();
+  // Attributes as XML allows them: spaces around '=', either quote (the fuzzer wrote
+  // `offset   ="0"`, which VTK reads and a literal search did not).
+  auto attribute = [&](const char* name, const char* value) {
+    const std::regex re(std::string("\\b") + name + "\\s*=\\s*[\"']" + value);
+    std::smatch m;
+    return std::regex_search(
+        head.cbegin(), head.cbegin() + static_cast<std::ptrdiff_t>(std::min(appended, head.size())),
+        m, re);
+  };
+  if (appended == std::string::npos || !attribute("compressor", "")) return Status::Ok();
   const size_t tagEnd = head.find('>', appended);
   const size_t underscore = head.find('_', tagEnd);
   if (tagEnd == std::string::npos || underscore == std::string::npos ||
       head.substr(appended, tagEnd - appended).find("base64") != std::string::npos)
     return Status::Ok();
-  const size_t word = head.find("header_type=\"UInt64\"") < appended ? 8 : 4;
-  const bool bigEndian = head.find("byte_order=\"BigEndian\"") < appended;
+  const size_t word = attribute("header_type", "UInt64") ? 8 : 4;
+  const bool bigEndian = attribute("byte_order", "BigEndian");
   std::error_code ec;
   const uint64_t fileSize = fs::file_size(path, ec);
   if (ec) return Status::Ok();  // VTK reports that itself
-  for (size_t at = head.find("offset=\""); at < appended; at = head.find("offset=\"", at + 1)) {
-    const unsigned long long offset = std::strtoull(head.c_str() + at + 8, nullptr, 10);
+  const std::regex offsetRe("\\boffset\\s*=\\s*[\"']\\s*([0-9]+)");
+  const auto end = head.cbegin() + static_cast<std::ptrdiff_t>(appended);
+  for (std::sregex_iterator it(head.cbegin(), end, offsetRe), none; it != none; ++it) {
+    const unsigned long long offset = std::strtoull((*it)[1].str().c_str(), nullptr, 10);
     uint64_t h[3] = {0, 0, 0};
     in.clear();
     in.seekg(static_cast<std::streamoff>(underscore + 1 + offset));
