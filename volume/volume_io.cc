@@ -190,7 +190,11 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
   };
   if (appended == std::string::npos || !attribute("compressor", "")) return Status::Ok();
   const size_t tagEnd = head.find('>', appended);
-  const size_t underscore = head.find('_', tagEnd);
+  // VTK takes the data to start one byte after the first non-space after the tag, without
+  // checking that byte is the '_' (vtkXMLDataParser::FindAppendedDataPosition): so does this.
+  const size_t underscore = tagEnd == std::string::npos
+                                ? std::string::npos
+                                : head.find_first_not_of(" \t\r\n", tagEnd + 1);
   if (tagEnd == std::string::npos || underscore == std::string::npos ||
       head.substr(appended, tagEnd - appended).find("base64") != std::string::npos)
     return Status::Ok();
@@ -199,7 +203,8 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
   std::error_code ec;
   const uint64_t fileSize = fs::file_size(path, ec);
   if (ec) return Status::Ok();  // VTK reports that itself
-  const std::regex offsetRe("\\boffset\\s*=\\s*[\"']\\s*([0-9]+)");
+  // Every offset attribute; one that is not a number counts as 0, as VTK then reads from 0.
+  const std::regex offsetRe("\\boffset\\s*=\\s*[\"']([^\"']*)");
   const auto end = head.cbegin() + static_cast<std::ptrdiff_t>(appended);
   for (std::sregex_iterator it(head.cbegin(), end, offsetRe), none; it != none; ++it) {
     const unsigned long long offset = std::strtoull((*it)[1].str().c_str(), nullptr, 10);
@@ -207,7 +212,9 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
     in.clear();
     in.seekg(static_cast<std::streamoff>(underscore + 1 + offset));
     for (uint64_t& v : h) in.read(reinterpret_cast<char*>(&v), static_cast<std::streamsize>(word));
-    if (!in) return Status::Ok();  // past the end: VTK reports that itself
+    if (!in)  // VTK would still take a count from what it read (a fuzzer find)
+      return Status(StatusCode::kCorrupt,
+                    "VTI compressed array header is cut off by the file's end");
     if (bigEndian)
       for (uint64_t& v : h)
         v = word == 8 ? __builtin_bswap64(v) : __builtin_bswap32(static_cast<uint32_t>(v));
