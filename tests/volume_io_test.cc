@@ -478,6 +478,15 @@ TEST(VolumeIoBadInput, VtiBlockCountBeyondTheFileIsRefused) {
   EXPECT_NE(r.status().message().find("more than the file holds"), std::string::npos)
       << r.status().message();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  // Found next: a header claiming no blocks at all (VTK then reads a block that is not there).
+  ASSERT_TRUE(WriteVolume(SmallHead(false), path).ok());
+  std::memset(&bytes[data], 0, wide ? 8 : 4);
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  auto none = LoadVolume(path);
+  std::filesystem::remove(path);
+  EXPECT_NE(none.status().message().find("no blocks"), std::string::npos)
+      << none.status().message();
 }
 }  // namespace
 }  // namespace vol

@@ -218,7 +218,9 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
     if (bigEndian)
       for (uint64_t& v : h)
         v = word == 8 ? __builtin_bswap64(v) : __builtin_bswap32(static_cast<uint32_t>(v));
-    if (h[0] > 0 && (h[1] == 0 || h[2] > h[1]))
+    if (h[0] == 0)  // no data: VTK reads a block that is not there (a null read; volume_fuzz)
+      return Status(StatusCode::kCorrupt, "VTI compressed array has no blocks");
+    if (h[1] == 0 || h[2] > h[1])
       return Status(StatusCode::kCorrupt, "VTI compressed array has a block size of " +
                                               std::to_string(h[1]) + " (last block " +
                                               std::to_string(h[2]) + ")");
