@@ -51,7 +51,6 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired = true);
 void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video);
 
 // One per subcommand, each in its own file (info_command.cc, ...).
-using AddCommand = void (*)(CLI::App* cli, Runner* chosen);
 void AddInfoCommand(CLI::App* cli, Runner* chosen);
 void AddRenderCommand(CLI::App* cli, Runner* chosen);
 void AddPathCommand(CLI::App* cli, Runner* chosen);
