@@ -2,7 +2,8 @@
 // of the corpus folders given, then (with --mutate N) N deterministic mutants of each (bit flips,
 // truncations, byte insertions and duplications). A crash or a sanitizer report fails the run, and
 // so does a hang: an input that runs longer than --timeout S (default 60) seconds ends the run
-// with exit code 3 (the input is kept by IBRAC_FUZZ_LAST).
+// with exit code 3 (the input is kept by IBRAC_FUZZ_LAST). --seed N picks another (still
+// deterministic) mutation sequence, so a rerun explores further; the default is 12345.
 // Built with clang's -fsanitize=fuzzer instead, the same target is a coverage-guided fuzzer.
 #include <unistd.h>
 
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
   int mutants = 0;
   double seconds = 0;
   unsigned timeout = 60;
+  unsigned seed = 12345;
   std::vector<std::string> dirs;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--mutate") == 0 && i + 1 < argc)
@@ -78,6 +80,8 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--timeout") == 0 && i + 1 < argc)
       timeout = static_cast<unsigned>(std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
+      seed = static_cast<unsigned>(std::strtoul(argv[++i], nullptr, 10));
     else
       dirs.push_back(argv[i]);
   }
@@ -111,7 +115,7 @@ int main(int argc, char** argv) {
   }
   // Mutants round-robin over the inputs: N rounds (--mutate N), or rounds until --seconds S have
   // passed, with a progress line a minute so a run stopped from outside still reports.
-  std::mt19937 rng(12345);
+  std::mt19937 rng(seed);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
