@@ -144,7 +144,7 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 40 --s
 check "$decode" "$dir/sched.ibrac" --out "$dir/sched" --quiet
 "$ibrac" encode "$dir/head.nrrd" --schedule cost -o "$dir/bad.ibrac" 2>"$dir/err"
 rc=$?
-[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "references newest" "$dir/err" &&
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "newest reference" "$dir/err" &&
   echo "ok   $(cat "$dir/err")" || { echo "FAIL --schedule cost with two references: rc=$rc $(cat "$dir/err")"; fail=1; }
 # Rate control: --bitrate gives the low-delay coding on a slow path too (it differs from the
 # look-ahead archive) and decodes; with --lookahead it is one line and exit 1.
@@ -154,7 +154,7 @@ check "$decode" "$dir/vrate.ibrac" --out "$dir/vrate" --quiet
 cmp -s "$dir/vslow.ibrac" "$dir/vrate.ibrac" && { echo "FAIL --bitrate changed nothing"; fail=1; }
 "$ibrac" encode "$dir/head.nrrd" --coding video --bitrate 40 --lookahead 8 -o "$dir/bad.ibrac" 2>"$dir/err"
 rc=$?
-[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "lookahead" "$dir/err" &&
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "look-ahead" "$dir/err" &&
   echo "ok   $(cat "$dir/err")" || { echo "FAIL --bitrate with --lookahead: rc=$rc $(cat "$dir/err")"; fail=1; }
 # Out of space (issue 14): under a file-size limit (RLIMIT_FSIZE: writes fail as on a full disk)
 # encode (both codings), decode and render fail in one line with exit 1, the archive already

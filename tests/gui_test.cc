@@ -3,6 +3,10 @@
 // code path and compare bytes; cancel an export; drag the mouse in live mode and decode the
 // frames it produced; open the archive alone; bad input. Screenshots go to test_artifacts/.
 #include <QVTKOpenGLNativeWidget.h>
+#include <vtkCamera.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
 #include <QApplication>
 #include <QCheckBox>
 #include <QMouseEvent>
@@ -27,6 +31,7 @@
 #include "ibr/path_encoder.h"
 #include "test_util.h"
 #include "ui/frame_image.h"
+#include "ui/ibr_pass.h"
 #include "ui/main_window.h"
 #include "ui/study.h"
 #include "ui/study_dialog.h"
@@ -184,7 +189,8 @@ TEST_F(GuiTest, TransferFunctionEditsRenderLiveAndExportAsTheCliWould) {
   ui::TransferFunctionEditor* editor = window->transferFunctionEditor();
   ASSERT_EQ(editor->pointCount(), 4);  // ct-skin
   window->setLive(true);
-  QApplication::processEvents();
+  window->mainViewPixels();  // the live worker gets the pose
+  ASSERT_TRUE(window->waitForLive()) << "no live frame";
   const QImage before = window->mainViewPixels();
   QWidget* viewport = editor->chartView()->viewport();
   const QPointF at = editor->pointPosition(1), to = at + QPointF(0, -60);
@@ -200,7 +206,7 @@ TEST_F(GuiTest, TransferFunctionEditsRenderLiveAndExportAsTheCliWould) {
   EXPECT_GT(edited.opacity[1].a, 0.2) << "the drag did not raise the point";
   EXPECT_EQ(edited.name, "edited");
   EXPECT_TRUE(window->live());
-  QApplication::processEvents();
+  ASSERT_TRUE(window->waitForLive()) << "no live frame after the edit";
   EXPECT_NE(window->mainViewPixels(), before) << "the live view did not re-render";
   const int k = editor->addPoint(1000, 0.5);
   EXPECT_EQ(editor->pointCount(), 5);
@@ -227,7 +233,7 @@ TEST_F(GuiTest, TransferFunctionEditsRenderLiveAndExportAsTheCliWould) {
   EXPECT_GT(wl.opacity[1].x, edited.opacity[1].x) << "the level did not rise";
   EXPECT_EQ(wl.opacity.front().x, edited.opacity.front().x);
   EXPECT_EQ(wl.opacity.back().x, edited.opacity.back().x);
-  QApplication::processEvents();
+  ASSERT_TRUE(window->waitForLive()) << "no live frame after window/level";
   EXPECT_NE(window->mainViewPixels(), leveled) << "window/level did not re-render";
   drag(QEvent::MouseButtonPress, {100, 100}, Qt::LeftButton, Qt::LeftButton);
   drag(QEvent::MouseMove, {160, 100}, Qt::NoButton, Qt::LeftButton);
@@ -259,10 +265,16 @@ TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
     QApplication::sendEvent(view, &e);
     QApplication::processEvents();
   };
-  send(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  // A user slower than the encoder: each move's frame is drawn before the next move.
+  auto sendAndWait = [&](QEvent::Type type, QPoint p, Qt::MouseButton button,
+                         Qt::MouseButtons buttons) {
+    send(type, p, button, buttons);
+    ASSERT_TRUE(window->waitForLive()) << "the live worker did not finish a frame";
+  };
+  sendAndWait(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
   for (int i = 1; i <= 8; ++i)
-    send(QEvent::MouseMove, c + QPoint(3 * i, i), Qt::NoButton, Qt::LeftButton);
-  send(QEvent::MouseButtonRelease, c + QPoint(24, 8), Qt::LeftButton, Qt::NoButton);
+    sendAndWait(QEvent::MouseMove, c + QPoint(3 * i, i), Qt::NoButton, Qt::LeftButton);
+  sendAndWait(QEvent::MouseButtonRelease, c + QPoint(24, 8), Qt::LeftButton, Qt::NoButton);
   EXPECT_TRUE(window->live()) << "a drag on a volume goes live";
   const auto& frames = window->liveFrames();
   ASSERT_GE(frames.size(), 5u) << "the drag made too few frames";
@@ -293,6 +305,20 @@ TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
   EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(frames.back().finalImage))
       << "the view shows the last frame";
   Screenshot("gui_live");
+  // Moves sent without waiting for their frames: the last frame drawn is the last pose's (that
+  // poses asked for while a frame is under way give way to the newest: LiveWorker's unit test).
+  send(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  for (int i = 1; i <= 8; ++i)
+    send(QEvent::MouseMove, c - QPoint(4 * i, 2 * i), Qt::NoButton, Qt::LeftButton);
+  send(QEvent::MouseButtonRelease, c - QPoint(32, 16), Qt::LeftButton, Qt::NoButton);
+  ASSERT_TRUE(window->waitForLive()) << "the live worker did not finish";
+  const auto burst = window->liveFrames();
+  vtkCamera* camera =
+      window->mainView()->renderWindow()->GetRenderers()->GetFirstRenderer()->GetActiveCamera();
+  EXPECT_TRUE(burst.back().camera.pose() == ui::IbrPass::PoseFromCamera(camera, 96, 96))
+      << "the last frame is not the last pose's";
+  EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(burst.back().finalImage))
+      << "the view does not show the last pose's frame";
   // The recorded interaction exports like any path, and the CLI reproduces it from the JSON.
   QString message;
   const std::string rec = dir + "/recorded.ibrac";

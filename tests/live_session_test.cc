@@ -1,10 +1,14 @@
 // app::LiveSession, the GUI's live mode without Qt: frames a decoder reproduces bit for bit,
-// redraws that encode nothing, the recording, and a restart that begins with an I-frame.
+// redraws that encode nothing, the recording, and a restart that begins with an I-frame; and
+// app::LiveWorker, which encodes it on its own thread: the newest pose wins.
+#include <condition_variable>
+#include <mutex>
 #include <optional>
 
 #include <gtest/gtest.h>
 
 #include "app/pipeline/live_session.h"
+#include "app/pipeline/live_worker.h"
 #include "ibr/decoder.h"
 #include "scene_util.h"
 
@@ -60,6 +64,50 @@ TEST(LiveSession, KeepsOnlyTheNewestFrames) {
   EXPECT_EQ(live.frames().size(), app::LiveSession::kKeptFrames);
   EXPECT_EQ(live.frames().back().camera.pose(), cameras.back().pose());
   EXPECT_EQ(live.recorded().size(), cameras.size());
+}
+
+// Poses asked for while a frame is under way replace each other: the worker encodes the first
+// and then only the newest; each finished frame is taken once, with its panes.
+TEST(LiveWorker, ThePoseAskedForLastIsTheOneEncodedNext) {
+  app::Scene scene = HeadScene();
+  const std::vector<ibr::Camera> cameras = OrbitCameras(scene.bounds, 10, 20, 5);
+  app::LiveSession live(scene);
+  std::mutex m;
+  std::condition_variable cv;
+  int done = 0;
+  bool release = false;
+  {
+    app::LiveWorker worker(live, scene.caster->background(), [&] {
+      std::unique_lock lock(m);
+      ++done;
+      cv.notify_all();
+      cv.wait(lock, [&] { return release; });  // the first frame's worker waits here
+    });
+    worker.Request(cameras[0].pose());
+    {
+      std::unique_lock lock(m);
+      cv.wait(lock, [&] { return done == 1; });
+    }
+    EXPECT_FALSE(worker.idle()) << "a finished frame is left to take";
+    for (size_t i = 1; i < cameras.size(); ++i) worker.Request(cameras[i].pose());
+    std::optional<app::LiveWorker::Shown> first = worker.Take();
+    ASSERT_TRUE(first.has_value());
+    EXPECT_EQ(first->final.camera.pose(), cameras[0].pose());
+    ASSERT_TRUE(first->reference.has_value()) << "an I-frame is its own reference";
+    EXPECT_EQ(first->count, 1u);
+    EXPECT_FALSE(worker.Take().has_value()) << "a frame is taken once";
+    {
+      std::lock_guard lock(m);
+      release = true;
+    }
+    cv.notify_all();
+    while (!worker.idle()) worker.Take();
+    EXPECT_EQ(worker.With([](const app::LiveSession& s) { return s.count(); }), 2u);
+  }  // the worker stops
+  ASSERT_EQ(live.recorded().size(), 2u);
+  EXPECT_EQ(live.recorded()[0], cameras[0].pose());
+  EXPECT_EQ(live.recorded()[1], cameras.back().pose()) << "not the newest pose";
+  EXPECT_EQ(done, 2);
 }
 
 }  // namespace

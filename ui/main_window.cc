@@ -25,6 +25,7 @@
 #include <QSpinBox>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QThread>
 #include <QTimer>
 #include <QToolButton>
 #include <QVBoxLayout>
@@ -47,6 +48,7 @@
 #include "app/output/file_output.h"
 #include "app/pipeline/archive_encode.h"
 #include "app/pipeline/live_session.h"
+#include "app/pipeline/live_worker.h"
 #include "app/pipeline/plate_images.h"
 #include "app/pipeline/video_export.h"
 #include "app/remote/remote_client.h"
@@ -67,20 +69,27 @@ namespace ui {
 
 using namespace QtCharts;
 
-// What the window keeps of live mode besides the local session (app::LiveSession): the image
-// shown, and the remote session's counters.
+// What the window keeps of live mode besides the local session (app::LiveSession): the worker
+// that encodes it, the image shown, and the remote session's counters.
 struct LiveState {
   std::unique_ptr<app::LiveSession> session;  // a local volume's live frames
+  std::unique_ptr<app::LiveWorker> worker;    // its worker thread, while live mode is on
   std::vector<ibr::CameraPose> remotePoses;   // the remote interaction
-  std::optional<ibr::CameraPose> last;        // remote: the pose shown last
+  std::optional<ibr::CameraPose> last;        // the pose requested last
   ibr::Frame image{ibr::Camera()};
   int iframes = 0;
   bool exactPending = false;  // remote: an exact frame arrived for the pose shown: draw it
   int remoteFrames = 0;
   ibr::Frame exact{ibr::Camera()};  // the last exact frame shown
   ibr::Clock::time_point requested{};
-  const std::vector<ibr::CameraPose>& recorded() const {
+  std::vector<ibr::CameraPose> recorded() const {
+    if (worker) return worker->With([](const app::LiveSession& s) { return s.recorded(); });
     return session ? session->recorded() : remotePoses;
+  }
+  // The worker stops (after the frame under way); the next live draw starts another.
+  void stopWorker() {
+    worker.reset();
+    last.reset();
   }
 };
 
@@ -483,12 +492,12 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
 bool MainWindow::applyTransferFunction() {
   editedTf_ = vol::TransferFunctionToJson(tfEditor_->transferFunction());
   if (!study_ || !study_->hasVolume()) return true;  // kept for the next volume
+  setLive(false);                                    // the live worker stops before R_M changes
   if (auto st = study_->Reconfigure(controlsOptions()); !st.ok()) {
     fail(Qs(st.message()));
     return false;
   }
   // The live view shows the change at once (a fresh encoder on the new R_M).
-  setLive(false);
   setLive(true);
   view_->renderWindow()->Render();
   return true;
@@ -834,22 +843,43 @@ const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
   return nullptr;
 }
 
+// The newest pose goes to the worker; the frame it finished last is drawn (the worker asks for a
+// draw when one is done), so the window never waits on the encoder.
 const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
+  if (livePaused_) return nullptr;  // an export uses the scene: the image stands
   if (!L.session) L.session = std::make_unique<app::LiveSession>(*study_->scene());
-  const ibr::EncodedFrame* enc = L.session->Show(pose);
-  if (!enc) return nullptr;  // a redraw, or no camera: the image stands
-  L.image = enc->finalImage;
+  if (!L.worker)
+    L.worker = std::make_unique<app::LiveWorker>(
+        *L.session, study_->scene()->caster->background(), [this] {
+          QMetaObject::invokeMethod(
+              this, [this] { view_->renderWindow()->Render(); }, Qt::QueuedConnection);
+        });
+  if (!L.last || !(*L.last == pose)) {
+    L.last = pose;
+    L.worker->Request(pose);
+  }
+  std::optional<app::LiveWorker::Shown> shown = L.worker->Take();
+  if (!shown) return nullptr;  // nothing new: the image stands
   // The panes follow the live frame: its I-frame, extracted and residual images.
-  if (auto ref = L.session->Reference(enc->referenceId))
-    setPanes(*ref, app::ExtractedImage(*enc),
-             app::ResidualImage(*enc, study_->scene()->caster->background()));
+  if (shown->reference) setPanes(*shown->reference, shown->extracted, shown->residual);
   liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
-                          .arg(L.session->framesPerSecond(), 0, 'f', 1)
-                          .arg(L.session->residualPercent(), 0, 'f', 1)
-                          .arg(L.session->iframes())
-                          .arg(L.session->count()));
+                          .arg(shown->framesPerSecond, 0, 'f', 1)
+                          .arg(shown->residualPercent, 0, 'f', 1)
+                          .arg(shown->iframes)
+                          .arg(shown->count));
+  L.image = std::move(shown->final);
   return &L.image;
+}
+
+bool MainWindow::waitForLive(int timeoutMs) {
+  const ibr::Clock::time_point start = ibr::Clock::now();
+  while (liveState_->worker && !liveState_->worker->idle()) {
+    if (ibr::MsSince(start) > timeoutMs) return false;
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+    QThread::msleep(1);
+  }
+  return true;
 }
 
 const ibr::Frame* MainWindow::remoteFrame(const ibr::CameraPose& pose) {
@@ -923,6 +953,7 @@ void MainWindow::setLive(bool on) {
       liveState_->session->Restart(*study_->scene());  // its next frame is an I-frame
     liveLabel_->setText("live: drag to rotate, wheel or right-drag to zoom, middle-drag to pan");
   } else {
+    liveState_->stopWorker();
     liveLabel_->setText(
         QString("live: off (%1 live frames recorded)").arg(liveState_->recorded().size()));
     shownChanged_ = shown_ != nullptr;  // back to the timeline's frame
@@ -941,9 +972,10 @@ void MainWindow::setPlaying(bool on) {
   }
 }
 
-const std::vector<ibr::EncodedFrame>& MainWindow::liveFrames() const {
-  static const std::vector<ibr::EncodedFrame> none;
-  return liveState_->session ? liveState_->session->frames() : none;
+std::vector<ibr::EncodedFrame> MainWindow::liveFrames() const {
+  const LiveState& L = *liveState_;
+  if (L.worker) return L.worker->With([](const app::LiveSession& s) { return s.frames(); });
+  return L.session ? L.session->frames() : std::vector<ibr::EncodedFrame>{};
 }
 
 QImage MainWindow::mainViewPixels() {
@@ -964,11 +996,40 @@ QImage MainWindow::mainViewPixels() {
   return img;
 }
 
+// The export's path: a generated one of `kind`, or the recorded interaction (written beside the
+// archive as FILE.path.json and read back, so `ibrac encode --path` reproduces it). `o` names it.
+ibr::StatusOr<ibr::CameraPath> MainWindow::exportPath(const QString& file, const QString& kind,
+                                                      app::SceneOptions* o) {
+  const auto bounds = study_->scene()->volume->geometry().WorldBounds();
+  if (kind != "recorded") {
+    o->path.clear();
+    o->generator = kind.toStdString();
+    return app::MakePath(*o, bounds);
+  }
+  ibr::CameraPath recorded;
+  recorded.poses = liveState_->recorded();
+  if (recorded.poses.empty())
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "nothing recorded yet: drag in the main view first");
+  const std::string pathFile = file.toStdString() + ".path.json";
+  if (auto st = app::WriteTextReplacing(pathFile, ibr::CameraPathToJson(recorded)); !st.ok())
+    return st;
+  o->path = pathFile;
+  return app::MakePath(*o, bounds);
+}
+
 bool MainWindow::exportArchive(const QString& file, const QString& kind, QString* message) {
   if (!study_ || !study_->hasVolume()) {
     fail("exporting an archive needs the volume (File > Open volume)");
     return false;
   }
+  // The export uses the scene's R_M: the live worker stops until it is done.
+  liveState_->stopWorker();
+  livePaused_ = true;
+  struct Resume {
+    bool* paused;
+    ~Resume() { *paused = false; }
+  } resume{&livePaused_};
   app::Scene& scene = *study_->scene();
   app::SceneOptions o = study_->options();
   if (!o.tfJson.empty()) {  // an edited function, kept so `ibrac encode --tf FILE.tf.json` agrees
@@ -977,36 +1038,12 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
       return false;
     }
   }
-  ibr::CameraPath path;
-  if (kind == "recorded") {
-    if (liveState_->recorded().empty()) {
-      fail("nothing recorded yet: drag in the main view first");
-      return false;
-    }
-    path.poses = liveState_->recorded();
-    // Kept beside the archive, so `ibrac encode --path` reproduces it.
-    const std::string pathFile = file.toStdString() + ".path.json";
-    if (auto st = app::WriteTextReplacing(pathFile, ibr::CameraPathToJson(path)); !st.ok()) {
-      fail(Qs(st.message()));
-      return false;
-    }
-    o.path = pathFile;
-    auto reread = app::MakePath(o, scene.volume->geometry().WorldBounds());
-    if (!reread.ok()) {
-      fail(Qs(reread.status().message()));
-      return false;
-    }
-    path = std::move(*reread);
-  } else {
-    o.path.clear();
-    o.generator = kind.toStdString();
-    auto made = app::MakePath(o, scene.volume->geometry().WorldBounds());
-    if (!made.ok()) {
-      fail(Qs(made.status().message()));
-      return false;
-    }
-    path = std::move(*made);
+  auto made = exportPath(file, kind, &o);
+  if (!made.ok()) {
+    fail(Qs(made.status().message()));
+    return false;
   }
+  const ibr::CameraPath path = std::move(*made);
   const size_t n = path.poses.size();
   QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(n), this);
   progress.setWindowModality(Qt::WindowModal);

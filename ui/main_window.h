@@ -99,7 +99,10 @@ class MainWindow : public QMainWindow {
   QImage paneImage(int pane) const { return paneImages_[pane]; }
   QImage mainViewPixels();
   QVTKOpenGLNativeWidget* mainView() const { return view_; }
-  const std::vector<ibr::EncodedFrame>& liveFrames() const;
+  std::vector<ibr::EncodedFrame> liveFrames() const;
+  // Processes events until the live worker has drawn the newest pose's frame (false after
+  // `timeoutMs`); at once when live mode is off.
+  bool waitForLive(int timeoutMs = 20000);
   Study* study() const { return study_.get(); }
   QString error() const { return error_; }
   // Remote: frames received, and the last exact frame shown (not a preview).
@@ -128,6 +131,8 @@ class MainWindow : public QMainWindow {
   void fail(const QString& message);
   void addRecent(const QString& path);
   void rebuildRecentMenu();
+  ibr::StatusOr<ibr::CameraPath> exportPath(const QString& file, const QString& kind,
+                                            app::SceneOptions* o);
   const ibr::Frame* sourceFrame(const ibr::CameraPose& pose);
   const ibr::Frame* liveFrame(const ibr::CameraPose& pose);
   const ibr::Frame* remoteFrame(const ibr::CameraPose& pose);
@@ -144,6 +149,7 @@ class MainWindow : public QMainWindow {
   QString error_;
   int current_ = 0;
   bool live_ = false;
+  bool livePaused_ = false;  // an export is using the scene: no live frames meanwhile
   int cancelAfter_ = -1;
 
   QVTKOpenGLNativeWidget* view_ = nullptr;

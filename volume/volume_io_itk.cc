@@ -287,7 +287,7 @@ StatusOr<Volume> LoadDicomFolder(const std::string& folder, const LoadOptions& o
                 std::to_string(names->GetFileNames(u).size()) + " files)";
       return Status(StatusCode::kInvalidArgument,
                     folder + " holds " + std::to_string(uids.size()) +
-                        " DICOM series, pick one with --series UID: " + list);
+                        " DICOM series; choose one by its series UID: " + list);
     }
     uid = uids.front();
   } else if (std::find(uids.begin(), uids.end(), uid) == uids.end()) {

@@ -21,23 +21,26 @@ ibr::PredictionSettings Scene::Prediction() const {
   return p;
 }
 
-std::string Scene::MetaJson(const SceneOptions& o) const {
-  nlohmann::json j = {
-      {"source", o.volume},
-      {"volumeFingerprint", volume->Fingerprint()},
-      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
-      {"sampleDistance", caster->sampleDistance()},
-      {"light", o.light},
-      {"concavityThreshold", encoder.prediction.concavityThreshold},
-      {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
-      {"iframeEvery", encoder.policy.iframeEvery},
-      {"iframeThreshold", encoder.policy.residualThreshold},
-      {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
-      {"schedule", encoder.policy.schedule == ibr::Schedule::kCost ? "cost" : "fixed"},
-      {"hintMargin", encoder.hintMargin},
-      {"depthQuantum", encoder.depthQuantum},
-      {"iframeStep", iframeStep},
-      {"maxError", maxError}};
+std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
+  // What `verify` needs to render the frames again, and where they came from.
+  nlohmann::json j = {{"source", o.volume},
+                      {"volumeFingerprint", volume->Fingerprint()},
+                      {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
+                      {"sampleDistance", caster->sampleDistance()},
+                      {"light", o.light}};
+  if (coding == codec::Coding::kVideo) return j.dump();  // its settings are in VIDC and VFRM
+  // The paper coding's encoder settings (the video coding uses none of them).
+  j.update(
+      {{"concavityThreshold", encoder.prediction.concavityThreshold},
+       {"predictionRules", ibr::PredictionRuleBits(encoder.prediction)},
+       {"iframeEvery", encoder.policy.iframeEvery},
+       {"iframeThreshold", encoder.policy.residualThreshold},
+       {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
+       {"schedule", encoder.policy.schedule == ibr::Schedule::kCost ? "cost" : "fixed"},
+       {"hintMargin", encoder.hintMargin},
+       {"depthQuantum", encoder.depthQuantum},
+       {"iframeStep", iframeStep},
+       {"maxError", maxError}});
   return j.dump();
 }
 
@@ -99,8 +102,8 @@ ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& 
   if (!o.size.empty() &&
       (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
        w < 1 || h < 1 || w > ibr::kMaxImageSide || h > ibr::kMaxImageSide))
-    return Status(StatusCode::kInvalidArgument,
-                  "--size must be WxH with sides in 1.." + std::to_string(ibr::kMaxImageSide));
+    return Status(StatusCode::kInvalidArgument, "the image size must be WxH with sides in 1.." +
+                                                    std::to_string(ibr::kMaxImageSide));
   if (!o.path.empty())
     return ibr::LoadCameraPath(o.path, volumeBounds, w, h);  // 0: the file's own size
   if (o.generator == "zoom") {
@@ -118,12 +121,12 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
   if (auto early = MakePath(o, ibr::Box3{{0, 0, 0}, {1, 1, 1}}); !early.ok() && o.path.empty())
     return early.status();  // a bad --size, before loading the volume
-  if (o.light != "scene" && o.light != "camera") return bad("--light must be scene or camera");
+  if (o.light != "scene" && o.light != "camera") return bad("the light must be scene or camera");
   auto tf =
       o.tfJson.empty() ? vol::LoadTransferFunction(o.tf) : vol::ParseTransferFunction(o.tfJson);
   if (!tf.ok()) return tf.status();
   if (!(o.opacityScale > 0) || o.opacityScale > 100 || !std::isfinite(o.levelShift))
-    return bad("--opacity-scale must be in (0, 100] and --level-shift finite");
+    return bad("the opacity scale must be in (0, 100] and the level shift finite");
   if (o.opacityScale != 1 || o.levelShift != 0) {
     for (auto& p : tf->opacity) {
       p.x += o.levelShift;
@@ -156,17 +159,18 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.policy.iframeCost = o.iframeCost;
   if (s.encoder.policy.schedule == ibr::Schedule::kCost &&
       s.encoder.policy.references == ibr::ReferenceChoice::kBoth)
-    return bad("--schedule cost decides as a live session does: it needs --references newest");
-  if (!(o.iframeCost > 0)) return bad("--iframe-cost must be above 0");
+    return bad(
+        "the cost schedule decides as a live session does: it needs the newest reference only");
+  if (!(o.iframeCost > 0)) return bad("the I-frame cost must be above 0");
   s.encoder.hintMargin = o.hintMargin;
   if (!ibr::IsValidDepthQuantum(o.depthQuantum))
-    return bad("--depth-quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");
+    return bad("the depth quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");
   s.encoder.depthQuantum = o.depthQuantum;
   if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
-    return bad("--iframe-step must be in 1.." + std::to_string(codec::kMaxColorStep));
+    return bad("the I-frame colour step must be in 1.." + std::to_string(codec::kMaxColorStep));
   s.iframeStep = o.iframeStep;
   if (o.maxError > codec::kMaxCorrectionError)
-    return bad("--max-error must be at most " + std::to_string(codec::kMaxCorrectionError));
+    return bad("the maximum error must be at most " + std::to_string(codec::kMaxCorrectionError));
   s.maxError = o.maxError;
   if (o.iframeStep > 1) {
     const int step = o.iframeStep;

@@ -53,7 +53,7 @@ struct Scene {
   int iframeStep = 1;
   int maxError = -1;
   ibr::PredictionSettings Prediction() const;  // what the decoder side uses
-  std::string MetaJson(const SceneOptions& o) const;
+  std::string MetaJson(const SceneOptions& o, codec::Coding coding = codec::Coding::kPaper) const;
   // The archive (and network) header of this scene's stream encoded with `settings`: image
   // size from the path, background, bounds, threshold, cache size, depth quantum, fingerprints.
   codec::ArchiveHeader Header(const ibr::EncoderSettings& settings) const;

@@ -17,17 +17,18 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
                                                       codec::Av1Layout* layout) {
   if (!codec::ParseAv1Layout(v.layout, layout))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
-                       "--layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
+                       "the colour layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
   if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
       v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
-                       "--quality 0..63, --speed 0..8, --anchor-every at least 1");
+                       "the quality and the depth quality must be 0..63, the speed 0..8, anchors "
+                       "at least 1 frame apart");
   if (v.bitrateKbps < 0 || !(v.fps > 0))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
-                       "--bitrate must be at least 0 and --fps above 0");
+                       "the bit rate must be at least 0 and the frame rate above 0");
   if (v.bitrateKbps > 0 && v.lookahead > 0)
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
-                       "--bitrate is the low-delay coding's: it cannot go with --lookahead");
+                       "a bit rate is the low-delay coding's: it cannot go with look-ahead");
   codec::VideoSettings s;
   s.av1.quantizer = v.quality;
   s.av1.cpuUsed = v.speed;
@@ -148,7 +149,7 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
                                                const VideoOptions& video, const std::string& out,
                                                const VideoObserver& observer) {
   codec::ArchiveHeader header = s.Header();
-  header.metaJson = s.MetaJson(options);
+  header.metaJson = s.MetaJson(options, codec::Coding::kVideo);
   header.coding = codec::Coding::kVideo;
   header.predictedReferences = video.predictedReferences;
   header.lossyDepth = !video.losslessDepth;

@@ -195,11 +195,11 @@ ibr::StatusOr<std::unique_ptr<MessageListener>> MessageListener::Open(const std:
   std::string host;
   int port = 0;
   if (!SplitAddress(address, &host, &port))
-    return Status(StatusCode::kInvalidArgument, "--listen must be HOST:PORT");
+    return Status(StatusCode::kInvalidArgument, "the listen address must be HOST:PORT");
   auto impl = std::make_unique<Impl>();
   if (tls.enabled()) {
     if (tls.keyFile.empty())
-      return Status(StatusCode::kInvalidArgument, "--tls-cert needs --tls-key");
+      return Status(StatusCode::kInvalidArgument, "a TLS certificate needs its private key");
     try {
       impl->context = std::make_shared<asio::ssl::context>(asio::ssl::context::tls_server);
       impl->context->set_options(asio::ssl::context::default_workarounds |
@@ -215,7 +215,8 @@ ibr::StatusOr<std::unique_ptr<MessageListener>> MessageListener::Open(const std:
   }
   std::error_code ec;
   auto ip = asio::ip::make_address(host, ec);
-  if (ec) return Status(StatusCode::kInvalidArgument, "--listen: not an IP address: " + host);
+  if (ec)
+    return Status(StatusCode::kInvalidArgument, "the listen address is not an IP address: " + host);
   Tcp::endpoint endpoint(ip, static_cast<unsigned short>(port));
   impl->acceptor.open(endpoint.protocol(), ec);
   if (!ec) impl->acceptor.set_option(Tcp::acceptor::reuse_address(true), ec);
