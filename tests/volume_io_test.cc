@@ -488,6 +488,85 @@ TEST(VolumeIoBadInput, VtiBlockCountBeyondTheFileIsRefused) {
   EXPECT_NE(none.status().message().find("no blocks"), std::string::npos)
       << none.status().message();
 }
+
+// Found reading VTK's XML reader rather than by the fuzzer: it allocates each array as the extent
+// times NumberOfComponents, and each compressed block as its stored sizes say, before reading;
+// absurd values took 22 s and 900 MB, ran into the reader's time limit, or end in bad_alloc. And
+// an attribute value 60 KB long without its closing quote overflowed the stack of the check's
+// std::regex. Each is refused (or read) at once.
+TEST(VolumeIoBadInput, VtiAllocationsVtkWouldMakeAreBoundedFirst) {
+  const std::string path = (std::filesystem::temp_directory_path() / "ibrac_alloc.vti").string();
+  ASSERT_TRUE(WriteVolume(SmallHead(false), path).ok());
+  std::ifstream in(path, std::ios::binary);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const size_t data = good.find('_', good.find('>', good.find("<AppendedData"))) + 1;
+  const size_t word = good.find("header_type=\"UInt64\"") != std::string::npos ? 8 : 4;
+  auto header = [&](int i,
+                    uint64_t v) {  // header word i: 0 blocks, 1 block size, 2 last, 3.. sizes
+    std::string bytes = good;
+    std::memcpy(&bytes[data + i * word], &v, word);  // little endian, as written
+    return bytes;
+  };
+  std::string components = good;
+  components.insert(components.find("<DataArray") + 10, " NumberOfComponents=\"100000000\"");
+  std::string longValue = good;
+  longValue.insert(longValue.find("<DataArray") + 10, " offset=\"" + std::string(60000, '7'));
+  const struct {
+    std::string bytes;
+    const char* error;  // nullptr: any outcome but a crash or a wait
+  } cases[] = {
+      {components, "NumberOfComponents=\"100000000\""},
+      {header(1, uint64_t{1} << 31), "at most 1 GiB"},
+      {header(3, 0x7fff0000u), "larger than the file holds"},
+      {longValue, nullptr},
+  };
+  for (const auto& c : cases) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        .write(c.bytes.data(), static_cast<std::streamsize>(c.bytes.size()));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = LoadVolume(path);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+    if (!c.error) continue;
+    ASSERT_FALSE(r.ok()) << c.error;
+    EXPECT_NE(r.status().message().find(c.error), std::string::npos) << r.status().message();
+  }
+  std::filesystem::remove(path);
+}
+
+// A file that ends after the AppendedData tag, or inside it: VTK's data position becomes
+// tellg()'s -1 and it reads the arrays from the file's first bytes. Uncompressed, the XML text
+// became a 5x5x5 volume without a word of warning (volume_fuzz found it); compressed, a block
+// count read from the text. All are refused at once.
+TEST(VolumeIoBadInput, VtiWithNothingAfterTheAppendedDataTagIsRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() / "ibrac_empty.vti").string();
+  const std::string uncompressed =
+      "<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt32\">\n<ImageData WholeExtent=\"0 4 0 4 0 4\" Origin=\"0 0 0\" "
+      "Spacing=\"1 1 1\">\n<Piece Extent=\"0 4 0 4 0 4\"><PointData Scalars=\"s\">\n"
+      "<DataArray type=\"UInt8\" Name=\"s\" format=\"appended\" offset=\"4\"/>\n"
+      "</PointData></Piece></ImageData>\n<AppendedData encoding=\"raw\">\n";
+  ASSERT_TRUE(WriteVolume(SmallHead(false), path).ok());
+  std::ifstream in(path, std::ios::binary);
+  std::string compressed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  ASSERT_NE(compressed.find("compressor="), std::string::npos);
+  compressed.resize(compressed.find('_', compressed.find('>', compressed.find("<AppendedData"))));
+  const std::string cutInTag = uncompressed.substr(0, uncompressed.size() - 3);
+  for (const std::string* file :
+       {&uncompressed, &cutInTag, static_cast<const std::string*>(&compressed)}) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        .write(file->data(), static_cast<std::streamsize>(file->size()));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = LoadVolume(path);
+    ASSERT_FALSE(r.ok()) << "read " << r->dims()[0] << "x" << r->dims()[1] << "x" << r->dims()[2];
+    EXPECT_NE(r.status().message().find("appended data section is cut off or empty"),
+              std::string::npos)
+        << r.status().message();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  }
+  std::filesystem::remove(path);
+}
 }  // namespace
 }  // namespace vol
 

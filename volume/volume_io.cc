@@ -10,8 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "volume/volume_io_internal.h"
@@ -168,46 +168,126 @@ Status CheckMetaImageHeader(const std::string& path) {
   return Status::Ok();
 }
 
+// The values of every `name = "value"` in `text`, as XML allows and VTK reads them: spaces
+// around '=', either quote (the fuzzer wrote `offset   ="0"`), a value up to the next quote or
+// the text's end. No std::regex: libstdc++'s recursion grows with the match, and a 60 KB value
+// without its closing quote overflowed the stack.
+std::vector<std::string_view> AttributeValues(std::string_view text, std::string_view name) {
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  std::vector<std::string_view> values;
+  for (size_t at = text.find(name); at != std::string_view::npos; at = text.find(name, at + 1)) {
+    if (at > 0 && word(text[at - 1])) continue;
+    size_t p = at + name.size();
+    while (p < text.size() && space(text[p])) ++p;
+    if (p >= text.size() || text[p] != '=') continue;
+    ++p;
+    while (p < text.size() && space(text[p])) ++p;
+    if (p >= text.size() || (text[p] != '"' && text[p] != '\'')) continue;
+    ++p;
+    values.push_back(text.substr(p, text.find_first_of("\"'", p) - p));
+  }
+  return values;
+}
+
+// VTK's XML reader allocates every array of a piece (point and cell data) as the extent times
+// the array's NumberOfComponents before reading a byte, and the volume's size check (before
+// Update) can count only the extent: NumberOfComponents="100000000" on a 5x5x5 file took 22 s
+// and 900 MB to refuse, 4000000000 ran into the reader's time limit (found reading VTK's
+// vtkXMLDataReader, not by the fuzzer). VTK takes every element nested in PointData as an array,
+// whatever its name (the fuzzer renamed DataArray to DavaArray next), so every NumberOfComponents
+// in the header must be a number from 1 to 16 (the volume itself must have 1: scalars), and the
+// header has at most 256 elements (a volume's has about 10).
+Status CheckVtiArrays(std::string_view head) {
+  size_t elements = 0;
+  for (size_t at = head.find('<'); at != std::string_view::npos; at = head.find('<', at + 1))
+    elements += at + 1 < head.size() && std::isalpha(static_cast<unsigned char>(head[at + 1]));
+  if (elements > 256) return Status(StatusCode::kCorrupt, "VTI header has more than 256 elements");
+  for (const std::string_view value : AttributeValues(head, "NumberOfComponents")) {
+    const std::string text(value.substr(0, 32));
+    char* stop = nullptr;
+    const long n = std::strtol(text.c_str(), &stop, 10);
+    if (stop == text.c_str() || n < 1 || n > 16)
+      return Status(StatusCode::kCorrupt, "VTI array has NumberOfComponents=\"" +
+                                              text.substr(0, 16) + "\" (1 to 16 are read)");
+  }
+  return Status::Ok();
+}
+
+// VTK allocates each block before reading it: as many bytes as the block's compressed size
+// says (vtkXMLDataParser::ReadBlock), and as its uncompressed size says, with no check against
+// the file; std::bad_alloc from either ends the process. Found reading VTK's code: the
+// compressed sizes (read from `in`, after the three header words) must fit in what follows them
+// in the file, and a block may hold at most 1 GiB (VTK writes 32 KiB blocks).
+Status CheckVtiBlockSizes(std::ifstream& in, uint64_t blocks, uint64_t blockSize, size_t word,
+                          bool bigEndian, uint64_t fileSize) {
+  if (blockSize > (uint64_t{1} << 30))
+    return Status(StatusCode::kCorrupt, "VTI compressed array has blocks of " +
+                                            std::to_string(blockSize) + " bytes (at most 1 GiB)");
+  std::vector<unsigned char> sizes(blocks * word);
+  in.read(reinterpret_cast<char*>(sizes.data()), static_cast<std::streamsize>(sizes.size()));
+  const uint64_t end = static_cast<uint64_t>(in.tellg());
+  if (!in || end > fileSize)
+    return Status(StatusCode::kCorrupt, "VTI compressed array's block sizes are cut off");
+  uint64_t total = 0;
+  for (uint64_t b = 0; b < blocks; ++b) {
+    uint64_t v = 0;
+    std::memcpy(&v, sizes.data() + b * word, word);
+    if (bigEndian)
+      v = word == 8 ? __builtin_bswap64(v) : __builtin_bswap32(static_cast<uint32_t>(v));
+    total += std::min(v, fileSize);  // no wrap: each term is at most the file's size
+    if (total > fileSize - end)
+      return Status(StatusCode::kCorrupt,
+                    "VTI compressed array's blocks are larger than the file holds");
+  }
+  return Status::Ok();
+}
+
 // VTK's XML reader divides by a compressed array's block size (vtkXMLDataParser::
 // ReadCompressedData) without checking it: a zero is a floating-point exception (found by
-// volume_fuzz). So for a compressed .vti with raw appended data, every appended array's
-// compression header (blocks, block size, last block size) is checked here first. Base64 data
-// is left to VTK (and to the child process that reads untrusted files: reader_process.cc).
-Status CheckVtiCompressionHeaders(const std::string& path) {
+// volume_fuzz). So for a .vti with raw appended data the section must hold data, and when it is
+// compressed every appended array's compression header (blocks, block size, last block size) is
+// checked here first. Base64 data is left to VTK (and to the child process that reads untrusted
+// files: reader_process.cc).
+Status CheckVtiHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(1 << 16, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<size_t>(in.gcount()));
   const size_t appended = head.find("<AppendedData");
-  // Attributes as XML allows them: spaces around '=', either quote (the fuzzer wrote
-  // `offset   ="0"`, which VTK reads and a literal search did not).
-  auto attribute = [&](const char* name, const char* value) {
-    const std::regex re(std::string("\\b") + name + "\\s*=\\s*[\"']" + value);
-    std::smatch m;
-    return std::regex_search(
-        head.cbegin(), head.cbegin() + static_cast<std::ptrdiff_t>(std::min(appended, head.size())),
-        m, re);
+  IBR_RETURN_IF_ERROR(CheckVtiArrays(std::string_view(head).substr(0, appended)));
+  const std::string_view header = std::string_view(head).substr(0, appended);
+  auto attribute = [&](std::string_view name, std::string_view prefix) {
+    for (const std::string_view value : AttributeValues(header, name))
+      if (value.starts_with(prefix)) return true;
+    return false;
   };
-  if (appended == std::string::npos || !attribute("compressor", "")) return Status::Ok();
-  const size_t tagEnd = head.find('>', appended);
-  // VTK takes the data to start one byte after the first non-space after the tag, without
-  // checking that byte is the '_' (vtkXMLDataParser::FindAppendedDataPosition): so does this.
-  const size_t underscore = tagEnd == std::string::npos
-                                ? std::string::npos
-                                : head.find_first_not_of(" \t\r\n", tagEnd + 1);
-  if (tagEnd == std::string::npos || underscore == std::string::npos ||
-      head.substr(appended, tagEnd - appended).find("base64") != std::string::npos)
-    return Status::Ok();
-  const size_t word = attribute("header_type", "UInt64") ? 8 : 4;
-  const bool bigEndian = attribute("byte_order", "BigEndian");
+  if (appended == std::string::npos) return Status::Ok();
   std::error_code ec;
   const uint64_t fileSize = fs::file_size(path, ec);
   if (ec) return Status::Ok();  // VTK reports that itself
+  // VTK takes the data to start one byte after the first non-space after the tag's '>', without
+  // checking that byte is the '_' (vtkXMLDataParser::FindAppendedDataPosition): so does this.
+  // When the file ends first, VTK's position is tellg()'s -1 and it reads the arrays from the
+  // file's first bytes: the XML text became a volume, or a block count read there took 25 s to
+  // refuse (volume_fuzz found the file ending after the tag, then inside it). Appended data
+  // with no start is damage, raw or base64.
+  const size_t tagEnd = head.find('>', appended);
+  const size_t underscore =
+      tagEnd == std::string::npos ? tagEnd : head.find_first_not_of(" \t\r\n", tagEnd + 1);
+  if (underscore == std::string::npos) {
+    if (head.size() < fileSize) return Status::Ok();  // it begins beyond what was read
+    return Status(StatusCode::kCorrupt, "VTI appended data section is cut off or empty");
+  }
+  if (head.substr(appended, tagEnd - appended).find("base64") != std::string::npos)
+    return Status::Ok();
+  if (!attribute("compressor", "")) return Status::Ok();
+  const size_t word = attribute("header_type", "UInt64") ? 8 : 4;
+  const bool bigEndian = attribute("byte_order", "BigEndian");
   // Every offset attribute; one that is not a number counts as 0, as VTK then reads from 0.
-  const std::regex offsetRe("\\boffset\\s*=\\s*[\"']([^\"']*)");
-  const auto end = head.cbegin() + static_cast<std::ptrdiff_t>(appended);
-  for (std::sregex_iterator it(head.cbegin(), end, offsetRe), none; it != none; ++it) {
-    const unsigned long long offset = std::strtoull((*it)[1].str().c_str(), nullptr, 10);
+  for (const std::string_view value : AttributeValues(header, "offset")) {
+    const unsigned long long offset =
+        std::strtoull(std::string(value.substr(0, 32)).c_str(), nullptr, 10);
     uint64_t h[3] = {0, 0, 0};
     in.clear();
     in.seekg(static_cast<std::streamoff>(underscore + 1 + offset));
@@ -230,6 +310,7 @@ Status CheckVtiCompressionHeaders(const std::string& path) {
     if (h[0] > (fileSize - std::min(fileSize, headerEnd)) / word)
       return Status(StatusCode::kCorrupt, "VTI compressed array claims " + std::to_string(h[0]) +
                                               " blocks, more than the file holds");
+    IBR_RETURN_IF_ERROR(CheckVtiBlockSizes(in, h[0], h[1], word, bigEndian, fileSize));
   }
   return Status::Ok();
 }
@@ -254,7 +335,7 @@ ibr::StatusOr<Volume> LoadVolume(const std::string& path, const LoadOptions& opt
   }
   bool vti = path.ends_with(".vti");
   if (vti) {
-    Status headers = CheckVtiCompressionHeaders(path);
+    Status headers = CheckVtiHeader(path);
     if (!headers.ok()) return Status(headers.code(), path + ": " + headers.message());
   }
   auto v = vti ? LoadVolumeVti(path, options) : LoadVolumeItk(path, options);
