@@ -33,3 +33,6 @@ target_link_libraries(two_reference_oracle PRIVATE app_pipeline CLI11::CLI11 fmt
 
 add_executable(warp_quality warp_quality.cc)
 target_link_libraries(warp_quality PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)
+
+add_executable(preview_speed preview_speed.cc)
+target_link_libraries(preview_speed PRIVATE codec CLI11::CLI11 fmt::fmt)

@@ -34,16 +34,38 @@ void StreamDecoder::AddIFrame(uint32_t id, const ibr::Frame& iframe) {
   newestIFrame_ = id;
 }
 
-ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera) const {
+int PreviewStep(int width, int height) {
+  const double pixels = static_cast<double>(width) * height;
+  int step = 1;
+  while (pixels / (static_cast<double>(step) * step) > 200000 && step < 8) ++step;
+  return step;
+}
+
+ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera, int step) const {
+  if (step > 1) {
+    auto coarse = ibr::Camera::FromPose(ibr::CoarsePose(camera, step));
+    if (!coarse.ok()) return coarse.status();
+    auto frame = Preview(*coarse, 1);
+    if (!frame.ok()) return frame.status();
+    return ibr::Enlarged(*frame, camera, step);
+  }
   if (video_) return video_->Preview(camera);
   if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
-  auto p = decoder_.Predict(newestIFrame_, camera);
+  auto p = decoder_.PredictAnySize(newestIFrame_, camera);
   if (!p.ok()) return p.status();
-  return ibr::FillPossibleHits(p->extracted, decoder_.FindIFrame(newestIFrame_));
+  return ibr::FillPossibleHits(p->extracted, decoder_.FindIFrame(newestIFrame_),
+                               lastFinal_ ? &*lastFinal_ : nullptr);
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
                                                 ibr::ExtractedImage* extracted) {
+  auto final = DecodeStored(f, extracted);
+  if (final.ok()) lastFinal_ = *final;
+  return final;
+}
+
+ibr::StatusOr<ibr::Frame> StreamDecoder::DecodeStored(const StoredFrame& f,
+                                                      ibr::ExtractedImage* extracted) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kCorrupt, "frame size differs from the header's");
   if (f.type == ChunkFrameType::kVideo) {

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "codec/archive.h"
 #include "ibr/decoder.h"
@@ -23,22 +24,32 @@ class StreamDecoder {
   void AddIFrame(uint32_t id, const ibr::Frame& iframe);
   // What a client can show at once for a new camera, before the server's residual arrives: R_I
   // from the newest I-frame, each possible-hit pixel filled from the I-frame where the walk's
-  // hint projects, or from its left neighbour (ibr::FillPossibleHits). kNotFound before the
-  // first I-frame.
-  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
+  // hint projects, else from the newest decoded frame at the same place (ibr::FillPossibleHits).
+  // kNotFound before the first I-frame. With `step` > 1 it is a coarse pass (ibr::CoarsePose): R_I
+  // on 1/step^2 of the pixels, enlarged (a preview while the camera moves; the exact frame
+  // follows).
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const;
   // Video coding: whether `frame` follows the last one decoded (else SeekVideo first).
   bool VideoContinues(const StoredFrame& frame) const;
   // Video coding: starts again, so that the next frame decoded must be a key frame.
   ibr::Status SeekVideo();
 
  private:
+  ibr::StatusOr<ibr::Frame> DecodeStored(const StoredFrame& frame, ibr::ExtractedImage* extracted);
   ibr::Decoder decoder_;
   std::unique_ptr<VideoDecoder> video_;
+  std::optional<ibr::Frame> lastFinal_;  // the newest frame decoded: what the client shows
   int width_, height_;
   double depthQuantum_;
   bool haveIFrame_ = false;
   uint32_t newestIFrame_ = 0;
 };
+
+// The coarse step a client's preview of a width x height frame uses: 1 (every pixel) up to
+// 200,000 pixels, where R_I on every pixel takes about 13 ms on 2 cores (384x384); then the
+// smallest step that keeps R_I to about that many pixels (2 at 512x512: 3.4x faster, 0.5 dB
+// lower; bench/preview_speed).
+int PreviewStep(int width, int height);
 
 class ArchiveDecoder {
  public:

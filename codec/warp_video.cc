@@ -157,7 +157,18 @@ Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
 
 Warp VideoState::Predict(const ibr::Camera& camera) const {
   if (!reference_) return {};
-  return WarpPicture(*reference_, camera, previous_, info_.bounds, info_.prediction);
+  const int w = camera.width(), h = camera.height(), W = info_.width, H = info_.height;
+  if ((w == W && h == H) || previous_.empty())
+    return WarpPicture(*reference_, camera, previous_, info_.bounds, info_.prediction);
+  // A coarse preview: the previous frame sampled at the coarse pixels.
+  std::vector<uint8_t> sampled(3 * static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t from =
+          static_cast<size_t>(std::min(H - 1, y * H / h)) * W + std::min(W - 1, x * W / w);
+      std::copy_n(&previous_[3 * from], 3, &sampled[3 * (static_cast<size_t>(y) * w + x)]);
+    }
+  return WarpPicture(*reference_, camera, sampled, info_.bounds, info_.prediction);
 }
 
 Status VideoState::Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb,

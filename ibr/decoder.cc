@@ -46,6 +46,14 @@ StatusOr<Decoder::Prediction> Decoder::Predict(const References& refs, const Cam
     if (renderers[k]->iframe().width() != camera.width() ||
         renderers[k]->iframe().height() != camera.height())
       return Status(StatusCode::kCorrupt, "frame size differs from its I-frame's");
+  return PredictAnySize(refs, camera);
+}
+
+StatusOr<Decoder::Prediction> Decoder::PredictAnySize(const References& refs,
+                                                      const Camera& camera) const {
+  const ImageBasedRenderer* renderers[2] = {nullptr, nullptr};
+  if (auto missing = cache_.FindRenderers(refs, renderers))
+    return Status(StatusCode::kNotFound, "I-frame " + std::to_string(*missing) + " is not cached");
   Prediction p{ExtractedImage(camera), {}};
   ExtractFromReferences(std::span(renderers, refs.count()), &p.extracted);
   p.order = PossibleHitsInScanlineOrder(p.extracted);

@@ -38,6 +38,9 @@ class Decoder {
     std::vector<uint32_t> order;  // possible-hit pixels in scanline order
   };
   StatusOr<Prediction> Predict(const References& references, const Camera& camera) const;
+  // The same for a camera of another size than the I-frames' (a coarse preview; a stored frame
+  // must have its I-frames' size, which Predict checks).
+  StatusOr<Prediction> PredictAnySize(const References& references, const Camera& camera) const;
   StatusOr<Frame> Compose(Prediction prediction, std::span<const uint8_t> residual,
                           uint32_t checksum) const;
 

@@ -48,7 +48,8 @@ bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, flo
   return true;
 }
 
-Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) {
+Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference,
+                       const Frame* previous) {
   Frame f = extracted.frame;
   const int w = f.width(), h = f.height();
   for (int y = 0; y < h; ++y)
@@ -57,6 +58,10 @@ Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) 
       if (extracted.classes[i] != PixelClass::kPossibleHit) continue;
       if (reference && ColorAtHint(*reference, f.camera, x, y, extracted.hints[i], &f.color[i])) {
         continue;
+      } else if (previous) {  // what the client shows now, at the same place in the image
+        const int pw = previous->width(), ph = previous->height();
+        f.color[i] = previous->color[static_cast<size_t>(std::min(ph - 1, y * ph / h)) * pw +
+                                     std::min(pw - 1, x * pw / w)];
       } else if (x > 0) {
         f.color[i] = f.color[i - 1];
       } else if (y > 0) {
@@ -64,6 +69,24 @@ Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference) 
       }
     }
   return f;
+}
+
+CameraPose CoarsePose(const Camera& camera, int step) {
+  CameraPose pose = camera.pose();
+  pose.width = (pose.width + step - 1) / step;
+  pose.height = (pose.height + step - 1) / step;
+  return pose;
+}
+
+Frame Enlarged(const Frame& coarse, const Camera& camera, int step) {
+  Frame out(camera);
+  const int cw = coarse.width(), ch = coarse.height();
+  for (int y = 0; y < camera.height(); ++y) {
+    const Rgba8* row = &coarse.color[static_cast<size_t>(std::min(y / step, ch - 1)) * cw];
+    Rgba8* dst = &out.color[static_cast<size_t>(y) * camera.width()];
+    for (int x = 0; x < camera.width(); ++x) dst[x] = row[std::min(x / step, cw - 1)];
+  }
+  return out;
 }
 
 }  // namespace ibr

@@ -25,7 +25,15 @@ bool ColorAtHint(const Frame& reference, const Camera& target, int x, int y, flo
 
 // The extracted image as a client previews it before the residual arrives. A possible hit takes
 // the colour of `reference` (the I-frame it was predicted from, if given) where the walk's hint
-// (a target-camera depth) projects, when that lands on a stored surface; else, in scanline
-// order, the colour of its nearest neighbour to the left (or, in the first column, above).
-Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference = nullptr);
+// (a target-camera depth) projects, when that lands on a stored surface; else the colour of
+// `previous` (the frame the client shows now, if given; any size) at the same place in the
+// image; else, in scanline order, that of its nearest neighbour to the left (or above).
+Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference = nullptr,
+                       const Frame* previous = nullptr);
+
+// A coarse pass of a preview: `camera` with every side divided by `step` (rounded up; the same
+// pose and vertical field of view), and its image enlarged back to `camera`, each coarse pixel
+// covering step x step pixels (colour only; the depth is the background's).
+CameraPose CoarsePose(const Camera& camera, int step);
+Frame Enlarged(const Frame& coarse, const Camera& camera, int step);
 }  // namespace ibr

@@ -15,6 +15,7 @@
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
 #include "ibr/encoder.h"
+#include "ibr/image_metrics.h"
 #include "ibr/path_encoder.h"
 #include "test_util.h"
 #include "volume/phantom.h"
@@ -110,6 +111,47 @@ TEST(Archive, RoundTripDecodesEveryFrameBitExactly) {
   EXPECT_EQ(r->frame(1).type, codec::ChunkFrameType::kPredicted);
   EXPECT_EQ(r->header().metaJson, "{}");
   EXPECT_EQ(DecodeAll(*r, e), 8u);
+}
+
+// The client's preview of a new camera (before its residual arrives): at full size, and as a
+// coarse pass (R_I on every second pixel each way, enlarged), which is the full-size frame of
+// the camera, each coarse pixel repeated over 2x2; odd sizes too. The coarse pass is for large
+// frames only (codec::PreviewStep): at 64x48 it is 8 dB below the full preview, at 512x512 0.5.
+TEST(Archive, PreviewAndItsCoarsePassShowTheNewCamera) {
+  Encoded e = EncodeArchive(TestDir() + "/preview.ibrac", 8, 65, 47);
+  auto r = codec::ArchiveReader::Open(e.path).value();
+  codec::StreamDecoder decoder(r->header());
+  EXPECT_EQ(decoder.Preview(r->frame(0).camera, 2).status().code(), ibr::StatusCode::kNotFound);
+  ASSERT_TRUE(decoder.Decode(r->frame(0)).ok());
+  const ibr::Camera& next = r->frame(1).camera;
+  auto full = decoder.Preview(next);
+  auto coarse = decoder.Preview(next, 2);
+  ASSERT_TRUE(full.ok() && coarse.ok()) << coarse.status().message();
+  EXPECT_EQ(coarse->camera.pose(), next.pose());
+  ASSERT_EQ(coarse->PixelCount(), full->PixelCount());
+  const ibr::Camera small = ibr::Camera::FromPose(ibr::CoarsePose(next, 2)).value();
+  EXPECT_EQ(small.width(), 33);
+  EXPECT_EQ(small.height(), 24);
+  auto direct = decoder.Preview(small);
+  ASSERT_TRUE(direct.ok()) << direct.status().message();
+  for (int y = 0; y < next.height(); ++y)
+    for (int x = 0; x < next.width(); ++x)
+      ASSERT_EQ(coarse->color[y * next.width() + x], direct->color[(y / 2) * 33 + x / 2])
+          << x << "," << y;
+  EXPECT_NE(coarse->color, full->color);
+  EXPECT_GT(ibr::Psnr(*coarse, *full), 20.0);
+  auto exact = decoder.Decode(r->frame(1));
+  ASSERT_TRUE(exact.ok());
+  // Worth showing: closer to the new frame than the frame shown before it (its possible hits
+  // take that frame's pixels where the I-frame cannot fill them).
+  auto before = decoder.Decode(r->frame(0));
+  ASSERT_TRUE(before.ok());
+  EXPECT_GT(ibr::Psnr(*full, *exact), ibr::Psnr(*before, *exact));
+  EXPECT_EQ(codec::PreviewStep(64, 48), 1);
+  EXPECT_EQ(codec::PreviewStep(384, 384), 1);
+  EXPECT_EQ(codec::PreviewStep(512, 512), 2);
+  EXPECT_EQ(codec::PreviewStep(1024, 1024), 3);
+  EXPECT_EQ(codec::PreviewStep(16384, 16384), 8);
 }
 
 TEST(Archive, AnyFrameDecodesFromItsIFrameAndResidualAlone) {

@@ -746,9 +746,9 @@ TEST(TwoReferences, DecoderRefusesAMissingSecondReference) {
 }
 
 // The preview (the extracted image before the residual): possible hits filled from the I-frame
-// where the walk's hint projects come closer to the full render than a fill from the left, and
-// decided pixels are untouched.
-TEST(Preview, HintFillFromTheReferenceBeatsTheLeftNeighbour) {
+// where the walk's hint projects come closer to the full render than a fill from the left, then
+// from the frame shown now closer still, and decided pixels are untouched.
+TEST(Preview, HintFillThenTheShownFrameBeatTheLeftNeighbour) {
   Scene scene(Head(), vol::PresetTransferFunction("ct-skin").value());
   auto cams = Orbit(scene.bounds, 3, 30, 128);
   Frame iframe = scene.Render(cams[0]);
@@ -764,6 +764,30 @@ TEST(Preview, HintFillFromTheReferenceBeatsTheLeftNeighbour) {
   }
   EXPECT_GT(ibr::Psnr(hinted, truth), ibr::Psnr(left, truth) + 0.5)
       << ibr::Psnr(hinted, truth) << " vs " << ibr::Psnr(left, truth);
+  // With the frame the client shows now (the exact frame of the camera before): the possible hits
+  // the hint cannot fill take its pixel at the same place (at half its size too), which comes
+  // closer still; a coarse `previous` is sampled at the same place in the image.
+  const Frame shown = scene.Render(cams[1]);
+  const Frame withPrevious = ibr::FillPossibleHits(e, &iframe, &shown);
+  size_t fromPrevious = 0;
+  for (size_t i = 0; i < e.classes.size(); ++i)
+    if (e.classes[i] == PixelClass::kPossibleHit && withPrevious.color[i] != hinted.color[i]) {
+      ASSERT_EQ(withPrevious.color[i], shown.color[i]) << i;
+      ++fromPrevious;
+    }
+  EXPECT_GT(fromPrevious, 0u);
+  EXPECT_GT(ibr::Psnr(withPrevious, truth), ibr::Psnr(hinted, truth))
+      << ibr::Psnr(withPrevious, truth) << " vs " << ibr::Psnr(hinted, truth);
+  Frame half(ibr::Camera::FromPose(ibr::CoarsePose(cams[1], 2)).value());
+  for (int y = 0; y < half.height(); ++y)
+    for (int x = 0; x < half.width(); ++x)
+      half.color[y * half.width() + x] = shown.color[2 * y * shown.width() + 2 * x];
+  const Frame withHalf = ibr::FillPossibleHits(e, &iframe, &half);
+  for (size_t i = 0; i < e.classes.size(); ++i)
+    if (e.classes[i] == PixelClass::kPossibleHit && withHalf.color[i] != hinted.color[i]) {
+      const int x = static_cast<int>(i % 128), y = static_cast<int>(i / 128);
+      ASSERT_EQ(withHalf.color[i], half.color[(y / 2) * half.width() + x / 2]) << i;
+    }
 }
 
 }  // namespace

@@ -895,8 +895,9 @@ const ibr::Frame* MainWindow::remoteFrame(const ibr::CameraPose& pose) {
   L.remotePoses.push_back(pose);
   L.requested = ibr::Clock::now();
   remote_->Request(pose);
-  // At once, before any byte comes back: R_I from the newest cached I-frame.
-  auto preview = remote_->Preview(*cam);
+  // At once, before any byte comes back: R_I from the newest cached I-frame (a coarse pass on
+  // large frames, codec::PreviewStep; the exact frame follows).
+  auto preview = remote_->Preview(*cam, codec::PreviewStep(cam->width(), cam->height()));
   if (!preview.ok()) return nullptr;  // before the first I-frame: nothing to show yet
   L.image = std::move(*preview);
   return &L.image;

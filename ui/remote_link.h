@@ -22,8 +22,8 @@ class RemoteLink {
   ~RemoteLink();
   // The newest pose wins: a pose not yet sent is replaced.
   void Request(const ibr::CameraPose& pose);
-  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const {
-    return session_->Preview(camera);
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const {
+    return session_->Preview(camera, step);
   }
   const app::RemoteSession& session() const { return *session_; }
 

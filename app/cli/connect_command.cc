@@ -175,7 +175,9 @@ int RunConnect(const ConnectOptions& o) {
     if (forceIFrame) IBR_RETURN_IF_ERROR(remote.RequestIFrame());
     IBR_RETURN_IF_ERROR(remote.SendPose(pose));
     if (auto cam = ibr::Camera::FromPose(pose); cam.ok()) {
-      if (auto shown = remote.Preview(*cam); shown.ok()) {
+      const int step =
+          o.previewStep > 0 ? o.previewStep : codec::PreviewStep(cam->width(), cam->height());
+      if (auto shown = remote.Preview(*cam, step); shown.ok()) {
         previewMs.push_back(ms(t0));
         if (o.preview || o.interactive)
           IBR_RETURN_IF_ERROR(
@@ -253,6 +255,10 @@ void AddConnectCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_flag("--quiet", o->quiet, "summary only");
   cmd->add_flag("--preview", o->preview,
                 "also write the image shown at once, before the residual arrives");
+  cmd->add_option("--preview-step", o->previewStep,
+                  "the image shown at once is R_I on every Nth pixel each way, enlarged (1: all; "
+                  "0, the default: 2 above 200,000 pixels, more above 800,000)")
+      ->check(CLI::Range(0, 8));
   OnChosen(cmd, chosen, [o] {
     if (!o->list && o->out.empty()) {  // a usage error, as CLI11's
       std::fprintf(stderr,

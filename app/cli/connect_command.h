@@ -18,6 +18,7 @@ struct ConnectOptions {
   int timeoutSeconds = 30;
   bool quiet = false;
   bool preview = false;      // also write the image shown at once (frame_NNNN_preview.png)
+  int previewStep = 0;       // the preview's coarse pass: R_I on every Nth pixel; 0: PreviewStep
   bool interactive = false;  // poses from commands on standard input (orbit DEG, tilt DEG, zoom F)
   ClientTls tls;
   uint32_t volume = 0;      // which of the server's volumes

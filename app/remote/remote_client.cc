@@ -89,9 +89,9 @@ Status RemoteSession::SendPose(const ibr::CameraPose& pose) {
   return socket_->Send(codec::MessageType::kPose, codec::EncodePose(pose));
 }
 
-ibr::StatusOr<ibr::Frame> RemoteSession::Preview(const ibr::Camera& camera) const {
+ibr::StatusOr<ibr::Frame> RemoteSession::Preview(const ibr::Camera& camera, int step) const {
   std::lock_guard lock(decoderMutex_);
-  return decoder_->Preview(camera);
+  return decoder_->Preview(camera, step);
 }
 
 Status RemoteSession::RequestIFrame() { return socket_->Send(codec::MessageType::kIRequest, {}); }

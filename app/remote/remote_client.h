@@ -39,7 +39,8 @@ class RemoteSession {
   ibr::Status RequestIFrame();
   // What to show at once for a new camera (StreamDecoder::Preview). May be called from another
   // thread than the one sending and receiving (the GUI's), as ReceiveFrame decodes under a lock.
-  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
+  // `step` > 1: a coarse pass, R_I on every step-th pixel in each direction, enlarged.
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const;
 
   struct Received {
     ibr::Frame frame;
