@@ -10,6 +10,7 @@
 #include "app/pipeline/live_session.h"
 #include "app/pipeline/live_worker.h"
 #include "ibr/decoder.h"
+#include "ibr/image_metrics.h"
 #include "scene_util.h"
 
 namespace {
@@ -108,6 +109,35 @@ TEST(LiveWorker, ThePoseAskedForLastIsTheOneEncodedNext) {
   EXPECT_EQ(live.recorded()[0], cameras[0].pose());
   EXPECT_EQ(live.recorded()[1], cameras.back().pose()) << "not the newest pose";
   EXPECT_EQ(done, 2);
+}
+
+// What the GUI shows for a pose before its frame is done: R_I from the newest I-frame, possible
+// hits from the frame shown; closer to the pose's frame than the shown frame unmoved; a coarse
+// pass (2x2 blocks) on a frame of more than 200,000 pixels.
+TEST(LivePreview, ShowsTheNewPoseCloserThanTheUnmovedFrame) {
+  app::Scene scene = HeadScene();
+  const std::vector<ibr::Camera> cameras = OrbitCameras(scene.bounds, 3, 12, 96);
+  app::LiveSession live(scene);
+  app::LivePreview preview(scene.bounds, scene.Prediction());
+  EXPECT_EQ(preview.Show(cameras[1], nullptr).status().code(), ibr::StatusCode::kNotFound);
+  const ibr::EncodedFrame first = *live.Show(cameras[0].pose());
+  ASSERT_EQ(first.type, ibr::FrameType::kIFrame);
+  preview.SetIFrame(first.iframe);
+  ASSERT_TRUE(preview.ready());
+  auto shown = preview.Show(cameras[1], &first.finalImage);
+  ASSERT_TRUE(shown.ok()) << shown.status().message();
+  EXPECT_EQ(shown->camera.pose(), cameras[1].pose());
+  const ibr::Frame exact = live.Show(cameras[1].pose())->finalImage;
+  EXPECT_GT(ibr::Psnr(*shown, exact), ibr::Psnr(first.finalImage, exact) + 1.0)
+      << ibr::Psnr(*shown, exact) << " vs unmoved " << ibr::Psnr(first.finalImage, exact);
+  ibr::CameraPose large = cameras[1].pose();
+  large.width = large.height = 520;
+  auto coarse = preview.Show(ibr::Camera::FromPose(large).value(), nullptr);
+  ASSERT_TRUE(coarse.ok());
+  ASSERT_EQ(coarse->width(), 520);
+  for (int y = 0; y < 520; y += 2)
+    for (int x = 0; x < 520; x += 2)
+      ASSERT_EQ(coarse->color[(y + 1) * 520 + x + 1], coarse->color[y * 520 + x]) << x << "," << y;
 }
 
 }  // namespace

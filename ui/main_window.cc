@@ -74,6 +74,8 @@ using namespace QtCharts;
 struct LiveState {
   std::unique_ptr<app::LiveSession> session;  // a local volume's live frames
   std::unique_ptr<app::LiveWorker> worker;    // its worker thread, while live mode is on
+  std::unique_ptr<app::LivePreview> preview;  // what a new pose shows before its frame
+  std::optional<ibr::Frame> finished;         // the worker's newest frame, as drawn
   std::vector<ibr::CameraPose> remotePoses;   // the remote interaction
   std::optional<ibr::CameraPose> last;        // the pose requested last
   ibr::Frame image{ibr::Camera()};
@@ -89,6 +91,8 @@ struct LiveState {
   // The worker stops (after the frame under way); the next live draw starts another.
   void stopWorker() {
     worker.reset();
+    preview.reset();
+    finished.reset();
     last.reset();
   }
 };
@@ -844,7 +848,8 @@ const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
 }
 
 // The newest pose goes to the worker; the frame it finished last is drawn (the worker asks for a
-// draw when one is done), so the window never waits on the encoder.
+// draw when one is done), so the window never waits on the encoder; until then a pose that moved
+// shows its preview (R_I from the newest I-frame, app::LivePreview).
 const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
   if (livePaused_) return nullptr;  // an export uses the scene: the image stands
@@ -855,20 +860,37 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
           QMetaObject::invokeMethod(
               this, [this] { view_->renderWindow()->Render(); }, Qt::QueuedConnection);
         });
-  if (!L.last || !(*L.last == pose)) {
+  if (!L.preview)
+    L.preview =
+        std::make_unique<app::LivePreview>(study_->scene()->bounds, study_->scene()->Prediction());
+  const bool moved = !L.last || !(*L.last == pose);
+  if (moved) {
     L.last = pose;
     L.worker->Request(pose);
   }
-  std::optional<app::LiveWorker::Shown> shown = L.worker->Take();
-  if (!shown) return nullptr;  // nothing new: the image stands
-  // The panes follow the live frame: its I-frame, extracted and residual images.
-  if (shown->reference) setPanes(*shown->reference, shown->extracted, shown->residual);
-  liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
-                          .arg(shown->framesPerSecond, 0, 'f', 1)
-                          .arg(shown->residualPercent, 0, 'f', 1)
-                          .arg(shown->iframes)
-                          .arg(shown->count));
-  L.image = std::move(shown->final);
+  if (std::optional<app::LiveWorker::Shown> shown = L.worker->Take()) {
+    if (shown->iframe) L.preview->SetIFrame(shown->iframe);
+    L.finished = shown->final;
+    // A frame of a pose the user has already left stays unseen (as a server's exact frame
+    // does): the newer pose's preview is shown and its own frame follows.
+    if (shown->final.camera.pose() == *L.last) {
+      // The panes follow the live frame: its I-frame, extracted and residual images.
+      if (shown->reference) setPanes(*shown->reference, shown->extracted, shown->residual);
+      liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
+                              .arg(shown->framesPerSecond, 0, 'f', 1)
+                              .arg(shown->residualPercent, 0, 'f', 1)
+                              .arg(shown->iframes)
+                              .arg(shown->count));
+      L.image = std::move(shown->final);
+      return &L.image;
+    }
+  }
+  // The pose's frame is not done: a pose that moved shows its preview at once.
+  auto camera = ibr::Camera::FromPose(pose);
+  if (!moved || !camera.ok() || !L.preview->ready()) return nullptr;  // the image stands
+  auto preview = L.preview->Show(*camera, L.finished ? &*L.finished : nullptr);
+  if (!preview.ok()) return nullptr;
+  L.image = std::move(*preview);
   return &L.image;
 }
 
