@@ -164,14 +164,29 @@ int Last2Slot(uint32_t t) { return static_cast<int>((t + 1) % 3); }
 int WarpSlot(uint32_t t) { return static_cast<int>(t % 3); }
 constexpr int kLast2Ref = 1, kGoldenRef = 3;  // LAST_FRAME 0 .. ALTREF_FRAME 6 (aomcx.h)
 
-// An owned image of the layout's format (8 or 16 bits a sample).
+// An owned image of the layout's format (8 or 16 bits a sample). `aligned`: its buffer covers
+// the frame rounded up to 8 pixels each way (zeroed beyond the frame), as libaom keeps its
+// reference buffers: AV1_SET_REFERENCE copies the image's whole width and asserts it equals the
+// buffer's (aom_yv12_copy_frame_c), so a warp of a frame whose sides are not multiples of 8
+// aborted the process (found by a preview test at 97x97). libaom extends the
+// reference's borders from the frame's edge afterwards, so the padding never reaches a pixel.
 struct Image {
   aom_image_t img{};
   bool ok = false;
-  Image(int w, int h, Av1Layout layout) {
-    ok = aom_img_alloc(&img, Format(layout), static_cast<unsigned>(w), static_cast<unsigned>(h),
+  Image(int w, int h, Av1Layout layout, bool aligned = false) {
+    const int aw = aligned ? (w + 7) & ~7 : w, ah = aligned ? (h + 7) & ~7 : h;
+    ok = aom_img_alloc(&img, Format(layout), static_cast<unsigned>(aw), static_cast<unsigned>(ah),
                        32) != nullptr;
-    if (ok) img.bit_depth = BitDepth(layout);
+    if (!ok) return;
+    img.bit_depth = BitDepth(layout);
+    if (!aligned) return;
+    for (int p = 0; p < 3; ++p) {
+      const int rows =
+          p == 0 ? ah : (ah + static_cast<int>(img.y_chroma_shift)) >> img.y_chroma_shift;
+      std::memset(img.planes[p], 0, static_cast<size_t>(img.stride[p]) * rows);
+    }
+    img.d_w = static_cast<unsigned>(w);
+    img.d_h = static_cast<unsigned>(h);
   }
   ~Image() {
     if (ok) aom_img_free(&img);
@@ -326,7 +341,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
       return Status(StatusCode::kInternal, "AV1: reference configuration refused");
   }
   if (!warp.empty()) {
-    Image w(m.width, m.height, m.settings.layout);
+    Image w(m.width, m.height, m.settings.layout, /*aligned=*/true);
     if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
     RgbToImage(warp, m.settings.layout, &w.img);
     av1_ref_frame_t ref{};
@@ -460,7 +475,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
     if (sinceKey < 2) return Status(StatusCode::kCorrupt, "AV1: a warp on a key frame or the next");
     if (warp.size() != bytes)
       return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size");
-    Image w(m.width, m.height, m.layout);
+    Image w(m.width, m.height, m.layout, /*aligned=*/true);
     if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
     RgbToImage(warp, m.layout, &w.img);
     av1_ref_frame_t ref{};

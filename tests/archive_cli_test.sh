@@ -115,6 +115,10 @@ for f in "$dir"/vd1/*.png; do check cmp -s "$f" "$dir/vd2/$(basename "$f")"; don
 "$ibrac" verify "$dir/v1.ibrac" "$dir/head.nrrd" >"$dir/vverify.txt" || { echo "FAIL verify video"; fail=1; }
 tail -1 "$dir/vverify.txt" | grep -q "over 8 frames: min [3-9][0-9]" ||
   { echo "FAIL video verify's last line: $(tail -1 "$dir/vverify.txt")"; fail=1; }
+# Sides that are not multiples of 8: the warp's injection used to abort inside libaom.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 6 --degrees 120 --size 61x37 \
+  --coding video --anchor-every 3 -o "$dir/vodd.ibrac" --quiet
+check "$decode" "$dir/vodd.ibrac" --out "$dir/vodd" --quiet
 # A truncated video archive: the intact frames decode, then one line and exit 1.
 head -c $(( $(stat -c %s "$dir/v1.ibrac") * 2 / 3 )) "$dir/v1.ibrac" >"$dir/vcut.ibrac"
 if "$decode" "$dir/vcut.ibrac" --out "$dir/vcut" --quiet 2>"$dir/vcut.err"; then

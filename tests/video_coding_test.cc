@@ -269,6 +269,38 @@ TEST(VideoCoding, DecoderEqualsEncoderAtEverySettingAndThreadCount) {
     }
 }
 
+// The client's preview in the video coding: the warp of the last decoded frame, full size and
+// as a coarse pass (every second pixel each way, the previous frame sampled at the coarse
+// pixels, enlarged); and decoding after previews still gives the encoder's frames bit for bit.
+// At 97x97: a warp of a frame whose sides are not multiples of 8 aborted the process in libaom
+// (AV1_SET_REFERENCE's copy asserts the buffers' aligned widths agree) on both sides.
+TEST(VideoCoding, PreviewAndItsCoarsePassLeaveDecodingExact) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 6, 60, 97);  // not a multiple of 8 (libaom's buffers are)
+  codec::VideoStreamInfo info = scene.Info(cams[0]);
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.warpMinDegrees = 0;
+  Encoded enc = EncodeVideo(scene, cams, info, s);
+  ASSERT_EQ(enc.frames.size(), cams.size());
+  auto dec = codec::VideoDecoder::Create(info).value();
+  EXPECT_EQ(dec->Preview(cams[0]).status().code(), ibr::StatusCode::kNotFound);
+  for (size_t i = 0; i < cams.size(); ++i) {
+    if (i > 0) {
+      auto full = dec->Preview(cams[i]);
+      const Camera small = Camera::FromPose(ibr::CoarsePose(cams[i], 2)).value();
+      auto coarse = dec->Preview(small);
+      ASSERT_TRUE(full.ok() && coarse.ok()) << i;
+      EXPECT_EQ(full->width(), 97);
+      ASSERT_EQ(coarse->width(), 49);
+      EXPECT_GT(ibr::Psnr(ibr::Enlarged(*coarse, cams[i], 2), *full), 20.0) << i;
+    }
+    auto f = dec->Decode(enc.frames[i]);
+    ASSERT_TRUE(f.ok()) << i << ": " << f.status().ToString();
+    ASSERT_EQ(f->color, enc.finals[i].color) << "frame " << i;
+  }
+}
+
 TEST(VideoCoding, WithoutTheWarpNoDepthIsSent) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 5, 40, 64);
