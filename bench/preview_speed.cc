@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
       coarse.Add(msCoarse, ibr::Psnr(b, *exact));
       unmoved.Add(0, ibr::Psnr(*previous, *exact));
     }
+    decoder.SetShown(*exact);  // as a client shows it
     previous = std::move(*exact);
   }
   if (full.n == 0) {

@@ -54,18 +54,11 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera, int 
   auto p = decoder_.PredictAnySize(newestIFrame_, camera);
   if (!p.ok()) return p.status();
   return ibr::FillPossibleHits(p->extracted, decoder_.FindIFrame(newestIFrame_),
-                               lastFinal_ ? &*lastFinal_ : nullptr);
+                               shown_ ? &*shown_ : nullptr);
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
                                                 ibr::ExtractedImage* extracted) {
-  auto final = DecodeStored(f, extracted);
-  if (final.ok()) lastFinal_ = *final;
-  return final;
-}
-
-ibr::StatusOr<ibr::Frame> StreamDecoder::DecodeStored(const StoredFrame& f,
-                                                      ibr::ExtractedImage* extracted) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kCorrupt, "frame size differs from the header's");
   if (f.type == ChunkFrameType::kVideo) {

@@ -24,21 +24,23 @@ class StreamDecoder {
   void AddIFrame(uint32_t id, const ibr::Frame& iframe);
   // What a client can show at once for a new camera, before the server's residual arrives: R_I
   // from the newest I-frame, each possible-hit pixel filled from the I-frame where the walk's
-  // hint projects, else from the newest decoded frame at the same place (ibr::FillPossibleHits).
-  // kNotFound before the first I-frame. With `step` > 1 it is a coarse pass (ibr::CoarsePose): R_I
-  // on 1/step^2 of the pixels, enlarged (a preview while the camera moves; the exact frame
-  // follows).
+  // hint projects, else from the frame shown now at the same place (SetShown;
+  // ibr::FillPossibleHits). kNotFound before the first I-frame. With `step` > 1 it is a coarse pass
+  // (ibr::CoarsePose): R_I on 1/step^2 of the pixels, enlarged (a preview while the camera moves;
+  // the exact frame follows).
   ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const;
+  // The frame the client shows now (the last exact one), which a preview's possible hits fall
+  // back to. Only a client that previews keeps it: decoding alone copies nothing.
+  void SetShown(const ibr::Frame& frame) { shown_ = frame; }
   // Video coding: whether `frame` follows the last one decoded (else SeekVideo first).
   bool VideoContinues(const StoredFrame& frame) const;
   // Video coding: starts again, so that the next frame decoded must be a key frame.
   ibr::Status SeekVideo();
 
  private:
-  ibr::StatusOr<ibr::Frame> DecodeStored(const StoredFrame& frame, ibr::ExtractedImage* extracted);
   ibr::Decoder decoder_;
   std::unique_ptr<VideoDecoder> video_;
-  std::optional<ibr::Frame> lastFinal_;  // the newest frame decoded: what the client shows
+  std::optional<ibr::Frame> shown_;  // SetShown's
   int width_, height_;
   double depthQuantum_;
   bool haveIFrame_ = false;

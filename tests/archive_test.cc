@@ -122,7 +122,9 @@ TEST(Archive, PreviewAndItsCoarsePassShowTheNewCamera) {
   auto r = codec::ArchiveReader::Open(e.path).value();
   codec::StreamDecoder decoder(r->header());
   EXPECT_EQ(decoder.Preview(r->frame(0).camera, 2).status().code(), ibr::StatusCode::kNotFound);
-  ASSERT_TRUE(decoder.Decode(r->frame(0)).ok());
+  auto shown = decoder.Decode(r->frame(0));
+  ASSERT_TRUE(shown.ok());
+  decoder.SetShown(*shown);  // as a client shows it
   const ibr::Camera& next = r->frame(1).camera;
   auto full = decoder.Preview(next);
   auto coarse = decoder.Preview(next, 2);

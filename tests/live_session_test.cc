@@ -9,6 +9,7 @@
 
 #include "app/pipeline/live_session.h"
 #include "app/pipeline/live_worker.h"
+#include "codec/archive_decoder.h"
 #include "ibr/decoder.h"
 #include "ibr/image_metrics.h"
 #include "scene_util.h"
@@ -111,20 +112,22 @@ TEST(LiveWorker, ThePoseAskedForLastIsTheOneEncodedNext) {
   EXPECT_EQ(done, 2);
 }
 
-// What the GUI shows for a pose before its frame is done: R_I from the newest I-frame, possible
-// hits from the frame shown; closer to the pose's frame than the shown frame unmoved; a coarse
-// pass (2x2 blocks) on a frame of more than 200,000 pixels.
+// What the GUI shows for a pose before its frame is done: a codec::StreamDecoder's preview fed
+// with the worker's I-frames and finished frames (R_I from the newest I-frame, possible hits from
+// the frame shown); closer to the pose's frame than the shown frame unmoved; a coarse pass (2x2
+// blocks) on a frame of more than 200,000 pixels.
 TEST(LivePreview, ShowsTheNewPoseCloserThanTheUnmovedFrame) {
   app::Scene scene = HeadScene();
   const std::vector<ibr::Camera> cameras = OrbitCameras(scene.bounds, 3, 12, 96);
   app::LiveSession live(scene);
-  app::LivePreview preview(scene.bounds, scene.Prediction());
-  EXPECT_EQ(preview.Show(cameras[1], nullptr).status().code(), ibr::StatusCode::kNotFound);
+  scene.path.poses = {cameras[0].pose()};  // the header's image size, as the GUI's scene has it
+  codec::StreamDecoder preview(scene.Header());
+  EXPECT_EQ(preview.Preview(cameras[1]).status().code(), ibr::StatusCode::kNotFound);
   const ibr::EncodedFrame first = *live.Show(cameras[0].pose());
   ASSERT_EQ(first.type, ibr::FrameType::kIFrame);
-  preview.SetIFrame(first.iframe);
-  ASSERT_TRUE(preview.ready());
-  auto shown = preview.Show(cameras[1], &first.finalImage);
+  preview.AddIFrame(first.referenceId, *first.iframe);
+  preview.SetShown(first.finalImage);
+  auto shown = preview.Preview(cameras[1]);
   ASSERT_TRUE(shown.ok()) << shown.status().message();
   EXPECT_EQ(shown->camera.pose(), cameras[1].pose());
   const ibr::Frame exact = live.Show(cameras[1].pose())->finalImage;
@@ -132,7 +135,8 @@ TEST(LivePreview, ShowsTheNewPoseCloserThanTheUnmovedFrame) {
       << ibr::Psnr(*shown, exact) << " vs unmoved " << ibr::Psnr(first.finalImage, exact);
   ibr::CameraPose large = cameras[1].pose();
   large.width = large.height = 520;
-  auto coarse = preview.Show(ibr::Camera::FromPose(large).value(), nullptr);
+  const ibr::Camera big = ibr::Camera::FromPose(large).value();
+  auto coarse = preview.Preview(big, codec::PreviewStep(520, 520));
   ASSERT_TRUE(coarse.ok());
   ASSERT_EQ(coarse->width(), 520);
   for (int y = 0; y < 520; y += 2)

@@ -53,6 +53,7 @@
 #include "app/pipeline/video_export.h"
 #include "app/remote/remote_client.h"
 #include "codec/archive.h"
+#include "codec/archive_decoder.h"
 #include "ibr/camera_path.h"
 #include "ibr/stopwatch.h"
 #include "ui/frame_image.h"
@@ -74,8 +75,8 @@ using namespace QtCharts;
 struct LiveState {
   std::unique_ptr<app::LiveSession> session;  // a local volume's live frames
   std::unique_ptr<app::LiveWorker> worker;    // its worker thread, while live mode is on
-  std::unique_ptr<app::LivePreview> preview;  // what a new pose shows before its frame
-  std::optional<ibr::Frame> finished;         // the worker's newest frame, as drawn
+  // What a moved pose shows before its frame: R_I from the newest I-frame, as a remote client's.
+  std::optional<codec::StreamDecoder> preview;
   std::vector<ibr::CameraPose> remotePoses;   // the remote interaction
   std::optional<ibr::CameraPose> last;        // the pose requested last
   ibr::Frame image{ibr::Camera()};
@@ -92,7 +93,6 @@ struct LiveState {
   void stopWorker() {
     worker.reset();
     preview.reset();
-    finished.reset();
     last.reset();
   }
 };
@@ -849,7 +849,7 @@ const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
 
 // The newest pose goes to the worker; the frame it finished last is drawn (the worker asks for a
 // draw when one is done), so the window never waits on the encoder; until then a pose that moved
-// shows its preview (R_I from the newest I-frame, app::LivePreview).
+// shows its preview (codec::StreamDecoder::Preview: R_I from the newest I-frame).
 const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
   if (livePaused_) return nullptr;  // an export uses the scene: the image stands
@@ -860,17 +860,15 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
           QMetaObject::invokeMethod(
               this, [this] { view_->renderWindow()->Render(); }, Qt::QueuedConnection);
         });
-  if (!L.preview)
-    L.preview =
-        std::make_unique<app::LivePreview>(study_->scene()->bounds, study_->scene()->Prediction());
+  if (!L.preview) L.preview.emplace(study_->scene()->Header());
   const bool moved = !L.last || !(*L.last == pose);
   if (moved) {
     L.last = pose;
     L.worker->Request(pose);
   }
   if (std::optional<app::LiveWorker::Shown> shown = L.worker->Take()) {
-    if (shown->iframe) L.preview->SetIFrame(shown->iframe);
-    L.finished = shown->final;
+    if (shown->iframe) L.preview->AddIFrame(shown->iframeId, *shown->iframe);
+    L.preview->SetShown(shown->final);
     // A frame of a pose the user has already left stays unseen (as a server's exact frame
     // does): the newer pose's preview is shown and its own frame follows.
     if (shown->final.camera.pose() == *L.last) {
@@ -887,9 +885,9 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   }
   // The pose's frame is not done: a pose that moved shows its preview at once.
   auto camera = ibr::Camera::FromPose(pose);
-  if (!moved || !camera.ok() || !L.preview->ready()) return nullptr;  // the image stands
-  auto preview = L.preview->Show(*camera, L.finished ? &*L.finished : nullptr);
-  if (!preview.ok()) return nullptr;
+  if (!moved || !camera.ok()) return nullptr;  // the image stands
+  auto preview = L.preview->Preview(*camera, codec::PreviewStep(camera->width(), camera->height()));
+  if (!preview.ok()) return nullptr;  // before the first I-frame
   L.image = std::move(*preview);
   return &L.image;
 }

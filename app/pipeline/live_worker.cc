@@ -1,28 +1,8 @@
 #include "app/pipeline/live_worker.h"
 
 #include "app/pipeline/plate_images.h"
-#include "codec/archive_decoder.h"
-#include "ibr/image_metrics.h"
 
 namespace app {
-
-void LivePreview::SetIFrame(std::shared_ptr<const ibr::Frame> iframe) {
-  renderer_.reset();
-  iframe_ = std::move(iframe);
-  if (iframe_) renderer_ = std::make_unique<ibr::ImageBasedRenderer>(*iframe_, bounds_, settings_);
-}
-
-ibr::StatusOr<ibr::Frame> LivePreview::Show(const ibr::Camera& camera,
-                                            const ibr::Frame* shown) const {
-  if (!renderer_) return ibr::Status(ibr::StatusCode::kNotFound, "no I-frame yet");
-  const int step = codec::PreviewStep(camera.width(), camera.height());
-  auto coarse = ibr::Camera::FromPose(ibr::CoarsePose(camera, step));
-  if (!coarse.ok()) return coarse.status();
-  ibr::ExtractedImage extracted(*coarse);
-  renderer_->Extract(&extracted);
-  ibr::Frame frame = ibr::FillPossibleHits(extracted, iframe_.get(), shown);
-  return step > 1 ? ibr::Enlarged(frame, camera, step) : frame;
-}
 
 LiveWorker::LiveWorker(LiveSession& session, ibr::Rgba8 background, std::function<void()> done)
     : session_(&session),
@@ -77,7 +57,8 @@ void LiveWorker::Run() {
         shown.emplace();
         shown->final = f->finalImage;
         if (auto ref = session_->Reference(f->referenceId)) shown->reference = *ref;
-        if (f->type == ibr::FrameType::kIFrame) shown->iframe = f->iframe;
+        if (f->type == ibr::FrameType::kIFrame)
+          shown->iframe = f->iframe, shown->iframeId = f->referenceId;
         shown->extracted = ExtractedImage(*f);
         shown->residual = ResidualImage(*f, background_);
         shown->framesPerSecond = session_->framesPerSecond();

@@ -7,34 +7,13 @@
 
 #include <condition_variable>
 #include <functional>
-#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
 
 #include "app/pipeline/live_session.h"
-#include "ibr/image_based_renderer.h"
 
 namespace app {
-
-// What a viewer shows at once for a pose the worker has not finished (the local counterpart of
-// codec::StreamDecoder::Preview): R_I from the newest I-frame, a coarse pass on large frames
-// (codec::PreviewStep), the possible hits from the frame shown now. Used on the viewer's thread.
-class LivePreview {
- public:
-  LivePreview(const ibr::Box3& bounds, const ibr::PredictionSettings& settings)
-      : bounds_(bounds), settings_(settings) {}
-  void SetIFrame(std::shared_ptr<const ibr::Frame> iframe);
-  bool ready() const { return renderer_ != nullptr; }
-  // kNotFound before the first I-frame.
-  ibr::StatusOr<ibr::Frame> Show(const ibr::Camera& camera, const ibr::Frame* shown) const;
-
- private:
-  ibr::Box3 bounds_;
-  ibr::PredictionSettings settings_;
-  std::shared_ptr<const ibr::Frame> iframe_;
-  std::unique_ptr<ibr::ImageBasedRenderer> renderer_;
-};
 
 class LiveWorker {
  public:
@@ -43,7 +22,8 @@ class LiveWorker {
     ibr::Frame final{ibr::Camera()};
     std::optional<ibr::Frame> reference;  // its I-frame, while the session keeps it
     ibr::Frame extracted{ibr::Camera()}, residual{ibr::Camera()};
-    std::shared_ptr<const ibr::Frame> iframe;  // the frame's I-frame with depth, when it is one
+    std::shared_ptr<const ibr::Frame> iframe;  // the frame itself with depth, when an I-frame
+    uint32_t iframeId = 0;                     // and its id (codec::StreamDecoder::AddIFrame)
     double framesPerSecond = 0, residualPercent = 0;
     int iframes = 0;
     size_t count = 0;

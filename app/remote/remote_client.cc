@@ -106,6 +106,7 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   lastCamera_ = stored->camera;
   std::unique_lock lock(decoderMutex_);
   auto frame = decoder_->Decode(*stored, extracted);
+  if (frame.ok()) decoder_->SetShown(*frame);  // what the next preview falls back to
   lock.unlock();
   if (!frame.ok()) return frame.status();
   Received out{std::move(*frame)};
