@@ -95,6 +95,8 @@ VideoStreamInfo ArchiveHeader::Video() const {
   v.layout = layout;
   v.predictedReferences = predictedReferences;
   v.lossyDepth = lossyDepth;
+  v.prediction.silhouetteGuard = !warpWithoutGuard;
+  v.backgroundFromColour = predictedReferences && backgroundFromColour;
   return v;
 }
 
@@ -151,25 +153,37 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
   return h;
 }
 
+namespace {
+constexpr uint8_t kWarpWithoutGuard = 1, kBackgroundFromColour = 2;  // VIDC's fifth byte
+}  // namespace
+
 std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
   ByteWriter v;
   v.U8(kCodecAv1);
   v.U8(static_cast<uint8_t>(h.layout));
   v.U8(h.predictedReferences ? 1 : 0);
   v.U8(h.lossyDepth ? 1 : 0);
+  const uint8_t rules = static_cast<uint8_t>((h.warpWithoutGuard ? kWarpWithoutGuard : 0) |
+                                             (h.backgroundFromColour ? kBackgroundFromColour : 0));
+  if (rules) v.U8(rules);
   return std::move(v.bytes());
 }
 
 Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* h) {
   ByteReader p(payload);
   const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
-  if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout >= kAv1LayoutCount || references > 1 ||
-      depth > 1)
+  const uint8_t rules = p.ok() && p.remaining() == 1 ? p.U8() : 0;
+  constexpr uint8_t kKnownRules = kWarpWithoutGuard | kBackgroundFromColour;
+  if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout >= kAv1LayoutCount ||
+      references > 1 || depth > 1 || (rules & ~kKnownRules) != 0 ||
+      (payload.size() == 5 && rules == 0))
     return Status(StatusCode::kCorrupt, "video coding parameters out of range");
   h->coding = Coding::kVideo;
   h->layout = static_cast<Av1Layout>(layout);
   h->predictedReferences = references == 1;
   h->lossyDepth = depth == 1;
+  h->warpWithoutGuard = rules & kWarpWithoutGuard;
+  h->backgroundFromColour = rules & kBackgroundFromColour;
   return Status::Ok();
 }
 

@@ -51,6 +51,10 @@ struct ArchiveHeader {
   Av1Layout layout = Av1Layout::kYcocgR444x10;
   bool predictedReferences = true;
   bool lossyDepth = true;
+  // The warp's own rules (VIDC's fifth byte; absent: both false, as before 2026-12-17): R_I
+  // without the silhouette guard, and the rebuilt depth's background from the decoded colour.
+  bool warpWithoutGuard = false;
+  bool backgroundFromColour = false;
   ibr::PredictionSettings Prediction() const;
   VideoStreamInfo Video() const;
 };

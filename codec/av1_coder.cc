@@ -310,44 +310,82 @@ Status Av1Encoder::SetQuantizer(int quantizer) {
   return Status::Ok();
 }
 
+Av1ReferencePlan InOrderPlan(uint32_t t, bool warp) {
+  Av1ReferencePlan p;
+  for (int i = 0; i < 7; ++i) p.slot[i] = static_cast<int8_t>(LastSlot(t));
+  p.slot[kLast2Ref] = static_cast<int8_t>(Last2Slot(t));
+  p.slot[kGoldenRef] = static_cast<int8_t>(WarpSlot(t));  // names the slot to refresh in any case
+  p.use = 1;
+  if (t >= 3 || (t == 2 && !warp)) p.use |= 1 << kLast2Ref;
+  if (warp || t >= 3) p.use |= 1 << kGoldenRef;
+  p.refresh = static_cast<uint8_t>(1 << WarpSlot(t));
+  p.warpSlot = warp ? WarpSlot(t) : -1;
+  return p;
+}
+
+namespace {
+
+// Writes `warp` (RGB) into reference slot `slot` of an encoder or a decoder context.
+bool InjectWarp(aom_codec_ctx_t* ctx, std::span<const uint8_t> warp, int width, int height,
+                Av1Layout layout, int slot) {
+  Image w(width, height, layout, /*aligned=*/true);
+  if (!w.ok) return false;
+  RgbToImage(warp, layout, &w.img);
+  av1_ref_frame_t ref{};
+  ref.idx = slot;
+  ref.img = w.img;
+  return aom_codec_control(ctx, AV1_SET_REFERENCE, &ref) == AOM_CODEC_OK;
+}
+
+bool ValidPlan(const Av1ReferencePlan& p) {
+  for (int8_t s : p.slot)
+    if (s < 0 || s > 7) return false;
+  return (p.use & 0x7f) != 0 && p.warpSlot >= -1 && p.warpSlot <= 7;
+}
+
+}  // namespace
+
 ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> rgb,
                                                        std::span<const uint8_t> warp, bool key,
                                                        std::vector<uint8_t>* recon) {
   Impl& m = *impl_;
+  if (m.pts == 0) key = true;
+  const uint32_t t = key ? 0 : m.sinceKey + 1;
+  if (!warp.empty() && (key || !WarpAllowed(t)))
+    return Status(StatusCode::kInvalidArgument, "AV1: no warp on a key frame or the next");
+  if (!key) return Encode(rgb, warp, InOrderPlan(t, !warp.empty()), recon);
+  return EncodeFrame(rgb, warp, nullptr, recon);
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> rgb,
+                                                       std::span<const uint8_t> warp,
+                                                       const Av1ReferencePlan& plan,
+                                                       std::vector<uint8_t>* recon) {
+  if (impl_->pts == 0 || !ValidPlan(plan) || warp.empty() != (plan.warpSlot < 0))
+    return Status(StatusCode::kInvalidArgument, "AV1: a reference plan that cannot be coded");
+  return EncodeFrame(rgb, warp, &plan, recon);
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::EncodeFrame(std::span<const uint8_t> rgb,
+                                                            std::span<const uint8_t> warp,
+                                                            const Av1ReferencePlan* plan,
+                                                            std::vector<uint8_t>* recon) {
+  Impl& m = *impl_;
   const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
   if (rgb.size() != bytes || (!warp.empty() && warp.size() != bytes))
     return Status(StatusCode::kInvalidArgument, "AV1: picture of the wrong size");
-  if (m.pts == 0) key = true;
-  if (!key) ++m.sinceKey;
-  if (key) m.sinceKey = 0;
-  if (!warp.empty() && (key || !WarpAllowed(m.sinceKey)))
-    return Status(StatusCode::kInvalidArgument, "AV1: no warp on a key frame or the next");
-  aom_enc_frame_flags_t flags = 0;
-  if (key) {
-    // The first frame is a key frame anyway; forcing it too made libaom 3.6 code the second
-    // frame as another key frame (the slot plan below would then be off by one).
-    if (m.pts > 0) flags = AOM_EFLAG_FORCE_KF;
-  } else {
-    const uint32_t t = m.sinceKey;
+  const bool key = plan == nullptr;
+  // The first frame is a key frame anyway; forcing it too made libaom 3.6 code the second
+  // frame as another key frame (the slot plan would then be off by one).
+  const aom_enc_frame_flags_t flags = key && m.pts > 0 ? AOM_EFLAG_FORCE_KF : 0;
+  if (plan) {
     aom_svc_ref_frame_config_t rc{};
-    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = LastSlot(t);
-    rc.ref_idx[kLast2Ref] = Last2Slot(t);
-    rc.ref_idx[kGoldenRef] = WarpSlot(t);  // names the slot to refresh in any case
-    rc.reference[0] = 1;
-    rc.reference[kLast2Ref] = t >= 3 || (t == 2 && warp.empty());
-    rc.reference[kGoldenRef] = !warp.empty() || t >= 3;
-    rc.refresh[WarpSlot(t)] = 1;
+    for (int i = 0; i < 7; ++i) rc.ref_idx[i] = plan->slot[i], rc.reference[i] = plan->use >> i & 1;
+    for (int s = 0; s < 8; ++s) rc.refresh[s] = plan->refresh >> s & 1;
     if (aom_codec_control(&m.ctx, AV1E_SET_SVC_REF_FRAME_CONFIG, &rc) != AOM_CODEC_OK)
       return Status(StatusCode::kInternal, "AV1: reference configuration refused");
-  }
-  if (!warp.empty()) {
-    Image w(m.width, m.height, m.settings.layout, /*aligned=*/true);
-    if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
-    RgbToImage(warp, m.settings.layout, &w.img);
-    av1_ref_frame_t ref{};
-    ref.idx = WarpSlot(m.sinceKey);
-    ref.img = w.img;
-    if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
+    if (!warp.empty() &&
+        !InjectWarp(&m.ctx, warp, m.width, m.height, m.settings.layout, plan->warpSlot))
       return Status(StatusCode::kInternal, "AV1: the warp reference was refused");
   }
   Image src(m.width, m.height, m.settings.layout);
@@ -363,6 +401,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::Encode(std::span<const uint8_t> 
           AOM_CODEC_OK ||
       (si.is_kf != 0) != key)
     return Status(StatusCode::kInternal, "AV1: the frame's type is not the one asked for");
+  m.sinceKey = key ? 0 : m.sinceKey + 1;
   aom_image_t out{};
   if (aom_codec_control(&m.ctx, AV1_GET_NEW_FRAME_IMAGE, &out) != AOM_CODEC_OK)
     return Status(StatusCode::kInternal, "AV1: no reconstruction");
@@ -464,24 +503,29 @@ ibr::StatusOr<std::unique_ptr<Av1Decoder>> Av1Decoder::Create(int width, int hei
 
 ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> unit,
                                                        std::span<const uint8_t> warp) {
+  aom_codec_stream_info_t si{};
+  if (unit.empty() ||
+      aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
+    return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
+  const uint32_t sinceKey = si.is_kf ? 0 : impl_->sinceKey + 1;
+  if (!warp.empty() && sinceKey < 2)
+    return Status(StatusCode::kCorrupt, "AV1: a warp on a key frame or the next");
+  return Decode(unit, warp, warp.empty() ? -1 : WarpSlot(sinceKey));
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> unit,
+                                                       std::span<const uint8_t> warp,
+                                                       int warpSlot) {
   Impl& m = *impl_;
   const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
   aom_codec_stream_info_t si{};
   if (unit.empty() ||
       aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
     return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
-  const uint32_t sinceKey = si.is_kf ? 0 : m.sinceKey + 1;
   if (!warp.empty()) {
-    if (sinceKey < 2) return Status(StatusCode::kCorrupt, "AV1: a warp on a key frame or the next");
-    if (warp.size() != bytes)
-      return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size");
-    Image w(m.width, m.height, m.layout, /*aligned=*/true);
-    if (!w.ok) return Status(StatusCode::kInternal, "AV1: out of memory");
-    RgbToImage(warp, m.layout, &w.img);
-    av1_ref_frame_t ref{};
-    ref.idx = WarpSlot(sinceKey);
-    ref.img = w.img;
-    if (aom_codec_control(&m.ctx, AV1_SET_REFERENCE, &ref) != AOM_CODEC_OK)
+    if (warp.size() != bytes || warpSlot < 0 || warpSlot > 7)
+      return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size or slot");
+    if (!InjectWarp(&m.ctx, warp, m.width, m.height, m.layout, warpSlot))
       return Status(StatusCode::kCorrupt, "AV1: no reference slot for the warp");
   }
   if (aom_codec_decode(&m.ctx, unit.data(), unit.size(), nullptr) != AOM_CODEC_OK)
@@ -495,7 +539,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
       (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != (want & ~AOM_IMG_FMT_HIGHBITDEPTH) ||
       img->bit_depth != BitDepth(m.layout))
     return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
-  m.sinceKey = sinceKey;
+  m.sinceKey = si.is_kf ? 0 : m.sinceKey + 1;
   return ImageToRgb(img, m.layout);
 }
 

@@ -10,6 +10,7 @@
 // so the first frame after it takes no warp (WarpAllowed).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -42,6 +43,19 @@ bool Av1IsKeyFrame(std::span<const uint8_t> unit);
 // Whether the frame `sinceKey` frames after a key frame (1 = the next one) can take a warp.
 inline bool WarpAllowed(uint32_t sinceKey) { return sinceKey >= 2; }
 
+// Which of AV1's 8 reference slots an inter frame names, may predict from and refreshes, and
+// where the warp goes (overwritten by both sides before the frame is coded). Named references:
+// 0 LAST, 1 LAST2, 2 LAST3, 3 GOLDEN, 4 BWDREF, 5 ALTREF2, 6 ALTREF (aomcx.h). A slot that
+// still shares a key frame's buffer with another must not take a warp.
+struct Av1ReferencePlan {
+  std::array<int8_t, 7> slot{};  // the slot each named reference reads
+  uint8_t use = 1;               // bit r: named reference r may be predicted from
+  uint8_t refresh = 0;           // bit s: the frame is stored into slot s
+  int warpSlot = -1;             // the slot the warp is written into (-1: no warp)
+};
+// The in-order structure (the header comment): frame `sinceKey` after a key frame.
+Av1ReferencePlan InOrderPlan(uint32_t sinceKey, bool warp);
+
 class Av1Encoder {
  public:
   static ibr::StatusOr<std::unique_ptr<Av1Encoder>> Create(int width, int height,
@@ -55,12 +69,22 @@ class Av1Encoder {
   ibr::StatusOr<std::vector<uint8_t>> Encode(std::span<const uint8_t> rgb,
                                              std::span<const uint8_t> warp, bool key,
                                              std::vector<uint8_t>* recon);
+  // An inter frame by an explicit plan (`warp` empty exactly when plan.warpSlot is -1).
+  ibr::StatusOr<std::vector<uint8_t>> Encode(std::span<const uint8_t> rgb,
+                                             std::span<const uint8_t> warp,
+                                             const Av1ReferencePlan& plan,
+                                             std::vector<uint8_t>* recon);
   // The quantizer (0..63) of the frames after this call (rate control: codec/rate_control.h).
   ibr::Status SetQuantizer(int quantizer);
 
  private:
   struct Impl;
   explicit Av1Encoder(std::unique_ptr<Impl> impl);
+  // A key frame (`plan` null) or an inter frame by `plan`.
+  ibr::StatusOr<std::vector<uint8_t>> EncodeFrame(std::span<const uint8_t> rgb,
+                                                  std::span<const uint8_t> warp,
+                                                  const Av1ReferencePlan* plan,
+                                                  std::vector<uint8_t>* recon);
   std::unique_ptr<Impl> impl_;
 };
 
@@ -100,6 +124,9 @@ class Av1Decoder {
   // kCorrupt (one line) on bytes libaom refuses or a picture of another size or format.
   ibr::StatusOr<std::vector<uint8_t>> Decode(std::span<const uint8_t> unit,
                                              std::span<const uint8_t> warp);
+  // A unit coded by an explicit plan: the warp (if any) goes into `warpSlot`.
+  ibr::StatusOr<std::vector<uint8_t>> Decode(std::span<const uint8_t> unit,
+                                             std::span<const uint8_t> warp, int warpSlot);
 
  private:
   struct Impl;

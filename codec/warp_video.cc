@@ -141,6 +141,7 @@ Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
   for (size_t i = 0; i < extracted.frame.PixelCount(); ++i) {
     if (extracted.classes[i] == ibr::PixelClass::kPossibleHit) {
       ++out.possibleHits;
+      out.possibleAt.push_back(static_cast<uint32_t>(i));
       uint8_t scratch[3];
       const float hint = extracted.hints[i];
       const uint8_t* c = FillPossibleHit(reference, camera, static_cast<int>(i % w),
@@ -171,8 +172,28 @@ Warp VideoState::Predict(const ibr::Camera& camera) const {
   return WarpPicture(*reference_, camera, sampled, info_.bounds, info_.prediction);
 }
 
-Status VideoState::Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb,
-                           std::vector<float> rebuiltDepth) {
+namespace {
+
+// The rebuilt depth of a predicted reference: the warp's, with possible hits that decoded to the
+// background colour made background (their hint named a surface the frame does not show).
+std::vector<float> RebuiltDepth(Warp predicted, std::span<const uint8_t> rgb,
+                                const VideoStreamInfo& info) {
+  if (!info.backgroundFromColour) return std::move(predicted.depth);
+  const ibr::Rgba8 b = info.prediction.background;
+  const int bg[3] = {b.r, b.g, b.b};
+  for (uint32_t i : predicted.possibleAt) {
+    bool background = true;
+    for (int k = 0; k < 3; ++k)
+      background = background && std::abs(rgb[3 * size_t{i} + k] - bg[k]) <= kBackgroundTolerance;
+    if (background) predicted.depth[i] = ibr::kBackgroundDepth;
+  }
+  return std::move(predicted.depth);
+}
+
+}  // namespace
+
+Status VideoState::Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb, Warp predicted) {
+  std::vector<float> rebuiltDepth = RebuiltDepth(std::move(predicted), finalRgb, info_);
   std::shared_ptr<ibr::Frame> next;
   if (frame.anchor) {
     // The anchor predicts as every decoder rebuilds it: decoded colour, decoded depth.
@@ -271,12 +292,12 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   }
   EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render)};
   out.frame.checksum = ibr::FrameChecksum(out.finalImage);
-  IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp.depth)));
+  out.possibleHits = warp.possibleHits;
+  IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp)));
   sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;
   forceAnchor_ = false;
   if (rate_) rate_->Update(out.frame.unit.size() + out.frame.depth.size(), out.frame.key);
   auto t3 = Clock::now();
-  out.possibleHits = warp.possibleHits;
   out.renderMs = Ms(t0, t1), out.warpMs = Ms(t1, t2), out.codeMs = Ms(t2, t3);
   return out;
 }
@@ -319,7 +340,7 @@ ibr::StatusOr<ibr::Frame> VideoDecoder::Decode(const VideoFrame& f) {
   ibr::Frame final = FrameFromRgb(f.camera, *rgb);
   if (ibr::FrameChecksum(final) != f.checksum)
     return Status(StatusCode::kCorrupt, at + "the final image's checksum differs (diverged)");
-  IBR_RETURN_IF_ERROR(state_.Advance(f, std::move(rgb).value(), std::move(warp.depth)));
+  IBR_RETURN_IF_ERROR(state_.Advance(f, std::move(rgb).value(), std::move(warp)));
   started_ = true;
   next_ = f.frameIndex + 1;
   return final;

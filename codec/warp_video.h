@@ -45,6 +45,9 @@ struct VideoSettings {
 double CameraMotionDegrees(const ibr::Camera& from, const ibr::Camera& to);
 
 // What both sides need to rebuild the frames (the archive's HEAD and VIDC chunks).
+// VideoStreamInfo::backgroundFromColour's tolerance (levels of 255, every channel).
+inline constexpr int kBackgroundTolerance = 4;
+
 struct VideoStreamInfo {
   int width = 0, height = 0;
   ibr::Box3 bounds;
@@ -52,6 +55,9 @@ struct VideoStreamInfo {
   double depthQuantum = 0.5;  // of the anchors' depth, mm
   Av1Layout layout = Av1Layout::kYcocgR444x10;
   bool predictedReferences = true;  // every decoded frame predicts the next (else anchors only)
+  // predictedReferences only: a possible hit whose decoded colour is the background's (within
+  // kBackgroundTolerance on every channel) is background in the rebuilt depth, not its hint
+  bool backgroundFromColour = false;
   bool lossyDepth = true;  // anchors' depth by AV1 (codec/depth_coder.h), else lossless planes
 };
 
@@ -83,6 +89,7 @@ struct Warp {
   std::vector<uint8_t> rgb;
   std::vector<float> depth;
   uint64_t possibleHits = 0;
+  std::vector<uint32_t> possibleAt;  // the possible hits' pixel indices, in order
 };
 Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
                  std::span<const uint8_t> previous, const ibr::Box3& bounds,
@@ -94,6 +101,7 @@ class VideoState {
   explicit VideoState(const VideoStreamInfo& info) : info_(info) {}
   const VideoStreamInfo& info() const { return info_; }
   bool hasReference() const { return reference_ != nullptr; }
+  const std::shared_ptr<const ibr::Frame>& reference() const { return reference_; }
   // The warp of the reference into `camera` (empty before the first anchor).
   Warp Predict(const ibr::Camera& camera) const;
   // The warp `frame` needs: for the codec when it is warped, or for its rebuilt depth when that
@@ -105,10 +113,10 @@ class VideoState {
   }
   // Whether the next frame can be offered the warp.
   bool CanOffer(bool key) const { return hasReference() && !key && WarpAllowed(sinceKey_ + 1); }
-  // After a frame: its final image (RGB), its warp's rebuilt depth (empty before the first
-  // anchor) and, for an anchor, its coded depth (in `frame`).
-  ibr::Status Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb,
-                      std::vector<float> rebuiltDepth);
+  // After a frame: its final image (RGB), the warp PredictFor gave it (empty before the first
+  // anchor: the frame's depth is rebuilt from it) and, for an anchor, its coded depth (in
+  // `frame`).
+  ibr::Status Advance(const VideoFrame& frame, std::vector<uint8_t> finalRgb, Warp predicted);
 
  private:
   VideoStreamInfo info_;

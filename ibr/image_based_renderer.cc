@@ -359,7 +359,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
     ++*steps;
     if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
     const double invGuard = invGuard_[pixel];
-    if (invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
+    if (settings_.silhouetteGuard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
       const double cx = ix + 0.5, cy = iy + 0.5;

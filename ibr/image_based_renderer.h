@@ -49,6 +49,10 @@ struct PredictionSettings {
   // neighbour's front one threshold nearer) is a possible hit (kFront): the faint matter in
   // front of the depth surface is seen by a grazing ray. Without Frame::front, the depth.
   bool frontRule = false;
+  // The silhouette guard (kGuard). Off, the walk goes on past a nearer unconnected neighbour's
+  // depth and decides as it would without it: a likely answer, not a certain one, for a coding
+  // that only predicts (the video coding's warp; never the paper's exact residual).
+  bool silhouetteGuard = true;
 };
 
 // The rules as a stream header's byte carries them (docs/format.md): bit 0 kSurface, bit 1 the

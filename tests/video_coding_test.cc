@@ -1,5 +1,6 @@
 // The video coding (archive v2): AV1 with R_I's warp as a reference, lossy depth, predicted
 // references; the decoder must equal the encoder bit for bit (issue 12).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "codec/warp_video.h"
 #include "ibr/camera_path.h"
 #include "ibr/checksum.h"
+#include "ibr/image_based_renderer.h"
 #include "ibr/image_metrics.h"
 #include "scene_util.h"
 #include "test_util.h"
@@ -247,26 +249,36 @@ void ExpectDecodesExactly(const codec::VideoStreamInfo& info, const Encoded& enc
   }
 }
 
+// The warp's likely rules, as `ibrac encode --coding video` writes them (SetVideoCoding).
+codec::VideoStreamInfo Likely(codec::VideoStreamInfo info) {
+  info.prediction.silhouetteGuard = false;
+  info.backgroundFromColour = info.predictedReferences;
+  info.prediction.concavityThreshold *= 16;
+  return info;
+}
+
 TEST(VideoCoding, DecoderEqualsEncoderAtEverySettingAndThreadCount) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 10, 120, 96);
-  for (bool predicted : {true, false})
-    for (bool lossy : {true, false}) {
-      codec::VideoStreamInfo info = scene.Info(cams[0]);
-      info.predictedReferences = predicted, info.lossyDepth = lossy;
-      codec::VideoSettings s;
-      s.av1.cpuUsed = 8;
-      s.anchorEvery = 4;
-      s.warpMinDegrees = 0;  // always
-      Encoded enc = EncodeVideo(scene, cams, info, s);
-      ASSERT_EQ(enc.frames.size(), cams.size());
-      int warped = 0, anchors = 0;
-      for (const auto& f : enc.frames) warped += f.warped, anchors += f.anchor;
-      EXPECT_EQ(warped, 8);   // every frame but the key frame and the one after it
-      EXPECT_EQ(anchors, 3);  // frames 0, 4, 8
-      EXPECT_GT(enc.psnrMin, 30.0);
-      for (int threads : {1, 2, 8}) ExpectDecodesExactly(info, enc, threads);
-    }
+  for (bool likely : {true, false})
+    for (bool predicted : {true, false})
+      for (bool lossy : {true, false}) {
+        codec::VideoStreamInfo info = scene.Info(cams[0]);
+        info.predictedReferences = predicted, info.lossyDepth = lossy;
+        if (likely) info = Likely(info);
+        codec::VideoSettings s;
+        s.av1.cpuUsed = 8;
+        s.anchorEvery = 4;
+        s.warpMinDegrees = 0;  // always
+        Encoded enc = EncodeVideo(scene, cams, info, s);
+        ASSERT_EQ(enc.frames.size(), cams.size());
+        int warped = 0, anchors = 0;
+        for (const auto& f : enc.frames) warped += f.warped, anchors += f.anchor;
+        EXPECT_EQ(warped, 8);   // every frame but the key frame and the one after it
+        EXPECT_EQ(anchors, 3);  // frames 0, 4, 8
+        EXPECT_GT(enc.psnrMin, 30.0);
+        for (int threads : {1, 2, 8}) ExpectDecodesExactly(info, enc, threads);
+      }
 }
 
 // The client's preview in the video coding: the warp of the last decoded frame, full size and
@@ -352,16 +364,78 @@ TEST(VideoCoding, ExtremesDecodeExactly) {
       // tiny and huge fields of view
       {LookAt(c + ibr::Vec3(0, -400, 0), c, 32, 32, 0.5), LookAt(c + ibr::Vec3(1, -400, 0), c, 32, 32, 0.5),
        LookAt(c + ibr::Vec3(0, -120, 0), c, 32, 32, 170), LookAt(c + ibr::Vec3(3, -120, 2), c, 32, 32, 170)}};
-  for (size_t k = 0; k < paths.size(); ++k) {
-    codec::VideoStreamInfo info = scene.Info(paths[k][0]);
-    codec::VideoSettings s;
-    s.av1.cpuUsed = 8;
-    s.anchorEvery = 2;
-    s.warpMinDegrees = 0;
-    Encoded enc = EncodeVideo(scene, paths[k], info, s);
-    ASSERT_EQ(enc.frames.size(), paths[k].size()) << k;
-    ExpectDecodesExactly(info, enc, 2);
+  for (size_t k = 0; k < paths.size(); ++k)
+    for (bool likely : {false, true}) {
+      codec::VideoStreamInfo info = scene.Info(paths[k][0]);
+      if (likely) info = Likely(info);
+      codec::VideoSettings s;
+      s.av1.cpuUsed = 8;
+      s.anchorEvery = 2;
+      s.warpMinDegrees = 0;
+      Encoded enc = EncodeVideo(scene, paths[k], info, s);
+      ASSERT_EQ(enc.frames.size(), paths[k].size()) << k;
+      ExpectDecodesExactly(info, enc, 2);
+    }
+}
+
+// The likely rules guess where R_I cannot be certain: on an orbit at 12 degrees a frame, the
+// warp of each frame's previous full render (exact colour and depth) leaves no silhouette-guard
+// pixel, fewer possible hits, and is closer to the frame than the exact rules' warp.
+TEST(VideoCoding, TheLikelyWarpIsCloserThanTheExactOne) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 6, 72, 96);
+  const codec::VideoStreamInfo exact = scene.Info(cams[0]), likely = Likely(exact);
+  double psnr[2] = {0, 0};
+  uint64_t possible[2] = {0, 0};
+  for (size_t i = 1; i < cams.size(); ++i) {
+    Frame before(cams[i - 1]), now(cams[i]);
+    scene.caster->RenderFrame(&before);
+    scene.caster->RenderFrame(&now);
+    ibr::NormalizeIFrame(&before, exact.depthQuantum);
+    const std::vector<uint8_t> previous = ibr::RgbBytes(before);
+    for (int k = 0; k < 2; ++k) {
+      const codec::VideoStreamInfo& info = k ? likely : exact;
+      codec::Warp w = codec::WarpPicture(before, cams[i], previous, info.bounds, info.prediction);
+      psnr[k] += ibr::Psnr(codec::FrameFromRgb(cams[i], w.rgb), now);
+      possible[k] += w.possibleHits;
+      ibr::ImageBasedRenderer ri(before, info.bounds, info.prediction);
+      ibr::ExtractedImage e(cams[i]);
+      ri.Extract(&e);
+      const auto guard = std::count(e.rules.begin(), e.rules.end(), ibr::PossibleHitRule::kGuard);
+      if (k == 1) EXPECT_EQ(guard, 0) << i;
+      if (k == 0 && i == 1) EXPECT_GT(guard, 0);  // the exact rules need the guard here
+    }
   }
+  EXPECT_LT(possible[1], possible[0] / 2);
+  // On this phantom the gain is small (0.1 dB a frame; 4 % of the bits on ch2 at 512x512,
+  // docs/benchmarks.md): the test asks for closer, not for how much.
+  EXPECT_GT(psnr[1], psnr[0]) << psnr[1] << " vs " << psnr[0];
+}
+
+// VIDC's fifth byte carries the warp's rules; a four-byte VIDC (every archive before them) is
+// the exact rules; a fifth byte of zero or with unknown bits is refused.
+TEST(VideoCoding, TheWarpRulesTravelInVidc) {
+  codec::ArchiveHeader h;
+  h.coding = codec::Coding::kVideo;
+  for (bool guard : {false, true})
+    for (bool colour : {false, true}) {
+      h.warpWithoutGuard = !guard, h.backgroundFromColour = colour;
+      const std::vector<uint8_t> bytes = codec::EncodeVideoCodingPayload(h);
+      EXPECT_EQ(bytes.size(), guard && !colour ? 4u : 5u);
+      codec::ArchiveHeader back;
+      ASSERT_TRUE(codec::ParseVideoCodingPayload(bytes, &back).ok());
+      EXPECT_EQ(back.warpWithoutGuard, !guard);
+      EXPECT_EQ(back.backgroundFromColour, colour);
+      EXPECT_EQ(back.Video().prediction.silhouetteGuard, guard);
+    }
+  std::vector<uint8_t> bytes = codec::EncodeVideoCodingPayload(h);
+  codec::ArchiveHeader back;
+  for (uint8_t bad : {0, 4, 128}) {
+    bytes.back() = bad;
+    EXPECT_EQ(codec::ParseVideoCodingPayload(bytes, &back).code(), ibr::StatusCode::kCorrupt);
+  }
+  bytes.push_back(1);
+  EXPECT_FALSE(codec::ParseVideoCodingPayload(bytes, &back).ok());
 }
 
 TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {

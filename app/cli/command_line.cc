@@ -120,6 +120,10 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
                 "video: the anchors' depth as lossless planes");
   cmd->add_flag("!--no-predicted-references", video->predictedReferences,
                 "video: only anchors (frames with depth sent) are warped from");
+  cmd->add_option("--warp-rules", video->warpRules,
+                  "video: likely (R_I's best guess where it is not certain; the default) or "
+                  "exact (its certain decisions only, as archives before 2026-12-17)")
+      ->check(CLI::IsMember({"likely", "exact"}));
 }
 
 // I, P (the paper's coding); K key, A anchor, W warped, V plain (the video coding).

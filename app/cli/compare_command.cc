@@ -19,7 +19,7 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--codecs", o->codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
                              "av1", "av1-444", "av1-lowdelay", "svt-av1", "video", "video-lowdelay",
-                             "video-nowarp"}));
+                             "video-nowarp", "video-exact"}));
   cmd->add_option("--av1-crf", o->av1Crf, "libaom AV1 CRF values");
   cmd->add_option("--svt-crf", o->svtCrf, "SVT-AV1 CRF values");
   cmd->add_option("--video-quality", o->videoQuality,

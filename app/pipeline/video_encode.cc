@@ -91,6 +91,16 @@ ibr::StatusOr<PathEncoder> MakePathEncoder(const Scene& s, const codec::ArchiveH
 
 }  // namespace
 
+void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header) {
+  header->coding = codec::Coding::kVideo;
+  header->predictedReferences = video.predictedReferences;
+  header->lossyDepth = !video.losslessDepth;
+  const bool likely = video.warpRules != "exact";
+  header->warpWithoutGuard = likely;
+  header->backgroundFromColour = likely && video.predictedReferences;
+  if (likely) header->concavityThreshold *= kLikelyThresholdScale;
+}
+
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
   if (video.bitrateKbps > 0) return 0;  // rate control is the low-delay coding's
   if (video.lookahead >= 0) return video.lookahead;
@@ -150,9 +160,7 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
                                                const VideoObserver& observer) {
   codec::ArchiveHeader header = s.Header();
   header.metaJson = s.MetaJson(options, codec::Coding::kVideo);
-  header.coding = codec::Coding::kVideo;
-  header.predictedReferences = video.predictedReferences;
-  header.lossyDepth = !video.losslessDepth;
+  SetVideoCoding(video, &header);
   auto settings = VideoSettingsFrom(video, &header.layout);
   if (!settings.ok()) return settings.status();
   auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, s.path));

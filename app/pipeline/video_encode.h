@@ -23,6 +23,10 @@ struct VideoOptions {
   // orbit at 12 degrees a frame (docs/evaluation.md).
   int depthQuality = -1;
   bool losslessDepth = false;  // the anchors' depth as lossless planes (the ablation)
+  // The warp's rules: "likely" (default) makes R_I's best guess where it cannot be certain (no
+  // silhouette guard, a wider connectivity threshold, background from the decoded colour);
+  // "exact", R_I's certain decisions only, as every archive before 2026-12-17 (the ablation).
+  std::string warpRules = "likely";
   // Archive export: libaom's look-ahead coding (this many frames) instead of the low-delay
   // coding with the warp. -1 (auto): kLookahead frames when no frame of the path would take
   // the warp (it moves less than warpMinDegrees everywhere, or no warp), else 0.
@@ -33,6 +37,12 @@ struct VideoOptions {
   double fps = 30;
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
+// The likely warp's connectivity threshold, in multiples of the scene's (docs/benchmarks.md,
+// warp_structure).
+inline constexpr double kLikelyThresholdScale = 16;
+
+// A scene header turned into the video coding's: the options' references, depth and warp rules.
+void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header);
 
 struct VideoSummary {
   size_t frames = 0, warped = 0, anchors = 0;

@@ -186,10 +186,8 @@ int RunServe(const ServeOptions& o) {
   auto catalog = Catalog::Create(o, [&](const Scene& scene) {
     codec::ArchiveHeader header = scene.Header();
     if (video) {
-      header.coding = codec::Coding::kVideo;
+      SetVideoCoding(o.video, &header);
       header.layout = video->av1.layout;
-      header.predictedReferences = o.video.predictedReferences;
-      header.lossyDepth = !o.video.losslessDepth;
     }
     return header;
   });
