@@ -99,8 +99,8 @@ add_test(NAME video_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2.ibrac 150
   ${CMAKE_BINARY_DIR}/test_tmp/video_mutations)
 # The same on a file with camera changes (warped frames, an anchor), one with pose changes and
-# LEB128 lengths, and a look-ahead one.
-foreach(kind camera_change pose_change lookahead)
+# LEB128 lengths, a look-ahead one, and one with the warp's likely rules (VIDC's fifth byte).
+foreach(kind camera_change pose_change lookahead likely)
   add_test(NAME video_archive_mutations_${kind} COMMAND /usr/bin/python3
     ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_${kind}.ibrac 100

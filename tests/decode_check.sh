@@ -16,11 +16,14 @@ ch2=/usr/share/mricron/templates/ch2.nii.gz
 if [ -f "$ch2" ]; then
   "$ibrac" simulate "$ch2" --frames 6 --size 160x160 --iframe-threshold 1 --quiet --dump "$dir/ch2.raw"
 fi
-# The video coding: AV1 with R_I's warp (predicted references, lossy depth), a fast orbit.
+# The video coding: AV1 with R_I's warp (predicted references, lossy depth), a fast orbit, with
+# the warp's likely rules (the default) and its exact ones.
 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 120 --size 128x96 \
   --coding video --anchor-every 4 --quiet -o "$dir/video.ibrac" >/dev/null
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 120 --size 128x96 \
+  --coding video --anchor-every 4 --warp-rules exact --quiet -o "$dir/video_exact.ibrac" >/dev/null
 for decoder in "$@"; do
-  for seq in "$dir"/*.raw "$dir"/video.ibrac; do
+  for seq in "$dir"/*.raw "$dir"/video*.ibrac; do
     echo "$(basename "$decoder") $(basename "$seq"): $("$decoder" "$seq")"
   done
 done

@@ -64,11 +64,15 @@ ibr::Status RunInfo(const InfoOptions& o) {
 }
 
 // The header's prediction rules as `info` prints them (docs/prediction.md).
-std::string RulesName(uint8_t bits) {
+// The video coding's warp adds its own (VIDC's warp rules).
+std::string RulesName(const codec::ArchiveHeader& h) {
   ibr::PredictionSettings p;
-  if (!ibr::SetPredictionRuleBits(bits, &p).ok()) return "unknown";
+  if (!ibr::SetPredictionRuleBits(h.predictionRules, &p).ok()) return "unknown";
   std::string name = p.connectivity == ibr::Connectivity::kSurface ? "surface" : "paper";
-  return name + (p.frontRule ? " + front" : "");
+  name += p.frontRule ? " + front" : "";
+  if (h.coding != codec::Coding::kVideo) return name;
+  name += h.warpWithoutGuard ? " + warp without guard" : "";
+  return name + (h.backgroundFromColour ? " + background from colour" : "");
 }
 
 int RunArchiveInfo(const std::string& archive, bool json) {
@@ -99,7 +103,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         {"bytes", r.fileBytes()},
         {"complete", r.complete()},
         {"damage", r.complete() ? "" : r.damage().message()},
-        {"predictionRules", RulesName(h.predictionRules)},
+        {"predictionRules", RulesName(h)},
         {"volumeFingerprint", fmt::format("{:016x}", h.volumeFingerprint)},
         {"transferFunctionFingerprint", fmt::format("{:016x}", h.transferFunctionFingerprint)},
         {"frames", frames}};
@@ -110,7 +114,7 @@ int RunArchiveInfo(const std::string& archive, bool json) {
         "prediction rules {}, volume {:016x}, transfer function {:016x}\n",
         archive, h.width, h.height, r.frameCount(), r.fileBytes(),
         r.frameCount() ? 8.0 * r.fileBytes() / (px * r.frameCount()) : 0.0, h.depthQuantum,
-        RulesName(h.predictionRules), h.volumeFingerprint, h.transferFunctionFingerprint);
+        RulesName(h), h.volumeFingerprint, h.transferFunctionFingerprint);
     fmt::print("frame type  refs     residual_px     bytes   bits/px  checksum\n");
     for (const auto& f : frames)
       fmt::print("{:5d}  {}  {:>7}  {:11d}  {:8d}  {:8.4f}  {}\n", f["frame"].get<int>(),
