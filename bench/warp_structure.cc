@@ -39,6 +39,8 @@ struct Point {
   int frames = 0;
 };
 
+constexpr double kLikelyScale = 16;  // app::kLikelyThresholdScale
+
 struct Run {
   const app::Scene& scene;
   codec::VideoStreamInfo info;
@@ -259,6 +261,9 @@ int main(int argc, char** argv) {
   cli.add_option("--chain", chainModes);
   std::vector<double> thresholdScales{2, 4, 16, 1e6};
   cli.add_option("--threshold-scale", thresholdScales);
+  bool likelyChain = false;
+  cli.add_flag("--likely-chain", likelyChain,
+               "chain-truth-at and in-order-oracle warp with the likely rules");
   std::vector<std::string> only;
   cli.add_option("--only", only, "structures to run (default: all)");
   CLI11_PARSE(cli, argc, argv);
@@ -270,11 +275,16 @@ int main(int argc, char** argv) {
   codec::ArchiveHeader header = scene->Header();
   header.coding = codec::Coding::kVideo;
   Run r{*scene, header.Video(), {}, {}};
+
   for (const auto& pose : scene->path.poses) {
     r.cams.push_back(ibr::Camera::FromPose(pose).value());
     r.renders.emplace_back(r.cams.back());
     scene->caster->RenderFrame(&r.renders.back());
   }
+  Run likely = r;  // the likely rules (app::SetVideoCoding's)
+  likely.info.prediction.silhouetteGuard = false;
+  likely.info.backgroundFromColour = true;
+  likely.info.prediction.concavityThreshold *= 16;
   const double pixels = double(r.info.width) * r.info.height;
   auto want = [&](const std::string& name) {
     return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
@@ -300,11 +310,18 @@ int main(int argc, char** argv) {
       for (double k : thresholdScales)
         print(fmt::format("noguard-bg-threshold-x{}", k).c_str(), q, 0,
               InOrder(r, q, 6, 24, true, false, k));
+    if (want("likely-anchors"))
+      for (int every : anchorSpacings)
+        for (int dd : depthDeltas)
+          print(fmt::format("likely-anchors-every-{}", every).c_str(), q, dd,
+                InOrder(r, q, every, dd, true, false, kLikelyScale));
     if (want("in-order-noguard-bg"))
       print("in-order-noguard-bg", q, 0, InOrder(r, q, 6, 24, true, false));
     if (want("chain-truth-at"))
-      for (int t : chainModes) print("chain-truth-at", q, t, InOrderChain(r, q, t));
-    if (want("in-order-oracle")) print("in-order-oracle", q, 0, InOrderOracle(r, q, true));
+      for (int t : chainModes)
+        print("chain-truth-at", q, t, InOrderChain(likelyChain ? likely : r, q, t));
+    if (want("in-order-oracle"))
+      print("in-order-oracle", q, 0, InOrderOracle(likelyChain ? likely : r, q, true));
     if (want("depth-every"))
       for (int every : anchorSpacings)
         for (int dd : depthDeltas)

@@ -100,7 +100,8 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
   cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
       ->check(CLI::Range(0, 8));
   cmd->add_option("--anchor-every", video->anchorEvery,
-                  "video: send a frame's depth every N frames (default 6)")
+                  "video: send a frame's depth every N frames (default 12, 6 with --warp-rules "
+                  "exact)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option(
          "--layout", video->layout,
@@ -113,8 +114,8 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
                   "frame (default 6 for encode, 0 for serve: always)")
       ->check(CLI::Range(0.0, 360.0));
   cmd->add_option("--depth-quality", video->depthQuality,
-                  "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: "
-                  "quality + 24, at most 63)")
+                  "video: AV1 quantizer of the anchors' depth, 0..63 (default -1: quality + 8, "
+                  "or + 24 with --warp-rules exact; at most 63)")
       ->check(CLI::Range(-1, 63));
   cmd->add_flag("--lossless-depth", video->losslessDepth,
                 "video: the anchors' depth as lossless planes");

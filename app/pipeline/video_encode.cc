@@ -19,7 +19,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the colour layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
   if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
-      v.speed < 0 || v.speed > 8 || v.anchorEvery < 1)
+      v.speed < 0 || v.speed > 8 || (v.anchorEvery < 1 && v.anchorEvery != -1))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the quality and the depth quality must be 0..63, the speed 0..8, anchors "
                        "at least 1 frame apart");
@@ -33,10 +33,12 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   s.av1.quantizer = v.quality;
   s.av1.cpuUsed = v.speed;
   s.av1.layout = *layout;
-  s.anchorEvery = v.anchorEvery;
+  const bool likely = v.warpRules != "exact";
+  s.anchorEvery = v.anchorEvery > 0 ? v.anchorEvery : likely ? 12 : 6;
   s.warp = v.warp;
   s.warpMinDegrees = v.warpMinDegrees;
-  s.depthQuality = v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + 24);
+  s.depthQuality =
+      v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + (likely ? 8 : 24));
   s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
   return s;
 }

@@ -14,13 +14,15 @@ namespace app {
 struct VideoOptions {
   int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
   int speed = 4;     // libaom cpu-used
-  int anchorEvery = 6;
+  // A frame's depth every this many frames; -1: 12 with the likely warp rules, 6 with the exact
+  // ones (each measured best with its rules: docs/benchmarks.md, warp_structure).
+  int anchorEvery = -1;
   std::string layout = "ycocg-r10";  // measured best: docs/evaluation.md
   bool warp = true;
   double warpMinDegrees = 6.0;  // the warp only while the camera moves this much a frame
   bool predictedReferences = true;
-  // AV1 quantizer of the anchors' depth; -1: min(63, quality + 24), measured best on the ch2
-  // orbit at 12 degrees a frame (docs/evaluation.md).
+  // AV1 quantizer of the anchors' depth; -1: min(63, quality + 8) with the likely warp rules,
+  // quality + 24 with the exact ones (docs/benchmarks.md, warp_structure).
   int depthQuality = -1;
   bool losslessDepth = false;  // the anchors' depth as lossless planes (the ablation)
   // The warp's rules: "likely" (default) makes R_I's best guess where it cannot be certain (no
