@@ -39,8 +39,6 @@ struct Point {
   int frames = 0;
 };
 
-constexpr double kLikelyScale = 16;  // app::kLikelyThresholdScale
-
 struct Run {
   const app::Scene& scene;
   codec::VideoStreamInfo info;
@@ -169,31 +167,12 @@ Point Pairs(const Run& r, int q, int bDelta, bool warp) {
   return p;
 }
 
-// In order with the warp of the decoded previous frame carrying R_M's exact depth (an oracle:
-// the depth is neither coded nor counted), or with no warp at all.
-Point InOrderOracle(const Run& r, int q, bool warp) {
-  codec::Av1Settings a;
-  a.quantizer = q;
-  auto av1 = codec::Av1Encoder::Create(r.info.width, r.info.height, a).value();
-  Point p;
-  std::vector<uint8_t> recon;
-  for (size_t i = 0; i < r.cams.size(); ++i) {
-    std::vector<uint8_t> w;
-    if (warp && codec::WarpAllowed(static_cast<uint32_t>(i))) {
-      ibr::Frame ref = codec::FrameFromRgb(r.cams[i - 1], recon);
-      ref.depth = r.renders[i - 1].depth;
-      ibr::NormalizeIFrame(&ref, r.info.depthQuantum);
-      w = codec::WarpPicture(ref, r.cams[i], recon, r.info.bounds, r.info.prediction).rgb;
-    }
-    auto unit = av1->Encode(ibr::RgbBytes(r.renders[i]), w, i == 0, &recon).value();
-    Add(&p, unit.size(), recon, r.renders[i], r.cams[i]);
-  }
-  return p;
-}
-
 // In order, the warp from a chain of rebuilt references (frame 0's exact depth, then each
 // frame's warp depth) where `truthAt` says which pixels take R_M's exact depth instead:
-// 0 none, 1 the possible hits, 2 the definite pixels, 3 all (the oracle). Depth not counted.
+// 0 none, 1 the possible hits, 2 the definite pixels, 3 all (the oracle: the warp of the decoded
+// previous frame with R_M's exact depth), 4 the possible hits made background, >= 5 the possible
+// hits from the next truthAt-th frame's depth; kNoWarp: no warp at all. Depth not counted.
+constexpr int kNoWarp = -1;
 Point InOrderChain(const Run& r, int q, int truthAt) {
   codec::Av1Settings a;
   a.quantizer = q;
@@ -210,6 +189,7 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
                             i == 0, &recon)
                     .value();
     Add(&p, unit.size(), recon, r.renders[i], r.cams[i]);
+    if (truthAt == kNoWarp) continue;  // no reference is ever made
     ibr::Frame truth = r.renders[i];
     ibr::NormalizeIFrame(&truth, r.info.depthQuantum);
     ibr::Frame next = codec::FrameFromRgb(r.cams[i], recon);
@@ -281,10 +261,9 @@ int main(int argc, char** argv) {
     r.renders.emplace_back(r.cams.back());
     scene->caster->RenderFrame(&r.renders.back());
   }
-  Run likely = r;  // the likely rules (app::SetVideoCoding's)
-  likely.info.prediction.silhouetteGuard = false;
-  likely.info.backgroundFromColour = true;
-  likely.info.prediction.concavityThreshold *= 16;
+  Run likely = r;
+  codec::UseLikelyWarpRules(&header);
+  likely.info = header.Video();
   const double pixels = double(r.info.width) * r.info.height;
   auto want = [&](const std::string& name) {
     return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
@@ -314,19 +293,19 @@ int main(int argc, char** argv) {
       for (int every : anchorSpacings)
         for (int dd : depthDeltas)
           print(fmt::format("likely-anchors-every-{}", every).c_str(), q, dd,
-                InOrder(r, q, every, dd, true, false, kLikelyScale));
+                InOrder(r, q, every, dd, true, false, codec::kLikelyThresholdScale));
     if (want("in-order-noguard-bg"))
       print("in-order-noguard-bg", q, 0, InOrder(r, q, 6, 24, true, false));
     if (want("chain-truth-at"))
       for (int t : chainModes)
         print("chain-truth-at", q, t, InOrderChain(likelyChain ? likely : r, q, t));
     if (want("in-order-oracle"))
-      print("in-order-oracle", q, 0, InOrderOracle(likelyChain ? likely : r, q, true));
+      print("in-order-oracle", q, 0, InOrderChain(likelyChain ? likely : r, q, 3));
     if (want("depth-every"))
       for (int every : anchorSpacings)
         for (int dd : depthDeltas)
           print(fmt::format("depth-every-{}", every).c_str(), q, dd, InOrder(r, q, every, dd));
-    if (want("in-order-nowarp")) print("in-order-nowarp", q, 0, InOrderOracle(r, q, false));
+    if (want("in-order-nowarp")) print("in-order-nowarp", q, 0, InOrderChain(r, q, kNoWarp));
     for (int d : deltas) {
       if (want("pairs")) print("pairs", q, d, Pairs(r, q, d, true));
       if (want("pairs-nowarp")) print("pairs-nowarp", q, d, Pairs(r, q, d, false));

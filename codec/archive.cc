@@ -157,6 +157,12 @@ namespace {
 constexpr uint8_t kWarpWithoutGuard = 1, kBackgroundFromColour = 2;  // VIDC's fifth byte
 }  // namespace
 
+void UseLikelyWarpRules(ArchiveHeader* h) {
+  h->warpWithoutGuard = true;
+  h->backgroundFromColour = h->predictedReferences;
+  h->concavityThreshold *= kLikelyThresholdScale;
+}
+
 std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
   ByteWriter v;
   v.U8(kCodecAv1);

@@ -59,6 +59,13 @@ struct ArchiveHeader {
   VideoStreamInfo Video() const;
 };
 
+// The likely warp's connectivity threshold, in multiples of the scene's (docs/benchmarks.md,
+// warp_structure).
+inline constexpr double kLikelyThresholdScale = 16;
+// A video coding header given the warp's likely rules (docs/format.md, VIDC): no silhouette
+// guard, background from the decoded colour (with predicted references), the threshold scaled.
+void UseLikelyWarpRules(ArchiveHeader* header);
+
 // True when the file at `path` starts with the archive magic (docs/format.md): what the CLI and
 // the GUI use to tell an archive from a volume.
 bool IsArchiveFile(const std::string& path);

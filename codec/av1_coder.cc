@@ -260,12 +260,21 @@ std::vector<uint8_t> TakeUnit(aom_codec_ctx_t* ctx) {
 
 }  // namespace
 
-bool Av1IsKeyFrame(std::span<const uint8_t> unit) {
+namespace {
+// Whether `unit` is a temporal unit at all, and whether it starts with a key frame.
+bool PeekUnit(std::span<const uint8_t> unit, bool* key) {
   aom_codec_stream_info_t si{};
-  return !unit.empty() &&
-         aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) ==
-             AOM_CODEC_OK &&
-         si.is_kf != 0;
+  if (unit.empty() ||
+      aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
+    return false;
+  *key = si.is_kf != 0;
+  return true;
+}
+}  // namespace
+
+bool Av1IsKeyFrame(std::span<const uint8_t> unit) {
+  bool key = false;
+  return PeekUnit(unit, &key) && key;
 }
 
 struct Av1Encoder::Impl {
@@ -396,10 +405,8 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Encoder::EncodeFrame(std::span<const uint
                                              aom_codec_error_detail(&m.ctx));
   std::vector<uint8_t> unit = TakeUnit(&m.ctx);
   if (unit.empty()) return Status(StatusCode::kInternal, "AV1: the encoder held the frame back");
-  aom_codec_stream_info_t si{};
-  if (aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) !=
-          AOM_CODEC_OK ||
-      (si.is_kf != 0) != key)
+  bool coded = false;
+  if (!PeekUnit(unit, &coded) || coded != key)
     return Status(StatusCode::kInternal, "AV1: the frame's type is not the one asked for");
   m.sinceKey = key ? 0 : m.sinceKey + 1;
   aom_image_t out{};
@@ -503,25 +510,27 @@ ibr::StatusOr<std::unique_ptr<Av1Decoder>> Av1Decoder::Create(int width, int hei
 
 ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> unit,
                                                        std::span<const uint8_t> warp) {
-  aom_codec_stream_info_t si{};
-  if (unit.empty() ||
-      aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
-    return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
-  const uint32_t sinceKey = si.is_kf ? 0 : impl_->sinceKey + 1;
+  bool key = false;
+  if (!PeekUnit(unit, &key)) return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
+  const uint32_t sinceKey = key ? 0 : impl_->sinceKey + 1;
   if (!warp.empty() && sinceKey < 2)
     return Status(StatusCode::kCorrupt, "AV1: a warp on a key frame or the next");
-  return Decode(unit, warp, warp.empty() ? -1 : WarpSlot(sinceKey));
+  return DecodeUnit(unit, key, warp, warp.empty() ? -1 : WarpSlot(sinceKey));
 }
 
 ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> unit,
                                                        std::span<const uint8_t> warp,
                                                        int warpSlot) {
+  bool key = false;
+  if (!PeekUnit(unit, &key)) return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
+  return DecodeUnit(unit, key, warp, warpSlot);
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::DecodeUnit(std::span<const uint8_t> unit, bool key,
+                                                           std::span<const uint8_t> warp,
+                                                           int warpSlot) {
   Impl& m = *impl_;
   const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
-  aom_codec_stream_info_t si{};
-  if (unit.empty() ||
-      aom_codec_peek_stream_info(aom_codec_av1_dx(), unit.data(), unit.size(), &si) != AOM_CODEC_OK)
-    return Status(StatusCode::kCorrupt, "AV1: not a temporal unit");
   if (!warp.empty()) {
     if (warp.size() != bytes || warpSlot < 0 || warpSlot > 7)
       return Status(StatusCode::kInvalidArgument, "AV1: warp of the wrong size or slot");
@@ -539,7 +548,7 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::Decode(std::span<const uint8_t> 
       (img->fmt & ~AOM_IMG_FMT_HIGHBITDEPTH) != (want & ~AOM_IMG_FMT_HIGHBITDEPTH) ||
       img->bit_depth != BitDepth(m.layout))
     return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
-  m.sinceKey = si.is_kf ? 0 : m.sinceKey + 1;
+  m.sinceKey = key ? 0 : m.sinceKey + 1;
   return ImageToRgb(img, m.layout);
 }
 

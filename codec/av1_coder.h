@@ -131,6 +131,9 @@ class Av1Decoder {
  private:
   struct Impl;
   explicit Av1Decoder(std::unique_ptr<Impl> impl);
+  // A unit already peeked (`key`: it starts with a key frame).
+  ibr::StatusOr<std::vector<uint8_t>> DecodeUnit(std::span<const uint8_t> unit, bool key,
+                                                 std::span<const uint8_t> warp, int warpSlot);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -140,7 +140,6 @@ Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
   const int w = camera.width();
   for (size_t i = 0; i < extracted.frame.PixelCount(); ++i) {
     if (extracted.classes[i] == ibr::PixelClass::kPossibleHit) {
-      ++out.possibleHits;
       out.possibleAt.push_back(static_cast<uint32_t>(i));
       uint8_t scratch[3];
       const float hint = extracted.hints[i];
@@ -292,7 +291,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   }
   EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render)};
   out.frame.checksum = ibr::FrameChecksum(out.finalImage);
-  out.possibleHits = warp.possibleHits;
+  out.possibleHits = warp.possibleAt.size();
   IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp)));
   sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;
   forceAnchor_ = false;

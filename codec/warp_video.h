@@ -88,7 +88,6 @@ ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, in
 struct Warp {
   std::vector<uint8_t> rgb;
   std::vector<float> depth;
-  uint64_t possibleHits = 0;
   std::vector<uint32_t> possibleAt;  // the possible hits' pixel indices, in order
 };
 Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,

@@ -253,7 +253,7 @@ void ExpectDecodesExactly(const codec::VideoStreamInfo& info, const Encoded& enc
 codec::VideoStreamInfo Likely(codec::VideoStreamInfo info) {
   info.prediction.silhouetteGuard = false;
   info.backgroundFromColour = info.predictedReferences;
-  info.prediction.concavityThreshold *= 16;
+  info.prediction.concavityThreshold *= codec::kLikelyThresholdScale;
   return info;
 }
 
@@ -397,7 +397,7 @@ TEST(VideoCoding, TheLikelyWarpIsCloserThanTheExactOne) {
       const codec::VideoStreamInfo& info = k ? likely : exact;
       codec::Warp w = codec::WarpPicture(before, cams[i], previous, info.bounds, info.prediction);
       psnr[k] += ibr::Psnr(codec::FrameFromRgb(cams[i], w.rgb), now);
-      possible[k] += w.possibleHits;
+      possible[k] += w.possibleAt.size();
       ibr::ImageBasedRenderer ri(before, info.bounds, info.prediction);
       ibr::ExtractedImage e(cams[i]);
       ri.Extract(&e);

@@ -34,11 +34,14 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   s.av1.cpuUsed = v.speed;
   s.av1.layout = *layout;
   const bool likely = v.warpRules != "exact";
-  s.anchorEvery = v.anchorEvery > 0 ? v.anchorEvery : likely ? 12 : 6;
+  s.anchorEvery = v.anchorEvery > 0 ? v.anchorEvery
+                  : likely          ? kLikelyAnchorEvery
+                                    : kExactAnchorEvery;
   s.warp = v.warp;
   s.warpMinDegrees = v.warpMinDegrees;
-  s.depthQuality =
-      v.depthQuality >= 0 ? v.depthQuality : std::min(63, v.quality + (likely ? 8 : 24));
+  s.depthQuality = v.depthQuality >= 0
+                       ? v.depthQuality
+                       : std::min(63, v.quality + (likely ? kLikelyDepthDelta : kExactDepthDelta));
   s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
   return s;
 }
@@ -97,10 +100,7 @@ void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header) {
   header->coding = codec::Coding::kVideo;
   header->predictedReferences = video.predictedReferences;
   header->lossyDepth = !video.losslessDepth;
-  const bool likely = video.warpRules != "exact";
-  header->warpWithoutGuard = likely;
-  header->backgroundFromColour = likely && video.predictedReferences;
-  if (likely) header->concavityThreshold *= kLikelyThresholdScale;
+  if (video.warpRules != "exact") codec::UseLikelyWarpRules(header);
 }
 
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {

@@ -39,10 +39,9 @@ struct VideoOptions {
   double fps = 30;
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
-// The likely warp's connectivity threshold, in multiples of the scene's (docs/benchmarks.md,
-// warp_structure).
-inline constexpr double kLikelyThresholdScale = 16;
-
+// The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
+inline constexpr int kLikelyAnchorEvery = 12, kLikelyDepthDelta = 8;
+inline constexpr int kExactAnchorEvery = 6, kExactDepthDelta = 24;
 // A scene header turned into the video coding's: the options' references, depth and warp rules.
 void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header);
 
