@@ -21,7 +21,8 @@ find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITK
 # Qt before VTK: VTK's imported targets are all made by the first find_package(VTK), and
 # VTK::GUISupportQt's link interface names Qt5::OpenGL.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Charts OpenGL)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage IOGeometry IOPLY
+             IOLegacy FiltersCore FiltersGeneral
              RenderingCore RenderingVolume RenderingVolumeOpenGL2 RenderingOpenGL2 InteractionStyle
              GUISupportQt)
 find_package(PkgConfig REQUIRED)
@@ -34,3 +35,5 @@ target_compile_definitions(asio_standalone INTERFACE ASIO_STANDALONE)
 target_link_libraries(asio_standalone INTERFACE Threads::Threads)
 # libaom: the video coding's AV1 encoder and decoder (codec/av1_coder.cc, the decoder side too).
 pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
+# Embree 3: R_M's surfaces (volume/surface_tracer.cc only); target `embree`.
+find_package(embree 3 REQUIRED)

@@ -26,6 +26,9 @@ struct Frame {
   std::vector<float> depth;
   // Optional (empty unless asked for): where each ray first met anything visible, camera depth.
   std::vector<float> front;
+  // Optional (R_M fills it only when its scene has surfaces): what the pixel's depth lies on,
+  // 0 the volume (or nothing), s + 1 the scene's surface s (the paper's object id).
+  std::vector<uint16_t> objectId;
 
   explicit Frame(const Camera& cam)
       : camera(cam),

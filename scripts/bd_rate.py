@@ -2,10 +2,12 @@
 """BD-rate (Bjontegaard, cubic fit of log rate against PSNR, integrated over the overlapping
 PSNR range) of every method family in an `ibrac compare` results.json against every other.
 
-Usage: scripts/bd_rate.py results.json [--anchor FAMILY]
+Usage: scripts/bd_rate.py results.json [--anchor FAMILY] [--codec-bytes]
 Prints each family's RD points (bits per pixel, mean RGB PSNR against the full R_M render)
 and the BD-rate of FAMILY (default ibrac-video) against each other family: negative means
-FAMILY needs that many percent fewer bits at equal PSNR."""
+FAMILY needs that many percent fewer bits at equal PSNR. --codec-bytes rates the video coding by
+its AV1 units and depth alone (without the archive's container: headers, cameras, checksums,
+index), as the baselines' bytes are their packets alone."""
 import json
 import sys
 
@@ -32,7 +34,10 @@ def main():
         i = args.index("--anchor")
         anchor = args[i + 1]
         del args[i:i + 2]
+    codecBytes = "--codec-bytes" in args
+    args = [a for a in args if a != "--codec-bytes"]
     r = json.load(open(args[0]))
+    pixels = r["frames"] * r["width"] * r["height"]
     fam = {}
     for m in r["methods"]:
         if m["family"] == "ibrac" and m["method"] != "ibrac":
@@ -43,7 +48,10 @@ def main():
         if "4:4:4" in m["method"]:
             name += "-444"
         p = float(m["psnrMean"]) if m["psnrMean"] != "inf" else 99.0
-        fam.setdefault(name, []).append((m["bitsPerPixel"], p, m["method"]))
+        bpp = m["bitsPerPixel"]
+        if codecBytes and "containerBytes" in m:
+            bpp -= 8.0 * m["containerBytes"] / pixels
+        fam.setdefault(name, []).append((bpp, p, m["method"]))
     print(f"{r['frames']} frames {r['width']}x{r['height']} of {r['volume']}")
     for name, pts in fam.items():
         print(f"{name}: " + ", ".join(f"{b:.4f} bpp {p:.2f} dB" for b, p, _ in sorted(pts)))

@@ -113,4 +113,28 @@ for f in "$dir"/t1/*.exr; do
   idiff -q -fail 0 -failpercent 0 -warn 0 "$f" "$dir/t2/$(basename "$f")" >/dev/null ||
     { echo "FAIL $f pixels differ by thread count"; fail=1; }
 done
+# Surfaces (issue 17): bad meshes, colours and values are one line; a label map and an
+# isosurface render with the volume and go through encode and decode like the volume alone.
+printf 'solid t\nendsolid t\n' >"$dir/empty.stl"
+printf 'not a mesh' >"$dir/junk.obj"
+expect_error surface-missing render "$dir/head.nrrd" --frames 1 --surface "$dir/none.stl" --out "$dir/s0"
+expect_error surface-empty render "$dir/head.nrrd" --frames 1 --surface "$dir/empty.stl" --out "$dir/s0"
+expect_error surface-junk render "$dir/head.nrrd" --frames 1 --surface "$dir/junk.obj" --out "$dir/s0"
+# VTK's OBJ reader crashes on this file (mesh_fuzz found it): the child reader dies, ibrac says so.
+src=$(cd "$(dirname "$0")" && pwd)
+expect_error surface-crashing-reader render "$dir/head.nrrd" --frames 1 \
+  --surface "$src/fuzz/corpus/mesh/crash_obj_reader.obj" --out "$dir/s0"
+grep -q "crashed" "$dir/err" || { echo "FAIL the crashing mesh reader is not named"; fail=1; }
+expect_error surface-colour render "$dir/head.nrrd" --frames 1 --surface "$dir/empty.stl:mauve" --out "$dir/s0"
+expect_error isosurface-outside render "$dir/head.nrrd" --frames 1 --isosurface 1e9 --out "$dir/s0"
+expect_error labels-too-many render "$dir/head.nrrd" --frames 1 --labels "$dir/head.nrrd" --out "$dir/s0"
+expect_ok phantom-labels phantom notch --size 40 --out "$dir/labels.nrrd"  # one label: 200
+expect_ok surface-render render "$dir/head.nrrd" --frames 2 --size 64x64 --labels "$dir/labels.nrrd" \
+  --isosurface 200 --out "$dir/s1"
+grep -q "surfaces: 2 with" "$dir/out" || { echo "FAIL surface-render names its surfaces"; cat "$dir/out"; fail=1; }
+"$ibrac" render "$dir/head.nrrd" --frames 2 --size 64x64 --out "$dir/s2" >/dev/null 2>&1
+cmp -s "$dir/s1/frame_0001.png" "$dir/s2/frame_0001.png" &&
+  { echo "FAIL the surfaces changed nothing"; fail=1; }
+expect_ok surface-encode encode "$dir/head.nrrd" --frames 6 --size 64x64 --isosurface 200 -o "$dir/s.ibrac"
+expect_ok surface-verify verify "$dir/s.ibrac" "$dir/head.nrrd"
 exit $fail

@@ -42,6 +42,10 @@ for m in r["methods"]:
         warp = m["family"] != "ibrac-video-nowarp" and m["lookahead"] == 0
         check(m["depthBitsPerPixel"] > 0 if warp else m["depthBitsPerPixel"] == 0,
               m["method"] + " sends depth only with the warp")
+        depthBytes = m["depthBitsPerPixel"] * n * r["width"] * r["height"] / 8
+        check(m["colourBytes"] > 0 and 0 < m["containerBytes"] < m["bytes"] and
+              abs(m["colourBytes"] + m["containerBytes"] + depthBytes - m["bytes"]) < 1e-6,
+              m["method"] + " bytes = AV1 units + depth + container")
         if m["family"] != "ibrac-video":
             check(m["lookahead"] == 0, m["method"] + " has no look-ahead")
     elif m["family"] != "ibrac":

@@ -14,9 +14,9 @@ using ibr::Rgba8;
 using ibr::Status;
 using ibr::StatusCode;
 
-ibr::StatusOr<std::unique_ptr<RayCaster>> RayCaster::Create(const Volume& volume,
-                                                            const TransferFunction& tf,
-                                                            const RenderSettings& s) {
+ibr::StatusOr<std::unique_ptr<RayCaster>> RayCaster::Create(
+    const Volume& volume, const TransferFunction& tf, const RenderSettings& s,
+    std::shared_ptr<const SurfaceTracer> surfaces) {
   IBR_RETURN_IF_ERROR(ValidateTransferFunction(tf));
   if (!(s.sampleDistance >= 0) || !std::isfinite(s.sampleDistance))
     return Status(StatusCode::kInvalidArgument, "sample distance must be >= 0");
@@ -25,7 +25,15 @@ ibr::StatusOr<std::unique_ptr<RayCaster>> RayCaster::Create(const Volume& volume
     return Status(StatusCode::kInvalidArgument, "opacity thresholds must be in (0, 1]");
   if (!(Length(s.sceneLight) > 0) || !std::isfinite(Length(s.sceneLight)))
     return Status(StatusCode::kInvalidArgument, "scene light direction must be non-zero");
-  return std::unique_ptr<RayCaster>(new RayCaster(volume, tf, s));
+  if (surfaces && surfaces->meshes().size() > 65535)
+    return Status(StatusCode::kInvalidArgument, "at most 65535 surfaces");
+  auto caster = std::unique_ptr<RayCaster>(new RayCaster(volume, tf, s));
+  if (surfaces) {
+    const Box3 b = surfaces->Bounds();
+    caster->visibleBounds_.Extend(b.lo), caster->visibleBounds_.Extend(b.hi);
+    caster->surfaces_ = std::move(surfaces);
+  }
+  return caster;
 }
 
 RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& s)
@@ -278,17 +286,19 @@ template <typename T>
 struct RayComposite {
   float R = 0, G = 0, B = 0, A = 0;
   double depth = -1.0, firstDepth = -1.0;
-  // One sample at camera depth t (dt after the previous lattice point); true when opaque
-  // enough to stop.
+  uint16_t object = 0, firstObject = 0;  // what the depth, and the first visible sample, lie on
+  // One sample at camera depth t (dt after the previous lattice point; 0 for a surface) of
+  // object `id`; true when opaque enough to stop.
   [[gnu::always_inline]] bool Add(double t, double dt, float alpha, float cr, float cg, float cb,
-                                  float depthOpacity, float terminationOpacity) {
+                                  float depthOpacity, float terminationOpacity, uint16_t id = 0) {
     const float w = (1.0f - A) * alpha;
     R += w * cr;
     G += w * cg;
     B += w * cb;
     A += w;
-    if (firstDepth < 0) firstDepth = t;
+    if (firstDepth < 0) firstDepth = t, firstObject = id;
     if (depth < 0 && A >= depthOpacity) {
+      object = id;
       // Linear in accumulated opacity between this sample and the previous lattice point.
       const float tau = depthOpacity;
       depth = t - dt * static_cast<double>((A - tau) / w);
@@ -296,7 +306,8 @@ struct RayComposite {
     return A >= terminationOpacity;
   }
   // Over the background; depth at the depth opacity, else where it first became visible.
-  void Write(float bgR, float bgG, float bgB, Rgba8* color, float* outDepth, float* front) const {
+  void Write(float bgR, float bgG, float bgB, Rgba8* color, float* outDepth, float* front,
+             uint16_t* objectId) const {
     const float rest = 1.0f - A;
     *color = {ToByte(R + rest * bgR), ToByte(G + rest * bgG), ToByte(B + rest * bgB), ToByte(A)};
     if (depth >= 0)
@@ -306,8 +317,26 @@ struct RayComposite {
     else
       *outDepth = ibr::kBackgroundDepth;
     if (front) *front = firstDepth >= 0 ? static_cast<float>(firstDepth) : ibr::kBackgroundDepth;
+    if (objectId) *objectId = depth >= 0 ? object : firstObject;
   }
 };
+
+// A surface hit composited into the ray: shaded two-sided diffuse under the scene light with
+// the transfer function's ambient and diffuse terms (no specular: view-independent, as DESIGN.md
+// rule 6 asks; flat when the transfer function has shading off), at its opacity, depth exactly at
+// the hit. True when the ray is then opaque enough to stop.
+bool AddSurfaceHit(const SurfaceTracer& surfaces, const SurfaceHit& h, const Vec3& light,
+                   const Shading& sh, float depthOpacity, float terminationOpacity,
+                   RayComposite* ray) {
+  const SurfaceMesh& m = surfaces.meshes()[h.surface];
+  const float intensity =
+      sh.enabled
+          ? static_cast<float>(sh.ambient + sh.diffuse * std::fabs(ibr::Dot(h.normal, light)))
+          : 1.0f;
+  return ray->Add(h.t, 0.0, m.opacity, m.colour[0] * intensity, m.colour[1] * intensity,
+                  m.colour[2] * intensity, depthOpacity, terminationOpacity,
+                  static_cast<uint16_t>(h.surface + 1));
+}
 
 }  // namespace
 
@@ -363,9 +392,27 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
   }
 }
 
+// The surfaces along one ray, nearest first, with the volume's samples between them: the
+// lattice points in front of a surface, the surface, then on behind it, until the ray is opaque.
+template <typename MarchFn, typename SurfaceFn>
+void RayCaster::MarchWithSurfaces(const Vec3& eye, const Vec3& dirWorld, double dt,
+                                  double startDepth, int64_t k, int64_t kEnd, MarchFn& march,
+                                  SurfaceFn& addSurface) const {
+  double from = std::max(startDepth, 0.0);
+  SurfaceHit hit;
+  while (true) {
+    const bool found = surfaces_->Intersect(eye, dirWorld, from, 1e300, &hit);
+    // Lattice points strictly in front of the hit come before it.
+    const int64_t kBefore = found ? static_cast<int64_t>(std::ceil(hit.t / dt)) - 1 : kEnd;
+    if (march(k, std::min(kEnd, kBefore)) || !found || addSurface(hit)) return;
+    k = std::max(k, kBefore + 1);
+    from = hit.t;  // the next query starts strictly behind this hit
+  }
+}
+
 template <typename T>
 void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-                        Rgba8* outColor, float* outDepth, float* outFront,
+                        Rgba8* outColor, float* outDepth, float* outFront, uint16_t* outObject,
                         uint64_t counters[3]) const {
   const auto& dims = volume_.dims();
   const Sampler s{{dims[0], dims[1], dims[2]},
@@ -378,24 +425,25 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const float bgR = static_cast<float>(bg.x), bgG = static_cast<float>(bg.y),
               bgB = static_cast<float>(bg.z);
   double t0, t1;
-  if (!ClipToGrid(o, d, dims, &t0, &t1)) {
-    *outColor = {ToByte(bgR), ToByte(bgG), ToByte(bgB), 0};
-    *outDepth = ibr::kBackgroundDepth;
-    if (outFront) *outFront = ibr::kBackgroundDepth;
+  const bool inGrid = ClipToGrid(o, d, dims, &t0, &t1);
+  RayComposite ray;
+  if (!inGrid && !surfaces_) {
+    ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront, outObject);
     return;
   }
   const double dirLength = ibr::Length(dirWorld);
   const double dt = sampleDistance_ / dirLength;  // camera-depth step for sampleDistance mm
   // Samples sit on a lattice anchored at the eye, so skipping and hints never shift them.
-  int64_t k = static_cast<int64_t>(std::ceil(std::max(t0, static_cast<double>(startDepth)) / dt));
-  const int64_t kEnd = static_cast<int64_t>(std::floor(t1 / dt));
+  const int64_t k =
+      inGrid ? static_cast<int64_t>(std::ceil(std::max(t0, static_cast<double>(startDepth)) / dt))
+             : 1;
+  const int64_t kEnd = inGrid ? static_cast<int64_t>(std::floor(t1 / dt)) : 0;
 
   const Vec3 toEye = (-1.0 / dirLength) * dirWorld;
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
   const bool needGradient = tf_.shading.enabled || !tf_.gradientOpacity.empty();
   const RayShading shading = MakeRayShading(light, toEye, tf_, worldGradientFromVoxelGradient_);
   const float* lut = lut_.rgba.data();
-  RayComposite ray;
   uint64_t samples = 0, shaded = 0, skipped = 0;
   const float lutLo = lut_.lo, lutScale = lut_.scale;
   const float depthOpacity = static_cast<float>(settings_.depthOpacity);
@@ -421,16 +469,27 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     }
     return ray.Add(t, dt, alpha, cr, cg, cb, depthOpacity, terminationOpacity);
   };
-  if (!settings_.emptySpaceSkipping) {
-    for (; k <= kEnd; ++k)
-      if (sampleAt(k)) break;
-  } else {
-    MarchMacroCells(o, d, dt, k, kEnd, sampleAt, &skipped);
-  }
+  // The samples from..to; true when the ray became opaque.
+  auto march = [&](int64_t from, int64_t to) -> bool {
+    if (!settings_.emptySpaceSkipping) {
+      for (int64_t kk = from; kk <= to; ++kk)
+        if (sampleAt(kk)) return true;
+      return false;
+    }
+    MarchMacroCells(o, d, dt, from, to, sampleAt, &skipped);
+    return ray.A >= terminationOpacity;
+  };
+  auto addSurface = [&](const SurfaceHit& h) {
+    return AddSurfaceHit(*surfaces_, h, light, tf_.shading, depthOpacity, terminationOpacity, &ray);
+  };
+  if (surfaces_)
+    MarchWithSurfaces(camera.eye(), dirWorld, dt, startDepth, k, kEnd, march, addSurface);
+  else
+    march(k, kEnd);
   counters[0] += samples;
   counters[1] += shaded;
   counters[2] += skipped;
-  ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront);
+  ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront, outObject);
 }
 
 template <typename T>
@@ -441,7 +500,8 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame*
     for (int x = x0; x < x1; ++x) {
       size_t i = static_cast<size_t>(y) * w + x;
       CastRay(data, frame->camera, x, y, 0.0f, &frame->color[i], &frame->depth[i],
-              frame->front.empty() ? nullptr : &frame->front[i], counters);
+              frame->front.empty() ? nullptr : &frame->front[i],
+              frame->objectId.empty() ? nullptr : &frame->objectId[i], counters);
     }
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
@@ -450,6 +510,7 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame*
 }
 
 void RayCaster::RenderFrame(Frame* frame) const {
+  if (surfaces_) frame->objectId.assign(frame->PixelCount(), 0);
   DispatchScalar(volume_.type(), const_cast<void*>(volume_.raw()), [&](const auto* data) {
     // Square tiles: neighbouring rays share cache lines of the volume.
     tbb::parallel_for(tbb::blocked_range2d<int>(0, frame->height(), 16, 0, frame->width(), 16),
@@ -463,6 +524,8 @@ void RayCaster::RenderFrame(Frame* frame) const {
 void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* frame) const {
   const int w = frame->width();
   const size_t count = frame->PixelCount();
+  // The object ids of the listed pixels, when the frame holds an id plane.
+  const bool objects = surfaces_ && frame->objectId.size() == count;
   DispatchScalar(volume_.type(), const_cast<void*>(volume_.raw()), [&](const auto* data) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, pixels.size(), 256),
                       [&](const tbb::blocked_range<size_t>& r) {
@@ -473,7 +536,7 @@ void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* f
                           CastRay(data, frame->camera, static_cast<int>(p.index % w),
                                   static_cast<int>(p.index / w), p.depthHint,
                                   &frame->color[p.index], &frame->depth[p.index], nullptr,
-                                  counters);
+                                  objects ? &frame->objectId[p.index] : nullptr, counters);
                         }
                         stats_.rays += r.size();
                         stats_.samples += counters[0];

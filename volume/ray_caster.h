@@ -7,6 +7,7 @@
 
 #include "ibr/model_renderer.h"
 #include "volume/macro_cell_grid.h"
+#include "volume/surface_tracer.h"
 #include "volume/transfer_function.h"
 #include "volume/volume.h"
 
@@ -35,10 +36,13 @@ struct RenderStats {
 class RayCaster final : public ibr::ModelRenderer {
  public:
   // Fails kInvalidArgument on an invalid transfer function or settings. The volume must outlive
-  // the renderer.
-  static ibr::StatusOr<std::unique_ptr<RayCaster>> Create(const Volume& volume,
-                                                          const TransferFunction& tf,
-                                                          const RenderSettings& settings);
+  // the renderer. With `surfaces`, their triangles are rendered with the volume: a ray's samples
+  // stop at each surface it meets, the surface is composited (its opacity; shaded two-sided by
+  // the scene light with the transfer function's ambient and diffuse terms) and, below the
+  // termination opacity, the ray goes on to the next; frames then carry an object id per pixel.
+  static ibr::StatusOr<std::unique_ptr<RayCaster>> Create(
+      const Volume& volume, const TransferFunction& tf, const RenderSettings& settings,
+      std::shared_ptr<const SurfaceTracer> surfaces = nullptr);
 
   void RenderFrame(ibr::Frame* frame) const override;
   void RenderPixels(std::span<const ibr::PixelRequest> pixels, ibr::Frame* frame) const override;
@@ -50,6 +54,7 @@ class RayCaster final : public ibr::ModelRenderer {
   // World box holding every sample that can contribute under this transfer function (empty
   // when nothing is visible): the scene's bounding volume for R_I.
   const Box3& visibleBounds() const { return visibleBounds_; }
+  const SurfaceTracer* surfaces() const { return surfaces_.get(); }
   // Memory of the acceleration structures (macro-cell grid, empty flags, lookup table).
   size_t AccelerationBytes() const;
 
@@ -65,7 +70,12 @@ class RayCaster final : public ibr::ModelRenderer {
   void RenderTile(const T* data, int x0, int x1, int y0, int y1, ibr::Frame* frame) const;
   template <typename T>
   void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-               ibr::Rgba8* color, float* depth, float* front, uint64_t counters[3]) const;
+               ibr::Rgba8* color, float* depth, float* front, uint16_t* objectId,
+               uint64_t counters[3]) const;
+  // The samples k..kEnd of a ray and, with surfaces, every surface between them in depth order.
+  template <typename MarchFn, typename SurfaceFn>
+  void MarchWithSurfaces(const Vec3& eye, const Vec3& dirWorld, double dt, double startDepth,
+                         int64_t k, int64_t kEnd, MarchFn& march, SurfaceFn& addSurface) const;
   template <typename SampleFn>
   [[gnu::always_inline]] inline void MarchMacroCells(const Vec3& o, const Vec3& d, double dt,
                                                      int64_t k, int64_t kEnd, SampleFn& sampleAt,
@@ -81,6 +91,7 @@ class RayCaster final : public ibr::ModelRenderer {
   std::vector<uint8_t> emptyCell_;
   Lut lut_;
   Box3 visibleBounds_;
+  std::shared_ptr<const SurfaceTracer> surfaces_;  // null: the volume alone
   mutable RenderStats stats_;
 };
 

@@ -55,6 +55,16 @@ bool PutVolume(int fd, const Volume& v) {
          WriteAll(fd, numbers, sizeof numbers) && WriteAll(fd, v.raw(), v.ByteSize());
 }
 
+template <typename T>
+bool PutVector(int fd, const std::vector<T>& v) {
+  return Put(fd, static_cast<uint64_t>(v.size())) && WriteAll(fd, v.data(), v.size() * sizeof(T));
+}
+bool PutMesh(int fd, const SurfaceMesh& m) {
+  return Put(fd, uint8_t{1}) && PutString(fd, m.name) && PutVector(fd, m.vertices) &&
+         PutVector(fd, m.normals) && PutVector(fd, m.triangles) && Put(fd, m.colour) &&
+         Put(fd, m.opacity);
+}
+
 bool PutSeries(int fd, const std::vector<DicomSeriesInfo>& list) {
   if (!Put(fd, uint8_t{1}) || !Put(fd, static_cast<uint32_t>(list.size()))) return false;
   for (const DicomSeriesInfo& s : list)
@@ -199,6 +209,22 @@ ibr::StatusOr<Volume> ReadVolume(int fd) {
   return v;
 }
 
+template <typename T>
+bool GetVector(int fd, std::vector<T>* v) {
+  uint64_t n = 0;
+  if (!Get(fd, &n) || n > (uint64_t{1} << 28)) return false;
+  v->resize(static_cast<size_t>(n));
+  return ReadAll(fd, v->data(), v->size() * sizeof(T));
+}
+ibr::StatusOr<SurfaceMesh> ReadMesh(int fd) {
+  SurfaceMesh m;
+  if (!GetString(fd, &m.name) || !GetVector(fd, &m.vertices) || !GetVector(fd, &m.normals) ||
+      !GetVector(fd, &m.triangles) || !Get(fd, &m.colour) || !Get(fd, &m.opacity))
+    return Status(StatusCode::kInternal, "short answer");
+  IBR_RETURN_IF_ERROR(ValidateSurface(m));  // what the child sent is checked again
+  return m;
+}
+
 }  // namespace
 
 std::string ThisProgram() {
@@ -244,6 +270,25 @@ ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::st
   return v;
 }
 
+ibr::StatusOr<SurfaceMesh> LoadSurfaceMeshInChild(const std::string& helper,
+                                                  const std::string& path) {
+  const double timeout = ReaderTimeoutSeconds(path);
+  auto child = Spawn(helper, {"mesh", path});
+  if (!child.ok()) return child.status();
+  Watchdog watchdog(child->pid, timeout);
+  Status error = Status::Ok();
+  bool exchanged = true;
+  ibr::StatusOr<SurfaceMesh> m = Status(StatusCode::kInternal, "no answer");
+  if (ReadHeader(child->fd, &error, &exchanged)) {
+    m = ReadMesh(child->fd);
+    exchanged = m.ok();
+  }
+  Status ended = Finish(*child, &watchdog, timeout, path, exchanged);
+  if (!ended.ok()) return ended;
+  if (!error.ok()) return error;
+  return m;
+}
+
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
                                                                    const std::string& folder,
                                                                    double timeoutSeconds) {
@@ -282,6 +327,9 @@ std::optional<int> RunVolumeReaderChild(int argc, char** argv) {
     o.maxBytes = std::stoull(argv[5]);
     auto v = LoadVolume(argv[3], o);
     sent = v.ok() ? PutVolume(kResultFd, *v) : PutError(kResultFd, v.status());
+  } else if (what == "mesh" && argc == 4) {
+    auto m = LoadSurfaceMesh(argv[3]);
+    sent = m.ok() ? PutMesh(kResultFd, *m) : PutError(kResultFd, m.status());
   } else if (what == "list" && argc == 4) {
     auto l = ListDicomSeries(argv[3]);
     sent = l.ok() ? PutSeries(kResultFd, *l) : PutError(kResultFd, l.status());

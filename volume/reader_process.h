@@ -11,12 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "volume/surface_mesh.h"
 #include "volume/volume_io.h"
 
 namespace vol {
 
 ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
                                         const LoadOptions& options = {});
+// LoadSurfaceMesh in the child: VTK's OBJ, PLY and legacy readers crash on some hostile bytes
+// (mesh_fuzz found all three).
+ibr::StatusOr<SurfaceMesh> LoadSurfaceMeshInChild(const std::string& helper,
+                                                  const std::string& path);
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
                                                                    const std::string& folder,
                                                                    double timeoutSeconds = 0);

@@ -25,6 +25,17 @@ bool ParseVec(const std::string& s, ibr::Vec3* v) {
   return std::sscanf(s.c_str(), "%lf,%lf,%lf%c", &v->x, &v->y, &v->z, &extra) == 3;
 }
 
+void AddSurfaces(CLI::App* cmd, SurfaceOptions* o) {
+  cmd->add_option("--surface", o->surfaces,
+                  "a mesh rendered with the volume (STL, PLY, OBJ, VTP, VTK; LPS mm): "
+                  "FILE[:colour[@opacity]], colour #rrggbb or a name (red, bone, vessel, ...); "
+                  "repeatable");
+  cmd->add_option("--isosurface", o->isosurfaces,
+                  "an isosurface of the volume at this data value, rendered with it; repeatable");
+  cmd->add_option("--labels", o->labels,
+                  "a label map (a volume file): one surface per label, rendered with the volume");
+}
+
 // Options shared by simulate, encode, compare, sweep and serve: the scene, the path and the
 // encoder's settings.
 void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
@@ -38,6 +49,7 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
   cmd->add_option("--degrees", o->degrees, "degrees the generated orbit turns (default 360)");
   cmd->add_option("--size", o->size, "image size WxH");
   cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+  AddSurfaces(cmd, &o->surfaces);
   cmd->add_option("--depth-quantum", o->depthQuantum,
                   "I-frame depth quantum, mm: a power of two from 1/64 to 1 (default 1/8)");
   cmd->add_option("--opacity-scale", o->opacityScale, "multiply the transfer function's opacities");

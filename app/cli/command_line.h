@@ -18,6 +18,7 @@ struct StoredFrame;
 
 namespace app {
 
+struct SurfaceOptions;
 struct SceneOptions;
 struct VideoOptions;
 
@@ -47,6 +48,8 @@ bool ParseVec(const std::string& s, ibr::Vec3* v);
 
 // Options shared by simulate, encode, compare, sweep and serve: the scene, the path and the
 // encoder's settings; and the coding with the video coding's knobs (encode and serve).
+// --surface, --isosurface, --labels (render and every scene command).
+void AddSurfaces(CLI::App* cmd, SurfaceOptions* o);
 void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired = true);
 void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video);
 

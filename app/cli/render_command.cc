@@ -32,6 +32,7 @@ struct RenderOptions {
   int frames = 24;   // for the default orbit
   std::string size;
   std::string tf = "mr-skin";
+  SurfaceOptions surfaces;
   std::string out;
   double step = 0;
   std::string light = "scene";
@@ -67,7 +68,8 @@ ibr::Status RunRender(const RenderOptions& o) {
   settings.sampleDistance = o.step;
   settings.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
   auto t1 = Clock::now();
-  IBR_ASSIGN_OR_RETURN(auto caster, vol::RayCaster::Create(v, tf, settings));
+  IBR_ASSIGN_OR_RETURN(auto surfaces, MakeSurfaces(o.surfaces, v));
+  IBR_ASSIGN_OR_RETURN(auto caster, vol::RayCaster::Create(v, tf, settings, surfaces));
   double setupMs = ibr::MsSince(t1);
   std::error_code ec;
   fs::create_directories(o.out, ec);
@@ -77,6 +79,9 @@ ibr::Status RunRender(const RenderOptions& o) {
       "sample distance {:.4g} mm; {} frames\n",
       o.volume, v.dims()[0], v.dims()[1], v.dims()[2], vol::ScalarTypeName(v.type()), loadMs,
       setupMs, caster->sampleDistance(), path.poses.size());
+  if (surfaces)
+    fmt::print("surfaces: {} with {} triangles\n", surfaces->meshes().size(),
+               surfaces->TriangleCount());
   double totalMs = 0;
   for (size_t i = 0; i < path.poses.size(); ++i) {
     IBR_ASSIGN_OR_RETURN(ibr::Camera camera, ibr::Camera::FromPose(path.poses[i]));
@@ -123,6 +128,7 @@ void AddRenderCommand(CLI::App* cli, Runner* chosen) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--size", o->size, "image size WxH (overrides the path's)");
   cmd->add_option("--tf", o->tf, "transfer function: preset or JSON file");
+  AddSurfaces(cmd, &o->surfaces);
   cmd->add_option("--step", o->step, "sample distance in mm (0: half the smallest spacing)")
       ->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--light", o->light, "light fixed to the scene or the camera");

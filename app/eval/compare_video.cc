@@ -28,8 +28,10 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
   const std::string file = (fs::path(outDir) / "video-setting.ibrac").string();
   std::vector<uint32_t> checksums;
   double encodeMs = 0;
+  uint64_t colourBytes = 0;  // the AV1 units alone: what a codec's packets are
   auto observer = [&](size_t, size_t, const codec::EncodedVideoFrame& e, double) {
     checksums.push_back(e.frame.checksum);
+    colourBytes += e.frame.unit.size();
     encodeMs += e.renderMs + e.warpMs + e.codeMs;
     return true;
   };
@@ -60,6 +62,8 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
               {"bytes", bytes},
               {"bitsPerPixel", 8.0 * bytes / pixels},
               {"depthBitsPerPixel", 8.0 * sum->depthBytes / pixels},
+              {"colourBytes", colourBytes},
+              {"containerBytes", bytes - colourBytes - sum->depthBytes},
               {"psnrMean", mean},
               {"psnrMin", minimum},
               {"psnrSequence", 10.0 * std::log10(255.0 * 255.0 / mse)},

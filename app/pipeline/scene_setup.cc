@@ -28,6 +28,10 @@ std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
                       {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
                       {"sampleDistance", caster->sampleDistance()},
                       {"light", o.light}};
+  if (!o.surfaces.Empty())
+    j["surfaces"] = {{"files", o.surfaces.surfaces},
+                     {"isosurfaces", o.surfaces.isosurfaces},
+                     {"labels", o.surfaces.labels}};
   if (coding == codec::Coding::kVideo) return j.dump();  // its settings are in VIDC and VFRM
   // The paper coding's encoder settings (the video coding uses none of them).
   j.update(
@@ -75,20 +79,52 @@ ibr::StatusOr<vol::Volume> ReadVolume(const std::string& path, const std::string
   return vol::LoadVolumeInChild(VolumeReader(), path, lo);
 }
 
+ibr::StatusOr<vol::SurfaceMesh> ReadSurfaceMesh(const std::string& path) {
+  if (VolumeReader().empty()) return vol::LoadSurfaceMesh(path);
+  return vol::LoadSurfaceMeshInChild(VolumeReader(), path);
+}
+
 ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::string& folder) {
   if (VolumeReader().empty()) return vol::ListDicomSeries(folder);
   return vol::ListDicomSeriesInChild(VolumeReader(), folder);
 }
 
+ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(const SurfaceOptions& o,
+                                                                      const vol::Volume& volume) {
+  if (o.Empty()) return std::shared_ptr<const vol::SurfaceTracer>();
+  std::vector<vol::SurfaceMesh> meshes;
+  for (const std::string& text : o.surfaces) {
+    IBR_ASSIGN_OR_RETURN(vol::SurfaceSpec spec, vol::ParseSurfaceSpec(text));
+    IBR_ASSIGN_OR_RETURN(vol::SurfaceMesh mesh, ReadSurfaceMesh(spec.path));
+    if (spec.colourGiven) mesh.colour = spec.colour;
+    mesh.opacity = spec.opacity;
+    meshes.push_back(std::move(mesh));
+  }
+  for (double value : o.isosurfaces) {
+    IBR_ASSIGN_OR_RETURN(vol::SurfaceMesh mesh, vol::ExtractIsosurface(volume, value));
+    meshes.push_back(std::move(mesh));
+  }
+  if (!o.labels.empty()) {
+    IBR_ASSIGN_OR_RETURN(vol::Volume labels, ReadVolume(o.labels, ""));
+    IBR_ASSIGN_OR_RETURN(std::vector<vol::SurfaceMesh> each, vol::ExtractLabelSurfaces(labels));
+    for (auto& m : each) meshes.push_back(std::move(m));
+  }
+  IBR_ASSIGN_OR_RETURN(auto tracer, vol::SurfaceTracer::Create(std::move(meshes)));
+  return std::shared_ptr<const vol::SurfaceTracer>(std::move(tracer));
+}
+
 namespace {
 ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& series,
-                           vol::TransferFunction tf, vol::RenderSettings rs) {
+                           vol::TransferFunction tf, vol::RenderSettings rs,
+                           const SurfaceOptions& surfaceOptions) {
   Scene s;
   auto volume = ReadVolume(volumePath, series);
   if (!volume.ok()) return volume.status();
   s.volume = std::make_unique<vol::Volume>(std::move(volume).value());
   s.tf = std::move(tf);
-  auto caster = vol::RayCaster::Create(*s.volume, s.tf, rs);
+  auto surfaces = MakeSurfaces(surfaceOptions, *s.volume);
+  if (!surfaces.ok()) return surfaces.status();
+  auto caster = vol::RayCaster::Create(*s.volume, s.tf, rs, *surfaces);
   if (!caster.ok()) return caster.status();
   s.caster = std::move(caster).value();
   s.bounds = s.caster->visibleBounds();
@@ -138,7 +174,7 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   vol::RenderSettings rs;
   rs.sampleDistance = o.step;
   rs.light = o.light == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
-  auto scene = Build(o.volume, o.series, *tf, rs);
+  auto scene = Build(o.volume, o.series, *tf, rs, o.surfaces);
   if (!scene.ok()) return scene.status();
   Scene& s = *scene;
   const ibr::Box3 volumeBounds = s.volume->geometry().WorldBounds();
@@ -191,7 +227,14 @@ ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::
     rs.sampleDistance = j.value("sampleDistance", 0.0);
     rs.light =
         j.value("light", "scene") == "camera" ? vol::LightMode::kCamera : vol::LightMode::kScene;
-    auto scene = Build(volume, "", *tf, rs);
+    SurfaceOptions so;
+    if (j.contains("surfaces")) {
+      const auto& sj = j.at("surfaces");
+      so.surfaces = sj.value("files", std::vector<std::string>{});
+      so.isosurfaces = sj.value("isosurfaces", std::vector<double>{});
+      so.labels = sj.value("labels", std::string());
+    }
+    auto scene = Build(volume, "", *tf, rs, so);
     if (!scene.ok()) return scene.status();
     if (j.value("volumeFingerprint", uint64_t{0}) != scene->volume->Fingerprint())
       return bad(volume + " is not the volume this archive was encoded from (fingerprint differs)");

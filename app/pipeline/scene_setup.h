@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "codec/archive.h"
 #include "ibr/camera_path.h"
@@ -14,9 +15,23 @@
 
 namespace app {
 
+// The surfaces rendered with the volume (docs/surfaces.md); none by default.
+struct SurfaceOptions {
+  std::vector<std::string> surfaces;  // mesh files, FILE[:colour[@opacity]]
+  std::vector<double> isosurfaces;    // data values of the volume
+  std::string labels;                 // a label map (any volume file): one surface per label
+  bool Empty() const { return surfaces.empty() && isosurfaces.empty() && labels.empty(); }
+};
+
+// R_M's surfaces for `volume` (null when `o` names none); a one-line error on a bad file,
+// colour or value.
+ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(const SurfaceOptions& o,
+                                                                      const vol::Volume& volume);
+
 struct SceneOptions {
   std::string volume;
   std::string series;
+  SurfaceOptions surfaces;
   std::string path;                 // camera path JSON; empty: a generated one
   std::string generator = "orbit";  // orbit or zoom, when path is empty
   int frames = 60;
@@ -72,6 +87,7 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o);
 void ReadVolumesInChildProcess(const std::string& helper);
 ibr::StatusOr<vol::Volume> ReadVolume(const std::string& path, const std::string& series);
 ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::string& folder);
+ibr::StatusOr<vol::SurfaceMesh> ReadSurfaceMesh(const std::string& path);  // the same for meshes
 // Rebuilds R_M from an archive's META JSON and a volume (for verify).
 ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::string& metaJson);
 
