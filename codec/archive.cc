@@ -91,6 +91,7 @@ VideoStreamInfo ArchiveHeader::Video() const {
   // The warp predicts from anchors that carry no front plane: the header's connectivity, never
   // the front rule.
   v.prediction.frontRule = false;
+  v.prediction.objectIds = false;  // anchors carry no id plane
   v.depthQuantum = depthQuantum;
   v.layout = layout;
   v.predictedReferences = predictedReferences;
@@ -215,6 +216,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->width_ = h.width;
   w->height_ = h.height;
   w->depthQuantum_ = h.depthQuantum;
+  w->objectIds_ = h.coding == Coding::kPaper && (h.predictionRules & 4) != 0;
   w->coding_ = h.coding;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
@@ -258,6 +260,10 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
     return Status(StatusCode::kInvalidArgument, "an I-frame in a video-coded archive");
   if (f.width() != width_ || f.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
+  if (objectIds_ != !f.objectId.empty())
+    return Status(StatusCode::kInvalidArgument,
+                  objectIds_ ? "an I-frame without the object ids the header announces"
+                             : "an I-frame with object ids the header does not announce");
   const std::vector<uint8_t> payload =
       EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, entropy, depthQuantum_);
   const uint64_t at = offset_;
@@ -350,7 +356,8 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
   if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
   const ibr::Camera* previous = frames_.empty() ? nullptr : &frames_.back().camera;
   auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, previous)
-                      : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height);
+                      : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height,
+                                          (header_.predictionRules & 4) != 0);
   if (!parsed.ok()) return Corrupt(at, parsed.status().message());
   StoredFrame f = std::move(parsed).value();
   if (!video && !s->frameIndices.insert(f.frameIndex).second)

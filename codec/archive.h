@@ -112,6 +112,7 @@ class ArchiveWriter {
   std::string path_;
   uint64_t offset_ = 0, lastChunk_ = 0;
   double depthQuantum_ = ibr::kDefaultDepthQuantum;
+  bool objectIds_ = false;  // HEAD rules bit 2: every I-frame carries its object ids
   struct IndexEntry {
     uint8_t type;
     uint32_t frameIndex, id;

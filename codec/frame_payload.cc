@@ -41,6 +41,12 @@ std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const
   p.U8(static_cast<uint8_t>(entropy));
   p.U32(static_cast<uint32_t>(depth.size()));
   p.Bytes(depth);
+  if (!f.objectId.empty()) {  // a scene with surfaces: the object ids
+    std::vector<uint8_t> ids = EncodeObjectIdPlane(f, entropy);
+    p.U8(static_cast<uint8_t>(entropy));
+    p.U32(static_cast<uint32_t>(ids.size()));
+    p.Bytes(ids);
+  }
   if (!f.front.empty()) {  // the front plane, as its gap in front of the depth
     std::vector<uint8_t> front = EncodeDepthPlane(FrontGapFrame(f), depthQuantum, entropy);
     p.U8(static_cast<uint8_t>(entropy));
@@ -70,7 +76,7 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, const ibr::Refe
 }
 
 ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
-                                             int width, int height) {
+                                             int width, int height, bool objectIds) {
   ByteReader p(payload);
   StoredFrame f;
   f.type = iframe ? ChunkFrameType::kIFrame : ChunkFrameType::kPredicted;
@@ -94,6 +100,13 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
     uint32_t dl = p.U32();
     ok = ok && p.Take(dl, &data);
     if (ok) f.depth.assign(data, data + dl);
+    uint8_t ie = 2;
+    if (ok && objectIds) {  // the id plane, in every I-frame of a scene with surfaces
+      ie = p.U8();
+      uint32_t il = p.U32();
+      ok = p.Take(il, &data) && il > 0;
+      if (ok) f.ids.assign(data, data + il);
+    }
     uint8_t fe = 2;
     if (ok && p.ok() && p.remaining() > 0) {  // the optional front plane
       fe = p.U8();
@@ -102,12 +115,13 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
       if (ok) f.front.assign(data, data + fl);
     }
     auto known = [](uint8_t e) { return e == 1 || e == 2; };
-    if (!known(ce) || !known(de) || !known(fe) || f.colorStep < 1 ||
+    if (!known(ce) || !known(de) || !known(fe) || !known(ie) || f.colorStep < 1 ||
         f.colorStep > kMaxColorStep)
       return Status(StatusCode::kCorrupt, "unknown plane coder");
     f.colorEntropy = static_cast<Entropy>(ce);
     f.depthEntropy = static_cast<Entropy>(de);
     f.frontEntropy = static_cast<Entropy>(fe);
+    f.idEntropy = static_cast<Entropy>(ie);
   } else {
     uint8_t coder = p.U8();
     f.residualPixels = p.U32();
@@ -146,6 +160,7 @@ ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQ
   ibr::Frame frame(f.camera);
   IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
   IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, depthQuantum, f.depthEntropy, &frame));
+  if (!f.ids.empty()) IBR_RETURN_IF_ERROR(DecodeObjectIdPlane(f.ids, f.idEntropy, &frame));
   if (!f.front.empty()) {
     ibr::Frame gap(f.camera);
     IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.front, depthQuantum, f.frontEntropy, &gap));

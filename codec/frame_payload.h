@@ -36,6 +36,8 @@ struct StoredFrame {
   uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
   std::vector<uint8_t> color, depth;
   std::vector<uint8_t> front;  // optional: the front plane (ibr::Frame::front), coded as a gap
+  Entropy idEntropy = Entropy::kZstd;
+  std::vector<uint8_t> ids;  // with object ids (HEAD rules bit 2): EncodeObjectIdPlane
   // residual
   ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
   uint32_t residualPixels = 0;
@@ -50,7 +52,8 @@ struct StoredFrame {
 };
 
 // `iframe` must be normalized (ibr::NormalizeIFrame) and, for colorStep > 1, QuantizeColor'ed.
-// `depthQuantum`: the stream header's (ibr::NormalizeIFrame with it).
+// `depthQuantum`: the stream header's (ibr::NormalizeIFrame with it). An I-frame with object ids
+// (Frame::objectId) carries them after its depth plane; the stream's header must say so.
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
                                          uint32_t checksum, int colorStep, Entropy entropy,
                                          double depthQuantum);
@@ -62,9 +65,10 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, const ibr::Refe
                                             std::span<const uint8_t> samples, uint32_t checksum,
                                             ResidualCoder coder);
 // Parses a payload for frames of width x height; every length is checked against what is left
-// and every count against its limit. Fails kCorrupt with a one-line reason.
+// and every count against its limit. Fails kCorrupt with a one-line reason. `objectIds`: the
+// header's rules bit 2 (every I-frame carries an id plane).
 ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
-                                             int width, int height);
+                                             int width, int height, bool objectIds = false);
 
 // A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload;
 // `previous`: the camera of the frame before it in the stream, if any).

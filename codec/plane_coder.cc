@@ -160,4 +160,58 @@ Status DecodeDepthPlane(std::span<const uint8_t> data, double quantum, Entropy m
   return Status::Ok();
 }
 
+namespace {
+// The id each pixel is predicted to have: its left neighbour's, the upper one's in the first
+// column, 0 for pixel 0.
+uint16_t PredictedId(const std::vector<uint16_t>& id, int w, size_t i) {
+  if (i == 0) return 0;
+  return i % static_cast<size_t>(w) != 0 ? id[i - 1] : id[i - static_cast<size_t>(w)];
+}
+}  // namespace
+
+std::vector<uint8_t> EncodeObjectIdPlane(const ibr::Frame& f, Entropy method) {
+  const size_t n = f.PixelCount();
+  std::vector<uint8_t> flags(n), values;
+  for (size_t i = 0; i < n; ++i) {
+    const uint16_t id = f.objectId[i];
+    if (id == PredictedId(f.objectId, f.width(), i)) continue;
+    flags[i] = 1;
+    values.push_back(static_cast<uint8_t>(id & 0xFF));
+    values.push_back(static_cast<uint8_t>(id >> 8));
+  }
+  flags.insert(flags.end(), values.begin(), values.end());
+  std::vector<uint8_t> out(4);  // how many ids differ from their prediction, then the bytes
+  const uint32_t count = static_cast<uint32_t>(values.size() / 2);
+  for (int b = 0; b < 4; ++b) out[b] = static_cast<uint8_t>(count >> (8 * b));
+  const std::vector<uint8_t> packed = Compress(flags, method);
+  out.insert(out.end(), packed.begin(), packed.end());
+  return out;
+}
+
+Status DecodeObjectIdPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* f) {
+  const size_t n = f->PixelCount();
+  if (data.size() < 4) return Status(StatusCode::kCorrupt, "object id plane too short");
+  const uint32_t count = data[0] | (data[1] << 8) | (data[2] << 16) | (uint32_t{data[3]} << 24);
+  if (count > n) return Status(StatusCode::kCorrupt, "object id plane: more ids than pixels");
+  std::vector<uint8_t> in;
+  IBR_RETURN_IF_ERROR(Decompress(data.subspan(4), method, n + 2 * size_t{count}, &in));
+  f->objectId.assign(n, 0);
+  size_t next = n;
+  for (size_t i = 0; i < n; ++i) {
+    if (in[i] > 1) return Status(StatusCode::kCorrupt, "object id plane: bad flag");
+    if (!in[i]) {
+      f->objectId[i] = PredictedId(f->objectId, f->width(), i);
+      continue;
+    }
+    if (next + 2 > in.size()) return Status(StatusCode::kCorrupt, "object id plane too short");
+    const uint16_t id = static_cast<uint16_t>(in[next] | (in[next + 1] << 8));
+    next += 2;
+    if (id == PredictedId(f->objectId, f->width(), i))
+      return Status(StatusCode::kCorrupt, "object id plane: a flagged id equals its prediction");
+    f->objectId[i] = id;
+  }
+  if (next != in.size()) return Status(StatusCode::kCorrupt, "object id plane: bytes left over");
+  return Status::Ok();
+}
+
 }  // namespace codec

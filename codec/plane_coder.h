@@ -30,4 +30,10 @@ std::vector<uint8_t> EncodeDepthPlane(const ibr::Frame& frame, double quantum, E
 ibr::Status DecodeDepthPlane(std::span<const uint8_t> data, double quantum, Entropy method,
                              ibr::Frame* frame);
 
+// Object ids (ibr::Frame::objectId, only in a scene with surfaces): piecewise constant, so each
+// id is coded as "equal to the left neighbour (the upper one in the first column)" or not: a
+// flag plane and the ids that differ, as two byte planes of u16, entropy coded.
+std::vector<uint8_t> EncodeObjectIdPlane(const ibr::Frame& frame, Entropy method);
+ibr::Status DecodeObjectIdPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* frame);
+
 }  // namespace codec

@@ -30,7 +30,9 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   auto frame = std::make_shared<Frame>(camera);
   if (settings_.prediction.frontRule) frame->front.assign(frame->PixelCount(), kBackgroundDepth);
   renderer_.RenderFrame(frame.get());
-  // The I-frame predicts as a decoder rebuilds it from a lossless archive.
+  // The I-frame predicts as a decoder rebuilds it from a lossless archive: with object ids only
+  // when the rules use them (the stream then carries them).
+  if (!settings_.prediction.objectIds) frame->objectId.clear();
   NormalizeIFrame(frame.get(), settings_.depthQuantum);
   if (settings_.transformIFrame) settings_.transformIFrame(frame.get());
   EncodedFrame out(camera, *frame);

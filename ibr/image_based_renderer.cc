@@ -10,13 +10,14 @@ namespace ibr {
 
 uint8_t PredictionRuleBits(const PredictionSettings& s) {
   return static_cast<uint8_t>((s.connectivity == Connectivity::kSurface ? 1 : 0) |
-                              (s.frontRule ? 2 : 0));
+                              (s.frontRule ? 2 : 0) | (s.objectIds ? 4 : 0));
 }
 
 Status SetPredictionRuleBits(uint8_t bits, PredictionSettings* s) {
-  if (bits & ~3u) return Status(StatusCode::kCorrupt, "unknown prediction rules");
+  if (bits & ~7u) return Status(StatusCode::kCorrupt, "unknown prediction rules");
   s->connectivity = (bits & 1) ? Connectivity::kSurface : Connectivity::kPaper;
   s->frontRule = (bits & 2) != 0;
+  s->objectIds = (bits & 4) != 0;
   return Status::Ok();
 }
 
@@ -64,6 +65,14 @@ bool ImageBasedRenderer::Connected(int p, int dx, int dy) const {
   return (links_[p] >> NeighbourBit(dx, dy)) & 1;
 }
 
+const uint16_t* ImageBasedRenderer::ObjectIds(const Frame& iframe) const {
+  // Only when the rules use them and the I-frame carries them: an id boundary is then a possible
+  // hit, whatever the depths.
+  return settings_.objectIds && iframe.objectId.size() == iframe.PixelCount()
+             ? iframe.objectId.data()
+             : nullptr;
+}
+
 void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
   const int W = iframe.width(), H = iframe.height();
   const double threshold = settings_.concavityThreshold;
@@ -75,9 +84,11 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
   };
   // Connected when the gap is under the threshold or (kSurface) continues the slope on either
   // side: a second difference under the threshold (infinite depths never pass).
+  const uint16_t* ids = ObjectIds(iframe);  // another object is never connected
   auto connected = [&](int x, int y, int dx, int dy) {
     const double p = depthAt(x, y), q = depthAt(x + dx, y + dy);
     if (!std::isfinite(p) || !std::isfinite(q)) return false;
+    if (ids && ids[y * W + x] != ids[(y + dy) * W + x + dx]) return false;
     if (std::fabs(q - p) < threshold) return true;
     if (!surface) return false;
     // A plane's inverse depth is linear across the image: each sample extrapolated from the two

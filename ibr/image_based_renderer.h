@@ -53,10 +53,14 @@ struct PredictionSettings {
   // depth and decides as it would without it: a likely answer, not a certain one, for a coding
   // that only predicts (the video coding's warp; never the paper's exact residual).
   bool silhouetteGuard = true;
+  // The I-frames carry object ids (Frame::objectId: a scene with surfaces): neighbouring
+  // samples of different objects are never connected, as the paper defines connectivity.
+  bool objectIds = false;
 };
 
 // The rules as a stream header's byte carries them (docs/format.md): bit 0 kSurface, bit 1 the
-// front rule. 0, the paper's rules, is what every archive before these rules holds.
+// front rule, bit 2 object ids. 0, the paper's rules, is what every archive before these rules
+// holds.
 uint8_t PredictionRuleBits(const PredictionSettings& settings);
 Status SetPredictionRuleBits(uint8_t bits, PredictionSettings* settings);  // kCorrupt: unknown
 
@@ -117,6 +121,7 @@ class ImageBasedRenderer {
   // Whether I-frame pixel `p` is connected to its neighbour at (dx, dy), |dx|, |dy| <= 1.
   bool Connected(int p, int dx, int dy) const;
   void BuildPlanes(const Frame& iframe);
+  const uint16_t* ObjectIds(const Frame& iframe) const;  // null: connectivity ignores ids
   struct Segment;
   static Result Possible(double hint, PossibleHitRule rule);
   Result PredictPixel(const Camera& target, int x, int y, uint64_t* steps) const;

@@ -134,6 +134,36 @@ INSTANTIATE_TEST_SUITE_P(Coders, ResidualCoderTest,
                          ::testing::Values(codec::ResidualCoder::kRawZlib,
                                            codec::ResidualCoder::kPredictedZstd));
 
+TEST(PlaneCoder, ObjectIdsRoundTripAndDamageIsRefused) {
+  for (int kind = 0; kind < 3; ++kind) {
+    ibr::Frame f(Cam(kind == 2 ? 1 : 53, kind == 2 ? 1 : 31));
+    std::mt19937 rng(kind);
+    f.objectId.resize(f.PixelCount());
+    for (size_t i = 0; i < f.PixelCount(); ++i)  // blocks of ids, noise, the extremes
+      f.objectId[i] = kind == 0 ? static_cast<uint16_t>((i / 7) % 3 == 0 ? 65535 : (i % 53) / 13)
+                                : static_cast<uint16_t>(rng());
+    for (Entropy e : {Entropy::kZlib, Entropy::kZstd}) {
+      const std::vector<uint8_t> coded = codec::EncodeObjectIdPlane(f, e);
+      ibr::Frame back(f.camera);
+      ASSERT_TRUE(codec::DecodeObjectIdPlane(coded, e, &back).ok()) << kind;
+      EXPECT_EQ(back.objectId, f.objectId) << kind;
+      // Damage: a wrong count, a truncated stream.
+      for (int damage = 0; damage < 2; ++damage) {
+        std::vector<uint8_t> bad = coded;
+        if (damage == 0) bad[0] ^= 1;
+        if (damage == 1) bad.resize(bad.size() - 1);
+        ibr::Frame out(f.camera);
+        EXPECT_FALSE(codec::DecodeObjectIdPlane(bad, e, &out).ok()) << kind << " " << damage;
+      }
+    }
+  }
+  // A piecewise-constant plane codes to a few bytes per boundary pixel.
+  ibr::Frame halves(Cam(256, 256));
+  halves.objectId.assign(halves.PixelCount(), 0);
+  for (size_t i = 0; i < halves.PixelCount(); ++i) halves.objectId[i] = (i % 256) < 100 ? 3 : 0;
+  EXPECT_LT(codec::EncodeObjectIdPlane(halves, Entropy::kZstd).size(), 200u);
+}
+
 TEST(Entropy, RefusesTheWrongSize) {
   std::vector<uint8_t> data(1000, 7);
   for (Entropy e : {Entropy::kZlib, Entropy::kZstd}) {

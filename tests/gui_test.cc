@@ -496,6 +496,38 @@ TEST_F(GuiTest, ChartClickTogglesAndControls) {
   EXPECT_EQ(window->study()->options().iframeEvery, 2);
 }
 
+// Surfaces (issue 17): a study opened with an isosurface shows it, the toggle hides and shows it
+// again (re-encoding), a mesh added from a file joins it, a bad mesh changes nothing.
+TEST_F(GuiTest, SurfacesToggleAndAMeshAddedFromAFile) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  o.surfaces.isosurfaces = {500};
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o))
+      << window->error().toStdString();
+  auto* toggle = window->findChild<QCheckBox*>("surfacesToggle");
+  ASSERT_NE(toggle, nullptr);
+  EXPECT_TRUE(toggle->isEnabled() && toggle->isChecked());
+  ASSERT_NE(window->study()->scene()->caster->surfaces(), nullptr);
+  const QImage with = window->mainViewPixels();
+  toggle->setChecked(false);
+  EXPECT_EQ(window->study()->scene()->caster->surfaces(), nullptr);
+  EXPECT_TRUE(window->study()->options().surfaces.Empty());
+  EXPECT_NE(window->mainViewPixels(), with);
+  toggle->setChecked(true);
+  EXPECT_EQ(window->mainViewPixels(), with);  // the same scene again, the same pixels
+  std::ofstream(dir + "/bad.stl") << "solid x\nendsolid x\n";
+  EXPECT_FALSE(window->addSurface(QString::fromStdString(dir + "/bad.stl")));
+  EXPECT_EQ(window->study()->options().surfaces.surfaces.size(), 0u);
+  std::ofstream(dir + "/tri.stl")
+      << "solid t\nfacet normal 0 0 1\nouter loop\nvertex -300 -300 0\nvertex 300 -300 0\n"
+         "vertex 0 300 0\nendloop\nendfacet\nendsolid t\n";
+  ASSERT_TRUE(window->addSurface(QString::fromStdString(dir + "/tri.stl")))
+      << window->error().toStdString();
+  EXPECT_EQ(window->study()->scene()->caster->surfaces()->meshes().size(), 2u);
+  EXPECT_NE(window->mainViewPixels(), with);
+  Screenshot("gui_surfaces");
+}
+
 // Both codings: the paper's (protocol 1 frames) and the video coding (protocol 2, VFRM).
 TEST_F(GuiTest, ConnectsToARealServerAndShowsItsExactFrames) {
   for (const char* coding : {"paper", "video"}) {

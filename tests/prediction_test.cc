@@ -117,6 +117,48 @@ TEST(Prediction, PlaneUnderSmallTranslationGivesOnlyDefiniteHits) {
     ASSERT_NEAR(e.frame.depth[i], truth.depth[i], 0.55);
 }
 
+// An id boundary (issue 17): the slab's top seen face-on, its left and right halves two objects
+// at the same depth. With object ids in the rules, the walk never joins the two: a ray crossing
+// between the halves is a possible hit; without them (and on a volume-only I-frame) it is a
+// definite hit, as before.
+TEST(Prediction, AnObjectIdBoundaryIsAPossibleHitEvenAtEqualDepth) {
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kSlab;
+  spec.dims = {300, 300, 8};
+  Scene scene(vol::MakePhantom(spec).value(), Opaque(50));
+  Camera ref = LookAt({0, 0, 60}, {0, 0, 0}, 64, 64, 30, {0, 1, 0});
+  Camera target = LookAt({0.2, 0.1, 58.5}, {0.2, 0.1, 0}, 64, 64, 30, {0, 1, 0});
+  Frame iframe = scene.Render(ref);
+  iframe.objectId.assign(iframe.PixelCount(), 0);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) iframe.objectId[y * 64 + x] = x < 32 ? 1 : 2;
+  ibr::PredictionSettings ps;
+  ps.concavityThreshold = scene.voxel;
+  ps.background = scene.caster->background();
+  auto extract = [&](bool ids) {
+    ps.objectIds = ids;
+    ibr::ImageBasedRenderer ri(iframe, scene.bounds, ps);
+    ibr::ExtractedImage out(target);
+    ri.Extract(&out);
+    return out;
+  };
+  const ibr::ExtractedImage with = extract(true), without = extract(false);
+  EXPECT_EQ(Count(without, PixelClass::kDefiniteHit), 64 * 64);
+  int boundary = 0, elsewhere = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      if (with.classes[y * 64 + x] != PixelClass::kPossibleHit) continue;
+      double px, py;
+      // Where the pixel's surface point sits in the I-frame: near its column 32 boundary?
+      const Vec3 d = target.RayDirection(x + 0.5, y + 0.5);
+      const double t = (2.0 - target.eye().z) / d.z;  // the slab's top at z = +2 mm
+      ASSERT_TRUE(ref.Project(target.eye() + t * d, &px, &py));
+      (std::fabs(px - 32) < 2.5 ? boundary : elsewhere)++;
+    }
+  EXPECT_GE(boundary, 60);  // a column of possible hits down the image
+  EXPECT_EQ(elsewhere, 0);
+}
+
 // Camera depth of the ray eye + t dir's first sphere hit, or -1; `margin` = closest approach / r.
 double SphereHit(Vec3 eye, Vec3 dir, Vec3 c, double r, double* margin) {
   Vec3 oc = eye - c;

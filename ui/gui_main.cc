@@ -35,7 +35,11 @@ int main(int argc, char** argv) {
   QCommandLineOption size("size", "image size WxH (volumes)", "WxH", "512x512");
   QCommandLineOption tf("tf", "transfer function preset or JSON file (volumes)", "tf", "mr-skin");
   QCommandLineOption frame("frame", "show this frame first", "k", "0");
-  parser.addOptions({screenshot, frames, size, tf, frame});
+  QCommandLineOption surface(
+      "surface", "a mesh with the volume, FILE[:colour[@opacity]] (repeatable)", "mesh");
+  QCommandLineOption isosurface("isosurface", "an isosurface of the volume (repeatable)", "value");
+  QCommandLineOption labels("labels", "a label map: one surface per label", "file");
+  parser.addOptions({screenshot, frames, size, tf, frame, surface, isosurface, labels});
   parser.process(application);
   ui::MainWindow window;
   window.show();
@@ -50,6 +54,11 @@ int main(int argc, char** argv) {
       o.frames = parser.value(frames).toInt();
       o.size = parser.value(size).toStdString();
       o.tf = parser.value(tf).toStdString();
+      for (const QString& m : parser.values(surface))
+        o.surfaces.surfaces.push_back(m.toStdString());
+      for (const QString& v : parser.values(isosurface))
+        o.surfaces.isosurfaces.push_back(v.toDouble());
+      o.surfaces.labels = parser.value(labels).toStdString();
       ok = window.openVolume(file, &o);
     }
     if (!ok) {

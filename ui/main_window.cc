@@ -21,6 +21,7 @@
 #include <QProgressDialog>
 #include <QPushButton>
 #include <QSettings>
+#include <QSignalBlocker>
 #include <QSlider>
 #include <QSpinBox>
 #include <QStandardPaths>
@@ -439,6 +440,7 @@ void MainWindow::buildControls() {
   form->addRow("Camera path", generator_);
   form->addRow("Frames", frames_);
   form->addRow("Image size", size_);
+  form->addRow("Surfaces", surfaceRow());
   auto* apply = new QPushButton("Apply (re-encode)");
   form->addRow(apply);
   connect(apply, &QPushButton::clicked, this, [this] {
@@ -451,6 +453,42 @@ void MainWindow::buildControls() {
   dock->setWidget(controls_);
   addDockWidget(Qt::RightDockWidgetArea, dock);
   buildTransferFunctionEditor();
+}
+
+QWidget* MainWindow::surfaceRow() {
+  // Shows or hides the study's surfaces (re-encoding), and adds a mesh file to them.
+  auto* row = new QWidget;
+  auto* h = new QHBoxLayout(row);
+  h->setContentsMargins(0, 0, 0, 0);
+  surfacesToggle_ = new QCheckBox("shown");
+  surfacesToggle_->setObjectName("surfacesToggle");
+  surfacesToggle_->setEnabled(false);
+  auto* add = new QPushButton("Add mesh...");
+  h->addWidget(surfacesToggle_);
+  h->addWidget(add);
+  connect(surfacesToggle_, &QCheckBox::toggled, this, [this] {
+    if (study_ && study_->hasVolume() && !applyControls())
+      QMessageBox::warning(this, "ibrac", error_);
+  });
+  connect(add, &QPushButton::clicked, this, [this] {
+    const QString file = QFileDialog::getOpenFileName(this, "Add a surface mesh", {},
+                                                      "Meshes (*.stl *.ply *.obj *.vtp *.vtk)");
+    if (!file.isEmpty() && !addSurface(file)) QMessageBox::warning(this, "ibrac", error_);
+  });
+  return row;
+}
+
+bool MainWindow::addSurface(const QString& file) {
+  surfaces_.surfaces.push_back(file.toStdString());
+  {
+    const QSignalBlocker quiet(surfacesToggle_);
+    surfacesToggle_->setEnabled(true);
+    surfacesToggle_->setChecked(true);
+  }
+  if (!study_ || !study_->hasVolume()) return true;  // kept for the next volume
+  if (applyControls()) return true;
+  surfaces_.surfaces.pop_back();  // a bad mesh changes nothing
+  return false;
 }
 
 void MainWindow::buildTransferFunctionEditor() {
@@ -524,6 +562,10 @@ void MainWindow::loadControls(const app::SceneOptions& o) {
   frames_->setValue(o.frames);
   if (size_->findText(Qs(o.size)) < 0) size_->addItem(Qs(o.size));
   size_->setCurrentText(Qs(o.size));
+  if (!o.surfaces.Empty()) surfaces_ = o.surfaces;
+  const QSignalBlocker quiet(surfacesToggle_);
+  surfacesToggle_->setEnabled(!surfaces_.Empty());
+  surfacesToggle_->setChecked(!o.surfaces.Empty());
 }
 
 app::SceneOptions MainWindow::controlsOptions() const {
@@ -540,6 +582,7 @@ app::SceneOptions MainWindow::controlsOptions() const {
   o.generator = generator_->currentText().toStdString();
   o.frames = frames_->value();
   o.size = size_->currentText().toStdString();
+  o.surfaces = surfacesToggle_->isChecked() ? surfaces_ : app::SurfaceOptions{};
   return o;
 }
 

@@ -57,6 +57,8 @@ class MainWindow : public QMainWindow {
 
   // What the menus do, callable by tests. Each returns false with the reason in `error()`
   // (also shown in the status line and, from the menus, a message box).
+  // Adds a mesh file to the study's surfaces and re-encodes; false (nothing changed) on a bad mesh.
+  bool addSurface(const QString& file);
   bool openVolume(const QString& path, const app::SceneOptions* options = nullptr);
   bool openArchive(const QString& path);
   // A DICOM folder; with several series `choose` gets their descriptions and returns the index
@@ -122,6 +124,7 @@ class MainWindow : public QMainWindow {
                      app::RemoteOptions* options);
   void buildTimeline();
   void loadControls(const app::SceneOptions& o);
+  QWidget* surfaceRow();
   app::SceneOptions controlsOptions() const;
   bool encodeStudy();
   void showStudy();
@@ -184,6 +187,9 @@ class MainWindow : public QMainWindow {
   QPoint windowFrom_;
   std::unique_ptr<vol::TransferFunction> windowStart_;
   QDoubleSpinBox* opacity_ = nullptr;
+  // The study's surfaces (docs/surfaces.md), kept while the toggle hides them.
+  QCheckBox* surfacesToggle_ = nullptr;
+  app::SurfaceOptions surfaces_;
   QDoubleSpinBox* level_ = nullptr;
   QComboBox* light_ = nullptr;
   QDoubleSpinBox* step_ = nullptr;

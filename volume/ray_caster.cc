@@ -29,8 +29,13 @@ ibr::StatusOr<std::unique_ptr<RayCaster>> RayCaster::Create(
     return Status(StatusCode::kInvalidArgument, "at most 65535 surfaces");
   auto caster = std::unique_ptr<RayCaster>(new RayCaster(volume, tf, s));
   if (surfaces) {
+    // Padded: R_I starts a walk where its ray enters these bounds, and a box-shaped mesh's
+    // faces lie on its own bounding box (the walk would start on the surface: measured 6.4 %
+    // possible hits "behind at the first pixel" on a mesh-only notch, 0 with the margin).
     const Box3 b = surfaces->Bounds();
-    caster->visibleBounds_.Extend(b.lo), caster->visibleBounds_.Extend(b.hi);
+    const double margin = 0.02 * b.Radius() + caster->sampleDistance_;
+    const Vec3 pad(margin, margin, margin);
+    caster->visibleBounds_.Extend(b.lo - pad), caster->visibleBounds_.Extend(b.hi + pad);
     caster->surfaces_ = std::move(surfaces);
   }
   return caster;

@@ -66,6 +66,11 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
                   "on (default): a ray through the faint matter in front of an I-frame's depth is "
                   "not a definite miss; off: the paper's rule")
       ->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--object-ids", o->objectIds,
+                  "with surfaces: on (default: I-frames carry an object id per pixel and samples "
+                  "of different objects are never connected, the paper's rule) or off (depth "
+                  "alone)")
+      ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--iframe-every", o->iframeEvery, "a new I-frame every N frames")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--references", o->references,

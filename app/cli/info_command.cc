@@ -70,6 +70,7 @@ std::string RulesName(const codec::ArchiveHeader& h) {
   if (!ibr::SetPredictionRuleBits(h.predictionRules, &p).ok()) return "unknown";
   std::string name = p.connectivity == ibr::Connectivity::kSurface ? "surface" : "paper";
   name += p.frontRule ? " + front" : "";
+  name += p.objectIds ? " + object ids" : "";
   if (h.coding != codec::Coding::kVideo) return name;
   name += h.warpWithoutGuard ? " + warp without guard" : "";
   return name + (h.backgroundFromColour ? " + background from colour" : "");

@@ -187,6 +187,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   s.encoder.prediction.connectivity =
       o.connectivity == "paper" ? ibr::Connectivity::kPaper : ibr::Connectivity::kSurface;
   s.encoder.prediction.frontRule = o.frontRule != "off";
+  // A scene with surfaces: its I-frames carry object ids, and R_I's connectivity requires equal
+  // ones (the paper's rule; the video coding's anchors carry none: ArchiveHeader::Video).
+  s.encoder.prediction.objectIds = s.caster->surfaces() != nullptr && o.objectIds != "off";
   s.encoder.policy.iframeEvery = o.iframeEvery;
   s.encoder.policy.residualThreshold = o.iframeThreshold;
   s.encoder.policy.references =

@@ -47,6 +47,7 @@ struct SceneOptions {
   double threshold = 0;  // concavity threshold, mm (0: one voxel, the smallest spacing)
   std::string connectivity = "surface";  // ibr::Connectivity: surface or paper
   std::string frontRule = "on";          // ibr::PredictionSettings::frontRule: on or off
+  std::string objectIds = "on";  // with surfaces, ibr::PredictionSettings::objectIds: on or off
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
   std::string references = "both";  // ibr::ReferenceChoice over a known path: both or newest

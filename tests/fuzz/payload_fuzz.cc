@@ -78,9 +78,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (w < 1 || h < 1 || w > 256 || h > 256) return 0;
   const std::span<const uint8_t> payload(data + 5, size - 5);
   switch (data[0] % 7) {
-    case 0:
-      if (auto f = codec::ParseFramePayload(true, payload, w, h); f.ok())
-        (void)codec::DecodeIFramePlanes(*f, 0.125);
+    case 0:  // an I-frame, with and without the object id plane (a scene with surfaces)
+      for (bool ids : {false, true})
+        if (auto f = codec::ParseFramePayload(true, payload, w, h, ids); f.ok())
+          (void)codec::DecodeIFramePlanes(*f, 0.125);
       break;
     case 1:
       (void)codec::ParseFramePayload(false, payload, w, h);
