@@ -195,5 +195,28 @@ done
 [ "$n" -eq 12 ] && echo "ok   video: 12 streamed frames equal the archive's" || { echo "FAIL video: $n frames"; fail=1; }
 /usr/bin/python3 "$here/bad_clients.py" "$vport" "$dir/token" version-1-at-a-video-server || fail=1
 kill -0 $vserver 2>/dev/null && echo "ok   the video server survived" || { echo "FAIL the video server died"; fail=1; }
+# Surfaces (issue 17): a server rendering an isosurface with the volume streams I-frames with
+# their object id planes (HEAD rules bit 2); the client decodes them to the archive's frames.
+"$ibrac" serve "$dir/head.nrrd" --tf ct-bone --isosurface 500 --size 64x64 --listen 127.0.0.1:0 \
+  --token-file "$dir/token" --timeout 5 >"$dir/sserve.log" 2>&1 &
+sserver=$!
+trap 'kill $server $tlsserver $vserver $sserver 2>/dev/null' EXIT
+sport=$(wait_port "$dir/sserve.log") || exit 1
+if "$ibrac" connect "127.0.0.1:$sport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/surf" \
+    --quiet >"$dir/sconnect.log" 2>&1; then
+  echo "ok   surfaces: $(tail -1 "$dir/sconnect.log")"
+else
+  echo "FAIL surfaces client:"; cat "$dir/sconnect.log"; fail=1
+fi
+"$ibrac" encode "$dir/head.nrrd" --tf ct-bone --isosurface 500 --path "$dir/p.json" --references newest \
+  -o "$dir/s.ibrac" --quiet >/dev/null
+"$ibrac" info "$dir/s.ibrac" | grep -q "object ids" || { echo "FAIL the surfaces archive has no object ids"; fail=1; }
+"$ibrac" decode "$dir/s.ibrac" --out "$dir/sarc" --quiet >/dev/null
+n=0
+for f in "$dir"/sarc/*.png; do
+  cmp -s "$f" "$dir/surf/$(basename "$f")" || { echo "FAIL surfaces $(basename "$f") differs from the archive's"; fail=1; }
+  n=$((n + 1))
+done
+[ "$n" -eq 12 ] && echo "ok   surfaces: 12 streamed frames equal the archive's" || { echo "FAIL surfaces: $n frames"; fail=1; }
 exec 3>&-
 exit $fail
