@@ -20,6 +20,8 @@
 #include "test_util.h"
 #include "volume/phantom.h"
 #include "volume/ray_caster.h"
+#include "volume/surface_mesh.h"
+#include "volume/surface_tracer.h"
 
 namespace {
 
@@ -318,6 +320,57 @@ TEST(Archive, GoldenFileOfVersion1DecodesToItsChecksums) {
     // last bit may differ between CPUs; the decoder side uses none.)
     for (size_t k = 0; k < 6; ++k) EXPECT_TRUE(dec.DecodeFrame(k).ok()) << golden << " " << k;
   }
+}
+
+// Surfaces (issue 17): the I-frames' object ids go through the archive exactly (HEAD rules bit
+// 2); the writer refuses an I-frame whose ids disagree with what the header announces, and a
+// volume-only header announces none.
+TEST(Archive, ObjectIdsRoundTripAndTheHeaderMustAnnounceThem) {
+  const std::string dir = TestDir();
+  vol::PhantomSpec spec;
+  spec.kind = vol::PhantomKind::kHead;
+  spec.dims = {40, 40, 40};
+  spec.spacing = {5.5, 5.5, 5.5};
+  const vol::Volume v = vol::MakePhantom(spec).value();
+  std::shared_ptr<const vol::SurfaceTracer> surfaces =
+      vol::SurfaceTracer::Create({vol::ExtractIsosurface(v, 500).value()}).value();
+  auto rc = vol::RayCaster::Create(v, vol::PresetTransferFunction("ct-bone").value(), {}, surfaces)
+                .value();
+  ibr::EncoderSettings es;
+  es.prediction.concavityThreshold = 5.5;
+  es.prediction.objectIds = true;
+  ibr::Encoder enc(*rc, rc->visibleBounds(), es);
+  const ibr::Camera cam = LookAt({60, -300, 40}, {0, 0, 0}, 64, 48);
+  const ibr::EncodedFrame f = enc.Encode(cam);
+  ASSERT_EQ(f.type, ibr::FrameType::kIFrame);
+  ASSERT_EQ(f.iframe->objectId.size(), f.iframe->PixelCount());
+  int onSurface = 0;
+  for (uint16_t id : f.iframe->objectId) onSurface += id == 1;
+  EXPECT_GT(onSurface, 50);
+  codec::ArchiveHeader header;
+  header.width = 64, header.height = 48;
+  header.background = rc->background();
+  header.bounds = rc->visibleBounds();
+  header.concavityThreshold = 5.5;
+  header.predictionRules = ibr::PredictionRuleBits(es.prediction);
+  EXPECT_EQ(header.predictionRules & 4, 4);
+  {
+    auto w = codec::ArchiveWriter::Create(dir + "/ids.ibrac", header).value();
+    ASSERT_TRUE(w->AddIFrame(0, f.referenceId, *f.iframe, f.checksum).ok());
+    ibr::Frame noIds = *f.iframe;
+    noIds.objectId.clear();
+    EXPECT_FALSE(w->AddIFrame(1, 7, noIds, f.checksum).ok());  // the header announced ids
+    ASSERT_TRUE(w->Finish().ok());
+  }
+  auto r = codec::ArchiveReader::Open(dir + "/ids.ibrac").value();
+  ASSERT_EQ(r->frameCount(), 1u);
+  auto back = r->DecodeIFrame(0);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->objectId, f.iframe->objectId);
+  EXPECT_EQ(back->color, f.iframe->color);
+  header.predictionRules = 1;  // a volume-only header: no ids may be written
+  auto plain = codec::ArchiveWriter::Create(dir + "/plain.ibrac", header).value();
+  EXPECT_FALSE(plain->AddIFrame(0, f.referenceId, *f.iframe, f.checksum).ok());
 }
 
 // Two references: a frame is stored after the I-frame that follows it, read in display order,
