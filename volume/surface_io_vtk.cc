@@ -15,6 +15,7 @@
 #include <vtkSTLReader.h>
 #include <vtkSmartPointer.h>
 #include <vtkTriangleFilter.h>
+#include <vtkWindowedSincPolyDataFilter.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include <algorithm>
@@ -192,8 +193,19 @@ StatusOr<std::vector<SurfaceMesh>> ExtractLabelSurfaces(const Volume& labels) {
   fe->ComputeNormalsOff();
   fe->ComputeGradientsOff();
   fe->ComputeScalarsOn();  // the label of every triangle's points
-  fe->Update();
-  vtkPolyData* all = fe->GetOutput();
+  // Discrete flying edges gives the voxels' staircase; a windowed-sinc filter (Taubin) smooths
+  // it without shrinking the shape, as segmentation viewers do (3D Slicer's default). The
+  // label scalars pass through.
+  vtkNew<vtkWindowedSincPolyDataFilter> smooth;
+  smooth->SetInputConnection(fe->GetOutputPort());
+  smooth->SetNumberOfIterations(15);
+  smooth->SetPassBand(0.1);
+  smooth->NormalizeCoordinatesOn();
+  smooth->BoundarySmoothingOff();
+  smooth->FeatureEdgeSmoothingOff();
+  smooth->NonManifoldSmoothingOn();
+  smooth->Update();
+  vtkPolyData* all = smooth->GetOutput();
   vtkDataArray* scalars = all->GetPointData()->GetScalars();
   const Affine3 worldFromVoxel = labels.geometry().WorldFromVoxel();
   auto mesh = ToMesh(all, worldFromVoxel);
