@@ -20,6 +20,8 @@
 #include <iterator>
 #include <map>
 
+#include <QListWidget>
+
 #include <gtest/gtest.h>
 
 #include "app/cli/encode_command.h"
@@ -526,6 +528,48 @@ TEST_F(GuiTest, SurfacesToggleAndAMeshAddedFromAFile) {
   EXPECT_EQ(window->study()->scene()->caster->surfaces()->meshes().size(), 2u);
   EXPECT_NE(window->mainViewPixels(), with);
   Screenshot("gui_surfaces");
+}
+
+// The list of surfaces: one row per label of a label map; unchecking one leaves it out of R_M's
+// scene, a colour given to one replaces its palette colour; both survive into the archive's META.
+TEST_F(GuiTest, EachSurfaceShowsHidesAndTakesAColour) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 3);
+  vol::VolumeGeometry g;
+  g.dims = {24, 24, 24};
+  g.spacing = {8, 8, 8};
+  g.origin = {-92, -92, -92};
+  vol::Volume labels = vol::Volume::Allocate(g, vol::ScalarType::kUInt8).value();
+  for (int k = 2; k < 22; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 2; i < 22; ++i) labels.Set(i, j, k, i < 8 ? 1 : (i < 15 ? 2 : 3));  // in front
+  ASSERT_TRUE(vol::WriteVolume(labels, dir + "/labels.nrrd").ok());
+  o.surfaces.labels = dir + "/labels.nrrd";
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o))
+      << window->error().toStdString();
+  auto* list = window->findChild<QListWidget*>("surfaceList");
+  ASSERT_NE(list, nullptr);
+  ASSERT_EQ(list->count(), 3);
+  EXPECT_EQ(list->item(1)->text(), "label 2");
+  const QImage all = window->mainViewPixels();
+  ASSERT_TRUE(window->setSurfaceShown(1, false)) << window->error().toStdString();
+  const auto* tracer = window->study()->scene()->caster->surfaces();
+  ASSERT_NE(tracer, nullptr);
+  ASSERT_EQ(tracer->meshes().size(), 2u);
+  EXPECT_EQ(tracer->meshes()[1].name, "label 3");
+  EXPECT_EQ(list->item(1)->checkState(), Qt::Unchecked);
+  EXPECT_NE(window->mainViewPixels(), all);
+  ASSERT_TRUE(window->setSurfaceColour(2, QColor(0, 255, 0))) << window->error().toStdString();
+  tracer = window->study()->scene()->caster->surfaces();
+  EXPECT_EQ(tracer->meshes()[1].colour, (std::array<float, 3>{0, 1, 0}));
+  EXPECT_FALSE(window->setSurfaceShown(7, false));  // no such surface: nothing changes
+  EXPECT_EQ(window->study()->scene()->caster->surfaces()->meshes().size(), 2u);
+  // The archive's META keeps the choice: verify re-renders the same scene.
+  const std::string meta = window->study()->scene()->MetaJson(window->study()->options());
+  EXPECT_NE(meta.find("\"hidden\":[1]"), std::string::npos) << meta;
+  ASSERT_TRUE(window->setSurfaceShown(1, true));
+  EXPECT_EQ(window->study()->scene()->caster->surfaces()->meshes().size(), 3u);
+  Screenshot("gui_surface_list");
 }
 
 // Both codings: the paper's (protocol 1 frames) and the video coding (protocol 2, VFRM).

@@ -1,9 +1,11 @@
 #include "ui/main_window.h"
 
 #include <QVTKOpenGLNativeWidget.h>
+
 #include <QApplication>
 #include <QCheckBox>
 #include <QCloseEvent>
+#include <QColorDialog>
 #include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
@@ -16,6 +18,7 @@
 #include <QHBoxLayout>
 #include <QInputDialog>
 #include <QLabel>
+#include <QListWidget>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QProgressDialog>
@@ -33,6 +36,7 @@
 #include <QtCharts/QChartView>
 #include <QtCharts/QLineSeries>
 #include <QtCharts/QValueAxis>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -441,6 +445,7 @@ void MainWindow::buildControls() {
   form->addRow("Frames", frames_);
   form->addRow("Image size", size_);
   form->addRow("Surfaces", surfaceRow());
+  form->addRow(surfaceList_);
   auto* apply = new QPushButton("Apply (re-encode)");
   form->addRow(apply);
   connect(apply, &QPushButton::clicked, this, [this] {
@@ -466,6 +471,19 @@ QWidget* MainWindow::surfaceRow() {
   auto* add = new QPushButton("Add mesh...");
   h->addWidget(surfacesToggle_);
   h->addWidget(add);
+  surfaceList_ = new QListWidget;
+  surfaceList_->setObjectName("surfaceList");
+  surfaceList_->setMaximumHeight(120);
+  surfaceList_->setToolTip("Check to show; double-click to choose a colour");
+  connect(surfaceList_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
+    if (!setSurfaceShown(surfaceList_->row(item), item->checkState() == Qt::Checked))
+      QMessageBox::warning(this, "ibrac", error_);
+  });
+  connect(surfaceList_, &QListWidget::itemDoubleClicked, this, [this](QListWidgetItem* item) {
+    const QColor c = QColorDialog::getColor(item->foreground().color(), this, item->text());
+    if (c.isValid() && !setSurfaceColour(surfaceList_->row(item), c))
+      QMessageBox::warning(this, "ibrac", error_);
+  });
   connect(surfacesToggle_, &QCheckBox::toggled, this, [this] {
     if (study_ && study_->hasVolume() && !applyControls())
       QMessageBox::warning(this, "ibrac", error_);
@@ -479,6 +497,13 @@ QWidget* MainWindow::surfaceRow() {
 }
 
 bool MainWindow::addSurface(const QString& file) {
+  const app::SurfaceOptions before = surfaces_;
+  // The new mesh comes after the files: the isosurfaces' and labels' indices move up by one.
+  const uint32_t at = static_cast<uint32_t>(surfaces_.surfaces.size());
+  for (uint32_t& h : surfaces_.hidden) h += h >= at ? 1 : 0;
+  std::map<uint32_t, std::array<float, 3>> colours;
+  for (const auto& [i, c] : surfaces_.colours) colours[i >= at ? i + 1 : i] = c;
+  surfaces_.colours = std::move(colours);
   surfaces_.surfaces.push_back(file.toStdString());
   {
     const QSignalBlocker quiet(surfacesToggle_);
@@ -487,8 +512,58 @@ bool MainWindow::addSurface(const QString& file) {
   }
   if (!study_ || !study_->hasVolume()) return true;  // kept for the next volume
   if (applyControls()) return true;
-  surfaces_.surfaces.pop_back();  // a bad mesh changes nothing
+  surfaces_ = before;  // a bad mesh changes nothing
   return false;
+}
+
+bool MainWindow::setSurfaceShown(int index, bool shown) {
+  if (!study_ || !study_->hasVolume() || index < 0 ||
+      index >= static_cast<int>(study_->scene()->surfaceNames.size())) {
+    fail("no such surface");
+    return false;
+  }
+  const app::SurfaceOptions before = surfaces_;
+  auto& hidden = surfaces_.hidden;
+  hidden.erase(std::remove(hidden.begin(), hidden.end(), static_cast<uint32_t>(index)),
+               hidden.end());
+  if (!shown) hidden.push_back(static_cast<uint32_t>(index));
+  std::sort(hidden.begin(), hidden.end());
+  if (applyControls()) return true;
+  surfaces_ = before;
+  return false;
+}
+
+bool MainWindow::setSurfaceColour(int index, const QColor& c) {
+  if (!study_ || !study_->hasVolume() || index < 0 ||
+      index >= static_cast<int>(study_->scene()->surfaceNames.size()) || !c.isValid()) {
+    fail("no such surface");
+    return false;
+  }
+  const app::SurfaceOptions before = surfaces_;
+  surfaces_.colours[static_cast<uint32_t>(index)] = {
+      static_cast<float>(c.redF()), static_cast<float>(c.greenF()), static_cast<float>(c.blueF())};
+  if (applyControls()) return true;
+  surfaces_ = before;
+  return false;
+}
+
+void MainWindow::refreshSurfaceList() {
+  const QSignalBlocker quiet(surfaceList_);
+  surfaceList_->clear();
+  if (!study_ || !study_->scene()) return;
+  const app::Scene& scene = *study_->scene();
+  const vol::SurfaceTracer* shown = scene.caster->surfaces();
+  size_t next = 0;  // the next shown surface in the tracer
+  for (size_t i = 0; i < scene.surfaceNames.size(); ++i) {
+    auto* item = new QListWidgetItem(Qs(scene.surfaceNames[i]), surfaceList_);
+    item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+    const bool hidden = std::count(surfaces_.hidden.begin(), surfaces_.hidden.end(), i) > 0;
+    item->setCheckState(hidden ? Qt::Unchecked : Qt::Checked);
+    if (!hidden && shown && next < shown->meshes().size()) {
+      const auto& rgb = shown->meshes()[next++].colour;
+      item->setForeground(QColor::fromRgbF(rgb[0], rgb[1], rgb[2]));
+    }
+  }
 }
 
 void MainWindow::buildTransferFunctionEditor() {
@@ -654,6 +729,7 @@ bool MainWindow::applyControls() {
 }
 
 bool MainWindow::encodeStudy() {
+  refreshSurfaceList();
   QProgressDialog progress("Encoding the sequence (prediction, residual, PSNR against R_M)...",
                            "Cancel", 0, study_->scene()->path.poses.size(), this);
   progress.setWindowModality(Qt::WindowModal);

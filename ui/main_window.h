@@ -14,6 +14,8 @@
 #include "ibr/encoder.h"
 
 class QCheckBox;
+class QListWidget;
+class QColor;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -59,6 +61,10 @@ class MainWindow : public QMainWindow {
   // (also shown in the status line and, from the menus, a message box).
   // Adds a mesh file to the study's surfaces and re-encodes; false (nothing changed) on a bad mesh.
   bool addSurface(const QString& file);
+  // Shows or hides one surface of the study, or gives it a colour (by its row in the list);
+  // both re-encode. False (nothing changed) when the study has no such surface.
+  bool setSurfaceShown(int index, bool shown);
+  bool setSurfaceColour(int index, const QColor& colour);
   bool openVolume(const QString& path, const app::SceneOptions* options = nullptr);
   bool openArchive(const QString& path);
   // A DICOM folder; with several series `choose` gets their descriptions and returns the index
@@ -125,6 +131,7 @@ class MainWindow : public QMainWindow {
   void buildTimeline();
   void loadControls(const app::SceneOptions& o);
   QWidget* surfaceRow();
+  void refreshSurfaceList();  // the list from the study's surfaces and surfaces_
   app::SceneOptions controlsOptions() const;
   bool encodeStudy();
   void showStudy();
@@ -189,6 +196,7 @@ class MainWindow : public QMainWindow {
   QDoubleSpinBox* opacity_ = nullptr;
   // The study's surfaces (docs/surfaces.md), kept while the toggle hides them.
   QCheckBox* surfacesToggle_ = nullptr;
+  QListWidget* surfaceList_ = nullptr;  // one checkable row per surface; double-click: colour
   app::SurfaceOptions surfaces_;
   QDoubleSpinBox* level_ = nullptr;
   QComboBox* light_ = nullptr;

@@ -1,5 +1,6 @@
 #include "app/pipeline/scene_setup.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -31,7 +32,9 @@ std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
   if (!o.surfaces.Empty())
     j["surfaces"] = {{"files", o.surfaces.surfaces},
                      {"isosurfaces", o.surfaces.isosurfaces},
-                     {"labels", o.surfaces.labels}};
+                     {"labels", o.surfaces.labels},
+                     {"hidden", o.surfaces.hidden},
+                     {"colours", o.surfaces.colours}};
   if (coding == codec::Coding::kVideo) return j.dump();  // its settings are in VIDC and VFRM
   // The paper coding's encoder settings (the video coding uses none of them).
   j.update(
@@ -89,8 +92,35 @@ ibr::StatusOr<std::vector<vol::DicomSeriesInfo>> ReadDicomSeriesList(const std::
   return vol::ListDicomSeriesInChild(VolumeReader(), folder);
 }
 
-ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(const SurfaceOptions& o,
-                                                                      const vol::Volume& volume) {
+namespace {
+// The options' colours and hidden surfaces applied to every surface they made.
+Status ChooseSurfaces(const SurfaceOptions& o, std::vector<vol::SurfaceMesh>* meshes,
+                      std::vector<std::string>* names) {
+  for (const auto& [index, colour] : o.colours) {
+    if (index >= meshes->size())
+      return Status(StatusCode::kInvalidArgument, "surface colour for surface " +
+                                                      std::to_string(index) + ": there are " +
+                                                      std::to_string(meshes->size()));
+    for (float c : colour)
+      if (!(c >= 0 && c <= 1))
+        return Status(StatusCode::kInvalidArgument, "surface colour channels must be in [0, 1]");
+    (*meshes)[index].colour = colour;
+  }
+  if (names) {
+    names->clear();
+    for (const auto& m : *meshes) names->push_back(m.name);
+  }
+  std::vector<vol::SurfaceMesh> shown;
+  for (size_t i = 0; i < meshes->size(); ++i)
+    if (std::find(o.hidden.begin(), o.hidden.end(), i) == o.hidden.end())
+      shown.push_back(std::move((*meshes)[i]));
+  *meshes = std::move(shown);
+  return Status::Ok();
+}
+}  // namespace
+
+ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(
+    const SurfaceOptions& o, const vol::Volume& volume, std::vector<std::string>* names) {
   if (o.Empty()) return std::shared_ptr<const vol::SurfaceTracer>();
   std::vector<vol::SurfaceMesh> meshes;
   for (const std::string& text : o.surfaces) {
@@ -109,6 +139,8 @@ ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(const Surf
     IBR_ASSIGN_OR_RETURN(std::vector<vol::SurfaceMesh> each, vol::ExtractLabelSurfaces(labels));
     for (auto& m : each) meshes.push_back(std::move(m));
   }
+  IBR_RETURN_IF_ERROR(ChooseSurfaces(o, &meshes, names));
+  if (meshes.empty()) return std::shared_ptr<const vol::SurfaceTracer>();  // all hidden
   IBR_ASSIGN_OR_RETURN(auto tracer, vol::SurfaceTracer::Create(std::move(meshes)));
   return std::shared_ptr<const vol::SurfaceTracer>(std::move(tracer));
 }
@@ -122,7 +154,7 @@ ibr::StatusOr<Scene> Build(const std::string& volumePath, const std::string& ser
   if (!volume.ok()) return volume.status();
   s.volume = std::make_unique<vol::Volume>(std::move(volume).value());
   s.tf = std::move(tf);
-  auto surfaces = MakeSurfaces(surfaceOptions, *s.volume);
+  auto surfaces = MakeSurfaces(surfaceOptions, *s.volume, &s.surfaceNames);
   if (!surfaces.ok()) return surfaces.status();
   auto caster = vol::RayCaster::Create(*s.volume, s.tf, rs, *surfaces);
   if (!caster.ok()) return caster.status();
@@ -236,6 +268,8 @@ ibr::StatusOr<Scene> PrepareSceneFromMeta(const std::string& volume, const std::
       so.surfaces = sj.value("files", std::vector<std::string>{});
       so.isosurfaces = sj.value("isosurfaces", std::vector<double>{});
       so.labels = sj.value("labels", std::string());
+      so.hidden = sj.value("hidden", std::vector<uint32_t>{});
+      so.colours = sj.value("colours", std::map<uint32_t, std::array<float, 3>>{});
     }
     auto scene = Build(volume, "", *tf, rs, so);
     if (!scene.ok()) return scene.status();

@@ -2,6 +2,8 @@
 // path and the encoder's settings, from the same options.
 #pragma once
 
+#include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,13 +22,18 @@ struct SurfaceOptions {
   std::vector<std::string> surfaces;  // mesh files, FILE[:colour[@opacity]]
   std::vector<double> isosurfaces;    // data values of the volume
   std::string labels;                 // a label map (any volume file): one surface per label
+  // By index in the order the surfaces are made (the files, the isosurfaces, then the labels in
+  // increasing value): hidden ones are left out, a colour given replaces the surface's (the
+  // GUI's list of surfaces).
+  std::vector<uint32_t> hidden;
+  std::map<uint32_t, std::array<float, 3>> colours;
   bool Empty() const { return surfaces.empty() && isosurfaces.empty() && labels.empty(); }
 };
 
-// R_M's surfaces for `volume` (null when `o` names none); a one-line error on a bad file,
-// colour or value.
-ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(const SurfaceOptions& o,
-                                                                      const vol::Volume& volume);
+// R_M's surfaces for `volume` (null when `o` names none or hides all); a one-line error on a bad
+// file, colour or value. `names`: every surface's name, hidden ones included, by index.
+ibr::StatusOr<std::shared_ptr<const vol::SurfaceTracer>> MakeSurfaces(
+    const SurfaceOptions& o, const vol::Volume& volume, std::vector<std::string>* names = nullptr);
 
 struct SceneOptions {
   std::string volume;
@@ -65,6 +72,7 @@ struct Scene {
   std::unique_ptr<vol::RayCaster> caster;
   ibr::CameraPath path;
   ibr::Box3 bounds;  // the scene's bounding volume for R_I (R_M's visible bounds)
+  std::vector<std::string> surfaceNames;  // every surface the options name, hidden ones too
   ibr::EncoderSettings encoder;
   int iframeStep = 1;
   int maxError = -1;
