@@ -1,6 +1,7 @@
 // The cost of reading a volume in a child process (vol::LoadVolumeInChild, issue 14) against
-// reading it in this process, in one run: `reader_process_bench VOLUME [ROUNDS]`, rounds
-// alternating, medians and their ratio printed. The helper is this program.
+// reading it in this process, in one run: `reader_process_bench VOLUME [ROUNDS] [HELPER]`,
+// rounds alternating, medians and their ratio printed. The helper is HELPER (ibrac-reader, or
+// the ibrac binary as it was before ibrac-reader) or else this program.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -23,12 +24,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int rounds = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  const std::string helper = argc > 3 ? argv[3] : vol::ThisProgram();
   std::vector<double> inProcess, inChild;
   size_t bytes = 0;
   for (int r = 0; r < rounds; ++r)
     for (bool child : {false, true}) {
       auto t0 = std::chrono::steady_clock::now();
-      auto v = child ? vol::LoadVolumeInChild(vol::ThisProgram(), argv[1]) : vol::LoadVolume(argv[1]);
+      auto v = child ? vol::LoadVolumeInChild(helper, argv[1]) : vol::LoadVolume(argv[1]);
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!v.ok()) {

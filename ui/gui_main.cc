@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   // A volume is read in a child process of this program (before Qt starts in that child).
   if (auto child = vol::RunVolumeReaderChild(argc, argv)) return *child;
   app::ReportFileSizeLimitAsError();
-  app::ReadVolumesInChildProcess(vol::ThisProgram());
+  app::ReadVolumesInChildProcess(vol::ReaderProgram());
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication application(argc, argv);
   QCoreApplication::setOrganizationName("ibrac");

@@ -233,6 +233,13 @@ std::string ThisProgram() {
   return ec ? std::string("/proc/self/exe") : p.string();
 }
 
+std::string ReaderProgram() {
+  const std::filesystem::path self = ThisProgram();
+  const std::filesystem::path reader = self.parent_path() / "ibrac-reader";
+  if (::access(reader.c_str(), X_OK) == 0) return reader.string();
+  return self.string();
+}
+
 double ReaderTimeoutSeconds(const std::string& path) {
   std::error_code ec;
   uint64_t bytes = 0;

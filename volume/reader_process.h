@@ -32,8 +32,11 @@ ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::st
 // about 1 GB still has five minutes.
 double ReaderTimeoutSeconds(const std::string& path);
 
-// The program that reads: this one (/proc/self/exe).
+// This program (/proc/self/exe).
 std::string ThisProgram();
+// The program that reads: `ibrac-reader` beside this program when it is there and executable
+// (it starts in a fraction of ibrac's time), else this program.
+std::string ReaderProgram();
 
 // At the start of main(): when argv is the child's (`--ibrac-volume-reader ...`), reads, writes
 // the result to file descriptor 3 and returns the exit code; else nullopt.

@@ -12,3 +12,7 @@ target_link_libraries(ibrac_cli PUBLIC app_eval app_remote_server app_remote_cli
   PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb)
 add_executable(ibrac main.cc)
 target_link_libraries(ibrac PRIVATE ibrac_cli)
+# The child reader (volume/reader_process.h): the loaders alone, next to ibrac in bin/.
+add_executable(ibrac-reader reader_main.cc)
+target_link_libraries(ibrac-reader PRIVATE volume)
+add_dependencies(ibrac ibrac-reader)

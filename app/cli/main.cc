@@ -7,6 +7,6 @@
 int main(int argc, char** argv) {
   if (auto child = vol::RunVolumeReaderChild(argc, argv)) return *child;
   app::ReportFileSizeLimitAsError();
-  app::ReadVolumesInChildProcess(vol::ThisProgram());
+  app::ReadVolumesInChildProcess(vol::ReaderProgram());
   return app::RunIbrac(argc, argv);
 }

@@ -24,11 +24,11 @@ endfunction()
 ibrac_fuzz(path_fuzz path_fuzz.cc path 400 ibr)
 ibrac_fuzz(tf_fuzz tf_fuzz.cc tf 400 volume)
 ibrac_fuzz(volume_fuzz volume_fuzz.cc volume 200 volume)
-# Each input costs a child process (the ibrac binary starts in about 0.4 s): 10 seeds x 8
+# Each input costs a child process (ibrac-reader starts in about 0.08 s): 10 seeds x 30
 # mutants here; longer runs by hand (docs/testing.md).
-ibrac_fuzz(mesh_fuzz mesh_fuzz.cc mesh 8 volume)
-target_compile_definitions(mesh_fuzz PRIVATE IBRAC_BIN="$<TARGET_FILE:ibrac>")
-add_dependencies(mesh_fuzz ibrac)
+ibrac_fuzz(mesh_fuzz mesh_fuzz.cc mesh 30 volume)
+target_compile_definitions(mesh_fuzz PRIVATE IBRAC_READER="$<TARGET_FILE:ibrac-reader>")
+add_dependencies(mesh_fuzz ibrac-reader)
 ibrac_fuzz(archive_fuzz archive_fuzz.cc archive 300 codec)
 ibrac_fuzz(net_fuzz net_fuzz.cc net 2000 codec)
 ibrac_fuzz(payload_fuzz payload_fuzz.cc payload 200 codec)

@@ -1,5 +1,5 @@
 // Fuzz target: the mesh readers (VTK's STL, PLY, OBJ, VTP, legacy VTK, then our checks) as
-// ibrac runs them, in the child reader (vol::LoadSurfaceMeshInChild with the ibrac binary): VTK's
+// ibrac runs them, in the child reader (vol::LoadSurfaceMeshInChild with ibrac-reader): VTK's
 // OBJ, PLY and legacy readers crash on some of these inputs (the corpus keeps three), and that
 // must end the child, never this process. The first byte picks the format, the rest is the file.
 // Any input loads a valid mesh or gives an error: never a crash or a hang.
@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::ofstream f(file, std::ios::binary);
     f.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
   }
-  auto mesh = vol::LoadSurfaceMeshInChild(IBRAC_BIN, file);
+  auto mesh = vol::LoadSurfaceMeshInChild(IBRAC_READER, file);
   if (mesh.ok() && !vol::ValidateSurface(*mesh).ok()) std::abort();  // loaded means valid
   std::filesystem::remove(file);
   return 0;
