@@ -39,10 +39,14 @@ Status Decompress(std::span<const uint8_t> data, Entropy method, size_t expected
   }
   if (method != Entropy::kZlib) return Status(StatusCode::kCorrupt, "unknown entropy coder");
   uLongf size = static_cast<uLongf>(expectedSize);
-  int rc = uncompress(out->data(), &size, data.data(), static_cast<uLong>(data.size()));
+  uLong consumed = static_cast<uLong>(data.size());
+  int rc = uncompress2(out->data(), &size, data.data(), &consumed);
   if (rc != Z_OK || size != expectedSize)
     return Status(StatusCode::kCorrupt,
                   "zlib stream damaged or of the wrong size (" + std::to_string(rc) + ")");
+  // uncompress stops at the stream's end: bytes after it are damage too.
+  if (consumed != data.size())
+    return Status(StatusCode::kCorrupt, "zlib stream followed by stray bytes");
   return Status::Ok();
 }
 

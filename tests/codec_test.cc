@@ -147,11 +147,12 @@ TEST(PlaneCoder, ObjectIdsRoundTripAndDamageIsRefused) {
       ibr::Frame back(f.camera);
       ASSERT_TRUE(codec::DecodeObjectIdPlane(coded, e, &back).ok()) << kind;
       EXPECT_EQ(back.objectId, f.objectId) << kind;
-      // Damage: a wrong count, a truncated stream.
-      for (int damage = 0; damage < 2; ++damage) {
+      // Damage: a wrong count, a truncated stream, a stray byte after it.
+      for (int damage = 0; damage < 3; ++damage) {
         std::vector<uint8_t> bad = coded;
         if (damage == 0) bad[0] ^= 1;
         if (damage == 1) bad.resize(bad.size() - 1);
+        if (damage == 2) bad.push_back(0);
         ibr::Frame out(f.camera);
         EXPECT_FALSE(codec::DecodeObjectIdPlane(bad, e, &out).ok()) << kind << " " << damage;
       }
@@ -173,6 +174,9 @@ TEST(Entropy, RefusesTheWrongSize) {
     EXPECT_FALSE(codec::Decompress(c, e, 999, &out).ok());
     EXPECT_FALSE(codec::Decompress(c, e, 1001, &out).ok());
     EXPECT_FALSE(codec::Decompress({}, e, 1000, &out).ok());
+    std::vector<uint8_t> stray = c;  // a complete stream with a byte after it
+    stray.push_back(0);
+    EXPECT_FALSE(codec::Decompress(stray, e, 1000, &out).ok()) << static_cast<int>(e);
   }
 }
 
