@@ -132,6 +132,18 @@ expect_ok phantom-labels phantom notch --size 40 --out "$dir/labels.nrrd"  # one
 expect_ok surface-render render "$dir/head.nrrd" --frames 2 --size 64x64 --labels "$dir/labels.nrrd" \
   --isosurface 200 --out "$dir/s1"
 grep -q "surfaces: 2 with" "$dir/out" || { echo "FAIL surface-render names its surfaces"; cat "$dir/out"; fail=1; }
+# One surface hidden, one coloured; a bad index or colour is refused.
+expect_ok surface-hide render "$dir/head.nrrd" --frames 2 --size 64x64 --labels "$dir/labels.nrrd" \
+  --isosurface 200 --hide-surface 0 --surface-colour 1:#00ff00 --out "$dir/s3"
+grep -q "surfaces: 1 with" "$dir/out" || { echo "FAIL --hide-surface left both"; cat "$dir/out"; fail=1; }
+expect_error surface-hide-missing render "$dir/head.nrrd" --frames 1 --isosurface 200 \
+  --hide-surface 3 --out "$dir/s0"
+expect_error surface-colour-missing render "$dir/head.nrrd" --frames 1 --isosurface 200 \
+  --surface-colour 4:red --out "$dir/s0"
+expect_error surface-colour-bad render "$dir/head.nrrd" --frames 1 --isosurface 200 \
+  --surface-colour x:red --out "$dir/s0"
+expect_error surface-colour-no-colour render "$dir/head.nrrd" --frames 1 --isosurface 200 \
+  --surface-colour 0 --out "$dir/s0"
 "$ibrac" render "$dir/head.nrrd" --frames 2 --size 64x64 --out "$dir/s2" >/dev/null 2>&1
 cmp -s "$dir/s1/frame_0001.png" "$dir/s2/frame_0001.png" &&
   { echo "FAIL the surfaces changed nothing"; fail=1; }

@@ -1,11 +1,14 @@
 #include "app/cli/command_line.h"
 
+#include <cstdlib>
+
 #include <cstdio>
 
 #include "app/pipeline/scene_setup.h"
 #include "app/pipeline/video_encode.h"
 #include "codec/archive.h"
 #include "ibr/camera.h"
+#include "volume/surface_mesh.h"
 
 namespace app {
 
@@ -34,6 +37,24 @@ void AddSurfaces(CLI::App* cmd, SurfaceOptions* o) {
                   "an isosurface of the volume at this data value, rendered with it; repeatable");
   cmd->add_option("--labels", o->labels,
                   "a label map (a volume file): one surface per label, rendered with the volume");
+  cmd->add_option_function<std::vector<std::string>>(
+         "--surface-colour",
+         [o](const std::vector<std::string>& specs) {
+           for (const std::string& text : specs) {
+             // N:colour, N the surface's index (the files, the isosurfaces, the labels by value).
+             auto spec = vol::ParseSurfaceSpec(text);
+             char* end = nullptr;
+             const long n = spec.ok() ? std::strtol(spec->path.c_str(), &end, 10) : -1;
+             if (!spec.ok() || !spec->colourGiven || n < 0 || *end != '\0' || n > 65535)
+               throw CLI::ValidationError("--surface-colour", "N:#rrggbb or N:name, got " + text);
+             o->colours[static_cast<uint32_t>(n)] = spec->colour;
+           }
+         },
+         "give surface N (0 the first file, then the isosurfaces, then the labels in increasing "
+         "value) this colour: N:#rrggbb or N:name; repeatable")
+      ->take_all();
+  cmd->add_option("--hide-surface", o->hidden,
+                  "leave surface N out (numbered as for --surface-colour); repeatable");
 }
 
 // Options shared by simulate, encode, compare, sweep and serve: the scene, the path and the

@@ -98,14 +98,19 @@ Status ChooseSurfaces(const SurfaceOptions& o, std::vector<vol::SurfaceMesh>* me
                       std::vector<std::string>* names) {
   for (const auto& [index, colour] : o.colours) {
     if (index >= meshes->size())
-      return Status(StatusCode::kInvalidArgument, "surface colour for surface " +
-                                                      std::to_string(index) + ": there are " +
+      return Status(StatusCode::kInvalidArgument, "no surface " + std::to_string(index) +
+                                                      " to colour: there are " +
                                                       std::to_string(meshes->size()));
     for (float c : colour)
       if (!(c >= 0 && c <= 1))
         return Status(StatusCode::kInvalidArgument, "surface colour channels must be in [0, 1]");
     (*meshes)[index].colour = colour;
   }
+  for (uint32_t index : o.hidden)
+    if (index >= meshes->size())
+      return Status(StatusCode::kInvalidArgument, "no surface " + std::to_string(index) +
+                                                      " to hide: there are " +
+                                                      std::to_string(meshes->size()));
   if (names) {
     names->clear();
     for (const auto& m : *meshes) names->push_back(m.name);
