@@ -216,7 +216,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->width_ = h.width;
   w->height_ = h.height;
   w->depthQuantum_ = h.depthQuantum;
-  w->objectIds_ = h.coding == Coding::kPaper && (h.predictionRules & 4) != 0;
+  w->objectIds_ = h.coding == Coding::kPaper && h.Prediction().objectIds;
   w->coding_ = h.coding;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
@@ -357,7 +357,7 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
   const ibr::Camera* previous = frames_.empty() ? nullptr : &frames_.back().camera;
   auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, previous)
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height,
-                                          (header_.predictionRules & 4) != 0);
+                                          header_.Prediction().objectIds);
   if (!parsed.ok()) return Corrupt(at, parsed.status().message());
   StoredFrame f = std::move(parsed).value();
   if (!video && !s->frameIndices.insert(f.frameIndex).second)

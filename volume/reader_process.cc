@@ -257,71 +257,64 @@ double ReaderTimeoutSeconds(const std::string& path) {
   return std::min(3600.0, 30.0 + static_cast<double>(bytes) / (4 << 20));
 }
 
+namespace {
+// Asks the child (`args`) for a result `read` takes from its pipe; the child's error, a timeout
+// or a crash becomes the one-line error naming `path`.
+template <typename T, typename ReadFn>
+ibr::StatusOr<T> AskChild(const std::string& helper, std::vector<std::string> args,
+                          double timeoutSeconds, const std::string& path, ReadFn read) {
+  auto child = Spawn(helper, std::move(args));
+  if (!child.ok()) return child.status();
+  Watchdog watchdog(child->pid, timeoutSeconds);
+  Status error = Status::Ok();
+  bool exchanged = true;
+  ibr::StatusOr<T> result = Status(StatusCode::kInternal, "no answer");
+  if (ReadHeader(child->fd, &error, &exchanged)) {
+    result = read(child->fd);
+    exchanged = result.ok();
+  }
+  Status ended = Finish(*child, &watchdog, timeoutSeconds, path, exchanged);
+  if (!ended.ok()) return ended;
+  if (!error.ok()) return error;
+  return result;
+}
+
+ibr::StatusOr<std::vector<DicomSeriesInfo>> ReadSeries(int fd) {
+  uint32_t n = 0;
+  if (!Get(fd, &n) || n >= (1u << 20)) return Status(StatusCode::kInternal, "short answer");
+  std::vector<DicomSeriesInfo> list;
+  for (uint32_t i = 0; i < n; ++i) {
+    DicomSeriesInfo s;
+    uint64_t files = 0;
+    if (!GetString(fd, &s.uid) || !Get(fd, &files) || !GetString(fd, &s.description))
+      return Status(StatusCode::kInternal, "short answer");
+    s.fileCount = files;
+    list.push_back(std::move(s));
+  }
+  return list;
+}
+}  // namespace
+
 ibr::StatusOr<Volume> LoadVolumeInChild(const std::string& helper, const std::string& path,
                                         const LoadOptions& options) {
   const double timeout =
       options.readerTimeoutSeconds > 0 ? options.readerTimeoutSeconds : ReaderTimeoutSeconds(path);
-  auto child = Spawn(helper, {"load", path, options.seriesUid, std::to_string(options.maxBytes)});
-  if (!child.ok()) return child.status();
-  Watchdog watchdog(child->pid, timeout);
-  Status error = Status::Ok();
-  bool exchanged = true;
-  ibr::StatusOr<Volume> v = Status(StatusCode::kInternal, "no answer");
-  if (ReadHeader(child->fd, &error, &exchanged)) {
-    v = ReadVolume(child->fd);
-    exchanged = v.ok();
-  }
-  Status ended = Finish(*child, &watchdog, timeout, path, exchanged);
-  if (!ended.ok()) return ended;
-  if (!error.ok()) return error;
-  return v;
+  return AskChild<Volume>(helper,
+                          {"load", path, options.seriesUid, std::to_string(options.maxBytes)},
+                          timeout, path, ReadVolume);
 }
 
 ibr::StatusOr<SurfaceMesh> LoadSurfaceMeshInChild(const std::string& helper,
                                                   const std::string& path) {
-  const double timeout = ReaderTimeoutSeconds(path);
-  auto child = Spawn(helper, {"mesh", path});
-  if (!child.ok()) return child.status();
-  Watchdog watchdog(child->pid, timeout);
-  Status error = Status::Ok();
-  bool exchanged = true;
-  ibr::StatusOr<SurfaceMesh> m = Status(StatusCode::kInternal, "no answer");
-  if (ReadHeader(child->fd, &error, &exchanged)) {
-    m = ReadMesh(child->fd);
-    exchanged = m.ok();
-  }
-  Status ended = Finish(*child, &watchdog, timeout, path, exchanged);
-  if (!ended.ok()) return ended;
-  if (!error.ok()) return error;
-  return m;
+  return AskChild<SurfaceMesh>(helper, {"mesh", path}, ReaderTimeoutSeconds(path), path, ReadMesh);
 }
 
 ibr::StatusOr<std::vector<DicomSeriesInfo>> ListDicomSeriesInChild(const std::string& helper,
                                                                    const std::string& folder,
                                                                    double timeoutSeconds) {
   if (timeoutSeconds <= 0) timeoutSeconds = ReaderTimeoutSeconds(folder);
-  auto child = Spawn(helper, {"list", folder});
-  if (!child.ok()) return child.status();
-  Watchdog watchdog(child->pid, timeoutSeconds);
-  Status error = Status::Ok();
-  bool exchanged = true;
-  std::vector<DicomSeriesInfo> list;
-  if (ReadHeader(child->fd, &error, &exchanged)) {
-    uint32_t n = 0;
-    exchanged = Get(child->fd, &n) && n < (1u << 20);
-    for (uint32_t i = 0; exchanged && i < n; ++i) {
-      DicomSeriesInfo s;
-      uint64_t files = 0;
-      exchanged = GetString(child->fd, &s.uid) && Get(child->fd, &files) &&
-                  GetString(child->fd, &s.description);
-      s.fileCount = files;
-      list.push_back(std::move(s));
-    }
-  }
-  Status ended = Finish(*child, &watchdog, timeoutSeconds, folder, exchanged);
-  if (!ended.ok()) return ended;
-  if (!error.ok()) return error;
-  return list;
+  return AskChild<std::vector<DicomSeriesInfo>>(helper, {"list", folder}, timeoutSeconds, folder,
+                                                ReadSeries);
 }
 
 std::optional<int> RunVolumeReaderChild(int argc, char** argv) {

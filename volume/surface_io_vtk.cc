@@ -72,7 +72,8 @@ vtkSmartPointer<vtkPolyData> ReadPolyData(const std::string& path, const std::st
 }
 
 // The triangles of `poly` (polygons and strips triangulated; lines and vertices dropped), its
-// points through `worldFromPoint`.
+// points through `worldFromPoint`; no normals yet (the caller computes them once, on the
+// surfaces it keeps).
 template <typename Transform>
 StatusOr<SurfaceMesh> ToMesh(vtkPolyData* poly, const Transform& worldFromPoint) {
   vtkNew<vtkTriangleFilter> tri;
@@ -101,7 +102,6 @@ StatusOr<SurfaceMesh> ToMesh(vtkPolyData* poly, const Transform& worldFromPoint)
     if (count == 3)
       mesh.triangles.push_back({static_cast<uint32_t>(ids[0]), static_cast<uint32_t>(ids[1]),
                                 static_cast<uint32_t>(ids[2])});
-  ComputeVertexNormals(&mesh);
   return mesh;
 }
 
@@ -147,6 +147,7 @@ StatusOr<SurfaceMesh> LoadSurfaceMesh(const std::string& path) {
   auto mesh = ToMesh(poly, [ras](Vec3 p) { return ras ? Vec3(-p.x, -p.y, p.z) : p; });
   if (!mesh.ok()) return mesh.status();
   mesh->name = std::filesystem::path(path).filename().string();
+  ComputeVertexNormals(&*mesh);
   IBR_RETURN_IF_ERROR(ValidateSurface(*mesh));
   return mesh;
 }
@@ -169,6 +170,7 @@ StatusOr<SurfaceMesh> ExtractIsosurface(const Volume& volume, double value) {
                                                     std::to_string(value) + " (data range " +
                                                     std::to_string(volume.minValue()) + " .. " +
                                                     std::to_string(volume.maxValue()) + ")");
+  ComputeVertexNormals(&*mesh);
   mesh->name = "isosurface " + std::to_string(value);
   mesh->colour = {0.93f, 0.88f, 0.80f};
   return mesh;

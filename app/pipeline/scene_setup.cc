@@ -101,10 +101,7 @@ Status ChooseSurfaces(const SurfaceOptions& o, std::vector<vol::SurfaceMesh>* me
       return Status(StatusCode::kInvalidArgument, "no surface " + std::to_string(index) +
                                                       " to colour: there are " +
                                                       std::to_string(meshes->size()));
-    for (float c : colour)
-      if (!(c >= 0 && c <= 1))
-        return Status(StatusCode::kInvalidArgument, "surface colour channels must be in [0, 1]");
-    (*meshes)[index].colour = colour;
+    (*meshes)[index].colour = colour;  // checked with the mesh (vol::ValidateSurface)
   }
   for (uint32_t index : o.hidden)
     if (index >= meshes->size())

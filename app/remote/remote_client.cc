@@ -39,7 +39,7 @@ ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
     return Status(StatusCode::kCorrupt, "unexpected message from the server");
   if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height, previous);
   return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
-                                  h.height, (h.predictionRules & 4) != 0);
+                                  h.height, h.Prediction().objectIds);
 }
 }  // namespace
 
