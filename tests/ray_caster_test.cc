@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 
 #include "test_util.h"
+#include "volume/macro_cell_grid.h"
 #include "volume/phantom.h"
 
 namespace vol {
@@ -259,7 +260,73 @@ TEST(RayCaster, EmptySpaceSkippingChangesNoBitAndSavesSamples) {
   b->RenderFrame(&fb);
   EXPECT_TRUE(SameFrame(fa, fb));
   EXPECT_LT(a->stats().samples * 2, b->stats().samples);
-  EXPECT_GT(a->stats().skippedCells, 0u);
+  EXPECT_GT(a->stats().emptySkips, 0u);
+}
+
+TEST(MacroCellGrid, EmptyCellDistancesAreChebyshevDistances) {
+  const std::array<int, 3> n{11, 7, 5};
+  std::vector<uint8_t> empty(n[0] * n[1] * n[2], 1);
+  uint32_t state = 12345;
+  for (auto& e : empty) e = (state = state * 1103515245u + 12345u) % 29 != 0;
+  const std::vector<uint8_t> dist = EmptyCellDistances(n, empty);
+  auto index = [&](int x, int y, int z) { return (z * n[1] + y) * n[0] + x; };
+  for (int z = 0; z < n[2]; ++z)
+    for (int y = 0; y < n[1]; ++y)
+      for (int x = 0; x < n[0]; ++x) {
+        int best = 255;  // brute force: the nearest non-empty cell
+        for (int qz = 0; qz < n[2]; ++qz)
+          for (int qy = 0; qy < n[1]; ++qy)
+            for (int qx = 0; qx < n[0]; ++qx)
+              if (!empty[index(qx, qy, qz)])
+                best = std::min(best,
+                                std::max({std::abs(qx - x), std::abs(qy - y), std::abs(qz - z)}));
+        ASSERT_EQ(dist[index(x, y, z)], best) << x << " " << y << " " << z;
+      }
+  // Nothing visible: every cell says 255 (as far as a jump can tell).
+  std::vector<uint8_t> none(empty.size(), 1);
+  for (uint8_t d : EmptyCellDistances(n, none)) ASSERT_EQ(d, 255);
+}
+
+// Two small blobs in a large empty grid: rays cross tens of empty cells, which space leaping
+// leaves in a few jumps. Every view, axis-aligned rays (zero direction components) and an eye
+// inside the grid among them, must give the same bits as the walk without any skipping.
+TEST(RayCaster, SpaceLeapingChangesNoBitFromAnyView) {
+  VolumeGeometry g;
+  g.dims = {120, 96, 80};
+  g.spacing = {1.0, 1.25, 1.5};
+  g.direction = ObliqueDirection();
+  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
+  for (int z = 0; z < g.dims[2]; ++z)
+    for (int y = 0; y < g.dims[1]; ++y)
+      for (int x = 0; x < g.dims[0]; ++x) {
+        const double a = std::hypot(x - 30, y - 40, z - 20), b = std::hypot(x - 90, y - 60, z - 55);
+        v.Set(x, y, z, static_cast<uint8_t>(std::clamp(240 - 30 * std::min(a, b), 0.0, 255.0)));
+      }
+  v.UpdateRange();
+  const TransferFunction tf = Opaque(120, true);
+  RenderSettings off;
+  off.emptySpaceSkipping = false;
+  auto a = RayCaster::Create(v, tf, {}).value();
+  auto b = RayCaster::Create(v, tf, off).value();
+  const ibr::Vec3 c = v.geometry().WorldBounds().Center();
+  const auto world = v.geometry().WorldFromVoxel();
+  const std::vector<Camera> views = {
+      LookAt(c + ibr::Vec3(0, -300, 0), c, 96, 80), LookAt(c + ibr::Vec3(300, 0, 0), c, 96, 80),
+      LookAt(c + ibr::Vec3(0, 0, 300), c, 96, 80), LookAt(c + ibr::Vec3(-200, 150, -90), c, 96, 80),
+      // From inside the grid, in its empty middle, towards the second blob.
+      LookAt(world(ibr::Vec3(60, 48, 40)), world(ibr::Vec3(90, 60, 55)), 96, 80, 90)};
+  for (const Camera& cam : views) {
+    Frame fa(cam), fb(cam);
+    a->stats().Reset();
+    a->RenderFrame(&fa);
+    b->RenderFrame(&fb);
+    EXPECT_TRUE(SameFrame(fa, fb));
+    int hits = 0;
+    for (float d : fa.depth) hits += d != ibr::kBackgroundDepth;
+    EXPECT_GT(hits, 20);
+    // A ray crosses 20 to 45 cells here; leaping leaves the empty ones in a few jumps.
+    EXPECT_LT(a->stats().emptySkips, 6 * a->stats().rays);
+  }
 }
 
 TEST(RayCaster, CameraInsideTheVolumeIsFinite) {

@@ -38,4 +38,44 @@ MacroCellGrid::MacroCellGrid(const Volume& volume) {
   });
 }
 
+namespace {
+
+// One chamfer pass: each cell takes min(itself, neighbour + 1) over the 13 neighbours that come
+// before it in the pass's order (sign +1: raster order, -1: reversed).
+void ChamferPass(const std::array<int, 3>& n, int sign, std::vector<uint8_t>* dist) {
+  const int nx = n[0], ny = n[1], nz = n[2];
+  auto at = [&](int x, int y, int z) -> uint8_t& {
+    return (*dist)[(static_cast<size_t>(z) * ny + y) * nx + x];
+  };
+  for (int zi = 0; zi < nz; ++zi)
+    for (int yi = 0; yi < ny; ++yi)
+      for (int xi = 0; xi < nx; ++xi) {
+        const int x = sign > 0 ? xi : nx - 1 - xi, y = sign > 0 ? yi : ny - 1 - yi,
+                  z = sign > 0 ? zi : nz - 1 - zi;
+        uint8_t& d = at(x, y, z);
+        if (d == 0) continue;
+        int best = d;
+        for (int dz = -1; dz <= 0; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;  // not before
+              const int qx = x + sign * dx, qy = y + sign * dy, qz = z + sign * dz;
+              if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz) continue;
+              best = std::min(best, at(qx, qy, qz) + 1);
+            }
+        d = static_cast<uint8_t>(best);
+      }
+}
+
+}  // namespace
+
+std::vector<uint8_t> EmptyCellDistances(const std::array<int, 3>& cells,
+                                        const std::vector<uint8_t>& empty) {
+  std::vector<uint8_t> dist(empty.size());
+  for (size_t c = 0; c < empty.size(); ++c) dist[c] = empty[c] ? 255 : 0;
+  ChamferPass(cells, +1, &dist);
+  ChamferPass(cells, -1, &dist);
+  return dist;
+}
+
 }  // namespace vol

@@ -25,4 +25,12 @@ class MacroCellGrid {
   std::vector<float> min_, max_;
 };
 
+// Space leaping over empty cells: for each cell of a `cells` grid, 0 when !empty[cell], else
+// the Chebyshev distance in cells (at most 255) to the nearest non-empty cell, so every cell
+// closer than that is empty too. A ray in an empty cell at distance D may jump to where it
+// leaves the cube of cells within D - 1 of it. Exact (a 26-neighbour chamfer, forward and
+// backward); cells outside the grid count as empty.
+std::vector<uint8_t> EmptyCellDistances(const std::array<int, 3>& cells,
+                                        const std::vector<uint8_t>& empty);
+
 }  // namespace vol

@@ -81,7 +81,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
 
   // A cell is empty when every lookup-table bin its [min, max] can reach has zero opacity, so
   // skipping it changes no result bit.
-  emptyCell_.assign(grid_.CellCount(), 0);
+  std::vector<uint8_t> emptyCell(grid_.CellCount(), 0);
   {
     for (size_t c = 0; c < grid_.CellCount(); ++c) {
       float f0 = (grid_.Min(c) - lut_.lo) * lut_.scale;
@@ -90,9 +90,10 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
       int b1 = std::clamp(static_cast<int>(std::floor(f1)) + 1, 0, Lut::kSize - 1);
       bool empty = true;
       for (int b = b0; b <= b1 && empty; ++b) empty = lut_.rgba[4 * b + 3] == 0.0f;
-      emptyCell_[c] = empty;
+      emptyCell[c] = empty;
     }
   }
+  cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
   const auto& cells = grid_.cells();
@@ -102,7 +103,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   for (int cz = 0; cz < cells[2]; ++cz)
     for (int cy = 0; cy < cells[1]; ++cy)
       for (int cx = 0; cx < cells[0]; ++cx)
-        if (!emptyCell_[(static_cast<size_t>(cz) * cells[1] + cy) * cells[0] + cx]) {
+        if (cellLeap_[(static_cast<size_t>(cz) * cells[1] + cy) * cells[0] + cx] == 0) {
           const int c[3] = {cx, cy, cz};
           for (int a = 0; a < 3; ++a) {
             lo[a] = std::min(lo[a], c[a]);
@@ -123,7 +124,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
 }
 
 size_t RayCaster::AccelerationBytes() const {
-  return grid_.ByteSize() + emptyCell_.size() + lut_.rgba.size() * sizeof(float);
+  return grid_.ByteSize() + cellLeap_.size() + lut_.rgba.size() * sizeof(float);
 }
 
 namespace {
@@ -348,43 +349,71 @@ bool AddSurfaceHit(const SurfaceTracer& surfaces, const SurfaceHit& h, const Vec
 // Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every lattice
 // point before the exit, skip an empty cell's points. Cell boundaries are computed afresh for
 // each cell (no accumulated error): interior faces at multiples of kSize, the outer faces at
-// -0.5 and n - 0.5.
+// -0.5 and n - 0.5. An empty cell whose neighbours are empty too (cellLeap_ = D > 1) is left
+// in one jump to where the ray leaves the cube of cells within D - 1 of it, computed by the same
+// face formula, and the walk restarts at the next lattice point as a hinted ray starts.
 template <typename SampleFn>
 inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k,
-                                       int64_t kEnd, SampleFn& sampleAt, uint64_t* skipped) const {
+                                       int64_t kEnd, SampleFn& sampleAt, uint64_t* skips) const {
   const auto& dims = volume_.dims();
   const std::array<int, 3>& cells = grid_.cells();
   constexpr int kS = MacroCellGrid::kSize;
-  const double tStart = k * dt;
   int c[3];
   double invD[3], tNext[3];
   int step[3];
   for (int a = 0; a < 3; ++a) {
-    double pa = o[a] + tStart * d[a];
-    c[a] = std::clamp(static_cast<int>(std::max(pa, 0.0)), 0, dims[a] - 1) / kS;
     step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
     invD[a] = d[a] != 0 ? 1.0 / d[a] : 0.0;
   }
-  auto face = [&](int a) -> double {  // parameter where the ray leaves cell c[a] along axis a
+  // The parameter where the ray leaves cell index ca along axis a.
+  auto face = [&](int a, int ca) -> double {
     if (step[a] == 0) return 1e300;
-    double plane = step[a] > 0 ? (c[a] == cells[a] - 1 ? dims[a] - 0.5 : (c[a] + 1.0) * kS)
-                               : (c[a] == 0 ? -0.5 : c[a] * static_cast<double>(kS));
+    double plane = step[a] > 0 ? (ca == cells[a] - 1 ? dims[a] - 0.5 : (ca + 1.0) * kS)
+                               : (ca == 0 ? -0.5 : ca * static_cast<double>(kS));
     return (plane - o[a]) * invD[a];
   };
-  for (int a = 0; a < 3; ++a) tNext[a] = face(a);
+  // The cell of lattice point kk and its exits.
+  auto enter = [&](int64_t kk) {
+    const double t = kk * dt;
+    for (int a = 0; a < 3; ++a) {
+      double pa = o[a] + t * d[a];
+      c[a] = std::clamp(static_cast<int>(std::max(pa, 0.0)), 0, dims[a] - 1) / kS;
+      tNext[a] = face(a, c[a]);
+    }
+  };
+  // The first lattice point at or after t.
   const double invDt = 1.0 / dt;
+  auto latticeAfter = [&](double t) {
+    const double q = t * invDt;
+    int64_t kk = static_cast<int64_t>(q);
+    return kk + (static_cast<double>(kk) < q);  // ceil without a libm call
+  };
+  enter(k);
   while (k <= kEnd) {
-    int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
-    const double tExit = tNext[a];
+    const size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
+    const int leap = cellLeap_[cell];
+    if (leap > 1) {
+      double tCube = 1e300;
+      for (int a = 0; a < 3; ++a)
+        if (step[a] != 0)
+          tCube =
+              std::min(tCube, face(a, std::clamp(c[a] + step[a] * (leap - 1), 0, cells[a] - 1)));
+      const int64_t kJump = latticeAfter(tCube);
+      if (kJump > k) {  // else the cube ends before the next lattice point: step one cell
+        ++*skips;
+        k = kJump;
+        if (k > kEnd) return;
+        enter(k);
+        continue;
+      }
+    }
+    const int a =
+        tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
     // Lattice points strictly before the exit belong to this cell.
-    const double q = tExit * invDt;
-    int64_t kExit = static_cast<int64_t>(q);
-    kExit += static_cast<double>(kExit) < q;  // ceil without a libm call
-    const int64_t kLast = std::min(kExit - 1, kEnd);
-    size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
-    if (emptyCell_[cell]) {
+    const int64_t kLast = std::min(latticeAfter(tNext[a]) - 1, kEnd);
+    if (leap > 0) {
       if (kLast >= k) {
-        ++*skipped;
+        ++*skips;
         k = kLast + 1;
       }
     } else {
@@ -393,7 +422,7 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
     }
     c[a] += step[a];
     if (c[a] < 0 || c[a] >= cells[a]) return;
-    tNext[a] = face(a);
+    tNext[a] = face(a, c[a]);
   }
 }
 
@@ -511,7 +540,7 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame*
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
   stats_.shadedSamples += counters[1];
-  stats_.skippedCells += counters[2];
+  stats_.emptySkips += counters[2];
 }
 
 void RayCaster::RenderFrame(Frame* frame) const {
@@ -546,7 +575,7 @@ void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* f
                         stats_.rays += r.size();
                         stats_.samples += counters[0];
                         stats_.shadedSamples += counters[1];
-                        stats_.skippedCells += counters[2];
+                        stats_.emptySkips += counters[2];
                       });
   });
 }

@@ -29,8 +29,9 @@ struct RenderSettings {
 };
 
 struct RenderStats {
-  std::atomic<uint64_t> rays{0}, samples{0}, shadedSamples{0}, skippedCells{0};
-  void Reset() { rays = samples = shadedSamples = skippedCells = 0; }
+  // emptySkips: how often a ray left empty space, one macro cell or a leap over many.
+  std::atomic<uint64_t> rays{0}, samples{0}, shadedSamples{0}, emptySkips{0};
+  void Reset() { rays = samples = shadedSamples = emptySkips = 0; }
 };
 
 class RayCaster final : public ibr::ModelRenderer {
@@ -79,7 +80,7 @@ class RayCaster final : public ibr::ModelRenderer {
   template <typename SampleFn>
   [[gnu::always_inline]] inline void MarchMacroCells(const Vec3& o, const Vec3& d, double dt,
                                                      int64_t k, int64_t kEnd, SampleFn& sampleAt,
-                                                     uint64_t* skipped) const;
+                                                     uint64_t* skips) const;
 
   const Volume& volume_;
   TransferFunction tf_;  // resolved to data values
@@ -88,7 +89,7 @@ class RayCaster final : public ibr::ModelRenderer {
   Affine3 voxelFromWorld_;
   Mat3 worldGradientFromVoxelGradient_;
   MacroCellGrid grid_;
-  std::vector<uint8_t> emptyCell_;
+  std::vector<uint8_t> cellLeap_;  // per macro cell: 0 non-empty, else EmptyCellDistances()
   Lut lut_;
   Box3 visibleBounds_;
   std::shared_ptr<const SurfaceTracer> surfaces_;  // null: the volume alone

@@ -98,9 +98,9 @@ ibr::Status RunRender(const RenderOptions& o) {
                ibr::FrameChecksum(frame));
     if (o.stats) {
       auto& s = caster->stats();
-      fmt::print("  samples/ray {:.1f}  shaded/ray {:.1f}  skipped cells/ray {:.1f}",
+      fmt::print("  samples/ray {:.1f}  shaded/ray {:.1f}  empty-space skips/ray {:.1f}",
                  double(s.samples) / s.rays, double(s.shadedSamples) / s.rays,
-                 double(s.skippedCells) / s.rays);
+                 double(s.emptySkips) / s.rays);
     }
     fmt::print("\n");
     std::fflush(stdout);
