@@ -287,6 +287,38 @@ TEST(MacroCellGrid, EmptyCellDistancesAreChebyshevDistances) {
   for (uint8_t d : EmptyCellDistances(n, none)) ASSERT_EQ(d, 255);
 }
 
+TEST(MacroCellGrid, VoxelOccupancyIsTheFootprintsVisibility) {
+  VolumeGeometry g;
+  g.dims = {70, 9, 6};  // rows of two words, far faces clamped
+  Volume v = Volume::Allocate(g, ScalarType::kInt16).value();
+  uint32_t state = 7;
+  for (size_t i = 0; i < v.VoxelCount(); ++i)
+    v.data<int16_t>()[i] = static_cast<int16_t>((state = state * 1103515245u + 12345u) >> 22);
+  v.UpdateRange();
+  VisibleBins bins{0.0f, 1.0f, std::vector<uint32_t>(1025, 0)};  // visible: bins 600..610
+  for (int b = 0; b < 1024; ++b) bins.prefix[b + 1] = bins.prefix[b] + (b >= 600 && b <= 610);
+  EXPECT_TRUE(bins.CanBeVisible(599.5f, 599.7f));  // interpolates towards bin 600
+  EXPECT_FALSE(bins.CanBeVisible(611.0f, 900.0f));
+  EXPECT_TRUE(bins.CanBeVisible(0.0f, 1000.0f));
+  const VoxelOccupancy occupancy(v, bins);
+  int set = 0;
+  for (int k = 0; k < g.dims[2]; ++k)
+    for (int j = 0; j < g.dims[1]; ++j)
+      for (int i = 0; i < g.dims[0]; ++i) {
+        float lo = 1e30f, hi = -1e30f;
+        for (int c = 0; c < 8; ++c) {
+          const float x =
+              v.At(std::min(i + (c & 1), g.dims[0] - 1), std::min(j + (c >> 1 & 1), g.dims[1] - 1),
+                   std::min(k + (c >> 2), g.dims[2] - 1));
+          lo = std::min(lo, x), hi = std::max(hi, x);
+        }
+        ASSERT_EQ(occupancy.Test(i, j, k), bins.CanBeVisible(lo, hi)) << i << " " << j << " " << k;
+        set += occupancy.Test(i, j, k);
+      }
+  EXPECT_GT(set, 0);
+  EXPECT_LT(set, g.dims[0] * g.dims[1] * g.dims[2]);
+}
+
 // Two small blobs in a large empty grid: rays cross tens of empty cells, which space leaping
 // leaves in a few jumps. Every view, axis-aligned rays (zero direction components) and an eye
 // inside the grid among them, must give the same bits as the walk without any skipping.

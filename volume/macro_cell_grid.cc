@@ -38,6 +38,40 @@ MacroCellGrid::MacroCellGrid(const Volume& volume) {
   });
 }
 
+VoxelOccupancy::VoxelOccupancy(const Volume& volume, const VisibleBins& bins) {
+  const auto& d = volume.dims();
+  ny_ = d[1];
+  rowWords_ = (static_cast<size_t>(d[0]) + 63) / 64;
+  bits_.assign(rowWords_ * d[1] * d[2], 0);
+  DispatchScalar(volume.type(), const_cast<void*>(volume.raw()), [&](const auto* data) {
+    const size_t sy = d[0], sz = static_cast<size_t>(d[0]) * d[1];
+    tbb::parallel_for(0, d[2], [&](int k) {
+      std::vector<float> colLo(d[0]), colHi(d[0]);
+      const int k1 = std::min(k + 1, d[2] - 1);
+      for (int j = 0; j < d[1]; ++j) {
+        const int j1 = std::min(j + 1, d[1] - 1);
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(data)>>;
+        const T* rows[4] = {data + k * sz + j * sy, data + k * sz + j1 * sy,
+                            data + k1 * sz + j * sy, data + k1 * sz + j1 * sy};
+        for (int i = 0; i < d[0]; ++i) {  // min and max over the four rows at x = i
+          float lo = static_cast<float>(rows[0][i]), hi = lo;
+          for (int r = 1; r < 4; ++r) {
+            const float v = static_cast<float>(rows[r][i]);
+            lo = std::min(lo, v), hi = std::max(hi, v);
+          }
+          colLo[i] = lo, colHi[i] = hi;
+        }
+        uint64_t* row = &bits_[(static_cast<size_t>(k) * d[1] + j) * rowWords_];
+        for (int i = 0; i < d[0]; ++i) {
+          const int i1 = std::min(i + 1, d[0] - 1);
+          if (bins.CanBeVisible(std::min(colLo[i], colLo[i1]), std::max(colHi[i], colHi[i1])))
+            row[i >> 6] |= uint64_t{1} << (i & 63);
+        }
+      }
+    });
+  });
+}
+
 namespace {
 
 // One chamfer pass: each cell takes min(itself, neighbour + 1) over the 13 neighbours that come

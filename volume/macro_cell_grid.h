@@ -1,6 +1,9 @@
 // Min/max of the voxels under each macro cell, for empty-space skipping in R_M.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "volume/volume.h"
@@ -30,6 +33,40 @@ class MacroCellGrid {
 // closer than that is empty too. A ray in an empty cell at distance D may jump to where it
 // leaves the cube of cells within D - 1 of it. Exact (a 26-neighbour chamfer, forward and
 // backward); cells outside the grid count as empty.
+// Which value ranges a transfer function's lookup table can show: `prefix[b]` counts the bins
+// below b with non-zero opacity (bins of width 1 / scale from lo, as R_M's lookup reads them).
+struct VisibleBins {
+  float lo = 0, scale = 0;
+  std::vector<uint32_t> prefix;  // size bins + 1
+  // Whether a sample whose interpolated value lies in [vlo, vhi] can have opacity > 0 (the
+  // lookup interpolates between a bin and the next, so one bin more is checked).
+  bool CanBeVisible(float vlo, float vhi) const {
+    const int last = static_cast<int>(prefix.size()) - 2;
+    const int b0 = std::clamp(static_cast<int>(std::floor((vlo - lo) * scale)), 0, last);
+    const int b1 = std::clamp(static_cast<int>(std::floor((vhi - lo) * scale)) + 1, 0, last);
+    return prefix[b1 + 1] > prefix[b0];
+  }
+};
+
+// One bit per voxel cell (i, j, k), the trilinear footprint of every sample whose clamped
+// coordinate floors to it (voxels i..i+1, j..j+1, k..k+1, clamped at the far faces): set when
+// the footprint's value range can be visible. R_M interpolates a sample only where it is set;
+// a clear bit means the sample's opacity is 0, so skipping it changes no bit.
+class VoxelOccupancy {
+ public:
+  VoxelOccupancy() = default;
+  VoxelOccupancy(const Volume& volume, const VisibleBins& bins);
+  bool Test(int i, int j, int k) const {
+    const size_t word = (static_cast<size_t>(k) * ny_ + j) * rowWords_ + (i >> 6);
+    return (bits_[word] >> (i & 63)) & 1;
+  }
+  size_t ByteSize() const { return bits_.size() * sizeof(uint64_t); }
+
+ private:
+  size_t ny_ = 0, rowWords_ = 0;
+  std::vector<uint64_t> bits_;  // rows of rowWords_ words, rows y-major within z
+};
+
 std::vector<uint8_t> EmptyCellDistances(const std::array<int, 3>& cells,
                                         const std::vector<uint8_t>& empty);
 

@@ -80,19 +80,14 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   }
 
   // A cell is empty when every lookup-table bin its [min, max] can reach has zero opacity, so
-  // skipping it changes no result bit.
+  // skipping it changes no result bit; the same test per voxel cell gives the occupancy bits.
+  VisibleBins bins{lut_.lo, lut_.scale, std::vector<uint32_t>(Lut::kSize + 1, 0)};
+  for (int b = 0; b < Lut::kSize; ++b)
+    bins.prefix[b + 1] = bins.prefix[b] + (lut_.rgba[4 * b + 3] != 0.0f);
   std::vector<uint8_t> emptyCell(grid_.CellCount(), 0);
-  {
-    for (size_t c = 0; c < grid_.CellCount(); ++c) {
-      float f0 = (grid_.Min(c) - lut_.lo) * lut_.scale;
-      float f1 = (grid_.Max(c) - lut_.lo) * lut_.scale;
-      int b0 = std::clamp(static_cast<int>(std::floor(f0)), 0, Lut::kSize - 1);
-      int b1 = std::clamp(static_cast<int>(std::floor(f1)) + 1, 0, Lut::kSize - 1);
-      bool empty = true;
-      for (int b = b0; b <= b1 && empty; ++b) empty = lut_.rgba[4 * b + 3] == 0.0f;
-      emptyCell[c] = empty;
-    }
-  }
+  for (size_t c = 0; c < grid_.CellCount(); ++c)
+    emptyCell[c] = !bins.CanBeVisible(grid_.Min(c), grid_.Max(c));
+  if (s.emptySpaceSkipping) occupancy_ = VoxelOccupancy(volume, bins);
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
@@ -124,7 +119,8 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
 }
 
 size_t RayCaster::AccelerationBytes() const {
-  return grid_.ByteSize() + cellLeap_.size() + lut_.rgba.size() * sizeof(float);
+  return grid_.ByteSize() + cellLeap_.size() + occupancy_.ByteSize() +
+         lut_.rgba.size() * sizeof(float);
 }
 
 namespace {
@@ -134,13 +130,24 @@ struct Sampler {
   size_t sy, sz;
 };
 
-template <typename T>
-inline float Trilinear(const T* data, const Sampler& s, double px, double py, double pz) {
+// Where a sample falls: its voxel cell (the floor of its clamped coordinate) and the fractions.
+struct Located {
+  int i, j, k;
+  float fx, fy, fz;
+};
+
+inline Located Locate(const Sampler& s, double px, double py, double pz) {
   float x = static_cast<float>(std::clamp(px, 0.0, static_cast<double>(s.n[0] - 1)));
   float y = static_cast<float>(std::clamp(py, 0.0, static_cast<double>(s.n[1] - 1)));
   float z = static_cast<float>(std::clamp(pz, 0.0, static_cast<double>(s.n[2] - 1)));
   int i = static_cast<int>(x), j = static_cast<int>(y), k = static_cast<int>(z);
-  float fx = x - i, fy = y - j, fz = z - k;
+  return {i, j, k, x - i, y - j, z - k};
+}
+
+template <typename T>
+inline float Trilinear(const T* data, const Sampler& s, const Located& at) {
+  const int i = at.i, j = at.j, k = at.k;
+  const float fx = at.fx, fy = at.fy, fz = at.fz;
   size_t ox = i < s.n[0] - 1 ? 1 : 0;
   size_t oy = j < s.n[1] - 1 ? s.sy : 0;
   size_t oz = k < s.n[2] - 1 ? s.sz : 0;
@@ -152,6 +159,11 @@ inline float Trilinear(const T* data, const Sampler& s, double px, double py, do
   float c0 = c00 + fy * (c10 - c00);
   float c1 = c01 + fy * (c11 - c01);
   return c0 + fz * (c1 - c0);
+}
+
+template <typename T>
+inline float Trilinear(const T* data, const Sampler& s, double px, double py, double pz) {
+  return Trilinear(data, s, Locate(s, px, py, pz));
 }
 
 // Gradient (in voxel units) of the trilinear field at p, by central differences one voxel
@@ -482,12 +494,15 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const float lutLo = lut_.lo, lutScale = lut_.scale;
   const float depthOpacity = static_cast<float>(settings_.depthOpacity);
   const float terminationOpacity = static_cast<float>(settings_.terminationOpacity);
+  const bool skipping = settings_.emptySpaceSkipping;
   // One lattice sample; returns true when the ray is opaque enough to stop.
   auto sampleAt = [&](int64_t kk) -> bool {
     const double t = kk * dt;
     const double px = o.x + t * d.x, py = o.y + t * d.y, pz = o.z + t * d.z;
+    const Located at = Locate(s, px, py, pz);
+    if (skipping && !occupancy_.Test(at.i, at.j, at.k)) return false;
     ++samples;
-    float v = Trilinear(data, s, px, py, pz);
+    float v = Trilinear(data, s, at);
     float f = std::clamp((v - lutLo) * lutScale, 0.0f, static_cast<float>(Lut::kSize - 1));
     int bin = std::min(static_cast<int>(f), Lut::kSize - 2);
     float fr = f - bin;

@@ -89,6 +89,7 @@ class RayCaster final : public ibr::ModelRenderer {
   Affine3 voxelFromWorld_;
   Mat3 worldGradientFromVoxelGradient_;
   MacroCellGrid grid_;
+  VoxelOccupancy occupancy_;       // empty when skipping is off
   std::vector<uint8_t> cellLeap_;  // per macro cell: 0 non-empty, else EmptyCellDistances()
   Lut lut_;
   Box3 visibleBounds_;
