@@ -300,7 +300,10 @@ TEST(MacroCellGrid, VoxelOccupancyIsTheFootprintsVisibility) {
   EXPECT_TRUE(bins.CanBeVisible(599.5f, 599.7f));  // interpolates towards bin 600
   EXPECT_FALSE(bins.CanBeVisible(611.0f, 900.0f));
   EXPECT_TRUE(bins.CanBeVisible(0.0f, 1000.0f));
-  const VoxelOccupancy occupancy(v, bins);
+  const MacroCellGrid grid(v);
+  std::vector<uint8_t> emptyCell(grid.CellCount(), 0);
+  emptyCell[1] = 1;  // macro cell (1, 0, 0): its voxel cells stay clear
+  const VoxelOccupancy occupancy(v, grid, emptyCell, bins);
   int set = 0;
   for (int k = 0; k < g.dims[2]; ++k)
     for (int j = 0; j < g.dims[1]; ++j)
@@ -312,7 +315,9 @@ TEST(MacroCellGrid, VoxelOccupancyIsTheFootprintsVisibility) {
                    std::min(k + (c >> 2), g.dims[2] - 1));
           lo = std::min(lo, x), hi = std::max(hi, x);
         }
-        ASSERT_EQ(occupancy.Test(i, j, k), bins.CanBeVisible(lo, hi)) << i << " " << j << " " << k;
+        const bool inEmptyCell = i / 4 == 1 && j / 4 == 0 && k / 4 == 0;
+        ASSERT_EQ(occupancy.Test(i, j, k), !inEmptyCell && bins.CanBeVisible(lo, hi))
+            << i << " " << j << " " << k;
         set += occupancy.Test(i, j, k);
       }
   EXPECT_GT(set, 0);

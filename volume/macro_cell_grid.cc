@@ -38,34 +38,39 @@ MacroCellGrid::MacroCellGrid(const Volume& volume) {
   });
 }
 
-VoxelOccupancy::VoxelOccupancy(const Volume& volume, const VisibleBins& bins) {
+VoxelOccupancy::VoxelOccupancy(const Volume& volume, const MacroCellGrid& grid,
+                               const std::vector<uint8_t>& emptyCell, const VisibleBins& bins) {
   const auto& d = volume.dims();
+  const auto& cells = grid.cells();
+  constexpr int kS = MacroCellGrid::kSize;
   ny_ = d[1];
   rowWords_ = (static_cast<size_t>(d[0]) + 63) / 64;
   bits_.assign(rowWords_ * d[1] * d[2], 0);
   DispatchScalar(volume.type(), const_cast<void*>(volume.raw()), [&](const auto* data) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(data)>>;
     const size_t sy = d[0], sz = static_cast<size_t>(d[0]) * d[1];
     tbb::parallel_for(0, d[2], [&](int k) {
-      std::vector<float> colLo(d[0]), colHi(d[0]);
       const int k1 = std::min(k + 1, d[2] - 1);
       for (int j = 0; j < d[1]; ++j) {
         const int j1 = std::min(j + 1, d[1] - 1);
-        using T = std::remove_cv_t<std::remove_pointer_t<decltype(data)>>;
         const T* rows[4] = {data + k * sz + j * sy, data + k * sz + j1 * sy,
                             data + k1 * sz + j * sy, data + k1 * sz + j1 * sy};
-        for (int i = 0; i < d[0]; ++i) {  // min and max over the four rows at x = i
-          float lo = static_cast<float>(rows[0][i]), hi = lo;
-          for (int r = 1; r < 4; ++r) {
-            const float v = static_cast<float>(rows[r][i]);
-            lo = std::min(lo, v), hi = std::max(hi, v);
-          }
-          colLo[i] = lo, colHi[i] = hi;
-        }
         uint64_t* row = &bits_[(static_cast<size_t>(k) * d[1] + j) * rowWords_];
-        for (int i = 0; i < d[0]; ++i) {
-          const int i1 = std::min(i + 1, d[0] - 1);
-          if (bins.CanBeVisible(std::min(colLo[i], colLo[i1]), std::max(colHi[i], colHi[i1])))
-            row[i >> 6] |= uint64_t{1} << (i & 63);
+        const uint8_t* cellRow =
+            &emptyCell[(static_cast<size_t>(k / kS) * cells[1] + j / kS) * cells[0]];
+        // A voxel cell in an empty macro cell stays clear: its footprint lies in that cell.
+        for (int c = 0; c < cells[0]; ++c) {
+          if (cellRow[c]) continue;
+          for (int i = c * kS; i < std::min(d[0], c * kS + kS); ++i) {
+            const int i1 = std::min(i + 1, d[0] - 1);
+            float lo = static_cast<float>(rows[0][i]), hi = lo;
+            for (int r = 0; r < 4; ++r)
+              for (const int x : {i, i1}) {
+                const float v = static_cast<float>(rows[r][x]);
+                lo = std::min(lo, v), hi = std::max(hi, v);
+              }
+            if (bins.CanBeVisible(lo, hi)) row[i >> 6] |= uint64_t{1} << (i & 63);
+          }
         }
       }
     });

@@ -41,9 +41,11 @@ struct VisibleBins {
   // Whether a sample whose interpolated value lies in [vlo, vhi] can have opacity > 0 (the
   // lookup interpolates between a bin and the next, so one bin more is checked).
   bool CanBeVisible(float vlo, float vhi) const {
+    // floor, then clamp to the bins; clamped first, so truncation is the floor.
     const int last = static_cast<int>(prefix.size()) - 2;
-    const int b0 = std::clamp(static_cast<int>(std::floor((vlo - lo) * scale)), 0, last);
-    const int b1 = std::clamp(static_cast<int>(std::floor((vhi - lo) * scale)) + 1, 0, last);
+    const float top = static_cast<float>(last);
+    const int b0 = static_cast<int>(std::clamp((vlo - lo) * scale, 0.0f, top));
+    const int b1 = std::min(static_cast<int>(std::clamp((vhi - lo) * scale, 0.0f, top)) + 1, last);
     return prefix[b1 + 1] > prefix[b0];
   }
 };
@@ -55,7 +57,9 @@ struct VisibleBins {
 class VoxelOccupancy {
  public:
   VoxelOccupancy() = default;
-  VoxelOccupancy(const Volume& volume, const VisibleBins& bins);
+  // Bits of voxel cells in empty macro cells (`emptyCell`, per cell of `grid`) stay clear.
+  VoxelOccupancy(const Volume& volume, const MacroCellGrid& grid,
+                 const std::vector<uint8_t>& emptyCell, const VisibleBins& bins);
   bool Test(int i, int j, int k) const {
     const size_t word = (static_cast<size_t>(k) * ny_ + j) * rowWords_ + (i >> 6);
     return (bits_[word] >> (i & 63)) & 1;

@@ -87,7 +87,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   std::vector<uint8_t> emptyCell(grid_.CellCount(), 0);
   for (size_t c = 0; c < grid_.CellCount(); ++c)
     emptyCell[c] = !bins.CanBeVisible(grid_.Min(c), grid_.Max(c));
-  if (s.emptySpaceSkipping) occupancy_ = VoxelOccupancy(volume, bins);
+  if (s.emptySpaceSkipping) occupancy_ = VoxelOccupancy(volume, grid_, emptyCell, bins);
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
