@@ -181,6 +181,43 @@ TEST_F(GuiTest, ExportGivesTheCliBytesAndCancelLeavesAValidShorterArchive) {
   EXPECT_EQ(std::string(video.begin() + 4, video.begin() + 8), "ftyp");
 }
 
+// The compact export (the video coding): the bytes of `ibrac encode --coding video` on the same
+// scene, and a cancelled one is a valid, shorter archive whose frames decode.
+TEST_F(GuiTest, CompactExportGivesTheCliVideoBytesAndCancelKeepsAValidArchive) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 8);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  QString message;
+  const std::string gui = dir + "/gui_video.ibrac", cli = dir + "/cli_video.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(gui), "orbit", &message, "video"))
+      << window->error().toStdString();
+  app::EncodeOptions eo;
+  eo.scene = o;
+  eo.out = cli;
+  eo.quiet = true;
+  eo.coding = "video";
+  ASSERT_EQ(app::RunEncode(eo), 0);
+  EXPECT_EQ(Bytes(gui), Bytes(cli)) << "the GUI's compact export differs from ibrac encode";
+  auto whole = codec::ArchiveReader::Open(gui);
+  ASSERT_TRUE(whole.ok()) << whole.status().message();
+  EXPECT_EQ((*whole)->header().coding, codec::Coding::kVideo);
+  EXPECT_EQ((*whole)->frameCount(), 8u);
+
+  window->setCancelExportAfter(3);
+  const std::string cut = dir + "/cut_video.ibrac";
+  ASSERT_TRUE(window->exportArchive(QString::fromStdString(cut), "zoom", &message, "video"));
+  EXPECT_NE(message.indexOf("valid archive of those 3 frames"), -1) << message.toStdString();
+  auto reader = codec::ArchiveReader::Open(cut);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  ASSERT_EQ((*reader)->frameCount(), 3u);
+  codec::ArchiveDecoder decoder(**reader);
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(decoder.DecodeFrame(k).ok()) << k;
+  EXPECT_FALSE(fs::exists(cut + ".partial"));
+  EXPECT_FALSE(
+      window->exportArchive(QString::fromStdString(dir + "/x.ibrac"), "orbit", &message, "mpeg"));
+  EXPECT_NE(window->error().indexOf("paper or video"), -1) << window->error().toStdString();
+}
+
 // The transfer-function editor: a real mouse drag of a control point re-renders the live view
 // at once; points are added and removed (two stay); the export keeps the edited function beside
 // the archive, and `ibrac encode --tf` with it gives the same bytes.

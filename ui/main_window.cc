@@ -55,6 +55,7 @@
 #include "app/pipeline/live_session.h"
 #include "app/pipeline/live_worker.h"
 #include "app/pipeline/plate_images.h"
+#include "app/pipeline/video_encode.h"
 #include "app/pipeline/video_export.h"
 #include "app/remote/remote_client.h"
 #include "codec/archive.h"
@@ -293,11 +294,16 @@ void MainWindow::buildMenus() {
     QString kind =
         QInputDialog::getItem(this, "Export archive", "Camera path", kinds, 0, false, &ok);
     if (!ok) return;
+    const QStringList codings{"exact: lossless I-frames and the residual (the paper's coding)",
+                              "compact: AV1 with the warp as a reference (lossy, far fewer bytes)"};
+    const QString coding =
+        QInputDialog::getItem(this, "Export archive", "Coding", codings, 0, false, &ok);
+    if (!ok) return;
     QString f = QFileDialog::getSaveFileName(this, "Export archive", "export.ibrac",
                                              "ibrac archives (*.ibrac)");
     if (f.isEmpty()) return;
     QString message;
-    if (!exportArchive(f, kind, &message))
+    if (!exportArchive(f, kind, &message, coding == codings[0] ? "paper" : "video"))
       QMessageBox::warning(this, "ibrac", error_);
     else
       QMessageBox::information(this, "ibrac", message);
@@ -1158,9 +1164,47 @@ ibr::StatusOr<ibr::CameraPath> MainWindow::exportPath(const QString& file, const
   return app::MakePath(*o, bounds);
 }
 
-bool MainWindow::exportArchive(const QString& file, const QString& kind, QString* message) {
+ibr::StatusOr<std::pair<size_t, uint64_t>> MainWindow::encodeExport(const app::SceneOptions& o,
+                                                                    const ibr::CameraPath& path,
+                                                                    const QString& file,
+                                                                    const QString& coding,
+                                                                    bool* cancelled) {
+  app::Scene& scene = *study_->scene();
+  QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(path.poses.size()),
+                           this);
+  progress.setWindowModality(Qt::WindowModal);
+  progress.setMinimumDuration(300);
+  auto going = [&](size_t done) {  // shows the progress; false once cancelled
+    progress.setValue(static_cast<int>(done));
+    QCoreApplication::processEvents();
+    if (cancelAfter_ >= 0 && static_cast<int>(done) >= cancelAfter_) progress.cancel();
+    return !progress.wasCanceled();
+  };
+  if (coding == "video") {
+    auto sum = app::EncodeVideoArchive(
+        scene, o, app::VideoOptions{}, file.toStdString(),
+        [&](size_t i, size_t, const codec::EncodedVideoFrame&, double) { return going(i + 1); },
+        &path);
+    if (!sum.ok()) return sum.status();
+    *cancelled = sum->cancelled;
+    return std::make_pair(sum->frames, sum->bytes);
+  }
+  auto sum = app::EncodeArchive(
+      scene, o, file.toStdString(), codec::kDefaultResidualCoder,
+      [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) { return going(p.done); }, &path);
+  if (!sum.ok()) return sum.status();
+  *cancelled = sum->cancelled;
+  return std::make_pair(sum->frames, sum->bytes);
+}
+
+bool MainWindow::exportArchive(const QString& file, const QString& kind, QString* message,
+                               const QString& coding) {
   if (!study_ || !study_->hasVolume()) {
     fail("exporting an archive needs the volume (File > Open volume)");
+    return false;
+  }
+  if (coding != "paper" && coding != "video") {
+    fail("the export's coding must be paper or video");
     return false;
   }
   // The export uses the scene's R_M: the live worker stops until it is done.
@@ -1170,7 +1214,6 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
     bool* paused;
     ~Resume() { *paused = false; }
   } resume{&livePaused_};
-  app::Scene& scene = *study_->scene();
   app::SceneOptions o = study_->options();
   if (!o.tfJson.empty()) {  // an edited function, kept so `ibrac encode --tf FILE.tf.json` agrees
     if (auto st = app::WriteTextReplacing(file.toStdString() + ".tf.json", o.tfJson); !st.ok()) {
@@ -1184,36 +1227,25 @@ bool MainWindow::exportArchive(const QString& file, const QString& kind, QString
     return false;
   }
   const ibr::CameraPath path = std::move(*made);
-  const size_t n = path.poses.size();
-  QProgressDialog progress("Exporting " + file, "Cancel", 0, static_cast<int>(n), this);
-  progress.setWindowModality(Qt::WindowModal);
-  progress.setMinimumDuration(300);
-  auto sum = app::EncodeArchive(
-      scene, o, file.toStdString(), codec::kDefaultResidualCoder,
-      [&](const app::EncodeProgress& p, const ibr::EncodedFrame&) {
-        progress.setValue(static_cast<int>(p.done));
-        QCoreApplication::processEvents();
-        if (cancelAfter_ >= 0 && static_cast<int>(p.done) >= cancelAfter_) progress.cancel();
-        return !progress.wasCanceled();
-      },
-      &path);
-  progress.reset();
+  bool cancelled = false;
+  auto sum = encodeExport(o, path, file, coding, &cancelled);
   if (!sum.ok()) {
     fail(Qs(sum.status().message()));
     return false;
   }
-  if (sum->cancelled && sum->frames == 0)
+  const auto [frames, bytes] = *sum;
+  if (cancelled && frames == 0)
     *message = "cancelled before the first frame: no archive was written";
-  else if (sum->cancelled)
+  else if (cancelled)
     *message =
         QString(
             "cancelled after %1 of %2 frames: %3 is a valid archive of those %1 frames (%4 bytes)")
-            .arg(sum->frames)
-            .arg(n)
+            .arg(frames)
+            .arg(path.poses.size())
             .arg(file)
-            .arg(sum->bytes);
+            .arg(bytes);
   else
-    *message = QString("wrote %1: %2 frames, %3 bytes").arg(file).arg(sum->frames).arg(sum->bytes);
+    *message = QString("wrote %1: %2 frames, %3 bytes").arg(file).arg(frames).arg(bytes);
   statusBar()->showMessage(*message);
   return true;
 }

@@ -77,9 +77,12 @@ class MainWindow : public QMainWindow {
   bool chooseAndConnect(const QString& address, const QString& tokenFile,
                         const std::function<bool(StudyDialog&)>& choose,
                         const QString& caFile = {});
-  // kind: "orbit", "zoom" or "recorded" (the live interaction so far). `message` says what
-  // was written, also when cancelled.
-  bool exportArchive(const QString& file, const QString& kind, QString* message);
+  // kind: "orbit", "zoom" or "recorded" (the live interaction so far). coding: "paper" (exact:
+  // lossless I-frames and the residual, format v1) or "video" (AV1 with the warp as a reference,
+  // lossy, format v2: `ibrac encode --coding video`). `message` says what was written, also when
+  // cancelled.
+  bool exportArchive(const QString& file, const QString& kind, QString* message,
+                     const QString& coding = "paper");
   bool exportVideo(const QString& file, QString* message);
   // Re-encodes the sequence with the controls' settings.
   bool applyControls();
@@ -141,6 +144,12 @@ class MainWindow : public QMainWindow {
   void fail(const QString& message);
   void addRecent(const QString& path);
   void rebuildRecentMenu();
+  // Encodes `path` into `file` with the coding, the progress dialog following; frames and bytes
+  // written (also when cancelled).
+  ibr::StatusOr<std::pair<size_t, uint64_t>> encodeExport(const app::SceneOptions& o,
+                                                          const ibr::CameraPath& path,
+                                                          const QString& file,
+                                                          const QString& coding, bool* cancelled);
   ibr::StatusOr<ibr::CameraPath> exportPath(const QString& file, const QString& kind,
                                             app::SceneOptions* o);
   const ibr::Frame* sourceFrame(const ibr::CameraPose& pose);

@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "app/output/file_output.h"
+#include "app/pipeline/archive_encode.h"
 #include "codec/archive.h"
 #include "codec/lookahead_video.h"
 #include "ibr/image_metrics.h"
@@ -118,11 +119,11 @@ int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
 namespace {
 
 // Encodes the path's frames into `writer`, in display order.
-ibr::StatusOr<VideoSummary> WriteVideoFrames(Scene& s, PathEncoder& encoder,
+ibr::StatusOr<VideoSummary> WriteVideoFrames(const ibr::CameraPath& path, PathEncoder& encoder,
                                              codec::ArchiveWriter& writer,
                                              const VideoObserver& observer) {
   VideoSummary sum;
-  const size_t n = s.path.poses.size();
+  const size_t n = path.poses.size();
   // Writes the frames that came out; false once the observer cancels.
   auto write = [&](std::vector<codec::EncodedVideoFrame> frames) -> ibr::StatusOr<bool> {
     for (const codec::EncodedVideoFrame& e : frames) {
@@ -136,7 +137,7 @@ ibr::StatusOr<VideoSummary> WriteVideoFrames(Scene& s, PathEncoder& encoder,
   };
   ibr::StatusOr<bool> going = true;
   for (size_t i = 0; i < n && *going; ++i) {
-    auto cam = ibr::Camera::FromPose(s.path.poses[i]);
+    auto cam = ibr::Camera::FromPose(path.poses[i]);
     if (!cam.ok()) return cam.status();
     auto frames = encoder.Encode(*cam);
     if (!frames.ok()) return frames.status();
@@ -159,18 +160,24 @@ ibr::StatusOr<VideoSummary> WriteVideoFrames(Scene& s, PathEncoder& encoder,
 
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,
-                                               const VideoObserver& observer) {
+                                               const VideoObserver& observer,
+                                               const ibr::CameraPath* otherPath) {
+  const ibr::CameraPath& path = otherPath ? *otherPath : s.path;
+  auto cameras = PathCameras(path);  // at least one, all of one size
+  if (!cameras.ok()) return cameras.status();
   codec::ArchiveHeader header = s.Header();
+  header.width = (*cameras)[0].width();  // the path's image size
+  header.height = (*cameras)[0].height();
   header.metaJson = s.MetaJson(options, codec::Coding::kVideo);
   SetVideoCoding(video, &header);
   auto settings = VideoSettingsFrom(video, &header.layout);
   if (!settings.ok()) return settings.status();
-  auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, s.path));
+  auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, path));
   if (!encoder.ok()) return encoder.status();
   // Written beside the target and renamed when complete (app/output/file_output.h).
   auto writer = codec::ArchiveWriter::Create(PartialName(out), header);
   if (!writer.ok()) return writer.status();
-  auto sum = WriteVideoFrames(s, *encoder, **writer, observer);
+  auto sum = WriteVideoFrames(path, *encoder, **writer, observer);
   IBR_RETURN_IF_ERROR(Commit(out, sum.status()));
   return sum;
 }

@@ -62,7 +62,9 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
 // The look-ahead EncodeVideoArchive uses on `path` (0: the low-delay coding with the warp).
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path);
 
+// The scene's path, or `path` when given (the GUI's export), which `options` must then name.
 ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& scene, const SceneOptions& options,
                                                const VideoOptions& video, const std::string& out,
-                                               const VideoObserver& observer = {});
+                                               const VideoObserver& observer = {},
+                                               const ibr::CameraPath* path = nullptr);
 }  // namespace app
