@@ -287,7 +287,12 @@ TEST(Surfaces, MeshFilesLoadInLps) {
   // Bad input: a clear error, never a crash.
   Write(dir + "/empty.stl", "");
   Write(dir + "/junk.ply", "ply\nthis is not a header\n");
-  {  // A binary STL with a NaN vertex (VTK's OBJ reader reads a written "nan" as 0: not tested).
+  // OBJ vertices VTK's reader would read as 0 (a written nan, inf, an overflow, a missing one).
+  Write(dir + "/nan.obj", "v 0 0 0\nv 10 0 0\nv 0 nan 0\nf 1 2 3\n");
+  Write(dir + "/inf.obj", "v 0 0 0\nv 10 0 0\nv 0 10 -inf\nf 1 2 3\n");
+  Write(dir + "/huge.obj", "v 0 0 0\nv 1e999 0 0\nv 0 10 0\nf 1 2 3\n");
+  Write(dir + "/short.obj", "v 0 0 0\nv 10 0\nv 0 10 0\nf 1 2 3\n");
+  {  // A binary STL with a NaN vertex.
     std::ofstream stl(dir + "/nan.stl", std::ios::binary);
     const std::string header(80, ' ');
     stl.write(header.data(), 80);
@@ -298,8 +303,12 @@ TEST(Surfaces, MeshFilesLoadInLps) {
     const uint16_t attr = 0;
     stl.write(reinterpret_cast<const char*>(&attr), 2);
   }
-  for (const char* bad : {"/empty.stl", "/junk.ply", "/nan.stl", "/missing.stl", "/t.txt"})
+  for (const char* bad : {"/empty.stl", "/junk.ply", "/nan.stl", "/missing.stl", "/t.txt",
+                          "/nan.obj", "/inf.obj", "/huge.obj", "/short.obj"})
     EXPECT_FALSE(LoadSurfaceMesh(dir + bad).ok()) << bad;
+  const auto nanObj = LoadSurfaceMesh(dir + "/nan.obj");
+  EXPECT_NE(nanObj.status().message().find("line 3"), std::string::npos)
+      << nanObj.status().message();
 }
 
 TEST(Surfaces, IsosurfaceLiesOnTheSphereInWorldCoordinates) {

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -46,6 +47,24 @@ bool SaysRas(const std::string& path) {
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<size_t>(std::max<std::streamsize>(in.gcount(), 0)));
   return head.find("SPACE=RAS") != std::string::npos;
+}
+
+// VTK's OBJ reader reads a written "nan" or "inf" coordinate as 0, a silently wrong vertex:
+// the vertex lines ("v x y z [w]") are checked first. The line of the first bad one, else 0.
+size_t FirstNonFiniteObjVertex(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (size_t number = 1; std::getline(in, line); ++number) {
+    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+    const char* p = line.c_str() + 1;
+    for (int c = 0; c < 3; ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p || !std::isfinite(v)) return number;
+      p = end;
+    }
+  }
+  return 0;
 }
 
 vtkSmartPointer<vtkPolyData> ReadPolyData(const std::string& path, const std::string& ext) {
@@ -140,6 +159,11 @@ StatusOr<SurfaceMesh> LoadSurfaceMesh(const std::string& path) {
   if (ext != ".stl" && ext != ".ply" && ext != ".obj" && ext != ".vtp" && ext != ".vtk")
     return Status(StatusCode::kInvalidArgument,
                   "surface: " + path + ": not a mesh file (.stl, .ply, .obj, .vtp, .vtk)");
+  if (ext == ".obj")
+    if (const size_t line = FirstNonFiniteObjVertex(path))
+      return Status(StatusCode::kInvalidArgument, "surface: " + path + ": the vertex on line " +
+                                                      std::to_string(line) +
+                                                      " is not three finite numbers");
   vtkSmartPointer<vtkPolyData> poly = ReadPolyData(path, ext);
   if (!poly || poly->GetNumberOfPoints() == 0)
     return Status(StatusCode::kInvalidArgument, "surface: " + path + ": no triangles read");
