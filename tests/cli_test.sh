@@ -120,7 +120,8 @@ printf 'not a mesh' >"$dir/junk.obj"
 expect_error surface-missing render "$dir/head.nrrd" --frames 1 --surface "$dir/none.stl" --out "$dir/s0"
 expect_error surface-empty render "$dir/head.nrrd" --frames 1 --surface "$dir/empty.stl" --out "$dir/s0"
 expect_error surface-junk render "$dir/head.nrrd" --frames 1 --surface "$dir/junk.obj" --out "$dir/s0"
-# VTK's OBJ reader crashes on this file (mesh_fuzz found it): the child reader dies, ibrac says so.
+# VTK's OBJ reader crashes on this file (mesh_fuzz found it; its vertices are sound, a normal line
+# is not): the child reader dies, ibrac says so.
 src=$(cd "$(dirname "$0")" && pwd)
 expect_error surface-crashing-reader render "$dir/head.nrrd" --frames 1 \
   --surface "$src/fuzz/corpus/mesh/crash_obj_reader.obj" --out "$dir/s0"
