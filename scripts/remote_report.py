@@ -20,6 +20,7 @@ def summary(log):
         "iframe": grab(r"I-frames ([\d.]+)"),
         "predicted": grab(r"predicted ([\d.]+)"),
         "preview": grab(r"preview ([\d.]+) ms"),
+        "previewP99": grab(r"preview [\d.]+ ms \(p99 ([\d.]+)"),
         "line": line,
     }
 
@@ -76,10 +77,10 @@ def main():
     p("shown; a coarse pass, every second pixel, above 200,000 pixels: codec::PreviewStep), shown")
     p("before any byte comes back.")
     p()
-    p("| link | preview ms | exact frame mean ms | p50 | p99 | I-frames mean | predicted mean |")
+    p("| link | preview ms mean / p99 | exact frame mean ms | p50 | p99 | I-frames mean | predicted mean |")
     p("|---|---|---|---|---|---|---|")
     for name, s in (("loopback", direct), ("2 Mbit/s, 50 ms each way (in-process shaper)", shaped)):
-        p(f"| {name} | {s['preview']:.2f} | {s['mean']:.1f} | {s['p50']:.1f} | {s['p99']:.1f} | {s['iframe']:.1f} | "
+        p(f"| {name} | {s['preview']:.2f} / {s['previewP99']:.2f} | {s['mean']:.1f} | {s['p50']:.1f} | {s['p99']:.1f} | {s['iframe']:.1f} | "
           f"{s['predicted']:.1f} |")
     p()
     p("On loopback the preview is slower than through the shaper: the server renders the residual on")

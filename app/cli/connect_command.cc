@@ -210,10 +210,10 @@ int RunConnect(const ConnectOptions& o) {
       "{} frames from {}{}, every checksum matches; {} bytes in, {} out; pose to final image "
       "mean {:.1f} ms (p50 {:.1f}, p99 {:.1f}; I-frames {:.1f}, predicted {:.1f}); to the "
       "immediate "
-      "preview {:.2f} ms ({} frames)\n",
+      "preview {:.2f} ms (p99 {:.2f}; {} frames)\n",
       frames, o.address, remote.tls() ? " over TLS" : "", remote.bytesIn(), remote.bytesOut(),
       mean(finalMs), Percentile(finalMs, 0.5), Percentile(finalMs, 0.99), mean(finalIMs),
-      mean(finalPMs), mean(previewMs), previewMs.size());
+      mean(finalPMs), mean(previewMs), Percentile(previewMs, 0.99), previewMs.size());
   return 0;
 }
 
