@@ -300,6 +300,23 @@ template <typename T>
   return true;
 }
 
+// The transfer function at value v: opacity and colour interpolated between two lookup-table
+// bins; false when the sample is transparent.
+[[gnu::always_inline]] inline bool LookUp(const RayCaster::Lut& lut, float v, float* alpha,
+                                          float* cr, float* cg, float* cb) {
+  using Lut = RayCaster::Lut;
+  const float f = std::clamp((v - lut.lo) * lut.scale, 0.0f, static_cast<float>(Lut::kSize - 1));
+  const int bin = std::min(static_cast<int>(f), Lut::kSize - 2);
+  const float fr = f - bin;
+  const float* e = lut.rgba.data() + 4 * bin;
+  *alpha = e[3] + fr * (e[7] - e[3]);
+  if (!(*alpha > 0.0f)) return false;
+  *cr = e[0] + fr * (e[4] - e[0]);
+  *cg = e[1] + fr * (e[5] - e[1]);
+  *cb = e[2] + fr * (e[6] - e[2]);
+  return true;
+}
+
 // Front-to-back compositing along one ray, and where it became visible and opaque.
 struct RayComposite {
   float R = 0, G = 0, B = 0, A = 0;
@@ -489,9 +506,7 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
   const bool needGradient = tf_.shading.enabled || !tf_.gradientOpacity.empty();
   const RayShading shading = MakeRayShading(light, toEye, tf_, worldGradientFromVoxelGradient_);
-  const float* lut = lut_.rgba.data();
   uint64_t samples = 0, shaded = 0, skipped = 0;
-  const float lutLo = lut_.lo, lutScale = lut_.scale;
   const float depthOpacity = static_cast<float>(settings_.depthOpacity);
   const float terminationOpacity = static_cast<float>(settings_.terminationOpacity);
   const bool skipping = settings_.emptySpaceSkipping;
@@ -502,16 +517,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     const Located at = Locate(s, px, py, pz);
     if (skipping && !occupancy_.Test(at.i, at.j, at.k)) return false;
     ++samples;
-    float v = Trilinear(data, s, at);
-    float f = std::clamp((v - lutLo) * lutScale, 0.0f, static_cast<float>(Lut::kSize - 1));
-    int bin = std::min(static_cast<int>(f), Lut::kSize - 2);
-    float fr = f - bin;
-    const float* e = lut + 4 * bin;
-    float alpha = e[3] + fr * (e[7] - e[3]);
-    if (!(alpha > 0.0f)) return false;
-    float cr = e[0] + fr * (e[4] - e[0]);
-    float cg = e[1] + fr * (e[5] - e[1]);
-    float cb = e[2] + fr * (e[6] - e[2]);
+    float alpha, cr, cg, cb;
+    if (!LookUp(lut_, Trilinear(data, s, at), &alpha, &cr, &cg, &cb)) return false;
     if (needGradient) {
       ++shaded;
       if (!ShadeSample(data, s, px, py, pz, shading, &alpha, &cr, &cg, &cb)) return false;
