@@ -1,6 +1,7 @@
 // Macro benchmark of the codec on the sample head: I-frame colour against PNG (OpenImageIO) of
 // the same image, depth bits per pixel, the two residual coders against each other, and the
 // lossy I-frame steps for bits against PSNR. Every figure from the same frames in one run.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
+#include "codec/jpeg_xl.h"
 #include "codec/plane_coder.h"
 #include "codec/residual_coder.h"
 #include "ibr/camera_path.h"
@@ -32,6 +34,91 @@ size_t PngBytes(const ibr::Frame& f, const std::string& file) {
   return std::filesystem::file_size(file);
 }
 
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// One plane coder on the I-frames: colour, or depth and the front's gap (effort 0: the MED coder
+// with zstd; else JPEG XL at that effort): bits per pixel, mean encode and decode ms per
+// I-frame, every decode checked exact.
+struct PlaneCoderRun {
+  double bpp = 0, encodeMs = 0, decodeMs = 0;
+  bool exact = true;
+};
+
+bool SameDepth(const ibr::Frame& a, const ibr::Frame& b) {
+  for (size_t i = 0; i < a.PixelCount(); ++i)
+    if (a.depth[i] != b.depth[i] && !(std::isinf(a.depth[i]) && std::isinf(b.depth[i])))
+      return false;
+  return true;
+}
+
+PlaneCoderRun RunColour(const std::vector<ibr::Frame>& iframes, int effort) {
+  PlaneCoderRun r;
+  for (const ibr::Frame& f : iframes) {
+    auto t0 = Clock::now();
+    std::vector<uint8_t> c = effort == 0 ? codec::EncodeColorPlane(f, codec::Entropy::kZstd)
+                                         : codec::EncodeColorPlaneJxl(f, 1, effort);
+    auto t1 = Clock::now();
+    ibr::Frame back(f.camera);
+    const bool ok = effort == 0 ? codec::DecodeColorPlane(c, codec::Entropy::kZstd, &back).ok()
+                                : codec::DecodeColorPlaneJxl(c, &back).ok();
+    auto t2 = Clock::now();
+    r.exact = r.exact && ok && ibr::RgbBytes(back) == ibr::RgbBytes(f);
+    r.bpp += 8.0 * c.size() / (static_cast<double>(f.PixelCount()) * iframes.size());
+    r.encodeMs += Ms(t0, t1) / iframes.size();
+    r.decodeMs += Ms(t1, t2) / iframes.size();
+  }
+  return r;
+}
+
+PlaneCoderRun RunDepth(const std::vector<ibr::Frame>& iframes, double quantum, int effort) {
+  PlaneCoderRun r;
+  for (const ibr::Frame& f : iframes) {
+    ibr::Frame gap(f.camera);
+    for (size_t i = 0; i < f.PixelCount(); ++i)
+      gap.depth[i] = std::isfinite(f.depth[i]) ? f.depth[i] - f.front[i] : f.depth[i];
+    for (const ibr::Frame* plane : std::initializer_list<const ibr::Frame*>{&f, &gap}) {
+      auto t0 = Clock::now();
+      std::vector<uint8_t> d = effort == 0
+                                   ? codec::EncodeDepthPlane(*plane, quantum, codec::Entropy::kZstd)
+                                   : codec::EncodeDepthPlaneJxl(*plane, quantum, effort);
+      auto t1 = Clock::now();
+      ibr::Frame back(f.camera);
+      const bool ok = effort == 0
+                          ? codec::DecodeDepthPlane(d, quantum, codec::Entropy::kZstd, &back).ok()
+                          : codec::DecodeDepthPlaneJxl(d, quantum, &back).ok();
+      auto t2 = Clock::now();
+      r.exact = r.exact && ok && SameDepth(back, *plane);
+      r.bpp += 8.0 * d.size() / (static_cast<double>(f.PixelCount()) * iframes.size());
+      r.encodeMs += Ms(t0, t1) / iframes.size();
+      r.decodeMs += Ms(t1, t2) / iframes.size();
+    }
+  }
+  return r;
+}
+
+// The I-frame plane coders against each other on the same I-frames (docs/format.md).
+void ComparePlaneCoders(const std::vector<ibr::Frame>& iframes, double quantum,
+                        const std::string& tmp) {
+  double png = 0;
+  for (const ibr::Frame& f : iframes)
+    png += 8.0 * PngBytes(f, tmp) / (static_cast<double>(f.PixelCount()) * iframes.size());
+  fmt::print("\n{} I-frames, depth quantum {} mm; colour PNG (level 9) {:.3f} bpp\n",
+             iframes.size(), quantum, png);
+  fmt::print(
+      "plane coder | colour bpp | encode / decode ms | depth + front gap bpp | encode / "
+      "decode ms | exact\n");
+  for (int effort : {0, 1, 2, 3, 4, 5, 7}) {
+    const PlaneCoderRun c = RunColour(iframes, effort), d = RunDepth(iframes, quantum, effort);
+    fmt::print("{} | {:.3f} | {:.1f} / {:.1f} | {:.3f} | {:.1f} / {:.1f} | {}\n",
+               effort == 0 ? std::string("MED + zstd") : fmt::format("JPEG XL e{}", effort), c.bpp,
+               c.encodeMs, c.decodeMs, d.bpp, d.encodeMs, d.decodeMs,
+               c.exact && d.exact ? "yes" : "NO");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -44,6 +131,9 @@ int main(int argc, char** argv) {
   cli.add_option("--size", size, "image side")->check(CLI::Range(16, 4096));
   std::vector<double> quanta{1.0 / 64, 1.0 / 16, 1.0 / 8, 1.0 / 4, 1.0 / 2};
   cli.add_option("--depth-quanta", quanta, "I-frame depth quanta to compare (mm), lossless colour");
+  bool planeCodersOnly = false;
+  cli.add_flag("--plane-coders-only", planeCodersOnly,
+               "only the I-frame plane coders (MED + zstd, PNG, JPEG XL at several efforts)");
   CLI11_PARSE(cli, argc, argv);
   for (double q : quanta)
     if (!ibr::IsValidDepthQuantum(q)) return std::fprintf(stderr, "bad depth quantum %g\n", q), 1;
@@ -64,6 +154,17 @@ int main(int argc, char** argv) {
   std::string tmp = (std::filesystem::temp_directory_path() / "ibrac_codec_compare.png").string();
 
   fmt::print("{} frames of {} at {}x{}\n\n", frames, volumePath, size, size);
+  {
+    ibr::EncoderSettings es;  // the defaults of ibrac, the front rule's plane included
+    es.prediction.frontRule = true;
+    es.prediction.concavityThreshold = std::min({sp.x, sp.y, sp.z});
+    ibr::Encoder enc(*rc, rc->visibleBounds(), es);
+    std::vector<ibr::Frame> iframes;
+    for (size_t i = 0; i < poses.size(); i += static_cast<size_t>(es.policy.iframeEvery))
+      iframes.push_back(*enc.EncodeIFrame(truth[i].camera).iframe);
+    ComparePlaneCoders(iframes, es.depthQuantum, tmp);
+    if (planeCodersOnly) return std::filesystem::remove(tmp), 0;
+  }
   fmt::print(
       "depth quantum mm | step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / "
       "zlib) | "

@@ -253,7 +253,7 @@ Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload
 }
 
 Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
-                                uint32_t checksum, int colorStep, Entropy entropy) {
+                                uint32_t checksum, int colorStep, PlaneCoding coding) {
   if (colorStep < 1 || colorStep > kMaxColorStep)
     return Status(StatusCode::kInvalidArgument, "colour step out of range");
   if (coding_ != Coding::kPaper)
@@ -265,7 +265,7 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
                   objectIds_ ? "an I-frame without the object ids the header announces"
                              : "an I-frame with object ids the header does not announce");
   const std::vector<uint8_t> payload =
-      EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, entropy, depthQuantum_);
+      EncodeIFramePayload(frameIndex, id, f, checksum, colorStep, coding, depthQuantum_);
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, payload));
   index_.push_back({0, frameIndex, id, at});

@@ -88,7 +88,8 @@ class ArchiveWriter {
   // `iframe` must be normalized (ibr::NormalizeIFrame).
   // `colorStep` > 1: the lossy colour plane; `iframe` must then already be QuantizeColor'ed.
   ibr::Status AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
-                        uint32_t checksum, int colorStep = 1, Entropy entropy = Entropy::kZstd);
+                        uint32_t checksum, int colorStep = 1,
+                        PlaneCoding coding = kDefaultPlaneCoding);
   // `final` is the final image (residual pixels filled), `order` the possible hits in scanline
   // order, `samples` their RGB. Frames may come in any order (a frame after the I-frame that
   // follows it); each frame index once.

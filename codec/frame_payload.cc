@@ -24,35 +24,45 @@ ibr::Frame FrontGapFrame(const ibr::Frame& f) {
 }
 }  // namespace
 
+namespace {
+// A depth-like plane (depth, or the front's gap) with the wanted coder, JPEG XL falling back to
+// zstd where the quanta do not fit; writes the coder byte, the length and the bytes.
+void WriteDepthLikePlane(const ibr::Frame& f, double quantum, PlaneCoding coding, ByteWriter* p) {
+  if (coding == PlaneCoding::kJpegXl && !DepthFitsJxl(f, quantum)) coding = PlaneCoding::kZstd;
+  const std::vector<uint8_t> bytes =
+      coding == PlaneCoding::kJpegXl ? EncodeDepthPlaneJxl(f, quantum)
+                                     : EncodeDepthPlane(f, quantum, static_cast<Entropy>(coding));
+  p->U8(static_cast<uint8_t>(coding));
+  p->U32(static_cast<uint32_t>(bytes.size()));
+  p->Bytes(bytes);
+}
+}  // namespace
+
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& f,
-                                         uint32_t checksum, int colorStep, Entropy entropy,
+                                         uint32_t checksum, int colorStep, PlaneCoding coding,
                                          double depthQuantum) {
   ByteWriter p;
   p.U32(frameIndex);
   p.U32(id);
   WriteCamera(f.camera, &p);
   p.U32(checksum);
-  std::vector<uint8_t> color = EncodeColorPlane(f, entropy, colorStep);
-  std::vector<uint8_t> depth = EncodeDepthPlane(f, depthQuantum, entropy);
-  p.U8(static_cast<uint8_t>(entropy));
+  const bool jxl = coding == PlaneCoding::kJpegXl;
+  const Entropy entropy = jxl ? Entropy::kZstd : static_cast<Entropy>(coding);
+  std::vector<uint8_t> color =
+      jxl ? EncodeColorPlaneJxl(f, colorStep) : EncodeColorPlane(f, entropy, colorStep);
+  p.U8(static_cast<uint8_t>(coding));
   p.U8(static_cast<uint8_t>(colorStep));
   p.U32(static_cast<uint32_t>(color.size()));
   p.Bytes(color);
-  p.U8(static_cast<uint8_t>(entropy));
-  p.U32(static_cast<uint32_t>(depth.size()));
-  p.Bytes(depth);
+  WriteDepthLikePlane(f, depthQuantum, coding, &p);
   if (!f.objectId.empty()) {  // a scene with surfaces: the object ids
     std::vector<uint8_t> ids = EncodeObjectIdPlane(f, entropy);
     p.U8(static_cast<uint8_t>(entropy));
     p.U32(static_cast<uint32_t>(ids.size()));
     p.Bytes(ids);
   }
-  if (!f.front.empty()) {  // the front plane, as its gap in front of the depth
-    std::vector<uint8_t> front = EncodeDepthPlane(FrontGapFrame(f), depthQuantum, entropy);
-    p.U8(static_cast<uint8_t>(entropy));
-    p.U32(static_cast<uint32_t>(front.size()));
-    p.Bytes(front);
-  }
+  if (!f.front.empty())  // the front plane, as its gap in front of the depth
+    WriteDepthLikePlane(FrontGapFrame(f), depthQuantum, coding, &p);
   return std::move(p.bytes());
 }
 
@@ -114,14 +124,14 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
       ok = p.Take(fl, &data) && fl > 0;
       if (ok) f.front.assign(data, data + fl);
     }
-    auto known = [](uint8_t e) { return e == 1 || e == 2; };
-    if (!known(ce) || !known(de) || !known(fe) || !known(ie) || f.colorStep < 1 ||
-        f.colorStep > kMaxColorStep)
+    const bool idKnown = ie == 1 || ie == 2;  // ids have no JPEG XL coder
+    if (!IsPlaneCoding(ce) || !IsPlaneCoding(de) || !IsPlaneCoding(fe) || !idKnown ||
+        f.colorStep < 1 || f.colorStep > kMaxColorStep)
       return Status(StatusCode::kCorrupt, "unknown plane coder");
-    f.colorEntropy = static_cast<Entropy>(ce);
-    f.depthEntropy = static_cast<Entropy>(de);
-    f.frontEntropy = static_cast<Entropy>(fe);
-    f.idEntropy = static_cast<Entropy>(ie);
+    f.colorCoding = static_cast<PlaneCoding>(ce);
+    f.depthCoding = static_cast<PlaneCoding>(de);
+    f.frontCoding = static_cast<PlaneCoding>(fe);
+    f.idCoding = static_cast<PlaneCoding>(ie);
   } else {
     uint8_t coder = p.U8();
     f.residualPixels = p.U32();
@@ -156,14 +166,27 @@ ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> paylo
   return f;
 }
 
+namespace {
+Status DecodeDepthLikePlane(std::span<const uint8_t> data, double quantum, PlaneCoding coding,
+                            ibr::Frame* f) {
+  return coding == PlaneCoding::kJpegXl
+             ? DecodeDepthPlaneJxl(data, quantum, f)
+             : DecodeDepthPlane(data, quantum, static_cast<Entropy>(coding), f);
+}
+}  // namespace
+
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQuantum) {
   ibr::Frame frame(f.camera);
-  IBR_RETURN_IF_ERROR(DecodeColorPlane(f.color, f.colorEntropy, &frame, f.colorStep));
-  IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.depth, depthQuantum, f.depthEntropy, &frame));
-  if (!f.ids.empty()) IBR_RETURN_IF_ERROR(DecodeObjectIdPlane(f.ids, f.idEntropy, &frame));
+  IBR_RETURN_IF_ERROR(
+      f.colorCoding == PlaneCoding::kJpegXl
+          ? DecodeColorPlaneJxl(f.color, &frame, f.colorStep)
+          : DecodeColorPlane(f.color, static_cast<Entropy>(f.colorCoding), &frame, f.colorStep));
+  IBR_RETURN_IF_ERROR(DecodeDepthLikePlane(f.depth, depthQuantum, f.depthCoding, &frame));
+  if (!f.ids.empty())
+    IBR_RETURN_IF_ERROR(DecodeObjectIdPlane(f.ids, static_cast<Entropy>(f.idCoding), &frame));
   if (!f.front.empty()) {
     ibr::Frame gap(f.camera);
-    IBR_RETURN_IF_ERROR(DecodeDepthPlane(f.front, depthQuantum, f.frontEntropy, &gap));
+    IBR_RETURN_IF_ERROR(DecodeDepthLikePlane(f.front, depthQuantum, f.frontCoding, &gap));
     frame.front.resize(frame.PixelCount());
     for (size_t i = 0; i < frame.PixelCount(); ++i) {
       // Both are multiples of the quantum below 2^24 of them: the difference is exact.

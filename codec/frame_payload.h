@@ -9,6 +9,7 @@
 
 #include "codec/correction_coder.h"
 #include "codec/entropy.h"
+#include "codec/plane_coder.h"
 #include "codec/residual_coder.h"
 #include "codec/warp_video.h"
 #include "ibr/camera.h"
@@ -31,12 +32,12 @@ struct StoredFrame {
   ibr::Camera camera;
   uint32_t checksum = 0;  // FrameChecksum of the final image
   // I-frame planes
-  Entropy colorEntropy = Entropy::kZstd, depthEntropy = Entropy::kZstd,
-          frontEntropy = Entropy::kZstd;
+  PlaneCoding colorCoding = PlaneCoding::kZstd, depthCoding = PlaneCoding::kZstd,
+              frontCoding = PlaneCoding::kZstd;
   uint8_t colorStep = 1;  // 1 lossless; > 1 lossy (codec/plane_coder.h)
   std::vector<uint8_t> color, depth;
   std::vector<uint8_t> front;  // optional: the front plane (ibr::Frame::front), coded as a gap
-  Entropy idEntropy = Entropy::kZstd;
+  PlaneCoding idCoding = PlaneCoding::kZstd;  // zlib or zstd
   std::vector<uint8_t> ids;  // with object ids (HEAD rules bit 2): EncodeObjectIdPlane
   // residual
   ResidualCoder residualCoder = ResidualCoder::kPredictedZstd;
@@ -54,8 +55,10 @@ struct StoredFrame {
 // `iframe` must be normalized (ibr::NormalizeIFrame) and, for colorStep > 1, QuantizeColor'ed.
 // `depthQuantum`: the stream header's (ibr::NormalizeIFrame with it). An I-frame with object ids
 // (Frame::objectId) carries them after its depth plane; the stream's header must say so.
+// `coding` kJpegXl: colour, depth and front in JPEG XL (a depth or front plane whose quanta do
+// not fit 16 bits, and the ids, in zstd); kZlib or kZstd: every plane with the MED coders.
 std::vector<uint8_t> EncodeIFramePayload(uint32_t frameIndex, uint32_t id, const ibr::Frame& iframe,
-                                         uint32_t checksum, int colorStep, Entropy entropy,
+                                         uint32_t checksum, int colorStep, PlaneCoding coding,
                                          double depthQuantum);
 // `final` is the final image, `order` the possible hits in scanline order, `samples` their RGB;
 // a second reference is written after the residual (docs/format.md, PFRM).

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "codec/jpeg_xl.h"
 
 namespace codec {
 
@@ -211,6 +214,89 @@ Status DecodeObjectIdPlane(std::span<const uint8_t> data, Entropy method, ibr::F
     f->objectId[i] = id;
   }
   if (next != in.size()) return Status(StatusCode::kCorrupt, "object id plane: bytes left over");
+  return Status::Ok();
+}
+
+// JPEG XL planes (coder 3).
+
+std::vector<uint8_t> EncodeColorPlaneJxl(const ibr::Frame& f, int step, int effort) {
+  step = std::clamp(step, 1, kMaxColorStep);
+  const size_t n = f.PixelCount();
+  std::vector<uint8_t> rgb(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    rgb[3 * i] = ToLevel(f.color[i].r, step);
+    rgb[3 * i + 1] = ToLevel(f.color[i].g, step);
+    rgb[3 * i + 2] = ToLevel(f.color[i].b, step);
+  }
+  return EncodeJxlLossless(rgb, {f.width(), f.height(), 3, 8}, effort);
+}
+
+Status DecodeColorPlaneJxl(std::span<const uint8_t> data, ibr::Frame* f, int step) {
+  if (step < 1 || step > kMaxColorStep) return Status(StatusCode::kCorrupt, "bad colour step");
+  std::vector<uint8_t> rgb;
+  IBR_RETURN_IF_ERROR(DecodeJxlLossless(data, {f->width(), f->height(), 3, 8}, &rgb));
+  for (size_t i = 0; i < f->PixelCount(); ++i) {
+    f->color[i].r = FromLevel(rgb[3 * i], step);
+    f->color[i].g = FromLevel(rgb[3 * i + 1], step);
+    f->color[i].b = FromLevel(rgb[3 * i + 2], step);
+  }
+  return Status::Ok();
+}
+
+bool DepthFitsJxl(const ibr::Frame& f, double quantum) {
+  for (float d : f.depth)
+    if (std::isfinite(d) && (d < 0 || std::lrint(d / quantum) > 0xFFFF)) return false;
+  return true;
+}
+
+std::vector<uint8_t> EncodeDepthPlaneJxl(const ibr::Frame& f, double quantum, int effort) {
+  const int w = f.width(), h = f.height();
+  const size_t n = f.PixelCount();
+  // The background mask, one bit a pixel, through zstd; the depth in quanta as 16-bit grey,
+  // each background pixel taking its left neighbour's value (smooth for the predictor).
+  std::vector<uint8_t> mask((n + 7) / 8);
+  std::vector<uint16_t> q(n);
+  for (int y = 0; y < h; ++y) {
+    uint16_t last = 0;
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      const bool background = !std::isfinite(f.depth[i]);
+      if (background) mask[i / 8] = static_cast<uint8_t>(mask[i / 8] | (1u << (i % 8)));
+      q[i] = background ? last : static_cast<uint16_t>(std::lrint(f.depth[i] / quantum));
+      last = q[i];
+    }
+  }
+  const std::vector<uint8_t> packed = Compress(mask, Entropy::kZstd, 15);
+  const std::vector<uint8_t> grey = EncodeJxlLossless(
+      std::span(reinterpret_cast<const uint8_t*>(q.data()), 2 * n), {w, h, 1, 16}, effort);
+  std::vector<uint8_t> out(4);
+  const uint32_t len = static_cast<uint32_t>(packed.size());
+  for (int b = 0; b < 4; ++b) out[b] = static_cast<uint8_t>(len >> (8 * b));
+  out.insert(out.end(), packed.begin(), packed.end());
+  out.insert(out.end(), grey.begin(), grey.end());
+  return out;
+}
+
+Status DecodeDepthPlaneJxl(std::span<const uint8_t> data, double quantum, ibr::Frame* f) {
+  const size_t n = f->PixelCount();
+  if (data.size() < 4) return Status(StatusCode::kCorrupt, "depth plane too short");
+  const uint32_t len = data[0] | (data[1] << 8) | (data[2] << 16) | (uint32_t{data[3]} << 24);
+  if (len > data.size() - 4) return Status(StatusCode::kCorrupt, "depth plane: mask too long");
+  std::vector<uint8_t> mask, grey;
+  IBR_RETURN_IF_ERROR(Decompress(data.subspan(4, len), Entropy::kZstd, (n + 7) / 8, &mask));
+  IBR_RETURN_IF_ERROR(
+      DecodeJxlLossless(data.subspan(4 + len), {f->width(), f->height(), 1, 16}, &grey));
+  for (size_t i = 0; i < n; ++i) {
+    if (mask[i / 8] >> (i % 8) & 1) {
+      f->depth[i] = ibr::kBackgroundDepth;
+      f->color[i].a = 0;
+    } else {
+      uint16_t v;
+      std::memcpy(&v, grey.data() + 2 * i, 2);
+      f->depth[i] = static_cast<float>(v * quantum);
+      f->color[i].a = 255;
+    }
+  }
   return Status::Ok();
 }
 

@@ -8,9 +8,18 @@
 #include <vector>
 
 #include "codec/entropy.h"
+#include "codec/jpeg_xl.h"
 #include "ibr/frame.h"
 
 namespace codec {
+
+// An I-frame plane's coder, as IFRM names it (docs/format.md): the MED coders through zlib or
+// zstd, or lossless JPEG XL (libjxl).
+enum class PlaneCoding : uint8_t { kZlib = 1, kZstd = 2, kJpegXl = 3 };
+inline bool IsPlaneCoding(uint8_t id) { return id >= 1 && id <= 3; }
+// What new paper-coding I-frames use (docs/format.md, "Measured": the MED coder with zstd, the
+// seed's bytes, stays selectable: `--plane-coder med`).
+inline constexpr PlaneCoding kDefaultPlaneCoding = PlaneCoding::kJpegXl;
 
 // Colour: reversible colour transform (G, R-G, B-G), MED (LOCO-I) prediction per channel,
 // channel-planar residual bytes, entropy coded. `step` > 1 makes it lossy: the values coded are
@@ -35,5 +44,22 @@ ibr::Status DecodeDepthPlane(std::span<const uint8_t> data, double quantum, Entr
 // flag plane and the ids that differ, as two byte planes of u16, entropy coded.
 std::vector<uint8_t> EncodeObjectIdPlane(const ibr::Frame& frame, Entropy method);
 ibr::Status DecodeObjectIdPlane(std::span<const uint8_t> data, Entropy method, ibr::Frame* frame);
+
+}  // namespace codec
+
+namespace codec {
+
+// The same planes in lossless JPEG XL (coder 3): colour as interleaved 8-bit RGB (its levels
+// when `step` > 1); depth as a zstd-packed background mask (one bit a pixel) and the quanta as
+// 16-bit grey, background filled from the left. Depth fits only when every quantum count is in
+// 0..65535 (DepthFitsJxl); otherwise the caller codes that plane with zstd.
+// `effort`: libjxl's (codec/jpeg_xl.h); the decoder does not need it.
+std::vector<uint8_t> EncodeColorPlaneJxl(const ibr::Frame& frame, int step = 1,
+                                         int effort = kJxlEffort);
+ibr::Status DecodeColorPlaneJxl(std::span<const uint8_t> data, ibr::Frame* frame, int step = 1);
+bool DepthFitsJxl(const ibr::Frame& frame, double quantum);
+std::vector<uint8_t> EncodeDepthPlaneJxl(const ibr::Frame& frame, double quantum,
+                                         int effort = kJxlEffort);
+ibr::Status DecodeDepthPlaneJxl(std::span<const uint8_t> data, double quantum, ibr::Frame* frame);
 
 }  // namespace codec

@@ -83,7 +83,7 @@ foreach(variant O0 native)
   add_executable(decode_check_${variant} decode_check.cc ${IBR_CC} ${CODEC_CC})
   target_include_directories(decode_check_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(decode_check_${variant} PRIVATE TBB::tbb nlohmann_json::nlohmann_json
-    zstd::libzstd_shared PkgConfig::AOM
+    zstd::libzstd_shared PkgConfig::AOM PkgConfig::JXL
     ZLIB::ZLIB)
 endforeach()
 target_compile_options(decode_check_O0 PRIVATE -O0)
@@ -112,6 +112,11 @@ add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_rules_front.ibrac 150
   ${CMAKE_BINARY_DIR}/test_tmp/rules_mutations HEAD,IFRM,PFRM)
+# I-frame planes in JPEG XL (coder 3): mutations reach libjxl's decoder behind the CRCs.
+add_test(NAME jpeg_xl_archive_mutations COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_jpeg_xl.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/jpeg_xl_mutations IFRM)
 # Two references: predicted frames stored after the I-frame that follows them, naming both.
 add_test(NAME two_reference_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>

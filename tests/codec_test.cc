@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include "codec/entropy.h"
+#include "codec/frame_payload.h"
 #include "codec/plane_coder.h"
 #include "codec/residual_coder.h"
+#include "ibr/checksum.h"
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
 #include "volume/phantom.h"
@@ -205,5 +207,89 @@ TEST(PlaneCoder, LossyColourDecodesToTheQuantizedFrameAndIsIdempotent) {
     EXPECT_LT(codec::EncodeColorPlane(f, Entropy::kZstd, step).size(),
               codec::EncodeColorPlane(f, Entropy::kZstd, 1).size());
   }
+}
+}  // namespace
+
+namespace {
+// JPEG XL planes (IFRM coder 3): exact on rendered frames, noise and one pixel; smaller than
+// the MED coder on a rendered I-frame; another shape, garbage and truncation are refused.
+void ExpectJxlPlanesRoundTrip(const ibr::Frame& f, int step, const char* what,
+                              double quantum = ibr::kDefaultDepthQuantum) {
+  ibr::Frame q = f;
+  codec::QuantizeColor(&q, step);
+  ibr::Frame back(f.camera);
+  ASSERT_TRUE(codec::DecodeColorPlaneJxl(codec::EncodeColorPlaneJxl(f, step), &back, step).ok())
+      << what;
+  ASSERT_TRUE(codec::DepthFitsJxl(f, quantum)) << what;
+  ASSERT_TRUE(
+      codec::DecodeDepthPlaneJxl(codec::EncodeDepthPlaneJxl(f, quantum), quantum, &back).ok())
+      << what;
+  for (size_t i = 0; i < f.PixelCount(); ++i) {
+    ASSERT_EQ(back.color[i], q.color[i]) << what << " " << i;
+    ASSERT_TRUE(back.depth[i] == f.depth[i] ||
+                (std::isinf(back.depth[i]) && std::isinf(f.depth[i])))
+        << what << " " << i;
+  }
+}
+
+TEST(PlaneCoder, JpegXlPlanesAreExactAndSmallerThanTheMedCoder) {
+  const ibr::Frame rendered = RenderedIFrame(256, 256);
+  for (int step : {1, 4}) {
+    ExpectJxlPlanesRoundTrip(rendered, step, "rendered");
+    ExpectJxlPlanesRoundTrip(Noise(37, 23, 5, 1.0), step, "noise", 1.0);  // up to 14,286 mm
+    ExpectJxlPlanesRoundTrip(Noise(1, 1, 9, 1.0), step, "one pixel", 1.0);
+  }
+  const double q = ibr::kDefaultDepthQuantum;
+  EXPECT_LT(codec::EncodeColorPlaneJxl(rendered).size(),
+            codec::EncodeColorPlane(rendered, Entropy::kZstd).size());
+  EXPECT_LT(codec::EncodeDepthPlaneJxl(rendered, q).size(),
+            codec::EncodeDepthPlane(rendered, q, Entropy::kZstd).size());
+  // Another size, garbage, a truncated plane, nothing: kCorrupt, never an abort.
+  const std::vector<uint8_t> colour = codec::EncodeColorPlaneJxl(rendered);
+  const std::vector<uint8_t> depth = codec::EncodeDepthPlaneJxl(rendered, q);
+  ibr::Frame other(Cam(256, 255));
+  EXPECT_FALSE(codec::DecodeColorPlaneJxl(colour, &other).ok());
+  EXPECT_FALSE(codec::DecodeDepthPlaneJxl(depth, q, &other).ok());
+  ibr::Frame same(rendered.camera);
+  EXPECT_FALSE(codec::DecodeColorPlaneJxl(depth, &same).ok());  // a grey image is not RGB
+  for (const auto* plane : {&colour, &depth}) {
+    std::vector<uint8_t> cut(plane->begin(), plane->begin() + plane->size() / 2);
+    EXPECT_FALSE(codec::DecodeColorPlaneJxl(cut, &same).ok());
+    EXPECT_FALSE(codec::DecodeDepthPlaneJxl(cut, q, &same).ok());
+  }
+  std::vector<uint8_t> garbage(500);
+  std::mt19937 rng(3);
+  for (auto& b : garbage) b = static_cast<uint8_t>(rng());
+  EXPECT_FALSE(codec::DecodeColorPlaneJxl(garbage, &same).ok());
+  EXPECT_FALSE(codec::DecodeDepthPlaneJxl(garbage, q, &same).ok());
+  EXPECT_FALSE(codec::DecodeColorPlaneJxl({}, &same).ok());
+}
+
+// Depth beyond 16 bits of quanta (8 m at 1/8 mm) does not fit JPEG XL: the I-frame payload
+// codes that plane with zstd (coder 2) and the frame still decodes exactly.
+TEST(PlaneCoder, DepthBeyondSixteenBitsFallsBackToZstdInsideAJpegXlIFrame) {
+  ibr::Frame f = RenderedIFrame(40, 32);
+  for (float& d : f.depth)
+    if (std::isfinite(d)) d += 9000.0f;  // 72,000 quanta and more
+  ibr::NormalizeIFrame(&f, ibr::kDefaultDepthQuantum);
+  EXPECT_FALSE(codec::DepthFitsJxl(f, ibr::kDefaultDepthQuantum));
+  const uint32_t sum = ibr::FrameChecksum(f);
+  const std::vector<uint8_t> payload = codec::EncodeIFramePayload(
+      3, 1, f, sum, 1, codec::PlaneCoding::kJpegXl, ibr::kDefaultDepthQuantum);
+  auto stored = codec::ParseFramePayload(true, payload, 40, 32);
+  ASSERT_TRUE(stored.ok()) << stored.status().message();
+  EXPECT_EQ(stored->colorCoding, codec::PlaneCoding::kJpegXl);
+  EXPECT_EQ(stored->depthCoding, codec::PlaneCoding::kZstd);
+  auto back = codec::DecodeIFramePlanes(*stored, ibr::kDefaultDepthQuantum);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  for (size_t i = 0; i < f.PixelCount(); ++i)
+    ASSERT_TRUE(back->depth[i] == f.depth[i] ||
+                (std::isinf(back->depth[i]) && std::isinf(f.depth[i])));
+  // An unknown coder (4) is refused by name.
+  std::vector<uint8_t> bad = payload;
+  bad[4 + 4 + 176 + 4] = 4;
+  auto refused = codec::ParseFramePayload(true, bad, 40, 32);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("unknown plane coder"), std::string::npos);
 }
 }  // namespace

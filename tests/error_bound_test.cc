@@ -76,7 +76,7 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
       truth.emplace_back(ibr::Camera::FromPose(poses[i]).value());
       rc->RenderFrame(&truth.back());
       auto f = enc.Encode(truth.back().camera);
-      auto x = app::WriteFrame(writer.get(), i, f, 1, &truth.back(), e);
+      auto x = app::WriteFrame(writer.get(), i, f, 1, codec::kDefaultPlaneCoding, &truth.back(), e);
       ASSERT_TRUE(x.ok()) << x.status().message();
       corrected += x->correctedPixels > 0;
     }

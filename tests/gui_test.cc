@@ -328,11 +328,11 @@ TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
     const ibr::EncodedFrame& f = frames[k];
     const bool iframe = f.type == ibr::FrameType::kIFrame;
     std::vector<uint8_t> payload =
-        iframe
-            ? codec::EncodeIFramePayload(k, f.referenceId, *f.iframe, f.checksum, 1,
-                                         codec::Entropy::kZstd, (*archive)->header().depthQuantum)
-            : codec::EncodePredictedPayload(k, f.referenceId, f.finalImage, f.order, f.residual,
-                                            f.checksum, codec::ResidualCoder::kPredictedZstd);
+        iframe ? codec::EncodeIFramePayload(k, f.referenceId, *f.iframe, f.checksum, 1,
+                                            codec::PlaneCoding::kZstd,
+                                            (*archive)->header().depthQuantum)
+               : codec::EncodePredictedPayload(k, f.referenceId, f.finalImage, f.order, f.residual,
+                                               f.checksum, codec::ResidualCoder::kPredictedZstd);
     auto stored = codec::ParseFramePayload(iframe, payload, 96, 96);
     ASSERT_TRUE(stored.ok()) << stored.status().message();
     auto decoded = decoder.Decode(*stored);

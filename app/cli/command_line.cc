@@ -112,6 +112,10 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
   cmd->add_option("--iframe-step", o->iframeStep,
                   "I-frame colour quantization step (1: lossless, 2..32: lossy)")
       ->check(CLI::Range(1, 32));
+  cmd->add_option("--plane-coder", o->planeCoder,
+                  "the paper coding's I-frame planes: jpeg-xl (lossless JPEG XL, default) or med "
+                  "(the seed's MED + zstd coder)")
+      ->check(CLI::IsMember({"jpeg-xl", "med"}));
   cmd->add_option("--max-error", o->maxError,
                   "error-bounded mode: correct every pixel further than this from the full "
                   "render (0: exact; renders every frame fully)")

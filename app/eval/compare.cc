@@ -145,8 +145,8 @@ ibr::StatusOr<SettingRun> EncodeSetting(const Scene& scene, const std::vector<ib
     if (!next) break;
     const size_t i = next->index;
     const ibr::EncodedFrame& enc = next->frame;
-    auto exported =
-        WriteFrame(writer->get(), next->index, enc, st.iframeStep, &truth[i], st.maxError);
+    auto exported = WriteFrame(writer->get(), next->index, enc, st.iframeStep, scene.planeCoding,
+                               &truth[i], st.maxError);
     if (!exported.ok()) return exported.status();
     run.encMs[i] = Ms(t0, Clock::now());
     run.frameBytes[i] = exported->frameBytes + exported->correctionBytes;

@@ -256,7 +256,7 @@ ibr::Status SimulateRun::Export(size_t i, ibr::EncodedFrame* enc, const ibr::Fra
                                 FrameFigures* f) {
   auto w0 = Clock::now();
   auto exported = WriteFrame(writer_.get(), static_cast<uint32_t>(i), *enc, scene_.iframeStep,
-                             &truth, scene_.maxError);
+                             scene_.planeCoding, &truth, scene_.maxError);
   if (!exported.ok()) return exported.status();
   f->chunkBytes = exported->frameBytes + exported->correctionBytes;
   checksums_[i] = exported->shownChecksum;

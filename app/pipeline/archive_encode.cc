@@ -66,7 +66,7 @@ ibr::StatusOr<EncodeSummary> EncodeArchive(Scene& s, const SceneOptions& options
       truth.emplace(enc.camera);
       s.caster->RenderFrame(&*truth);
     }
-    auto exported = WriteFrame(writer->get(), next->index, enc, s.iframeStep,
+    auto exported = WriteFrame(writer->get(), next->index, enc, s.iframeStep, s.planeCoding,
                                truth ? &*truth : nullptr, s.maxError, coder);
     const double ms = Ms(t0, Clock::now());
     sum.encodeMs += ms;

@@ -4,14 +4,14 @@ namespace app {
 
 ibr::StatusOr<ExportedFrame> WriteFrame(codec::ArchiveWriter* writer, uint32_t index,
                                         const ibr::EncodedFrame& enc, int iframeStep,
-                                        const ibr::Frame* truth, int maxError,
-                                        codec::ResidualCoder coder) {
+                                        codec::PlaneCoding planeCoding, const ibr::Frame* truth,
+                                        int maxError, codec::ResidualCoder coder) {
   ExportedFrame out;
-  ibr::Status st =
-      enc.type == ibr::FrameType::kIFrame
-          ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum, iframeStep)
-          : writer->AddPredicted(index, enc.references(), enc.finalImage, enc.order, enc.residual,
-                                 enc.checksum, coder);
+  ibr::Status st = enc.type == ibr::FrameType::kIFrame
+                       ? writer->AddIFrame(index, enc.referenceId, *enc.iframe, enc.checksum,
+                                           iframeStep, planeCoding)
+                       : writer->AddPredicted(index, enc.references(), enc.finalImage, enc.order,
+                                              enc.residual, enc.checksum, coder);
   if (!st.ok()) return st;
   out.shownChecksum = enc.checksum;
   out.frameBytes = writer->lastChunkBytes();

@@ -21,7 +21,7 @@ struct ExportedFrame {
 // every pixel that would differ from `truth` by more than maxError is corrected.
 ibr::StatusOr<ExportedFrame> WriteFrame(
     codec::ArchiveWriter* writer, uint32_t index, const ibr::EncodedFrame& frame, int iframeStep,
-    const ibr::Frame* truth = nullptr, int maxError = -1,
+    codec::PlaneCoding planeCoding, const ibr::Frame* truth = nullptr, int maxError = -1,
     codec::ResidualCoder coder = codec::ResidualCoder::kPredictedZstd);
 
 }  // namespace app

@@ -242,6 +242,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
     return bad("the I-frame colour step must be in 1.." + std::to_string(codec::kMaxColorStep));
   s.iframeStep = o.iframeStep;
+  if (o.planeCoder != "jpeg-xl" && o.planeCoder != "med")
+    return bad("the plane coder must be jpeg-xl or med");
+  s.planeCoding = o.planeCoder == "med" ? codec::PlaneCoding::kZstd : codec::PlaneCoding::kJpegXl;
   if (o.maxError > codec::kMaxCorrectionError)
     return bad("the maximum error must be at most " + std::to_string(codec::kMaxCorrectionError));
   s.maxError = o.maxError;

@@ -63,6 +63,7 @@ struct SceneOptions {
   double hintMargin = -1;                           // < 0: exact residual rendering
   double depthQuantum = ibr::kDefaultDepthQuantum;  // I-frame depth, mm: a power of two, 1/64..1
   int iframeStep = 1;  // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
+  std::string planeCoder = "jpeg-xl";  // the I-frames' plane coder: jpeg-xl or med (the seed's)
   int maxError = -1;   // >= 0: the error-bounded layer (every pixel within this of R_M)
 };
 
@@ -75,6 +76,7 @@ struct Scene {
   std::vector<std::string> surfaceNames;  // every surface the options name, hidden ones too
   ibr::EncoderSettings encoder;
   int iframeStep = 1;
+  codec::PlaneCoding planeCoding = codec::kDefaultPlaneCoding;
   int maxError = -1;
   ibr::PredictionSettings Prediction() const;  // what the decoder side uses
   std::string MetaJson(const SceneOptions& o, codec::Coding coding = codec::Coding::kPaper) const;

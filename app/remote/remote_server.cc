@@ -67,12 +67,12 @@ void ServePaper(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
     forceIFrame = false;
     const bool iframe = enc.type == ibr::FrameType::kIFrame;
     std::vector<uint8_t> payload =
-        iframe ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
-                                            scene.iframeStep, codec::Entropy::kZstd,
-                                            header.depthQuantum)
-               : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
-                                               enc.residual, enc.checksum,
-                                               codec::kDefaultResidualCoder);
+        iframe
+            ? codec::EncodeIFramePayload(index, enc.referenceId, *enc.iframe, enc.checksum,
+                                         scene.iframeStep, scene.planeCoding, header.depthQuantum)
+            : codec::EncodePredictedPayload(index, enc.referenceId, enc.finalImage, enc.order,
+                                            enc.residual, enc.checksum,
+                                            codec::kDefaultResidualCoder);
     if (!sock.Send(iframe ? codec::MessageType::kIFrame : codec::MessageType::kPredicted, payload)
              .ok())
       return;

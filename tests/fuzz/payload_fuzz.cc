@@ -1,12 +1,12 @@
 // Fuzz target: the payload decoders behind the archive's and the network's CRCs, fed directly
 // (issue 14: mutations of whole archives almost never get past a chunk's CRC). Input: a
 // selector byte, width and height (u16 each, little endian, at most 256), then the payload:
-//   0  an IFRM payload, parsed, then its colour and depth planes decoded (zlib or zstd)
+//   0  an IFRM payload, parsed, then its colour and depth planes decoded (zlib, zstd or JPEG XL)
 //   1  a PFRM payload, parsed
 //   2  a VFRM payload, parsed (without and with a previous camera), then its AV1 unit decoded
 //      in every layout and an anchor's depth by the 10-bit plane decoder
-//   3  a colour plane, decoded by each entropy coder and step 1 and 4
-//   4  a depth plane, decoded by each entropy coder
+//   3  a colour plane, decoded by each entropy coder and JPEG XL, step 1 and 4
+//   4  a depth plane, decoded by each entropy coder and JPEG XL
 //   5  a residual, decoded by each coder for every third pixel of a textured frame
 //   6  a CORR payload (the error-bounded layer), parsed, then applied to a textured frame
 // Never a crash, a hang or a huge allocation; the seeds are tests/fuzz/make_payload_seeds.py's.
@@ -94,12 +94,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         for (int step : {1, 4}) {
           ibr::Frame frame(CameraOf(w, h));
           (void)codec::DecodeColorPlane(payload, e, &frame, step);
+          (void)codec::DecodeColorPlaneJxl(payload, &frame, step);
         }
       break;
     case 4:
       for (auto e : {codec::Entropy::kZlib, codec::Entropy::kZstd}) {
         ibr::Frame frame(CameraOf(w, h));
         (void)codec::DecodeDepthPlane(payload, 0.125, e, &frame);
+        (void)codec::DecodeDepthPlaneJxl(payload, 0.125, &frame);
       }
       break;
     case 5:
