@@ -37,5 +37,7 @@ target_link_libraries(asio_standalone INTERFACE Threads::Threads)
 pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
 # JPEG XL 0.7 (lossless I-frame planes of the paper coding); its threads come from TBB.
 pkg_check_modules(JXL REQUIRED IMPORTED_TARGET libjxl)
+# CharLS (JPEG-LS near-lossless): the error-bounded mode's baseline in `ibrac compare`.
+pkg_check_modules(CHARLS REQUIRED IMPORTED_TARGET charls)
 # Embree 3: R_M's surfaces (volume/surface_tracer.cc only); target `embree`.
 find_package(embree 3 REQUIRED)

@@ -10,6 +10,7 @@ rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
   --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 --av1-crf 40 --svt-crf 44 --video-quality 32 \
   --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 svt-av1 video video-lowdelay video-nowarp \
+  jpeg-ls --jpegls-near 0 4 \
   --out "$dir/cmp" --quiet
 /usr/bin/python3 - "$dir/cmp" <<'PY'
 import json, math, os, sys
@@ -48,6 +49,11 @@ for m in r["methods"]:
               m["method"] + " bytes = AV1 units + depth + container")
         if m["family"] != "ibrac-video":
             check(m["lookahead"] == 0, m["method"] + " has no look-ahead")
+    elif m["family"] == "jpeg-ls":
+        # The error-bounded baseline keeps its bound; NEAR 0 is lossless.
+        check(m["decodedFrames"] == n and m["maxError"] <= m["near"], m["method"] + " keeps NEAR")
+        check((m["psnrMean"] == "inf") == (m["near"] == 0 or m["maxError"] == 0),
+              m["method"] + " is lossless exactly at NEAR 0")
     elif m["family"] != "ibrac":
         check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
         check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")

@@ -113,8 +113,9 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
                   "I-frame colour quantization step (1: lossless, 2..32: lossy)")
       ->check(CLI::Range(1, 32));
   cmd->add_option("--plane-coder", o->planeCoder,
-                  "the paper coding's I-frame planes: jpeg-xl (lossless JPEG XL, default) or med "
-                  "(the seed's MED + zstd coder)")
+                  "the paper coding's I-frame planes: jpeg-xl (lossless JPEG XL: about 20 % fewer "
+                  "I-frame bytes, 4x their decode time; the default of archives) or med (the "
+                  "seed's MED + zstd coder; the default of serve)")
       ->check(CLI::IsMember({"jpeg-xl", "med"}));
   cmd->add_option("--max-error", o->maxError,
                   "error-bounded mode: correct every pixel further than this from the full "

@@ -19,12 +19,17 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--codecs", o->codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
                              "av1", "av1-444", "av1-lowdelay", "svt-av1", "video", "video-lowdelay",
-                             "video-nowarp", "video-exact"}));
+                             "video-nowarp", "video-exact", "jpeg-ls"}));
+  cmd->add_option("--jpegls-near", o->jpeglsNear,
+                  "NEAR values of the JPEG-LS (CharLS) intra baseline (0: lossless)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--av1-crf", o->av1Crf, "libaom AV1 CRF values");
   cmd->add_option("--svt-crf", o->svtCrf, "SVT-AV1 CRF values");
   cmd->add_option("--video-quality", o->videoQuality,
                   "qualities of ibrac's video coding (AV1 quantizer 0..63)");
   cmd->add_flag("--default-setting-only", o->defaultSettingOnly, "only ibrac's default setting");
+  cmd->add_flag("--error-bound-only", o->errorBoundOnly,
+                "only ibrac's error-bounded settings (max error 0, 4, 8, 16)");
   cmd->add_flag("--quiet", o->quiet, "summary only");
   OnChosen(cmd, chosen, [o] { return RunCompare(*o); });
 }

@@ -14,6 +14,9 @@ void AddServeCommand(CLI::App* cli, Runner* chosen) {
   // preview of a new pose is the warp of its last frame, which needs the depth.
   o->video.warpMinDegrees = 0;
   o->scene.references = "newest";  // a live session predicts from the newest I-frame
+  // ... and a client decodes a MED-coded I-frame in a quarter of a JPEG XL one's time (6.7
+  // against 27 ms at 512x512; docs/format.md): a live session keeps the seed's plane coder.
+  o->scene.planeCoder = "med";
   AddVideo(cmd, &o->coding, &o->video);
   cmd->add_option("more", o->moreVolumes, "further volumes (a client picks one with --volume N)");
   cmd->add_option("--listen", o->listen, "HOST:PORT (port 0: any free one, printed)");

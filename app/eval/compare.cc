@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/eval/compare_video.h"
+#include "app/eval/jpegls_baseline.h"
 #include "app/eval/video_baseline.h"
 #include "app/output/error_line.h"
 #include "app/pipeline/archive_export.h"
@@ -347,6 +348,33 @@ ibr::StatusOr<json> CodecRow(const std::vector<ibr::Frame>& truth, const CodecRu
               {"decodedFrames", run->decodedFrames}};
 }
 
+// The JPEG-LS intra baseline at one NEAR as a row, with the largest error it made.
+ibr::StatusOr<json> JpegLsRow(const std::vector<ibr::Frame>& truth, int nearLossless, bool quiet) {
+  int maxError = 0;
+  auto run = RunJpegLs(truth, nearLossless, &maxError);
+  if (!run.ok()) return run.status();
+  const double pixels = static_cast<double>(truth[0].PixelCount()) * truth.size();
+  Summary sum = Summarize(run->psnr);
+  if (!quiet)
+    fmt::print(
+        "{:32s} {:10d} bytes {:8.4f} bpp  PSNR seq {:6.2f} mean {:6.2f} min {:6.2f}  max "
+        "error {}\n",
+        run->label, run->bytes, 8.0 * run->bytes / pixels, sum.sequence, sum.mean, sum.min,
+        maxError);
+  return json{{"method", run->label},
+              {"family", "jpeg-ls"},
+              {"bytes", run->bytes},
+              {"bitsPerPixel", 8.0 * run->bytes / pixels},
+              {"psnrMean", Num(sum.mean)},
+              {"psnrMin", Num(sum.min)},
+              {"psnrSequence", Num(sum.sequence)},
+              {"encodeMs", run->encodeMs},
+              {"encodeSpeedup", 0.0},
+              {"decodedFrames", run->decodedFrames},
+              {"maxError", maxError},
+              {"near", nearLossless}};
+}
+
 // results.json and results.md: every method's row and the paper's Fig. 6 sizes.
 void WriteResults(const json& results, const std::string& out) {
   std::ofstream js(fs::path(out) / "results.json");
@@ -431,6 +459,8 @@ int RunCompare(const CompareOptions& o) {
   json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
   json fig6;
   if (o.defaultSettingOnly) settings.resize(1);
+  if (o.errorBoundOnly)
+    std::erase_if(settings, [](const IbracSetting& st) { return st.maxError < 0; });
   for (const IbracSetting& st : settings) {
     const bool main = st.label == "ibrac";
     auto method = RunIbracSetting(scene, truth, fullTotal, st, o.out, o.quiet,
@@ -454,6 +484,12 @@ int RunCompare(const CompareOptions& o) {
     if (!row.ok()) return Fail(v.label + ": " + row.status().message());
     methods.push_back(*row);
   }
+  if (std::find(o.codecs.begin(), o.codecs.end(), "jpeg-ls") != o.codecs.end())
+    for (int nearLossless : o.jpeglsNear) {
+      auto row = JpegLsRow(truth, nearLossless, o.quiet);
+      if (!row.ok()) return Fail(row.status().message());
+      methods.push_back(*row);
+    }
   results["methods"] = methods;
 
   WriteResults(results, o.out);

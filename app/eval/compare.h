@@ -25,13 +25,17 @@ struct CompareOptions {
   // delay (no look-ahead, what a stream can use), SVT-AV1 (preset 8); CRF values.
   std::vector<int> av1Crf{16, 24, 32, 40, 48};
   std::vector<int> svtCrf{20, 28, 36, 44, 52};
+  // JPEG-LS near-lossless (CharLS), every frame on its own: NEAR bounds each channel's error as
+  // ibrac's --max-error does (the error-bounded mode's baseline).
+  std::vector<int> jpeglsNear{0, 4, 8, 16};
   // ibrac's video coding (AV1 with R_I's warp as a reference) at these qualities: with its
   // defaults, with the low-delay coding (no look-ahead), and low-delay without the warp.
   std::vector<int> videoQuality{16, 24, 32, 40, 48};
   std::vector<std::string> codecs{
-      "mpeg1",   "x264",    "x265",  "x264-zerolatency", "x264-rgb",    "x265-rgb", "av1",
-      "av1-444", "svt-av1", "video", "video-lowdelay",   "video-nowarp"};
+      "mpeg1",   "x264",    "x265",  "x264-zerolatency", "x264-rgb",     "x265-rgb", "av1",
+      "av1-444", "svt-av1", "video", "video-lowdelay",   "video-nowarp", "jpeg-ls"};
   bool defaultSettingOnly = false;  // only the default ibrac setting
+  bool errorBoundOnly = false;      // only ibrac's error-bounded settings (max error 0, 4, 8, 16)
   bool quiet = false;
 };
 

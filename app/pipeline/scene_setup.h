@@ -63,7 +63,8 @@ struct SceneOptions {
   double hintMargin = -1;                           // < 0: exact residual rendering
   double depthQuantum = ibr::kDefaultDepthQuantum;  // I-frame depth, mm: a power of two, 1/64..1
   int iframeStep = 1;  // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
-  std::string planeCoder = "jpeg-xl";  // the I-frames' plane coder: jpeg-xl or med (the seed's)
+  // The I-frames' plane coder: jpeg-xl (archives) or med (the seed's; `serve`'s default).
+  std::string planeCoder = "jpeg-xl";
   int maxError = -1;   // >= 0: the error-bounded layer (every pixel within this of R_M)
 };
 
