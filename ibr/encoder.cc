@@ -25,8 +25,7 @@ Encoder::Encoder(const ModelRenderer& renderer, const Box3& bounds, const Encode
   settings_.prediction.background = renderer.background();
 }
 
-EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
-  auto t0 = Clock::now();
+std::shared_ptr<Frame> Encoder::RenderIFrame(const Camera& camera) const {
   auto frame = std::make_shared<Frame>(camera);
   if (settings_.prediction.frontRule) frame->front.assign(frame->PixelCount(), kBackgroundDepth);
   renderer_.RenderFrame(frame.get());
@@ -35,7 +34,19 @@ EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
   if (!settings_.prediction.objectIds) frame->objectId.clear();
   NormalizeIFrame(frame.get(), settings_.depthQuantum);
   if (settings_.transformIFrame) settings_.transformIFrame(frame.get());
-  EncodedFrame out(camera, *frame);
+  return frame;
+}
+
+EncodedFrame Encoder::EncodeIFrame(const Camera& camera) {
+  auto t0 = Clock::now();
+  EncodedFrame out = AddIFrame(RenderIFrame(camera));
+  out.totalMs = out.residualMs = Ms(t0, Clock::now());
+  return out;
+}
+
+EncodedFrame Encoder::AddIFrame(std::shared_ptr<const Frame> frame) {
+  auto t0 = Clock::now();
+  EncodedFrame out(frame->camera, *frame);
   out.type = FrameType::kIFrame;
   out.referenceId = nextId_++;
   out.iframe = frame;

@@ -69,7 +69,14 @@ class Encoder {
   // EncodeIFrame's ids, at most policy.cachedIFrames back).
   EncodedFrame EncodePredicted(const Camera& camera, const References& references);
   EncodedFrame EncodeIFrame(const Camera& camera);
+  // The I-frame of `camera` as EncodeIFrame makes it (rendered, normalized, transformed), not
+  // added: for a planner that tries I-frames before it chooses one (ibr/span_planner.h).
+  std::shared_ptr<Frame> RenderIFrame(const Camera& camera) const;
+  // Adds an I-frame that RenderIFrame made, here or on an encoder with the same settings.
+  EncodedFrame AddIFrame(std::shared_ptr<const Frame> iframe);
   const EncoderSettings& settings() const { return settings_; }
+  const ModelRenderer& renderer() const { return renderer_; }
+  const Box3& bounds() const { return bounds_; }
 
  private:
   const ModelRenderer& renderer_;

@@ -8,7 +8,11 @@ PathEncoder::PathEncoder(Encoder& encoder, std::vector<Camera> cameras)
     : encoder_(encoder),
       cameras_(std::move(cameras)),
       both_(encoder.settings().policy.references == ReferenceChoice::kBoth &&
-            encoder.settings().policy.cachedIFrames >= 2) {}
+            encoder.settings().policy.cachedIFrames >= 2) {
+  if (both_ && encoder.settings().policy.schedule == Schedule::kPlanned)
+    planner_ = std::make_unique<SpanPlanner>(encoder.renderer(), encoder.bounds(),
+                                             encoder.settings(), cameras_);
+}
 
 // The next span: its closing I-frame first, then the frames before it in display order.
 bool PathEncoder::PlanSpan() {
@@ -22,8 +26,13 @@ bool PathEncoder::PlanSpan() {
   after_.reset();
   closing_.reset();
   if (spanEnd_ + 1 >= n) return false;
-  const uint64_t end =
-      spanEnd_ + static_cast<uint64_t>(std::max(1, encoder_.settings().policy.iframeEvery));
+  uint64_t length = static_cast<uint64_t>(std::max(1, encoder_.settings().policy.iframeEvery));
+  if (planner_ && before_->index == spanEnd_) {  // (else an I-frame the cache forced: fixed)
+    const double before = planner_->planMs();
+    length = planner_->Choose(before_->index, before_->frame);
+    planMs_ += planner_->planMs() - before;
+  }
+  const uint64_t end = spanEnd_ + length;
   if (end < n) {
     closing_ = static_cast<uint32_t>(end);
     queue_.push_back(*closing_);
@@ -37,8 +46,11 @@ bool PathEncoder::PlanSpan() {
 PathFrame PathEncoder::EncodeInSpan(uint32_t index) {
   const Camera& camera = cameras_[index];
   if (!before_ || index == closing_) {
-    EncodedFrame f = encoder_.EncodeIFrame(camera);
-    (before_ ? after_ : before_) = Anchor{index, f.referenceId};
+    std::shared_ptr<const Frame> tried = planner_ ? planner_->Take(index) : nullptr;
+    EncodedFrame f = tried ? encoder_.AddIFrame(std::move(tried)) : encoder_.EncodeIFrame(camera);
+    f.totalMs += planMs_;  // the planning that chose it
+    planMs_ = 0;
+    (before_ ? after_ : before_) = Anchor{index, f.referenceId, f.iframe};
     addedAfterClosing_ = 0;
     return {index, std::move(f)};
   }
@@ -51,7 +63,7 @@ PathFrame PathEncoder::EncodeInSpan(uint32_t index) {
   if (fraction <= encoder_.settings().policy.residualThreshold) return {index, std::move(f)};
   EncodedFrame iframe = encoder_.EncodeIFrame(camera);
   iframe.totalMs += f.totalMs;  // the wasted prediction is part of the cost
-  before_ = Anchor{index, iframe.referenceId};
+  before_ = Anchor{index, iframe.referenceId, iframe.iframe};
   // The cache keeps the newest I-frames: after `capacity` more, the span's closing one is gone.
   if (after_ && ++addedAfterClosing_ >= encoder_.settings().policy.cachedIFrames) after_.reset();
   return {index, std::move(iframe)};

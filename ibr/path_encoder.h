@@ -5,7 +5,9 @@
 // (the nearer first, the earlier on a tie). A predicted frame whose residual exceeds the
 // policy's threshold becomes an I-frame as in Encoder::Encode, and the frames after it in the
 // span use it in place of the earlier I-frame (and only it once the cache has dropped the
-// closing one). Frames after the last I-frame of the path have only the one before them.
+// closing one). Frames after the last I-frame of the path have only the one before them. With
+// Schedule::kPlanned, ibr::SpanPlanner chooses each span's length instead (its planning time is
+// counted in the closing I-frame's totalMs).
 #pragma once
 
 #include <cstdint>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "ibr/encoder.h"
+#include "ibr/span_planner.h"
 
 namespace ibr {
 
@@ -32,6 +35,7 @@ class PathEncoder {
  private:
   struct Anchor {
     uint32_t index, id;
+    std::shared_ptr<const Frame> frame;
   };
   bool PlanSpan();
   PathFrame EncodeInSpan(uint32_t index);
@@ -44,6 +48,8 @@ class PathEncoder {
   std::optional<uint32_t> closing_;  // the span's closing I-frame, if it has one
   std::optional<Anchor> before_, after_;
   int addedAfterClosing_ = 0;  // I-frames encoded since after_ (the cache drops the oldest)
+  std::unique_ptr<SpanPlanner> planner_;  // Schedule::kPlanned
+  double planMs_ = 0;                     // planning of the span not yet charged to a frame
 };
 
 }  // namespace ibr

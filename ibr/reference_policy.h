@@ -17,8 +17,11 @@ enum class ReferenceChoice : uint8_t { kNewest = 0, kBoth = 1 };
 // last predicted frame's residual cost more than the average cost per frame of the I-frame's
 // cycle so far, the I-frame counted as `iframeCost` residual pixels per pixel (the rule that
 // minimizes the average when the residual grows with the distance to the reference); the
-// residual threshold still applies and `iframeEvery` becomes the longest cycle.
-enum class Schedule : uint8_t { kFixed = 0, kCost = 1 };
+// residual threshold still applies and `iframeEvery` becomes the longest cycle. kPlanned (a known
+// path with ReferenceChoice::kBoth: archive export, ibr/span_planner.h): each span between two
+// I-frames as long as its middle frame, predicted from both, keeps `minPsnr` against its full
+// render; `iframeEvery` the longest span.
+enum class Schedule : uint8_t { kFixed = 0, kCost = 1, kPlanned = 2 };
 
 struct ReferencePolicy {
   // A new I-frame at least every `iframeEvery` frames (1: every frame is an I-frame).
@@ -34,6 +37,8 @@ struct ReferencePolicy {
   // ch2 orbit at 512x512 takes about 5.8 bits a pixel, a residual pixel about 7.6 bits
   // (docs/evaluation.md), so 0.75.
   double iframeCost = 0.75;
+  // kPlanned: the PSNR (dB) a span's middle frame must keep against its full render.
+  double minPsnr = 40;
 };
 
 }  // namespace ibr

@@ -468,6 +468,54 @@ TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
 // cost more than the cycle's average (the I-frame at iframeCost residual pixels a pixel), checked
 // against the rule recomputed from the frames; a still camera never renews; the longest cycle
 // and the residual threshold still apply.
+// The planned schedule (ibr/span_planner.h): in the encoder's output, every span's middle frame
+// keeps the floor against its full render; the planner gives the slow half of a path longer
+// spans than its fast half; a still camera gets the longest spans; a floor no prediction
+// reaches makes every frame an I-frame; the decoder equals the encoder.
+TEST(EncoderDecoder, PlannedScheduleKeepsTheFloorInTheMiddleOfEverySpan) {
+  Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
+  std::vector<Camera> cams = Orbit(scene.bounds, 48, 48, 64);  // 1 degree a frame ...
+  cams.resize(16);
+  for (const Camera& c : Orbit(scene.bounds, 24, 240, 64)) cams.push_back(c);  // ... then 10
+  ibr::EncoderSettings s;
+  s.policy.schedule = ibr::Schedule::kPlanned;
+  s.policy.minPsnr = 32;
+  s.policy.iframeEvery = 16;
+  std::vector<uint32_t> index;
+  Encoded enc = EncodeKnownPath(scene, cams, s, &index);
+  ASSERT_EQ(enc.frames.size(), cams.size());
+  std::vector<uint32_t> iframes;
+  for (size_t k = 0; k < enc.frames.size(); ++k)
+    if (enc.frames[k].type == ibr::FrameType::kIFrame) iframes.push_back(index[k]);
+  std::sort(iframes.begin(), iframes.end());
+  ASSERT_EQ(iframes.front(), 0u);
+  EXPECT_EQ(iframes.back(), cams.size() - 1);  // the path's last frame closes the last span
+  uint32_t slowest = 0, fastest = 0;
+  for (size_t j = 0; j + 1 < iframes.size(); ++j) {
+    const uint32_t a = iframes[j], b = iframes[j + 1];
+    (b <= 16 ? slowest : fastest) = std::max(b <= 16 ? slowest : fastest, b - a);
+    if (b - a < 2) continue;
+    const uint32_t middle = a + (b - a) / 2;
+    const size_t k = std::find(index.begin(), index.end(), middle) - index.begin();
+    EXPECT_EQ(enc.frames[k].references().count(), 2) << middle;
+    EXPECT_GE(ibr::Psnr(enc.frames[k].finalImage, scene.Render(cams[middle])), s.policy.minPsnr)
+        << "span " << a << ".." << b;
+  }
+  EXPECT_GT(slowest, fastest);
+  ExpectDecodesExactly(scene, enc);
+  // A still camera: the longest spans. A floor of 99 dB: every frame an I-frame.
+  std::vector<Camera> still(20, cams[0]);
+  index.clear();
+  Encoded calm = EncodeKnownPath(scene, still, s, &index);
+  for (size_t k = 0; k < calm.frames.size(); ++k)
+    EXPECT_EQ(calm.frames[k].type == ibr::FrameType::kIFrame,
+              index[k] == 0 || index[k] == 16 || index[k] == 19)
+        << index[k];
+  s.policy.minPsnr = 99;
+  Encoded strict = EncodeKnownPath(scene, std::vector<Camera>(cams.begin() + 16, cams.end()), s);
+  for (const auto& f : strict.frames) EXPECT_EQ(f.type, ibr::FrameType::kIFrame);
+}
+
 TEST(EncoderDecoder, CostScheduleRenewsWhenTheResidualPassesTheCyclesAverage) {
   Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
   auto cams = Orbit(scene.bounds, 24, 120, 48);

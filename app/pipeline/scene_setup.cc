@@ -43,7 +43,9 @@ std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
        {"iframeEvery", encoder.policy.iframeEvery},
        {"iframeThreshold", encoder.policy.residualThreshold},
        {"references", encoder.policy.references == ibr::ReferenceChoice::kBoth ? "both" : "newest"},
-       {"schedule", encoder.policy.schedule == ibr::Schedule::kCost ? "cost" : "fixed"},
+       {"schedule", encoder.policy.schedule == ibr::Schedule::kCost      ? "cost"
+                    : encoder.policy.schedule == ibr::Schedule::kPlanned ? "planned"
+                                                                         : "fixed"},
        {"hintMargin", encoder.hintMargin},
        {"depthQuantum", encoder.depthQuantum},
        {"iframeStep", iframeStep},
@@ -187,6 +189,33 @@ ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& 
   return ibr::GenerateOrbit(op, volumeBounds, w ? w : 512, h ? h : 512);
 }
 
+namespace {
+// The I-frame policy the options ask for.
+ibr::StatusOr<ibr::ReferencePolicy> Policy(const SceneOptions& o) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  ibr::ReferencePolicy p;
+  p.iframeEvery = o.iframeEvery;
+  p.residualThreshold = o.iframeThreshold;
+  p.references =
+      o.references == "newest" ? ibr::ReferenceChoice::kNewest : ibr::ReferenceChoice::kBoth;
+  if (o.schedule != "fixed" && o.schedule != "cost" && o.schedule != "planned")
+    return bad("the schedule must be fixed, cost or planned");
+  p.schedule = o.schedule == "cost"      ? ibr::Schedule::kCost
+               : o.schedule == "planned" ? ibr::Schedule::kPlanned
+                                         : ibr::Schedule::kFixed;
+  p.iframeCost = o.iframeCost;
+  p.minPsnr = o.minPsnr;
+  if (p.schedule == ibr::Schedule::kCost && p.references == ibr::ReferenceChoice::kBoth)
+    return bad(
+        "the cost schedule decides as a live session does: it needs the newest reference only");
+  if (p.schedule == ibr::Schedule::kPlanned && p.references != ibr::ReferenceChoice::kBoth)
+    return bad("the planned schedule plans spans between two I-frames: it needs --references both");
+  if (!(o.iframeCost > 0)) return bad("the I-frame cost must be above 0");
+  if (!(o.minPsnr > 0 && o.minPsnr < 100)) return bad("the PSNR floor must be in (0, 100) dB");
+  return p;
+}
+}  // namespace
+
 ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
   if (auto early = MakePath(o, ibr::Box3{{0, 0, 0}, {1, 1, 1}}); !early.ok() && o.path.empty())
@@ -224,17 +253,9 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   // A scene with surfaces: its I-frames carry object ids, and R_I's connectivity requires equal
   // ones (the paper's rule; the video coding's anchors carry none: ArchiveHeader::Video).
   s.encoder.prediction.objectIds = s.caster->surfaces() != nullptr && o.objectIds != "off";
-  s.encoder.policy.iframeEvery = o.iframeEvery;
-  s.encoder.policy.residualThreshold = o.iframeThreshold;
-  s.encoder.policy.references =
-      o.references == "newest" ? ibr::ReferenceChoice::kNewest : ibr::ReferenceChoice::kBoth;
-  s.encoder.policy.schedule = o.schedule == "cost" ? ibr::Schedule::kCost : ibr::Schedule::kFixed;
-  s.encoder.policy.iframeCost = o.iframeCost;
-  if (s.encoder.policy.schedule == ibr::Schedule::kCost &&
-      s.encoder.policy.references == ibr::ReferenceChoice::kBoth)
-    return bad(
-        "the cost schedule decides as a live session does: it needs the newest reference only");
-  if (!(o.iframeCost > 0)) return bad("the I-frame cost must be above 0");
+  auto policy = Policy(o);
+  if (!policy.ok()) return policy.status();
+  s.encoder.policy = *policy;
   s.encoder.hintMargin = o.hintMargin;
   if (!ibr::IsValidDepthQuantum(o.depthQuantum))
     return bad("the depth quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");

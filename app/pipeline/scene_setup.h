@@ -58,7 +58,8 @@ struct SceneOptions {
   int iframeEvery = ibr::ReferencePolicy{}.iframeEvery;
   double iframeThreshold = ibr::ReferencePolicy{}.residualThreshold;
   std::string references = "both";  // ibr::ReferenceChoice over a known path: both or newest
-  std::string schedule = "fixed";   // ibr::Schedule: fixed or cost (with newest references)
+  std::string schedule = "fixed";   // ibr::Schedule: fixed, cost (newest) or planned (both)
+  double minPsnr = ibr::ReferencePolicy{}.minPsnr;  // the planned schedule's floor, dB
   double iframeCost = ibr::ReferencePolicy{}.iframeCost;
   double hintMargin = -1;                           // < 0: exact residual rendering
   double depthQuantum = ibr::kDefaultDepthQuantum;  // I-frame depth, mm: a power of two, 1/64..1
