@@ -19,7 +19,7 @@ enum class ReferenceChoice : uint8_t { kNewest = 0, kBoth = 1 };
 // minimizes the average when the residual grows with the distance to the reference); the
 // residual threshold still applies and `iframeEvery` becomes the longest cycle. kPlanned (a known
 // path with ReferenceChoice::kBoth: archive export, ibr/span_planner.h): each span between two
-// I-frames as long as its middle frame, predicted from both, keeps `minPsnr` against its full
+// I-frames as long as its every frame, predicted from both, keeps `minPsnr` against its full
 // render; `iframeEvery` the longest span.
 enum class Schedule : uint8_t { kFixed = 0, kCost = 1, kPlanned = 2 };
 
@@ -37,7 +37,7 @@ struct ReferencePolicy {
   // ch2 orbit at 512x512 takes about 5.8 bits a pixel, a residual pixel about 7.6 bits
   // (docs/evaluation.md), so 0.75.
   double iframeCost = 0.75;
-  // kPlanned: the PSNR (dB) a span's middle frame must keep against its full render.
+  // kPlanned: the PSNR (dB) every predicted frame must keep against its full render.
   double minPsnr = 40;
 };
 

@@ -23,22 +23,39 @@ bool SpanPlanner::SpanKeepsTheFloor(Encoder* scratch, uint32_t anchorId, uint32_
     ++fullRenders_;
   }
   const uint32_t closingId = scratch->AddIFrame(iframe).referenceId;
-  // The middle frame is nearer the anchor or as near (the encoder's primary rule, PathEncoder).
-  const uint32_t middle = anchor + length / 2;
-  EncodedFrame predicted =
-      scratch->EncodePredicted(cameras_[middle], References(anchorId, closingId));
-  Frame truth(cameras_[middle]);
-  renderer_.RenderFrame(&truth);
+  // Every frame of the span, the middle first (the farthest from both ends: the likeliest to
+  // fail), predicted as the encoder will: the nearer I-frame first, the anchor on a tie.
+  std::vector<uint32_t> order{anchor + length / 2};
+  for (uint32_t k = anchor + 1; k < closing; ++k)
+    if (k != order[0]) order.push_back(k);
+  for (uint32_t k : order) {
+    const References refs = closing - k < k - anchor ? References(closingId, anchorId)
+                                                     : References(anchorId, closingId);
+    const EncodedFrame predicted = scratch->EncodePredicted(cameras_[k], refs);
+    const double residual = static_cast<double>(predicted.residualPixels) /
+                            static_cast<double>(predicted.finalImage.PixelCount());
+    if (residual > settings_.policy.residualThreshold ||
+        Psnr(predicted.finalImage, Truth(k)) < settings_.policy.minPsnr)
+      return false;
+  }
+  return true;
+}
+
+const Frame& SpanPlanner::Truth(uint32_t index) {
+  auto it = truth_.find(index);
+  if (it != truth_.end()) return it->second;
+  Frame f(cameras_[index]);
+  renderer_.RenderFrame(&f);
   ++fullRenders_;
-  const double residual =
-      static_cast<double>(predicted.residualPixels) / static_cast<double>(truth.PixelCount());
-  return Psnr(predicted.finalImage, truth) >= settings_.policy.minPsnr &&
-         residual <= settings_.policy.residualThreshold;
+  f.depth = {};  // PSNR needs the colours only
+  f.front = {};
+  return truth_.emplace(index, std::move(f)).first->second;
 }
 
 uint32_t SpanPlanner::Choose(uint32_t anchor, std::shared_ptr<const Frame> iframe) {
   auto t0 = Clock::now();
   rendered_.erase(rendered_.begin(), rendered_.upper_bound(anchor));  // behind the path now
+  truth_.erase(truth_.begin(), truth_.upper_bound(anchor));
   Encoder scratch(renderer_, bounds_, settings_);
   const uint32_t anchorId = scratch.AddIFrame(std::move(iframe)).referenceId;
   // Frames after the anchor: a span never passes the path's last frame, which closes the last

@@ -468,11 +468,11 @@ TEST(EncoderDecoder, PolicyMakesIFramesEveryNAndOnLargeResiduals) {
 // cost more than the cycle's average (the I-frame at iframeCost residual pixels a pixel), checked
 // against the rule recomputed from the frames; a still camera never renews; the longest cycle
 // and the residual threshold still apply.
-// The planned schedule (ibr/span_planner.h): in the encoder's output, every span's middle frame
-// keeps the floor against its full render; the planner gives the slow half of a path longer
-// spans than its fast half; a still camera gets the longest spans; a floor no prediction
-// reaches makes every frame an I-frame; the decoder equals the encoder.
-TEST(EncoderDecoder, PlannedScheduleKeepsTheFloorInTheMiddleOfEverySpan) {
+// The planned schedule (ibr/span_planner.h): in the encoder's output every predicted frame keeps
+// the floor against its full render and names the I-frames on both sides; the planner gives the
+// slow half of a path longer spans than its fast half; a still camera gets the longest spans; a
+// floor no prediction reaches makes every frame an I-frame; the decoder equals the encoder.
+TEST(EncoderDecoder, PlannedScheduleKeepsTheFloorInEveryPredictedFrame) {
   Scene scene(Head(48), vol::PresetTransferFunction("ct-skin").value());
   std::vector<Camera> cams = Orbit(scene.bounds, 48, 48, 64);  // 1 degree a frame ...
   cams.resize(16);
@@ -485,21 +485,22 @@ TEST(EncoderDecoder, PlannedScheduleKeepsTheFloorInTheMiddleOfEverySpan) {
   Encoded enc = EncodeKnownPath(scene, cams, s, &index);
   ASSERT_EQ(enc.frames.size(), cams.size());
   std::vector<uint32_t> iframes;
-  for (size_t k = 0; k < enc.frames.size(); ++k)
-    if (enc.frames[k].type == ibr::FrameType::kIFrame) iframes.push_back(index[k]);
+  for (size_t k = 0; k < enc.frames.size(); ++k) {
+    const ibr::EncodedFrame& f = enc.frames[k];
+    if (f.type == ibr::FrameType::kIFrame) {
+      iframes.push_back(index[k]);
+      continue;
+    }
+    EXPECT_EQ(f.references().count(), 2) << index[k];
+    EXPECT_GE(ibr::Psnr(f.finalImage, scene.Render(cams[index[k]])), s.policy.minPsnr) << index[k];
+  }
   std::sort(iframes.begin(), iframes.end());
   ASSERT_EQ(iframes.front(), 0u);
   EXPECT_EQ(iframes.back(), cams.size() - 1);  // the path's last frame closes the last span
   uint32_t slowest = 0, fastest = 0;
   for (size_t j = 0; j + 1 < iframes.size(); ++j) {
-    const uint32_t a = iframes[j], b = iframes[j + 1];
-    (b <= 16 ? slowest : fastest) = std::max(b <= 16 ? slowest : fastest, b - a);
-    if (b - a < 2) continue;
-    const uint32_t middle = a + (b - a) / 2;
-    const size_t k = std::find(index.begin(), index.end(), middle) - index.begin();
-    EXPECT_EQ(enc.frames[k].references().count(), 2) << middle;
-    EXPECT_GE(ibr::Psnr(enc.frames[k].finalImage, scene.Render(cams[middle])), s.policy.minPsnr)
-        << "span " << a << ".." << b;
+    uint32_t& longest = iframes[j + 1] <= 16 ? slowest : fastest;
+    longest = std::max(longest, iframes[j + 1] - iframes[j]);
   }
   EXPECT_GT(slowest, fastest);
   ExpectDecodesExactly(scene, enc);

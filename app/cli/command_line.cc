@@ -102,12 +102,12 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
                   "fixed (default: an I-frame every --iframe-every frames), cost (as soon as the "
                   "last residual cost more than the cycle's average, the I-frame at --iframe-cost; "
                   "--iframe-every the longest cycle; live sessions and --references newest) or "
-                  "planned (over a known path with --references both: each span as long as its "
-                  "middle frame keeps --min-psnr against its full render; --iframe-every the "
+                  "planned (over a known path with --references both: each span as long as every "
+                  "frame in it keeps --min-psnr against its full render; --iframe-every the "
                   "longest span)")
       ->check(CLI::IsMember({"fixed", "cost", "planned"}));
   cmd->add_option("--min-psnr", o->minPsnr,
-                  "the planned schedule's floor: a span's middle frame keeps this PSNR (dB, "
+                  "the planned schedule's floor: every predicted frame keeps this PSNR (dB, "
                   "default 40)")
       ->check(CLI::Range(1.0, 99.0));
   cmd->add_option("--iframe-cost", o->iframeCost,
