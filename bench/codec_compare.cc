@@ -119,6 +119,69 @@ void ComparePlaneCoders(const std::vector<ibr::Frame>& iframes, double quantum,
   }
 }
 
+// The I-frames of the default settings (front plane included) through every plane coder.
+void PlaneCoderSection(const vol::RayCaster& rc, const std::vector<ibr::Frame>& truth, double voxel,
+                       const std::string& tmp) {
+  ibr::EncoderSettings es;  // the defaults of ibrac, the front rule's plane included
+  es.prediction.frontRule = true;
+  es.prediction.concavityThreshold = voxel;
+  ibr::Encoder enc(rc, rc.visibleBounds(), es);
+  std::vector<ibr::Frame> iframes;
+  for (size_t i = 0; i < truth.size(); i += static_cast<size_t>(es.policy.iframeEvery))
+    iframes.push_back(*enc.EncodeIFrame(truth[i].camera).iframe);
+  ComparePlaneCoders(iframes, es.depthQuantum, tmp);
+}
+
+// One row of the depth-quantum and colour-step table: the path encoded with the default
+// policy, each I-frame's planes and each residual through both coders.
+void QuantumStepRow(const vol::RayCaster& rc, const std::vector<ibr::Frame>& truth, double voxel,
+                    double quantum, int step, const std::string& tmp) {
+  ibr::EncoderSettings es;
+  es.depthQuantum = quantum;
+  es.prediction.concavityThreshold = voxel;
+  if (step > 1) es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
+  ibr::Encoder enc(rc, rc.visibleBounds(), es);
+  double colorZstd = 0, colorZlib = 0, png = 0, depthZstd = 0, depthZlib = 0;
+  double resRaw = 0, resPred = 0;
+  int iframes = 0, predicted = 0;
+  double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity(), iPsnrSum = 0;
+  for (const ibr::Frame& t : truth) {
+    auto f = enc.Encode(t.camera);
+    double psnr = ibr::Psnr(f.finalImage, t);
+    psnrMin = std::min(psnrMin, psnr);
+    if (f.type == ibr::FrameType::kPredicted) {
+      psnrSum += psnr;
+      ++predicted;
+      resRaw +=
+          codec::EncodeResidual(f.finalImage, f.order, f.residual, codec::ResidualCoder::kRawZlib)
+              .size();
+      resPred += codec::EncodeResidual(f.finalImage, f.order, f.residual,
+                                       codec::ResidualCoder::kPredictedZstd)
+                     .size();
+      continue;
+    }
+    iPsnrSum += psnr;
+    ++iframes;
+    colorZstd += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZstd, step).size();
+    colorZlib += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZlib, step).size();
+    if (step == 1) png += PngBytes(*f.iframe, tmp);
+    depthZstd += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZstd).size();
+    depthZlib += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZlib).size();
+  }
+  const double px = static_cast<double>(truth[0].PixelCount());
+  auto bpp = [&](double bytes, int n) { return n ? 8 * bytes / (px * n) : 0.0; };
+  double total = colorZstd + depthZstd + resPred;
+  fmt::print(
+      "{:16.6g} | {:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
+      "({:.0f}% smaller) | {:6.4f} | {:.2f} | {:.2f} | {:.2f}\n",
+      quantum, step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
+      step == 1 ? fmt::format("{:6.3f}", bpp(png, iframes)) : std::string("   -  "),
+      bpp(depthZstd, iframes), bpp(depthZlib, iframes), bpp(resRaw, predicted),
+      bpp(resPred, predicted), 100 * (1 - resPred / std::max(1.0, resRaw)),
+      8 * total / (px * truth.size()), iPsnrSum / iframes, psnrSum / std::max(1, predicted),
+      psnrMin);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,80 +207,25 @@ int main(int argc, char** argv) {
   op.frames = frames;
   op.degrees = 360.0 * frames / 120;  // the 120-frame orbit's step
   auto poses = ibr::GenerateOrbit(op, v->geometry().WorldBounds(), size, size).value().poses;
-  const double px = static_cast<double>(size) * size;
   const auto& sp = v->geometry().spacing;
+  const double voxel = std::min({sp.x, sp.y, sp.z});
   std::vector<ibr::Frame> truth;
   for (const auto& p : poses) {
     truth.emplace_back(ibr::Camera::FromPose(p).value());
     rc->RenderFrame(&truth.back());
   }
   std::string tmp = (std::filesystem::temp_directory_path() / "ibrac_codec_compare.png").string();
-
   fmt::print("{} frames of {} at {}x{}\n\n", frames, volumePath, size, size);
-  {
-    ibr::EncoderSettings es;  // the defaults of ibrac, the front rule's plane included
-    es.prediction.frontRule = true;
-    es.prediction.concavityThreshold = std::min({sp.x, sp.y, sp.z});
-    ibr::Encoder enc(*rc, rc->visibleBounds(), es);
-    std::vector<ibr::Frame> iframes;
-    for (size_t i = 0; i < poses.size(); i += static_cast<size_t>(es.policy.iframeEvery))
-      iframes.push_back(*enc.EncodeIFrame(truth[i].camera).iframe);
-    ComparePlaneCoders(iframes, es.depthQuantum, tmp);
-    if (planeCodersOnly) return std::filesystem::remove(tmp), 0;
-  }
+  PlaneCoderSection(*rc, truth, voxel, tmp);
+  if (planeCodersOnly) return std::filesystem::remove(tmp), 0;
   fmt::print(
       "depth quantum mm | step | I-frames | colour bpp (zstd / zlib / PNG) | depth bpp (zstd / "
-      "zlib) | "
-      "residual bpp per P-frame (raw+zlib / predicted+zstd) | total bpp | PSNR I-frames | "
+      "zlib) | residual bpp per P-frame (raw+zlib / predicted+zstd) | total bpp | PSNR I-frames | "
       "PSNR P-frames mean | PSNR min (all) dB\n");
   // Each depth quantum with lossless colour, then the default quantum with lossy colour steps.
-  std::vector<std::pair<double, int>> runs;
-  for (double q : quanta) runs.push_back({q, 1});
-  for (int step : {2, 4, 8}) runs.push_back({ibr::kDefaultDepthQuantum, step});
-  for (auto [quantum, step] : runs) {
-    ibr::EncoderSettings es;
-    es.depthQuantum = quantum;
-    es.prediction.concavityThreshold = std::min({sp.x, sp.y, sp.z});
-    if (step > 1) es.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
-    ibr::Encoder enc(*rc, rc->visibleBounds(), es);
-    double colorZstd = 0, colorZlib = 0, png = 0, depthZstd = 0, depthZlib = 0;
-    double resRaw = 0, resPred = 0;
-    int iframes = 0, predicted = 0;
-    double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity(), iPsnrSum = 0;
-    for (size_t i = 0; i < poses.size(); ++i) {
-      auto f = enc.Encode(truth[i].camera);
-      double psnr = ibr::Psnr(f.finalImage, truth[i]);
-      psnrMin = std::min(psnrMin, psnr);
-      if (f.type == ibr::FrameType::kPredicted) psnrSum += psnr;
-      if (f.type == ibr::FrameType::kIFrame) {
-        iPsnrSum += psnr;
-        ++iframes;
-        colorZstd += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZstd, step).size();
-        colorZlib += codec::EncodeColorPlane(*f.iframe, codec::Entropy::kZlib, step).size();
-        if (step == 1) png += PngBytes(*f.iframe, tmp);
-        depthZstd += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZstd).size();
-        depthZlib += codec::EncodeDepthPlane(*f.iframe, quantum, codec::Entropy::kZlib).size();
-      } else {
-        ++predicted;
-        resRaw +=
-            codec::EncodeResidual(f.finalImage, f.order, f.residual, codec::ResidualCoder::kRawZlib)
-                .size();
-        resPred += codec::EncodeResidual(f.finalImage, f.order, f.residual,
-                                         codec::ResidualCoder::kPredictedZstd)
-                       .size();
-      }
-    }
-    auto bpp = [&](double bytes, int n) { return n ? 8 * bytes / (px * n) : 0.0; };
-    double total = colorZstd + depthZstd + resPred;
-    fmt::print(
-        "{:16.6g} | {:4d} | {:8d} | {:6.3f} / {:6.3f} / {} | {:6.3f} / {:6.3f} | {:6.4f} / {:6.4f} "
-        "({:.0f}% smaller) | {:6.4f} | {:.2f} | {:.2f} | {:.2f}\n",
-        quantum, step, iframes, bpp(colorZstd, iframes), bpp(colorZlib, iframes),
-        step == 1 ? fmt::format("{:6.3f}", bpp(png, iframes)) : std::string("   -  "),
-        bpp(depthZstd, iframes), bpp(depthZlib, iframes), bpp(resRaw, predicted),
-        bpp(resPred, predicted), 100 * (1 - resPred / std::max(1.0, resRaw)),
-        8 * total / (px * frames), iPsnrSum / iframes, psnrSum / std::max(1, predicted), psnrMin);
-  }
+  for (double q : quanta) QuantumStepRow(*rc, truth, voxel, q, 1, tmp);
+  for (int step : {2, 4, 8})
+    QuantumStepRow(*rc, truth, voxel, ibr::kDefaultDepthQuantum, step, tmp);
   std::filesystem::remove(tmp);
   return 0;
 }
