@@ -34,6 +34,7 @@ def plot_run(out, name, res):
              "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green"),
              "libx264 zerolatency": ("<", "tab:purple"), "libx264rgb": (">", "tab:cyan"),
              "libx265 GBR": ("D", "tab:olive"), "ibrac-video": ("*", "tab:red"),
+             "jpeg-ls": ("X", "black"),
              "ibrac-video-nowarp": ("P", "tab:pink"),
              "ibrac-video-lowdelay": ("X", "tab:red"), "libaom-av1": ("h", "tab:brown"),
              "libaom-av1 4:4:4": ("H", "tab:orange"), "libsvtav1": ("d", "tab:gray")}
@@ -47,7 +48,8 @@ def plot_run(out, name, res):
                  "ibrac-video": "ibrac video (defaults)", "ibrac-video-nowarp": "ibrac video, low delay, no warp",
                  "ibrac-video-lowdelay": "ibrac video, low delay (AV1 + warp)",
                  "libaom-av1": "AV1 libaom good", "libaom-av1 4:4:4": "AV1 libaom 4:4:4 good",
-                 "libsvtav1": "AV1 SVT-AV1 preset 8"}.get(fam, fam)
+                 "libsvtav1": "AV1 SVT-AV1 preset 8",
+                 "jpeg-ls": "JPEG-LS near-lossless (CharLS, intra)"}.get(fam, fam)
         order = sorted(range(len(xs)), key=lambda i: xs[i])
         ax.plot([xs[i] for i in order], [ys[i] for i in order], marker=marker, color=color,
                 label=label, linestyle="none" if fam in ("ibrac", "mpeg1video") else "-")
