@@ -3,8 +3,6 @@
 #include <cmath>
 #include <string>
 
-#include <tbb/parallel_invoke.h>
-
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
 #include "codec/plane_coder.h"
@@ -175,40 +173,20 @@ Status DecodeDepthLikePlane(std::span<const uint8_t> data, double quantum, Plane
              ? DecodeDepthPlaneJxl(data, quantum, f)
              : DecodeDepthPlane(data, quantum, static_cast<Entropy>(coding), f);
 }
-
-// Colour, depth and the front's gap side by side (JPEG XL planes are most of an I-frame's
-// decode time); each into its own frame, the depth (with alpha) copied into `frame` after.
-Status DecodePlanesSideBySide(const StoredFrame& f, double depthQuantum, ibr::Frame* frame,
-                              ibr::Frame* gap) {
-  ibr::Frame depth(f.camera);
-  Status colourStatus, depthStatus, gapStatus;
-  tbb::parallel_invoke(
-      [&] {
-        colourStatus = f.colorCoding == PlaneCoding::kJpegXl
-                           ? DecodeColorPlaneJxl(f.color, frame, f.colorStep)
-                           : DecodeColorPlane(f.color, static_cast<Entropy>(f.colorCoding), frame,
-                                              f.colorStep);
-      },
-      [&] { depthStatus = DecodeDepthLikePlane(f.depth, depthQuantum, f.depthCoding, &depth); },
-      [&] {
-        if (!f.front.empty())
-          gapStatus = DecodeDepthLikePlane(f.front, depthQuantum, f.frontCoding, gap);
-      });
-  IBR_RETURN_IF_ERROR(colourStatus);
-  IBR_RETURN_IF_ERROR(depthStatus);
-  IBR_RETURN_IF_ERROR(gapStatus);
-  frame->depth = std::move(depth.depth);
-  for (size_t i = 0; i < frame->PixelCount(); ++i) frame->color[i].a = depth.color[i].a;
-  return Status::Ok();
-}
 }  // namespace
 
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& f, double depthQuantum) {
-  ibr::Frame frame(f.camera), gap(f.camera);
-  IBR_RETURN_IF_ERROR(DecodePlanesSideBySide(f, depthQuantum, &frame, &gap));
+  ibr::Frame frame(f.camera);
+  IBR_RETURN_IF_ERROR(
+      f.colorCoding == PlaneCoding::kJpegXl
+          ? DecodeColorPlaneJxl(f.color, &frame, f.colorStep)
+          : DecodeColorPlane(f.color, static_cast<Entropy>(f.colorCoding), &frame, f.colorStep));
+  IBR_RETURN_IF_ERROR(DecodeDepthLikePlane(f.depth, depthQuantum, f.depthCoding, &frame));
   if (!f.ids.empty())
     IBR_RETURN_IF_ERROR(DecodeObjectIdPlane(f.ids, static_cast<Entropy>(f.idCoding), &frame));
   if (!f.front.empty()) {
+    ibr::Frame gap(f.camera);
+    IBR_RETURN_IF_ERROR(DecodeDepthLikePlane(f.front, depthQuantum, f.frontCoding, &gap));
     frame.front.resize(frame.PixelCount());
     for (size_t i = 0; i < frame.PixelCount(); ++i) {
       // Both are multiples of the quantum below 2^24 of them: the difference is exact.
