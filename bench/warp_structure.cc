@@ -12,7 +12,8 @@
 //   in-order-oracle       the warp of the decoded previous frame with R_M's exact depth (free)
 //   chain-truth-at        a chain of rebuilt depths (--chain: 0 none, 1 the possible hits,
 //                         2 the definite pixels, 3 all take R_M's exact depth; 4 possible hits
-//                         made background; >= 5: possible hits from the next N-th frame's depth)
+//                         made background; 5..99: possible hits from the next N-th frame's
+//                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth)
 //   in-order-nowarp       plain AV1 in the same slot structure
 //   pairs(-nowarp)        every second frame coded first, the one between from both sides
 //                         (LAST, BWDREF, the two references' merged warp), its quantizer raised
@@ -167,6 +168,51 @@ Point Pairs(const Run& r, int q, int bDelta, bool warp) {
   return p;
 }
 
+// A guess at the possible hits' depth in place of the walk's hint: from their definite
+// neighbours within 3 pixels (mode 0 the farthest, 1 the nearest, 2 the one whose decoded
+// colour is closest, 3 the median), or the hint moved along the ray by 1, 2, 4, -1 or 8 mm
+// (modes 4..8). Measured worse than or within noise of the hint (docs/benchmarks.md).
+void FillPossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode) {
+  if (mode >= 4) {
+    const float off[] = {1.f, 2.f, 4.f, -1.f, 8.f};
+    for (size_t k = 0; k < possible.size(); ++k)
+      if (possible[k] && f->depth[k] != ibr::kBackgroundDepth) f->depth[k] += off[mode - 4];
+    return;
+  }
+  const int w = f->camera.width(), h = f->camera.height(), r = 3;
+  std::vector<float> out = f->depth;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t k = static_cast<size_t>(y) * w + x;
+      if (!possible[k]) continue;
+      float best = -1, bestScore = 1e30f;
+      std::vector<float> all;
+      const ibr::Rgba8 c = f->color[k];
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const int X = x + dx, Y = y + dy;
+          if (X < 0 || Y < 0 || X >= w || Y >= h) continue;
+          const size_t j = static_cast<size_t>(Y) * w + X;
+          const float d = f->depth[j];
+          if (possible[j] || d == ibr::kBackgroundDepth) continue;
+          const ibr::Rgba8 n = f->color[j];
+          const float colourGap =
+              float(std::abs(n.r - c.r) + std::abs(n.g - c.g) + std::abs(n.b - c.b));
+          const float score = mode == 0   ? -d
+                              : mode == 1 ? d
+                                          : colourGap * 100.f + float(dx * dx + dy * dy);
+          all.push_back(d);
+          if (score < bestScore) bestScore = score, best = d;
+        }
+      if (mode == 3 && !all.empty()) {
+        std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+        best = all[all.size() / 2];
+      }
+      if (best > 0) out[k] = best;
+    }
+  f->depth = std::move(out);
+}
+
 // In order, the warp from a chain of rebuilt references (frame 0's exact depth, then each
 // frame's warp depth) where `truthAt` says which pixels take R_M's exact depth instead:
 // 0 none, 1 the possible hits, 2 the definite pixels, 3 all (the oracle: the warp of the decoded
@@ -203,7 +249,8 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
         if (!keepTruth) next.depth[k] = w.depth[k];
         if (truthAt == 4 && possible[k]) next.depth[k] = ibr::kBackgroundDepth;
       }
-      if (truthAt >= 5) {  // the possible hits' depth from the next anchor's exact depth
+      if (truthAt >= 100) FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt >= 5 && truthAt < 100) {  // the possible hits' depth from the next anchor's
         const size_t every = static_cast<size_t>(truthAt), n = r.cams.size();
         ibr::Frame future = r.renders[std::min(n - 1, (i / every + 1) * every)];
         ibr::NormalizeIFrame(&future, r.info.depthQuantum);
