@@ -150,7 +150,7 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
   cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
       ->check(CLI::Range(0, 8));
   cmd->add_option("--anchor-every", video->anchorEvery,
-                  "video: send a frame's depth every N frames (default 12, 6 with --warp-rules "
+                  "video: send a frame's depth every N frames (default 60, 6 with --warp-rules "
                   "exact)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option(

@@ -14,7 +14,7 @@ namespace app {
 struct VideoOptions {
   int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
   int speed = 4;     // libaom cpu-used
-  // A frame's depth every this many frames; -1: 12 with the likely warp rules, 6 with the exact
+  // A frame's depth every this many frames; -1: 60 with the likely warp rules, 6 with the exact
   // ones (each measured best with its rules: docs/benchmarks.md, warp_structure).
   int anchorEvery = -1;
   std::string layout = "ycocg-r10";  // measured best: docs/evaluation.md
@@ -40,7 +40,7 @@ struct VideoOptions {
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 // The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
-inline constexpr int kLikelyAnchorEvery = 12, kLikelyDepthDelta = 8;
+inline constexpr int kLikelyAnchorEvery = 60, kLikelyDepthDelta = 8;
 inline constexpr int kExactAnchorEvery = 6, kExactDepthDelta = 24;
 // A scene header turned into the video coding's: the options' references, depth and warp rules.
 void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header);
