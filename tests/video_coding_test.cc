@@ -350,6 +350,30 @@ TEST(VideoCoding, TheWarpAndItsDepthOnlyWhileTheCameraMovesFast) {
   }
 }
 
+// The default spacing of the likely rules (app::kLikelyAnchorEvery, 60): 59 frames in a row
+// predict from the rebuilt depth of the frame before, a chain both sides must build alike, and
+// the next anchor comes at frame 60 whatever the drift.
+TEST(VideoCoding, ALongChainOfPredictedReferencesDecodesExactly) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 70, 840, 48);  // 12 degrees a frame, more than two turns
+  codec::VideoStreamInfo info = Likely(scene.Info(cams[0]));
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.anchorEvery = 60;
+  Encoded enc = EncodeVideo(scene, cams, info, s);
+  ASSERT_EQ(enc.frames.size(), cams.size());
+  std::vector<uint32_t> anchors;
+  int warped = 0;
+  for (const auto& f : enc.frames) {
+    if (f.anchor) anchors.push_back(f.frameIndex);
+    warped += f.warped;
+  }
+  EXPECT_EQ(anchors, (std::vector<uint32_t>{1, 61}));  // frame 0 does not move: no warp yet
+  EXPECT_EQ(warped, 68);                               // every frame after frame 1
+  EXPECT_GT(enc.psnrMin, 30.0);
+  ExpectDecodesExactly(info, enc, 2);
+}
+
 TEST(VideoCoding, ExtremesDecodeExactly) {
   Scene scene(Head());
   const ibr::Vec3 c = scene.bounds.Center();
