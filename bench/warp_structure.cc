@@ -13,7 +13,9 @@
 //   chain-truth-at        a chain of rebuilt depths (--chain: 0 none, 1 the possible hits,
 //                         2 the definite pixels, 3 all take R_M's exact depth; 4 possible hits
 //                         made background; 5..99: possible hits from the next N-th frame's
-//                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth)
+//                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth;
+//                         110: the definite pixels' depth from R_I with the scene's one-voxel
+//                         threshold where it finds a definite hit, 111: every pixel so)
 //   in-order-nowarp       plain AV1 in the same slot structure
 //   pairs(-nowarp)        every second frame coded first, the one between from both sides
 //                         (LAST, BWDREF, the two references' merged warp), its quantizer raised
@@ -249,7 +251,17 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
         if (!keepTruth) next.depth[k] = w.depth[k];
         if (truthAt == 4 && possible[k]) next.depth[k] = ibr::kBackgroundDepth;
       }
-      if (truthAt >= 100) FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt >= 100 && truthAt < 110) FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt == 110 || truthAt == 111) {  // depth from R_I with the one-voxel links
+        ibr::PredictionSettings strict = r.info.prediction;
+        strict.concavityThreshold /= codec::kLikelyThresholdScale;
+        ibr::ImageBasedRenderer ri(*ref, r.info.bounds, strict);
+        ibr::ExtractedImage e(r.cams[i]);
+        ri.Extract(&e);
+        for (size_t k = 0; k < next.PixelCount(); ++k)
+          if (e.classes[k] == ibr::PixelClass::kDefiniteHit && (truthAt == 111 || !possible[k]))
+            next.depth[k] = e.frame.depth[k];
+      }
       if (truthAt >= 5 && truthAt < 100) {  // the possible hits' depth from the next anchor's
         const size_t every = static_cast<size_t>(truthAt), n = r.cams.size();
         ibr::Frame future = r.renders[std::min(n - 1, (i / every + 1) * every)];
