@@ -15,7 +15,7 @@
 //                         made background; 5..99: possible hits from the next N-th frame's
 //                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth;
 //                         110: the definite pixels' depth from R_I with the scene's one-voxel
-//                         threshold where it finds a definite hit, 111: every pixel so)
+//                         threshold where it finds a definite hit)
 //   in-order-nowarp       plain AV1 in the same slot structure
 //   pairs(-nowarp)        every second frame coded first, the one between from both sides
 //                         (LAST, BWDREF, the two references' merged warp), its quantizer raised
@@ -252,14 +252,14 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
         if (truthAt == 4 && possible[k]) next.depth[k] = ibr::kBackgroundDepth;
       }
       if (truthAt >= 100 && truthAt < 110) FillPossibleDepth(&next, possible, truthAt - 100);
-      if (truthAt == 110 || truthAt == 111) {  // depth from R_I with the one-voxel links
+      if (truthAt == 110) {  // the definite pixels' depth from R_I with the one-voxel links
         ibr::PredictionSettings strict = r.info.prediction;
         strict.concavityThreshold /= codec::kLikelyThresholdScale;
         ibr::ImageBasedRenderer ri(*ref, r.info.bounds, strict);
         ibr::ExtractedImage e(r.cams[i]);
         ri.Extract(&e);
         for (size_t k = 0; k < next.PixelCount(); ++k)
-          if (e.classes[k] == ibr::PixelClass::kDefiniteHit && (truthAt == 111 || !possible[k]))
+          if (e.classes[k] == ibr::PixelClass::kDefiniteHit && !possible[k])
             next.depth[k] = e.frame.depth[k];
       }
       if (truthAt >= 5 && truthAt < 100) {  // the possible hits' depth from the next anchor's

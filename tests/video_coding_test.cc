@@ -350,9 +350,9 @@ TEST(VideoCoding, TheWarpAndItsDepthOnlyWhileTheCameraMovesFast) {
   }
 }
 
-// The default spacing of the likely rules (app::kLikelyAnchorEvery, 60): 59 frames in a row
-// predict from the rebuilt depth of the frame before, a chain both sides must build alike, and
-// the next anchor comes at frame 60 whatever the drift.
+// The default spacing of the likely rules (app::kLikelyAnchorEvery, 60): after the first anchor
+// (frame 1, the first that moved) 59 frames in a row predict from the rebuilt depth of the frame
+// before, a chain both sides must build alike, and the next anchor comes 60 frames later.
 TEST(VideoCoding, ALongChainOfPredictedReferencesDecodesExactly) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 70, 840, 48);  // 12 degrees a frame, more than two turns
