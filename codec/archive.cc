@@ -10,6 +10,7 @@
 
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
+#include "codec/entropy.h"
 #include "codec/frame_payload.h"
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
@@ -38,7 +39,9 @@ constexpr uint32_t FourCC(const char (&s)[5]) {
 }
 constexpr uint32_t kHead = FourCC("HEAD"), kIFrm = FourCC("IFRM"), kPFrm = FourCC("PFRM"),
                    kIndx = FourCC("INDX"), kDone = FourCC("DONE"), kMeta = FourCC("META"),
-                   kCorr = FourCC("CORR"), kVidc = FourCC("VIDC"), kVFrm = FourCC("VFRM");
+                   kCorr = FourCC("CORR"), kVidc = FourCC("VIDC"), kVFrm = FourCC("VFRM"),
+                   kZmet = FourCC("ZMET");
+constexpr uint32_t kMaxMetaBytes = 1u << 20;
 constexpr uint8_t kCodecAv1 = 1;
 
 std::string Name(uint32_t type) {
@@ -98,6 +101,7 @@ VideoStreamInfo ArchiveHeader::Video() const {
   v.lossyDepth = lossyDepth;
   v.prediction.silhouetteGuard = !warpWithoutGuard;
   v.backgroundFromColour = predictedReferences && backgroundFromColour;
+  v.leanFrames = leanFrames;
   return v;
 }
 
@@ -156,6 +160,7 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
 
 namespace {
 constexpr uint8_t kWarpWithoutGuard = 1, kBackgroundFromColour = 2;  // VIDC's fifth byte
+constexpr uint8_t kLeanFrameLayout = 1;                              // VIDC's sixth byte
 }  // namespace
 
 void UseLikelyWarpRules(ArchiveHeader* h) {
@@ -172,18 +177,23 @@ std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
   v.U8(h.lossyDepth ? 1 : 0);
   const uint8_t rules = static_cast<uint8_t>((h.warpWithoutGuard ? kWarpWithoutGuard : 0) |
                                              (h.backgroundFromColour ? kBackgroundFromColour : 0));
-  if (rules) v.U8(rules);
+  if (rules || h.leanFrames) v.U8(rules);
+  if (h.leanFrames) v.U8(kLeanFrameLayout);
   return std::move(v.bytes());
 }
 
 Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* h) {
   ByteReader p(payload);
   const uint8_t codec = p.U8(), layout = p.U8(), references = p.U8(), depth = p.U8();
-  const uint8_t rules = p.ok() && p.remaining() == 1 ? p.U8() : 0;
+  // The optional bytes: the warp rules (written when not 0 or a frame layout follows), the
+  // frame layout (written when not 0).
+  const uint8_t rules = p.ok() && p.remaining() >= 1 ? p.U8() : 0;
+  const uint8_t frames = p.ok() && p.remaining() == 1 ? p.U8() : 0;
   constexpr uint8_t kKnownRules = kWarpWithoutGuard | kBackgroundFromColour;
   if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout >= kAv1LayoutCount ||
       references > 1 || depth > 1 || (rules & ~kKnownRules) != 0 ||
-      (payload.size() == 5 && rules == 0))
+      (payload.size() == 5 && rules == 0) || frames > kLeanFrameLayout ||
+      (payload.size() == 6 && frames == 0))
     return Status(StatusCode::kCorrupt, "video coding parameters out of range");
   h->coding = Coding::kVideo;
   h->layout = static_cast<Av1Layout>(layout);
@@ -191,7 +201,26 @@ Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* 
   h->lossyDepth = depth == 1;
   h->warpWithoutGuard = rules & kWarpWithoutGuard;
   h->backgroundFromColour = rules & kBackgroundFromColour;
+  h->leanFrames = frames == kLeanFrameLayout;
   return Status::Ok();
+}
+
+std::vector<uint8_t> EncodeCompressedMeta(const std::string& json) {
+  ByteWriter p;
+  p.U32(static_cast<uint32_t>(json.size()));
+  p.Bytes(Compress(std::span(reinterpret_cast<const uint8_t*>(json.data()), json.size()),
+                   Entropy::kZlib));
+  return std::move(p.bytes());
+}
+
+ibr::StatusOr<std::string> ParseCompressedMeta(std::span<const uint8_t> payload) {
+  ByteReader p(payload);
+  const uint32_t n = p.U32();
+  if (!p.ok() || n > kMaxMetaBytes) return Status(StatusCode::kCorrupt, "ZMET length out of range");
+  std::vector<uint8_t> json;
+  if (!Decompress(payload.subspan(4), Entropy::kZlib, n, &json).ok())
+    return Status(StatusCode::kCorrupt, "ZMET does not inflate to its length");
+  return std::string(json.begin(), json.end());
 }
 
 // ---- writer --------------------------------------------------------------------------------
@@ -218,6 +247,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->depthQuantum_ = h.depthQuantum;
   w->objectIds_ = h.coding == Coding::kPaper && h.Prediction().objectIds;
   w->coding_ = h.coding;
+  w->leanFrames_ = h.leanFrames;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
   file.U32(h.coding == Coding::kVideo ? kVideoArchiveVersion : kArchiveVersion);
@@ -225,9 +255,14 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
     return FileError("cannot write", path);
   w->offset_ = file.bytes().size();
   IBR_RETURN_IF_ERROR(w->WriteChunk(kHead, EncodeHeaderPayload(h)));
-  if (!h.metaJson.empty())
-    IBR_RETURN_IF_ERROR(w->WriteChunk(
-        kMeta, std::span(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size())));
+  if (h.metaJson.size() > kMaxMetaBytes)
+    return Status(StatusCode::kInvalidArgument, "archive META larger than 1 MiB");
+  const std::span meta(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size());
+  // The video coding deflates it (ZMET, since 2026-12-24); the paper's coding keeps its bytes.
+  if (!meta.empty() && h.coding == Coding::kVideo)
+    IBR_RETURN_IF_ERROR(w->WriteChunk(kZmet, EncodeCompressedMeta(h.metaJson)));
+  else if (!meta.empty())
+    IBR_RETURN_IF_ERROR(w->WriteChunk(kMeta, meta));
   if (h.coding == Coding::kVideo)
     IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, EncodeVideoCodingPayload(h)));
   return w;
@@ -294,10 +329,11 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const uint64_t at = offset_;
-  IBR_RETURN_IF_ERROR(
-      WriteChunk(kVFrm, EncodeVideoPayload(f, lastCamera_ ? &*lastCamera_ : nullptr)));
+  const VideoPayloadContext context{leanFrames_, lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_};
+  IBR_RETURN_IF_ERROR(WriteChunk(kVFrm, EncodeVideoPayload(f, context)));
   if (f.key) index_.push_back({2, f.frameIndex, f.frameIndex, at});  // the seek points only
   lastCamera_ = f.camera;
+  lastIndex_ = f.frameIndex;
   return Status::Ok();
 }
 
@@ -354,8 +390,10 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
                              : "a frame of the paper's coding in a video-coded archive");
   if (s->sawIndex) return Corrupt(at, "a frame after the index");
   if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
-  const ibr::Camera* previous = frames_.empty() ? nullptr : &frames_.back().camera;
-  auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, previous)
+  const VideoPayloadContext context{header_.leanFrames,
+                                    frames_.empty() ? nullptr : &frames_.back().camera,
+                                    frames_.empty() ? 0 : frames_.back().frameIndex};
+  auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, context)
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height,
                                           header_.Prediction().objectIds);
   if (!parsed.ok()) return Corrupt(at, parsed.status().message());
@@ -448,10 +486,16 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::FromBytes(
       r->damage_ = r->ReadIndex(payload, at, &s);
     } else if (type == kCorr) {
       r->damage_ = r->AddCorrection(payload, at);
-    } else if (type == kMeta && length > (1u << 20)) {
+    } else if (type == kMeta && length > kMaxMetaBytes) {
       r->damage_ = Corrupt(at, "META chunk too large");
     } else if (type == kMeta) {
       h.metaJson.assign(reinterpret_cast<const char*>(payload.data()), payload.size());
+    } else if (type == kZmet) {
+      auto json = ParseCompressedMeta(payload);
+      if (json.ok())
+        h.metaJson = std::move(json).value();
+      else
+        r->damage_ = Corrupt(at, json.status().message());
     } else if (type == kDone) {
       const bool matches = s.sawIndex && pos == bytes.size() && r->IndexMatches(s.index);
       if (!matches) r->damage_ = Corrupt(at, "the index does not match the frames");

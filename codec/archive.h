@@ -55,6 +55,9 @@ struct ArchiveHeader {
   // without the silhouette guard, and the rebuilt depth's background from the decoded colour.
   bool warpWithoutGuard = false;
   bool backgroundFromColour = false;
+  // The lean VFRM layout (VIDC's sixth byte, since 2026-12-24; absent: false): the frame index
+  // implied where it follows the previous frame's, no length for a frame's last field.
+  bool leanFrames = false;
   ibr::PredictionSettings Prediction() const;
   VideoStreamInfo Video() const;
 };
@@ -77,6 +80,11 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
 // sets header->coding to kVideo and its layout, references and depth coding.
 std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& header);
 ibr::Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* header);
+
+// The ZMET payload (the video coding's META, deflated): the JSON's length u32, then its zlib
+// stream. Parsing fails kCorrupt on a length above 1 MiB or a stream that does not inflate to it.
+std::vector<uint8_t> EncodeCompressedMeta(const std::string& json);
+ibr::StatusOr<std::string> ParseCompressedMeta(std::span<const uint8_t> payload);
 
 class ArchiveWriter {
  public:
@@ -121,6 +129,8 @@ class ArchiveWriter {
   };
   std::vector<IndexEntry> index_;
   std::optional<ibr::Camera> lastCamera_;  // the newest VFRM's: the next codes its change
+  uint32_t lastIndex_ = 0;                 // and its frame index
+  bool leanFrames_ = false;
   int width_ = 0, height_ = 0;
   Coding coding_ = Coding::kPaper;
 };

@@ -86,6 +86,16 @@ ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& pr
                   static_cast<uint32_t>(previous.height()));
 }
 
+namespace {
+constexpr uint32_t kBinary32Bit = 1u << 15;      // the pose change's eye, target and up as f32
+constexpr uint32_t kVectorBits = (1u << 9) - 1;  // eye, target, up: bits 0-8
+
+bool IsBinary32(double v) {
+  return std::bit_cast<uint64_t>(static_cast<double>(static_cast<float>(v))) ==
+         std::bit_cast<uint64_t>(v);
+}
+}  // namespace
+
 bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWriter* out) {
   const Fields f = FieldsOf(c), p = FieldsOf(previous);
   auto rebuilt = CameraFromPose(f, previous);
@@ -95,13 +105,22 @@ bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWrit
   for (int i = 0; i < kFields; ++i)
     if (std::bit_cast<uint64_t>(r[i]) != std::bit_cast<uint64_t>(f[i])) return false;
   uint32_t mask = 0;
+  bool binary32 = true;
   for (int bit = 0; bit < kPoseFields; ++bit)
-    if (std::bit_cast<uint64_t>(f[PoseField(bit)]) != std::bit_cast<uint64_t>(p[PoseField(bit)]))
+    if (std::bit_cast<uint64_t>(f[PoseField(bit)]) != std::bit_cast<uint64_t>(p[PoseField(bit)])) {
       mask |= 1u << bit;
+      if (bit < 9) binary32 = binary32 && IsBinary32(f[bit]);
+    }
+  if (binary32 && (mask & kVectorBits)) mask |= kBinary32Bit;
   out->U8(static_cast<uint8_t>(mask));
   out->U8(static_cast<uint8_t>(mask >> 8));
-  for (int bit = 0; bit < kPoseFields; ++bit)
-    if (mask & (1u << bit)) out->F64(f[PoseField(bit)]);
+  for (int bit = 0; bit < kPoseFields; ++bit) {
+    if (!(mask & (1u << bit))) continue;
+    if (bit < 9 && (mask & kBinary32Bit))
+      out->F32(static_cast<float>(f[bit]));
+    else
+      out->F64(f[PoseField(bit)]);
+  }
   return true;
 }
 
@@ -109,12 +128,33 @@ ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& pre
   Fields f = FieldsOf(previous);
   const uint32_t mask = in->U8() | (static_cast<uint32_t>(in->U8()) << 8);
   if (!in->ok()) return in->status("camera pose change");
-  if (mask >> kPoseFields)
+  const bool binary32 = mask & kBinary32Bit;
+  if ((mask & ~kBinary32Bit) >> kPoseFields || (binary32 && !(mask & kVectorBits)))
     return ibr::Status(ibr::StatusCode::kCorrupt, "camera pose change mask out of range");
-  for (int bit = 0; bit < kPoseFields; ++bit)
-    if (mask & (1u << bit)) f[PoseField(bit)] = in->F64();
+  for (int bit = 0; bit < kPoseFields; ++bit) {
+    if (!(mask & (1u << bit))) continue;
+    f[PoseField(bit)] = bit < 9 && binary32 ? static_cast<double>(in->F32()) : in->F64();
+  }
   if (!in->ok()) return in->status("camera pose change");
   return CameraFromPose(f, previous);
+}
+
+ibr::CameraPose Binary32Pose(ibr::CameraPose p) {
+  auto round = [](ibr::Vec3 v) {
+    return ibr::Vec3{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+  };
+  p.eye = round(p.eye), p.target = round(p.target), p.up = round(p.up);
+  return p;
+}
+
+ibr::Camera WithBinary32Pose(const ibr::Camera& c) {
+  const ibr::CameraPose p = Binary32Pose(c.pose());
+  const Fields before = FieldsOf(c);
+  bool same = true;
+  for (int i = 0; i < 9; ++i) same = same && IsBinary32(before[i]);
+  if (same) return c;
+  auto rounded = ibr::Camera::FromPoseAndTangent(p, c.tanHalfFovY());
+  return rounded.ok() ? *rounded : c;
 }
 
 }  // namespace codec

@@ -24,6 +24,19 @@ ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& pr
 // eye, target, up, fov, tan(fovY / 2) that differ from `previous`, then each (f64); the decoder
 // rebuilds the rest with IEEE operations only. 18 bytes for an orbit step in a plane. Writes
 // nothing and returns false when the rebuilt camera would not equal `camera` bit for bit.
+// When every changed eye, target and up double is a binary32 value, mask bit 15 is set and they
+// travel in 4 bytes each (fov and tan(fovY / 2) stay f64): 10 bytes for an orbit step in a plane.
 bool WritePoseChange(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
 ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous);
+
+// `camera` with its eye, target and up rounded to binary32 (to nearest; about 3e-5 mm at 500 mm)
+// and its basis rebuilt (Camera::FromPoseAndTangent, the same tan(fovY / 2)), so that its pose
+// changes travel in binary32; `camera` itself when rounding changes nothing or fails. A video
+// archive's export renders and sends its path's cameras so (app/pipeline/video_encode.cc); a live
+// stream sends the client's poses as they are (the GUI matches frames to its poses).
+ibr::Camera WithBinary32Pose(const ibr::Camera& camera);
+// The pose with eye, target and up so rounded (Camera::FromPose of it is WithBinary32Pose's
+// camera): what `ibrac connect` sends for a path's frame in a video-coded session, so that a
+// streamed path equals its archive.
+ibr::CameraPose Binary32Pose(ibr::CameraPose pose);
 }  // namespace codec

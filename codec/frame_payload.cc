@@ -154,8 +154,8 @@ ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_
 }
 
 ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
-                                                  int height, const ibr::Camera* previous) {
-  auto parsed = ParseVideoPayload(payload, width, height, previous);
+                                                  int height, const VideoPayloadContext& context) {
+  auto parsed = ParseVideoPayload(payload, width, height, context);
   if (!parsed.ok()) return parsed.status();
   StoredFrame f;
   f.type = ChunkFrameType::kVideo;

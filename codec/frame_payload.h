@@ -73,10 +73,10 @@ std::vector<uint8_t> EncodePredictedPayload(uint32_t frameIndex, const ibr::Refe
 ibr::StatusOr<StoredFrame> ParseFramePayload(bool iframe, std::span<const uint8_t> payload,
                                              int width, int height, bool objectIds = false);
 
-// A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload;
-// `previous`: the camera of the frame before it in the stream, if any).
+// A VFRM payload (the video coding) as a stored frame of type kVideo (ParseVideoPayload with
+// the stream's layout and the frame before it in the stream, if any).
 ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> payload, int width,
-                                                  int height, const ibr::Camera* previous);
+                                                  int height, const VideoPayloadContext& context);
 
 // The error-bounded layer of frame `frameIndex` (a CORR chunk, docs/format.md).
 std::vector<uint8_t> EncodeCorrectionPayload(uint32_t frameIndex, const Correction& correction);

@@ -32,24 +32,43 @@ using ibr::Ms;
 
 }  // namespace
 
-std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const ibr::Camera* previous) {
+namespace {
+// The lean layout (VIDC frame layout 1): the frame index follows the flags only with this flag
+// (a key frame, or an index other than the previous one's + 1).
+constexpr uint8_t kIndexFlag = 64;
+
+// The camera whole (a key frame, or no previous frame), as a pose change, or as a change.
+uint8_t WriteFrameCamera(const VideoFrame& f, const ibr::Camera* previous, ByteWriter* out) {
+  if (!previous || f.key) {
+    WriteCamera(f.camera, out);
+    return 0;
+  }
+  if (WritePoseChange(f.camera, *previous, out)) return kPoseChangeFlag;
+  WriteCameraDelta(f.camera, *previous, out);
+  return kCameraChangeFlag;
+}
+}  // namespace
+
+std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const VideoPayloadContext& c) {
   ByteWriter p, camera;
-  p.U32(f.frameIndex);
   uint8_t flags = static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
                                        (f.warped ? kWarpFlag : 0) | kCompactFlag);
-  if (!previous || f.key)
-    WriteCamera(f.camera, &camera);
-  else if (WritePoseChange(f.camera, *previous, &camera))
-    flags |= kPoseChangeFlag;
-  else
-    WriteCameraDelta(f.camera, *previous, &camera), flags |= kCameraChangeFlag;
-  p.U8(flags);
+  flags |= WriteFrameCamera(f, c.previous, &camera);
+  const bool implied = c.lean && c.previous && !f.key && f.frameIndex == c.previousIndex + 1;
+  if (c.lean) {
+    p.U8(static_cast<uint8_t>(flags | (implied ? 0 : kIndexFlag)));
+    if (!implied) p.U32(f.frameIndex);
+  } else {
+    p.U32(f.frameIndex);
+    p.U8(flags);
+  }
   p.Bytes(camera.bytes());
   p.U32(f.checksum);
-  p.Varint(static_cast<uint32_t>(f.unit.size()));
+  // The lean layout leaves out the last length: that field takes the rest of the payload.
+  if (!c.lean || f.anchor) p.Varint(static_cast<uint32_t>(f.unit.size()));
   p.Bytes(f.unit);
   if (f.anchor) {
-    p.Varint(static_cast<uint32_t>(f.depth.size()));
+    if (!c.lean) p.Varint(static_cast<uint32_t>(f.depth.size()));
     p.Bytes(f.depth);
   }
   return std::move(p.bytes());
@@ -68,38 +87,63 @@ ibr::StatusOr<ibr::Camera> ReadFrameCamera(ByteReader* p, uint8_t flags, bool ke
   return change ? ReadCameraDelta(p, *previous) : ReadCamera(p);
 }
 
-// A length, u32 or (compact) LEB128, followed by that many bytes (at most 64 MiB).
-bool ReadSized(ByteReader* p, bool compact, bool nonEmpty, std::vector<uint8_t>* out) {
+// A length, u32 or (compact) LEB128, followed by that many bytes (at most 64 MiB); with `rest`,
+// no length: the rest of the payload.
+bool ReadSized(ByteReader* p, bool compact, bool nonEmpty, bool rest, std::vector<uint8_t>* out) {
   const uint8_t* data = nullptr;
-  const uint32_t n = compact ? p->Varint() : p->U32();
+  const uint32_t n =
+      rest      ? static_cast<uint32_t>(std::min<size_t>(p->remaining(), kMaxUnitBytes + 1))
+      : compact ? p->Varint()
+                : p->U32();
   if (!p->ok() || (nonEmpty && n == 0) || n > kMaxUnitBytes || !p->Take(n, &data)) return false;
   out->assign(data, data + n);
   return true;
 }
 
-}  // namespace
-
-ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
-                                            int height, const ibr::Camera* previous) {
-  ByteReader p(payload);
-  VideoFrame f;
-  f.frameIndex = p.U32();
-  const uint8_t flags = p.U8();
+// The flags and the frame index, in the order of the stream's layout.
+Status ReadFlagsAndIndex(ByteReader* p, const VideoPayloadContext& c, uint8_t* flags,
+                         uint32_t* index) {
   constexpr uint8_t kKnown =
       kKeyFlag | kAnchorFlag | kWarpFlag | kCameraChangeFlag | kCompactFlag | kPoseChangeFlag;
-  if (!p.ok() || (flags & ~kKnown) != 0)
+  if (!c.lean) {
+    *index = p->U32();
+    *flags = p->U8();
+    if (!p->ok() || (*flags & ~kKnown) != 0)
+      return Status(StatusCode::kCorrupt, "VFRM flags out of range");
+    return Status::Ok();
+  }
+  *flags = p->U8();
+  if (!p->ok() || (*flags & ~(kKnown | kIndexFlag)) != 0 || !(*flags & kCompactFlag))
     return Status(StatusCode::kCorrupt, "VFRM flags out of range");
+  const bool given = *flags & kIndexFlag;
+  if (!given && (!c.previous || (*flags & kKeyFlag)))
+    return Status(StatusCode::kCorrupt, "VFRM frame index missing");
+  if (!given && c.previousIndex == UINT32_MAX)
+    return Status(StatusCode::kCorrupt, "VFRM frame index out of range");
+  *index = given ? p->U32() : c.previousIndex + 1;
+  if (!p->ok()) return Status(StatusCode::kCorrupt, "VFRM frame index missing");
+  return Status::Ok();
+}
+
+}  // namespace
+
+ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width, int height,
+                                            const VideoPayloadContext& c) {
+  ByteReader p(payload);
+  VideoFrame f;
+  uint8_t flags = 0;
+  IBR_RETURN_IF_ERROR(ReadFlagsAndIndex(&p, c, &flags, &f.frameIndex));
   f.key = flags & kKeyFlag, f.anchor = flags & kAnchorFlag, f.warped = flags & kWarpFlag;
   const bool compact = flags & kCompactFlag;
-  auto camera = ReadFrameCamera(&p, flags, f.key, previous);
+  auto camera = ReadFrameCamera(&p, flags, f.key, c.previous);
   if (!camera.ok()) return camera.status();
   f.camera = *camera;
   if (f.camera.width() != width || f.camera.height() != height)
     return Status(StatusCode::kCorrupt, "VFRM camera size differs from the header's");
   f.checksum = p.U32();
-  if (!ReadSized(&p, compact, true, &f.unit))
+  if (!ReadSized(&p, compact, true, c.lean && !f.anchor, &f.unit))
     return Status(StatusCode::kCorrupt, "VFRM unit length out of range");
-  if ((!compact || f.anchor) && !ReadSized(&p, compact, compact, &f.depth))
+  if ((!compact || f.anchor) && !ReadSized(&p, compact, compact, c.lean, &f.depth))
     return Status(StatusCode::kCorrupt, "VFRM depth length out of range");
   if (p.remaining() != 0 || f.anchor != !f.depth.empty() || (f.key && f.warped))
     return Status(StatusCode::kCorrupt, "VFRM fields disagree");

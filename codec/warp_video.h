@@ -59,6 +59,7 @@ struct VideoStreamInfo {
   // kBackgroundTolerance on every channel) is background in the rebuilt depth, not its hint
   bool backgroundFromColour = false;
   bool lossyDepth = true;  // anchors' depth by AV1 (codec/depth_coder.h), else lossless planes
+  bool leanFrames = false;  // the lean VFRM layout (VideoPayloadContext::lean)
 };
 
 // One frame as stored (the VFRM chunk).
@@ -73,13 +74,20 @@ struct VideoFrame {
   uint32_t checksum = 0;       // FrameChecksum of the final image
 };
 
-// A frame's VFRM payload. With `previous` (the camera of the frame before it in the stream), a
-// frame other than a key frame codes its camera as the change from it (WriteCameraDelta); the
-// parser must then be given the same camera.
+// What a VFRM payload is coded against: the stream's frame layout (VIDC) and the frame before
+// it in the stream. With `previous`, a frame other than a key frame codes its camera as the
+// change from it (WritePoseChange or WriteCameraDelta); in the lean layout it also omits its
+// frame index when that is previousIndex + 1, and its last length (docs/format.md). The parser
+// must be given the same context.
+struct VideoPayloadContext {
+  bool lean = false;
+  const ibr::Camera* previous = nullptr;
+  uint32_t previousIndex = 0;
+};
 std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame,
-                                        const ibr::Camera* previous = nullptr);
-ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width,
-                                            int height, const ibr::Camera* previous = nullptr);
+                                        const VideoPayloadContext& context = {});
+ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, int width, int height,
+                                            const VideoPayloadContext& context = {});
 
 // The warp both sides compute: R_I from `reference` into `camera`. Definite hits and misses as
 // R_I gives them; a possible hit takes the reference's pixel where the walk's hint projects, or

@@ -107,6 +107,13 @@ foreach(kind camera_change pose_change lookahead likely)
     ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_${kind})
 endforeach()
 
+# The lean layout (VIDC's sixth byte: implied frame indices and last lengths, binary32 poses)
+# and the deflated META (ZMET): its frames, VIDC and ZMET.
+add_test(NAME video_archive_mutations_lean COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_lean.ibrac 150
+  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_lean VFRM,VIDC,ZMET)
+
 # A version-1 archive with the prediction rules and the front plane: its HEAD, IFRM and PFRM.
 add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>

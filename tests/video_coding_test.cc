@@ -190,6 +190,9 @@ std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, d
   return OrbitCameras(b, n, degrees, size, dist);
 }
 
+// The context of a frame after `previous` in the layout before the lean one.
+codec::VideoPayloadContext After(const Camera& previous) { return {false, &previous, 0}; }
+
 TEST(DepthCoder, LossyDepthKeepsTheMaskAndStaysCloseAtFineQuality) {
   Scene scene(Head());
   Camera cam = Orbit(scene.bounds, 1, 10, 96)[0];
@@ -436,6 +439,22 @@ TEST(VideoCoding, TheLikelyWarpIsCloserThanTheExactOne) {
   EXPECT_GT(psnr[1], psnr[0]) << psnr[1] << " vs " << psnr[0];
 }
 
+// The video coding's META travels deflated (ZMET); a length that lies, a cut or stray byte is
+// damage.
+TEST(VideoCoding, CompressedMetaRoundTripsAndRefusesDamage) {
+  const std::string json = R"({"transferFunction":{"name":"mr-skin","opacity":[[0,0],[1,1]]}})";
+  const std::vector<uint8_t> bytes = codec::EncodeCompressedMeta(json);
+  EXPECT_EQ(codec::ParseCompressedMeta(bytes).value(), json);
+  std::vector<uint8_t> lies = bytes, cut = bytes, stray = bytes, huge = bytes;
+  lies[0] ^= 1;
+  cut.pop_back();
+  stray.push_back(0);
+  huge[2] = 0x20;  // 2 MiB
+  for (const auto& bad : {lies, cut, stray, huge})
+    EXPECT_EQ(codec::ParseCompressedMeta(bad).status().code(), ibr::StatusCode::kCorrupt);
+  EXPECT_FALSE(codec::ParseCompressedMeta(std::vector<uint8_t>{1, 2}).ok());
+}
+
 // VIDC's fifth byte carries the warp's rules; a four-byte VIDC (every archive before them) is
 // the exact rules; a fifth byte of zero or with unknown bits is refused.
 TEST(VideoCoding, TheWarpRulesTravelInVidc) {
@@ -458,11 +477,26 @@ TEST(VideoCoding, TheWarpRulesTravelInVidc) {
     bytes.back() = bad;
     EXPECT_EQ(codec::ParseVideoCodingPayload(bytes, &back).code(), ibr::StatusCode::kCorrupt);
   }
+  // The sixth byte, the frame layout: 1 lean (the fifth then written even when 0); 0 or 2 refused.
+  h.warpWithoutGuard = false, h.backgroundFromColour = false, h.leanFrames = true;
+  bytes = codec::EncodeVideoCodingPayload(h);
+  ASSERT_EQ(bytes.size(), 6u);
+  ASSERT_TRUE(codec::ParseVideoCodingPayload(bytes, &back).ok());
+  EXPECT_TRUE(back.leanFrames);
+  EXPECT_TRUE(back.Video().leanFrames);
+  for (uint8_t bad : {0, 2}) {
+    bytes.back() = bad;
+    EXPECT_FALSE(codec::ParseVideoCodingPayload(bytes, &back).ok());
+  }
   bytes.push_back(1);
   EXPECT_FALSE(codec::ParseVideoCodingPayload(bytes, &back).ok());
 }
 
-TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
+// Both frame layouts: the one before 2026-12-24 and the lean one (`ibrac encode` writes it).
+class ArchiveV2 : public testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(VideoCoding, ArchiveV2, testing::Bool());
+
+TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 9, 90, 64);
   codec::ArchiveHeader h;
@@ -472,11 +506,13 @@ TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
   h.background = scene.caster->background();
   h.depthQuantum = 0.5;
   h.coding = codec::Coding::kVideo;
+  h.leanFrames = GetParam();
+  h.metaJson = R"({"light":"scene","sampleDistance":0.5,"source":"head phantom"})";
   codec::VideoSettings s;
   s.av1.cpuUsed = 8;
   s.anchorEvery = 3;
   Encoded enc = EncodeVideo(scene, cams, h.Video(), s);
-  const std::string path = TestDir() + "/v2.ibrac";
+  const std::string path = TestDir() + "/v2" + std::to_string(GetParam()) + ".ibrac";
   {
     auto w = codec::ArchiveWriter::Create(path, h).value();
     for (const auto& f : enc.frames) ASSERT_TRUE(w->AddVideoFrame(f).ok());
@@ -486,6 +522,8 @@ TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
   auto reader = codec::ArchiveReader::Open(path).value();
   ASSERT_TRUE(reader->complete()) << reader->damage().ToString();
   EXPECT_EQ(reader->header().coding, codec::Coding::kVideo);
+  EXPECT_EQ(reader->header().leanFrames, GetParam());
+  EXPECT_EQ(reader->header().metaJson, h.metaJson);  // through ZMET
   codec::ArchiveDecoder dec(*reader);
   for (size_t k : {7, 3, 4, 8, 0, 5}) {
     auto f = dec.DecodeFrame(k);
@@ -495,7 +533,7 @@ TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
   // Truncated inside frame 6: frames 0..5 intact, the damage reported.
   std::ifstream in(path, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
-  const std::string cut = TestDir() + "/cut.ibrac";
+  const std::string cut = TestDir() + "/cut" + std::to_string(GetParam()) + ".ibrac";
   std::ofstream(cut, std::ios::binary)
       .write(bytes.data(), static_cast<std::streamsize>(reader->frame(6).chunkOffset + 40));
   auto partial = codec::ArchiveReader::Open(cut).value();
@@ -510,7 +548,7 @@ TEST(VideoCoding, ArchiveV2RandomAccessTruncationAndDamage) {
   ASSERT_GT(f4.video.unit.size(), 10u);
   const size_t at = f4.chunkOffset + f4.chunkBytes - 4 - f4.video.depth.size() - 4 - 10;
   flipped[at] = static_cast<char>(flipped[at] ^ 0x5a);
-  const std::string bad = TestDir() + "/flipped.ibrac";
+  const std::string bad = TestDir() + "/flipped" + std::to_string(GetParam()) + ".ibrac";
   std::ofstream(bad, std::ios::binary).write(flipped.data(), static_cast<std::streamsize>(flipped.size()));
   auto damaged = codec::ArchiveReader::Open(bad).value();
   EXPECT_LT(damaged->frameCount(), 9u);  // the CRC catches it: frames before it kept
@@ -542,18 +580,91 @@ TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
   codec::VideoFrame f;
   f.frameIndex = 1, f.camera = cams[1], f.unit = {1, 2, 3};
   const std::vector<uint8_t> full = codec::EncodeVideoPayload(f);
-  const std::vector<uint8_t> change = codec::EncodeVideoPayload(f, &cams[0]);
+  const std::vector<uint8_t> change = codec::EncodeVideoPayload(f, After(cams[0]));
   EXPECT_LT(change.size(), full.size());
   EXPECT_FALSE(codec::ParseVideoPayload(change, 64, 64).ok());  // no previous camera
-  auto parsed = codec::ParseVideoPayload(change, 64, 64, &cams[0]);
+  auto parsed = codec::ParseVideoPayload(change, 64, 64, After(cams[0]));
   ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
   EXPECT_EQ(codec::EncodeVideoPayload(*parsed), full);
-  EXPECT_TRUE(codec::ParseVideoPayload(full, 64, 64, &cams[0]).ok());  // a full camera still reads
+  EXPECT_TRUE(
+      codec::ParseVideoPayload(full, 64, 64, After(cams[0])).ok());  // a full camera still reads
   f.key = true;
-  EXPECT_EQ(codec::EncodeVideoPayload(f, &cams[0]).size(), full.size());  // key frames stand alone
+  EXPECT_EQ(codec::EncodeVideoPayload(f, After(cams[0])).size(),
+            full.size());  // key frames stand alone
   std::vector<uint8_t> badMask = change;
   badMask[4 + 1 + 1] = 0x80;  // a pose-change mask bit past the 11 fields
-  EXPECT_FALSE(codec::ParseVideoPayload(badMask, 64, 64, &cams[0]).ok());
+  EXPECT_FALSE(codec::ParseVideoPayload(badMask, 64, 64, After(cams[0])).ok());
+}
+
+// The lean layout (VIDC frame layout 1): the frame index only where it does not follow the
+// previous frame's (and on key frames), no length for the last field; it reads back to the
+// same frame, and only with the context it was written in.
+TEST(VideoCoding, LeanFramesOmitTheImpliedIndexAndTheLastLength) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 3, 30, 64);
+  codec::VideoFrame f;
+  f.frameIndex = 8, f.camera = cams[1], f.unit = std::vector<uint8_t>(300, 7), f.checksum = 99;
+  const codec::VideoPayloadContext lean{true, &cams[0], 7}, old{false, &cams[0], 7};
+  const std::vector<uint8_t> a = codec::EncodeVideoPayload(f, lean),
+                             b = codec::EncodeVideoPayload(f, old);
+  EXPECT_EQ(a.size() + 4 + 2, b.size());  // the index and the unit's two-byte length
+  auto back = codec::ParseVideoPayload(a, 64, 64, lean);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->frameIndex, 8u);
+  EXPECT_EQ(back->unit, f.unit);
+  EXPECT_EQ(codec::EncodeVideoPayload(*back, old), b);
+  EXPECT_FALSE(codec::ParseVideoPayload(a, 64, 64, old).ok());                 // the other layout
+  EXPECT_FALSE(codec::ParseVideoPayload(a, 64, 64, {true, nullptr, 7}).ok());  // no previous
+  // An index that does not follow, a key frame, an anchor: the index or a length is written.
+  for (const auto& [index, key, anchor] :
+       {std::tuple{20u, false, false}, {8u, true, false}, {8u, false, true}}) {
+    codec::VideoFrame g = f;
+    g.frameIndex = index, g.key = key, g.anchor = anchor;
+    if (anchor) g.depth = {1, 2, 3};
+    auto parsed = codec::ParseVideoPayload(codec::EncodeVideoPayload(g, lean), 64, 64, lean);
+    ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+    EXPECT_EQ(parsed->frameIndex, index);
+    EXPECT_EQ(parsed->key, key);
+    EXPECT_EQ(parsed->unit, g.unit);
+    EXPECT_EQ(parsed->depth, g.depth);
+  }
+  std::vector<uint8_t> cut = a;
+  cut.resize(a.size() - f.unit.size());  // the unit gone: damage, not an empty unit
+  EXPECT_FALSE(codec::ParseVideoPayload(cut, 64, 64, lean).ok());
+  std::vector<uint8_t> loose = a;
+  loose[0] &= ~16;  // the lean layout's lengths are LEB128's
+  EXPECT_FALSE(codec::ParseVideoPayload(loose, 64, 64, lean).ok());
+}
+
+// The video encoders' cameras have binary32 eye, target and up, so their pose changes travel in
+// 4 bytes a value (mask bit 15), exactly; the rounding moves the eye by far less than a voxel.
+TEST(VideoCoding, Binary32PosesTravelInFourBytesAValue) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 3, 30, 64);
+  const Camera a = codec::WithBinary32Pose(cams[0]), b = codec::WithBinary32Pose(cams[1]);
+  EXPECT_LT(ibr::Length(b.pose().eye - cams[1].pose().eye), 1e-4);
+  EXPECT_NE(b.pose().eye.x, cams[1].pose().eye.x);  // the orbit's doubles were not binary32
+  EXPECT_EQ(codec::WithBinary32Pose(b).pose().eye.x, b.pose().eye.x);  // idempotent
+  codec::ByteWriter w, wide;
+  ASSERT_TRUE(codec::WritePoseChange(b, a, &w));
+  ASSERT_TRUE(codec::WritePoseChange(cams[1], cams[0], &wide));
+  EXPECT_LE(w.bytes().size(), 2u + 3 * 4);
+  EXPECT_EQ(w.bytes()[1] & 0x80, 0x80);
+  EXPECT_EQ(wide.bytes()[1] & 0x80, 0);  // doubles that are not binary32 stay f64
+  EXPECT_EQ(w.bytes().size() - 2, (wide.bytes().size() - 2) / 2);
+  codec::ByteReader r(w.bytes());
+  auto back = codec::ReadPoseChange(&r, a);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  codec::ByteWriter x, y;
+  codec::WriteCamera(b, &x);
+  codec::WriteCamera(*back, &y);
+  EXPECT_EQ(x.bytes(), y.bytes());  // every double, bit for bit
+  // Bit 15 with no eye, target or up value, and bit 14, are damage.
+  for (const std::vector<uint8_t>& bad :
+       {std::vector<uint8_t>{0x00, 0x80}, std::vector<uint8_t>{0x01, 0x40, 0, 0, 0, 0}}) {
+    codec::ByteReader rb(bad);
+    EXPECT_FALSE(codec::ReadPoseChange(&rb, a).ok());
+  }
 }
 
 // A camera FromPose built travels as its pose change (the basis rebuilt by IEEE operations
@@ -590,7 +701,8 @@ TEST(VideoCoding, PoseChangeIsExactAndFallsBackWhenTheBasisIsNotRebuilt) {
   EXPECT_TRUE(none.bytes().empty());
   codec::VideoFrame f;
   f.frameIndex = 1, f.camera = odd, f.unit = {1, 2, 3};
-  auto parsed = codec::ParseVideoPayload(codec::EncodeVideoPayload(f, &cams[0]), 64, 64, &cams[0]);
+  auto parsed = codec::ParseVideoPayload(codec::EncodeVideoPayload(f, After(cams[0])), 64, 64,
+                                         After(cams[0]));
   ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
   EXPECT_EQ(parsed->camera.forward().x, forward.x);
   // The layout before the compact fields: flags 8 (camera change) alone, u32 lengths.
@@ -598,15 +710,15 @@ TEST(VideoCoding, PoseChangeIsExactAndFallsBackWhenTheBasisIsNotRebuilt) {
   old.U32(1), old.U8(8);
   codec::WriteCameraDelta(cams[1], cams[0], &old);
   old.U32(0xabcd), old.U32(3), old.Bytes(f.unit), old.U32(0);
-  auto legacy = codec::ParseVideoPayload(old.bytes(), 64, 64, &cams[0]);
+  auto legacy = codec::ParseVideoPayload(old.bytes(), 64, 64, After(cams[0]));
   ASSERT_TRUE(legacy.ok()) << legacy.status().ToString();
   EXPECT_EQ(legacy->checksum, 0xabcdu);
   EXPECT_EQ(legacy->unit, f.unit);
   // Both camera changes at once, and a length that is not LEB128's shortest form, are damage.
   f.camera = cams[1];
-  std::vector<uint8_t> both = codec::EncodeVideoPayload(f, &cams[0]);
+  std::vector<uint8_t> both = codec::EncodeVideoPayload(f, After(cams[0]));
   both[4] |= 8;
-  EXPECT_FALSE(codec::ParseVideoPayload(both, 64, 64, &cams[0]).ok());
+  EXPECT_FALSE(codec::ParseVideoPayload(both, 64, 64, After(cams[0])).ok());
   const std::vector<uint8_t> overlong = {0x83, 0x00}, huge = {0xff, 0xff, 0xff, 0xff, 0x7f};
   for (const auto& bytes : {overlong, huge}) {
     codec::ByteReader r(bytes);

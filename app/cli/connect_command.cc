@@ -16,6 +16,7 @@
 #include "app/output/error_line.h"
 #include "app/output/png_writer.h"
 #include "app/remote/remote_client.h"
+#include "codec/camera_coder.h"
 #include "ibr/camera_path.h"
 #include "ibr/stopwatch.h"
 
@@ -114,8 +115,12 @@ ibr::StatusOr<size_t> PlayPath(const ConnectOptions& o, const codec::ArchiveHead
     path = ibr::GenerateOrbit(op, header.bounds, header.width, header.height);
   }
   if (!path.ok()) return path.status();
+  // A video-coded archive renders a path at binary32 poses (docs/format.md): so does its stream.
+  const bool video = header.coding == codec::Coding::kVideo;
   for (size_t k = 0; k < path->poses.size(); ++k)
-    if (auto s = show(path->poses[k], false, fmt::format("frame_{:04d}", k)); !s.ok())
+    if (auto s = show(video ? codec::Binary32Pose(path->poses[k]) : path->poses[k], false,
+                      fmt::format("frame_{:04d}", k));
+        !s.ok())
       return Status(s.code(), fmt::format("frame {}: {}", k, s.message()));
   return path->poses.size();
 }

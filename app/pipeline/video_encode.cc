@@ -8,6 +8,7 @@
 #include "app/output/file_output.h"
 #include "app/pipeline/archive_encode.h"
 #include "codec/archive.h"
+#include "codec/camera_coder.h"
 #include "codec/lookahead_video.h"
 #include "ibr/image_metrics.h"
 #include "ibr/stopwatch.h"
@@ -101,6 +102,7 @@ void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header) {
   header->coding = codec::Coding::kVideo;
   header->predictedReferences = video.predictedReferences;
   header->lossyDepth = !video.losslessDepth;
+  header->leanFrames = true;
   if (video.warpRules != "exact") codec::UseLikelyWarpRules(header);
 }
 
@@ -139,7 +141,8 @@ ibr::StatusOr<VideoSummary> WriteVideoFrames(const ibr::CameraPath& path, PathEn
   for (size_t i = 0; i < n && *going; ++i) {
     auto cam = ibr::Camera::FromPose(path.poses[i]);
     if (!cam.ok()) return cam.status();
-    auto frames = encoder.Encode(*cam);
+    // binary32 eye, target and up: 4 bytes a changed value (docs/format.md, pose change)
+    auto frames = encoder.Encode(codec::WithBinary32Pose(*cam));
     if (!frames.ok()) return frames.status();
     going = write(std::move(frames).value());
     if (!going.ok()) return going.status();

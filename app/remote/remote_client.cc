@@ -32,7 +32,7 @@ std::string ErrorText(const codec::Message& m) {
 // An IFRM, PFRM or (a video-coded session's) VFRM message as a stored frame.
 ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
                                                     const codec::ArchiveHeader& h,
-                                                    const ibr::Camera* previous) {
+                                                    const codec::VideoPayloadContext& previous) {
   const bool video = h.coding == codec::Coding::kVideo;
   if (video != (m.type == codec::MessageType::kVideoFrame) ||
       (!video && m.type != codec::MessageType::kIFrame && m.type != codec::MessageType::kPredicted))
@@ -101,9 +101,12 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)
     return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
-  auto stored = ParseFrameMessage(*m, header_, lastCamera_ ? &*lastCamera_ : nullptr);
+  const codec::VideoPayloadContext context{header_.leanFrames,
+                                           lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_};
+  auto stored = ParseFrameMessage(*m, header_, context);
   if (!stored.ok()) return stored.status();
   lastCamera_ = stored->camera;
+  lastIndex_ = stored->frameIndex;
   std::unique_lock lock(decoderMutex_);
   auto frame = decoder_->Decode(*stored, extracted);
   if (frame.ok()) decoder_->SetShown(*frame);  // what the next preview falls back to

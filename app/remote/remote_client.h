@@ -66,6 +66,7 @@ class RemoteSession {
   mutable std::mutex decoderMutex_;
   std::optional<codec::StreamDecoder> decoder_;
   std::optional<ibr::Camera> lastCamera_;  // the newest frame's: a VFRM may code its change
+  uint32_t lastIndex_ = 0;                 // and its index (the lean layout may imply it)
 };
 
 // A link of limited rate and fixed one-way delay, in process: a TCP relay on 127.0.0.1 that

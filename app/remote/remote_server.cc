@@ -90,6 +90,7 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
   bool anchor = false;
   std::optional<ibr::Camera>
       last;  // the camera of the frame sent before: the next codes its change
+  uint32_t lastIndex = 0;
   while (true) {
     auto cam = NextPose(sock, header, &anchor);
     if (!cam) return;
@@ -100,11 +101,12 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
       SendError(&sock, codec::ErrorCode::kVideoEncoderFailed, enc.status().message());
       return;
     }
-    if (!sock.Send(codec::MessageType::kVideoFrame,
-                   codec::EncodeVideoPayload(enc->frame, last ? &*last : nullptr))
+    const codec::VideoPayloadContext context{header.leanFrames, last ? &*last : nullptr, lastIndex};
+    if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame, context))
              .ok())
       return;
     last = enc->frame.camera;
+    lastIndex = enc->frame.frameIndex;
   }
 }
 
