@@ -59,6 +59,39 @@ ImageBasedRenderer::ImageBasedRenderer(const Frame& iframe, const Box3& bounds,
   // Points closer than this to the reference camera are treated as unseen by it.
   nearDepth_ = std::max(1e-6, 1e-4 * bounds.Radius());
   BuildPlanes(iframe);
+  if (settings_.skipFreeBlocks) BuildPyramid();
+}
+
+void ImageBasedRenderer::BuildPyramid() {
+  const int W = iframe_.width(), H = iframe_.height();
+  const bool guard = settings_.silhouetteGuard, front = !invFront_.empty();
+  for (int l = 0; l < kLevels; ++l) {
+    const int shift = kBlockShift[l], bw = ((W - 1) >> shift) + 1, bh = ((H - 1) >> shift) + 1;
+    blocksX_[l] = bw;
+    blockMax_[l].assign(static_cast<size_t>(bw) * bh, 0.0f);
+  }
+  // What a walk must stay above to pass a pixel undecided: its inverse depth, and the front's
+  // and the guard's where those rules apply (Walk's three tests).
+  std::vector<float>& level0 = blockMax_[0];
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = static_cast<size_t>(y) * W + x;
+      float v = invDepth_[i];
+      if (front) v = std::max(v, invFront_[i]);
+      if (guard) v = std::max(v, invGuard_[i]);
+      float& b =
+          level0[static_cast<size_t>(y >> kBlockShift[0]) * blocksX_[0] + (x >> kBlockShift[0])];
+      b = std::max(b, v);
+    }
+  for (int l = 1; l < kLevels; ++l) {
+    const int ratio = kBlockShift[l] - kBlockShift[l - 1];
+    const int fw = blocksX_[l - 1], fh = static_cast<int>(blockMax_[l - 1].size()) / fw;
+    for (int y = 0; y < fh; ++y)
+      for (int x = 0; x < fw; ++x) {
+        float& b = blockMax_[l][static_cast<size_t>(y >> ratio) * blocksX_[l] + (x >> ratio)];
+        b = std::max(b, blockMax_[l - 1][static_cast<size_t>(y) * fw + x]);
+      }
+  }
 }
 
 bool ImageBasedRenderer::Connected(int p, int dx, int dy) const {
@@ -335,45 +368,136 @@ ImageBasedRenderer::Result ImageBasedRenderer::CrossBorder(const Segment& seg, i
   return hit;
 }
 
-// Step 4: walk the pixels whose areas the projected line crosses (a 2D DDA, 4-connected), from
-// the near end. The ray's reference depth is monotonic along the line, so comparing it with the
-// stored depth where the line enters and where it leaves each pixel finds every pixel the ray
-// passes behind. Comparisons use inverse depth, which is linear in s: no division per step
-// (1/z <= 1/D is z >= D for positive depths; background has 1/D = 0).
-ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t* steps) const {
-  const int W = iframe_.width(), H = iframe_.height();
-  const double xa = seg.xa, ya = seg.ya, lx = seg.lx, ly = seg.ly, s1 = seg.s1;
-  int ix = std::clamp(static_cast<int>(std::floor(xa + seg.s0 * lx)), 0, W - 1);
-  int iy = std::clamp(static_cast<int>(std::floor(ya + seg.s0 * ly)), 0, H - 1);
-  const int stepX = lx > 0 ? 1 : (lx < 0 ? -1 : 0);
-  const int stepY = ly > 0 ? 1 : (ly < 0 ? -1 : 0);
-  const double invLx = stepX ? 1.0 / lx : 0.0, invLy = stepY ? 1.0 / ly : 0.0;
-  // Parameter s where the line crosses the next pixel border along x and along y, computed
-  // afresh from the border's coordinate at every step (no accumulated error).
-  auto borderX = [&](int cx) {
-    return stepX == 0 ? 2.0 : ((stepX > 0 ? cx + 1.0 : static_cast<double>(cx)) - xa) * invLx;
-  };
-  auto borderY = [&](int cy) {
-    return stepY == 0 ? 2.0 : ((stepY > 0 ? cy + 1.0 : static_cast<double>(cy)) - ya) * invLy;
-  };
-  double nextX = borderX(ix), nextY = borderY(iy);
+// The 2D DDA along a segment's projected line (4-connected, from the near end): the pixel it
+// is in, the parameter s where the line crosses the next pixel border along x and along y
+// (computed afresh from the border's coordinate at every step: no accumulated error), and where
+// it entered the pixel.
+struct ImageBasedRenderer::Dda {
+  const Segment& seg;
+  int W, H, stepX, stepY;
+  double invLx, invLy;
+  int ix, iy;
+  double nextX, nextY;
   int prevPixel = -1;
-  double sIn = seg.s0, invIn = seg.InvDepthAt(seg.s0);
-  const int64_t maxSteps = static_cast<int64_t>(W) + H + 4;
+  double sIn, invIn;
+
+  Dda(const Segment& s, int w, int h)
+      : seg(s),
+        W(w),
+        H(h),
+        stepX(s.lx > 0 ? 1 : (s.lx < 0 ? -1 : 0)),
+        stepY(s.ly > 0 ? 1 : (s.ly < 0 ? -1 : 0)),
+        invLx(stepX ? 1.0 / s.lx : 0.0),
+        invLy(stepY ? 1.0 / s.ly : 0.0),
+        ix(std::clamp(static_cast<int>(std::floor(s.xa + s.s0 * s.lx)), 0, w - 1)),
+        iy(std::clamp(static_cast<int>(std::floor(s.ya + s.s0 * s.ly)), 0, h - 1)),
+        nextX(BorderX(ix)),
+        nextY(BorderY(iy)),
+        sIn(s.s0),
+        invIn(s.InvDepthAt(s.s0)) {}
+  double BorderX(int cx) const {
+    return stepX == 0 ? 2.0 : ((stepX > 0 ? cx + 1.0 : static_cast<double>(cx)) - seg.xa) * invLx;
+  }
+  double BorderY(int cy) const {
+    return stepY == 0 ? 2.0 : ((stepY > 0 ? cy + 1.0 : static_cast<double>(cy)) - seg.ya) * invLy;
+  }
+  // Leaves pixel (ix, iy) at s = sOut across the nearer border (x first on a tie); false when
+  // that is the image border.
+  bool Step(double sOut, double invOut) {
+    prevPixel = iy * W + ix;
+    sIn = sOut;
+    invIn = invOut;
+    if (nextX <= nextY) {
+      ix += stepX;
+      nextX = BorderX(ix);
+    } else {
+      iy += stepY;
+      nextY = BorderY(iy);
+    }
+    return ix >= 0 && ix < W && iy >= 0 && iy < H;
+  }
+};
+
+// The largest pyramid block around the DDA's pixel whose every sample the line passes in front
+// of (its inverse depth above the block's maximum from where it is to where it leaves the block
+// or ends: 1 / depth is linear in s, and its rounded evaluation monotonic) is passed in one go:
+// the DDA moves to the pixel after the block with the state the pixel-by-pixel walk reaches
+// there (the row or column where it leaves found from the same border formulas). kEnd: the
+// segment ends inside the block or the next pixel is outside the image.
+ImageBasedRenderer::Skip ImageBasedRenderer::SkipFreeBlock(Dda* d) const {
+  // A block that can be skipped lies in front of the ray's whole way through it; so does every
+  // smaller block around the pixel (a part of that way, a maximum no larger): try them smallest
+  // first and stop at the first that cannot.
+  int xLast = 0, yLast = 0;
+  double sx = 0, sy = 0;
+  bool any = false;
+  for (int l = 0; l < kLevels; ++l) {
+    const int shift = kBlockShift[l], bx = d->ix >> shift, by = d->iy >> shift;
+    const int x0 = bx << shift, y0 = by << shift;
+    const int xl = d->stepX > 0 ? std::min(d->W, x0 + (1 << shift)) - 1 : x0;
+    const int yl = d->stepY > 0 ? std::min(d->H, y0 + (1 << shift)) - 1 : y0;
+    const double bsx = d->BorderX(xl), bsy = d->BorderY(yl);
+    const double sEnd = std::min({bsx, bsy, d->seg.s1});
+    const double rayMin = std::min(d->invIn, d->seg.InvDepthAt(sEnd));
+    if (!(rayMin > blockMax_[l][static_cast<size_t>(by) * blocksX_[l] + bx])) break;
+    xLast = xl, yLast = yl, sx = bsx, sy = bsy, any = true;
+    if (std::min(bsx, bsy) >= d->seg.s1) return Skip::kEnd;  // ends inside: no larger block
+  }
+  if (!any) return Skip::kNone;
+  const double sLeave = std::min(sx, sy);
+  int x = d->ix, y = d->iy;
+  if (sx <= sy) {  // leaves across the x border; the y borders before it are crossed first
+    while (y != yLast && d->BorderY(y) < sx) y += d->stepY;
+    x = xLast;
+    d->nextY = d->BorderY(y);
+    d->nextX = sx;
+  } else {  // across the y border; x borders at or before it come first (ties go to x)
+    while (x != xLast && d->BorderX(x) <= sy) x += d->stepX;
+    y = yLast;
+    d->nextX = d->BorderX(x);
+    d->nextY = sy;
+  }
+  d->ix = x, d->iy = y;
+  return d->Step(sLeave, d->seg.InvDepthAt(sLeave)) ? Skip::kSkipped : Skip::kEnd;
+}
+
+// Step 4: walk the pixels whose areas the projected line crosses (Dda), from the near end. The
+// ray's reference depth is monotonic along the line, so comparing it with the stored depth
+// where the line enters and where it leaves each pixel finds every pixel the ray passes behind.
+// Comparisons use inverse depth, which is linear in s: no division per step (1/z <= 1/D is
+// z >= D for positive depths; background has 1/D = 0).
+ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t* steps) const {
+  const int W = iframe_.width();
+  Dda d(seg, W, iframe_.height());
+  const double xa = seg.xa, ya = seg.ya, lx = seg.lx, ly = seg.ly, s1 = seg.s1;
+  const int64_t maxSteps = static_cast<int64_t>(W) + iframe_.height() + 4;
   bool reachedEnd = false, touchedFront = false;
   const float* invFront = invFront_.empty() ? nullptr : invFront_.data();
+  const bool skip = !blockMax_[0].empty();
+  int tested = -1;  // the smallest block a skip was last tried from
   for (int64_t step = 0; step < maxSteps; ++step) {
-    const int pixel = iy * W + ix;
-    const double sOut = std::min({nextX, nextY, s1});
+    ++*steps;
+    const int block = (d.iy >> kBlockShift[0]) * blocksX_[0] + (d.ix >> kBlockShift[0]);
+    if (skip && block != tested) {
+      tested = block;
+      const Skip s = SkipFreeBlock(&d);
+      if (s == Skip::kEnd) {
+        reachedEnd = true;
+        break;
+      }
+      if (s == Skip::kSkipped) continue;
+    }
+    const int pixel = d.iy * W + d.ix;
+    const double sIn = d.sIn, invIn = d.invIn;
+    const double sOut = std::min({d.nextX, d.nextY, s1});
     const double invOut = seg.InvDepthAt(sOut);
     const double invStored = invDepth_[pixel];
-    ++*steps;
     if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
     const double invGuard = invGuard_[pixel];
     if (settings_.silhouetteGuard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
-      const double cx = ix + 0.5, cy = iy + 0.5;
+      const double cx = d.ix + 0.5, cy = d.iy + 0.5;
       auto offCentre = [&](double sv) {
         return std::fabs(xa + sv * lx - cx) > 1e-3 || std::fabs(ya + sv * ly - cy) > 1e-3;
       };
@@ -381,7 +505,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
         return Possible(seg.TargetDepth(1.0 / std::max(invIn, invGuard)), PossibleHitRule::kGuard);
     }
     // Behind this pixel's surface where the line enters it.
-    if (invIn <= invStored) return CrossBorder(seg, prevPixel, pixel, invIn);
+    if (invIn <= invStored) return CrossBorder(seg, d.prevPixel, pixel, invIn);
     if (invOut <= invStored) {
       // Definite hit inside this pixel: the ray meets its surface sample. Colour and depth are
       // interpolated bilinearly at the crossing point from the neighbours connected to it.
@@ -389,28 +513,17 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
       return InterpolateHit(pixel, xa + sHit * lx, ya + sHit * ly,
                             [&](double z) { return seg.TargetDepth(z); });
     }
-    if (sOut >= s1) {
-      reachedEnd = true;
-      break;
-    }
-    prevPixel = pixel;
-    sIn = sOut;
-    invIn = invOut;
-    if (nextX <= nextY) {
-      ix += stepX;
-      nextX = borderX(ix);
-    } else {
-      iy += stepY;
-      nextY = borderY(iy);
-    }
-    if (ix < 0 || ix >= W || iy < 0 || iy >= H) {  // reached the image border
-      reachedEnd = true;
-      break;
-    }
+    reachedEnd = sOut >= s1 || !d.Step(sOut, invOut);  // the segment's end or the image border
+    if (reachedEnd) break;
   }
-  const double endHint = seg.TargetDepth(1.0 / seg.InvDepthAt(s1));
-  // In front of every sample it passed: a miss, unless it went through the faint matter in
-  // front of a sample's depth (the front rule).
+  return WalkEnd(seg, reachedEnd, touchedFront);
+}
+
+// The walk passed in front of every sample: a miss where it saw the whole segment, unless it went
+// through the faint matter in front of a sample's depth (the front rule); else a possible hit.
+ImageBasedRenderer::Result ImageBasedRenderer::WalkEnd(const Segment& seg, bool reachedEnd,
+                                                       bool touchedFront) const {
+  const double endHint = seg.TargetDepth(1.0 / seg.InvDepthAt(seg.s1));
   if (reachedEnd && seg.farEndSeen && seg.farEndInImage)
     return touchedFront
                ? Possible(endHint, PossibleHitRule::kFront)

@@ -56,6 +56,11 @@ struct PredictionSettings {
   // The I-frames carry object ids (Frame::objectId: a scene with surfaces): neighbouring
   // samples of different objects are never connected, as the paper defines connectivity.
   bool objectIds = false;
+  // The walk skips each block of I-frame pixels (8, 32 or 128 on a side) that the line crosses
+  // entirely in front of every stored depth (and front and guard depth): a max pyramid of
+  // inverse depths, built with the planes. Exactly the pixel-by-pixel walk's classes, colours,
+  // depths and hints, in fewer steps; off, the pixel-by-pixel walk (what tests compare with).
+  bool skipFreeBlocks = true;
 };
 
 // The rules as a stream header's byte carries them (docs/format.md): bit 0 kSurface, bit 1 the
@@ -123,10 +128,15 @@ class ImageBasedRenderer {
   void BuildPlanes(const Frame& iframe);
   const uint16_t* ObjectIds(const Frame& iframe) const;  // null: connectivity ignores ids
   struct Segment;
+  struct Dda;
+  enum class Skip : uint8_t { kNone, kSkipped, kEnd };
+  Skip SkipFreeBlock(Dda* dda) const;
+  void BuildPyramid();
   static Result Possible(double hint, PossibleHitRule rule);
   Result PredictPixel(const Camera& target, int x, int y, uint64_t* steps) const;
   bool ProjectRay(const Camera& target, int x, int y, Segment* seg, Result* decided) const;
   Result Walk(const Segment& seg, uint64_t* steps) const;
+  Result WalkEnd(const Segment& seg, bool reachedEnd, bool touchedFront) const;
   Result CrossBorder(const Segment& seg, int prevPixel, int pixel, double invIn) const;
   template <typename TargetDepth>
   Result InterpolateHit(int pixel, double qx, double qy, TargetDepth targetDepth) const;
@@ -140,6 +150,12 @@ class ImageBasedRenderer {
   // front of to be a miss; and a bit per neighbour (kNeighbours order) that is connected.
   std::vector<float> invDepth_, invGuard_, invFront_;
   std::vector<uint8_t> links_;
+  // The max pyramid (skipFreeBlocks): per block of 2^kBlockShift[l] pixels on a side, the
+  // largest inverse depth a passing ray must stay above (depth, front, guard) in it.
+  static constexpr int kLevels = 3;
+  static constexpr int kBlockShift[kLevels] = {3, 5, 7};
+  std::vector<float> blockMax_[kLevels];
+  int blocksX_[kLevels] = {};
 };
 
 }  // namespace ibr

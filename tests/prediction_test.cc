@@ -1,4 +1,5 @@
 // R_I and the encoder/decoder pair on analytic scenes (issue 3, item 5).
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -599,8 +600,54 @@ TEST(EncoderDecoder, DecoderRefusesWrongResidualsAndUnknownReferences) {
 
 // ---- extremes: finite, and bit-exact between encoder and decoder ---------------------------
 
+// The walk that skips blocks in front of every stored depth (the max pyramid) decides every
+// pixel exactly as the pixel-by-pixel walk does: classes, rules, colours, depths and hints, bit
+// for bit, under each rule set (the paper's, surface + front rule, the video coding's likely
+// rules: no guard, a wide threshold), from `ref` to `target`. Returns the steps of both walks.
+std::pair<uint64_t, uint64_t> ExpectSkippingExact(const Scene& scene, const Camera& ref,
+                                                  const Camera& target) {
+  Frame iframe(ref);
+  iframe.front.assign(iframe.PixelCount(), 0.0f);
+  scene.caster->RenderFrame(&iframe);
+  uint64_t steps[2] = {0, 0};
+  for (int rules = 0; rules < 3; ++rules) {
+    ibr::PredictionSettings ps;
+    ps.concavityThreshold = scene.voxel * (rules == 2 ? 16 : 1);
+    ps.connectivity = rules ? ibr::Connectivity::kSurface : ibr::Connectivity::kPaper;
+    ps.frontRule = rules == 1;
+    ps.silhouetteGuard = rules != 2;
+    ps.background = scene.caster->background();
+    std::optional<ibr::ExtractedImage> out[2];
+    for (int skip = 0; skip < 2; ++skip) {
+      ps.skipFreeBlocks = skip == 1;
+      ibr::ImageBasedRenderer ri(iframe, scene.bounds, ps);
+      out[skip].emplace(target);
+      ibr::PredictionStats stats;
+      ri.Extract(&*out[skip], &stats);
+      steps[skip] += stats.walkSteps;
+    }
+    const ibr::ExtractedImage &a = *out[0], &b = *out[1];
+    size_t differ = 0, first = 0;
+    for (size_t i = 0; i < a.classes.size(); ++i) {
+      const bool same =
+          a.classes[i] == b.classes[i] && a.rules[i] == b.rules[i] &&
+          std::memcmp(&a.frame.color[i], &b.frame.color[i], sizeof(ibr::Rgba8)) == 0 &&
+          std::bit_cast<uint32_t>(a.frame.depth[i]) == std::bit_cast<uint32_t>(b.frame.depth[i]) &&
+          std::bit_cast<uint32_t>(a.hints[i]) == std::bit_cast<uint32_t>(b.hints[i]);
+      if (!same && differ++ == 0) first = i;
+    }
+    EXPECT_EQ(differ, 0u) << "rules " << rules << ", first at pixel " << first << " of "
+                          << a.classes.size();
+  }
+  return {steps[0], steps[1]};
+}
+
 // With the paper's rules and with the surface test and the front rule (the defaults of ibrac).
 void ExpectExtremeOk(const Scene& scene, const std::vector<Camera>& cams) {
+  for (size_t i = 0; i + 1 < cams.size(); ++i) {
+    ExpectSkippingExact(scene, cams[i], cams[i + 1]);
+    ExpectSkippingExact(scene, cams[i + 1], cams[i]);
+  }
   for (bool newRules : {false, true}) {
     ibr::EncoderSettings s;
     s.policy.iframeEvery = 100;
@@ -698,6 +745,31 @@ TEST(Extremes, CameraThatDoesNotMoveOverManyFrames) {
     EXPECT_EQ(enc.frames[i].checksum, enc.frames[0].checksum);
   }
   ExpectDecodesExactly(scene, enc);
+}
+
+// At sizes where the pyramid's every level applies (blocks of 8, 32 and 128 pixels), on orbits
+// of small and large steps, a zoom and a turn, the skipping walk equals the pixel-by-pixel walk
+// and takes fewer steps.
+TEST(Prediction, SkippingFreeBlocksIsExactAndTakesFewerSteps) {
+  Scene scene(Head(96), vol::PresetTransferFunction("ct-skin").value());
+  const Vec3 c = scene.bounds.Center();
+  uint64_t pixelSteps = 0, skipSteps = 0;
+  for (double degrees : {3.0, 12.0, 40.0}) {
+    auto cams = Orbit(scene.bounds, 2, degrees, 300);
+    auto [a, b] = ExpectSkippingExact(scene, cams[0], cams[1]);
+    pixelSteps += a, skipSteps += b;
+  }
+  ExpectSkippingExact(scene, LookAt(c + Vec3(0, -400, 0), c, 257, 190),
+                      LookAt(c + Vec3(0, -300, 30), c, 257, 190));
+  ExpectSkippingExact(scene, LookAt(c + Vec3(0, -400, 0), c, 200, 200),
+                      LookAt(c + Vec3(300, 0, 80), c, 200, 200));  // a 90-degree turn
+  // A diagonal translation with the same view direction: each ray's projection is a diagonal
+  // through its pixel's centre, so it crosses pixel corners, where the walk's tie rule decides.
+  const Vec3 top = c + Vec3(0, 0, 400);
+  for (const Vec3 shift : {Vec3(6, 6, 0), Vec3(-6, 6, 0), Vec3(6, -6, 0), Vec3(-6, -6, 0)})
+    ExpectSkippingExact(scene, LookAt(top, c, 160, 160, 40, {0, 1, 0}),
+                        LookAt(top + shift, c + shift, 160, 160, 40, {0, 1, 0}));
+  EXPECT_LT(skipSteps * 2, pixelSteps) << skipSteps << " vs " << pixelSteps;
 }
 
 // ---- two references (issue 11 item 2) ------------------------------------------------------
