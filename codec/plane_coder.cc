@@ -19,7 +19,9 @@ inline T Med(T a, T b, T c) {
   T mx = a > b ? a : b, mn = a > b ? b : a;
   if (c >= mx) return mn;
   if (c <= mn) return mx;
-  return static_cast<T>(a + b - c);
+  // In 64 bits: a damaged depth plane's int32 samples may be anywhere, and their sum must not
+  // overflow (the wrong prediction is then caught by the checksum; found by payload_fuzz).
+  return static_cast<T>(static_cast<int64_t>(a) + b - c);
 }
 
 // Neighbours of pixel (x, y) in a plane, zero outside.
