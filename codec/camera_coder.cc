@@ -147,14 +147,4 @@ ibr::CameraPose Binary32Pose(ibr::CameraPose p) {
   return p;
 }
 
-ibr::Camera WithBinary32Pose(const ibr::Camera& c) {
-  const ibr::CameraPose p = Binary32Pose(c.pose());
-  const Fields before = FieldsOf(c);
-  bool same = true;
-  for (int i = 0; i < 9; ++i) same = same && IsBinary32(before[i]);
-  if (same) return c;
-  auto rounded = ibr::Camera::FromPoseAndTangent(p, c.tanHalfFovY());
-  return rounded.ok() ? *rounded : c;
-}
-
 }  // namespace codec

@@ -29,14 +29,10 @@ ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& pr
 bool WritePoseChange(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
 ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous);
 
-// `camera` with its eye, target and up rounded to binary32 (to nearest; about 3e-5 mm at 500 mm)
-// and its basis rebuilt (Camera::FromPoseAndTangent, the same tan(fovY / 2)), so that its pose
-// changes travel in binary32; `camera` itself when rounding changes nothing or fails. A video
-// archive's export renders and sends its path's cameras so (app/pipeline/video_encode.cc); a live
-// stream sends the client's poses as they are (the GUI matches frames to its poses).
-ibr::Camera WithBinary32Pose(const ibr::Camera& camera);
-// The pose with eye, target and up so rounded (Camera::FromPose of it is WithBinary32Pose's
-// camera): what `ibrac connect` sends for a path's frame in a video-coded session, so that a
-// streamed path equals its archive.
+// `pose` with its eye, target and up rounded to binary32 (to nearest; about 3e-5 mm at 500 mm), so
+// that the pose changes of Camera::FromPose of it travel in binary32. A video archive's export
+// renders a path's poses so (app/pipeline/video_encode.cc), and `ibrac connect` sends them so in
+// a video-coded session (a streamed path equals its archive); a live stream carries the GUI's
+// poses as they are (the GUI matches frames to its poses).
 ibr::CameraPose Binary32Pose(ibr::CameraPose pose);
 }  // namespace codec

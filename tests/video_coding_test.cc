@@ -190,6 +190,13 @@ std::vector<Camera> Orbit(const ibr::Box3& b, int n, double degrees, int size, d
   return OrbitCameras(b, n, degrees, size, dist);
 }
 
+// A camera's 176 bytes: two cameras are the same when these are.
+std::vector<uint8_t> CameraBytes(const Camera& c) {
+  codec::ByteWriter w;
+  codec::WriteCamera(c, &w);
+  return std::move(w.bytes());
+}
+
 // The context of a frame after `previous` in the layout before the lean one.
 codec::VideoPayloadContext After(const Camera& previous) { return {false, &previous, 0}; }
 
@@ -572,10 +579,7 @@ TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
     auto back = codec::ReadCameraDelta(&r, prev);
     ASSERT_TRUE(back.ok()) << back.status().ToString();
     EXPECT_EQ(r.remaining(), 0u);
-    codec::ByteWriter a, b;
-    codec::WriteCamera(cam, &a);
-    codec::WriteCamera(*back, &b);
-    EXPECT_EQ(a.bytes(), b.bytes());  // every double, bit for bit
+    EXPECT_EQ(CameraBytes(cam), CameraBytes(*back));  // every double, bit for bit
   }
   codec::VideoFrame f;
   f.frameIndex = 1, f.camera = cams[1], f.unit = {1, 2, 3};
@@ -641,10 +645,13 @@ TEST(VideoCoding, LeanFramesOmitTheImpliedIndexAndTheLastLength) {
 TEST(VideoCoding, Binary32PosesTravelInFourBytesAValue) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 3, 30, 64);
-  const Camera a = codec::WithBinary32Pose(cams[0]), b = codec::WithBinary32Pose(cams[1]);
+  auto rounded = [](const Camera& c) {
+    return Camera::FromPose(codec::Binary32Pose(c.pose())).value();
+  };
+  const Camera a = rounded(cams[0]), b = rounded(cams[1]);
   EXPECT_LT(ibr::Length(b.pose().eye - cams[1].pose().eye), 1e-4);
   EXPECT_NE(b.pose().eye.x, cams[1].pose().eye.x);  // the orbit's doubles were not binary32
-  EXPECT_EQ(codec::WithBinary32Pose(b).pose().eye.x, b.pose().eye.x);  // idempotent
+  EXPECT_EQ(rounded(b).pose().eye.x, b.pose().eye.x);  // idempotent
   codec::ByteWriter w, wide;
   ASSERT_TRUE(codec::WritePoseChange(b, a, &w));
   ASSERT_TRUE(codec::WritePoseChange(cams[1], cams[0], &wide));
@@ -655,10 +662,7 @@ TEST(VideoCoding, Binary32PosesTravelInFourBytesAValue) {
   codec::ByteReader r(w.bytes());
   auto back = codec::ReadPoseChange(&r, a);
   ASSERT_TRUE(back.ok()) << back.status().ToString();
-  codec::ByteWriter x, y;
-  codec::WriteCamera(b, &x);
-  codec::WriteCamera(*back, &y);
-  EXPECT_EQ(x.bytes(), y.bytes());  // every double, bit for bit
+  EXPECT_EQ(CameraBytes(b), CameraBytes(*back));  // every double, bit for bit
   // Bit 15 with no eye, target or up value, and bit 14, are damage.
   for (const std::vector<uint8_t>& bad :
        {std::vector<uint8_t>{0x00, 0x80}, std::vector<uint8_t>{0x01, 0x40, 0, 0, 0, 0}}) {
@@ -685,10 +689,7 @@ TEST(VideoCoding, PoseChangeIsExactAndFallsBackWhenTheBasisIsNotRebuilt) {
     codec::ByteReader r(w.bytes());
     auto back = codec::ReadPoseChange(&r, prev);
     ASSERT_TRUE(back.ok()) << back.status().ToString();
-    codec::ByteWriter a, b;
-    codec::WriteCamera(cam, &a);
-    codec::WriteCamera(*back, &b);
-    EXPECT_EQ(a.bytes(), b.bytes());  // every double, bit for bit
+    EXPECT_EQ(CameraBytes(cam), CameraBytes(*back));  // every double, bit for bit
   }
   // One ulp off in the basis: still a valid camera, but not the one the pose rebuilds.
   ibr::Vec3 forward = cams[1].forward();

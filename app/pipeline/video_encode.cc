@@ -139,10 +139,10 @@ ibr::StatusOr<VideoSummary> WriteVideoFrames(const ibr::CameraPath& path, PathEn
   };
   ibr::StatusOr<bool> going = true;
   for (size_t i = 0; i < n && *going; ++i) {
-    auto cam = ibr::Camera::FromPose(path.poses[i]);
-    if (!cam.ok()) return cam.status();
     // binary32 eye, target and up: 4 bytes a changed value (docs/format.md, pose change)
-    auto frames = encoder.Encode(codec::WithBinary32Pose(*cam));
+    auto cam = ibr::Camera::FromPose(codec::Binary32Pose(path.poses[i]));
+    if (!cam.ok()) return cam.status();
+    auto frames = encoder.Encode(*cam);
     if (!frames.ok()) return frames.status();
     going = write(std::move(frames).value());
     if (!going.ok()) return going.status();
