@@ -71,21 +71,4 @@ StatusOr<Camera> Camera::FromExact(const CameraPose& pose, Vec3 forward, Vec3 ri
   return c;
 }
 
-Vec3 Camera::RayDirection(double px, double py) const {
-  double ndcX = 2.0 * px / pose_.width - 1.0;
-  double ndcY = 1.0 - 2.0 * py / pose_.height;
-  return forward_ + (ndcX * tanHalfFovX_) * right_ + (ndcY * tanHalfFovY_) * up_;
-}
-
-bool Camera::Project(Vec3 worldPoint, double* px, double* py) const {
-  Vec3 v = worldPoint - pose_.eye;
-  double z = Dot(v, forward_);
-  if (!(z > 0)) return false;
-  double ndcX = Dot(v, right_) / (z * tanHalfFovX_);
-  double ndcY = Dot(v, up_) / (z * tanHalfFovY_);
-  *px = (ndcX + 1.0) * 0.5 * pose_.width;
-  *py = (1.0 - ndcY) * 0.5 * pose_.height;
-  return true;
-}
-
 }  // namespace ibr

@@ -52,12 +52,31 @@ class Camera {
 
   // World direction of the ray through continuous pixel coordinates (px, py). Its component along
   // forward() is exactly 1, so the ray eye + t * dir reaches camera depth t.
-  Vec3 RayDirection(double px, double py) const;
+  Vec3 RayDirection(double px, double py) const {
+    return forward_ + RayOffsetX(px) + RayOffsetY(py);
+  }
+  // RayDirection's two terms beside forward(), for a caller that sums them per column and row
+  // (forward() + RayOffsetX(px) + RayOffsetY(py), in that order, is RayDirection bit for bit).
+  Vec3 RayOffsetX(double px) const {
+    return ((2.0 * px / pose_.width - 1.0) * tanHalfFovX_) * right_;
+  }
+  Vec3 RayOffsetY(double py) const {
+    return ((1.0 - 2.0 * py / pose_.height) * tanHalfFovY_) * up_;
+  }
   // Camera depth (distance along forward()) of a world point; negative behind the camera.
   double DepthOf(Vec3 worldPoint) const { return Dot(worldPoint - pose_.eye, forward_); }
   // Continuous pixel coordinates of a world point. Returns false (outputs untouched) when the
   // point is not strictly in front of the camera.
-  bool Project(Vec3 worldPoint, double* px, double* py) const;
+  bool Project(Vec3 worldPoint, double* px, double* py) const {
+    const Vec3 v = worldPoint - pose_.eye;
+    const double z = Dot(v, forward_);
+    if (!(z > 0)) return false;
+    const double ndcX = Dot(v, right_) / (z * tanHalfFovX_);
+    const double ndcY = Dot(v, up_) / (z * tanHalfFovY_);
+    *px = (ndcX + 1.0) * 0.5 * pose_.width;
+    *py = (1.0 - ndcY) * 0.5 * pose_.height;
+    return true;
+  }
 
  private:
   CameraPose pose_;

@@ -106,20 +106,24 @@ const uint16_t* ImageBasedRenderer::ObjectIds(const Frame& iframe) const {
              : nullptr;
 }
 
-void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
-  const int W = iframe.width(), H = iframe.height();
-  const double threshold = settings_.concavityThreshold;
-  const bool surface = settings_.connectivity == Connectivity::kSurface;
-  const float* depth = iframe.depth.data();
-  auto depthAt = [&](int x, int y) {
+namespace {
+
+// The connectivity test between neighbouring samples of an I-frame (BuildPlanes).
+struct SampleLinks {
+  const float* depth;
+  const uint16_t* ids;  // another object is never connected; null: ids ignored
+  int W, H;
+  double threshold;
+  bool surface;
+  double At(int x, int y) const {
     return x >= 0 && x < W && y >= 0 && y < H ? static_cast<double>(depth[y * W + x])
                                               : static_cast<double>(kBackgroundDepth);
-  };
+  }
   // Connected when the gap is under the threshold or (kSurface) continues the slope on either
-  // side: a second difference under the threshold (infinite depths never pass).
-  const uint16_t* ids = ObjectIds(iframe);  // another object is never connected
-  auto connected = [&](int x, int y, int dx, int dy) {
-    const double p = depthAt(x, y), q = depthAt(x + dx, y + dy);
+  // side: a second difference under the threshold (infinite depths never pass). Symmetric:
+  // (x, y) to (x + dx, y + dy) is the same test as back, operand for operand.
+  bool Connected(int x, int y, int dx, int dy) const {
+    const double p = At(x, y), q = At(x + dx, y + dy);
     if (!std::isfinite(p) || !std::isfinite(q)) return false;
     if (ids && ids[y * W + x] != ids[(y + dy) * W + x + dx]) return false;
     if (std::fabs(q - p) < threshold) return true;
@@ -131,19 +135,56 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
       const double inv = 2.0 / b - 1.0 / a;
       return inv > 0 ? 1.0 / inv : static_cast<double>(kBackgroundDepth);
     };
-    const double before = depthAt(x - dx, y - dy), after = depthAt(x + 2 * dx, y + 2 * dy);
+    const double before = At(x - dx, y - dy), after = At(x + 2 * dx, y + 2 * dy);
     return std::isfinite(before) && std::isfinite(after) &&
            std::fabs(q - extrapolated(before, p)) < threshold &&
            std::fabs(p - extrapolated(after, q)) < threshold;
-  };
+  }
+  // Every sample's links to its neighbours (kNeighbourX/Y order): bits 0-3 tested, bits 4-7
+  // (the opposite directions) the neighbour's bit 0-3, each pair tested once.
+  std::vector<uint8_t> All() const {
+    std::vector<uint8_t> forward(static_cast<size_t>(W) * H), links(forward.size());
+    tbb::parallel_for(0, H, [&](int y) {
+      for (int x = 0; x < W; ++x) {
+        uint8_t bits = 0;
+        for (int k = 0; k < 4; ++k)
+          if (Connected(x, y, kNeighbourX[k], kNeighbourY[k])) bits |= 1u << k;
+        forward[static_cast<size_t>(y) * W + x] = bits;
+      }
+    });
+    tbb::parallel_for(0, H, [&](int y) {
+      for (int x = 0; x < W; ++x) {
+        const size_t i = static_cast<size_t>(y) * W + x;
+        uint8_t bits = forward[i];
+        for (int k = 4; k < 8; ++k) {
+          const int nx = x + kNeighbourX[k], ny = y + kNeighbourY[k];
+          if (nx >= 0 && nx < W && ny >= 0 && ny < H &&
+              (forward[static_cast<size_t>(ny) * W + nx] >> (k - 4) & 1))
+            bits |= 1u << k;
+        }
+        links[i] = bits;
+      }
+    });
+    return links;
+  }
+};
+
+}  // namespace
+
+void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
+  const int W = iframe.width(), H = iframe.height();
+  const double threshold = settings_.concavityThreshold;
+  const float* depth = iframe.depth.data();
+  const SampleLinks sample{
+      depth, ObjectIds(iframe), W, H, threshold, settings_.connectivity == Connectivity::kSurface};
   auto frontAt = [&](int x, int y) {  // the front plane, or the depth where there is none
-    const double d = depthAt(x, y);
+    const double d = sample.At(x, y);
     return iframe.front.empty() || !std::isfinite(d) ? d
                                                      : static_cast<double>(iframe.front[y * W + x]);
   };
+  links_ = sample.All();
   invDepth_.resize(iframe.PixelCount());
   invGuard_.assign(iframe.PixelCount(), 0.0f);
-  links_.assign(iframe.PixelCount(), 0);
   const bool front = settings_.frontRule;
   invFront_.assign(front ? iframe.PixelCount() : 0, 0.0f);
   tbb::parallel_for(0, H, [&](int y) {
@@ -156,21 +197,16 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
       // so a walk that gets behind that neighbour's depth here is only a possible hit.
       double nearest = kBackgroundDepth, nearestFront = kBackgroundDepth;
       bool edge = false;  // next to a farther unconnected neighbour, the background or the border
-      uint8_t bits = 0;
       for (int k = 0; k < 8; ++k) {
+        if (links_[i] >> k & 1) continue;
         const int nx = x + kNeighbourX[k], ny = y + kNeighbourY[k];
-        if (connected(x, y, kNeighbourX[k], kNeighbourY[k])) {
-          bits |= static_cast<uint8_t>(1u << k);
-          continue;
-        }
-        const double n = depthAt(nx, ny);
+        const double n = sample.At(nx, ny);
         if (n < d) {
           nearest = std::min(nearest, n);
           nearestFront = std::min(nearestFront, frontAt(nx, ny));
         }
         if (!(n < d)) edge = true;  // the image border too: beyond it is unknown
       }
-      links_[i] = bits;
       // Inverse depths in float: both sides compute them identically from the same I-frame.
       invDepth_[i] = std::isfinite(depth[i]) ? 1.0f / depth[i] : 0.0f;
       if (std::isfinite(nearest)) invGuard_[i] = 1.0f / static_cast<float>(nearest);
@@ -289,20 +325,37 @@ struct ImageBasedRenderer::Segment {
   double TargetDepth(double z) const { return zD != 0.0 ? (z - zE) / zD : ta; }
 };
 
+// What every ray of one target camera shares: its eye, the eye's reference depth, and
+// Camera::RayDirection's terms per column (with forward() added) and per row, so that
+// column[x] + row[y] is RayDirection(x + 0.5, y + 0.5) bit for bit.
+struct ImageBasedRenderer::TargetRays {
+  Vec3 eye;
+  double zE;  // reference depth of the target eye
+  std::vector<Vec3> column, row;
+  TargetRays(const Camera& target, const Camera& ref)
+      : eye(target.eye()), zE(Dot(target.eye() - ref.eye(), ref.forward())) {
+    column.resize(static_cast<size_t>(target.width()));
+    row.resize(static_cast<size_t>(target.height()));
+    for (int x = 0; x < target.width(); ++x)
+      column[x] = target.forward() + target.RayOffsetX(x + 0.5);
+    for (int y = 0; y < target.height(); ++y) row[y] = target.RayOffsetY(y + 0.5);
+  }
+};
+
 // Steps 1-3 (docs/prediction.md): clip the ray, project it. False with `*out` set when the pixel
 // is decided before any walk (a definite miss, or an unseen first part).
-bool ImageBasedRenderer::ProjectRay(const Camera& target, int x, int y, Segment* seg,
+bool ImageBasedRenderer::ProjectRay(const TargetRays& rays, int x, int y, Segment* seg,
                                     Result* out) const {
   const Camera& ref = iframe_.camera;
   *out = {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
   // 1. The target ray, clipped to the scene's bounding volume. t is target camera depth.
-  const Vec3 e = target.eye();
-  const Vec3 d = target.RayDirection(x + 0.5, y + 0.5);
+  const Vec3 e = rays.eye;
+  const Vec3 d = rays.column[x] + rays.row[y];
   double tA, tB;
   if (!ClipToBox(e, d, bounds_, &tA, &tB)) return false;  // never enters the scene
   // 2. Clip to the front of the reference camera: its depth along the ray is affine in t.
   const Vec3 f = ref.forward();
-  const double zE = Dot(e - ref.eye(), f), zD = Dot(d, f);
+  const double zE = rays.zE, zD = Dot(d, f);
   double ta = tA, tb = tB;
   if (zD > 0) {
     ta = std::max(ta, (nearDepth_ - zE) / zD);
@@ -330,11 +383,11 @@ bool ImageBasedRenderer::ProjectRay(const Camera& target, int x, int y, Segment*
   return true;
 }
 
-ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const Camera& target, int x, int y,
+ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const TargetRays& rays, int x, int y,
                                                             uint64_t* steps) const {
   Segment seg;
   Result decided;
-  if (!ProjectRay(target, x, y, &seg, &decided)) return decided;
+  if (!ProjectRay(rays, x, y, &seg, &decided)) return decided;
   return Walk(seg, steps);
 }
 
@@ -437,7 +490,7 @@ ImageBasedRenderer::Skip ImageBasedRenderer::SkipFreeBlock(Dda* d) const {
     const int xl = d->stepX > 0 ? std::min(d->W, x0 + (1 << shift)) - 1 : x0;
     const int yl = d->stepY > 0 ? std::min(d->H, y0 + (1 << shift)) - 1 : y0;
     const double bsx = d->BorderX(xl), bsy = d->BorderY(yl);
-    const double sEnd = std::min({bsx, bsy, d->seg.s1});
+    const double sEnd = std::min(std::min(bsx, bsy), d->seg.s1);
     const double rayMin = std::min(d->invIn, d->seg.InvDepthAt(sEnd));
     if (!(rayMin > blockMax_[l][static_cast<size_t>(by) * blocksX_[l] + bx])) break;
     xLast = xl, yLast = yl, sx = bsx, sy = bsy, any = true;
@@ -475,6 +528,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
   const float* invFront = invFront_.empty() ? nullptr : invFront_.data();
   const bool skip = !blockMax_[0].empty();
   int tested = -1;  // the smallest block a skip was last tried from
+  const bool guard = settings_.silhouetteGuard;
   for (int64_t step = 0; step < maxSteps; ++step) {
     ++*steps;
     const int block = (d.iy >> kBlockShift[0]) * blocksX_[0] + (d.ix >> kBlockShift[0]);
@@ -489,12 +543,12 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
     }
     const int pixel = d.iy * W + d.ix;
     const double sIn = d.sIn, invIn = d.invIn;
-    const double sOut = std::min({d.nextX, d.nextY, s1});
+    const double sOut = std::min(std::min(d.nextX, d.nextY), s1);
     const double invOut = seg.InvDepthAt(sOut);
     const double invStored = invDepth_[pixel];
     if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
     const double invGuard = invGuard_[pixel];
-    if (settings_.silhouetteGuard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
+    if (guard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
       const double cx = d.ix + 0.5, cy = d.iy + 0.5;
@@ -535,6 +589,7 @@ ImageBasedRenderer::Result ImageBasedRenderer::WalkEnd(const Segment& seg, bool 
 void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) const {
   const Camera& target = out->frame.camera;
   const int W = target.width();
+  const TargetRays rays(target, iframe_.camera);
   tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
                     [&](const tbb::blocked_range<int>& rows) {
                       uint64_t steps = 0, counts[3] = {0, 0, 0};
@@ -542,7 +597,7 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
                       for (int y = rows.begin(); y != rows.end(); ++y)
                         for (int x = 0; x < W; ++x) {
                           const size_t i = static_cast<size_t>(y) * W + x;
-                          Result r = PredictPixel(target, x, y, &steps);
+                          Result r = PredictPixel(rays, x, y, &steps);
                           out->classes[i] = r.cls;
                           out->frame.color[i] = r.color;
                           out->frame.depth[i] = r.depth;
@@ -563,6 +618,7 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
 void ImageBasedRenderer::Refine(ExtractedImage* out, PredictionStats* stats) const {
   const Camera& target = out->frame.camera;
   const int W = target.width();
+  const TargetRays rays(target, iframe_.camera);
   tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
                     [&](const tbb::blocked_range<int>& rows) {
                       uint64_t steps = 0;
@@ -570,7 +626,7 @@ void ImageBasedRenderer::Refine(ExtractedImage* out, PredictionStats* stats) con
                         for (int x = 0; x < W; ++x) {
                           const size_t i = static_cast<size_t>(y) * W + x;
                           if (out->classes[i] != PixelClass::kPossibleHit) continue;
-                          Result r = PredictPixel(target, x, y, &steps);
+                          Result r = PredictPixel(rays, x, y, &steps);
                           if (r.cls == PixelClass::kPossibleHit) continue;
                           out->classes[i] = r.cls;
                           out->frame.color[i] = r.color;

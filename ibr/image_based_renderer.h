@@ -133,8 +133,9 @@ class ImageBasedRenderer {
   Skip SkipFreeBlock(Dda* dda) const;
   void BuildPyramid();
   static Result Possible(double hint, PossibleHitRule rule);
-  Result PredictPixel(const Camera& target, int x, int y, uint64_t* steps) const;
-  bool ProjectRay(const Camera& target, int x, int y, Segment* seg, Result* decided) const;
+  struct TargetRays;
+  Result PredictPixel(const TargetRays& rays, int x, int y, uint64_t* steps) const;
+  bool ProjectRay(const TargetRays& rays, int x, int y, Segment* seg, Result* decided) const;
   Result Walk(const Segment& seg, uint64_t* steps) const;
   Result WalkEnd(const Segment& seg, bool reachedEnd, bool touchedFront) const;
   Result CrossBorder(const Segment& seg, int prevPixel, int pixel, double invIn) const;
