@@ -1,5 +1,7 @@
 #include "codec/av1_coder.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstring>
 #include <string>
@@ -42,7 +44,7 @@ bool TenBit(Av1Layout layout) { return layout == Av1Layout::kYcocgR444x10; }
 // RGB into the 10-bit YCoCg-R image (reversible: YCoCgRToRgb gives the same RGB back).
 void RgbToYcocgR(std::span<const uint8_t> rgb, aom_image_t* img) {
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
-  for (int y = 0; y < h; ++y) {
+  tbb::parallel_for(0, h, [&](int y) {
     auto* py = reinterpret_cast<uint16_t*>(img->planes[0] + static_cast<ptrdiff_t>(y) * img->stride[0]);
     auto* pu = reinterpret_cast<uint16_t*>(img->planes[1] + static_cast<ptrdiff_t>(y) * img->stride[1]);
     auto* pv = reinterpret_cast<uint16_t*>(img->planes[2] + static_cast<ptrdiff_t>(y) * img->stride[2]);
@@ -53,7 +55,7 @@ void RgbToYcocgR(std::span<const uint8_t> rgb, aom_image_t* img) {
       py[x] = static_cast<uint16_t>(4 * (t + (cg >> 1)));
       pu[x] = static_cast<uint16_t>(2 * co + 512), pv[x] = static_cast<uint16_t>(2 * cg + 512);
     }
-  }
+  });
 }
 
 // A decoded 10-bit sample pair back to YCoCg-R's integers (nearest, halves away from 512).
@@ -126,7 +128,7 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
   const int s = Subsampled(layout) ? 1 : 0;
   std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
-  for (int y = 0; y < h; ++y)
+  tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const int a = Sample(img, 0, x, y), u = Sample(img, 1, x >> s, y >> s),
                 v = Sample(img, 2, x >> s, y >> s);
@@ -145,6 +147,7 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
       const int co = u - 128, cg = v - 128;
       p[0] = Clamp255(a + co - cg), p[1] = Clamp255(a + cg), p[2] = Clamp255(a - co - cg);
     }
+  });
   return rgb;
 }
 
@@ -238,7 +241,9 @@ Status OpenDecoder(aom_codec_ctx_t* ctx, int width, int height) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384)
     return Status(StatusCode::kInvalidArgument, "AV1: image size out of range");
   aom_codec_dec_cfg_t cfg{};
-  cfg.threads = 1;
+  // Two threads (loop filter and restoration rows): AV1 decoding is exact at any thread count;
+  // the encoder keeps one, its bytes must not depend on the machine.
+  cfg.threads = 2;
   cfg.w = static_cast<unsigned>(width), cfg.h = static_cast<unsigned>(height);
   cfg.allow_lowbitdepth = 1;  // 8-bit buffers, as the encoder's (the warp is copied into one)
   if (aom_codec_dec_init(ctx, aom_codec_av1_dx(), &cfg, 0) != AOM_CODEC_OK)
