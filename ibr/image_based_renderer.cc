@@ -1,5 +1,7 @@
 #include "ibr/image_based_renderer.h"
 
+#include "ibr/ray_projection.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -332,13 +334,35 @@ struct ImageBasedRenderer::TargetRays {
   Vec3 eye;
   double zE;  // reference depth of the target eye
   std::vector<Vec3> column, row;
-  TargetRays(const Camera& target, const Camera& ref)
+  // For ProjectRow: the column terms by component, padded to a multiple of kRayPadding.
+  size_t padded;
+  std::vector<double> columnSoa[3];
+  RayProjection shared{};
+  TargetRays(const Camera& target, const Camera& ref, const Box3& box, double nearDepth)
       : eye(target.eye()), zE(Dot(target.eye() - ref.eye(), ref.forward())) {
-    column.resize(static_cast<size_t>(target.width()));
+    const int w = target.width();
+    column.resize(static_cast<size_t>(w));
     row.resize(static_cast<size_t>(target.height()));
-    for (int x = 0; x < target.width(); ++x)
-      column[x] = target.forward() + target.RayOffsetX(x + 0.5);
+    for (int x = 0; x < w; ++x) column[x] = target.forward() + target.RayOffsetX(x + 0.5);
     for (int y = 0; y < target.height(); ++y) row[y] = target.RayOffsetY(y + 0.5);
+    padded = (static_cast<size_t>(w) + kRayPadding - 1) / kRayPadding * kRayPadding;
+    for (int i = 0; i < 3; ++i) {
+      columnSoa[i].resize(padded);
+      for (size_t x = 0; x < padded; ++x) columnSoa[i][x] = column[std::min<size_t>(x, w - 1)][i];
+      shared.column[i] = columnSoa[i].data();
+      shared.eye[i] = eye[i], shared.lo[i] = box.lo[i], shared.hi[i] = box.hi[i];
+      shared.refEye[i] = ref.eye()[i], shared.refForward[i] = ref.forward()[i];
+      shared.refRight[i] = ref.right()[i], shared.refUp[i] = ref.up()[i];
+    }
+    shared.zE = zE;
+    shared.tanHalfFovX = ref.tanHalfFovX(), shared.tanHalfFovY = ref.tanHalfFovY();
+    shared.refWidth = ref.width(), shared.refHeight = ref.height();
+    shared.nearDepth = nearDepth;
+  }
+  RayProjection Row(int y) const {
+    RayProjection p = shared;
+    for (int i = 0; i < 3; ++i) p.row[i] = row[y][i];
+    return p;
   }
 };
 
@@ -388,6 +412,21 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const TargetRays& ra
   Segment seg;
   Result decided;
   if (!ProjectRay(rays, x, y, &seg, &decided)) return decided;
+  return Walk(seg, steps);
+}
+
+ImageBasedRenderer::Result ImageBasedRenderer::PredictProjected(const ProjectedRow& row, size_t x,
+                                                                double zE, uint64_t* steps) const {
+  const double decision = row.decision[x];
+  if (decision == ProjectedRow::kMiss)
+    return {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
+  if (decision == ProjectedRow::kUnseenStart)
+    return Possible(row.tA[x], PossibleHitRule::kUnseenStart);
+  const double xa = row.xa[x], ya = row.ya[x], s1 = row.s1[x], invZa = row.invZa[x];
+  const Segment seg{xa,        ya,        row.xb[x] - xa, row.yb[x] - ya,
+                    row.s0[x], s1,        invZa,          row.invZb[x] - invZa,
+                    zE,        row.zD[x], row.ta[x],      row.tb[x] >= row.tB[x],
+                    s1 >= 1.0};
   return Walk(seg, steps);
 }
 
@@ -589,15 +628,19 @@ ImageBasedRenderer::Result ImageBasedRenderer::WalkEnd(const Segment& seg, bool 
 void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) const {
   const Camera& target = out->frame.camera;
   const int W = target.width();
-  const TargetRays rays(target, iframe_.camera);
+  const TargetRays rays(target, iframe_.camera, bounds_, nearDepth_);
+  const bool lanes = settings_.vectorProjection;
   tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
                     [&](const tbb::blocked_range<int>& rows) {
                       uint64_t steps = 0, counts[3] = {0, 0, 0};
                       uint64_t byRule[static_cast<int>(PossibleHitRule::kCount)] = {};
-                      for (int y = rows.begin(); y != rows.end(); ++y)
+                      ProjectedRow projected;
+                      for (int y = rows.begin(); y != rows.end(); ++y) {
+                        if (lanes) ProjectRow(rays.Row(y), rays.padded, &projected);
                         for (int x = 0; x < W; ++x) {
                           const size_t i = static_cast<size_t>(y) * W + x;
-                          Result r = PredictPixel(rays, x, y, &steps);
+                          Result r = lanes ? PredictProjected(projected, x, rays.zE, &steps)
+                                           : PredictPixel(rays, x, y, &steps);
                           out->classes[i] = r.cls;
                           out->frame.color[i] = r.color;
                           out->frame.depth[i] = r.depth;
@@ -606,6 +649,7 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
                           ++counts[static_cast<int>(r.cls)];
                           ++byRule[static_cast<int>(r.rule)];
                         }
+                      }
                       if (stats) {
                         for (int c = 0; c < 3; ++c) stats->pixels[c] += counts[c];
                         for (int c = 1; c < static_cast<int>(PossibleHitRule::kCount); ++c)
@@ -618,7 +662,7 @@ void ImageBasedRenderer::Extract(ExtractedImage* out, PredictionStats* stats) co
 void ImageBasedRenderer::Refine(ExtractedImage* out, PredictionStats* stats) const {
   const Camera& target = out->frame.camera;
   const int W = target.width();
-  const TargetRays rays(target, iframe_.camera);
+  const TargetRays rays(target, iframe_.camera, bounds_, nearDepth_);
   tbb::parallel_for(tbb::blocked_range<int>(0, target.height(), 4),
                     [&](const tbb::blocked_range<int>& rows) {
                       uint64_t steps = 0;

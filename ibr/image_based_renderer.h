@@ -12,6 +12,8 @@
 
 namespace ibr {
 
+struct ProjectedRow;
+
 // The paper's three confidence classes.
 enum class PixelClass : uint8_t { kDefiniteHit = 0, kDefiniteMiss = 1, kPossibleHit = 2 };
 
@@ -61,6 +63,10 @@ struct PredictionSettings {
   // inverse depths, built with the planes. Exactly the pixel-by-pixel walk's classes, colours,
   // depths and hints, in fewer steps; off, the pixel-by-pixel walk (what tests compare with).
   bool skipFreeBlocks = true;
+  // Steps 1-3 (clip and project each ray) for a row of pixels at once in SIMD lanes
+  // (ibr/ray_projection.h), bit for bit the one-ray form; off, one ray at a time (what tests
+  // compare with).
+  bool vectorProjection = true;
 };
 
 // The rules as a stream header's byte carries them (docs/format.md): bit 0 kSurface, bit 1 the
@@ -135,6 +141,8 @@ class ImageBasedRenderer {
   static Result Possible(double hint, PossibleHitRule rule);
   struct TargetRays;
   Result PredictPixel(const TargetRays& rays, int x, int y, uint64_t* steps) const;
+  // The same from ProjectRow's steps 1-3 for the pixel's row (vectorProjection).
+  Result PredictProjected(const ProjectedRow& row, size_t x, double zE, uint64_t* steps) const;
   bool ProjectRay(const TargetRays& rays, int x, int y, Segment* seg, Result* decided) const;
   Result Walk(const Segment& seg, uint64_t* steps) const;
   Result WalkEnd(const Segment& seg, bool reachedEnd, bool touchedFront) const;

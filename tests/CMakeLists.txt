@@ -83,11 +83,14 @@ foreach(variant O0 native)
   add_executable(decode_check_${variant} decode_check.cc ${IBR_CC} ${CODEC_CC})
   target_include_directories(decode_check_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(decode_check_${variant} PRIVATE TBB::tbb nlohmann_json::nlohmann_json
-    zstd::libzstd_shared PkgConfig::AOM PkgConfig::JXL
+    zstd::libzstd_shared PkgConfig::AOM PkgConfig::JXL PkgConfig::HWY
     ZLIB::ZLIB)
 endforeach()
 target_compile_options(decode_check_O0 PRIVATE -O0)
 target_compile_options(decode_check_native PRIVATE -O3 -march=native)
+# Highway 1.0.3 cannot dispatch from a -march=native baseline newer than its targets: the
+# native build runs its static (native) target alone.
+target_compile_definitions(decode_check_native PRIVATE HWY_COMPILE_ONLY_STATIC=1)
 add_test(NAME decoder_bit_exact_across_builds
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decode_check.sh $<TARGET_FILE:ibrac>
   ${CMAKE_BINARY_DIR}/test_tmp/decode_check $<TARGET_FILE:decode_check>

@@ -600,10 +600,11 @@ TEST(EncoderDecoder, DecoderRefusesWrongResidualsAndUnknownReferences) {
 
 // ---- extremes: finite, and bit-exact between encoder and decoder ---------------------------
 
-// The walk that skips blocks in front of every stored depth (the max pyramid) decides every
-// pixel exactly as the pixel-by-pixel walk does: classes, rules, colours, depths and hints, bit
-// for bit, under each rule set (the paper's, surface + front rule, the video coding's likely
-// rules: no guard, a wide threshold), from `ref` to `target`. Returns the steps of both walks.
+// The walk that skips blocks in front of every stored depth (the max pyramid), and steps 1-3 in
+// SIMD lanes (ibr/ray_projection.h), decide every pixel exactly as the pixel-by-pixel walk of
+// one ray at a time does: classes, rules, colours, depths and hints, bit for bit, under each
+// rule set (the paper's, surface + front rule, the video coding's likely rules: no guard, a wide
+// threshold), from `ref` to `target`. Returns the steps of the two walks.
 std::pair<uint64_t, uint64_t> ExpectSkippingExact(const Scene& scene, const Camera& ref,
                                                   const Camera& target) {
   Frame iframe(ref);
@@ -617,27 +618,32 @@ std::pair<uint64_t, uint64_t> ExpectSkippingExact(const Scene& scene, const Came
     ps.frontRule = rules == 1;
     ps.silhouetteGuard = rules != 2;
     ps.background = scene.caster->background();
-    std::optional<ibr::ExtractedImage> out[2];
-    for (int skip = 0; skip < 2; ++skip) {
-      ps.skipFreeBlocks = skip == 1;
+    // 0: the reference (no skipping, one ray at a time); 1: skipping; 2: skipping and lanes.
+    std::optional<ibr::ExtractedImage> out[3];
+    for (int variant = 0; variant < 3; ++variant) {
+      ps.skipFreeBlocks = variant >= 1;
+      ps.vectorProjection = variant == 2;
       ibr::ImageBasedRenderer ri(iframe, scene.bounds, ps);
-      out[skip].emplace(target);
+      out[variant].emplace(target);
       ibr::PredictionStats stats;
-      ri.Extract(&*out[skip], &stats);
-      steps[skip] += stats.walkSteps;
+      ri.Extract(&*out[variant], &stats);
+      if (variant < 2) steps[variant] += stats.walkSteps;
     }
-    const ibr::ExtractedImage &a = *out[0], &b = *out[1];
-    size_t differ = 0, first = 0;
-    for (size_t i = 0; i < a.classes.size(); ++i) {
-      const bool same =
-          a.classes[i] == b.classes[i] && a.rules[i] == b.rules[i] &&
-          std::memcmp(&a.frame.color[i], &b.frame.color[i], sizeof(ibr::Rgba8)) == 0 &&
-          std::bit_cast<uint32_t>(a.frame.depth[i]) == std::bit_cast<uint32_t>(b.frame.depth[i]) &&
-          std::bit_cast<uint32_t>(a.hints[i]) == std::bit_cast<uint32_t>(b.hints[i]);
-      if (!same && differ++ == 0) first = i;
+    for (int variant = 1; variant < 3; ++variant) {
+      const ibr::ExtractedImage &a = *out[0], &b = *out[variant];
+      size_t differ = 0, first = 0;
+      for (size_t i = 0; i < a.classes.size(); ++i) {
+        const bool same =
+            a.classes[i] == b.classes[i] && a.rules[i] == b.rules[i] &&
+            std::memcmp(&a.frame.color[i], &b.frame.color[i], sizeof(ibr::Rgba8)) == 0 &&
+            std::bit_cast<uint32_t>(a.frame.depth[i]) ==
+                std::bit_cast<uint32_t>(b.frame.depth[i]) &&
+            std::bit_cast<uint32_t>(a.hints[i]) == std::bit_cast<uint32_t>(b.hints[i]);
+        if (!same && differ++ == 0) first = i;
+      }
+      EXPECT_EQ(differ, 0u) << "rules " << rules << ", variant " << variant << ", first at pixel "
+                            << first << " of " << a.classes.size();
     }
-    EXPECT_EQ(differ, 0u) << "rules " << rules << ", first at pixel " << first << " of "
-                          << a.classes.size();
   }
   return {steps[0], steps[1]};
 }
