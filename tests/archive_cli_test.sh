@@ -22,6 +22,9 @@ for f in "$dir"/d1/*.png; do check cmp -s "$f" "$dir/d2/$(basename "$f")"; done
 grep -q "8 frames" "$dir/info.txt" || { echo "FAIL info does not list 8 frames"; fail=1; }
 "$ibrac" info "$dir/t1.ibrac" --json >"$dir/info.json" && grep -q '"bitsPerPixel"' "$dir/info.json" ||
   { echo "FAIL info --json"; fail=1; }
+# META names the volume's file, not the folders above it (a shared archive must not carry them).
+grep -qa '"source":"head.nrrd"' "$dir/t1.ibrac" || { echo "FAIL META does not name head.nrrd"; fail=1; }
+grep -qaF "$dir" "$dir/t1.ibrac" && { echo "FAIL the archive carries the local folder"; fail=1; }
 # Two references (the default over a known path) and one (--references newest): info names them,
 # both decode to the frames in display order, and verify reads them.
 check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 8 --size 64x48 --iframe-every 4 \

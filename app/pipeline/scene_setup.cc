@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -22,9 +23,19 @@ ibr::PredictionSettings Scene::Prediction() const {
   return p;
 }
 
+namespace {
+// The volume's file or folder name without the folders above it: an archive a user shares must
+// not carry local paths (clinical folders often name the patient).
+std::string SourceName(const std::string& volume) {
+  std::filesystem::path p = std::filesystem::path(volume).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+}  // namespace
+
 std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
-  // What `verify` needs to render the frames again, and where they came from.
-  nlohmann::json j = {{"source", o.volume},
+  // What `verify` needs to render the frames again, and what they came from.
+  nlohmann::json j = {{"source", SourceName(o.volume)},
                       {"volumeFingerprint", volume->Fingerprint()},
                       {"transferFunction", nlohmann::json::parse(vol::TransferFunctionToJson(tf))},
                       {"sampleDistance", caster->sampleDistance()},
