@@ -37,9 +37,25 @@ namespace {
 // (a key frame, or an index other than the previous one's + 1).
 constexpr uint8_t kIndexFlag = 64;
 
-// The camera whole (a key frame, or no previous frame), as a pose change, or as a change.
-uint8_t WriteFrameCamera(const VideoFrame& f, const ibr::Camera* previous, ByteWriter* out) {
+// What a key frame's pose change starts from in the lean layout (docs/format.md): the eye at
+// the origin looking along +z, up +y, tan(fovY / 2) = 1 (90 degrees), the stream's image size;
+// built with IEEE operations only, the same on both sides.
+ibr::StatusOr<ibr::Camera> KeyOrigin(int width, int height) {
+  ibr::CameraPose pose;
+  pose.eye = {0, 0, 0}, pose.target = {0, 0, 1}, pose.up = {0, 1, 0};
+  pose.fovYDegrees = 90.0, pose.width = width, pose.height = height;
+  return ibr::Camera::FromPoseAndTangent(pose, 1.0);
+}
+
+// The camera whole (a key frame, or no previous frame), as a pose change, or as a change. In
+// the lean layout a key frame's camera is a pose change from KeyOrigin where it can be.
+uint8_t WriteFrameCamera(const VideoFrame& f, const VideoPayloadContext& c, ByteWriter* out) {
+  const ibr::Camera* previous = c.previous;
   if (!previous || f.key) {
+    if (c.lean) {
+      auto origin = KeyOrigin(f.camera.width(), f.camera.height());
+      if (f.key && origin.ok() && WritePoseChange(f.camera, *origin, out)) return kPoseChangeFlag;
+    }
     WriteCamera(f.camera, out);
     return 0;
   }
@@ -53,7 +69,7 @@ std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const VideoPayloadC
   ByteWriter p, camera;
   uint8_t flags = static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
                                        (f.warped ? kWarpFlag : 0) | kCompactFlag);
-  flags |= WriteFrameCamera(f, c.previous, &camera);
+  flags |= WriteFrameCamera(f, c, &camera);
   const bool implied = c.lean && c.previous && !f.key && f.frameIndex == c.previousIndex + 1;
   if (c.lean) {
     p.U8(static_cast<uint8_t>(flags | (implied ? 0 : kIndexFlag)));
@@ -76,10 +92,17 @@ std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const VideoPayloadC
 
 namespace {
 
-// The camera as the flags say: whole, as a change of the 21 doubles, or as a pose change.
+// The camera as the flags say: whole, as a change of the 21 doubles, or as a pose change (a
+// lean key frame's from KeyOrigin).
 ibr::StatusOr<ibr::Camera> ReadFrameCamera(ByteReader* p, uint8_t flags, bool key,
-                                           const ibr::Camera* previous) {
+                                           const VideoPayloadContext& c, int width, int height) {
+  const ibr::Camera* previous = c.previous;
   const bool change = flags & kCameraChangeFlag, pose = flags & kPoseChangeFlag;
+  if (pose && key && c.lean && !change) {
+    auto origin = KeyOrigin(width, height);
+    if (!origin.ok()) return Status(StatusCode::kCorrupt, "VFRM image size out of range");
+    return ReadPoseChange(p, *origin);
+  }
   if ((change || pose) && (key || !previous))
     return Status(StatusCode::kCorrupt, "VFRM camera change without a previous frame");
   if (change && pose) return Status(StatusCode::kCorrupt, "VFRM has two camera changes");
@@ -135,7 +158,7 @@ ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, in
   IBR_RETURN_IF_ERROR(ReadFlagsAndIndex(&p, c, &flags, &f.frameIndex));
   f.key = flags & kKeyFlag, f.anchor = flags & kAnchorFlag, f.warped = flags & kWarpFlag;
   const bool compact = flags & kCompactFlag;
-  auto camera = ReadFrameCamera(&p, flags, f.key, c.previous);
+  auto camera = ReadFrameCamera(&p, flags, f.key, c, width, height);
   if (!camera.ok()) return camera.status();
   f.camera = *camera;
   if (f.camera.width() != width || f.camera.height() != height)

@@ -640,6 +640,34 @@ TEST(VideoCoding, LeanFramesOmitTheImpliedIndexAndTheLastLength) {
   EXPECT_FALSE(codec::ParseVideoPayload(loose, 64, 64, lean).ok());
 }
 
+// In the lean layout a key frame's camera is a pose change from a fixed origin camera (eye at the
+// origin, 90 degrees, the stream's size, which the header gives): exact, a third of the whole
+// camera's bytes with binary32 poses; the flag is refused on a key frame of the older layout.
+TEST(VideoCoding, ALeanKeyFrameSendsItsCameraAsAPoseChange) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 3, 30, 64);
+  codec::VideoFrame f;
+  f.frameIndex = 0, f.key = true, f.unit = std::vector<uint8_t>(50, 7), f.checksum = 99;
+  for (bool binary32 : {true, false}) {
+    f.camera = binary32 ? Camera::FromPose(codec::Binary32Pose(cams[1].pose())).value() : cams[1];
+    const codec::VideoPayloadContext lean{true, nullptr, 0}, old{false, nullptr, 0};
+    const std::vector<uint8_t> a = codec::EncodeVideoPayload(f, lean),
+                               b = codec::EncodeVideoPayload(f, old);
+    EXPECT_EQ(a[0] & 32, 32);  // the pose-change flag
+    // The whole camera is 176 bytes; the pose change 2 + 9 x 4 + 2 x 8 (binary32) or 2 + 11 x 8.
+    EXPECT_LE(a.size() + (binary32 ? 120u : 84u), b.size()) << binary32;
+    auto back = codec::ParseVideoPayload(a, 64, 64, lean);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(CameraBytes(back->camera), CameraBytes(f.camera));
+    EXPECT_TRUE(back->key);
+    EXPECT_EQ(back->unit, f.unit);
+    EXPECT_FALSE(codec::ParseVideoPayload(a, 64, 64, old).ok());  // the other layout
+    std::vector<uint8_t> whole = a;
+    whole[0] &= ~32;  // read as a whole camera: too short, refused
+    EXPECT_FALSE(codec::ParseVideoPayload(whole, 64, 64, lean).ok());
+  }
+}
+
 // The video encoders' cameras have binary32 eye, target and up, so their pose changes travel in
 // 4 bytes a value (mask bit 15), exactly; the rounding moves the eye by far less than a voxel.
 TEST(VideoCoding, Binary32PosesTravelInFourBytesAValue) {
