@@ -52,9 +52,9 @@ ibr::StatusOr<ibr::Camera> KeyOrigin(int width, int height) {
 uint8_t WriteFrameCamera(const VideoFrame& f, const VideoPayloadContext& c, ByteWriter* out) {
   const ibr::Camera* previous = c.previous;
   if (!previous || f.key) {
-    if (c.lean) {
+    if (c.lean && f.key) {
       auto origin = KeyOrigin(f.camera.width(), f.camera.height());
-      if (f.key && origin.ok() && WritePoseChange(f.camera, *origin, out)) return kPoseChangeFlag;
+      if (origin.ok() && WritePoseChange(f.camera, *origin, out)) return kPoseChangeFlag;
     }
     WriteCamera(f.camera, out);
     return 0;

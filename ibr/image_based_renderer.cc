@@ -328,28 +328,29 @@ struct ImageBasedRenderer::Segment {
 };
 
 // What every ray of one target camera shares: its eye, the eye's reference depth, and
-// Camera::RayDirection's terms per column (with forward() added) and per row, so that
-// column[x] + row[y] is RayDirection(x + 0.5, y + 0.5) bit for bit.
+// Camera::RayDirection's terms per column (with forward() added; by component, padded to a
+// multiple of kRayPadding for ProjectRow) and per row, so that Direction(x, y) is
+// RayDirection(x + 0.5, y + 0.5) bit for bit.
 struct ImageBasedRenderer::TargetRays {
   Vec3 eye;
   double zE;  // reference depth of the target eye
-  std::vector<Vec3> column, row;
-  // For ProjectRow: the column terms by component, padded to a multiple of kRayPadding.
   size_t padded;
-  std::vector<double> columnSoa[3];
+  std::vector<double> column[3];
+  std::vector<Vec3> row;
   RayProjection shared{};
   TargetRays(const Camera& target, const Camera& ref, const Box3& box, double nearDepth)
       : eye(target.eye()), zE(Dot(target.eye() - ref.eye(), ref.forward())) {
     const int w = target.width();
-    column.resize(static_cast<size_t>(w));
-    row.resize(static_cast<size_t>(target.height()));
-    for (int x = 0; x < w; ++x) column[x] = target.forward() + target.RayOffsetX(x + 0.5);
-    for (int y = 0; y < target.height(); ++y) row[y] = target.RayOffsetY(y + 0.5);
     padded = (static_cast<size_t>(w) + kRayPadding - 1) / kRayPadding * kRayPadding;
+    for (auto& c : column) c.resize(padded);
+    for (size_t x = 0; x < padded; ++x) {
+      const Vec3 c = target.forward() + target.RayOffsetX(std::min<int>(x, w - 1) + 0.5);
+      for (int i = 0; i < 3; ++i) column[i][x] = c[i];
+    }
+    row.resize(static_cast<size_t>(target.height()));
+    for (int y = 0; y < target.height(); ++y) row[y] = target.RayOffsetY(y + 0.5);
     for (int i = 0; i < 3; ++i) {
-      columnSoa[i].resize(padded);
-      for (size_t x = 0; x < padded; ++x) columnSoa[i][x] = column[std::min<size_t>(x, w - 1)][i];
-      shared.column[i] = columnSoa[i].data();
+      shared.column[i] = column[i].data();
       shared.eye[i] = eye[i], shared.lo[i] = box.lo[i], shared.hi[i] = box.hi[i];
       shared.refEye[i] = ref.eye()[i], shared.refForward[i] = ref.forward()[i];
       shared.refRight[i] = ref.right()[i], shared.refUp[i] = ref.up()[i];
@@ -358,6 +359,9 @@ struct ImageBasedRenderer::TargetRays {
     shared.tanHalfFovX = ref.tanHalfFovX(), shared.tanHalfFovY = ref.tanHalfFovY();
     shared.refWidth = ref.width(), shared.refHeight = ref.height();
     shared.nearDepth = nearDepth;
+  }
+  Vec3 Direction(int x, int y) const {
+    return Vec3{column[0][x], column[1][x], column[2][x]} + row[y];
   }
   RayProjection Row(int y) const {
     RayProjection p = shared;
@@ -374,7 +378,7 @@ bool ImageBasedRenderer::ProjectRay(const TargetRays& rays, int x, int y, Segmen
   *out = {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
   // 1. The target ray, clipped to the scene's bounding volume. t is target camera depth.
   const Vec3 e = rays.eye;
-  const Vec3 d = rays.column[x] + rays.row[y];
+  const Vec3 d = rays.Direction(x, y);
   double tA, tB;
   if (!ClipToBox(e, d, bounds_, &tA, &tB)) return false;  // never enters the scene
   // 2. Clip to the front of the reference camera: its depth along the ray is affine in t.
@@ -529,7 +533,7 @@ ImageBasedRenderer::Skip ImageBasedRenderer::SkipFreeBlock(Dda* d) const {
     const int xl = d->stepX > 0 ? std::min(d->W, x0 + (1 << shift)) - 1 : x0;
     const int yl = d->stepY > 0 ? std::min(d->H, y0 + (1 << shift)) - 1 : y0;
     const double bsx = d->BorderX(xl), bsy = d->BorderY(yl);
-    const double sEnd = std::min(std::min(bsx, bsy), d->seg.s1);
+    const double sEnd = std::min({bsx, bsy, d->seg.s1});
     const double rayMin = std::min(d->invIn, d->seg.InvDepthAt(sEnd));
     if (!(rayMin > blockMax_[l][static_cast<size_t>(by) * blocksX_[l] + bx])) break;
     xLast = xl, yLast = yl, sx = bsx, sy = bsy, any = true;
@@ -567,7 +571,6 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
   const float* invFront = invFront_.empty() ? nullptr : invFront_.data();
   const bool skip = !blockMax_[0].empty();
   int tested = -1;  // the smallest block a skip was last tried from
-  const bool guard = settings_.silhouetteGuard;
   for (int64_t step = 0; step < maxSteps; ++step) {
     ++*steps;
     const int block = (d.iy >> kBlockShift[0]) * blocksX_[0] + (d.ix >> kBlockShift[0]);
@@ -582,12 +585,12 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
     }
     const int pixel = d.iy * W + d.ix;
     const double sIn = d.sIn, invIn = d.invIn;
-    const double sOut = std::min(std::min(d.nextX, d.nextY), s1);
+    const double sOut = std::min({d.nextX, d.nextY, s1});
     const double invOut = seg.InvDepthAt(sOut);
     const double invStored = invDepth_[pixel];
     if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
     const double invGuard = invGuard_[pixel];
-    if (guard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
+    if (settings_.silhouetteGuard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
       const double cx = d.ix + 0.5, cy = d.iy + 0.5;
