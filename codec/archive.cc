@@ -42,6 +42,10 @@ constexpr uint32_t kHead = FourCC("HEAD"), kIFrm = FourCC("IFRM"), kPFrm = FourC
                    kCorr = FourCC("CORR"), kVidc = FourCC("VIDC"), kVFrm = FourCC("VFRM"),
                    kZmet = FourCC("ZMET");
 constexpr uint32_t kMaxMetaBytes = 1u << 20;
+// A short chunk (docs/format.md, VIDC frame layout 2): a VFRM as tag, LEB128 length, payload,
+// CRC. The tag is no chunk type's first byte (those are ASCII).
+constexpr uint8_t kShortVFrmTag = 0x01;
+constexpr size_t kShortChunkMinBytes = 6;  // tag, a one-byte length, the CRC
 constexpr uint8_t kCodecAv1 = 1;
 
 std::string Name(uint32_t type) {
@@ -57,9 +61,35 @@ Status Corrupt(uint64_t offset, const std::string& what) {
   return Status(StatusCode::kCorrupt, "chunk at byte " + std::to_string(offset) + ": " + what);
 }
 
-// The chunk at `pos`: its type and payload once its length fits the file and its CRC holds.
-Status ChunkAt(std::span<const uint8_t> all, size_t pos, uint32_t* type,
-               std::span<const uint8_t>* payload) {
+// The short VFRM chunk at `pos` (its tag checked by the caller), as ChunkAt.
+Status ShortChunkAt(std::span<const uint8_t> all, size_t pos, std::span<const uint8_t>* payload,
+                    size_t* chunkBytes) {
+  const std::string where = "chunk VFRM at byte " + std::to_string(pos);
+  if (all.size() - pos < kShortChunkMinBytes)
+    return Status(StatusCode::kNeedMoreBytes, where + ": file ends inside a chunk header");
+  ByteReader ch(all.subspan(pos + 1, std::min<size_t>(5, all.size() - pos - 1)));
+  const uint32_t length = ch.Varint();
+  if (!ch.ok()) return Corrupt(pos, "VFRM length is no LEB128 varint");
+  const size_t header = 1 + (std::min<size_t>(5, all.size() - pos - 1) - ch.remaining());
+  if (length > all.size() - pos - header - 4)
+    return Status(StatusCode::kNeedMoreBytes,
+                  where + " claims " + std::to_string(length) + " bytes, the file ends first");
+  ByteReader crc(all.subspan(pos + header + length, 4));
+  if (kCheckCrc && ibr::Crc32(all.data() + pos, header + length) != crc.U32())
+    return Corrupt(pos, "VFRM fails its CRC");
+  *payload = all.subspan(pos + header, length);
+  *chunkBytes = header + length + 4;
+  return Status::Ok();
+}
+
+// The chunk at `pos`: its type and payload once its length fits the file and its CRC holds;
+// with `shortFrames` (VIDC frame layout 2) also a short VFRM chunk.
+Status ChunkAt(std::span<const uint8_t> all, size_t pos, bool shortFrames, uint32_t* type,
+               std::span<const uint8_t>* payload, size_t* chunkBytes) {
+  if (shortFrames && pos < all.size() && all[pos] == kShortVFrmTag) {
+    *type = kVFrm;
+    return ShortChunkAt(all, pos, payload, chunkBytes);
+  }
   if (all.size() - pos < kChunkOverhead)
     return Status(StatusCode::kNeedMoreBytes,
                   "chunk at byte " + std::to_string(pos) + ": file ends inside a chunk header");
@@ -74,6 +104,7 @@ Status ChunkAt(std::span<const uint8_t> all, size_t pos, uint32_t* type,
   if (kCheckCrc && ibr::Crc32(all.data() + pos, 8 + length) != crc.U32())
     return Corrupt(pos, Name(*type) + " fails its CRC");
   *payload = all.subspan(pos + 8, length);
+  *chunkBytes = kChunkOverhead + length;
   return Status::Ok();
 }
 
@@ -102,7 +133,13 @@ VideoStreamInfo ArchiveHeader::Video() const {
   v.prediction.silhouetteGuard = !warpWithoutGuard;
   v.backgroundFromColour = predictedReferences && backgroundFromColour;
   v.leanFrames = leanFrames;
+  v.bareUnits = shortFrames;
   return v;
+}
+
+VideoPayloadContext ArchiveHeader::FrameContext(const ibr::Camera* previous,
+                                                uint32_t previousIndex) const {
+  return {leanFrames, previous, previousIndex, shortFrames};
 }
 
 std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
@@ -160,7 +197,7 @@ ibr::StatusOr<ArchiveHeader> ParseHeaderPayload(std::span<const uint8_t> payload
 
 namespace {
 constexpr uint8_t kWarpWithoutGuard = 1, kBackgroundFromColour = 2;  // VIDC's fifth byte
-constexpr uint8_t kLeanFrameLayout = 1;                              // VIDC's sixth byte
+constexpr uint8_t kLeanFrameLayout = 1, kShortFrameLayout = 2;       // VIDC's sixth byte
 }  // namespace
 
 void UseLikelyWarpRules(ArchiveHeader* h) {
@@ -178,7 +215,7 @@ std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& h) {
   const uint8_t rules = static_cast<uint8_t>((h.warpWithoutGuard ? kWarpWithoutGuard : 0) |
                                              (h.backgroundFromColour ? kBackgroundFromColour : 0));
   if (rules || h.leanFrames) v.U8(rules);
-  if (h.leanFrames) v.U8(kLeanFrameLayout);
+  if (h.leanFrames) v.U8(h.shortFrames ? kShortFrameLayout : kLeanFrameLayout);
   return std::move(v.bytes());
 }
 
@@ -192,7 +229,7 @@ Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* 
   constexpr uint8_t kKnownRules = kWarpWithoutGuard | kBackgroundFromColour;
   if (!p.ok() || p.remaining() != 0 || codec != kCodecAv1 || layout >= kAv1LayoutCount ||
       references > 1 || depth > 1 || (rules & ~kKnownRules) != 0 ||
-      (payload.size() == 5 && rules == 0) || frames > kLeanFrameLayout ||
+      (payload.size() == 5 && rules == 0) || frames > kShortFrameLayout ||
       (payload.size() == 6 && frames == 0))
     return Status(StatusCode::kCorrupt, "video coding parameters out of range");
   h->coding = Coding::kVideo;
@@ -201,7 +238,8 @@ Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* 
   h->lossyDepth = depth == 1;
   h->warpWithoutGuard = rules & kWarpWithoutGuard;
   h->backgroundFromColour = rules & kBackgroundFromColour;
-  h->leanFrames = frames == kLeanFrameLayout;
+  h->leanFrames = frames >= kLeanFrameLayout;
+  h->shortFrames = frames == kShortFrameLayout;
   return Status::Ok();
 }
 
@@ -247,7 +285,8 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   w->depthQuantum_ = h.depthQuantum;
   w->objectIds_ = h.coding == Coding::kPaper && h.Prediction().objectIds;
   w->coding_ = h.coding;
-  w->leanFrames_ = h.leanFrames;
+  w->header_ = h;
+  w->header_.shortFrames = h.shortFrames && h.leanFrames;
   ByteWriter file;
   for (uint8_t b : kMagic) file.U8(b);
   file.U32(h.coding == Coding::kVideo ? kVideoArchiveVersion : kArchiveVersion);
@@ -279,11 +318,24 @@ Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload
   c.U32(static_cast<uint32_t>(payload.size()));
   c.Bytes(payload);
   c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
-  if (std::fwrite(c.bytes().data(), 1, c.bytes().size(), file_) != c.bytes().size() ||
-      std::fflush(file_) != 0)
+  return WriteBytes(c.bytes());
+}
+
+Status ArchiveWriter::WriteShortFrameChunk(std::span<const uint8_t> payload) {
+  if (payload.size() > 0xffffffffu) return Status(StatusCode::kTooLarge, "chunk too large");
+  ByteWriter c;
+  c.U8(kShortVFrmTag);
+  c.Varint(static_cast<uint32_t>(payload.size()));
+  c.Bytes(payload);
+  c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
+  return WriteBytes(c.bytes());
+}
+
+Status ArchiveWriter::WriteBytes(const std::vector<uint8_t>& bytes) {
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size() || std::fflush(file_) != 0)
     return FileError("cannot write", path_);
-  lastChunk_ = c.bytes().size();
-  offset_ += c.bytes().size();
+  lastChunk_ = bytes.size();
+  offset_ += bytes.size();
   return Status::Ok();
 }
 
@@ -329,8 +381,10 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const uint64_t at = offset_;
-  const VideoPayloadContext context{leanFrames_, lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_};
-  IBR_RETURN_IF_ERROR(WriteChunk(kVFrm, EncodeVideoPayload(f, context)));
+  const std::vector<uint8_t> payload = EncodeVideoPayload(
+      f, header_.FrameContext(lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_));
+  IBR_RETURN_IF_ERROR(header_.shortFrames ? WriteShortFrameChunk(payload)
+                                          : WriteChunk(kVFrm, payload));
   if (f.key) index_.push_back({2, f.frameIndex, f.frameIndex, at});  // the seek points only
   lastCamera_ = f.camera;
   lastIndex_ = f.frameIndex;
@@ -383,16 +437,16 @@ struct ArchiveReader::ChunkState {
 };
 
 Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
-                               ChunkState* s) {
+                               uint64_t chunkBytes, ChunkState* s) {
   const bool video = type == kVFrm;
   if (video != s->haveVidc)
     return Corrupt(at, video ? "VFRM out of place"
                              : "a frame of the paper's coding in a video-coded archive");
   if (s->sawIndex) return Corrupt(at, "a frame after the index");
   if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
-  const VideoPayloadContext context{header_.leanFrames,
-                                    frames_.empty() ? nullptr : &frames_.back().camera,
-                                    frames_.empty() ? 0 : frames_.back().frameIndex};
+  const VideoPayloadContext context =
+      header_.FrameContext(frames_.empty() ? nullptr : &frames_.back().camera,
+                           frames_.empty() ? 0 : frames_.back().frameIndex);
   auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, context)
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height,
                                           header_.Prediction().objectIds);
@@ -401,7 +455,7 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
   if (!video && !s->frameIndices.insert(f.frameIndex).second)
     return Corrupt(at, "frame " + std::to_string(f.frameIndex) + " occurs twice");
   f.chunkOffset = at;
-  f.chunkBytes = kChunkOverhead + payload.size();
+  f.chunkBytes = chunkBytes;
   frames_.push_back(std::move(f));
   return Status::Ok();
 }
@@ -462,10 +516,11 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::FromBytes(
     const uint64_t at = pos;
     uint32_t type = 0;
     std::span<const uint8_t> payload;
-    r->damage_ = ChunkAt(all, pos, &type, &payload);
+    size_t chunkBytes = 0;
+    r->damage_ = ChunkAt(all, pos, r->header_.shortFrames, &type, &payload, &chunkBytes);
     if (!r->damage_.ok()) break;
     const uint32_t length = static_cast<uint32_t>(payload.size());
-    pos += kChunkOverhead + length;
+    pos += chunkBytes;
     ArchiveHeader& h = r->header_;
     if (!haveHead) {
       if (type != kHead)
@@ -481,7 +536,7 @@ ibr::StatusOr<std::unique_ptr<ArchiveReader>> ArchiveReader::FromBytes(
         return Status(StatusCode::kCorrupt, path + ": VIDC chunk out of place or out of range");
       s.haveVidc = true;
     } else if (type == kVFrm || type == kIFrm || type == kPFrm) {
-      r->damage_ = r->AddFrame(type, payload, at, &s);
+      r->damage_ = r->AddFrame(type, payload, at, chunkBytes, &s);
     } else if (type == kIndx) {
       r->damage_ = r->ReadIndex(payload, at, &s);
     } else if (type == kCorr) {

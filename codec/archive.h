@@ -58,8 +58,13 @@ struct ArchiveHeader {
   // The lean VFRM layout (VIDC's sixth byte, since 2026-12-24; absent: false): the frame index
   // implied where it follows the previous frame's, no length for a frame's last field.
   bool leanFrames = false;
+  // VIDC frame layout 2 (since 2026-12-24, evening; leanFrames too): each VFRM a short chunk in the
+  // archive, a frame's AV1 unit bare where it can be (codec/av1_unit.h) in archive and stream.
+  bool shortFrames = false;
   ibr::PredictionSettings Prediction() const;
   VideoStreamInfo Video() const;
+  // What the VFRM after `previous` (null: none) is coded against in this layout.
+  VideoPayloadContext FrameContext(const ibr::Camera* previous, uint32_t previousIndex) const;
 };
 
 // The likely warp's connectivity threshold, in multiples of the scene's (docs/benchmarks.md,
@@ -117,6 +122,8 @@ class ArchiveWriter {
 
  private:
   ibr::Status WriteChunk(uint32_t type, std::span<const uint8_t> payload);
+  ibr::Status WriteShortFrameChunk(std::span<const uint8_t> payload);
+  ibr::Status WriteBytes(const std::vector<uint8_t>& bytes);
   std::FILE* file_ = nullptr;
   std::string path_;
   uint64_t offset_ = 0, lastChunk_ = 0;
@@ -130,7 +137,7 @@ class ArchiveWriter {
   std::vector<IndexEntry> index_;
   std::optional<ibr::Camera> lastCamera_;  // the newest VFRM's: the next codes its change
   uint32_t lastIndex_ = 0;                 // and its frame index
-  bool leanFrames_ = false;
+  ArchiveHeader header_;                   // the VFRM layout: ArchiveHeader::FrameContext
   int width_ = 0, height_ = 0;
   Coding coding_ = Coding::kPaper;
 };
@@ -160,7 +167,7 @@ class ArchiveReader {
   struct ChunkState;
   // The chunks after HEAD, each fails kCorrupt with the damage (the frames before it are kept).
   ibr::Status AddFrame(uint32_t type, std::span<const uint8_t> payload, uint64_t at,
-                       ChunkState* state);
+                       uint64_t chunkBytes, ChunkState* state);
   ibr::Status AddCorrection(std::span<const uint8_t> payload, uint64_t at);
   ibr::Status ReadIndex(std::span<const uint8_t> payload, uint64_t at, ChunkState* state);
   bool IndexMatches(const std::vector<std::pair<uint32_t, uint64_t>>& index) const;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "codec/av1_unit.h"
 #include "codec/byte_io.h"
 #include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
@@ -25,6 +26,8 @@ constexpr uint8_t kKeyFlag = 1, kAnchorFlag = 2, kWarpFlag = 4, kCameraChangeFla
 constexpr uint8_t kCompactFlag = 16;
 // The camera as a pose change (codec::WritePoseChange) in place of the 21-double change.
 constexpr uint8_t kPoseChangeFlag = 32;
+// The unit stored bare (codec/av1_unit.h): VIDC frame layout 2 only.
+constexpr uint8_t kBareUnitFlag = 128;
 constexpr uint32_t kMaxUnitBytes = 64u << 20;
 
 using ibr::Clock;
@@ -70,6 +73,9 @@ std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const VideoPayloadC
   uint8_t flags = static_cast<uint8_t>((f.key ? kKeyFlag : 0) | (f.anchor ? kAnchorFlag : 0) |
                                        (f.warped ? kWarpFlag : 0) | kCompactFlag);
   flags |= WriteFrameCamera(f, c, &camera);
+  const auto bare = c.lean && c.bareUnits ? BareAv1Unit(f.unit) : std::nullopt;
+  if (bare) flags |= kBareUnitFlag;
+  const std::span<const uint8_t> unit = bare ? std::span<const uint8_t>(*bare) : f.unit;
   const bool implied = c.lean && c.previous && !f.key && f.frameIndex == c.previousIndex + 1;
   if (c.lean) {
     p.U8(static_cast<uint8_t>(flags | (implied ? 0 : kIndexFlag)));
@@ -81,8 +87,8 @@ std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& f, const VideoPayloadC
   p.Bytes(camera.bytes());
   p.U32(f.checksum);
   // The lean layout leaves out the last length: that field takes the rest of the payload.
-  if (!c.lean || f.anchor) p.Varint(static_cast<uint32_t>(f.unit.size()));
-  p.Bytes(f.unit);
+  if (!c.lean || f.anchor) p.Varint(static_cast<uint32_t>(unit.size()));
+  p.Bytes(unit);
   if (f.anchor) {
     if (!c.lean) p.Varint(static_cast<uint32_t>(f.depth.size()));
     p.Bytes(f.depth);
@@ -136,7 +142,8 @@ Status ReadFlagsAndIndex(ByteReader* p, const VideoPayloadContext& c, uint8_t* f
     return Status::Ok();
   }
   *flags = p->U8();
-  if (!p->ok() || (*flags & ~(kKnown | kIndexFlag)) != 0 || !(*flags & kCompactFlag))
+  const uint8_t bare = c.bareUnits ? kBareUnitFlag : 0;
+  if (!p->ok() || (*flags & ~(kKnown | kIndexFlag | bare)) != 0 || !(*flags & kCompactFlag))
     return Status(StatusCode::kCorrupt, "VFRM flags out of range");
   const bool given = *flags & kIndexFlag;
   if (!given && (!c.previous || (*flags & kKeyFlag)))
@@ -166,6 +173,11 @@ ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, in
   f.checksum = p.U32();
   if (!ReadSized(&p, compact, true, c.lean && !f.anchor, &f.unit))
     return Status(StatusCode::kCorrupt, "VFRM unit length out of range");
+  if (flags & kBareUnitFlag) {
+    auto unit = FullAv1Unit(f.unit);
+    if (!unit.ok()) return unit.status();
+    f.unit = std::move(unit).value();
+  }
   if ((!compact || f.anchor) && !ReadSized(&p, compact, compact, c.lean, &f.depth))
     return Status(StatusCode::kCorrupt, "VFRM depth length out of range");
   if (p.remaining() != 0 || f.anchor != !f.depth.empty() || (f.key && f.warped))

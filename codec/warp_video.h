@@ -60,6 +60,7 @@ struct VideoStreamInfo {
   bool backgroundFromColour = false;
   bool lossyDepth = true;  // anchors' depth by AV1 (codec/depth_coder.h), else lossless planes
   bool leanFrames = false;  // the lean VFRM layout (VideoPayloadContext::lean)
+  bool bareUnits = false;   // VIDC frame layout 2: units may be bare (VideoPayloadContext)
 };
 
 // One frame as stored (the VFRM chunk).
@@ -83,6 +84,9 @@ struct VideoPayloadContext {
   bool lean = false;
   const ibr::Camera* previous = nullptr;
   uint32_t previousIndex = 0;
+  // VIDC frame layout 2 (lean too): a unit is stored bare where it can be (codec/av1_unit.h,
+  // flag bit 7); the parsed VideoFrame's unit is always the whole temporal unit.
+  bool bareUnits = false;
 };
 std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame,
                                         const VideoPayloadContext& context = {});

@@ -12,6 +12,7 @@
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "codec/av1_coder.h"
+#include "codec/av1_unit.h"
 #include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
 #include "codec/lookahead_video.h"
@@ -484,14 +485,21 @@ TEST(VideoCoding, TheWarpRulesTravelInVidc) {
     bytes.back() = bad;
     EXPECT_EQ(codec::ParseVideoCodingPayload(bytes, &back).code(), ibr::StatusCode::kCorrupt);
   }
-  // The sixth byte, the frame layout: 1 lean (the fifth then written even when 0); 0 or 2 refused.
+  // The sixth byte, the frame layout: 1 lean (the fifth then written even when 0), 2 lean with
+  // short frame chunks and bare units; 0 or 3 refused.
   h.warpWithoutGuard = false, h.backgroundFromColour = false, h.leanFrames = true;
-  bytes = codec::EncodeVideoCodingPayload(h);
-  ASSERT_EQ(bytes.size(), 6u);
-  ASSERT_TRUE(codec::ParseVideoCodingPayload(bytes, &back).ok());
-  EXPECT_TRUE(back.leanFrames);
-  EXPECT_TRUE(back.Video().leanFrames);
-  for (uint8_t bad : {0, 2}) {
+  for (bool shortFrames : {true, false}) {
+    h.shortFrames = shortFrames;
+    bytes = codec::EncodeVideoCodingPayload(h);
+    ASSERT_EQ(bytes.size(), 6u);
+    EXPECT_EQ(bytes.back(), shortFrames ? 2 : 1);
+    ASSERT_TRUE(codec::ParseVideoCodingPayload(bytes, &back).ok());
+    EXPECT_TRUE(back.leanFrames);
+    EXPECT_EQ(back.shortFrames, shortFrames);
+    EXPECT_TRUE(back.Video().leanFrames);
+    EXPECT_EQ(back.Video().bareUnits, shortFrames);
+  }
+  for (uint8_t bad : {0, 3}) {
     bytes.back() = bad;
     EXPECT_FALSE(codec::ParseVideoCodingPayload(bytes, &back).ok());
   }
@@ -499,9 +507,10 @@ TEST(VideoCoding, TheWarpRulesTravelInVidc) {
   EXPECT_FALSE(codec::ParseVideoCodingPayload(bytes, &back).ok());
 }
 
-// Both frame layouts: the one before 2026-12-24 and the lean one (`ibrac encode` writes it).
-class ArchiveV2 : public testing::TestWithParam<bool> {};
-INSTANTIATE_TEST_SUITE_P(VideoCoding, ArchiveV2, testing::Bool());
+// The frame layouts: the one before 2026-12-24, the lean one, and the lean one with short frame
+// chunks and bare units (`ibrac encode` writes it since 2026-12-24, evening).
+class ArchiveV2 : public testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(VideoCoding, ArchiveV2, testing::Values(0, 1, 2));
 
 TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
   Scene scene(Head());
@@ -513,7 +522,8 @@ TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
   h.background = scene.caster->background();
   h.depthQuantum = 0.5;
   h.coding = codec::Coding::kVideo;
-  h.leanFrames = GetParam();
+  h.leanFrames = GetParam() >= 1;
+  h.shortFrames = GetParam() == 2;
   h.metaJson = R"({"light":"scene","sampleDistance":0.5,"source":"head phantom"})";
   codec::VideoSettings s;
   s.av1.cpuUsed = 8;
@@ -529,7 +539,10 @@ TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
   auto reader = codec::ArchiveReader::Open(path).value();
   ASSERT_TRUE(reader->complete()) << reader->damage().ToString();
   EXPECT_EQ(reader->header().coding, codec::Coding::kVideo);
-  EXPECT_EQ(reader->header().leanFrames, GetParam());
+  EXPECT_EQ(reader->header().leanFrames, GetParam() >= 1);
+  EXPECT_EQ(reader->header().shortFrames, GetParam() == 2);
+  for (size_t k = 0; k < enc.frames.size(); ++k)  // stored bare or not, the unit reads back whole
+    EXPECT_EQ(reader->frame(k).video.unit, enc.frames[k].unit) << k;
   EXPECT_EQ(reader->header().metaJson, h.metaJson);  // through ZMET
   codec::ArchiveDecoder dec(*reader);
   for (size_t k : {7, 3, 4, 8, 0, 5}) {
@@ -638,6 +651,97 @@ TEST(VideoCoding, LeanFramesOmitTheImpliedIndexAndTheLastLength) {
   std::vector<uint8_t> loose = a;
   loose[0] &= ~16;  // the lean layout's lengths are LEB128's
   EXPECT_FALSE(codec::ParseVideoPayload(loose, 64, 64, lean).ok());
+}
+
+// A bare unit (VIDC frame layout 2) leaves out the temporal delimiter and the last OBU's size,
+// and comes back byte for byte; what cannot come back so (no delimiter first, a size not in its
+// shortest form) is not made bare, and a damaged bare unit is refused, never misread.
+TEST(VideoCoding, ABareUnitComesBackWholeOrIsNotMadeBare) {
+  // A delimiter, a sequence header (type 1) of 3 bytes, a frame (type 6) of 200 bytes.
+  std::vector<uint8_t> unit = {0x12, 0x00, 0x0a, 0x03, 1, 2, 3, 0x32, 0xc8, 0x01};
+  for (int i = 0; i < 200; ++i) unit.push_back(static_cast<uint8_t>(i));
+  auto bare = codec::BareAv1Unit(unit);
+  ASSERT_TRUE(bare.has_value());
+  EXPECT_EQ(bare->size(), unit.size() - 4);  // the delimiter and the frame's 2-byte size
+  EXPECT_EQ((*bare)[5], 0x30);               // the frame's header, its size flag cleared
+  EXPECT_EQ(codec::FullAv1Unit(*bare).value(), unit);
+  std::vector<uint8_t> loose = unit;  // the frame's size as 3 bytes: not its shortest form
+  loose[9] = 0x81, loose.insert(loose.begin() + 10, 0x00);
+  EXPECT_FALSE(codec::BareAv1Unit(loose).has_value());
+  EXPECT_FALSE(codec::BareAv1Unit(std::span(unit).subspan(2)).has_value());  // no delimiter
+  std::vector<uint8_t> cut = unit;
+  cut.pop_back();  // the frame's size past the end
+  EXPECT_FALSE(codec::BareAv1Unit(cut).has_value());
+  // Damaged bare units: no OBU without a size, a forbidden bit, a size past the end, nothing.
+  const std::vector<uint8_t> sized = {0x0a, 0x01, 7}, past = {0x0a, 0x05, 1, 2};
+  std::vector<uint8_t> forbidden = *bare;
+  forbidden[0] |= 0x80;
+  for (const auto& b : {sized, forbidden, past, std::vector<uint8_t>{}})
+    EXPECT_EQ(codec::FullAv1Unit(b).status().code(), ibr::StatusCode::kCorrupt);
+  // In a frame: flag bit 7 says which form travels; only layout 2's context accepts it.
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 2, 30, 64);
+  codec::VideoFrame f;
+  f.frameIndex = 1, f.camera = cams[1], f.checksum = 5;
+  const codec::VideoPayloadContext bareContext{true, &cams[0], 0, true}, lean{true, &cams[0], 0};
+  for (const auto& u : {unit, loose}) {
+    f.unit = u;
+    const std::vector<uint8_t> a = codec::EncodeVideoPayload(f, bareContext),
+                               b = codec::EncodeVideoPayload(f, lean);
+    EXPECT_EQ(a.size() + (u == unit ? 4 : 0), b.size());
+    EXPECT_EQ((a[0] & 0x80) != 0, u == unit);
+    EXPECT_EQ(codec::ParseVideoPayload(a, 64, 64, bareContext).value().unit, u);
+    EXPECT_EQ(codec::ParseVideoPayload(b, 64, 64, bareContext).value().unit, u);
+    EXPECT_EQ(codec::ParseVideoPayload(a, 64, 64, lean).ok(), u != unit);  // bit 7 refused
+  }
+}
+
+// Layout 2 against layout 1 on the same frames: every frame's chunk is 5 bytes shorter (1-byte
+// tag and LEB128 length for type and u32 length) and its unit bare, the frames decode the same.
+TEST(VideoCoding, ShortFrameChunksSaveTheirBytesAndDecodeTheSame) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 5, 60, 64);
+  codec::ArchiveHeader h;
+  h.width = h.height = 64;
+  h.bounds = scene.bounds;
+  h.concavityThreshold = scene.voxel;
+  h.background = scene.caster->background();
+  h.coding = codec::Coding::kVideo;
+  h.leanFrames = true;
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  Encoded enc = EncodeVideo(scene, cams, h.Video(), s);
+  std::vector<std::unique_ptr<codec::ArchiveReader>> readers;
+  const std::string dir = TestDir();
+  for (bool shortFrames : {false, true}) {
+    h.shortFrames = shortFrames;
+    const std::string path = dir + "/short" + std::to_string(shortFrames) + ".ibrac";
+    auto w = codec::ArchiveWriter::Create(path, h).value();
+    for (const auto& f : enc.frames) ASSERT_TRUE(w->AddVideoFrame(f).ok());
+    ASSERT_TRUE(w->Finish().ok());
+    readers.push_back(codec::ArchiveReader::Open(path).value());
+    ASSERT_TRUE(readers.back()->complete()) << readers.back()->damage().ToString();
+  }
+  ASSERT_EQ(readers[1]->frameCount(), enc.frames.size());
+  codec::ArchiveDecoder decoder(*readers[1]);
+  for (size_t k = 0; k < enc.frames.size(); ++k) {
+    const auto bare = codec::BareAv1Unit(enc.frames[k].unit);
+    ASSERT_TRUE(bare.has_value()) << k;  // libaom's units can all be made bare
+    const uint64_t saved = readers[0]->frame(k).chunkBytes - readers[1]->frame(k).chunkBytes;
+    const bool longLength = readers[1]->frame(k).chunkBytes > 128 + 6;
+    EXPECT_EQ(saved, (longLength ? 5u : 6u) + enc.frames[k].unit.size() - bare->size()) << k;
+    EXPECT_EQ(decoder.DecodeFrame(k).value().color, enc.finals[k].color) << k;
+  }
+  // A short chunk's damaged length: the frames before it are kept, the damage reported.
+  std::ifstream in(dir + "/short1.ibrac", std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_GT(bytes.size(), readers[1]->frame(3).chunkOffset + 1);
+  bytes[readers[1]->frame(3).chunkOffset + 1] ^= 0x01;
+  auto damaged = codec::ArchiveReader::FromBytes(
+      std::span(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()), "damaged");
+  ASSERT_TRUE(damaged.ok());
+  EXPECT_EQ((*damaged)->frameCount(), 3u);
+  EXPECT_FALSE((*damaged)->damage().ok());
 }
 
 // In the lean layout a key frame's camera is a pose change from a fixed origin camera (eye at the

@@ -19,22 +19,40 @@ decode, archive, n, scratch = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.ar
 types = [t.encode() for t in (sys.argv[5] if len(sys.argv) > 5 else "VFRM").split(",")]
 os.makedirs(scratch, exist_ok=True)
 data = open(archive, "rb").read()
-chunks, pos = [], 12
-while pos + 12 <= len(data):
-    length = struct.unpack("<I", data[pos + 4:pos + 8])[0]
-    chunks.append((data[pos:pos + 4], pos, length))
-    pos += 12 + length
-frames = [c for c in chunks if c[0] in types]
+
+
+def chunk_list(data):
+    """(type, offset, header bytes, payload length) of every chunk; a VFRM may be a short chunk
+    (VIDC frame layout 2, docs/format.md: tag 0x01, a LEB128 length, payload, CRC)."""
+    chunks, pos = [], 12
+    while pos + 6 <= len(data):
+        if data[pos] == 0x01:
+            length, shift, at = 0, 0, pos + 1
+            while data[at] & 0x80:
+                length |= (data[at] & 0x7F) << shift
+                shift, at = shift + 7, at + 1
+            length |= data[at] << shift
+            chunks.append((b"VFRM", pos, at + 1 - pos, length))
+            pos = at + 1 + length + 4
+            continue
+        length = struct.unpack("<I", data[pos + 4:pos + 8])[0]
+        chunks.append((data[pos:pos + 4], pos, 8, length))
+        pos += 12 + length
+    return chunks
+
+
+frames = [c for c in chunk_list(data) if c[0] in types]
 assert frames, f"no {types} chunk in " + archive
 rng = random.Random(12)
 codes = {}
 bad = 0
 for i in range(n):
     b = bytearray(data)
-    _, at, length = rng.choice(frames)
+    _, at, header, length = rng.choice(frames)
     for _ in range(rng.randint(1, 6)):
-        b[at + 8 + rng.randrange(length)] = rng.randrange(256)
-    b[at + 8 + length:at + 12 + length] = struct.pack("<I", zlib.crc32(bytes(b[at:at + 8 + length])))
+        b[at + header + rng.randrange(length)] = rng.randrange(256)
+    end = at + header + length
+    b[end:end + 4] = struct.pack("<I", zlib.crc32(bytes(b[at:end])))
     path = os.path.join(scratch, "mutant.ibrac")
     open(path, "wb").write(b)
     r = subprocess.run([decode, path, "--out", os.path.join(scratch, "out"), "--quiet"],

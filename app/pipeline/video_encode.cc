@@ -103,6 +103,7 @@ void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header) {
   header->predictedReferences = video.predictedReferences;
   header->lossyDepth = !video.losslessDepth;
   header->leanFrames = true;
+  header->shortFrames = true;
   if (video.warpRules != "exact") codec::UseLikelyWarpRules(header);
 }
 

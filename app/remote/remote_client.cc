@@ -101,8 +101,8 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)
     return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
-  const codec::VideoPayloadContext context{header_.leanFrames,
-                                           lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_};
+  const codec::VideoPayloadContext context =
+      header_.FrameContext(lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_);
   auto stored = ParseFrameMessage(*m, header_, context);
   if (!stored.ok()) return stored.status();
   lastCamera_ = stored->camera;

@@ -101,7 +101,8 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
       SendError(&sock, codec::ErrorCode::kVideoEncoderFailed, enc.status().message());
       return;
     }
-    const codec::VideoPayloadContext context{header.leanFrames, last ? &*last : nullptr, lastIndex};
+    const codec::VideoPayloadContext context =
+        header.FrameContext(last ? &*last : nullptr, lastIndex);
     if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame, context))
              .ok())
       return;

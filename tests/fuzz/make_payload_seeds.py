@@ -21,10 +21,19 @@ def seed(selector, w, h, payload):
 for name in sorted(os.listdir(src)):
     data = open(os.path.join(src, name), "rb").read()
     pos, w, h = 12, 0, 0
-    while pos + 12 <= len(data):
-        tag, length = data[pos:pos + 4], struct.unpack("<I", data[pos + 4:pos + 8])[0]
-        body = data[pos + 8:pos + 8 + length]
-        pos += 12 + length
+    while pos + 6 <= len(data):
+        if data[pos] == 0x01:  # a short VFRM chunk (VIDC frame layout 2): tag, LEB128 length
+            length, shift, at = 0, 0, pos + 1
+            while data[at] & 0x80:
+                length |= (data[at] & 0x7F) << shift
+                shift, at = shift + 7, at + 1
+            length |= data[at] << shift
+            tag, body = b"VFRM", data[at + 1:at + 1 + length]
+            pos = at + 1 + length + 4
+        else:
+            tag, length = data[pos:pos + 4], struct.unpack("<I", data[pos + 4:pos + 8])[0]
+            body = data[pos + 8:pos + 8 + length]
+            pos += 12 + length
         if tag == b"HEAD":
             w, h = struct.unpack("<II", body[:8])
         elif tag == b"IFRM":

@@ -33,11 +33,13 @@ ibr::Camera CameraOf(int w, int h) {
 
 void VideoFrame(std::span<const uint8_t> payload, int w, int h) {
   const ibr::Camera previous = CameraOf(w, h);
-  // Every layout and context a reader meets: the first frame, a later one, the lean layout's.
+  // Every layout and context a reader meets: the first frame, a later one, the lean layouts'.
   ibr::StatusOr<codec::VideoFrame> f = codec::ParseVideoPayload(payload, w, h);
   for (const codec::VideoPayloadContext& c : {codec::VideoPayloadContext{false, &previous, 0},
                                               codec::VideoPayloadContext{true, nullptr, 0},
-                                              codec::VideoPayloadContext{true, &previous, 7}})
+                                              codec::VideoPayloadContext{true, &previous, 7},
+                                              codec::VideoPayloadContext{true, nullptr, 0, true},
+                                              codec::VideoPayloadContext{true, &previous, 7, true}})
     if (!f.ok()) f = codec::ParseVideoPayload(payload, w, h, c);
   if (!f.ok()) return;
   for (auto layout : {codec::Av1Layout::kYcocg444, codec::Av1Layout::kYcocgR444x10,
