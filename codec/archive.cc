@@ -137,9 +137,9 @@ VideoStreamInfo ArchiveHeader::Video() const {
   return v;
 }
 
-VideoPayloadContext ArchiveHeader::FrameContext(const ibr::Camera* previous,
-                                                uint32_t previousIndex) const {
-  return {leanFrames, previous, previousIndex, shortFrames};
+VideoPayloadContext ArchiveHeader::FrameContext(const ibr::Camera* previous, uint32_t previousIndex,
+                                                const PoseHistory& earlier) const {
+  return {leanFrames, previous, previousIndex, shortFrames, shortFrames ? earlier : PoseHistory{}};
 }
 
 std::vector<uint8_t> EncodeHeaderPayload(const ArchiveHeader& h) {
@@ -381,11 +381,14 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   if (f.camera.width() != width_ || f.camera.height() != height_)
     return Status(StatusCode::kInvalidArgument, "frame size differs from the archive's");
   const uint64_t at = offset_;
-  const std::vector<uint8_t> payload = EncodeVideoPayload(
-      f, header_.FrameContext(lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_));
+  const std::vector<uint8_t> payload =
+      EncodeVideoPayload(f, header_.FrameContext(lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_,
+                                                 PoseHistoryOf(earlierCameras_)));
   IBR_RETURN_IF_ERROR(header_.shortFrames ? WriteShortFrameChunk(payload)
                                           : WriteChunk(kVFrm, payload));
   if (f.key) index_.push_back({2, f.frameIndex, f.frameIndex, at});  // the seek points only
+  earlierCameras_[1] = earlierCameras_[0];
+  earlierCameras_[0] = lastCamera_;
   lastCamera_ = f.camera;
   lastIndex_ = f.frameIndex;
   return Status::Ok();
@@ -446,7 +449,9 @@ Status ArchiveReader::AddFrame(uint32_t type, std::span<const uint8_t> payload, 
   if (frames_.size() >= kMaxArchiveFrames) return Corrupt(at, "more frames than a reader accepts");
   const VideoPayloadContext context =
       header_.FrameContext(frames_.empty() ? nullptr : &frames_.back().camera,
-                           frames_.empty() ? 0 : frames_.back().frameIndex);
+                           frames_.empty() ? 0 : frames_.back().frameIndex,
+                           {frames_.size() < 2 ? nullptr : &frames_[frames_.size() - 2].camera,
+                            frames_.size() < 3 ? nullptr : &frames_[frames_.size() - 3].camera});
   auto parsed = video ? ParseVideoFramePayload(payload, header_.width, header_.height, context)
                       : ParseFramePayload(type == kIFrm, payload, header_.width, header_.height,
                                           header_.Prediction().objectIds);

@@ -63,9 +63,16 @@ struct ArchiveHeader {
   bool shortFrames = false;
   ibr::PredictionSettings Prediction() const;
   VideoStreamInfo Video() const;
-  // What the VFRM after `previous` (null: none) is coded against in this layout.
-  VideoPayloadContext FrameContext(const ibr::Camera* previous, uint32_t previousIndex) const;
+  // What the VFRM after `previous` (null: none; `earlier` the two frames before it, newest
+  // first) is coded against in this layout.
+  VideoPayloadContext FrameContext(const ibr::Camera* previous, uint32_t previousIndex,
+                                   const PoseHistory& earlier) const;
 };
+
+// The cameras of PoseHistory held by value (newest first); absent ones null.
+inline PoseHistory PoseHistoryOf(const std::optional<ibr::Camera> (&cameras)[2]) {
+  return {cameras[0] ? &*cameras[0] : nullptr, cameras[1] ? &*cameras[1] : nullptr};
+}
 
 // The likely warp's connectivity threshold, in multiples of the scene's (docs/benchmarks.md,
 // warp_structure).
@@ -136,6 +143,7 @@ class ArchiveWriter {
   };
   std::vector<IndexEntry> index_;
   std::optional<ibr::Camera> lastCamera_;  // the newest VFRM's: the next codes its change
+  std::optional<ibr::Camera> earlierCameras_[2];  // the two before it (layout 2's predictions)
   uint32_t lastIndex_ = 0;                 // and its frame index
   ArchiveHeader header_;                   // the VFRM layout: ArchiveHeader::FrameContext
   int width_ = 0, height_ = 0;

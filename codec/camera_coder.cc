@@ -2,6 +2,7 @@
 
 #include <array>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 
 namespace codec {
@@ -96,7 +97,66 @@ bool IsBinary32(double v) {
 }
 }  // namespace
 
-bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWriter* out) {
+namespace {
+// Mask bit 14 (with bit 15): each binary32 value travels as its difference from PredictedPose.
+constexpr uint32_t kPredictedBit = 1u << 14;
+using PosePrediction = std::array<float, 9>;
+
+// The next of three points moving uniformly on a circle or a line: its steps d1 = x1 - x2 and
+// d2 = x2 - x3 turn in the circle's plane by a fixed angle a, so the next step is
+// 2 cos(a) d1 - d2 (exact in reals for any uniform circular motion in 3D, whatever its centre
+// and axis; d1 itself on a line); cos(a) from the two steps. IEEE operations only.
+ibr::Vec3 NextOnCircle(ibr::Vec3 x1, ibr::Vec3 x2, ibr::Vec3 x3) {
+  const ibr::Vec3 d1 = x1 - x2, d2 = x2 - x3;
+  const double cosine = ibr::Dot(d1, d2) / (ibr::Length(d1) * ibr::Length(d2));
+  return std::isfinite(cosine) ? x1 + d1 * (2.0 * cosine) - d2 : x1 + d1;
+}
+
+// Where a camera that keeps moving as it did over `previous`, `earlier[0]` and `earlier[1]`
+// (newest first) would be: eye, target and up each NextOnCircle, rounded to binary32; the same
+// bits on both sides (a square root and a division are correctly rounded).
+PosePrediction PredictedPose(const ibr::Camera& previous, const PoseHistory& earlier) {
+  const ibr::CameraPose &p = previous.pose(), &b = earlier[0]->pose(), &c = earlier[1]->pose();
+  const ibr::Vec3 vectors[3] = {NextOnCircle(p.eye, b.eye, c.eye),
+                                NextOnCircle(p.target, b.target, c.target),
+                                NextOnCircle(p.up, b.up, c.up)};
+  PosePrediction out;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) out[3 * i + k] = static_cast<float>(vectors[i][k]);
+  return out;
+}
+
+// A binary32 value as its distance from the prediction in units of the last place (the
+// difference of the bit patterns modulo 2^32), zigzag and LEB128: 1 byte within 63 units.
+void PutPredicted(float value, float predicted, ByteWriter* out) {
+  const auto d =
+      static_cast<int32_t>(std::bit_cast<uint32_t>(value) - std::bit_cast<uint32_t>(predicted));
+  out->Varint((static_cast<uint32_t>(d) << 1) ^ static_cast<uint32_t>(d >> 31));
+}
+float GetPredicted(ByteReader* in, float predicted) {
+  const uint32_t z = in->Varint();
+  const uint32_t d = (z >> 1) ^ (0u - (z & 1u));
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(predicted) + d);
+}
+
+void WritePoseValues(const Fields& f, uint32_t mask, const PosePrediction* predicted,
+                     ByteWriter* out) {
+  out->U8(static_cast<uint8_t>(mask));
+  out->U8(static_cast<uint8_t>(mask >> 8));
+  for (int bit = 0; bit < kPoseFields; ++bit) {
+    if (!(mask & (1u << bit))) continue;
+    if (bit < 9 && predicted)
+      PutPredicted(static_cast<float>(f[bit]), (*predicted)[bit], out);
+    else if (bit < 9 && (mask & kBinary32Bit))
+      out->F32(static_cast<float>(f[bit]));
+    else
+      out->F64(f[PoseField(bit)]);
+  }
+}
+}  // namespace
+
+bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWriter* out,
+                     const PoseHistory& earlier) {
   const Fields f = FieldsOf(c), p = FieldsOf(previous);
   auto rebuilt = CameraFromPose(f, previous);
   if (!rebuilt.ok() || c.width() != previous.width() || c.height() != previous.height())
@@ -112,28 +172,40 @@ bool WritePoseChange(const ibr::Camera& c, const ibr::Camera& previous, ByteWrit
       if (bit < 9) binary32 = binary32 && IsBinary32(f[bit]);
     }
   if (binary32 && (mask & kVectorBits)) mask |= kBinary32Bit;
-  out->U8(static_cast<uint8_t>(mask));
-  out->U8(static_cast<uint8_t>(mask >> 8));
-  for (int bit = 0; bit < kPoseFields; ++bit) {
-    if (!(mask & (1u << bit))) continue;
-    if (bit < 9 && (mask & kBinary32Bit))
-      out->F32(static_cast<float>(f[bit]));
-    else
-      out->F64(f[PoseField(bit)]);
+  ByteWriter plain;
+  WritePoseValues(f, mask, nullptr, &plain);
+  if (earlier[0] && earlier[1] && (mask & kBinary32Bit)) {  // the prediction where shorter
+    const PosePrediction predicted = PredictedPose(previous, earlier);
+    ByteWriter guessed;
+    WritePoseValues(f, mask | kPredictedBit, &predicted, &guessed);
+    if (guessed.bytes().size() < plain.bytes().size()) {
+      out->Bytes(guessed.bytes());
+      return true;
+    }
   }
+  out->Bytes(plain.bytes());
   return true;
 }
 
-ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous) {
+ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous,
+                                          const PoseHistory& earlier) {
   Fields f = FieldsOf(previous);
   const uint32_t mask = in->U8() | (static_cast<uint32_t>(in->U8()) << 8);
   if (!in->ok()) return in->status("camera pose change");
-  const bool binary32 = mask & kBinary32Bit;
-  if ((mask & ~kBinary32Bit) >> kPoseFields || (binary32 && !(mask & kVectorBits)))
+  const bool binary32 = mask & kBinary32Bit, predicted = mask & kPredictedBit;
+  if ((mask & ~(kBinary32Bit | kPredictedBit)) >> kPoseFields ||
+      (binary32 && !(mask & kVectorBits)) || (predicted && !binary32))
     return ibr::Status(ibr::StatusCode::kCorrupt, "camera pose change mask out of range");
+  if (predicted && !(earlier[0] && earlier[1]))
+    return ibr::Status(ibr::StatusCode::kCorrupt,
+                       "camera pose change predicted without the three frames before it");
+  const PosePrediction guess = predicted ? PredictedPose(previous, earlier) : PosePrediction{};
   for (int bit = 0; bit < kPoseFields; ++bit) {
     if (!(mask & (1u << bit))) continue;
-    f[PoseField(bit)] = bit < 9 && binary32 ? static_cast<double>(in->F32()) : in->F64();
+    f[PoseField(bit)] = bit >= 9    ? in->F64()
+                        : predicted ? static_cast<double>(GetPredicted(in, guess[bit]))
+                        : binary32  ? static_cast<double>(in->F32())
+                                    : in->F64();
   }
   if (!in->ok()) return in->status("camera pose change");
   return CameraFromPose(f, previous);

@@ -2,6 +2,8 @@
 // the very same rays without recomputing a transcendental function (DESIGN.md rule 4).
 #pragma once
 
+#include <array>
+
 #include "codec/byte_io.h"
 #include "ibr/camera.h"
 
@@ -26,8 +28,15 @@ ibr::StatusOr<ibr::Camera> ReadCameraDelta(ByteReader* in, const ibr::Camera& pr
 // nothing and returns false when the rebuilt camera would not equal `camera` bit for bit.
 // When every changed eye, target and up double is a binary32 value, mask bit 15 is set and they
 // travel in 4 bytes each (fov and tan(fovY / 2) stay f64): 10 bytes for an orbit step in a plane.
-bool WritePoseChange(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out);
-ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous);
+// Given the two cameras before `previous` (newest first; VIDC frame layout 2), binary32 values
+// may travel as their differences from a prediction of uniform motion on a circle or a line
+// (mask bit 14: zigzag LEB128 of the difference of the bit patterns; written where shorter):
+// 4 bytes for an orbit step, elevated or not, instead of 10.
+using PoseHistory = std::array<const ibr::Camera*, 2>;
+bool WritePoseChange(const ibr::Camera& camera, const ibr::Camera& previous, ByteWriter* out,
+                     const PoseHistory& earlier = {});
+ibr::StatusOr<ibr::Camera> ReadPoseChange(ByteReader* in, const ibr::Camera& previous,
+                                          const PoseHistory& earlier = {});
 
 // `pose` with its eye, target and up rounded to binary32 (to nearest; about 3e-5 mm at 500 mm), so
 // that the pose changes of Camera::FromPose of it travel in binary32. A video archive's export

@@ -62,7 +62,7 @@ uint8_t WriteFrameCamera(const VideoFrame& f, const VideoPayloadContext& c, Byte
     WriteCamera(f.camera, out);
     return 0;
   }
-  if (WritePoseChange(f.camera, *previous, out)) return kPoseChangeFlag;
+  if (WritePoseChange(f.camera, *previous, out, c.earlier)) return kPoseChangeFlag;
   WriteCameraDelta(f.camera, *previous, out);
   return kCameraChangeFlag;
 }
@@ -112,7 +112,7 @@ ibr::StatusOr<ibr::Camera> ReadFrameCamera(ByteReader* p, uint8_t flags, bool ke
   if ((change || pose) && (key || !previous))
     return Status(StatusCode::kCorrupt, "VFRM camera change without a previous frame");
   if (change && pose) return Status(StatusCode::kCorrupt, "VFRM has two camera changes");
-  if (pose) return ReadPoseChange(p, *previous);
+  if (pose) return ReadPoseChange(p, *previous, c.earlier);
   return change ? ReadCameraDelta(p, *previous) : ReadCamera(p);
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "codec/av1_coder.h"
+#include "codec/camera_coder.h"
 #include "codec/entropy.h"
 #include "codec/rate_control.h"
 #include "ibr/frame.h"
@@ -85,8 +86,11 @@ struct VideoPayloadContext {
   const ibr::Camera* previous = nullptr;
   uint32_t previousIndex = 0;
   // VIDC frame layout 2 (lean too): a unit is stored bare where it can be (codec/av1_unit.h,
-  // flag bit 7); the parsed VideoFrame's unit is always the whole temporal unit.
+  // flag bit 7); the parsed VideoFrame's unit is always the whole temporal unit. And given the
+  // two frames before `previous` (newest first), a pose change may be predicted
+  // (WritePoseChange).
   bool bareUnits = false;
+  PoseHistory earlier{};
 };
 std::vector<uint8_t> EncodeVideoPayload(const VideoFrame& frame,
                                         const VideoPayloadContext& context = {});

@@ -803,6 +803,59 @@ TEST(VideoCoding, Binary32PosesTravelInFourBytesAValue) {
   }
 }
 
+// Given the three frames before it (VIDC frame layout 2), a pose change travels as its
+// differences from uniform motion on a circle or a line: a few bytes for an elevated orbit, an
+// orbit about a tilted axis (the up vector turning too) and a zoom, exactly; a jump keeps the
+// plain form; without the history, or with another one, the bytes do not read as the camera.
+TEST(VideoCoding, APoseChangeIsPredictedFromTheThreeFramesBefore) {
+  auto rounded = [](ibr::CameraPose p) { return Camera::FromPose(codec::Binary32Pose(p)).value(); };
+  const ibr::Vec3 target{3.25, -2.5, 5.0};
+  auto path = [&](int kind, int k) {
+    ibr::CameraPose p;
+    p.target = target, p.up = {0, 0, 1}, p.fovYDegrees = 30, p.width = p.height = 64;
+    const double a = 0.17 * k, c = std::cos(a), s = std::sin(a);
+    if (kind == 0) p.eye = target + ibr::Vec3{120 * c, 120 * s, 40};  // elevated orbit about z
+    if (kind == 1) {  // about the axis (1, 1, 1) / sqrt(3): Rodrigues' rotation of eye and up
+      const ibr::Vec3 n = ibr::Vec3{1, 1, 1} * (1 / std::sqrt(3.0));
+      auto turn = [&](ibr::Vec3 v) {
+        return v * c + ibr::Cross(n, v) * s + n * (ibr::Dot(n, v) * (1 - c));
+      };
+      p.eye = target + turn({150, -20, 0}), p.up = turn({0, 0, 1});
+    }
+    if (kind == 2) p.eye = target + ibr::Vec3{0, -200, 30} * (1 - 0.05 * k);  // a zoom
+    return rounded(p);
+  };
+  for (int kind = 0; kind < 3; ++kind) {
+    std::vector<Camera> cams;
+    for (int k = 0; k < 8; ++k) cams.push_back(path(kind, k));
+    for (int k = 3; k < 8; ++k) {
+      const codec::PoseHistory earlier{&cams[k - 2], &cams[k - 3]};
+      codec::ByteWriter predicted, plain;
+      ASSERT_TRUE(codec::WritePoseChange(cams[k], cams[k - 1], &predicted, earlier));
+      ASSERT_TRUE(codec::WritePoseChange(cams[k], cams[k - 1], &plain));
+      const int values = __builtin_popcount(plain.bytes()[0] | (plain.bytes()[1] & 0x07) << 8);
+      EXPECT_EQ(predicted.bytes()[1] & 0x40, 0x40) << kind << " " << k;
+      EXPECT_LE(predicted.bytes().size(), 2u + 2 * values) << kind << " " << k;  // was 4 each
+      EXPECT_EQ(plain.bytes().size(), 2u + 4 * values);
+      codec::ByteReader r(predicted.bytes());
+      auto back = codec::ReadPoseChange(&r, cams[k - 1], earlier);
+      ASSERT_TRUE(back.ok()) << back.status().ToString();
+      EXPECT_EQ(CameraBytes(*back), CameraBytes(cams[k])) << kind << " " << k;
+      codec::ByteReader none(predicted.bytes()), other(predicted.bytes());
+      EXPECT_EQ(codec::ReadPoseChange(&none, cams[k - 1]).status().code(),
+                ibr::StatusCode::kCorrupt);
+      auto swapped = codec::ReadPoseChange(&other, cams[k - 1], {&cams[k - 3], &cams[k - 2]});
+      EXPECT_TRUE(!swapped.ok() || CameraBytes(*swapped) != CameraBytes(cams[k]));
+    }
+  }
+  // A jump: the prediction is no shorter, so the plain form travels.
+  const Camera a = path(0, 0), b = path(0, 1), c = path(0, 2), far = path(1, 5);
+  codec::ByteWriter jump, plain;
+  ASSERT_TRUE(codec::WritePoseChange(far, c, &jump, {&b, &a}));
+  ASSERT_TRUE(codec::WritePoseChange(far, c, &plain));
+  EXPECT_EQ(jump.bytes(), plain.bytes());
+}
+
 // A camera FromPose built travels as its pose change (the basis rebuilt by IEEE operations
 // alone): an orbit step in a plane is 2 + 2 x 8 bytes where the 21-double change took 4 + 9 x 8.
 // A camera whose basis is not FromPose's falls back to the 21-double change; a payload written

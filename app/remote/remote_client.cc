@@ -101,10 +101,12 @@ ibr::StatusOr<RemoteSession::Received> RemoteSession::ReceiveFrame(ibr::Extracte
   if (!m.ok()) return m.status();
   if (m->type == codec::MessageType::kError)
     return Status(StatusCode::kIoError, "server: " + ErrorText(*m));
-  const codec::VideoPayloadContext context =
-      header_.FrameContext(lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_);
+  const codec::VideoPayloadContext context = header_.FrameContext(
+      lastCamera_ ? &*lastCamera_ : nullptr, lastIndex_, codec::PoseHistoryOf(earlierCameras_));
   auto stored = ParseFrameMessage(*m, header_, context);
   if (!stored.ok()) return stored.status();
+  earlierCameras_[1] = earlierCameras_[0];
+  earlierCameras_[0] = lastCamera_;
   lastCamera_ = stored->camera;
   lastIndex_ = stored->frameIndex;
   std::unique_lock lock(decoderMutex_);

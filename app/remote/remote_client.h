@@ -66,6 +66,7 @@ class RemoteSession {
   mutable std::mutex decoderMutex_;
   std::optional<codec::StreamDecoder> decoder_;
   std::optional<ibr::Camera> lastCamera_;  // the newest frame's: a VFRM may code its change
+  std::optional<ibr::Camera> earlierCameras_[2];  // the two before it: layout 2 may predict
   uint32_t lastIndex_ = 0;                 // and its index (the lean layout may imply it)
 };
 

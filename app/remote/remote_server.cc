@@ -88,8 +88,8 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
     return;
   }
   bool anchor = false;
-  std::optional<ibr::Camera>
-      last;  // the camera of the frame sent before: the next codes its change
+  // The cameras of the frames sent before: the next codes its change (and may predict it).
+  std::optional<ibr::Camera> last, earlier[2];
   uint32_t lastIndex = 0;
   while (true) {
     auto cam = NextPose(sock, header, &anchor);
@@ -102,10 +102,12 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
       return;
     }
     const codec::VideoPayloadContext context =
-        header.FrameContext(last ? &*last : nullptr, lastIndex);
+        header.FrameContext(last ? &*last : nullptr, lastIndex, codec::PoseHistoryOf(earlier));
     if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame, context))
              .ok())
       return;
+    earlier[1] = earlier[0];
+    earlier[0] = last;
     last = enc->frame.camera;
     lastIndex = enc->frame.frameIndex;
   }

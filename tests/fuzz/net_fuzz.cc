@@ -31,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)codec::ParseVideoPayload(m->payload, 64, 64);
       (void)codec::ParseVideoPayload(m->payload, 64, 64, {false, &previous, 0});
       (void)codec::ParseVideoPayload(m->payload, 64, 64, {true, &previous, 0});
-      (void)codec::ParseVideoPayload(m->payload, 64, 64, {true, &previous, 0, true});
+      (void)codec::ParseVideoPayload(m->payload, 64, 64,
+                                     {true, &previous, 0, true, {&previous, &previous}});
       (void)codec::ParseStudyList(m->payload);
       if (auto e = codec::ParseError(m->payload); e.ok()) {
         for (char c : e->text)

@@ -24,22 +24,24 @@
 
 namespace {
 
-ibr::Camera CameraOf(int w, int h) {
+ibr::Camera CameraOf(int w, int h, double x = 0) {
   ibr::CameraPose p;
-  p.eye = {0, -200, 0}, p.target = {0, 0, 0}, p.up = {0, 0, 1};
+  p.eye = {x, -200, 0}, p.target = {0, 0, 0}, p.up = {0, 0, 1};
   p.fovYDegrees = 30, p.width = w, p.height = h;
   return *ibr::Camera::FromPose(p);
 }
 
 void VideoFrame(std::span<const uint8_t> payload, int w, int h) {
-  const ibr::Camera previous = CameraOf(w, h);
+  const ibr::Camera previous = CameraOf(w, h), before = CameraOf(w, h, 10);
   // Every layout and context a reader meets: the first frame, a later one, the lean layouts'.
   ibr::StatusOr<codec::VideoFrame> f = codec::ParseVideoPayload(payload, w, h);
-  for (const codec::VideoPayloadContext& c : {codec::VideoPayloadContext{false, &previous, 0},
-                                              codec::VideoPayloadContext{true, nullptr, 0},
-                                              codec::VideoPayloadContext{true, &previous, 7},
-                                              codec::VideoPayloadContext{true, nullptr, 0, true},
-                                              codec::VideoPayloadContext{true, &previous, 7, true}})
+  for (const codec::VideoPayloadContext& c :
+       {codec::VideoPayloadContext{false, &previous, 0},
+        codec::VideoPayloadContext{true, nullptr, 0},
+        codec::VideoPayloadContext{true, &previous, 7},
+        codec::VideoPayloadContext{true, nullptr, 0, true},
+        codec::VideoPayloadContext{true, &previous, 7, true},
+        codec::VideoPayloadContext{true, &previous, 7, true, {&before, &previous}}})
     if (!f.ok()) f = codec::ParseVideoPayload(payload, w, h, c);
   if (!f.ok()) return;
   for (auto layout : {codec::Av1Layout::kYcocg444, codec::Av1Layout::kYcocgR444x10,
