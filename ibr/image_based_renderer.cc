@@ -186,9 +186,16 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
   };
   links_ = sample.All();
   invDepth_.resize(iframe.PixelCount());
-  invGuard_.assign(iframe.PixelCount(), 0.0f);
-  const bool front = settings_.frontRule;
+  const bool front = settings_.frontRule, guard = settings_.silhouetteGuard;
+  invGuard_.assign(guard ? iframe.PixelCount() : 0, 0.0f);
   invFront_.assign(front ? iframe.PixelCount() : 0, 0.0f);
+  if (!guard && !front) {  // the neighbours' planes are not read (the video coding's warp)
+    tbb::parallel_for(0, H, [&](int y) {
+      for (size_t i = static_cast<size_t>(y) * W, end = i + W; i < end; ++i)
+        invDepth_[i] = std::isfinite(depth[i]) ? 1.0f / depth[i] : 0.0f;
+    });
+    return;
+  }
   tbb::parallel_for(0, H, [&](int y) {
     for (int x = 0; x < W; ++x) {
       const size_t i = static_cast<size_t>(y) * W + x;
@@ -211,7 +218,7 @@ void ImageBasedRenderer::BuildPlanes(const Frame& iframe) {
       }
       // Inverse depths in float: both sides compute them identically from the same I-frame.
       invDepth_[i] = std::isfinite(depth[i]) ? 1.0f / depth[i] : 0.0f;
-      if (std::isfinite(nearest)) invGuard_[i] = 1.0f / static_cast<float>(nearest);
+      if (guard && std::isfinite(nearest)) invGuard_[i] = 1.0f / static_cast<float>(nearest);
       if (front) {
         // Where a passing ray must stay in front to be a miss: the sample's own front, one
         // threshold nearer beside a discontinuity, and a nearer unconnected neighbour's front
@@ -589,8 +596,8 @@ ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t
     const double invOut = seg.InvDepthAt(sOut);
     const double invStored = invDepth_[pixel];
     if (invFront && std::min(invIn, invOut) <= invFront[pixel]) touchedFront = true;
-    const double invGuard = invGuard_[pixel];
-    if (settings_.silhouetteGuard && invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
+    const double invGuard = settings_.silhouetteGuard ? invGuard_[pixel] : 0.0;
+    if (invGuard > 0 && std::min(invIn, invOut) <= invGuard) {
       // Behind a nearer neighbour's depth off this pixel's centre (a walk that stays on the
       // centre, as for a camera that did not move, knows exactly what is there).
       const double cx = d.ix + 0.5, cy = d.iy + 0.5;

@@ -2,23 +2,24 @@
 """BD-rate (Bjontegaard, cubic fit of log rate against PSNR, integrated over the overlapping
 PSNR range) of every method family in an `ibrac compare` results.json against every other.
 
-Usage: scripts/bd_rate.py results.json [--anchor FAMILY] [--codec-bytes]
+Usage: scripts/bd_rate.py results.json [--anchor FAMILY] [--codec-bytes] [--range LO HI]
 Prints each family's RD points (bits per pixel, mean RGB PSNR against the full R_M render)
 and the BD-rate of FAMILY (default ibrac-video) against each other family: negative means
 FAMILY needs that many percent fewer bits at equal PSNR. --codec-bytes rates the video coding by
 its AV1 units and depth alone (without the archive's container: headers, cameras, checksums,
-index), as the baselines' bytes are their packets alone."""
+index), as the baselines' bytes are their packets alone. --range integrates only over the part
+of the overlap within LO..HI dB (the issue's targets hold from 36 to 46)."""
 import json
 import sys
 
 import numpy as np
 
 
-def bd_rate(a, b):
+def bd_rate(a, b, clip=(-np.inf, np.inf)):
     """Average bit-rate difference of a against b (percent) over their common PSNR range."""
     ra, pa = np.log(np.array([p[0] for p in a])), np.array([p[1] for p in a])
     rb, pb = np.log(np.array([p[0] for p in b])), np.array([p[1] for p in b])
-    lo, hi = max(pa.min(), pb.min()), min(pa.max(), pb.max())
+    lo, hi = max(pa.min(), pb.min(), clip[0]), min(pa.max(), pb.max(), clip[1])
     if hi <= lo or len(a) < 4 or len(b) < 4:
         return None
     fa, fb = np.polyint(np.polyfit(pa, ra, 3)), np.polyint(np.polyfit(pb, rb, 3))
@@ -34,6 +35,11 @@ def main():
         i = args.index("--anchor")
         anchor = args[i + 1]
         del args[i:i + 2]
+    clip = (-np.inf, np.inf)
+    if "--range" in args:
+        i = args.index("--range")
+        clip = (float(args[i + 1]), float(args[i + 2]))
+        del args[i:i + 3]
     codecBytes = "--codec-bytes" in args
     args = [a for a in args if a != "--codec-bytes"]
     r = json.load(open(args[0]))
@@ -60,7 +66,7 @@ def main():
     for name, pts in fam.items():
         if name == anchor:
             continue
-        res = bd_rate(fam[anchor], pts)
+        res = bd_rate(fam[anchor], pts, clip)
         if res:
             print(f"BD-rate {anchor} vs {name}: {res[0]:+.1f} % ({res[1]:.1f}-{res[2]:.1f} dB)")
 
