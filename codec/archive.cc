@@ -12,6 +12,7 @@
 #include "codec/camera_coder.h"
 #include "codec/entropy.h"
 #include "codec/frame_payload.h"
+#include "codec/meta_dictionary.h"
 #include "codec/plane_coder.h"
 #include "ibr/checksum.h"
 
@@ -47,6 +48,10 @@ constexpr uint32_t kMaxMetaBytes = 1u << 20;
 constexpr uint8_t kShortVFrmTag = 0x01;
 constexpr size_t kShortChunkMinBytes = 6;  // tag, a one-byte length, the CRC
 constexpr uint8_t kCodecAv1 = 1;
+
+std::span<const uint8_t> MetaDictionary() {
+  return {reinterpret_cast<const uint8_t*>(kMetaDictionary.data()), kMetaDictionary.size()};
+}
 
 std::string Name(uint32_t type) {
   std::string s(4, '?');
@@ -243,11 +248,12 @@ Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* 
   return Status::Ok();
 }
 
-std::vector<uint8_t> EncodeCompressedMeta(const std::string& json) {
+std::vector<uint8_t> EncodeCompressedMeta(const std::string& json, bool dictionary) {
   ByteWriter p;
   p.U32(static_cast<uint32_t>(json.size()));
-  p.Bytes(Compress(std::span(reinterpret_cast<const uint8_t*>(json.data()), json.size()),
-                   Entropy::kZlib));
+  const std::span text(reinterpret_cast<const uint8_t*>(json.data()), json.size());
+  p.Bytes(dictionary ? DeflateWithDictionary(text, MetaDictionary())
+                     : Compress(text, Entropy::kZlib));
   return std::move(p.bytes());
 }
 
@@ -256,7 +262,7 @@ ibr::StatusOr<std::string> ParseCompressedMeta(std::span<const uint8_t> payload)
   const uint32_t n = p.U32();
   if (!p.ok() || n > kMaxMetaBytes) return Status(StatusCode::kCorrupt, "ZMET length out of range");
   std::vector<uint8_t> json;
-  if (!Decompress(payload.subspan(4), Entropy::kZlib, n, &json).ok())
+  if (!InflateWithDictionary(payload.subspan(4), MetaDictionary(), n, &json).ok())
     return Status(StatusCode::kCorrupt, "ZMET does not inflate to its length");
   return std::string(json.begin(), json.end());
 }
@@ -297,12 +303,16 @@ ibr::StatusOr<std::unique_ptr<ArchiveWriter>> ArchiveWriter::Create(const std::s
   if (h.metaJson.size() > kMaxMetaBytes)
     return Status(StatusCode::kInvalidArgument, "archive META larger than 1 MiB");
   const std::span meta(reinterpret_cast<const uint8_t*>(h.metaJson.data()), h.metaJson.size());
-  // The video coding deflates it (ZMET, since 2026-12-24); the paper's coding keeps its bytes.
+  // The video coding deflates it (ZMET, since 2026-12-24; against kMetaDictionary in frame
+  // layout 2, whose VIDC comes first so that readers before it refuse the file at VIDC); the
+  // paper's coding keeps its bytes.
+  const bool layout2 = h.coding == Coding::kVideo && w->header_.shortFrames;
+  if (layout2) IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, EncodeVideoCodingPayload(h)));
   if (!meta.empty() && h.coding == Coding::kVideo)
-    IBR_RETURN_IF_ERROR(w->WriteChunk(kZmet, EncodeCompressedMeta(h.metaJson)));
+    IBR_RETURN_IF_ERROR(w->WriteChunk(kZmet, EncodeCompressedMeta(h.metaJson, layout2)));
   else if (!meta.empty())
     IBR_RETURN_IF_ERROR(w->WriteChunk(kMeta, meta));
-  if (h.coding == Coding::kVideo)
+  if (h.coding == Coding::kVideo && !layout2)
     IBR_RETURN_IF_ERROR(w->WriteChunk(kVidc, EncodeVideoCodingPayload(h)));
   return w;
 }

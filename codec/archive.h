@@ -94,8 +94,9 @@ std::vector<uint8_t> EncodeVideoCodingPayload(const ArchiveHeader& header);
 ibr::Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHeader* header);
 
 // The ZMET payload (the video coding's META, deflated): the JSON's length u32, then its zlib
-// stream. Parsing fails kCorrupt on a length above 1 MiB or a stream that does not inflate to it.
-std::vector<uint8_t> EncodeCompressedMeta(const std::string& json);
+// stream; with `dictionary` (VIDC frame layout 2) deflated against kMetaDictionary. Parsing
+// reads both and fails kCorrupt on a length above 1 MiB or a stream that does not inflate to it.
+std::vector<uint8_t> EncodeCompressedMeta(const std::string& json, bool dictionary = false);
 ibr::StatusOr<std::string> ParseCompressedMeta(std::span<const uint8_t> payload);
 
 class ArchiveWriter {

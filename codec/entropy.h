@@ -18,5 +18,13 @@ std::vector<uint8_t> Compress(std::span<const uint8_t> data, Entropy method, int
 // Fails kCorrupt when the stream is damaged or does not inflate to exactly `expectedSize` bytes.
 ibr::Status Decompress(std::span<const uint8_t> data, Entropy method, size_t expectedSize,
                        std::vector<uint8_t>* out);
+// zlib at level 9 with a preset dictionary (the stream names it by its Adler-32, RFC 1950).
+std::vector<uint8_t> DeflateWithDictionary(std::span<const uint8_t> data,
+                                           std::span<const uint8_t> dictionary);
+// A zlib stream with or without a preset dictionary; one that names another dictionary than
+// `dictionary` fails kCorrupt, as Decompress fails.
+ibr::Status InflateWithDictionary(std::span<const uint8_t> data,
+                                  std::span<const uint8_t> dictionary, size_t expectedSize,
+                                  std::vector<uint8_t>* out);
 
 }  // namespace codec

@@ -123,11 +123,12 @@ add_test(NAME video_archive_mutations_key_pose COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_key_pose.ibrac 100
   ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_key_pose VFRM)
 
-# VIDC frame layout 2: short VFRM chunks (tag, LEB128 length, CRC) and bare AV1 units.
+# VIDC frame layout 2: short VFRM chunks (tag, LEB128 length, CRC), bare AV1 units, predicted
+# poses, VIDC before ZMET and ZMET against the META dictionary.
 add_test(NAME video_archive_mutations_short COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_short.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_short VFRM,VIDC)
+  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_short VFRM,VIDC,ZMET)
 
 # A version-1 archive with the prediction rules and the front plane: its HEAD, IFRM and PFRM.
 add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3

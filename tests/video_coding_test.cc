@@ -15,6 +15,7 @@
 #include "codec/av1_unit.h"
 #include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
+#include "codec/entropy.h"
 #include "codec/lookahead_video.h"
 #include "codec/warp_video.h"
 #include "ibr/camera_path.h"
@@ -694,6 +695,34 @@ TEST(VideoCoding, ABareUnitComesBackWholeOrIsNotMadeBare) {
     EXPECT_EQ(codec::ParseVideoPayload(b, 64, 64, bareContext).value().unit, u);
     EXPECT_EQ(codec::ParseVideoPayload(a, 64, 64, lean).ok(), u != unit);  // bit 7 refused
   }
+}
+
+// Layout 2's META deflates against a fixed dictionary of the presets and META's keys: a
+// preset's META to well under the plain stream; both read back; another dictionary, a wrong
+// length or trailing bytes are refused.
+TEST(VideoCoding, TheMetaDeflatesAgainstItsDictionary) {
+  const std::string json =
+      R"({"light":"scene","sampleDistance":0.25,"source":"inia19-t1-brain.nii.gz",)"
+      R"("transferFunction":{"color":[[0.0,0.55,0.35,0.3],[0.26,0.93,0.72,0.62],[1.0,1.0,0.92,)"
+      R"(0.85]],"ibrac_tf":1,"name":"mr-skin","opacity":[[0.0,0.0],[0.16,0.0],[0.26,0.6],[1.0,)"
+      R"(0.8]],"opacityUnitDistance":1.0,"shading":{"ambient":0.25,"diffuse":0.75,"enabled":)"
+      R"(true,"specular":0.0,"specularPower":16.0},"units":"fraction"},"volumeFingerprint":)"
+      R"(14694260211404146959})";
+  const std::vector<uint8_t> plain = codec::EncodeCompressedMeta(json),
+                             dict = codec::EncodeCompressedMeta(json, true);
+  EXPECT_LT(dict.size() * 2, plain.size()) << dict.size() << " " << plain.size();
+  for (const auto& p : {plain, dict}) EXPECT_EQ(codec::ParseCompressedMeta(p).value(), json);
+  const std::string other = "another dictionary";
+  const std::span text(reinterpret_cast<const uint8_t*>(json.data()), json.size());
+  std::vector<uint8_t> foreign = {dict.begin(), dict.begin() + 4};
+  const auto stream = codec::DeflateWithDictionary(
+      text, std::span(reinterpret_cast<const uint8_t*>(other.data()), other.size()));
+  foreign.insert(foreign.end(), stream.begin(), stream.end());
+  std::vector<uint8_t> longer = dict, trailing = dict;
+  longer[0] += 1;
+  trailing.push_back(0);
+  for (const auto& bad : {foreign, longer, trailing})
+    EXPECT_EQ(codec::ParseCompressedMeta(bad).status().code(), ibr::StatusCode::kCorrupt);
 }
 
 // Layout 2 against layout 1 on the same frames: every frame's chunk is 5 bytes shorter (1-byte
