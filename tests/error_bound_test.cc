@@ -1,13 +1,16 @@
 // The error-bounded mode: every decoded pixel within E of the full render, guaranteed.
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "app/pipeline/archive_export.h"
+#include "app/pipeline/scene_setup.h"
 #include "codec/archive_decoder.h"
 #include "codec/correction_coder.h"
+#include "codec/plane_coder.h"
 #include "ibr/camera_path.h"
 #include "test_util.h"
 #include "volume/phantom.h"
@@ -58,10 +61,19 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
   op.frames = 8;
   op.degrees = 40;
   auto poses = ibr::GenerateOrbit(op, v.geometry().WorldBounds(), 64, 64).value().poses;
-  for (int e : {0, 2, 8}) {
+  std::map<std::pair<int, int>, uint64_t> bytes;  // (E, step): the archive's size
+  // Lossless I-frames, and the mode's default I-frame step (E: lossy I-frames, the bound kept by
+  // the layer), which takes fewer bytes.
+  for (const auto& [e, step] : {std::pair{0, 1},
+                                {2, 1},
+                                {8, 1},
+                                {2, app::DefaultIFrameStep(2)},
+                                {8, app::DefaultIFrameStep(8)}}) {
     ibr::EncoderSettings es;
     es.prediction.concavityThreshold = 4.5;
     es.policy.residualThreshold = 1.0;
+    if (step > 1)
+      es.transformIFrame = [step = step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
     ibr::Encoder enc(*rc, rc->visibleBounds(), es);
     codec::ArchiveHeader header;
     header.width = header.height = 64;
@@ -76,12 +88,14 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
       truth.emplace_back(ibr::Camera::FromPose(poses[i]).value());
       rc->RenderFrame(&truth.back());
       auto f = enc.Encode(truth.back().camera);
-      auto x = app::WriteFrame(writer.get(), i, f, 1, codec::kDefaultPlaneCoding, &truth.back(), e);
+      auto x =
+          app::WriteFrame(writer.get(), i, f, step, codec::kDefaultPlaneCoding, &truth.back(), e);
       ASSERT_TRUE(x.ok()) << x.status().message();
       corrected += x->correctedPixels > 0;
     }
     ASSERT_TRUE(writer->Finish().ok());
     EXPECT_GT(corrected, 0) << e;
+    bytes[{e, step}] = writer->bytesWritten();
     auto reader = codec::ArchiveReader::Open(file).value();
     ASSERT_TRUE(reader->complete()) << reader->damage().message();
     codec::ArchiveDecoder dec(*reader);
@@ -91,6 +105,10 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
       EXPECT_LE(WorstError(*frame, truth[k]), e) << "frame " << k << " E " << e;
     }
   }
+  EXPECT_EQ(app::DefaultIFrameStep(0), 1);
+  EXPECT_EQ(app::DefaultIFrameStep(8), 8);
+  EXPECT_LT(bytes[std::pair(8, 8)], bytes[std::pair(8, 1)]);
+  EXPECT_LT(bytes[std::pair(2, 2)], bytes[std::pair(2, 1)]);
 }
 
 }  // namespace

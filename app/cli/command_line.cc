@@ -117,7 +117,8 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
                   "a new I-frame when the residual passes this fraction")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--iframe-step", o->iframeStep,
-                  "I-frame colour quantization step (1: lossless, 2..32: lossy)")
+                  "I-frame colour quantization step (1: lossless, 2..32: lossy; default 1, or E "
+                  "with --max-error E)")
       ->check(CLI::Range(1, 32));
   cmd->add_option("--plane-coder", o->planeCoder,
                   "the paper coding's I-frame planes: jpeg-xl (lossless JPEG XL: about 20 % fewer "

@@ -453,9 +453,9 @@ int RunCompare(const CompareOptions& o) {
                                         {"ibrac threshold 2 voxels", 1, 2.0, 0},
                                         {"ibrac I-frame every 24", 1, 1.0, 24},
                                         {"ibrac max error 0 (exact)", 1, 1.0, 0, 0},
-                                        {"ibrac max error 4", 1, 1.0, 0, 4},
-                                        {"ibrac max error 8", 1, 1.0, 0, 8},
-                                        {"ibrac max error 16", 1, 1.0, 0, 16}};
+                                        {"ibrac max error 4", DefaultIFrameStep(4), 1.0, 0, 4},
+                                        {"ibrac max error 8", DefaultIFrameStep(8), 1.0, 0, 8},
+                                        {"ibrac max error 16", DefaultIFrameStep(16), 1.0, 0, 16}};
   json perFrame;  // of the default setting, for Fig. 9 and the sparsity plot
   json fig6;
   if (o.defaultSettingOnly) settings.resize(1);

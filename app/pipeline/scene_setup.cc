@@ -271,17 +271,17 @@ ibr::StatusOr<Scene> PrepareScene(const SceneOptions& o) {
   if (!ibr::IsValidDepthQuantum(o.depthQuantum))
     return bad("the depth quantum must be a power of two from 1/64 to 1 mm (0.015625 ... 1)");
   s.encoder.depthQuantum = o.depthQuantum;
-  if (o.iframeStep < 1 || o.iframeStep > codec::kMaxColorStep)
+  if (o.iframeStep < 0 || o.iframeStep > codec::kMaxColorStep)
     return bad("the I-frame colour step must be in 1.." + std::to_string(codec::kMaxColorStep));
-  s.iframeStep = o.iframeStep;
+  s.iframeStep = o.iframeStep > 0 ? o.iframeStep : DefaultIFrameStep(o.maxError);
   if (o.planeCoder != "jpeg-xl" && o.planeCoder != "med")
     return bad("the plane coder must be jpeg-xl or med");
   s.planeCoding = o.planeCoder == "med" ? codec::PlaneCoding::kZstd : codec::PlaneCoding::kJpegXl;
   if (o.maxError > codec::kMaxCorrectionError)
     return bad("the maximum error must be at most " + std::to_string(codec::kMaxCorrectionError));
   s.maxError = o.maxError;
-  if (o.iframeStep > 1) {
-    const int step = o.iframeStep;
+  if (s.iframeStep > 1) {
+    const int step = s.iframeStep;
     s.encoder.transformIFrame = [step](ibr::Frame* f) { codec::QuantizeColor(f, step); };
   }
   return scene;

@@ -2,6 +2,7 @@
 // path and the encoder's settings, from the same options.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <memory>
@@ -63,11 +64,20 @@ struct SceneOptions {
   double iframeCost = ibr::ReferencePolicy{}.iframeCost;
   double hintMargin = -1;                           // < 0: exact residual rendering
   double depthQuantum = ibr::kDefaultDepthQuantum;  // I-frame depth, mm: a power of two, 1/64..1
-  int iframeStep = 1;  // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor)
+  // I-frame colour step: 1 lossless, > 1 lossy (codec::QuantizeColor); 0 the default,
+  // DefaultIFrameStep(maxError).
+  int iframeStep = 0;
   // The I-frames' plane coder: jpeg-xl (archives) or med (the seed's; `serve`'s default).
   std::string planeCoder = "jpeg-xl";
   int maxError = -1;   // >= 0: the error-bounded layer (every pixel within this of R_M)
 };
+
+// The I-frame colour step of the error-bounded mode: E itself for --max-error E (the I-frames
+// then spend at most half the bound; measured against lossless I-frames and steps 1.5E and 2E,
+// docs/evaluation.md), lossless without the mode.
+inline int DefaultIFrameStep(int maxError) {
+  return maxError > 1 ? std::min(maxError, codec::kMaxColorStep) : 1;
+}
 
 struct Scene {
   std::unique_ptr<vol::Volume> volume;
