@@ -53,6 +53,11 @@ void QuantizeColor(ibr::Frame* f, int step) {
   }
 }
 
+void QuantizeBytes(std::span<uint8_t> bytes, int step) {
+  if (step <= 1) return;
+  for (uint8_t& b : bytes) b = FromLevel(ToLevel(b, step), step);
+}
+
 std::vector<uint8_t> EncodeColorPlane(const ibr::Frame& f, Entropy method, int step) {
   step = std::clamp(step, 1, kMaxColorStep);
   const int w = f.width(), h = f.height();

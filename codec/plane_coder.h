@@ -31,6 +31,8 @@ ibr::Status DecodeColorPlane(std::span<const uint8_t> data, Entropy method, ibr:
 inline constexpr int kMaxColorStep = 32;
 // What a lossy colour plane decodes to, in place (step 1: unchanged).
 void QuantizeColor(ibr::Frame* frame, int step);
+// The same rounding for colour bytes (each moves by at most step / 2).
+void QuantizeBytes(std::span<uint8_t> bytes, int step);
 
 // Depth: background flag plane plus integer depth in quanta, MED prediction on the integers,
 // zigzag, four byte planes, entropy coded. The frame must be normalized.

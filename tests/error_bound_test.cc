@@ -50,6 +50,24 @@ TEST(Correction, BoundHoldsOnNoiseForEveryE) {
   }
 }
 
+// The residual's rounding in the error-bounded mode moves no value by more than E, for every E
+// and byte (the largest step that does, up to the colour planes' limit).
+TEST(Correction, TheResidualStepStaysWithinTheBound) {
+  EXPECT_EQ(app::ResidualStep(-1), 1);
+  EXPECT_EQ(app::ResidualStep(0), 1);
+  EXPECT_EQ(app::ResidualStep(4), 9);
+  EXPECT_EQ(app::ResidualStep(16), codec::kMaxColorStep);
+  for (int e = 1; e <= 64; ++e) {
+    std::vector<uint8_t> bytes(256);
+    for (int v = 0; v < 256; ++v) bytes[v] = static_cast<uint8_t>(v);
+    codec::QuantizeBytes(bytes, app::ResidualStep(e));
+    int worst = 0;
+    for (int v = 0; v < 256; ++v) worst = std::max(worst, std::abs(bytes[v] - v));
+    EXPECT_LE(worst, e) << e;
+    EXPECT_GE(worst, std::min(e, codec::kMaxColorStep / 2)) << e;  // the whole budget is used
+  }
+}
+
 TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
   vol::PhantomSpec spec;
   spec.kind = vol::PhantomKind::kHead;

@@ -2,9 +2,11 @@
 // place encode, simulate and compare share.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 #include "codec/archive.h"
+#include "codec/plane_coder.h"
 #include "ibr/encoder.h"
 
 namespace app {
@@ -17,8 +19,15 @@ struct ExportedFrame {
   uint32_t shownChecksum = 0;  // of what a decoder shows: corrected, or the final image
 };
 
+// The error-bounded mode's residual step: the largest whose rounding stays within E (2E + 1, at
+// most codec::kMaxColorStep); 1 (exact) without the mode.
+inline int ResidualStep(int maxError) {
+  return maxError > 0 ? std::min(2 * maxError + 1, codec::kMaxColorStep) : 1;
+}
+
 // `truth` (the full render of the frame) and `maxError` >= 0 ask for the error-bounded layer:
-// every pixel that would differ from `truth` by more than maxError is corrected.
+// every pixel that would differ from `truth` by more than maxError is corrected; the residual is
+// rounded to ResidualStep(maxError) first (its values stay colours: no decoder change).
 ibr::StatusOr<ExportedFrame> WriteFrame(
     codec::ArchiveWriter* writer, uint32_t index, const ibr::EncodedFrame& frame, int iframeStep,
     codec::PlaneCoding planeCoding, const ibr::Frame* truth = nullptr, int maxError = -1,
