@@ -327,8 +327,7 @@ Status ArchiveWriter::WriteChunk(uint32_t type, std::span<const uint8_t> payload
   c.U32(type);
   c.U32(static_cast<uint32_t>(payload.size()));
   c.Bytes(payload);
-  c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
-  return WriteBytes(c.bytes());
+  return WriteSealed(&c);
 }
 
 Status ArchiveWriter::WriteShortFrameChunk(std::span<const uint8_t> payload) {
@@ -337,11 +336,13 @@ Status ArchiveWriter::WriteShortFrameChunk(std::span<const uint8_t> payload) {
   c.U8(kShortVFrmTag);
   c.Varint(static_cast<uint32_t>(payload.size()));
   c.Bytes(payload);
-  c.U32(ibr::Crc32(c.bytes().data(), c.bytes().size()));
-  return WriteBytes(c.bytes());
+  return WriteSealed(&c);
 }
 
-Status ArchiveWriter::WriteBytes(const std::vector<uint8_t>& bytes) {
+// The chunk's CRC-32 of everything before it appended, then the whole chunk written and flushed.
+Status ArchiveWriter::WriteSealed(ByteWriter* chunk) {
+  chunk->U32(ibr::Crc32(chunk->bytes().data(), chunk->bytes().size()));
+  const std::vector<uint8_t>& bytes = chunk->bytes();
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size() || std::fflush(file_) != 0)
     return FileError("cannot write", path_);
   lastChunk_ = bytes.size();

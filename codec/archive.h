@@ -99,6 +99,8 @@ ibr::Status ParseVideoCodingPayload(std::span<const uint8_t> payload, ArchiveHea
 std::vector<uint8_t> EncodeCompressedMeta(const std::string& json, bool dictionary = false);
 ibr::StatusOr<std::string> ParseCompressedMeta(std::span<const uint8_t> payload);
 
+class ByteWriter;
+
 class ArchiveWriter {
  public:
   // Creates (truncates) the file and writes the header; every Add flushes, so an interrupted
@@ -131,7 +133,7 @@ class ArchiveWriter {
  private:
   ibr::Status WriteChunk(uint32_t type, std::span<const uint8_t> payload);
   ibr::Status WriteShortFrameChunk(std::span<const uint8_t> payload);
-  ibr::Status WriteBytes(const std::vector<uint8_t>& bytes);
+  ibr::Status WriteSealed(ByteWriter* chunk);
   std::FILE* file_ = nullptr;
   std::string path_;
   uint64_t offset_ = 0, lastChunk_ = 0;

@@ -96,60 +96,49 @@ add_test(NAME decoder_bit_exact_across_builds
   ${CMAKE_BINARY_DIR}/test_tmp/decode_check $<TARGET_FILE:decode_check>
   $<TARGET_FILE:decode_check_O0> $<TARGET_FILE:decode_check_native>)
 
+# video_mutations.py on a corpus archive: N mutants of its chunks of TYPES (default VFRM) behind
+# mended CRCs, each an error line or a decode with every checksum matching.
+function(archive_mutation_test name file n scratch)
+  add_test(NAME ${name} COMMAND /usr/bin/python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
+    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/${file} ${n}
+    ${CMAKE_BINARY_DIR}/test_tmp/${scratch} ${ARGN})
+endfunction()
+
 # Mutations behind the CRCs reach the AV1 and depth decoders: errors, never a crash.
-add_test(NAME video_archive_mutations COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations)
+archive_mutation_test(video_archive_mutations video_v2.ibrac 150 video_mutations)
 # The same on a file with camera changes (warped frames, an anchor), one with pose changes and
 # LEB128 lengths, a look-ahead one, and one with the warp's likely rules (VIDC's fifth byte).
 foreach(kind camera_change pose_change lookahead likely)
-  add_test(NAME video_archive_mutations_${kind} COMMAND /usr/bin/python3
-    ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_${kind}.ibrac 100
-    ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_${kind})
+  archive_mutation_test(video_archive_mutations_${kind} video_v2_${kind}.ibrac 100
+    video_mutations_${kind})
 endforeach()
 
 # The lean layout (VIDC's sixth byte: implied frame indices and last lengths, binary32 poses)
 # and the deflated META (ZMET): its frames, VIDC and ZMET.
-add_test(NAME video_archive_mutations_lean COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_lean.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_lean VFRM,VIDC,ZMET)
+archive_mutation_test(video_archive_mutations_lean video_v2_lean.ibrac 150 video_mutations_lean
+  VFRM,VIDC,ZMET)
 
 # The lean layout's key frame camera as a pose change from the origin camera: its frames.
-add_test(NAME video_archive_mutations_key_pose COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_key_pose.ibrac 100
-  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_key_pose VFRM)
+archive_mutation_test(video_archive_mutations_key_pose video_v2_key_pose.ibrac 100
+  video_mutations_key_pose VFRM)
 
 # VIDC frame layout 2: short VFRM chunks (tag, LEB128 length, CRC), bare AV1 units, predicted
 # poses, VIDC before ZMET and ZMET against the META dictionary.
-add_test(NAME video_archive_mutations_short COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/video_v2_short.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/video_mutations_short VFRM,VIDC,ZMET)
+archive_mutation_test(video_archive_mutations_short video_v2_short.ibrac 150 video_mutations_short
+  VFRM,VIDC,ZMET)
 
 # A version-1 archive with the prediction rules and the front plane: its HEAD, IFRM and PFRM.
-add_test(NAME rules_archive_mutations COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_rules_front.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/rules_mutations HEAD,IFRM,PFRM)
+archive_mutation_test(rules_archive_mutations v1_rules_front.ibrac 150 rules_mutations
+  HEAD,IFRM,PFRM)
 # I-frame planes in JPEG XL (coder 3): mutations reach libjxl's decoder behind the CRCs.
-add_test(NAME jpeg_xl_archive_mutations COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_jpeg_xl.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/jpeg_xl_mutations IFRM)
+archive_mutation_test(jpeg_xl_archive_mutations v1_jpeg_xl.ibrac 150 jpeg_xl_mutations IFRM)
 # Two references: predicted frames stored after the I-frame that follows them, naming both.
-add_test(NAME two_reference_archive_mutations COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_two_references.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/two_reference_mutations PFRM,IFRM,INDX)
+archive_mutation_test(two_reference_archive_mutations v1_two_references.ibrac 150
+  two_reference_mutations PFRM,IFRM,INDX)
 # The error-bounded layer: CORR chunks (mask and values, difference image) behind their CRCs.
-add_test(NAME correction_archive_mutations COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/video_mutations.py $<TARGET_FILE:ibrac-decode>
-  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/archive/v1_error_bound.ibrac 150
-  ${CMAKE_BINARY_DIR}/test_tmp/correction_mutations CORR)
+archive_mutation_test(correction_archive_mutations v1_error_bound.ibrac 150 correction_mutations
+  CORR)
 
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)

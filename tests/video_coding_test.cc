@@ -184,6 +184,17 @@ struct Scene {
     info.depthQuantum = 0.5;
     return info;
   }
+  // A video-coded archive's header for this scene at size x size (the layout bits left clear).
+  codec::ArchiveHeader VideoHeader(int size) const {
+    codec::ArchiveHeader h;
+    h.width = h.height = size;
+    h.bounds = bounds;
+    h.concavityThreshold = voxel;
+    h.background = caster->background();
+    h.depthQuantum = 0.5;
+    h.coding = codec::Coding::kVideo;
+    return h;
+  }
 };
 
 vol::Volume Head(int n = 64) { return HeadPhantom(n); }
@@ -516,13 +527,7 @@ INSTANTIATE_TEST_SUITE_P(VideoCoding, ArchiveV2, testing::Values(0, 1, 2));
 TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 9, 90, 64);
-  codec::ArchiveHeader h;
-  h.width = h.height = 64;
-  h.bounds = scene.bounds;
-  h.concavityThreshold = scene.voxel;
-  h.background = scene.caster->background();
-  h.depthQuantum = 0.5;
-  h.coding = codec::Coding::kVideo;
+  codec::ArchiveHeader h = scene.VideoHeader(64);
   h.leanFrames = GetParam() >= 1;
   h.shortFrames = GetParam() == 2;
   h.metaJson = R"({"light":"scene","sampleDistance":0.5,"source":"head phantom"})";
@@ -730,12 +735,7 @@ TEST(VideoCoding, TheMetaDeflatesAgainstItsDictionary) {
 TEST(VideoCoding, ShortFrameChunksSaveTheirBytesAndDecodeTheSame) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 5, 60, 64);
-  codec::ArchiveHeader h;
-  h.width = h.height = 64;
-  h.bounds = scene.bounds;
-  h.concavityThreshold = scene.voxel;
-  h.background = scene.caster->background();
-  h.coding = codec::Coding::kVideo;
+  codec::ArchiveHeader h = scene.VideoHeader(64);
   h.leanFrames = true;
   codec::VideoSettings s;
   s.av1.cpuUsed = 8;
