@@ -234,20 +234,42 @@ Warp WarpPicture(const ibr::Frame& reference, const ibr::Camera& camera,
   return out;
 }
 
-Warp VideoState::Predict(const ibr::Camera& camera) const {
-  if (!reference_) return {};
-  const int w = camera.width(), h = camera.height(), W = info_.width, H = info_.height;
-  if ((w == W && h == H) || previous_.empty())
-    return WarpPicture(*reference_, camera, previous_, info_.bounds, info_.prediction);
-  // A coarse preview: the previous frame sampled at the coarse pixels.
+namespace {
+
+// The warp of `reference` into `camera` over `previous` (the last decoded frame); a camera
+// smaller than the stream's (a coarse preview) samples `previous` at its pixels.
+Warp PredictFrom(const ibr::Frame& reference, std::span<const uint8_t> previous,
+                 const VideoStreamInfo& info, const ibr::Camera& camera) {
+  const int w = camera.width(), h = camera.height(), W = info.width, H = info.height;
+  if ((w == W && h == H) || previous.empty())
+    return WarpPicture(reference, camera, previous, info.bounds, info.prediction);
   std::vector<uint8_t> sampled(3 * static_cast<size_t>(w) * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t from =
           static_cast<size_t>(std::min(H - 1, y * H / h)) * W + std::min(W - 1, x * W / w);
-      std::copy_n(&previous_[3 * from], 3, &sampled[3 * (static_cast<size_t>(y) * w + x)]);
+      std::copy_n(&previous[3 * from], 3, &sampled[3 * (static_cast<size_t>(y) * w + x)]);
     }
-  return WarpPicture(*reference_, camera, sampled, info_.bounds, info_.prediction);
+  return WarpPicture(reference, camera, sampled, info.bounds, info.prediction);
+}
+
+}  // namespace
+
+Warp VideoState::Predict(const ibr::Camera& camera) const {
+  if (!reference_) return {};
+  return PredictFrom(*reference_, previous_, info_, camera);
+}
+
+ibr::StatusOr<ibr::Frame> VideoPreviewer::Preview(const ibr::Camera& camera, int step) const {
+  if (!reference_) return Status(StatusCode::kNotFound, "no reference received yet");
+  if (step > 1) {
+    auto coarse = ibr::Camera::FromPose(ibr::CoarsePose(camera, step));
+    if (!coarse.ok()) return coarse.status();
+    auto frame = Preview(*coarse, 1);
+    if (!frame.ok()) return frame.status();
+    return ibr::Enlarged(*frame, camera, step);
+  }
+  return FrameFromRgb(camera, PredictFrom(*reference_, previous_, info_, camera).rgb);
 }
 
 namespace {
@@ -320,6 +342,8 @@ ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
   auto e = std::unique_ptr<VideoEncoder>(new VideoEncoder(renderer, info, s));
   e->av1_ = std::move(coder).value();
   if (s.targetBytesPerFrame > 0) e->rate_.emplace(s.targetBytesPerFrame, s.av1.quantizer);
+  if (s.finalImageSource)
+    e->source_ = std::make_unique<ibr::Encoder>(renderer, info.bounds, *s.finalImageSource);
   if (info.lossyDepth) {
     auto depth = Av1PlaneEncoder::Create(info.width, info.height, s.depthQuality, s.av1.cpuUsed);
     if (!depth.ok()) return depth.status();
@@ -328,14 +352,22 @@ ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
   return e;
 }
 
+ibr::Frame VideoEncoder::Source(const ibr::Camera& camera, bool anchor) {
+  if (!source_) {
+    ibr::Frame render(camera);
+    renderer_.RenderFrame(&render);
+    return render;
+  }
+  ibr::EncodedFrame e = anchor ? source_->EncodeIFrame(camera) : source_->Encode(camera);
+  if (e.iframe) return *e.iframe;  // with its depth (normalized to the I-frames' quantum)
+  return std::move(e.finalImage);
+}
+
 ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera) {
   const VideoStreamInfo& info = state_.info();
   if (camera.width() != info.width || camera.height() != info.height)
     return Status(StatusCode::kInvalidArgument, "camera size differs from the stream's");
   auto t0 = Clock::now();
-  ibr::Frame render(camera);
-  renderer_.RenderFrame(&render);
-  auto t1 = Clock::now();
   VideoFrame f;
   f.frameIndex = nextIndex_++;
   f.camera = camera;
@@ -348,6 +380,8 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
                       sinceAnchor_ + 1 >= static_cast<uint32_t>(settings_.anchorEvery));
   f.warped = useWarp && state_.CanOffer(f.key);
   previousCamera_ = camera;
+  ibr::Frame render = Source(camera, f.anchor);
+  auto t1 = Clock::now();
   Warp warp = state_.PredictFor(f);
   auto t2 = Clock::now();
   std::vector<uint8_t> recon;
@@ -397,8 +431,11 @@ Status VideoDecoder::Reset() {
 }
 
 ibr::StatusOr<ibr::Frame> VideoDecoder::Preview(const ibr::Camera& camera) const {
-  if (!state_.hasReference()) return Status(StatusCode::kNotFound, "no reference received yet");
-  return FrameFromRgb(camera, state_.Predict(camera).rgb);
+  return Previewer().Preview(camera);
+}
+
+VideoPreviewer VideoDecoder::Previewer() const {
+  return VideoPreviewer(state_.info(), state_.reference(), state_.previous());
 }
 
 bool VideoDecoder::Continues(const VideoFrame& f) const {

@@ -18,6 +18,7 @@
 #include "codec/camera_coder.h"
 #include "codec/entropy.h"
 #include "codec/rate_control.h"
+#include "ibr/encoder.h"
 #include "ibr/frame.h"
 #include "ibr/image_based_renderer.h"
 #include "ibr/model_renderer.h"
@@ -38,6 +39,12 @@ struct VideoSettings {
   // bytes per frame (codec::RateController), starting from av1.quantizer. 0: av1.quantizer on
   // every frame.
   double targetBytesPerFrame = 0;
+  // The codec's source picture. Empty: R_M's full render of every frame (the best quality).
+  // Else the paper's final image under these settings (ibr::Encoder: R_I from its own exact
+  // I-frames, R_M only for the possible hits and for its I-frames; an anchor is one of them, as
+  // its depth must be exact), which keeps the paper's encode acceleration; the low-delay
+  // encoder only.
+  std::optional<ibr::EncoderSettings> finalImageSource;
 };
 
 // How far the view moved between two cameras, in degrees: the turn of the view direction plus
@@ -117,6 +124,7 @@ class VideoState {
   const VideoStreamInfo& info() const { return info_; }
   bool hasReference() const { return reference_ != nullptr; }
   const std::shared_ptr<const ibr::Frame>& reference() const { return reference_; }
+  const std::vector<uint8_t>& previous() const { return previous_; }  // the last final image, RGB
   // The warp of the reference into `camera` (empty before the first anchor).
   Warp Predict(const ibr::Camera& camera) const;
   // The warp `frame` needs: for the codec when it is warped, or for its rebuilt depth when that
@@ -145,7 +153,7 @@ class VideoState {
 struct EncodedVideoFrame {
   VideoFrame frame;
   ibr::Frame finalImage;  // what every decoder shows (alpha 255)
-  ibr::Frame render;      // R_M's full render (the source), for PSNR
+  ibr::Frame render;      // the codec's source (R_M's full render, or the paper's final image)
   uint64_t possibleHits = 0;
   double renderMs = 0, warpMs = 0, codeMs = 0;
 };
@@ -158,6 +166,7 @@ class VideoEncoder {
   ibr::StatusOr<EncodedVideoFrame> Encode(const ibr::Camera& camera);
   // The next frame is an anchor (a client asked for a fresh reference).
   void ForceAnchor() { forceAnchor_ = true; }
+  const VideoStreamInfo& info() const { return state_.info(); }
 
  private:
   VideoEncoder(const ibr::ModelRenderer& r, const VideoStreamInfo& i, const VideoSettings& s)
@@ -171,6 +180,25 @@ class VideoEncoder {
   uint32_t nextIndex_ = 0, sinceAnchor_ = 0;
   bool forceAnchor_ = false;
   std::optional<ibr::Camera> previousCamera_;
+  std::unique_ptr<ibr::Encoder> source_;  // VideoSettings::finalImageSource
+  ibr::Frame Source(const ibr::Camera& camera, bool anchor);
+};
+
+// What a client's preview needs, copied out of a decoder: the reference (shared) and the last
+// decoded frame, so a preview can be made on one thread while the decoder goes on on another.
+class VideoPreviewer {
+ public:
+  VideoPreviewer(const VideoStreamInfo& info, std::shared_ptr<const ibr::Frame> reference,
+                 std::vector<uint8_t> previous)
+      : info_(info), reference_(std::move(reference)), previous_(std::move(previous)) {}
+  // The warp of the reference into `camera`; with `step` above 1 a coarse pass (every step-th
+  // pixel each way, enlarged: codec::PreviewStep); kNotFound before the first anchor.
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const;
+
+ private:
+  VideoStreamInfo info_;
+  std::shared_ptr<const ibr::Frame> reference_;
+  std::vector<uint8_t> previous_;
 };
 
 // Decoder side: frames in order from a key frame (kInvalidArgument otherwise; Reset to seek).
@@ -181,6 +209,7 @@ class VideoDecoder {
   // What a client can show at once for a new camera: the warp of the current reference (the
   // last decoded frame with its rebuilt depth); kNotFound before the first anchor.
   ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
+  VideoPreviewer Previewer() const;  // the same, to keep beside the decoder
   // Whether `frame` can be decoded next without a Reset.
   bool Continues(const VideoFrame& frame) const;
   ibr::Status Reset();

@@ -163,6 +163,18 @@ cmp -s "$dir/vslow.ibrac" "$dir/vrate.ibrac" && { echo "FAIL --bitrate changed n
 rc=$?
 [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "look-ahead" "$dir/err" &&
   echo "ok   $(cat "$dir/err")" || { echo "FAIL --bitrate with --lookahead: rc=$rc $(cat "$dir/err")"; fail=1; }
+# The final-image source: the paper's final image coded (it differs from the render source's
+# archive) decodes with every checksum; it is the low-delay coding's, so --lookahead 8 is one line.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 20 --size 64x48 \
+  --coding video --source final-image -o "$dir/vfinal.ibrac" --quiet
+check "$decode" "$dir/vfinal.ibrac" --out "$dir/vfinal" --quiet
+cmp -s "$dir/vslow0.ibrac" "$dir/vfinal.ibrac" && { echo "FAIL --source final-image changed nothing"; fail=1; }
+"$ibrac" verify "$dir/vfinal.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "over 10 frames: min [3-9][0-9]" ||
+  { echo "FAIL verify of the final-image archive"; fail=1; }
+"$ibrac" encode "$dir/head.nrrd" --coding video --source final-image --lookahead 8 -o "$dir/bad.ibrac" 2>"$dir/err"
+rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "final-image source" "$dir/err" &&
+  echo "ok   $(cat "$dir/err")" || { echo "FAIL --source final-image with --lookahead: rc=$rc $(cat "$dir/err")"; fail=1; }
 # Out of space (issue 14): under a file-size limit (RLIMIT_FSIZE: writes fail as on a full disk)
 # encode (both codings), decode and render fail in one line with exit 1, the archive already
 # under the name is unchanged, and nothing half-written is left under a final name.

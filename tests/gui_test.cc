@@ -9,8 +9,11 @@
 #include <vtkRendererCollection.h>
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
+#include <QLabel>
 #include <QMouseEvent>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QSpinBox>
 #include <QSurfaceFormat>
 #include <QThread>
@@ -28,6 +31,7 @@
 #include "app/pipeline/plate_images.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
+#include "codec/camera_coder.h"
 #include "codec/frame_payload.h"
 #include "ibr/image_metrics.h"
 #include "ibr/path_encoder.h"
@@ -370,6 +374,56 @@ TEST_F(GuiTest, MouseDragInLiveModeGivesFramesTheDecoderReproduces) {
   eo.quiet = true;
   ASSERT_EQ(app::RunEncode(eo), 0);
   EXPECT_EQ(Bytes(rec), Bytes(eo.out));
+}
+
+// Live mode in the compact coding (the video coding as a server streams it): a drag gives
+// frames that the session's client decoder reproduced bit for bit (else the status line names the
+// error), the view shows the newest, the line under it counts bytes and anchors, and switching
+// back to exact gives the paper's frames again.
+TEST_F(GuiTest, CompactLiveModeShowsWhatAClientDecodes) {
+  const std::string dir = TestDir();
+  app::SceneOptions o = HeadScene(dir, 4);
+  ASSERT_TRUE(window->openVolume(QString::fromStdString(o.volume), &o));
+  window->setLiveCoding("video");
+  auto* coding = window->findChild<QComboBox*>("liveCoding");
+  ASSERT_NE(coding, nullptr);
+  EXPECT_EQ(coding->currentData().toString(), "video");
+  QWidget* view = window->mainView();
+  const QPoint c(48, 48);
+  auto sendAndWait = [&](QEvent::Type type, QPoint p, Qt::MouseButton button,
+                         Qt::MouseButtons buttons) {
+    QMouseEvent e(type, p, view->mapToGlobal(p), button, buttons, Qt::NoModifier);
+    QApplication::sendEvent(view, &e);
+    QApplication::processEvents();
+    ASSERT_TRUE(window->waitForLive()) << "the live worker did not finish a frame";
+  };
+  sendAndWait(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  for (int i = 1; i <= 8; ++i)
+    sendAndWait(QEvent::MouseMove, c + QPoint(4 * i, i), Qt::NoButton, Qt::LeftButton);
+  sendAndWait(QEvent::MouseButtonRelease, c + QPoint(32, 8), Qt::LeftButton, Qt::NoButton);
+  EXPECT_TRUE(window->live());
+  EXPECT_TRUE(window->error().isEmpty()) << window->error().toStdString();
+  const QString line = window->findChild<QLabel*>("liveLabel")->text();
+  EXPECT_TRUE(line.startsWith("live (compact):")) << line.toStdString();
+  const QRegularExpressionMatch frames = QRegularExpression("in (\\d+) frames").match(line);
+  ASSERT_TRUE(frames.hasMatch()) << line.toStdString();
+  EXPECT_GE(frames.captured(1).toInt(), 8) << "a frame for each move";
+  EXPECT_TRUE(window->liveFrames().empty()) << "the paper's coding ran too";
+  const std::optional<ibr::Frame> last = window->lastLiveVideoFrame();
+  ASSERT_TRUE(last.has_value());
+  vtkCamera* camera =
+      window->mainView()->renderWindow()->GetRenderers()->GetFirstRenderer()->GetActiveCamera();
+  EXPECT_TRUE(last->camera.pose() ==
+              codec::Binary32Pose(ui::IbrPass::PoseFromCamera(camera, 96, 96)))
+      << "the last frame is not the last pose's";
+  EXPECT_EQ(window->mainViewPixels(), ui::FrameToImage(*last)) << "the view shows the last frame";
+  window->setLiveCoding("paper");
+  EXPECT_TRUE(window->live()) << "a change of coding keeps live mode on";
+  sendAndWait(QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  sendAndWait(QEvent::MouseMove, c - QPoint(6, 2), Qt::NoButton, Qt::LeftButton);
+  sendAndWait(QEvent::MouseButtonRelease, c - QPoint(6, 2), Qt::LeftButton, Qt::NoButton);
+  EXPECT_FALSE(window->liveFrames().empty()) << "exact live mode made no frame";
+  EXPECT_FALSE(window->lastLiveVideoFrame().has_value());
 }
 
 TEST_F(GuiTest, AnArchiveAloneShowsTheSamePanesAndRefusesLiveMode) {

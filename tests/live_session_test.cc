@@ -9,6 +9,7 @@
 
 #include "app/pipeline/live_session.h"
 #include "app/pipeline/live_worker.h"
+#include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "ibr/decoder.h"
 #include "ibr/image_metrics.h"
@@ -142,6 +143,64 @@ TEST(LivePreview, ShowsTheNewPoseCloserThanTheUnmovedFrame) {
   for (int y = 0; y < 520; y += 2)
     for (int x = 0; x < 520; x += 2)
       ASSERT_EQ(coarse->color[(y + 1) * 520 + x + 1], coarse->color[y * 520 + x]) << x << "," << y;
+}
+
+// Live mode in the video coding (the GUI's "compact" live coding): each pose coded as `ibrac
+// serve --coding video` codes it and decoded by the client's decoder the session keeps (its
+// frames equal the encoder's bit for bit, else ShowVideo fails); here an independent decoder
+// fed the same payloads agrees too. Redraws code nothing, the paper's Show gives nothing, the
+// frames stay close to full renders, and the preview warps the last frame into the next pose.
+TEST(LiveSession, TheVideoCodingShowsWhatAClientDecodes) {
+  app::Scene scene = HeadScene();
+  const std::vector<ibr::Camera> cameras = OrbitCameras(scene.bounds, 8, 56, 64);  // 7 deg
+  app::VideoOptions video;
+  video.speed = 8, video.warpMinDegrees = 0, video.lookahead = 0, video.anchorEvery = 4;
+  app::LiveSession live(scene, video);
+  EXPECT_EQ(live.Show(cameras[0].pose()), nullptr) << "the paper's coding is off";
+  codec::ArchiveHeader header = scene.Header();
+  header.width = header.height = 64;
+  app::SetVideoCoding(video, &header);
+  ASSERT_TRUE(app::VideoSettingsFrom(video, &header.layout).ok());
+  auto decoder = codec::VideoDecoder::Create(header.Video()).value();
+  std::optional<ibr::Camera> before[3];
+  uint32_t lastIndex = 0;
+  int anchors = 0;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    auto shown = live.ShowVideo(cameras[i].pose());
+    ASSERT_TRUE(shown.ok()) << i << ": " << shown.status().message();
+    ASSERT_NE(*shown, nullptr) << i;
+    const codec::EncodedVideoFrame& e = (*shown)->encoded;
+    anchors += e.frame.anchor;
+    auto redraw = live.ShowVideo(cameras[i].pose());
+    ASSERT_TRUE(redraw.ok() && *redraw == nullptr) << "a redraw of frame " << i;
+    const codec::VideoPayloadContext context = header.FrameContext(
+        before[0] ? &*before[0] : nullptr, lastIndex,
+        codec::PoseHistory{before[1] ? &*before[1] : nullptr, before[2] ? &*before[2] : nullptr});
+    const std::vector<uint8_t> payload = codec::EncodeVideoPayload(e.frame, context);
+    EXPECT_EQ(payload.size(), (*shown)->bytes) << i;
+    auto parsed = codec::ParseVideoPayload(payload, 64, 64, context);
+    ASSERT_TRUE(parsed.ok()) << i;
+    auto frame = decoder->Decode(*parsed);
+    ASSERT_TRUE(frame.ok()) << i << ": " << frame.status().message();
+    EXPECT_EQ(frame->color, e.finalImage.color) << "frame " << i;
+    ibr::Frame full(cameras[i]);
+    scene.caster->RenderFrame(&full);
+    EXPECT_GT(ibr::Psnr(e.finalImage, full), 28.0) << i;
+    if (i + 1 < cameras.size()) {  // the next pose's preview: closer than the frame unmoved
+      auto preview = (*shown)->previewer.Preview(cameras[i + 1]);
+      if (i > 0) {
+        ASSERT_TRUE(preview.ok()) << i;
+        ibr::Frame next(cameras[i + 1]);
+        scene.caster->RenderFrame(&next);
+        EXPECT_GT(ibr::Psnr(*preview, next), ibr::Psnr(e.finalImage, next)) << i;
+      }
+    }
+    before[2] = before[1], before[1] = before[0], before[0] = e.frame.camera;
+    lastIndex = e.frame.frameIndex;
+  }
+  EXPECT_EQ(anchors, 2);  // frame 0 (no reference yet) and frame 4
+  EXPECT_EQ(live.iframes(), 2);
+  EXPECT_EQ(live.recorded().size(), cameras.size());
 }
 
 }  // namespace

@@ -193,6 +193,27 @@ for f in "$dir"/varc/*.png; do
   n=$((n + 1))
 done
 [ "$n" -eq 12 ] && echo "ok   video: 12 streamed frames equal the archive's" || { echo "FAIL video: $n frames"; fail=1; }
+# The same through a server coding the paper's final image (--source final-image): the
+# streamed frames equal that archive's.
+"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
+  --speed 8 --anchor-every 4 --source final-image --token-file "$dir/token" --timeout 5 \
+  >"$dir/fserve.log" 2>&1 &
+fserver=$!
+trap 'kill $server $tlsserver $vserver $fserver 2>/dev/null' EXIT
+fport=$(wait_port "$dir/fserve.log") || exit 1
+"$ibrac" connect "127.0.0.1:$fport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/fnet" \
+  --quiet >"$dir/fconnect.log" 2>&1 || { echo "FAIL final-image client:"; cat "$dir/fconnect.log"; fail=1; }
+kill $fserver 2>/dev/null
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
+  --anchor-every 4 --warp-min-degrees 0 --source final-image -o "$dir/f.ibrac" --quiet >/dev/null
+"$ibrac" decode "$dir/f.ibrac" --out "$dir/farc" --quiet >/dev/null
+n=0
+for f in "$dir"/farc/*.png; do
+  cmp -s "$f" "$dir/fnet/$(basename "$f")" && n=$((n + 1))
+done
+cmp -s "$dir/v.ibrac" "$dir/f.ibrac" && { echo "FAIL --source final-image served the render's frames"; fail=1; }
+[ "$n" -eq 12 ] && echo "ok   final-image source: 12 streamed frames equal the archive's" ||
+  { echo "FAIL final-image source: $n of 12 frames equal"; fail=1; }
 /usr/bin/python3 "$here/bad_clients.py" "$vport" "$dir/token" version-1-at-a-video-server || fail=1
 kill -0 $vserver 2>/dev/null && echo "ok   the video server survived" || { echo "FAIL the video server died"; fail=1; }
 # Surfaces (issue 17): a server rendering an isosurface with the volume streams I-frames with

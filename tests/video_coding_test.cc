@@ -397,6 +397,65 @@ TEST(VideoCoding, ALongChainOfPredictedReferencesDecodesExactly) {
   ExpectDecodesExactly(info, enc, 2);
 }
 
+// R_M behind a counter of the pixels it renders.
+class CountingRenderer : public ibr::ModelRenderer {
+ public:
+  explicit CountingRenderer(const ibr::ModelRenderer& r) : r_(r) {}
+  void RenderFrame(Frame* f) const override {
+    pixels += f->PixelCount();
+    r_.RenderFrame(f);
+  }
+  void RenderPixels(std::span<const ibr::PixelRequest> p, Frame* f) const override {
+    pixels += p.size();
+    r_.RenderPixels(p, f);
+  }
+  ibr::Rgba8 background() const override { return r_.background(); }
+  mutable uint64_t pixels = 0;
+
+ private:
+  const ibr::ModelRenderer& r_;
+};
+
+// The final-image source (`--source final-image`): the codec codes the paper's final image,
+// an anchor its exact I-frame, so R_M renders a fraction of the pixels; the decoder still
+// equals the encoder bit for bit, and the frames stay close to full renders.
+TEST(VideoCoding, TheFinalImageSourceRendersOnlyThePapersRaysAndDecodesExactly) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 12, 36, 96);  // 3 degrees a frame
+  codec::VideoStreamInfo info = Likely(scene.Info(cams[0]));
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.anchorEvery = 5;
+  s.warpMinDegrees = 0;
+  ibr::EncoderSettings paper;
+  paper.prediction = scene.Info(cams[0]).prediction;
+  s.finalImageSource = paper;
+  CountingRenderer counted(*scene.caster);
+  auto enc = codec::VideoEncoder::Create(counted, info, s).value();
+  CountingRenderer paperCounted(*scene.caster);  // the paper's encoder, given the same calls
+  ibr::Encoder reference(paperCounted, scene.bounds, paper);
+  Encoded out;
+  double psnrMin = 1e9;
+  for (const Camera& c : cams) {
+    auto e = enc->Encode(c);
+    ASSERT_TRUE(e.ok()) << e.status().ToString();
+    ibr::EncodedFrame p = e->frame.anchor ? reference.EncodeIFrame(c) : reference.Encode(c);
+    EXPECT_EQ(e->render.color, p.finalImage.color) << "frame " << e->frame.frameIndex;
+    Frame full(c);
+    scene.caster->RenderFrame(&full);
+    psnrMin = std::min(psnrMin, ibr::Psnr(e->finalImage, full));
+    out.frames.push_back(e->frame);
+    out.finals.push_back(e->finalImage);
+  }
+  int anchors = 0;
+  for (const auto& f : out.frames) anchors += f.anchor;
+  EXPECT_EQ(anchors, 3);  // frames 0, 5, 10: exact I-frames, the rest the paper's predictions
+  EXPECT_EQ(counted.pixels, paperCounted.pixels);  // its I-frames and residual rays, no more
+  EXPECT_LT(counted.pixels, cams.size() * 96 * 96 * 3 / 4);  // against every frame rendered
+  EXPECT_GT(psnrMin, 30.0);
+  ExpectDecodesExactly(info, out, 2);
+}
+
 TEST(VideoCoding, ExtremesDecodeExactly) {
   Scene scene(Head());
   const ibr::Vec3 c = scene.bounds.Center();

@@ -81,8 +81,11 @@ using namespace QtCharts;
 struct LiveState {
   std::unique_ptr<app::LiveSession> session;  // a local volume's live frames
   std::unique_ptr<app::LiveWorker> worker;    // its worker thread, while live mode is on
-  // What a moved pose shows before its frame: R_I from the newest I-frame, as a remote client's.
+  // What a moved pose shows before its frame: R_I from the newest I-frame, as a remote client's;
+  // in the video coding the warp of the last frame (codec::VideoPreviewer).
   std::optional<codec::StreamDecoder> preview;
+  std::optional<codec::VideoPreviewer> videoPreview;
+  bool video = false;  // the live coding: the paper's (exact) or the video coding (compact)
   std::vector<ibr::CameraPose> remotePoses;   // the remote interaction
   std::optional<ibr::CameraPose> last;        // the pose requested last
   ibr::Frame image{ibr::Camera()};
@@ -99,11 +102,22 @@ struct LiveState {
   void stopWorker() {
     worker.reset();
     preview.reset();
+    videoPreview.reset();
     last.reset();
   }
 };
 
 namespace {
+
+// Live mode's video coding: `ibrac serve --coding video` as it streams (low delay, the warp
+// however slowly the camera moves), at libaom's speed 8 so that a frame follows a drag.
+app::VideoOptions LiveVideoOptions() {
+  app::VideoOptions v;
+  v.warpMinDegrees = 0;
+  v.lookahead = 0;
+  v.speed = 8;
+  return v;
+}
 
 // A chart view that jumps to the frame clicked.
 class TimelineChart : public QChartView {
@@ -183,12 +197,24 @@ MainWindow::MainWindow(QWidget* parent)
   liveToggle_->setObjectName("liveToggle");
   fullToggle_->setObjectName("fullToggle");
   diffToggle_->setObjectName("diffToggle");
-  for (auto* t : {liveToggle_, fullToggle_, diffToggle_}) toggles->addWidget(t);
+  liveCoding_ = new QComboBox;
+  liveCoding_->setObjectName("liveCoding");
+  liveCoding_->addItem("exact", "paper");
+  liveCoding_->addItem("compact", "video");
+  liveCoding_->setToolTip(
+      "live coding: exact (the paper's: lossless I-frames and the residual) or compact (the "
+      "video coding as `ibrac serve --coding video` streams it, decoded as a client would)");
+  toggles->addWidget(liveToggle_);
+  toggles->addWidget(liveCoding_);
+  for (auto* t : {fullToggle_, diffToggle_}) toggles->addWidget(t);
   connect(liveToggle_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
+  connect(liveCoding_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this] { setLiveCoding(liveCoding_->currentData().toString()); });
   connect(fullToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
   connect(diffToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
   left->addLayout(toggles);
   liveLabel_ = new QLabel("live: off");
+  liveLabel_->setObjectName("liveLabel");
   left->addWidget(liveLabel_);
   left->addStretch();
   row->addLayout(left);
@@ -978,7 +1004,11 @@ const ibr::Frame* MainWindow::sourceFrame(const ibr::CameraPose& pose) {
 const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   LiveState& L = *liveState_;
   if (livePaused_) return nullptr;  // an export uses the scene: the image stands
-  if (!L.session) L.session = std::make_unique<app::LiveSession>(*study_->scene());
+  if (!L.session) {
+    std::optional<app::VideoOptions> video;
+    if (L.video) video = LiveVideoOptions();
+    L.session = std::make_unique<app::LiveSession>(*study_->scene(), video);
+  }
   if (!L.worker)
     L.worker = std::make_unique<app::LiveWorker>(
         *L.session, study_->scene()->caster->background(), [this] {
@@ -992,18 +1022,17 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
     L.worker->Request(pose);
   }
   if (std::optional<app::LiveWorker::Shown> shown = L.worker->Take()) {
+    if (!shown->error.empty()) {
+      statusBar()->showMessage("live: " + QString::fromStdString(shown->error));
+      return nullptr;
+    }
     if (shown->iframe) L.preview->AddIFrame(shown->iframeId, *shown->iframe);
     L.preview->SetShown(shown->final);
+    if (shown->previewer) L.videoPreview = std::move(shown->previewer);
     // A frame of a pose the user has already left stays unseen (as a server's exact frame
     // does): the newer pose's preview is shown and its own frame follows.
-    if (shown->final.camera.pose() == *L.last) {
-      // The panes follow the live frame: its I-frame, extracted and residual images.
-      if (shown->reference) setPanes(*shown->reference, shown->extracted, shown->residual);
-      liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
-                              .arg(shown->framesPerSecond, 0, 'f', 1)
-                              .arg(shown->residualPercent, 0, 'f', 1)
-                              .arg(shown->iframes)
-                              .arg(shown->count));
+    if (shown->pose == *L.last) {
+      showLiveCounters(*shown);
       L.image = std::move(shown->final);
       return &L.image;
     }
@@ -1011,10 +1040,48 @@ const ibr::Frame* MainWindow::liveFrame(const ibr::CameraPose& pose) {
   // The pose's frame is not done: a pose that moved shows its preview at once.
   auto camera = ibr::Camera::FromPose(pose);
   if (!moved || !camera.ok()) return nullptr;  // the image stands
-  auto preview = L.preview->Preview(*camera, codec::PreviewStep(camera->width(), camera->height()));
+  const int step = codec::PreviewStep(camera->width(), camera->height());
+  auto preview =
+      !L.video ? L.preview->Preview(*camera, step)
+      : L.videoPreview
+          ? L.videoPreview->Preview(*camera, step)
+          : ibr::StatusOr<ibr::Frame>(ibr::Status(ibr::StatusCode::kNotFound, "no frame yet"));
   if (!preview.ok()) return nullptr;  // before the first I-frame
   L.image = std::move(*preview);
   return &L.image;
+}
+
+// The panes and the line under the view follow the live frame shown.
+void MainWindow::showLiveCounters(const app::LiveWorker::Shown& shown) {
+  if (liveState_->video) {  // no residual: the panes keep what they showed
+    liveLabel_->setText(QString("live (compact): %1 frames/s, %2 bytes this frame, %3 anchors in "
+                                "%4 frames")
+                            .arg(shown.framesPerSecond, 0, 'f', 1)
+                            .arg(shown.bytes)
+                            .arg(shown.iframes)
+                            .arg(shown.count));
+    return;
+  }
+  if (shown.reference) setPanes(*shown.reference, shown.extracted, shown.residual);
+  liveLabel_->setText(QString("live: %1 frames/s, residual %2 %, %3 I-frames in %4 frames")
+                          .arg(shown.framesPerSecond, 0, 'f', 1)
+                          .arg(shown.residualPercent, 0, 'f', 1)
+                          .arg(shown.iframes)
+                          .arg(shown.count));
+}
+
+void MainWindow::setLiveCoding(const QString& coding) {
+  const bool video = coding == "video";
+  {
+    QSignalBlocker b(liveCoding_);
+    liveCoding_->setCurrentIndex(video ? 1 : 0);
+  }
+  if (video == liveState_->video) return;
+  const bool wasLive = live_;
+  setLive(false);  // the worker stops before the session changes
+  liveState_->video = video;
+  liveState_->session.reset();  // the next live frame begins a session in this coding
+  if (wasLive) setLive(true);
 }
 
 bool MainWindow::waitForLive(int timeoutMs) {
@@ -1122,6 +1189,16 @@ std::vector<ibr::EncodedFrame> MainWindow::liveFrames() const {
   const LiveState& L = *liveState_;
   if (L.worker) return L.worker->With([](const app::LiveSession& s) { return s.frames(); });
   return L.session ? L.session->frames() : std::vector<ibr::EncodedFrame>{};
+}
+
+std::optional<ibr::Frame> MainWindow::lastLiveVideoFrame() const {
+  const LiveState& L = *liveState_;
+  auto last = [](const app::LiveSession& s) -> std::optional<ibr::Frame> {
+    if (const app::LiveSession::VideoShown* v = s.lastVideo()) return v->encoded.finalImage;
+    return std::nullopt;
+  };
+  if (L.worker) return L.worker->With(last);
+  return L.session ? last(*L.session) : std::nullopt;
 }
 
 QImage MainWindow::mainViewPixels() {

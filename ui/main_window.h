@@ -8,8 +8,10 @@
 #include <QString>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
+#include "app/pipeline/live_worker.h"
 #include "app/pipeline/scene_setup.h"
 #include "ibr/encoder.h"
 
@@ -103,6 +105,9 @@ class MainWindow : public QMainWindow {
   int frameCount() const;
   void setLive(bool on);
   bool live() const { return live_; }
+  // Live mode's coding: "paper" (exact, the default) or "video" (compact: as `ibrac serve
+  // --coding video` streams it). A change restarts live mode's session.
+  void setLiveCoding(const QString& coding);
   void setPlaying(bool on);
 
   // For tests: the images the panes show now (0 reference, 1 extracted, 2 residual), the main
@@ -111,6 +116,8 @@ class MainWindow : public QMainWindow {
   QImage mainViewPixels();
   QVTKOpenGLNativeWidget* mainView() const { return view_; }
   std::vector<ibr::EncodedFrame> liveFrames() const;
+  // The video coding's newest live frame as the client decoded it (none in the paper's coding).
+  std::optional<ibr::Frame> lastLiveVideoFrame() const;
   // Processes events until the live worker has drawn the newest pose's frame (false after
   // `timeoutMs`); at once when live mode is off.
   bool waitForLive(int timeoutMs = 20000);
@@ -154,6 +161,7 @@ class MainWindow : public QMainWindow {
                                             app::SceneOptions* o);
   const ibr::Frame* sourceFrame(const ibr::CameraPose& pose);
   const ibr::Frame* liveFrame(const ibr::CameraPose& pose);
+  void showLiveCounters(const app::LiveWorker::Shown& shown);
   const ibr::Frame* remoteFrame(const ibr::CameraPose& pose);
   void remoteArrived(const ibr::Frame& frame, bool iframe, size_t bytes, uint32_t residualPixels);
   void updateMainImage();
@@ -182,6 +190,7 @@ class MainWindow : public QMainWindow {
   QCheckBox* fullToggle_ = nullptr;
   QCheckBox* diffToggle_ = nullptr;
   QCheckBox* liveToggle_ = nullptr;
+  QComboBox* liveCoding_ = nullptr;
   QSlider* slider_ = nullptr;
   QLabel* frameLabel_ = nullptr;
   QToolButton* playButton_ = nullptr;

@@ -158,6 +158,11 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
          "--layout", video->layout,
          "video: gbr444, ycocg444, ycocg420 or ycocg-r10 (reversible YCoCg-R, 10-bit; the default)")
       ->check(CLI::IsMember({"gbr444", "ycocg444", "ycocg420", "ycocg-r10"}));
+  cmd->add_option("--source", video->source,
+                  "video: the codec's source picture: render (R_M's full render of every frame, "
+                  "the default) or final-image (the paper's final image: R_I's extracted pixels "
+                  "and R_M's residual rays; faster, the low-delay coding)")
+      ->check(CLI::IsMember({"render", "final-image"}));
   cmd->add_flag("!--no-warp", video->warp,
                 "video: plain AV1, no warp offered (the ablation's baseline)");
   cmd->add_option("--warp-min-degrees", video->warpMinDegrees,

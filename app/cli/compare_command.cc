@@ -19,7 +19,7 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--codecs", o->codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
                              "av1", "av1-444", "av1-lowdelay", "svt-av1", "video", "video-lowdelay",
-                             "video-nowarp", "video-exact", "jpeg-ls"}));
+                             "video-nowarp", "video-exact", "video-final-image", "jpeg-ls"}));
   cmd->add_option("--jpegls-near", o->jpeglsNear,
                   "NEAR values of the JPEG-LS (CharLS) intra baseline (0: lossless)")
       ->check(CLI::Range(0, 64));

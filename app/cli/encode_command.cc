@@ -39,11 +39,12 @@ int RunVideoEncode(const SceneOptions& o, const VideoOptions& video, const std::
   const double pixels = px * static_cast<double>(sum->frames);
   fmt::print(
       "wrote {}: {} frames ({} warped, {} anchors), {} bytes, {:.4f} bits per pixel ({:.4f} of "
-      "them depth), PSNR mean {:.2f} min {:.2f} dB; render {:.0f} ms, warp {:.0f} ms, AV1 {:.0f} "
-      "ms\n",
+      "them depth), PSNR mean {:.2f} min {:.2f} dB{}; render {:.0f} ms, warp {:.0f} ms, AV1 "
+      "{:.0f} ms\n",
       out, sum->frames, sum->warped, sum->anchors, sum->bytes, 8.0 * sum->bytes / pixels,
       8.0 * sum->depthBytes / pixels, sum->psnrSum / std::max<size_t>(1, sum->frames), sum->psnrMin,
-      sum->renderMs, sum->warpMs, sum->codeMs);
+      video.source == "final-image" ? " against the final images (the source)" : "", sum->renderMs,
+      sum->warpMs, sum->codeMs);
   return 0;
 }
 

@@ -473,7 +473,8 @@ int RunCompare(const CompareOptions& o) {
   if (!fig6.is_null()) results["fig6"] = fig6;
 
   // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
-  for (const char* variant : {"video", "video-lowdelay", "video-nowarp", "video-exact"})
+  for (const char* variant :
+       {"video", "video-lowdelay", "video-nowarp", "video-exact", "video-final-image"})
     if (std::find(o.codecs.begin(), o.codecs.end(), variant) != o.codecs.end())
       if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant, o.out,
                                  o.quiet, &methods);

@@ -2,7 +2,9 @@
 // from the newest I-frame, R_M's residual rays, a new I-frame when the policy asks), the
 // interaction recorded as a camera path, and what the views show (the final image, its I-frame,
 // the counters) kept. No Qt: the GUI drives it from its worker thread and draws what it returns;
-// a test drives it directly.
+// a test drives it directly. Two codings: the paper's (exact: Show) or, given VideoOptions, the
+// video coding as `ibrac serve --coding video` streams it (ShowVideo), each frame decoded at once
+// by a client's decoder kept here, as a remote viewer would see it.
 #pragma once
 
 #include <cstddef>
@@ -12,6 +14,9 @@
 #include <vector>
 
 #include "app/pipeline/scene_setup.h"
+#include "app/pipeline/video_encode.h"
+#include "codec/archive.h"
+#include "codec/warp_video.h"
 #include "ibr/encoder.h"
 #include "ibr/stopwatch.h"
 
@@ -21,11 +26,23 @@ class LiveSession {
  public:
   // `scene` must outlive the session (or until Restart names another); its R_M and encoder
   // settings are used as they are.
-  explicit LiveSession(Scene& scene) : scene_(&scene) {}
+  explicit LiveSession(Scene& scene, std::optional<VideoOptions> video = std::nullopt)
+      : scene_(&scene), video_(std::move(video)) {}
+  bool video() const { return video_.has_value(); }
 
   // The frame of `pose`, encoded; nullptr when `pose` is the pose shown last (a redraw) or gives
-  // no valid camera. The pointer stays valid until the next call.
+  // no valid camera, or in the video coding. The pointer stays valid until the next call.
   const ibr::EncodedFrame* Show(const ibr::CameraPose& pose);
+  // The video coding's frame of `pose` (nullptr as Show, or in the paper's coding), and what the
+  // client's decoder made of it: `decoded` (bit for bit the encoder's final image, else an
+  // error) and its preview state for the next pose.
+  struct VideoShown {
+    codec::EncodedVideoFrame encoded;
+    size_t bytes = 0;  // the frame's payload as a server sends it
+    codec::VideoPreviewer previewer;
+  };
+  ibr::StatusOr<const VideoShown*> ShowVideo(const ibr::CameraPose& pose);
+  const VideoShown* lastVideo() const { return videoShown_ ? &*videoShown_ : nullptr; }
   // A fresh encoder for `scene` (the same or another): the next frame is an I-frame. The
   // recording is kept.
   void Restart(Scene& scene);
@@ -44,8 +61,20 @@ class LiveSession {
   double residualPercent() const { return residual_; }  // of the newest frame's pixels
 
  private:
+  // Counts the frame shown (for either coding).
+  void Count(const ibr::CameraPose& pose, double residualPixels, const ibr::Camera& camera);
+  ibr::Status StartVideo(const ibr::Camera& camera);
   Scene* scene_;
+  std::optional<VideoOptions> video_;
   std::unique_ptr<ibr::Encoder> encoder_;
+  std::unique_ptr<codec::VideoEncoder> videoEncoder_;
+  std::unique_ptr<codec::VideoDecoder> videoDecoder_;
+  std::optional<VideoShown> videoShown_;
+  codec::ArchiveHeader videoHeader_;  // the stream's, as a server's WELC carries it
+  // The cameras of the three frames before (newest first) and the index of the last: what the
+  // next payload is coded against.
+  std::optional<ibr::Camera> videoCameras_[3];
+  uint32_t videoLastIndex_ = 0;
   std::vector<ibr::EncodedFrame> frames_;
   std::vector<ibr::CameraPose> recorded_;
   std::optional<ibr::CameraPose> last_;

@@ -39,6 +39,41 @@ bool LiveWorker::idle() const {
   return !busy_ && !pending_ && !finished_;
 }
 
+std::optional<LiveWorker::Shown> LiveWorker::ShowPaper(const ibr::CameraPose& pose) {
+  const ibr::EncodedFrame* f = session_->Show(pose);
+  if (!f) return std::nullopt;
+  Shown shown;
+  shown.final = f->finalImage;
+  if (auto ref = session_->Reference(f->referenceId)) shown.reference = *ref;
+  if (f->type == ibr::FrameType::kIFrame) shown.iframe = f->iframe, shown.iframeId = f->referenceId;
+  shown.extracted = ExtractedImage(*f);
+  shown.residual = ResidualImage(*f, background_);
+  Counters(&shown);
+  return shown;
+}
+
+std::optional<LiveWorker::Shown> LiveWorker::ShowVideo(const ibr::CameraPose& pose) {
+  auto v = session_->ShowVideo(pose);
+  Shown shown;
+  if (!v.ok()) {
+    shown.error = v.status().message();
+    return shown;
+  }
+  if (!*v) return std::nullopt;
+  shown.final = (*v)->encoded.finalImage;
+  shown.previewer = (*v)->previewer;
+  shown.bytes = (*v)->bytes;
+  Counters(&shown);
+  return shown;
+}
+
+void LiveWorker::Counters(Shown* shown) const {
+  shown->framesPerSecond = session_->framesPerSecond();
+  shown->residualPercent = session_->residualPercent();
+  shown->iframes = session_->iframes();
+  shown->count = session_->count();
+}
+
 void LiveWorker::Run() {
   while (true) {
     ibr::CameraPose pose;
@@ -53,19 +88,8 @@ void LiveWorker::Run() {
     std::optional<Shown> shown;
     {
       std::lock_guard lock(sessionMutex_);
-      if (const ibr::EncodedFrame* f = session_->Show(pose)) {
-        shown.emplace();
-        shown->final = f->finalImage;
-        if (auto ref = session_->Reference(f->referenceId)) shown->reference = *ref;
-        if (f->type == ibr::FrameType::kIFrame)
-          shown->iframe = f->iframe, shown->iframeId = f->referenceId;
-        shown->extracted = ExtractedImage(*f);
-        shown->residual = ResidualImage(*f, background_);
-        shown->framesPerSecond = session_->framesPerSecond();
-        shown->residualPercent = session_->residualPercent();
-        shown->iframes = session_->iframes();
-        shown->count = session_->count();
-      }
+      shown = session_->video() ? ShowVideo(pose) : ShowPaper(pose);
+      if (shown) shown->pose = pose;
     }
     {
       std::lock_guard lock(mutex_);

@@ -9,6 +9,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "app/pipeline/live_session.h"
@@ -19,14 +20,19 @@ class LiveWorker {
  public:
   // What a viewer shows of a finished frame, prepared on the worker.
   struct Shown {
+    ibr::CameraPose pose;  // the pose asked for (the video coding's camera is its binary32 one)
     ibr::Frame final{ibr::Camera()};
     std::optional<ibr::Frame> reference;  // its I-frame, while the session keeps it
     ibr::Frame extracted{ibr::Camera()}, residual{ibr::Camera()};
     std::shared_ptr<const ibr::Frame> iframe;  // the frame itself with depth, when an I-frame
     uint32_t iframeId = 0;                     // and its id (codec::StreamDecoder::AddIFrame)
     double framesPerSecond = 0, residualPercent = 0;
-    int iframes = 0;
+    int iframes = 0;  // I-frames (the paper's coding) or anchors (the video coding)
     size_t count = 0;
+    // The video coding: the frame's bytes as sent, and what the next pose's preview warps.
+    std::optional<codec::VideoPreviewer> previewer;
+    size_t bytes = 0;
+    std::string error;  // the video coding failed (final is then empty)
   };
   // `done` runs on the worker after each pose it took (a GUI asks its own thread to draw).
   LiveWorker(LiveSession& session, ibr::Rgba8 background, std::function<void()> done);
@@ -49,6 +55,9 @@ class LiveWorker {
 
  private:
   void Run();
+  std::optional<Shown> ShowPaper(const ibr::CameraPose& pose);
+  std::optional<Shown> ShowVideo(const ibr::CameraPose& pose);
+  void Counters(Shown* shown) const;
   LiveSession* session_;
   ibr::Rgba8 background_;
   std::function<void()> done_;

@@ -66,8 +66,7 @@ std::string Scene::MetaJson(const SceneOptions& o, codec::Coding coding) const {
 
 codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
   codec::ArchiveHeader h;
-  h.width = path.poses[0].width;
-  h.height = path.poses[0].height;
+  if (!path.poses.empty()) h.width = path.poses[0].width, h.height = path.poses[0].height;
   h.background = caster->background();
   h.bounds = bounds;
   h.concavityThreshold = es.prediction.concavityThreshold;

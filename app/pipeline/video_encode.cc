@@ -28,6 +28,13 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   if (v.bitrateKbps < 0 || !(v.fps > 0))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the bit rate must be at least 0 and the frame rate above 0");
+  if (v.source != "render" && v.source != "final-image")
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "the source must be render or final-image");
+  if (v.source == "final-image" && v.lookahead > 0)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "the final-image source is the low-delay coding's: it cannot go with "
+                       "look-ahead");
   if (v.bitrateKbps > 0 && v.lookahead > 0)
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "a bit rate is the low-delay coding's: it cannot go with look-ahead");
@@ -45,7 +52,13 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
                        ? v.depthQuality
                        : std::min(63, v.quality + (likely ? kLikelyDepthDelta : kExactDepthDelta));
   s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
+  if (v.source == "final-image") s.finalImageSource.emplace();  // ForScene fills it
   return s;
+}
+
+codec::VideoSettings ForScene(codec::VideoSettings settings, const Scene& scene) {
+  if (settings.finalImageSource) settings.finalImageSource = scene.encoder;
+  return settings;
 }
 
 namespace {
@@ -108,7 +121,8 @@ void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header) {
 }
 
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path) {
-  if (video.bitrateKbps > 0) return 0;  // rate control is the low-delay coding's
+  // rate control and the final-image source are the low-delay coding's
+  if (video.bitrateKbps > 0 || video.source == "final-image") return 0;
   if (video.lookahead >= 0) return video.lookahead;
   if (!video.warp) return kLookahead;
   if (video.warpMinDegrees <= 0) return 0;
@@ -176,7 +190,7 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
   SetVideoCoding(video, &header);
   auto settings = VideoSettingsFrom(video, &header.layout);
   if (!settings.ok()) return settings.status();
-  auto encoder = MakePathEncoder(s, header, *settings, LookaheadFor(video, path));
+  auto encoder = MakePathEncoder(s, header, ForScene(*settings, s), LookaheadFor(video, path));
   if (!encoder.ok()) return encoder.status();
   // Written beside the target and renamed when complete (app/output/file_output.h).
   auto writer = codec::ArchiveWriter::Create(PartialName(out), header);

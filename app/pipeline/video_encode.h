@@ -37,6 +37,9 @@ struct VideoOptions {
   // frames a second (the low-delay coding; --quality is where it starts).
   double bitrateKbps = 0;
   double fps = 30;
+  // The codec's source picture: "render" (R_M's full render of every frame) or "final-image"
+  // (the paper's final image: extracted pixels and R_M's residual rays; the low-delay coding).
+  std::string source = "render";
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 // The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
@@ -58,6 +61,9 @@ using VideoObserver = std::function<bool(size_t, size_t, const codec::EncodedVid
 // layout, which the stream's header carries.
 ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
                                                       codec::Av1Layout* layout);
+// The settings for one scene: a final-image source predicts under the scene's encoder settings
+// (its rules, reference policy and depth quantum).
+codec::VideoSettings ForScene(codec::VideoSettings settings, const Scene& scene);
 
 // The look-ahead EncodeVideoArchive uses on `path` (0: the low-delay coding with the warp).
 int LookaheadFor(const VideoOptions& video, const ibr::CameraPath& path);

@@ -82,7 +82,8 @@ void ServePaper(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
 // The video coding, low delay as it is (frames coded in order): one AV1 stream per session.
 void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHeader& header,
                 const codec::VideoSettings& settings) {
-  auto encoder = codec::VideoEncoder::Create(*scene.caster, header.Video(), settings);
+  auto encoder =
+      codec::VideoEncoder::Create(*scene.caster, header.Video(), ForScene(settings, scene));
   if (!encoder.ok()) {
     SendError(&sock, codec::ErrorCode::kVideoEncoderFailed, encoder.status().message());
     return;
