@@ -158,6 +158,33 @@ constexpr int kPaneSide = 256;
 
 }  // namespace
 
+// The row under the main view: live mode, its coding, R_M's full render, the difference.
+QHBoxLayout* MainWindow::buildToggles() {
+  auto* toggles = new QHBoxLayout;
+  liveToggle_ = new QCheckBox("Live (L)");
+  fullToggle_ = new QCheckBox("Full render R_M");
+  diffToggle_ = new QCheckBox("Difference x8");
+  liveToggle_->setObjectName("liveToggle");
+  fullToggle_->setObjectName("fullToggle");
+  diffToggle_->setObjectName("diffToggle");
+  liveCoding_ = new QComboBox;
+  liveCoding_->setObjectName("liveCoding");
+  liveCoding_->addItem("exact", "paper");
+  liveCoding_->addItem("compact", "video");
+  liveCoding_->setToolTip(
+      "live coding: exact (the paper's: lossless I-frames and the residual) or compact (the "
+      "video coding as `ibrac serve --coding video` streams it, decoded as a client would)");
+  toggles->addWidget(liveToggle_);
+  toggles->addWidget(liveCoding_);
+  for (auto* t : {fullToggle_, diffToggle_}) toggles->addWidget(t);
+  connect(liveToggle_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
+  connect(liveCoding_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this] { setLiveCoding(liveCoding_->currentData().toString()); });
+  connect(fullToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
+  connect(diffToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
+  return toggles;
+}
+
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), liveState_(std::make_unique<LiveState>()) {
   setWindowTitle("ibrac");
@@ -190,29 +217,7 @@ MainWindow::MainWindow(QWidget* parent)
   style->AddObserver(vtkCommand::StartInteractionEvent, onStart);
   view_->installEventFilter(this);  // Ctrl+drag: window/level, before VTK sees it
   left->addWidget(view_);
-  auto* toggles = new QHBoxLayout;
-  liveToggle_ = new QCheckBox("Live (L)");
-  fullToggle_ = new QCheckBox("Full render R_M");
-  diffToggle_ = new QCheckBox("Difference x8");
-  liveToggle_->setObjectName("liveToggle");
-  fullToggle_->setObjectName("fullToggle");
-  diffToggle_->setObjectName("diffToggle");
-  liveCoding_ = new QComboBox;
-  liveCoding_->setObjectName("liveCoding");
-  liveCoding_->addItem("exact", "paper");
-  liveCoding_->addItem("compact", "video");
-  liveCoding_->setToolTip(
-      "live coding: exact (the paper's: lossless I-frames and the residual) or compact (the "
-      "video coding as `ibrac serve --coding video` streams it, decoded as a client would)");
-  toggles->addWidget(liveToggle_);
-  toggles->addWidget(liveCoding_);
-  for (auto* t : {fullToggle_, diffToggle_}) toggles->addWidget(t);
-  connect(liveToggle_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
-  connect(liveCoding_, qOverload<int>(&QComboBox::currentIndexChanged), this,
-          [this] { setLiveCoding(liveCoding_->currentData().toString()); });
-  connect(fullToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
-  connect(diffToggle_, &QCheckBox::toggled, this, [this] { updateMainImage(); });
-  left->addLayout(toggles);
+  left->addLayout(buildToggles());
   liveLabel_ = new QLabel("live: off");
   liveLabel_->setObjectName("liveLabel");
   left->addWidget(liveLabel_);

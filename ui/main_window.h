@@ -16,6 +16,7 @@
 #include "ibr/encoder.h"
 
 class QCheckBox;
+class QHBoxLayout;
 class QListWidget;
 class QColor;
 class QComboBox;
@@ -135,6 +136,7 @@ class MainWindow : public QMainWindow {
   QAction* addMenuAction(QMenu* menu, const QString& text, const QKeySequence& key,
                          std::function<void()> fn);
   void buildControls();
+  QHBoxLayout* buildToggles();
   void buildTransferFunctionEditor();
   bool remoteOptions(const QString& address, const QString& tokenFile, const QString& caFile,
                      app::RemoteOptions* options);
