@@ -9,7 +9,8 @@ rm -rf "$dir" && mkdir -p "$dir"
 "$ibrac" phantom head --size 48 --out "$dir/head.nrrd" >/dev/null
 "$ibrac" compare "$dir/head.nrrd" --tf ct-skin --frames 8 --size 128x128 --x264-crf 23 \
   --x265-crf 28 --x264-zerolatency-crf 23 --rgb-crf 0 8 --av1-crf 40 --svt-crf 44 --video-quality 32 \
-  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 svt-av1 video video-lowdelay video-nowarp \
+  --codecs mpeg1 x264 x265 x264-zerolatency x264-rgb x265-rgb av1 av1-444 av1-realtime svt-av1 \
+  svt-av1-lowdelay video video-lowdelay video-stream video-nowarp video-final-image \
   jpeg-ls --jpegls-near 0 4 \
   --out "$dir/cmp" --quiet
 /usr/bin/python3 - "$dir/cmp" <<'PY'

@@ -18,7 +18,8 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
                   "x264 zerolatency (streaming) CRF values");
   cmd->add_option("--codecs", o->codecs, "video codecs to run")
       ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
-                             "av1", "av1-444", "av1-lowdelay", "svt-av1", "video", "video-lowdelay",
+                             "av1", "av1-444", "av1-lowdelay", "av1-realtime", "svt-av1",
+                             "svt-av1-lowdelay", "video", "video-lowdelay", "video-stream",
                              "video-nowarp", "video-exact", "video-final-image", "jpeg-ls"}));
   cmd->add_option("--jpegls-near", o->jpeglsNear,
                   "NEAR values of the JPEG-LS (CharLS) intra baseline (0: lossless)")

@@ -316,6 +316,16 @@ std::vector<CodecRun> CodecRuns(const CompareOptions& o) {
   add("av1-444", o.av1Crf, "libaom-av1", "AV1 libaom 4:4:4 good cpu-used 4 crf {}",
       {{"cpu-used", "4"}, {"b", "0"}, {"pix_fmt", "yuv444p"}});
   add("svt-av1", o.svtCrf, "libsvtav1", "AV1 SVT-AV1 preset 8 crf {}", {{"preset", "8"}});
+  // The low-delay streaming baselines (a server's frames as they come): libaom's real-time
+  // usage at its fastest speed through FFmpeg, 4:4:4; SVT-AV1's low-delay prediction structure.
+  add("av1-realtime", o.av1Crf, "libaom-av1", "AV1 libaom 4:4:4 realtime cpu-used 8 crf {}",
+      {{"usage", "realtime"},
+       {"cpu-used", "8"},
+       {"b", "0"},
+       {"lag-in-frames", "0"},
+       {"pix_fmt", "yuv444p"}});
+  add("svt-av1-lowdelay", o.svtCrf, "libsvtav1", "AV1 SVT-AV1 low delay preset 8 crf {}",
+      {{"preset", "8"}, {"svtav1-params", "pred-struct=1"}});
   return runs;
 }
 
@@ -473,8 +483,8 @@ int RunCompare(const CompareOptions& o) {
   if (!fig6.is_null()) results["fig6"] = fig6;
 
   // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
-  for (const char* variant :
-       {"video", "video-lowdelay", "video-nowarp", "video-exact", "video-final-image"})
+  for (const char* variant : {"video", "video-lowdelay", "video-stream", "video-nowarp",
+                              "video-exact", "video-final-image"})
     if (std::find(o.codecs.begin(), o.codecs.end(), variant) != o.codecs.end())
       if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant, o.out,
                                  o.quiet, &methods);

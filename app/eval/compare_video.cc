@@ -93,6 +93,7 @@ ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
     v.warp = variant != "video-nowarp";
     if (variant == "video-exact") v.warpRules = "exact";  // the warp's rules before 2026-12-17
     if (variant == "video-final-image") v.source = "final-image";  // the paper's final image
+    if (variant == "video-stream") v.warpMinDegrees = 0;  // as `ibrac serve` codes a stream
     if (variant != "video") v.lookahead = 0;  // the low-delay coding, with the warp or without
     auto row = RunVideoSetting(scene, sceneOptions, truth, fullTotalMs, v,
                                fmt::format("ibrac {} q {}", variant, q), outDir, quiet);

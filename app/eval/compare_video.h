@@ -23,7 +23,8 @@ ibr::StatusOr<nlohmann::json> RunVideoSetting(Scene& scene, const SceneOptions& 
 // "video" (the defaults: look-ahead chosen by the path), "video-lowdelay" (no look-ahead, the
 // warp where the camera moves fast), "video-nowarp" (no look-ahead, no warp: the ablation),
 // "video-exact" (the warp's exact rules), "video-final-image" (low delay, the paper's final
-// image as the codec's source instead of R_M's full render).
+// image as the codec's source instead of R_M's full render), "video-stream" (what `ibrac serve
+// --coding video` sends: low delay, the warp however slowly the camera moves).
 ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
                          const std::vector<ibr::Frame>& truth, double fullTotalMs,
                          const std::vector<int>& qualities, const std::string& variant,
