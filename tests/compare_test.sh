@@ -37,7 +37,8 @@ for t, p in zip(pf["type"], pf["psnr"]):
 for m in r["methods"]:
     if m["method"] == "H.264 x264 RGB veryslow crf 0":
         # RGB in, no colour conversion: crf 0 is lossless, which proves the RGB path exact.
-        check(m["decodedFrames"] == n and m["psnrMean"] == "inf", m["method"] + " is lossless")
+        check(m["decodedFrames"] == n and m["psnrMean"] == "inf" and m["maxError"] == 0,
+              m["method"] + " is lossless")
     elif m["family"].startswith("ibrac-video"):
         check(m["bitExact"] and m["decodedFrames"] == n and 20 < m["psnrMean"] < 80,
               m["method"] + " decoded from its archive bit-exactly")
@@ -58,6 +59,8 @@ for m in r["methods"]:
     elif m["family"] != "ibrac":
         check(m["decodedFrames"] == n, m["method"] + " decoded every frame")
         check(isinstance(m["psnrMean"], float) and 15 < m["psnrMean"] < 80, m["method"] + " PSNR finite")
+        # a lossy frame's error somewhere; its PSNR bounds it from below: MSE <= maxError^2
+        check(m["maxError"] >= 255 / 10 ** (m["psnrMean"] / 20), m["method"] + " max error measured")
     check(abs(m["bitsPerPixel"] - 8 * m["bytes"] / (n * r["width"] * r["height"])) < 1e-9,
           m["method"] + " bits per pixel = 8 bytes / pixels")
 f6 = r["fig6"]

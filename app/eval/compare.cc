@@ -353,6 +353,7 @@ ibr::StatusOr<json> CodecRow(const std::vector<ibr::Frame>& truth, const CodecRu
               {"psnrMean", Num(sum.mean)},
               {"psnrMin", Num(sum.min)},
               {"psnrSequence", Num(sum.sequence)},
+              {"maxError", run->maxError},
               {"encodeMs", run->encodeMs},
               {"encodeSpeedup", 0.0},
               {"decodedFrames", run->decodedFrames}};

@@ -1,6 +1,8 @@
 #include "app/eval/video_baseline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 
 extern "C" {
@@ -131,10 +133,15 @@ Status CodecLoop::DrainDecoder() {
     if (!av_.toRgb)
       return Status(StatusCode::kInternal, "no conversion from the decoder's pixel format");
     sws_scale(av_.toRgb, av_.out->data, av_.out->linesize, 0, h_, dst, stride);
-    ibr::Frame f(frames_[run_.decodedFrames].camera);
-    for (size_t i = 0; i < f.PixelCount(); ++i)
+    const ibr::Frame& truth = frames_[run_.decodedFrames];
+    ibr::Frame f(truth.camera);
+    for (size_t i = 0; i < f.PixelCount(); ++i) {
       f.color[i] = {rgb_[3 * i], rgb_[3 * i + 1], rgb_[3 * i + 2], 255};
-    run_.psnr.push_back(ibr::Psnr(f, frames_[run_.decodedFrames]));
+      const ibr::Rgba8 t = truth.color[i];
+      run_.maxError = std::max({run_.maxError, std::abs(rgb_[3 * i] - t.r),
+                                std::abs(rgb_[3 * i + 1] - t.g), std::abs(rgb_[3 * i + 2] - t.b)});
+    }
+    run_.psnr.push_back(ibr::Psnr(f, truth));
     ++run_.decodedFrames;
   }
 }

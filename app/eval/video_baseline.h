@@ -16,6 +16,7 @@ struct VideoCodecRun {
   uint64_t bytes = 0;  // every packet plus the codec's extradata
   double encodeMs = 0;
   std::vector<double> psnr;  // per decoded frame, RGB, against the input frames
+  int maxError = 0;          // the largest difference of a channel over every decoded frame
   size_t decodedFrames = 0;
 };
 
