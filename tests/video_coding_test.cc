@@ -471,13 +471,17 @@ TEST(VideoCoding, ExtremesDecodeExactly) {
       {LookAt(c + ibr::Vec3(0, -400, 0), c, 32, 32, 0.5), LookAt(c + ibr::Vec3(1, -400, 0), c, 32, 32, 0.5),
        LookAt(c + ibr::Vec3(0, -120, 0), c, 32, 32, 170), LookAt(c + ibr::Vec3(3, -120, 2), c, 32, 32, 170)}};
   for (size_t k = 0; k < paths.size(); ++k)
-    for (bool likely : {false, true}) {
+    for (int variant = 0; variant < 3; ++variant) {  // exact rules, likely, likely + final image
       codec::VideoStreamInfo info = scene.Info(paths[k][0]);
-      if (likely) info = Likely(info);
+      if (variant > 0) info = Likely(info);
       codec::VideoSettings s;
       s.av1.cpuUsed = 8;
       s.anchorEvery = 2;
       s.warpMinDegrees = 0;
+      if (variant == 2) {
+        s.finalImageSource.emplace();
+        s.finalImageSource->prediction = scene.Info(paths[k][0]).prediction;
+      }
       Encoded enc = EncodeVideo(scene, paths[k], info, s);
       ASSERT_EQ(enc.frames.size(), paths[k].size()) << k;
       ExpectDecodesExactly(info, enc, 2);
