@@ -51,6 +51,8 @@ def main():
         name = m["family"] if m["family"] != "libx265" else "x265"
         if "low delay" in m["method"]:
             name += "-lowdelay"
+        if "realtime" in m["method"]:
+            name += "-realtime"
         if "4:4:4" in m["method"]:
             name += "-444"
         p = float(m["psnrMean"]) if m["psnrMean"] != "inf" else 99.0
