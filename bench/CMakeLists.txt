@@ -39,3 +39,6 @@ target_link_libraries(preview_speed PRIVATE codec CLI11::CLI11 fmt::fmt)
 
 add_executable(warp_structure warp_structure.cc)
 target_link_libraries(warp_structure PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)
+
+add_executable(live_speed live_speed.cc)
+target_link_libraries(live_speed PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)
