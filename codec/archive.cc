@@ -406,8 +406,11 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
 }
 
 Status ArchiveWriter::AddCorrection(uint32_t frameIndex, const Correction& c) {
-  if (index_.empty() || index_.back().frameIndex != frameIndex)
-    return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
+  // The video coding indexes its key frames only: its last frame is the last camera's.
+  const bool follows = coding_ == Coding::kVideo
+                           ? lastCamera_ && lastIndex_ == frameIndex
+                           : !index_.empty() && index_.back().frameIndex == frameIndex;
+  if (!follows) return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
   return WriteChunk(kCorr, EncodeCorrectionPayload(frameIndex, c));
 }
 

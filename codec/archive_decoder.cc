@@ -63,7 +63,10 @@ ibr::StatusOr<ibr::Frame> StreamDecoder::Decode(const StoredFrame& f,
     return Status(StatusCode::kCorrupt, "frame size differs from the header's");
   if (f.type == ChunkFrameType::kVideo) {
     if (!video_) return Status(StatusCode::kInternal, "AV1 decoder unavailable");
-    return video_->Decode(f.video);
+    auto frame = video_->Decode(f.video);
+    // The error-bounded layer changes what is shown, not what the next frame predicts from.
+    if (frame.ok() && f.corrected) IBR_RETURN_IF_ERROR(ApplyCorrection(f.correction, &*frame));
+    return frame;
   }
   if (f.type == ChunkFrameType::kIFrame) {
     auto frame = DecodeIFramePlanes(f, depthQuantum_);

@@ -333,6 +333,9 @@ double CameraMotionDegrees(const ibr::Camera& from, const ibr::Camera& to) {
 ibr::StatusOr<std::unique_ptr<VideoEncoder>> VideoEncoder::Create(
     const ibr::ModelRenderer& renderer, const VideoStreamInfo& info, const VideoSettings& s) {
   if (s.anchorEvery < 1) return Status(StatusCode::kInvalidArgument, "anchor spacing below 1");
+  if (s.maxError > kMaxCorrectionError || (s.maxError >= 0 && s.finalImageSource))
+    return Status(StatusCode::kInvalidArgument,
+                  "the error bound is 0..64, against the full render (not a final-image source)");
   if (!ibr::IsValidDepthQuantum(info.depthQuantum))
     return Status(StatusCode::kInvalidArgument, "depth quantum not a power of two in 1/64..1");
   Av1Settings av1 = s.av1;
@@ -404,6 +407,8 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
   }
   EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render)};
   out.frame.checksum = ibr::FrameChecksum(out.finalImage);
+  if (settings_.maxError >= 0)
+    out.correction = MakeCorrection(&out.finalImage, out.render, settings_.maxError);
   out.possibleHits = warp.possibleAt.size();
   IBR_RETURN_IF_ERROR(state_.Advance(out.frame, std::move(recon), std::move(warp)));
   sinceAnchor_ = f.anchor ? 0 : sinceAnchor_ + 1;

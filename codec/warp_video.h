@@ -16,6 +16,7 @@
 
 #include "codec/av1_coder.h"
 #include "codec/camera_coder.h"
+#include "codec/correction_coder.h"
 #include "codec/entropy.h"
 #include "codec/rate_control.h"
 #include "ibr/encoder.h"
@@ -45,6 +46,11 @@ struct VideoSettings {
   // its depth must be exact), which keeps the paper's encode acceleration; the low-delay
   // encoder only.
   std::optional<ibr::EncoderSettings> finalImageSource;
+  // The error-bounded mode (`--max-error E`, 0..64; -1 off): after AV1 every pixel further than
+  // E from the source (R_M's full render) in any channel is corrected by the error-bounded
+  // layer (codec/correction_coder.h, the archive's CORR chunk after the frame). Display only:
+  // the references both sides keep are AV1's uncorrected frames. Not with a final-image source.
+  int maxError = -1;
 };
 
 // How far the view moved between two cameras, in degrees: the turn of the view direction plus
@@ -151,9 +157,10 @@ class VideoState {
 
 // Encoder side: R_M renders each frame whole (the codec's source), AV1 codes it with the warp.
 struct EncodedVideoFrame {
-  VideoFrame frame;
-  ibr::Frame finalImage;  // what every decoder shows (alpha 255)
+  VideoFrame frame;       // its checksum: of AV1's frame, before any correction
+  ibr::Frame finalImage;  // what every decoder shows (alpha 255; corrected, with maxError)
   ibr::Frame render;      // the codec's source (R_M's full render, or the paper's final image)
+  std::optional<Correction> correction;  // VideoSettings::maxError: the error-bounded layer
   uint64_t possibleHits = 0;
   double renderMs = 0, warpMs = 0, codeMs = 0;
 };

@@ -2,9 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace ibr {
+
+int MaxChannelError(const Frame& a, const Frame& b) {
+  int worst = 0;
+  for (size_t p = 0; p < a.PixelCount() && p < b.PixelCount(); ++p) {
+    const Rgba8 x = a.color[p], y = b.color[p];
+    worst = std::max({worst, std::abs(x.r - y.r), std::abs(x.g - y.g), std::abs(x.b - y.b)});
+  }
+  return worst;
+}
 
 double Psnr(const Frame& a, const Frame& b) {
   uint64_t sum = 0;

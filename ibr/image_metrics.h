@@ -11,6 +11,8 @@
 namespace ibr {
 // 10 log10(255^2 / MSE) over the R, G and B of every pixel; +inf for identical images.
 double Psnr(const Frame& a, const Frame& b);
+// The largest difference of one channel (R, G or B) between two frames of one size.
+int MaxChannelError(const Frame& a, const Frame& b);
 
 // Pixels R_I called definite misses (shown as background) where the full render `truth` shows
 // something: an R, G or B above `minChannel` (DESIGN.md rule 2: should be zero).

@@ -140,6 +140,10 @@ archive_mutation_test(two_reference_archive_mutations v1_two_references.ibrac 15
 archive_mutation_test(correction_archive_mutations v1_error_bound.ibrac 150 correction_mutations
   CORR)
 
+# The error-bounded video coding: CORR chunks after short VFRM chunks, and those frames.
+archive_mutation_test(video_correction_archive_mutations video_v2_error_bound.ibrac 150
+  video_correction_mutations CORR,VFRM)
+
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)
 add_test(NAME archive_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_cli_test.sh

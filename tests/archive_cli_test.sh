@@ -175,6 +175,19 @@ cmp -s "$dir/vslow0.ibrac" "$dir/vfinal.ibrac" && { echo "FAIL --source final-im
 rc=$?
 [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "final-image source" "$dir/err" &&
   echo "ok   $(cat "$dir/err")" || { echo "FAIL --source final-image with --lookahead: rc=$rc $(cat "$dir/err")"; fail=1; }
+# The error-bounded video coding: every frame within E of the full render (verify's max error),
+# its CORR chunks read by the decoder; with --bitrate or --source final-image one line, exit 1.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 200 --size 64x48 \
+  --coding video --max-error 6 -o "$dir/vbound.ibrac" --quiet
+check "$decode" "$dir/vbound.ibrac" --out "$dir/vbound" --quiet
+"$ibrac" verify "$dir/vbound.ibrac" "$dir/head.nrrd" | grep -q "max error [0-6]\b" ||
+  { echo "FAIL verify of the error-bounded video archive: $("$ibrac" verify "$dir/vbound.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
+for extra in "--bitrate 40" "--source final-image"; do
+  "$ibrac" encode "$dir/head.nrrd" --coding video --max-error 6 $extra -o "$dir/bad.ibrac" 2>"$dir/err"
+  rc=$?
+  [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   --max-error with $extra: $(cat "$dir/err")" ||
+    { echo "FAIL --max-error with $extra: rc=$rc $(cat "$dir/err")"; fail=1; }
+done
 # Out of space (issue 14): under a file-size limit (RLIMIT_FSIZE: writes fail as on a full disk)
 # encode (both codings), decode and render fail in one line with exit 1, the archive already
 # under the name is unchanged, and nothing half-written is left under a final name.

@@ -646,6 +646,67 @@ TEST_P(ArchiveV2, RandomAccessTruncationAndDamage) {
 
 // A frame's camera travels as its change from the previous frame's, exactly (issue 12: the
 // 176-byte camera was a third of a low-rate frame); the parser needs that previous camera.
+// The error-bounded video coding (`--coding video --max-error E`): AV1 at a coarse quantizer,
+// then the error-bounded layer (a CORR chunk after each VFRM). Random access through the archive
+// shows frames within E of the full render in every channel, bit for bit the encoder's
+// corrected images, where AV1 alone was further off; the references stay AV1's own (a decoder
+// that ignores the layer still decodes every frame with its checksum).
+TEST(VideoCoding, TheErrorBoundHoldsOnEveryFrameAClientShows) {
+  Scene scene(Head());
+  auto cams = Orbit(scene.bounds, 8, 80, 64);
+  codec::ArchiveHeader h = scene.VideoHeader(64);
+  h.leanFrames = h.shortFrames = true;
+  codec::VideoSettings s;
+  s.av1.cpuUsed = 8;
+  s.av1.quantizer = 40;
+  s.anchorEvery = 3;
+  s.maxError = 4;
+  auto enc = codec::VideoEncoder::Create(*scene.caster, h.Video(), s).value();
+  std::vector<codec::EncodedVideoFrame> coded;
+  for (const Camera& c : cams) coded.push_back(enc->Encode(c).value());
+  const std::string path = TestDir() + "/bounded.ibrac";
+  {
+    auto w = codec::ArchiveWriter::Create(path, h).value();
+    for (const auto& e : coded) {
+      ASSERT_TRUE(e.correction.has_value());
+      ASSERT_TRUE(w->AddVideoFrame(e.frame).ok());
+      ASSERT_TRUE(w->AddCorrection(e.frame.frameIndex, *e.correction).ok());
+    }
+    EXPECT_FALSE(w->AddCorrection(3, *coded[3].correction).ok()) << "not after its frame";
+    ASSERT_TRUE(w->Finish().ok());
+  }
+  auto reader = codec::ArchiveReader::Open(path).value();
+  ASSERT_TRUE(reader->complete()) << reader->damage().ToString();
+  codec::ArchiveDecoder dec(*reader);
+  auto plain = codec::VideoDecoder::Create(h.Video()).value();
+  int worstUncorrected = 0;
+  uint64_t corrected = 0;
+  for (size_t k : {5, 6, 0, 1, 2, 3, 4, 7}) {
+    auto f = dec.DecodeFrame(k);
+    ASSERT_TRUE(f.ok()) << k << ": " << f.status().ToString();
+    EXPECT_EQ(f->color, coded[k].finalImage.color) << k;
+    for (size_t p = 0; p < f->PixelCount(); ++p) {
+      const ibr::Rgba8 a = f->color[p], b = coded[k].render.color[p];
+      ASSERT_LE(std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)}), 4)
+          << "frame " << k << " pixel " << p;
+    }
+    corrected += reader->frame(k).correction.pixels;
+  }
+  for (size_t k = 0; k < coded.size(); ++k) {  // without the layer: AV1's frames, further off
+    auto f = plain->Decode(reader->frame(k).video);
+    ASSERT_TRUE(f.ok()) << k << ": " << f.status().ToString();
+    for (size_t p = 0; p < f->PixelCount(); ++p) {
+      const ibr::Rgba8 a = f->color[p], b = coded[k].render.color[p];
+      worstUncorrected = std::max(
+          {worstUncorrected, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+    }
+  }
+  EXPECT_GT(worstUncorrected, 4);
+  EXPECT_GT(corrected, 0u);
+  s.finalImageSource.emplace();  // the bound is against the full render
+  EXPECT_FALSE(codec::VideoEncoder::Create(*scene.caster, h.Video(), s).ok());
+}
+
 TEST(VideoCoding, CameraChangeIsExactAndNeedsThePreviousCamera) {
   Scene scene(Head());
   auto cams = Orbit(scene.bounds, 3, 30, 64);

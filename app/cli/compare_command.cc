@@ -17,12 +17,30 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
   cmd->add_option("--x264-zerolatency-crf", o->x264ZerolatencyCrf,
                   "x264 zerolatency (streaming) CRF values");
   cmd->add_option("--codecs", o->codecs, "video codecs to run")
-      ->check(CLI::IsMember({"mpeg1", "x264", "x265", "x264-zerolatency", "x264-rgb", "x265-rgb",
-                             "av1", "av1-444", "av1-lowdelay", "av1-realtime", "svt-av1",
-                             "svt-av1-lowdelay", "video", "video-lowdelay", "video-stream",
-                             "video-nowarp", "video-exact", "video-final-image", "jpeg-ls"}));
-  cmd->add_option("--jpegls-near", o->jpeglsNear,
-                  "NEAR values of the JPEG-LS (CharLS) intra baseline (0: lossless)")
+      ->check(CLI::IsMember({"mpeg1",
+                             "x264",
+                             "x265",
+                             "x264-zerolatency",
+                             "x264-rgb",
+                             "x265-rgb",
+                             "av1",
+                             "av1-444",
+                             "av1-lowdelay",
+                             "av1-realtime",
+                             "svt-av1",
+                             "svt-av1-lowdelay",
+                             "video",
+                             "video-lowdelay",
+                             "video-stream",
+                             "video-nowarp",
+                             "video-exact",
+                             "video-final-image",
+                             "video-error-bound",
+                             "jpeg-ls"}));
+  cmd->add_option(
+         "--jpegls-near", o->jpeglsNear,
+         "NEAR values of the JPEG-LS (CharLS) intra baseline (0: lossless), and the bounds "
+         "of video-error-bound")
       ->check(CLI::Range(0, 64));
   cmd->add_option("--av1-crf", o->av1Crf, "libaom AV1 CRF values");
   cmd->add_option("--svt-crf", o->svtCrf, "SVT-AV1 CRF values");

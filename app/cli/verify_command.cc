@@ -1,6 +1,7 @@
 // `ibrac verify`: every frame of an archive against R_M's full render of it.
 #include "app/cli/command_line.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -26,7 +27,7 @@ int RunVerify(const std::string& archive, const std::string& volume) {
   if (!scene.ok()) return Fail(scene.status().message());
   codec::ArchiveDecoder decoder(r);
   double sum = 0, minimum = std::numeric_limits<double>::infinity();
-  int finite = 0;
+  int finite = 0, worst = 0;
   fmt::print("frame type  PSNR_dB\n");
   for (size_t k = 0; k < r.frameCount(); ++k) {
     auto final = decoder.DecodeFrame(k);
@@ -34,6 +35,7 @@ int RunVerify(const std::string& archive, const std::string& volume) {
     ibr::Frame truth(final->camera);
     scene->caster->RenderFrame(&truth);
     double psnr = ibr::Psnr(*final, truth);
+    worst = std::max(worst, ibr::MaxChannelError(*final, truth));
     fmt::print("{:5d}  {}  {:8.2f}\n", r.frame(k).frameIndex, FrameTypeName(r.frame(k)), psnr);
     minimum = std::min(minimum, psnr);
     if (std::isfinite(psnr)) {
@@ -45,9 +47,9 @@ int RunVerify(const std::string& archive, const std::string& volume) {
     std::fprintf(stderr, "ibrac: %s: %s\n", archive.c_str(), r.damage().message().c_str());
   fmt::print(
       "PSNR against full R_M renders over {} frames: min {:.2f} dB, mean {:.2f} dB (over the "
-      "{} frames that differ at all)\n",
+      "{} frames that differ at all); max error {}\n",
       r.frameCount(), minimum, finite ? sum / finite : std::numeric_limits<double>::infinity(),
-      finite);
+      finite, worst);
   return r.complete() ? 0 : 1;
 }
 

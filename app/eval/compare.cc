@@ -491,6 +491,11 @@ int RunCompare(const CompareOptions& o) {
                                  o.quiet, &methods);
           !st.ok())
         return Fail(st.message());
+  if (std::find(o.codecs.begin(), o.codecs.end(), "video-error-bound") != o.codecs.end())
+    if (auto st = AddErrorBoundVideoRows(scene, o.scene, truth, fullTotal, o.jpeglsNear, o.out,
+                                         o.quiet, &methods);
+        !st.ok())
+      return Fail(st.message());
   for (const CodecRun& v : CodecRuns(o)) {
     auto row = CodecRow(truth, v, o.quiet);
     if (!row.ok()) return Fail(v.label + ": " + row.status().message());

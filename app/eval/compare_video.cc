@@ -30,7 +30,7 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
   double encodeMs = 0;
   uint64_t colourBytes = 0;  // the AV1 units alone: what a codec's packets are
   auto observer = [&](size_t, size_t, const codec::EncodedVideoFrame& e, double) {
-    checksums.push_back(e.frame.checksum);
+    checksums.push_back(ibr::FrameChecksum(e.finalImage));  // what a client shows (corrected)
     colourBytes += e.frame.unit.size();
     encodeMs += e.renderMs + e.warpMs + e.codeMs;
     return true;
@@ -44,6 +44,7 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
   if ((*reader)->frameCount() != n)
     return ibr::Status(ibr::StatusCode::kInternal, label + ": frames lost");
   double decodeMs = 0, mean = 0, minimum = INFINITY, mse = 0;
+  int worst = 0;  // the largest channel error a client shows
   for (size_t k = 0; k < n; ++k) {
     auto t0 = Clock::now();
     auto frame = decoder.DecodeFrame(k);
@@ -51,11 +52,20 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
     if (!frame.ok()) return frame.status();
     if (ibr::FrameChecksum(*frame) != checksums[k])
       return ibr::Status(ibr::StatusCode::kInternal, label + ": not bit-exact");
+    // The bound holds against the render of the frame's own camera: the archive's binary32 pose.
+    if (scene.maxError >= 0) {
+      ibr::Frame own(frame->camera);
+      scene.caster->RenderFrame(&own);
+      worst = std::max(worst, ibr::MaxChannelError(*frame, own));
+    }
     const double p = ibr::Psnr(*frame, truth[k]);
     mean += p / n;
     minimum = std::min(minimum, p);
     mse += 255.0 * 255.0 / std::pow(10.0, p / 10.0) / n;
   }
+  if (scene.maxError >= 0 && worst > scene.maxError)
+    return ibr::Status(ibr::StatusCode::kInternal,
+                       fmt::format("{}: a pixel {} from the full render", label, worst));
   const double pixels = static_cast<double>(truth[0].PixelCount()) * n;
   const uint64_t bytes = (*reader)->fileBytes();
   json row = {{"method", label},
@@ -70,6 +80,7 @@ ibr::StatusOr<json> RunVideoSetting(Scene& scene, const SceneOptions& sceneOptio
               {"encodeMs", encodeMs},
               {"encodeSpeedup", fullTotalMs / encodeMs},
               {"decodeSpeedup", fullTotalMs / decodeMs},
+              {"maxError", worst},
               {"bitExact", true},
               {"decodedFrames", n}};
   if (!quiet)
@@ -100,6 +111,24 @@ ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
     if (!row.ok()) return row.status();
     (*row)["family"] = "ibrac-" + variant;
     (*row)["lookahead"] = LookaheadFor(v, scene.path);
+    methods->push_back(*row);
+  }
+  return ibr::Status::Ok();
+}
+
+ibr::Status AddErrorBoundVideoRows(Scene& scene, const SceneOptions& sceneOptions,
+                                   const std::vector<ibr::Frame>& truth, double fullTotalMs,
+                                   const std::vector<int>& bounds, const std::string& outDir,
+                                   bool quiet, json* methods) {
+  const int kept = scene.maxError;
+  for (int e : bounds) {
+    scene.maxError = e;  // the error-bounded mode, as `--coding video --max-error E` encodes
+    auto row = RunVideoSetting(scene, sceneOptions, truth, fullTotalMs, VideoOptions{},
+                               fmt::format("ibrac video max error {}", e), outDir, quiet);
+    scene.maxError = kept;
+    if (!row.ok()) return row.status();
+    (*row)["family"] = "ibrac-video-error-bound";
+    (*row)["bound"] = e;
     methods->push_back(*row);
   }
   return ibr::Status::Ok();

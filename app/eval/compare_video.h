@@ -30,4 +30,11 @@ ibr::Status AddVideoRows(Scene& scene, const SceneOptions& sceneOptions,
                          const std::vector<int>& qualities, const std::string& variant,
                          const std::string& outDir, bool quiet, nlohmann::json* methods);
 
+// The error-bounded video coding (`--coding video --max-error E`) at each bound as rows, family
+// "ibrac-video-error-bound": every decoded frame checked within E of the full render.
+ibr::Status AddErrorBoundVideoRows(Scene& scene, const SceneOptions& sceneOptions,
+                                   const std::vector<ibr::Frame>& truth, double fullTotalMs,
+                                   const std::vector<int>& bounds, const std::string& outDir,
+                                   bool quiet, nlohmann::json* methods);
+
 }  // namespace app

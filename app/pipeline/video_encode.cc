@@ -15,12 +15,17 @@
 
 namespace app {
 
+int ErrorBoundQuality(int maxError) {
+  if (maxError <= 1) return 0;
+  return std::clamp(static_cast<int>(std::lround(10.0 * std::log2(maxError))) - 10, 0, 63);
+}
+
 ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
-                                                      codec::Av1Layout* layout) {
+                                                      codec::Av1Layout* layout, int maxError) {
   if (!codec::ParseAv1Layout(v.layout, layout))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the colour layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
-  if (v.quality < 0 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
+  if (v.quality < -1 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
       v.speed < 0 || v.speed > 8 || (v.anchorEvery < 1 && v.anchorEvery != -1))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the quality and the depth quality must be 0..63, the speed 0..8, anchors "
@@ -28,6 +33,13 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   if (v.bitrateKbps < 0 || !(v.fps > 0))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the bit rate must be at least 0 and the frame rate above 0");
+  if (maxError >= 0 && v.source == "final-image")
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "the error bound is against the full render: not with the final-image "
+                       "source");
+  if (maxError >= 0 && v.bitrateKbps > 0)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "an error bound sets the quality: it cannot go with a bit rate");
   if (v.source != "render" && v.source != "final-image")
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the source must be render or final-image");
@@ -39,7 +51,11 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "a bit rate is the low-delay coding's: it cannot go with look-ahead");
   codec::VideoSettings s;
-  s.av1.quantizer = v.quality;
+  const int quality = v.quality >= 0  ? v.quality
+                      : maxError >= 0 ? ErrorBoundQuality(maxError)
+                                      : kDefaultQuality;
+  s.av1.quantizer = quality;
+  s.maxError = maxError;
   s.av1.cpuUsed = v.speed;
   s.av1.layout = *layout;
   const bool likely = v.warpRules != "exact";
@@ -50,7 +66,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
   s.warpMinDegrees = v.warpMinDegrees;
   s.depthQuality = v.depthQuality >= 0
                        ? v.depthQuality
-                       : std::min(63, v.quality + (likely ? kLikelyDepthDelta : kExactDepthDelta));
+                       : std::min(63, quality + (likely ? kLikelyDepthDelta : kExactDepthDelta));
   s.targetBytesPerFrame = v.bitrateKbps * 1000.0 / 8.0 / v.fps;
   if (v.source == "final-image") s.finalImageSource.emplace();  // ForScene fills it
   return s;
@@ -146,6 +162,8 @@ ibr::StatusOr<VideoSummary> WriteVideoFrames(const ibr::CameraPath& path, PathEn
     for (const codec::EncodedVideoFrame& e : frames) {
       const uint64_t before = writer.bytesWritten();
       IBR_RETURN_IF_ERROR(writer.AddVideoFrame(e.frame));
+      if (e.correction)
+        IBR_RETURN_IF_ERROR(writer.AddCorrection(e.frame.frameIndex, *e.correction));
       const double psnr = ibr::Psnr(e.finalImage, e.render);
       Add(&sum, e, writer.bytesWritten() - before, psnr);
       if (observer && !observer(sum.frames - 1, n, e, psnr)) return false;
@@ -188,9 +206,13 @@ ibr::StatusOr<VideoSummary> EncodeVideoArchive(Scene& s, const SceneOptions& opt
   header.height = (*cameras)[0].height();
   header.metaJson = s.MetaJson(options, codec::Coding::kVideo);
   SetVideoCoding(video, &header);
-  auto settings = VideoSettingsFrom(video, &header.layout);
+  auto settings = VideoSettingsFrom(video, &header.layout, s.maxError);
   if (!settings.ok()) return settings.status();
-  auto encoder = MakePathEncoder(s, header, ForScene(*settings, s), LookaheadFor(video, path));
+  const int lookahead = s.maxError >= 0 ? 0 : LookaheadFor(video, path);  // bound: low delay
+  if (s.maxError >= 0 && video.lookahead > 0)
+    return ibr::Status(ibr::StatusCode::kInvalidArgument,
+                       "the error-bounded video coding is the low-delay coding's: no look-ahead");
+  auto encoder = MakePathEncoder(s, header, ForScene(*settings, s), lookahead);
   if (!encoder.ok()) return encoder.status();
   // Written beside the target and renamed when complete (app/output/file_output.h).
   auto writer = codec::ArchiveWriter::Create(PartialName(out), header);

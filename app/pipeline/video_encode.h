@@ -12,7 +12,9 @@
 namespace app {
 
 struct VideoOptions {
-  int quality = 32;  // AV1 constant-quality level, 0 (best) .. 63
+  // AV1 constant-quality level, 0 (best) .. 63; -1: kDefaultQuality, or with an error bound E
+  // ErrorBoundQuality(E).
+  int quality = -1;
   int speed = 4;     // libaom cpu-used
   // A frame's depth every this many frames; -1: 60 with the likely warp rules, 6 with the exact
   // ones (each measured best with its rules: docs/benchmarks.md, warp_structure).
@@ -42,6 +44,11 @@ struct VideoOptions {
   std::string source = "render";
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
+inline constexpr int kDefaultQuality = 32;
+// The AV1 level of the error-bounded video coding for a bound E: 10 log2(E) - 10 (E 4: 10, 8: 20,
+// 16: 30; 0 and 1: 0), near the cheapest AV1 + correction measured on ch2 and inia19
+// (docs/evaluation.md).
+int ErrorBoundQuality(int maxError);
 // The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
 inline constexpr int kLikelyAnchorEvery = 60, kLikelyDepthDelta = 8;
 inline constexpr int kExactAnchorEvery = 6, kExactDepthDelta = 24;
@@ -59,8 +66,9 @@ using VideoObserver = std::function<bool(size_t, size_t, const codec::EncodedVid
 
 // The codec's settings from the options (fails on a bad layout or range); `layout` receives the
 // layout, which the stream's header carries.
+// `maxError` >= 0: the error-bounded mode (the scene's --max-error).
 ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& video,
-                                                      codec::Av1Layout* layout);
+                                                      codec::Av1Layout* layout, int maxError = -1);
 // The settings for one scene: a final-image source predicts under the scene's encoder settings
 // (its rules, reference policy and depth quantum).
 codec::VideoSettings ForScene(codec::VideoSettings settings, const Scene& scene);

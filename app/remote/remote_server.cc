@@ -181,6 +181,8 @@ int RunServe(const ServeOptions& o) {
   if (!token.ok()) return Fail(token.status().message());
   std::optional<codec::VideoSettings> video;
   if (o.coding == "video") {
+    if (o.scene.maxError >= 0)
+      return Fail("--max-error with --coding video is the archive's (not streamed yet)");
     codec::Av1Layout layout;
     auto settings = VideoSettingsFrom(o.video, &layout);
     if (!settings.ok()) return Fail(settings.status().message());
