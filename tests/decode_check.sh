@@ -22,6 +22,9 @@ fi
   --coding video --anchor-every 4 --quiet -o "$dir/video.ibrac" >/dev/null
 "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 120 --size 128x96 \
   --coding video --anchor-every 4 --warp-rules exact --quiet -o "$dir/video_exact.ibrac" >/dev/null
+# The error-bounded video coding: its CORR chunks applied alike by every build.
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 120 --size 128x96 \
+  --coding video --max-error 6 --quiet -o "$dir/video_bounded.ibrac" >/dev/null
 # Surfaces (issue 17): the paper coding with object ids in its I-frames (an isosurface of the
 # volume and a triangle through the head, half transparent), so R_I's id test decodes alike.
 printf 'solid t\nfacet normal 0 0 1\nouter loop\nvertex -150 -150 10\nvertex 150 -150 10\nvertex 0 150 10\nendloop\nendfacet\nendsolid t\n' \
