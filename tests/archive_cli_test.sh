@@ -182,6 +182,16 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 10 --degrees 200 --
 check "$decode" "$dir/vbound.ibrac" --out "$dir/vbound" --quiet
 "$ibrac" verify "$dir/vbound.ibrac" "$dir/head.nrrd" | grep -q "max error [0-6]\b" ||
   { echo "FAIL verify of the error-bounded video archive: $("$ibrac" verify "$dir/vbound.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
+# --max-error above 0 without --coding is the video coding (its frames K/A/W); --coding paper
+# keeps the paper's error-bounded mode (I/P frames).
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 6 --degrees 120 --size 64x48 \
+  --max-error 6 -o "$dir/vdefault.ibrac" --quiet
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 6 --degrees 120 --size 64x48 \
+  --max-error 6 --coding paper -o "$dir/pbound.ibrac" --quiet
+"$ibrac" info "$dir/vdefault.ibrac" | awk 'NR == 3 {print $2}' | grep -qx K &&
+  "$ibrac" info "$dir/pbound.ibrac" | awk 'NR == 3 {print $2}' | grep -qx I &&
+  echo "ok   --max-error 6 alone is the video coding, with --coding paper the paper's" ||
+  { echo "FAIL the coding --max-error chooses"; fail=1; }
 for extra in "--bitrate 40" "--source final-image"; do
   "$ibrac" encode "$dir/head.nrrd" --coding video --max-error 6 $extra -o "$dir/bad.ibrac" 2>"$dir/err"
   rc=$?

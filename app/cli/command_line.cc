@@ -136,8 +136,9 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
 // The coding and the video coding's knobs, shared by encode and serve.
 void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
   cmd->add_option("--coding", *coding,
-                  "paper (lossless I-frames and residual, format v1) or video (AV1 with "
-                  "R_I's warp as a reference, format v2)")
+                  "paper (lossless I-frames and residual, format v1; the default) or video (AV1 "
+                  "with R_I's warp as a reference, format v2; encode's default with --max-error "
+                  "above 0)")
       ->check(CLI::IsMember({"paper", "video"}));
   cmd->add_option("--quality", video->quality,
                   "video: AV1 constant-quality level, 0 best .. 63 (default 32; with --max-error "

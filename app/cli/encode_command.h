@@ -14,7 +14,9 @@ struct EncodeOptions {
   SceneOptions scene;
   std::string out;
   std::string residualCoder = codec::ResidualCoderName(codec::kDefaultResidualCoder);
-  std::string coding = "paper";  // or video (AV1 with the warp, format v2)
+  // paper, video (AV1 with the warp, format v2), or empty: paper, video with --max-error above 0
+  // (the error-bounded video coding needs 51-87 % fewer bits: docs/evaluation.md).
+  std::string coding;
   VideoOptions video;
   bool quiet = false;
 };
