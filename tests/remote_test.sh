@@ -193,11 +193,14 @@ for f in "$dir"/varc/*.png; do
   n=$((n + 1))
 done
 [ "$n" -eq 12 ] && echo "ok   video: 12 streamed frames equal the archive's" || { echo "FAIL video: $n frames"; fail=1; }
-# The error-bounded video coding is the archive's: a server refuses it in one line, exit 1.
-"$ibrac" serve "$dir/head.nrrd" --coding video --max-error 4 --token-file "$dir/token" 2>"$dir/err"
-rc=$?
-[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   $(cat "$dir/err")" ||
-  { echo "FAIL serve --coding video --max-error: rc=$rc $(cat "$dir/err")"; fail=1; }
+# The error-bounded layer is the archive's: a server refuses --max-error in one line, exit 1, in
+# either coding (the paper's would otherwise stream lossy I-frames with no bound).
+for coding in paper video; do
+  "$ibrac" serve "$dir/head.nrrd" --coding $coding --max-error 4 --token-file "$dir/token" 2>"$dir/err"
+  rc=$?
+  [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   $coding: $(cat "$dir/err")" ||
+    { echo "FAIL serve --coding $coding --max-error: rc=$rc $(cat "$dir/err")"; fail=1; }
+done
 # The same through a server coding the paper's final image (--source final-image): the
 # streamed frames equal that archive's.
 "$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \

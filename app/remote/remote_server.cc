@@ -179,10 +179,12 @@ int RunServe(const ServeOptions& o) {
   if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return Fail(token.status().message());
+  // A stream carries no error-bounded layer: the bound would silently not hold (and the paper
+  // coding's I-frames would turn lossy with it).
+  if (o.scene.maxError >= 0)
+    return Fail("--max-error is the archive's (ibrac encode): a stream has no error-bounded layer");
   std::optional<codec::VideoSettings> video;
   if (o.coding == "video") {
-    if (o.scene.maxError >= 0)
-      return Fail("--max-error with --coding video is the archive's (not streamed yet)");
     codec::Av1Layout layout;
     auto settings = VideoSettingsFrom(o.video, &layout);
     if (!settings.ok()) return Fail(settings.status().message());
