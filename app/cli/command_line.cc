@@ -142,7 +142,7 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
       ->check(CLI::IsMember({"paper", "video"}));
   cmd->add_option("--quality", video->quality,
                   "video: AV1 constant-quality level, 0 best .. 63 (default 32; with --max-error "
-                  "E: 10 log2(E) - 10)")
+                  "E: 2E + 2 up to 4, then 10 log2(E) - 10)")
       ->check(CLI::Range(0, 63));
   cmd->add_option("--bitrate", video->bitrateKbps,
                   "video: hold the colour near this many kbit/s at --fps frames a second (rate "

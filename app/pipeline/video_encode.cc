@@ -16,7 +16,8 @@
 namespace app {
 
 int ErrorBoundQuality(int maxError) {
-  if (maxError <= 1) return 0;
+  if (maxError <= 0) return 0;  // lossless AV1 (10-bit YCoCg-R), nothing left to correct
+  if (maxError <= 4) return 2 * maxError + 2;
   return std::clamp(static_cast<int>(std::lround(10.0 * std::log2(maxError))) - 10, 0, 63);
 }
 

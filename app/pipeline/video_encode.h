@@ -45,9 +45,9 @@ struct VideoOptions {
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 inline constexpr int kDefaultQuality = 32;
-// The AV1 level of the error-bounded video coding for a bound E: 10 log2(E) - 10 (E 4: 10, 8: 20,
-// 16: 30; 0 and 1: 0), near the cheapest AV1 + correction measured on ch2 and inia19
-// (docs/evaluation.md).
+// The AV1 level of the error-bounded video coding for a bound E: 2E + 2 up to E 4, then
+// 10 log2(E) - 10 (E 1: 4, 2: 6, 4: 10, 8: 20, 16: 30; 0: 0, lossless), the cheapest AV1 +
+// correction measured on ch2 and inia19 or within 2 % of it (docs/evaluation.md).
 int ErrorBoundQuality(int maxError);
 // The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
 inline constexpr int kLikelyAnchorEvery = 60, kLikelyDepthDelta = 8;
