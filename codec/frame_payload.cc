@@ -166,6 +166,34 @@ ibr::StatusOr<StoredFrame> ParseVideoFramePayload(std::span<const uint8_t> paylo
   return f;
 }
 
+std::vector<uint8_t> EncodeBoundedVideoPayload(std::span<const uint8_t> vfrm, uint32_t frameIndex,
+                                               const Correction& correction) {
+  ByteWriter w;
+  w.Varint(static_cast<uint32_t>(vfrm.size()));
+  w.Bytes(vfrm);
+  w.Bytes(EncodeCorrectionPayload(frameIndex, correction));
+  return std::move(w.bytes());
+}
+
+ibr::StatusOr<StoredFrame> ParseBoundedVideoFramePayload(std::span<const uint8_t> payload,
+                                                         int width, int height,
+                                                         const VideoPayloadContext& context) {
+  ByteReader r(payload);
+  const uint32_t n = r.Varint();
+  const uint8_t* vfrm = nullptr;
+  if (!r.ok() || !r.Take(n, &vfrm)) return Status(StatusCode::kCorrupt, "VCOR length out of range");
+  auto f = ParseVideoFramePayload({vfrm, n}, width, height, context);
+  if (!f.ok()) return f.status();
+  const size_t at = payload.size() - r.remaining();
+  auto c = ParseCorrectionPayload(payload.subspan(at), static_cast<uint64_t>(width) * height);
+  if (!c.ok()) return c.status();
+  if (c->frameIndex != f->frameIndex)
+    return Status(StatusCode::kCorrupt, "VCOR correction of another frame");
+  f->correction = std::move(c->correction);
+  f->corrected = true;
+  return f;
+}
+
 namespace {
 Status DecodeDepthLikePlane(std::span<const uint8_t> data, double quantum, PlaneCoding coding,
                             ibr::Frame* f) {

@@ -88,6 +88,14 @@ struct ParsedCorrection {
 ibr::StatusOr<ParsedCorrection> ParseCorrectionPayload(std::span<const uint8_t> payload,
                                                        uint64_t pixels);
 
+// A video frame with its error-bounded layer in one message (protocol 4's VCOR): LEB128 length,
+// the VFRM payload, the CORR payload. The parsed frame carries the correction (`corrected`).
+std::vector<uint8_t> EncodeBoundedVideoPayload(std::span<const uint8_t> vfrm, uint32_t frameIndex,
+                                               const Correction& correction);
+ibr::StatusOr<StoredFrame> ParseBoundedVideoFramePayload(std::span<const uint8_t> payload,
+                                                         int width, int height,
+                                                         const VideoPayloadContext& context);
+
 // An I-frame's planes, decoded and checked against its checksum.
 ibr::StatusOr<ibr::Frame> DecodeIFramePlanes(const StoredFrame& iframe, double depthQuantum);
 

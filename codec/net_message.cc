@@ -22,6 +22,7 @@ bool KnownType(uint32_t t) {
     case MessageType::kIFrame:
     case MessageType::kPredicted:
     case MessageType::kVideoFrame:
+    case MessageType::kBoundedVideoFrame:
     case MessageType::kError:
     case MessageType::kStudies:
       return true;

@@ -17,8 +17,9 @@ namespace codec {
 
 // Version 2 adds the video coding: the WLCM says which coding the session streams, and video
 // frames travel as VFRM. Version 3 adds the study list (STDY) and a session opened by a DICOM
-// series' identifier. A server still serves paper-coded sessions to version-1 clients.
-inline constexpr uint32_t kProtocolVersion = 3;
+// series' identifier. Version 4 adds the error-bounded video coding (VCOR). A server still
+// serves paper-coded sessions to version-1 clients.
+inline constexpr uint32_t kProtocolVersion = 4;
 
 enum class MessageType : uint32_t {
   kHello = 0x4f4c4548,       // "HELO" client -> server: version, token
@@ -29,8 +30,11 @@ enum class MessageType : uint32_t {
   kIFrame = 0x4d524649,      // "IFRM" server -> client: an I-frame (frame payload)
   kPredicted = 0x4d524650,   // "PFRM" server -> client: a predicted frame (frame payload)
   kVideoFrame = 0x4d524656,  // "VFRM" server -> client: a frame of the video coding (protocol 2)
-  kError = 0x52525245,       // "ERRR" server -> client: code and one line
-  kStudies = 0x59445453,     // "STDY" server -> client: the study list (protocol 3), then BYE
+  // "VCOR" server -> client: a video frame with its error-bounded layer (protocol 4): LEB128
+  // length, the VFRM payload, the CORR payload (docs/format.md)
+  kBoundedVideoFrame = 0x524f4356,
+  kError = 0x52525245,    // "ERRR" server -> client: code and one line
+  kStudies = 0x59445453,  // "STDY" server -> client: the study list (protocol 3), then BYE
 };
 
 // What either side accepts at most, per direction (a client's messages are tiny).
@@ -108,6 +112,7 @@ enum class ErrorCode : uint32_t {
   kSeriesUnavailable = 10,  // not in the PACS, retrieval failed, or the loader refused it
   kStudiesNeedProtocol3 = 11,
   kPacsSearchFailed = 12,
+  kBoundNeedsProtocol4 = 13,  // an error-bounded video session for an older client
 };
 inline constexpr uint32_t kMaxErrorTextBytes = 1024;
 struct ErrorMessage {

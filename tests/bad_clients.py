@@ -17,7 +17,9 @@ def message(kind, payload=b""):
 
 
 def hello(token, version=1):
-    return message(b"HELO", b"IBRACNET" + struct.pack("<II", version, len(token)) + token + struct.pack("<I", 0))
+    series = struct.pack("<I", 0) if version >= 3 else b""  # protocol 3: an empty series UID
+    return message(b"HELO", b"IBRACNET" + struct.pack("<II", version, len(token)) + token +
+                   struct.pack("<I", 0) + series)
 
 
 def read_message(s):
@@ -59,6 +61,14 @@ def main():
         text = payload[4:].decode() if payload else ""
         ok = kind == b"ERRR" and "protocol 2" in text
         print(("ok  " if ok else "FAIL") + f" protocol-1 client at a video server: {kind} {text}")
+        return 0 if ok else 1
+    if case == "version-3-at-a-bounded-server":
+        # A client of protocol 3 cannot read VCOR (the error-bounded video coding): one line.
+        s.sendall(hello(token, version=3))
+        kind, payload = read_message(s)
+        text = payload[4:].decode() if payload else ""
+        ok = kind == b"ERRR" and "protocol 4" in text
+        print(("ok  " if ok else "FAIL") + f" protocol-3 client at a bounded server: {kind} {text}")
         return 0 if ok else 1
     if case == "slow-sender":
         # One byte of HELO every 0.5 s: a message must arrive whole within the server's timeout.

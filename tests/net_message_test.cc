@@ -92,7 +92,8 @@ TEST(NetMessage, AHelloNamesASeriesByItsUidOnly) {
   auto hello = codec::DecodeHello(codec::EncodeHello("token", 0, "1.2.840.113619.2.55"));
   ASSERT_TRUE(hello.ok()) << hello.status().ToString();
   EXPECT_EQ(hello->series, "1.2.840.113619.2.55");
-  EXPECT_EQ(hello->version, 3u);
+  EXPECT_EQ(hello->version, codec::kProtocolVersion);  // 3 or later names series
+  EXPECT_GE(codec::kProtocolVersion, 3u);
   EXPECT_EQ(codec::DecodeHello(codec::EncodeHello("token", codec::kListStudies))->volume,
             codec::kListStudies);
   // Not a UID (a path, a query), or longer than DICOM allows: refused.

@@ -193,14 +193,35 @@ for f in "$dir"/varc/*.png; do
   n=$((n + 1))
 done
 [ "$n" -eq 12 ] && echo "ok   video: 12 streamed frames equal the archive's" || { echo "FAIL video: $n frames"; fail=1; }
-# The error-bounded layer is the archive's: a server refuses --max-error in one line, exit 1, in
-# either coding (the paper's would otherwise stream lossy I-frames with no bound).
-for coding in paper video; do
-  "$ibrac" serve "$dir/head.nrrd" --coding $coding --max-error 4 --token-file "$dir/token" 2>"$dir/err"
-  rc=$?
-  [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   $coding: $(cat "$dir/err")" ||
-    { echo "FAIL serve --coding $coding --max-error: rc=$rc $(cat "$dir/err")"; fail=1; }
+# The paper coding's stream has no error-bounded layer: a server refuses --max-error with it in one
+# line, exit 1 (it would otherwise stream lossy I-frames with no bound).
+"$ibrac" serve "$dir/head.nrrd" --max-error 4 --token-file "$dir/token" 2>"$dir/err"
+rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   $(cat "$dir/err")" ||
+  { echo "FAIL serve --max-error (paper): rc=$rc $(cat "$dir/err")"; fail=1; }
+# The error-bounded video coding streamed (VCOR, protocol 4): the frames equal its archive's bit for
+# bit, every one within the bound (verify of the archive), and a protocol-3 client is refused.
+"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
+  --speed 8 --anchor-every 4 --max-error 6 --token-file "$dir/token" --timeout 5 \
+  >"$dir/bserve.log" 2>&1 &
+bserver=$!
+trap 'kill $server $tlsserver $vserver $bserver 2>/dev/null' EXIT
+bport=$(wait_port "$dir/bserve.log") || exit 1
+"$ibrac" connect "127.0.0.1:$bport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/bnet" \
+  --quiet >"$dir/bconnect.log" 2>&1 || { echo "FAIL bounded client:"; cat "$dir/bconnect.log"; fail=1; }
+/usr/bin/python3 "$here/bad_clients.py" "$bport" "$dir/token" version-3-at-a-bounded-server || fail=1
+kill $bserver 2>/dev/null
+"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
+  --anchor-every 4 --warp-min-degrees 0 --max-error 6 -o "$dir/b.ibrac" --quiet >/dev/null
+"$ibrac" decode "$dir/b.ibrac" --out "$dir/barc" --quiet >/dev/null
+n=0
+for f in "$dir"/barc/*.png; do
+  cmp -s "$f" "$dir/bnet/$(basename "$f")" && n=$((n + 1))
 done
+[ "$n" -eq 12 ] && echo "ok   bounded: 12 streamed frames equal the archive's" ||
+  { echo "FAIL bounded: $n of 12 frames equal"; fail=1; }
+"$ibrac" verify "$dir/b.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "max error [0-6]$" &&
+  echo "ok   bounded: within 6" || { echo "FAIL bounded: $("$ibrac" verify "$dir/b.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
 # The same through a server coding the paper's final image (--source final-image): the
 # streamed frames equal that archive's.
 "$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \

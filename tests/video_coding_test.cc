@@ -16,6 +16,7 @@
 #include "codec/camera_coder.h"
 #include "codec/depth_coder.h"
 #include "codec/entropy.h"
+#include "codec/frame_payload.h"
 #include "codec/lookahead_video.h"
 #include "codec/warp_video.h"
 #include "ibr/camera_path.h"
@@ -703,6 +704,24 @@ TEST(VideoCoding, TheErrorBoundHoldsOnEveryFrameAClientShows) {
   }
   EXPECT_GT(worstUncorrected, 4);
   EXPECT_GT(corrected, 0u);
+  // Streamed (protocol 4's VCOR): the frame and its layer in one message, read back whole; a
+  // cut message and a correction of another frame are refused.
+  for (size_t k = 0; k < coded.size(); ++k) {
+    const std::vector<uint8_t> vfrm = codec::EncodeVideoPayload(coded[k].frame);
+    const std::vector<uint8_t> vcor =
+        codec::EncodeBoundedVideoPayload(vfrm, coded[k].frame.frameIndex, *coded[k].correction);
+    auto stored = codec::ParseBoundedVideoFramePayload(vcor, 64, 64, {});
+    ASSERT_TRUE(stored.ok()) << k << ": " << stored.status().ToString();
+    EXPECT_TRUE(stored->corrected);
+    EXPECT_EQ(stored->correction.checksum, coded[k].correction->checksum);
+    EXPECT_EQ(stored->video.unit, coded[k].frame.unit);
+    EXPECT_FALSE(
+        codec::ParseBoundedVideoFramePayload(std::span(vcor).first(vcor.size() - 1), 64, 64, {})
+            .ok());
+    const auto other =
+        codec::EncodeBoundedVideoPayload(vfrm, coded[k].frame.frameIndex + 1, *coded[k].correction);
+    EXPECT_FALSE(codec::ParseBoundedVideoFramePayload(other, 64, 64, {}).ok());
+  }
   s.finalImageSource.emplace();  // the bound is against the full render
   EXPECT_FALSE(codec::VideoEncoder::Create(*scene.caster, h.Video(), s).ok());
 }

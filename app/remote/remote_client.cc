@@ -34,9 +34,11 @@ ibr::StatusOr<codec::StoredFrame> ParseFrameMessage(const codec::Message& m,
                                                     const codec::ArchiveHeader& h,
                                                     const codec::VideoPayloadContext& previous) {
   const bool video = h.coding == codec::Coding::kVideo;
-  if (video != (m.type == codec::MessageType::kVideoFrame) ||
+  const bool bounded = m.type == codec::MessageType::kBoundedVideoFrame;
+  if (video != (m.type == codec::MessageType::kVideoFrame || bounded) ||
       (!video && m.type != codec::MessageType::kIFrame && m.type != codec::MessageType::kPredicted))
     return Status(StatusCode::kCorrupt, "unexpected message from the server");
+  if (bounded) return codec::ParseBoundedVideoFramePayload(m.payload, h.width, h.height, previous);
   if (video) return codec::ParseVideoFramePayload(m.payload, h.width, h.height, previous);
   return codec::ParseFramePayload(m.type == codec::MessageType::kIFrame, m.payload, h.width,
                                   h.height, h.Prediction().objectIds);

@@ -104,7 +104,13 @@ void ServeVideo(MessageSocket& sock, const Scene& scene, const codec::ArchiveHea
     }
     const codec::VideoPayloadContext context =
         header.FrameContext(last ? &*last : nullptr, lastIndex, codec::PoseHistoryOf(earlier));
-    if (!sock.Send(codec::MessageType::kVideoFrame, codec::EncodeVideoPayload(enc->frame, context))
+    std::vector<uint8_t> payload = codec::EncodeVideoPayload(enc->frame, context);
+    const bool bounded = enc->correction.has_value();
+    if (bounded)
+      payload = codec::EncodeBoundedVideoPayload(payload, enc->frame.frameIndex, *enc->correction);
+    if (!sock.Send(
+                 bounded ? codec::MessageType::kBoundedVideoFrame : codec::MessageType::kVideoFrame,
+                 payload)
              .ok())
       return;
     earlier[1] = earlier[0];
@@ -161,6 +167,11 @@ void Session(MessageSocket& sock, uint32_t id, Catalog& catalog, const std::stri
               "this server streams the video coding: the client needs protocol 2");
     return;
   }
+  if (video && video->maxError >= 0 && claimed->version < 4) {
+    SendError(&sock, codec::ErrorCode::kBoundNeedsProtocol4,
+              "this server streams the error-bounded video coding: the client needs protocol 4");
+    return;
+  }
   const Served& s = **served;
   codec::Welcome welcome{claimed->version, id, s.header};
   if (!sock.Send(codec::MessageType::kWelcome, codec::EncodeWelcome(welcome)).ok()) return;
@@ -179,14 +190,16 @@ int RunServe(const ServeOptions& o) {
   if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
   auto token = ReadToken(o.tokenFile);
   if (!token.ok()) return Fail(token.status().message());
-  // A stream carries no error-bounded layer: the bound would silently not hold (and the paper
-  // coding's I-frames would turn lossy with it).
-  if (o.scene.maxError >= 0)
-    return Fail("--max-error is the archive's (ibrac encode): a stream has no error-bounded layer");
+  // The paper coding's stream carries no error-bounded layer: the bound would silently not hold
+  // (and its I-frames would turn lossy with it). The video coding's does (VCOR, protocol 4).
+  if (o.scene.maxError >= 0 && o.coding != "video")
+    return Fail(
+        "--max-error streams with --coding video only: the paper coding's stream has no "
+        "error-bounded layer");
   std::optional<codec::VideoSettings> video;
   if (o.coding == "video") {
     codec::Av1Layout layout;
-    auto settings = VideoSettingsFrom(o.video, &layout);
+    auto settings = VideoSettingsFrom(o.video, &layout, o.scene.maxError);
     if (!settings.ok()) return Fail(settings.status().message());
     video = *settings;
   } else if (o.coding != "paper") {

@@ -3,6 +3,7 @@
 // them), fed in pieces.
 #include <cstdint>
 
+#include "codec/frame_payload.h"
 #include "codec/net_message.h"
 #include "codec/study_list.h"
 #include "codec/warp_video.h"
@@ -33,6 +34,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)codec::ParseVideoPayload(m->payload, 64, 64, {true, &previous, 0});
       (void)codec::ParseVideoPayload(m->payload, 64, 64,
                                      {true, &previous, 0, true, {&previous, &previous}});
+      (void)codec::ParseBoundedVideoFramePayload(
+          m->payload, 64, 64, {true, &previous, 0, true, {&previous, &previous}});
       (void)codec::ParseStudyList(m->payload);
       if (auto e = codec::ParseError(m->payload); e.ok()) {
         for (char c : e->text)
