@@ -40,7 +40,9 @@ TEST(LiveSession, FramesDecodeBitExactRedrawsEncodeNothingAndRestartBeginsWithAn
     const ibr::EncodedFrame* f = live.Show(cameras[i].pose());
     ASSERT_NE(f, nullptr) << i;
     EXPECT_EQ(live.Show(cameras[i].pose()), nullptr) << "a redraw of frame " << i;
-    if (i == 0 || i == 6) EXPECT_EQ(f->type, ibr::FrameType::kIFrame) << i;
+    if (i == 0 || i == 6) {
+      EXPECT_EQ(f->type, ibr::FrameType::kIFrame) << i;
+    }
     ASSERT_NE(live.Reference(f->referenceId), nullptr) << i;
     if (f->type == ibr::FrameType::kIFrame) {
       decoder->AddIFrame(f->referenceId, std::make_shared<ibr::Frame>(f->finalImage));
