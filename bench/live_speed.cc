@@ -129,10 +129,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::vector<ibr::Frame> truth;
-  for (const auto& pose : scene->path.poses) {
-    ibr::Frame f(ibr::Camera::FromPose(pose).value());
-    scene->caster->RenderFrame(&f);
-    truth.push_back(std::move(f));
+  if (auto st = app::RenderPath(*scene, &truth); !st.ok()) {
+    fmt::print(stderr, "{}\n", st.message());
+    return 1;
   }
   const Run paper = Paper(*scene, truth);
   auto video = Video(*scene, truth);

@@ -367,6 +367,7 @@ Status ArchiveWriter::AddIFrame(uint32_t frameIndex, uint32_t id, const ibr::Fra
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kIFrm, payload));
   index_.push_back({0, frameIndex, id, at});
+  uncorrected_ = frameIndex;
   return Status::Ok();
 }
 
@@ -383,6 +384,7 @@ Status ArchiveWriter::AddPredicted(uint32_t frameIndex, const ibr::References& r
   const uint64_t at = offset_;
   IBR_RETURN_IF_ERROR(WriteChunk(kPFrm, payload));
   index_.push_back({1, frameIndex, refs.primary, at});
+  uncorrected_ = frameIndex;
   return Status::Ok();
 }
 
@@ -402,16 +404,16 @@ Status ArchiveWriter::AddVideoFrame(const VideoFrame& f) {
   earlierCameras_[0] = lastCamera_;
   lastCamera_ = f.camera;
   lastIndex_ = f.frameIndex;
+  uncorrected_ = f.frameIndex;
   return Status::Ok();
 }
 
 Status ArchiveWriter::AddCorrection(uint32_t frameIndex, const Correction& c) {
-  // The video coding indexes its key frames only: its last frame is the last camera's.
-  const bool follows = coding_ == Coding::kVideo
-                           ? lastCamera_ && lastIndex_ == frameIndex
-                           : !index_.empty() && index_.back().frameIndex == frameIndex;
-  if (!follows) return Status(StatusCode::kInvalidArgument, "a correction must follow its frame");
-  return WriteChunk(kCorr, EncodeCorrectionPayload(frameIndex, c));
+  if (uncorrected_ != frameIndex)
+    return Status(StatusCode::kInvalidArgument, "a correction must follow its frame, once");
+  IBR_RETURN_IF_ERROR(WriteChunk(kCorr, EncodeCorrectionPayload(frameIndex, c)));
+  uncorrected_.reset();
+  return Status::Ok();
 }
 
 Status ArchiveWriter::Finish() {

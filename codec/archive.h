@@ -148,6 +148,7 @@ class ArchiveWriter {
   std::optional<ibr::Camera> lastCamera_;  // the newest VFRM's: the next codes its change
   std::optional<ibr::Camera> earlierCameras_[2];  // the two before it (layout 2's predictions)
   uint32_t lastIndex_ = 0;                 // and its frame index
+  std::optional<uint32_t> uncorrected_;    // the frame just added, until its CORR
   ArchiveHeader header_;                   // the VFRM layout: ArchiveHeader::FrameContext
   int width_ = 0, height_ = 0;
   Coding coding_ = Coding::kPaper;

@@ -42,14 +42,9 @@ int PreviewStep(int width, int height) {
 }
 
 ibr::StatusOr<ibr::Frame> StreamDecoder::Preview(const ibr::Camera& camera, int step) const {
-  if (step > 1) {
-    auto coarse = ibr::Camera::FromPose(ibr::CoarsePose(camera, step));
-    if (!coarse.ok()) return coarse.status();
-    auto frame = Preview(*coarse, 1);
-    if (!frame.ok()) return frame.status();
-    return ibr::Enlarged(*frame, camera, step);
-  }
-  if (video_) return video_->Preview(camera);
+  if (video_) return video_->Preview(camera, step);
+  if (step > 1)
+    return ibr::CoarsePreview(camera, step, [this](const ibr::Camera& c) { return Preview(c, 1); });
   if (!haveIFrame_) return Status(StatusCode::kNotFound, "no I-frame received yet");
   auto p = decoder_.PredictAnySize(newestIFrame_, camera);
   if (!p.ok()) return p.status();

@@ -260,16 +260,20 @@ Warp VideoState::Predict(const ibr::Camera& camera) const {
   return PredictFrom(*reference_, previous_, info_, camera);
 }
 
+namespace {
+// The warp of `reference` into `camera` as a picture (a coarse pass with `step` above 1).
+ibr::StatusOr<ibr::Frame> PreviewOf(const std::shared_ptr<const ibr::Frame>& reference,
+                                    std::span<const uint8_t> previous, const VideoStreamInfo& info,
+                                    const ibr::Camera& camera, int step) {
+  if (!reference) return Status(StatusCode::kNotFound, "no reference received yet");
+  return ibr::CoarsePreview(camera, step, [&](const ibr::Camera& c) -> ibr::StatusOr<ibr::Frame> {
+    return FrameFromRgb(c, PredictFrom(*reference, previous, info, c).rgb);
+  });
+}
+}  // namespace
+
 ibr::StatusOr<ibr::Frame> VideoPreviewer::Preview(const ibr::Camera& camera, int step) const {
-  if (!reference_) return Status(StatusCode::kNotFound, "no reference received yet");
-  if (step > 1) {
-    auto coarse = ibr::Camera::FromPose(ibr::CoarsePose(camera, step));
-    if (!coarse.ok()) return coarse.status();
-    auto frame = Preview(*coarse, 1);
-    if (!frame.ok()) return frame.status();
-    return ibr::Enlarged(*frame, camera, step);
-  }
-  return FrameFromRgb(camera, PredictFrom(*reference_, previous_, info_, camera).rgb);
+  return PreviewOf(reference_, previous_, info_, camera, step);
 }
 
 namespace {
@@ -435,8 +439,8 @@ Status VideoDecoder::Reset() {
   return Status::Ok();
 }
 
-ibr::StatusOr<ibr::Frame> VideoDecoder::Preview(const ibr::Camera& camera) const {
-  return Previewer().Preview(camera);
+ibr::StatusOr<ibr::Frame> VideoDecoder::Preview(const ibr::Camera& camera, int step) const {
+  return PreviewOf(state_.reference(), state_.previous(), state_.info(), camera, step);
 }
 
 VideoPreviewer VideoDecoder::Previewer() const {

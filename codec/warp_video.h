@@ -215,8 +215,9 @@ class VideoDecoder {
   ibr::StatusOr<ibr::Frame> Decode(const VideoFrame& frame);
   // What a client can show at once for a new camera: the warp of the current reference (the
   // last decoded frame with its rebuilt depth); kNotFound before the first anchor.
-  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera) const;
-  VideoPreviewer Previewer() const;  // the same, to keep beside the decoder
+  // With `step` above 1 a coarse pass (every step-th pixel each way, enlarged).
+  ibr::StatusOr<ibr::Frame> Preview(const ibr::Camera& camera, int step = 1) const;
+  VideoPreviewer Previewer() const;  // the same, copied out to keep beside the decoder
   // Whether `frame` can be decoded next without a Reset.
   bool Continues(const VideoFrame& frame) const;
   ibr::Status Reset();

@@ -88,6 +88,16 @@ CameraPose CoarsePose(const Camera& camera, int step) {
   return pose;
 }
 
+StatusOr<Frame> CoarsePreview(const Camera& camera, int step,
+                              const std::function<StatusOr<Frame>(const Camera&)>& preview) {
+  if (step <= 1) return preview(camera);
+  auto coarse = Camera::FromPose(CoarsePose(camera, step));
+  if (!coarse.ok()) return coarse.status();
+  auto frame = preview(*coarse);
+  if (!frame.ok()) return frame.status();
+  return Enlarged(*frame, camera, step);
+}
+
 Frame Enlarged(const Frame& coarse, const Camera& camera, int step) {
   Frame out(camera);
   const int cw = coarse.width(), ch = coarse.height();

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "ibr/frame.h"
 #include "ibr/image_based_renderer.h"
+#include "ibr/status.h"
 
 namespace ibr {
 // 10 log10(255^2 / MSE) over the R, G and B of every pixel; +inf for identical images.
@@ -38,4 +40,8 @@ Frame FillPossibleHits(const ExtractedImage& extracted, const Frame* reference =
 // covering step x step pixels (colour only; the depth is the background's).
 CameraPose CoarsePose(const Camera& camera, int step);
 Frame Enlarged(const Frame& coarse, const Camera& camera, int step);
+// A preview of `camera` by `preview` (any camera): with `step` above 1 its coarse pass, enlarged;
+// else `preview(camera)` itself.
+StatusOr<Frame> CoarsePreview(const Camera& camera, int step,
+                              const std::function<StatusOr<Frame>(const Camera&)>& preview);
 }  // namespace ibr

@@ -54,21 +54,17 @@ def main():
         ok = kind == b"ERRR" and "7" in text and "1" in text
         print(("ok  " if ok else "FAIL") + f" wrong version: {kind} {text}")
         return 0 if ok else 1
-    if case == "version-1-at-a-video-server":
-        # A client of protocol 1 cannot decode the video coding: refused in one line.
-        s.sendall(hello(token, version=1))
+    # A client of an older protocol than the session needs is refused in one line: protocol 1 at
+    # a video server, protocol 3 at an error-bounded one (VCOR).
+    refusals = {"version-1-at-a-video-server": (1, "protocol 2", "video"),
+                "version-3-at-a-bounded-server": (3, "protocol 4", "bounded")}
+    if case in refusals:
+        version, needed, server = refusals[case]
+        s.sendall(hello(token, version=version))
         kind, payload = read_message(s)
         text = payload[4:].decode() if payload else ""
-        ok = kind == b"ERRR" and "protocol 2" in text
-        print(("ok  " if ok else "FAIL") + f" protocol-1 client at a video server: {kind} {text}")
-        return 0 if ok else 1
-    if case == "version-3-at-a-bounded-server":
-        # A client of protocol 3 cannot read VCOR (the error-bounded video coding): one line.
-        s.sendall(hello(token, version=3))
-        kind, payload = read_message(s)
-        text = payload[4:].decode() if payload else ""
-        ok = kind == b"ERRR" and "protocol 4" in text
-        print(("ok  " if ok else "FAIL") + f" protocol-3 client at a bounded server: {kind} {text}")
+        ok = kind == b"ERRR" and needed in text
+        print(("ok  " if ok else "FAIL") + f" protocol-{version} client at a {server} server: {kind} {text}")
         return 0 if ok else 1
     if case == "slow-sender":
         # One byte of HELO every 0.5 s: a message must arrive whole within the server's timeout.

@@ -199,50 +199,46 @@ done
 rc=$?
 [ "$rc" -eq 1 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && echo "ok   $(cat "$dir/err")" ||
   { echo "FAIL serve --max-error (paper): rc=$rc $(cat "$dir/err")"; fail=1; }
-# The error-bounded video coding streamed (VCOR, protocol 4): the frames equal its archive's bit for
-# bit, every one within the bound (verify of the archive), and a protocol-3 client is refused.
-"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
-  --speed 8 --anchor-every 4 --max-error 6 --token-file "$dir/token" --timeout 5 \
-  >"$dir/bserve.log" 2>&1 &
-bserver=$!
-trap 'kill $server $tlsserver $vserver $bserver 2>/dev/null' EXIT
-bport=$(wait_port "$dir/bserve.log") || exit 1
-"$ibrac" connect "127.0.0.1:$bport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/bnet" \
-  --quiet >"$dir/bconnect.log" 2>&1 || { echo "FAIL bounded client:"; cat "$dir/bconnect.log"; fail=1; }
-/usr/bin/python3 "$here/bad_clients.py" "$bport" "$dir/token" version-3-at-a-bounded-server || fail=1
-kill $bserver 2>/dev/null
-"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
-  --anchor-every 4 --warp-min-degrees 0 --max-error 6 -o "$dir/b.ibrac" --quiet >/dev/null
-"$ibrac" decode "$dir/b.ibrac" --out "$dir/barc" --quiet >/dev/null
-n=0
-for f in "$dir"/barc/*.png; do
-  cmp -s "$f" "$dir/bnet/$(basename "$f")" && n=$((n + 1))
-done
-[ "$n" -eq 12 ] && echo "ok   bounded: 12 streamed frames equal the archive's" ||
-  { echo "FAIL bounded: $n of 12 frames equal"; fail=1; }
-"$ibrac" verify "$dir/b.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "max error [0-6]$" &&
-  echo "ok   bounded: within 6" || { echo "FAIL bounded: $("$ibrac" verify "$dir/b.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
-# The same through a server coding the paper's final image (--source final-image): the
-# streamed frames equal that archive's.
-"$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
-  --speed 8 --anchor-every 4 --source final-image --token-file "$dir/token" --timeout 5 \
-  >"$dir/fserve.log" 2>&1 &
-fserver=$!
-trap 'kill $server $tlsserver $vserver $fserver 2>/dev/null' EXIT
-fport=$(wait_port "$dir/fserve.log") || exit 1
-"$ibrac" connect "127.0.0.1:$fport" --token-file "$dir/token" --path "$dir/p.json" --out "$dir/fnet" \
-  --quiet >"$dir/fconnect.log" 2>&1 || { echo "FAIL final-image client:"; cat "$dir/fconnect.log"; fail=1; }
-kill $fserver 2>/dev/null
-"$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
-  --anchor-every 4 --warp-min-degrees 0 --source final-image -o "$dir/f.ibrac" --quiet >/dev/null
-"$ibrac" decode "$dir/f.ibrac" --out "$dir/farc" --quiet >/dev/null
-n=0
-for f in "$dir"/farc/*.png; do
-  cmp -s "$f" "$dir/fnet/$(basename "$f")" && n=$((n + 1))
-done
-cmp -s "$dir/v.ibrac" "$dir/f.ibrac" && { echo "FAIL --source final-image served the render's frames"; fail=1; }
-[ "$n" -eq 12 ] && echo "ok   final-image source: 12 streamed frames equal the archive's" ||
-  { echo "FAIL final-image source: $n of 12 frames equal"; fail=1; }
+# A video server with these extra options streams the path's 12 frames bit for bit as `encode`
+# writes them with the same options into $dir/NAME.ibrac. The server keeps running (its port in
+# $stream_port, its pid in $stream_pid) for the caller's further checks.
+# Usage: streamed_equals_archive NAME OPTION...
+stream_pids=""
+streamed_equals_archive() {
+  local name=$1
+  shift
+  "$ibrac" serve "$dir/head.nrrd" --tf ct-skin --size 64x64 --listen 127.0.0.1:0 --coding video \
+    --speed 8 --anchor-every 4 "$@" --token-file "$dir/token" --timeout 5 >"$dir/$name.log" 2>&1 &
+  stream_pid=$!
+  stream_pids="$stream_pids $stream_pid"
+  trap 'kill $server $tlsserver $vserver $stream_pids 2>/dev/null' EXIT
+  stream_port=$(wait_port "$dir/$name.log") || exit 1
+  "$ibrac" connect "127.0.0.1:$stream_port" --token-file "$dir/token" --path "$dir/p.json" \
+    --out "$dir/$name.net" --quiet >"$dir/$name.connect.log" 2>&1 ||
+    { echo "FAIL $name client:"; cat "$dir/$name.connect.log"; fail=1; }
+  "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --path "$dir/p.json" --coding video --speed 8 \
+    --anchor-every 4 --warp-min-degrees 0 "$@" -o "$dir/$name.ibrac" --quiet >/dev/null
+  "$ibrac" decode "$dir/$name.ibrac" --out "$dir/$name.arc" --quiet >/dev/null
+  local n=0 f
+  for f in "$dir/$name.arc"/*.png; do
+    cmp -s "$f" "$dir/$name.net/$(basename "$f")" && n=$((n + 1))
+  done
+  [ "$n" -eq 12 ] && echo "ok   $name: 12 streamed frames equal the archive's" ||
+    { echo "FAIL $name: $n of 12 frames equal"; fail=1; }
+}
+# The error-bounded video coding (VCOR, protocol 4): every frame within the bound (verify of the
+# archive), and a protocol-3 client refused.
+streamed_equals_archive bounded --max-error 6
+/usr/bin/python3 "$here/bad_clients.py" "$stream_port" "$dir/token" version-3-at-a-bounded-server || fail=1
+kill $stream_pid 2>/dev/null
+"$ibrac" verify "$dir/bounded.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "max error [0-6]$" &&
+  echo "ok   bounded: within 6" ||
+  { echo "FAIL bounded: $("$ibrac" verify "$dir/bounded.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
+# A server coding the paper's final image (--source final-image): not the render source's frames.
+streamed_equals_archive final-image --source final-image
+kill $stream_pid 2>/dev/null
+cmp -s "$dir/v.ibrac" "$dir/final-image.ibrac" &&
+  { echo "FAIL --source final-image served the render's frames"; fail=1; }
 /usr/bin/python3 "$here/bad_clients.py" "$vport" "$dir/token" version-1-at-a-video-server || fail=1
 kill -0 $vserver 2>/dev/null && echo "ok   the video server survived" || { echo "FAIL the video server died"; fail=1; }
 # Surfaces (issue 17): a server rendering an isosurface with the volume streams I-frames with

@@ -672,6 +672,7 @@ TEST(VideoCoding, TheErrorBoundHoldsOnEveryFrameAClientShows) {
       ASSERT_TRUE(e.correction.has_value());
       ASSERT_TRUE(w->AddVideoFrame(e.frame).ok());
       ASSERT_TRUE(w->AddCorrection(e.frame.frameIndex, *e.correction).ok());
+      EXPECT_FALSE(w->AddCorrection(e.frame.frameIndex, *e.correction).ok()) << "twice";
     }
     EXPECT_FALSE(w->AddCorrection(3, *coded[3].correction).ok()) << "not after its frame";
     ASSERT_TRUE(w->Finish().ok());

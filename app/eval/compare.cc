@@ -263,19 +263,6 @@ ibr::StatusOr<json> RunIbracSetting(const Scene& scene, const std::vector<ibr::F
 }  // namespace
 
 // Renders every frame of the scene's path fully with R_M: the ground truth and the baseline time.
-ibr::Status RenderTruth(const Scene& scene, std::vector<ibr::Frame>* truth,
-                        std::vector<double>* fullMs) {
-  for (const auto& pose : scene.path.poses) {
-    auto cam = ibr::Camera::FromPose(pose);
-    if (!cam.ok()) return cam.status();
-    truth->emplace_back(*cam);
-    auto t0 = Clock::now();
-    scene.caster->RenderFrame(&truth->back());
-    fullMs->push_back(Ms(t0, Clock::now()));
-  }
-  return ibr::Status::Ok();
-}
-
 namespace {
 
 struct CodecRun {
@@ -427,6 +414,34 @@ void WriteResults(const json& results, const std::string& out) {
   }
 }
 
+// The rows of ibrac's video coding (each variant asked for), then the other codecs', on `truth`.
+ibr::Status AddCodingRows(Scene& scene, const CompareOptions& o,
+                          const std::vector<ibr::Frame>& truth, double fullTotal, json* methods) {
+  auto wanted = [&](const char* name) {
+    return std::find(o.codecs.begin(), o.codecs.end(), name) != o.codecs.end();
+  };
+  for (const char* variant : {"video", "video-lowdelay", "video-stream", "video-nowarp",
+                              "video-exact", "video-final-image"})
+    if (wanted(variant))
+      IBR_RETURN_IF_ERROR(AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant,
+                                       o.out, o.quiet, methods));
+  if (wanted("video-error-bound"))
+    IBR_RETURN_IF_ERROR(AddErrorBoundVideoRows(scene, o.scene, truth, fullTotal, o.jpeglsNear,
+                                               o.out, o.quiet, methods));
+  for (const CodecRun& v : CodecRuns(o)) {
+    auto row = CodecRow(truth, v, o.quiet);
+    if (!row.ok()) return ibr::Status(row.status().code(), v.label + ": " + row.status().message());
+    methods->push_back(*row);
+  }
+  if (wanted("jpeg-ls"))
+    for (int nearLossless : o.jpeglsNear) {
+      auto row = JpegLsRow(truth, nearLossless, o.quiet);
+      if (!row.ok()) return row.status();
+      methods->push_back(*row);
+    }
+  return ibr::Status::Ok();
+}
+
 }  // namespace
 
 int RunCompare(const CompareOptions& o) {
@@ -442,7 +457,7 @@ int RunCompare(const CompareOptions& o) {
   // Ground truth: every frame rendered fully by R_M (A of the paper's Fig. 9).
   std::vector<ibr::Frame> truth;
   std::vector<double> fullMs;
-  if (auto st = RenderTruth(scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
+  if (auto st = RenderPath(scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
   double fullTotal = 0;
   for (double m : fullMs) fullTotal += m;
   if (!o.quiet)
@@ -484,29 +499,8 @@ int RunCompare(const CompareOptions& o) {
   if (!fig6.is_null()) results["fig6"] = fig6;
 
   // ---- ibrac's video coding, then the video codecs, on the same frames ------------------
-  for (const char* variant : {"video", "video-lowdelay", "video-stream", "video-nowarp",
-                              "video-exact", "video-final-image"})
-    if (std::find(o.codecs.begin(), o.codecs.end(), variant) != o.codecs.end())
-      if (auto st = AddVideoRows(scene, o.scene, truth, fullTotal, o.videoQuality, variant, o.out,
-                                 o.quiet, &methods);
-          !st.ok())
-        return Fail(st.message());
-  if (std::find(o.codecs.begin(), o.codecs.end(), "video-error-bound") != o.codecs.end())
-    if (auto st = AddErrorBoundVideoRows(scene, o.scene, truth, fullTotal, o.jpeglsNear, o.out,
-                                         o.quiet, &methods);
-        !st.ok())
-      return Fail(st.message());
-  for (const CodecRun& v : CodecRuns(o)) {
-    auto row = CodecRow(truth, v, o.quiet);
-    if (!row.ok()) return Fail(v.label + ": " + row.status().message());
-    methods.push_back(*row);
-  }
-  if (std::find(o.codecs.begin(), o.codecs.end(), "jpeg-ls") != o.codecs.end())
-    for (int nearLossless : o.jpeglsNear) {
-      auto row = JpegLsRow(truth, nearLossless, o.quiet);
-      if (!row.ok()) return Fail(row.status().message());
-      methods.push_back(*row);
-    }
+  if (auto st = AddCodingRows(scene, o, truth, fullTotal, &methods); !st.ok())
+    return Fail(st.message());
   results["methods"] = methods;
 
   WriteResults(results, o.out);
@@ -589,7 +583,7 @@ int RunSweep(const SweepOptions& o) {
     if (!scene.ok()) return scene.status();
     std::vector<ibr::Frame> truth;
     std::vector<double> fullMs;
-    IBR_RETURN_IF_ERROR(RenderTruth(*scene, &truth, &fullMs));
+    IBR_RETURN_IF_ERROR(RenderPath(*scene, &truth, &fullMs));
     double fullTotal = 0;
     for (double m : fullMs) fullTotal += m;
     if (settings.empty()) settings.push_back({value, IbracSetting{knob + " " + value}});
@@ -610,7 +604,7 @@ int RunSweep(const SweepOptions& o) {
     if (!scene.ok()) return Fail(scene.status().message());
     std::vector<ibr::Frame> truth;
     std::vector<double> fullMs;
-    if (auto st = RenderTruth(*scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
+    if (auto st = RenderPath(*scene, &truth, &fullMs); !st.ok()) return Fail(st.message());
     double fullTotal = 0;
     for (double m : fullMs) fullTotal += m;
     for (auto& [kv, st] : encoderKnobs) {

@@ -9,6 +9,7 @@
 
 #include "codec/correction_coder.h"
 #include "codec/plane_coder.h"
+#include "ibr/stopwatch.h"
 #include "volume/reader_process.h"
 #include "volume/volume_io.h"
 
@@ -76,6 +77,19 @@ codec::ArchiveHeader Scene::Header(const ibr::EncoderSettings& es) const {
   h.volumeFingerprint = volume->Fingerprint();
   h.transferFunctionFingerprint = vol::Fingerprint(tf);
   return h;
+}
+
+ibr::Status RenderPath(const Scene& scene, std::vector<ibr::Frame>* frames,
+                       std::vector<double>* ms) {
+  for (const auto& pose : scene.path.poses) {
+    auto cam = ibr::Camera::FromPose(pose);
+    if (!cam.ok()) return cam.status();
+    frames->emplace_back(*cam);
+    auto t0 = ibr::Clock::now();
+    scene.caster->RenderFrame(&frames->back());
+    if (ms) ms->push_back(ibr::MsSince(t0));
+  }
+  return ibr::Status::Ok();
 }
 
 namespace {

@@ -98,6 +98,11 @@ struct Scene {
   codec::ArchiveHeader Header() const { return Header(encoder); }
 };
 
+// Ground truth: every frame of the scene's path rendered fully by R_M, and each render's time
+// (ms) when `ms` is given.
+ibr::Status RenderPath(const Scene& scene, std::vector<ibr::Frame>* frames,
+                       std::vector<double>* ms = nullptr);
+
 // The camera path the options name: their JSON file, or a generated orbit or zoom around the
 // volume's bounds.
 ibr::StatusOr<ibr::CameraPath> MakePath(const SceneOptions& o, const ibr::Box3& volumeBounds);
