@@ -21,23 +21,34 @@ def num(v):
     return float("nan") if isinstance(v, str) else float(v)
 
 
+def family(m):
+    """The curve a row belongs to: its encoder, told apart by setting."""
+    for key, fam in (("zerolatency", "libx264 zerolatency"), ("GBR", "libx265 GBR"),
+                     ("realtime", "libaom-av1 realtime"), ("4:4:4", "libaom-av1 4:4:4")):
+        if key in m["method"]:
+            return fam
+    if "low delay" in m["method"] and not m["family"].startswith("ibrac"):
+        return m["family"] + " low delay"
+    return m["family"]
+
+
 def plot_run(out, name, res):
     methods = res["methods"]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9, 6))
     families = {}
     for m in methods:
-        fam = ("libx264 zerolatency" if "zerolatency" in m["method"] else
-               "libx265 GBR" if "GBR" in m["method"] else
-               "libaom-av1 4:4:4" if "4:4:4" in m["method"] else m["family"])
-        families.setdefault(fam, []).append(m)
+        families.setdefault(family(m), []).append(m)
     style = {"ibrac": ("o", "tab:red"), "mpeg1video": ("s", "tab:gray"),
              "libx264": ("^", "tab:blue"), "libx265": ("v", "tab:green"),
              "libx264 zerolatency": ("<", "tab:purple"), "libx264rgb": (">", "tab:cyan"),
              "libx265 GBR": ("D", "tab:olive"), "ibrac-video": ("*", "tab:red"),
              "jpeg-ls": ("X", "black"),
              "ibrac-video-nowarp": ("P", "tab:pink"),
-             "ibrac-video-lowdelay": ("X", "tab:red"), "libaom-av1": ("h", "tab:brown"),
-             "libaom-av1 4:4:4": ("H", "tab:orange"), "libsvtav1": ("d", "tab:gray")}
+             "ibrac-video-lowdelay": ("X", "tab:red"), "ibrac-video-stream": ("p", "tab:red"),
+             "ibrac-video-error-bound": ("8", "darkred"), "libaom-av1": ("h", "tab:brown"),
+             "libaom-av1 low delay": ("1", "tab:brown"),
+             "libaom-av1 4:4:4": ("H", "tab:orange"), "libaom-av1 realtime": ("2", "tab:orange"),
+             "libsvtav1": ("d", "tab:gray"), "libsvtav1 low delay": ("3", "tab:gray")}
     for fam, ms in families.items():
         marker, color = style.get(fam, ("x", "black"))
         xs = [m["bitsPerPixel"] for m in ms]
@@ -49,16 +60,22 @@ def plot_run(out, name, res):
                  "ibrac-video-lowdelay": "ibrac video, low delay (AV1 + warp)",
                  "libaom-av1": "AV1 libaom good", "libaom-av1 4:4:4": "AV1 libaom 4:4:4 good",
                  "libsvtav1": "AV1 SVT-AV1 preset 8",
+                 "ibrac-video-stream": "ibrac video, as a server streams",
+                 "ibrac-video-error-bound": "ibrac video, max error E (0, 4, 8, 16)",
+                 "libaom-av1 low delay": "AV1 libaom good, no look-ahead",
+                 "libaom-av1 realtime": "AV1 libaom 4:4:4 realtime cpu-used 8",
+                 "libsvtav1 low delay": "AV1 SVT-AV1 low delay",
                  "jpeg-ls": "JPEG-LS near-lossless (CharLS, intra)"}.get(fam, fam)
         order = sorted(range(len(xs)), key=lambda i: xs[i])
         ax.plot([xs[i] for i in order], [ys[i] for i in order], marker=marker, color=color,
                 label=label, linestyle="none" if fam in ("ibrac", "mpeg1video") else "-")
     ax.set_xscale("log")
+    ax.set_ylim(top=min(ax.get_ylim()[1], 58))  # the exact points far above stay off the plot
     ax.set_xlabel("bits per pixel (every byte, I-frames included)")
     ax.set_ylabel("PSNR of the sequence against full R_M renders (dB)")
     ax.set_title(f"{name}: rate-distortion, {res['frames']} frames {res['width']}x{res['height']}")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(os.path.join(out, f"{name}_rd.png"), dpi=110)
     plt.close(fig)
