@@ -1,10 +1,15 @@
 #!/usr/bin/python3
 """Writes docs/remote.md (to stdout) from the outputs of scripts/remote_report.sh."""
+import glob
 import json
 import math
+import os
 import re
 import subprocess
 import sys
+
+import numpy as np
+from PIL import Image
 
 
 def summary(log):
@@ -23,6 +28,19 @@ def summary(log):
         "previewP99": grab(r"preview [\d.]+ ms \(p99 ([\d.]+)"),
         "line": line,
     }
+
+
+def psnr_sequence(frames_dir, truth_dir):
+    """RGB PSNR of the sequence (over the mean squared error of every frame) of the PNGs a client
+    wrote against the full renders of the same cameras."""
+    mse = []
+    for path in sorted(glob.glob(os.path.join(frames_dir, "frame_*.png"))):
+        a = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64)
+        b = np.asarray(Image.open(os.path.join(truth_dir, os.path.basename(path))).convert("RGB"),
+                       dtype=np.float64)
+        mse.append(np.mean((a - b) ** 2))
+    m = float(np.mean(mse))
+    return 10 * math.log10(255.0 ** 2 / m) if m > 0 else float("inf")
 
 
 def bytes_at(points, psnr):
@@ -111,6 +129,52 @@ def main():
         p(f"No x264 setting reached ibrac's {psnr:.2f} dB (the best: {top['psnrSequence']:.2f} dB at {top['bytes']} bytes).")
     p("What ibrac buys for those bytes: the client shows the new pose at once without the server,")
     p("and every frame is exact (checksummed) rather than approximated.")
+    video_section(out, frames, cmp, x264, fps)
+
+
+def video_section(out, frames, cmp, x264, fps):
+    """The video coding's servers: latency, bytes and PSNR against the low-delay codecs."""
+    p = print
+    av1 = [m for m in cmp["methods"] if "realtime" in m["method"]]
+    runs = (("compact live mode (`--coding video --speed 8`), loopback", "video"),
+            ("the same through the shaper (2 Mbit/s, 50 ms each way)", "video_shaped"),
+            ("every pixel within 4 (`--coding video --speed 8 --max-error 4`), loopback", "bounded"))
+    p()
+    p("## The video coding's stream (format v2 frames, protocol 4)")
+    p()
+    p("The same client and orbit against `ibrac serve ch2.nii.gz --coding video --speed 8` (AV1 with")
+    p("R_I's warp as a reference, quality 32, libaom cpu-used 8: the GUI's compact live mode) and")
+    p("with `--max-error 4` (each frame `VCOR`: AV1 at level 10, then the error-bounded layer). The")
+    p("preview is the warp of the last decoded frame into the new pose (`codec::VideoPreviewer`,")
+    p("the coarse pass above 200,000 pixels); the exact frame needs the server's full render and")
+    p("AV1 coding. PSNR: the frames the client wrote against full renders of the same cameras")
+    p("(`ibrac render --path`); the codecs' bytes at that PSNR interpolated in log bytes.")
+    p()
+    p("| server | preview ms mean / p99 | exact frame mean / p50 / p99 ms | bytes | Mbit/s at 30 frames/s "
+      "| PSNR dB | x264 zerolatency at that PSNR | libaom realtime at that PSNR |")
+    p("|---|---|---|---|---|---|---|---|")
+    for name, key in runs:
+        s = summary(f"{out}/{key}.log")
+        psnr = psnr_sequence(f"{out}/{key}", f"{out}/truth")
+        rate = s["bytesIn"] / s["frames"] * fps * 8 / 1e6
+        cells = []
+        for codec in (x264, av1):
+            at = bytes_at([(m["psnrSequence"], m["bytes"]) for m in codec], psnr)
+            cells.append(f"{at:.0f} B ({s['bytesIn'] / at:.2f}x)" if at else "out of its range")
+        p(f"| {name} | {s['preview']:.2f} / {s['previewP99']:.2f} | {s['mean']:.1f} / {s['p50']:.1f} / "
+          f"{s['p99']:.1f} | {s['bytesIn']} | {rate:.2f} | {psnr:.2f} | {cells[0]} | {cells[1]} |")
+    p()
+    p("libaom realtime: 4:4:4, cpu-used 8, no look-ahead (`ibrac compare --codecs av1-realtime`),")
+    p("crf " + ", ".join(m["method"].split("crf ")[1] for m in av1) + ":")
+    p()
+    p("| crf | bytes | PSNR sequence dB |")
+    p("|---|---|---|")
+    for m in av1:
+        p(f"| {m['method'].split('crf ')[1]} | {m['bytes']} | {m['psnrSequence']:.2f} |")
+    p()
+    p("Ratios above 1 mean ibrac's stream sent more bytes than the codec needs at the same PSNR.")
+    p("The bounded server's frames are also within 4 of the full render in every channel, which no")
+    p("baseline row promises.")
 
 
 if __name__ == "__main__":

@@ -23,5 +23,23 @@ TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
   EXPECT_NE(FrameChecksum(f), base);
 }
 
+// The row-by-row checksum is the CRC of the final image's RGB bytes whole (the archives' frame
+// checksums), on an odd-sized frame with distinct bytes everywhere.
+TEST(Checksum, FrameChecksumIsTheCrcOfTheRgbBytes) {
+  CameraPose pose;
+  pose.eye = {0, -10, 0};
+  pose.width = 7;
+  pose.height = 5;
+  Frame f(Camera::FromPose(pose).value());
+  for (size_t i = 0; i < f.PixelCount(); ++i)
+    f.color[i] = {static_cast<uint8_t>(3 * i), static_cast<uint8_t>(3 * i + 1),
+                  static_cast<uint8_t>(3 * i + 2), static_cast<uint8_t>(i)};
+  const std::vector<uint8_t> rgb = RgbBytes(f);
+  EXPECT_EQ(FrameChecksum(f), Crc32(rgb.data(), rgb.size()));
+  std::vector<uint8_t> counted(rgb.size());
+  for (size_t k = 0; k < counted.size(); ++k) counted[k] = static_cast<uint8_t>(k);
+  EXPECT_EQ(rgb, counted);  // the bytes in scanline order, R, G, B
+}
+
 }  // namespace
 }  // namespace ibr
