@@ -23,7 +23,7 @@ TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
   EXPECT_NE(FrameChecksum(f), base);
 }
 
-// The row-by-row checksum is the CRC of the final image's RGB bytes whole (the archives' frame
+// The checksum is the CRC of the final image's RGB bytes in scanline order (the archives' frame
 // checksums), on an odd-sized frame with distinct bytes everywhere.
 TEST(Checksum, FrameChecksumIsTheCrcOfTheRgbBytes) {
   CameraPose pose;
