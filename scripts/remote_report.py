@@ -142,6 +142,11 @@ def video_section(out, frames, cmp, x264, fps):
     p()
     p("## The video coding's stream (format v2 frames, protocol 4)")
     p()
+    render = re.search(r"mean ([\d.]+) ms per frame", open(f"{out}/truth.log").read())
+    p(f"R_M's full render of these frames took {float(render.group(1)):.1f} ms a frame in this run "
+      "(`ibrac render`, 2 threads): the")
+    p("machine's speed this hour, for reading the latencies below and above against other runs.")
+    p()
     p("The same client and orbit against `ibrac serve ch2.nii.gz --coding video --speed 8` (AV1 with")
     p("R_I's warp as a reference, quality 32, libaom cpu-used 8: the GUI's compact live mode) and")
     p("with `--max-error 4` (each frame `VCOR`: AV1 at level 10, then the error-bounded layer). The")

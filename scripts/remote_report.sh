@@ -56,7 +56,8 @@ build/bin/ibrac connect "127.0.0.1:$port" --token-file "$out/token" --path "$out
   --out "$out/bounded" --quiet | tee "$out/bounded.log"
 kill $server
 server=""
-build/bin/ibrac render "$vol" --path "$out/path.json" --no-depth --out "$out/truth" | tail -1
+build/bin/ibrac render "$vol" --path "$out/path.json" --no-depth --out "$out/truth" |
+  tail -1 | tee "$out/truth.log"
 build/bin/ibrac compare "$vol" --path "$out/path.json" --codecs x264-zerolatency av1-realtime \
   --default-setting-only --x264-zerolatency-crf 8 12 16 20 24 28 32 36 --av1-crf 4 8 16 24 32 40 48 \
   --out "$out/cmp" --quiet | tee "$out/cmp.log"
