@@ -6,6 +6,8 @@
 #include <fstream>
 #include <random>
 
+#include <sched.h>
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -88,6 +90,41 @@ TEST(Av1Coder, DecoderEqualsTheEncodersReconstructionForEveryLayout) {
     EXPECT_EQ(c.mismatches, 0) << codec::Av1LayoutName(layout);
     EXPECT_GT(c.bytes, 0u);
   }
+}
+
+// The AV1 units of a moving disc at 256x192 (three superblock rows for the encoder's threads).
+std::vector<std::vector<uint8_t>> DiscUnits() {
+  codec::Av1Settings s;
+  s.cpuUsed = 8;  // the interactive speed, which codes on two threads
+  auto enc = codec::Av1Encoder::Create(256, 192, s).value();
+  std::vector<std::vector<uint8_t>> units;
+  for (int t = 0; t < 4; ++t) {
+    auto unit = enc->Encode(MovingDisc(256, 192, t), {}, t == 0, nullptr);
+    EXPECT_TRUE(unit.ok()) << unit.status().ToString();
+    if (unit.ok()) units.push_back(std::move(unit).value());
+  }
+  return units;
+}
+
+// The encoder runs libaom on a fixed number of threads: its bytes must not depend on how they
+// are scheduled. Encoded again with the process pinned to one core (libaom's threads inherit the
+// affinity of the thread that opens the encoder), every unit is the same.
+TEST(Av1Coder, TheEncodersBytesDoNotDependOnTheScheduling) {
+  const std::vector<std::vector<uint8_t>> free = DiscUnits();
+  cpu_set_t was, one;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(was), &was), 0);
+  CPU_ZERO(&one);
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &was)) {
+      CPU_SET(c, &one);
+      break;
+    }
+  ASSERT_EQ(sched_setaffinity(0, sizeof(one), &one), 0);
+  const std::vector<std::vector<uint8_t>> pinned = DiscUnits();
+  ASSERT_EQ(sched_setaffinity(0, sizeof(was), &was), 0);
+  ASSERT_EQ(free.size(), 4u);
+  EXPECT_EQ(pinned, free);
+  EXPECT_GT(free[1].size(), 0u);
 }
 
 // YCoCg-R in 10 bits is reversible: at quantizer 0 (AV1's lossless mode) the RGB comes back
