@@ -550,8 +550,12 @@ TEST(VideoCoding, TheLikelyWarpIsCloserThanTheExactOne) {
       ibr::ExtractedImage e(cams[i]);
       ri.Extract(&e);
       const auto guard = std::count(e.rules.begin(), e.rules.end(), ibr::PossibleHitRule::kGuard);
-      if (k == 1) EXPECT_EQ(guard, 0) << i;
-      if (k == 0 && i == 1) EXPECT_GT(guard, 0);  // the exact rules need the guard here
+      if (k == 1) {
+        EXPECT_EQ(guard, 0) << i;
+      }
+      if (k == 0 && i == 1) {
+        EXPECT_GT(guard, 0);  // the exact rules need the guard here
+      }
     }
   }
   EXPECT_LT(possible[1], possible[0] / 2);
@@ -1226,14 +1230,20 @@ TEST(RateControl, FollowsTheBudgetThroughChangesOfContent) {
           frame >= 90 && frame < 150 ? 4.0 : (frame >= 180 && frame < 210 ? 0.01 : 1.0);
       const double model = 5e4 * complexity * std::exp2(-rate.quantizer() / 8.0) * noise(rng);
       const size_t bytes = frame == 0 ? static_cast<size_t>(8 * model) : static_cast<size_t>(model);
-      if (frame == 210) EXPECT_LT(static_cast<double>(bytes), 2.0 * target);
+      if (frame == 210) {
+        EXPECT_LT(static_cast<double>(bytes), 2.0 * target);
+      }
       rate.Update(bytes, frame == 0);
       window += static_cast<double>(bytes);
       if (frame % 30 == 29) {
         // Settled: 30 frames after the start, the jump up (90) and the jump back (150).
         const bool settled = frame == 59 || frame == 89 || frame == 149 || frame == 239;
-        if (settled) EXPECT_NEAR(window / 30, target, 0.15 * target) << "frames to " << frame;
-        if (frame == 209) EXPECT_LT(window / 30, target);  // still: below
+        if (settled) {
+          EXPECT_NEAR(window / 30, target, 0.15 * target) << "frames to " << frame;
+        }
+        if (frame == 209) {
+          EXPECT_LT(window / 30, target);  // still: below
+        }
         window = 0;
       }
     }
