@@ -10,12 +10,17 @@ TEST(Checksum, KnownCrc32) {
   EXPECT_EQ(Crc32(s, 9), 0xCBF43926u);  // the CRC-32 check value
 }
 
-TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
+// A blank frame of w x h pixels.
+Frame BlankFrame(int w, int h) {
   CameraPose pose;
   pose.eye = {0, -10, 0};
-  pose.width = 4;
-  pose.height = 3;
-  Frame f(Camera::FromPose(pose).value());
+  pose.width = w;
+  pose.height = h;
+  return Frame(Camera::FromPose(pose).value());
+}
+
+TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
+  Frame f = BlankFrame(4, 3);
   uint32_t base = FrameChecksum(f);
   f.color[5].a = 200;
   EXPECT_EQ(FrameChecksum(f), base);  // alpha is not part of the final image
@@ -26,11 +31,7 @@ TEST(Checksum, FrameChecksumSeesEveryChannelButAlpha) {
 // The checksum is the CRC of the final image's RGB bytes in scanline order (the archives' frame
 // checksums), on an odd-sized frame with distinct bytes everywhere.
 TEST(Checksum, FrameChecksumIsTheCrcOfTheRgbBytes) {
-  CameraPose pose;
-  pose.eye = {0, -10, 0};
-  pose.width = 7;
-  pose.height = 5;
-  Frame f(Camera::FromPose(pose).value());
+  Frame f = BlankFrame(7, 5);
   for (size_t i = 0; i < f.PixelCount(); ++i)
     f.color[i] = {static_cast<uint8_t>(3 * i), static_cast<uint8_t>(3 * i + 1),
                   static_cast<uint8_t>(3 * i + 2), static_cast<uint8_t>(i)};
