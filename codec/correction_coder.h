@@ -18,6 +18,7 @@ inline constexpr int kMaxCorrectionError = 64;
 enum class CorrectionCoding : uint8_t {
   kMaskAndValues = 1,    // a bit per pixel, then the corrected pixels' steps
   kDifferenceImage = 2,  // the quantized difference (a step per channel of every pixel)
+  kIntraImage = 3,       // the full render's levels (2E+1 wide) as a lossless JPEG XL image
 };
 
 struct Correction {
@@ -35,7 +36,7 @@ struct Correction {
 // Builds the correction of `final` towards `truth`: afterwards |corrected - truth| <= maxError
 // in every channel of every pixel (a step of 2E+1 per unit: values round to within E, and
 // clamping to [0, 255] only moves them closer). Applies it to `final` too.
-// `force` 1 or 2 keeps that CorrectionCoding instead of the smaller one (for tests).
+// `force` 1, 2 or 3 keeps that CorrectionCoding instead of the smaller one (for tests).
 Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxError, int force = 0);
 // Applies a stored correction; fails kCorrupt on a damaged layer or a checksum that differs.
 ibr::Status ApplyCorrection(const Correction& c, ibr::Frame* frame);

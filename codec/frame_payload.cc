@@ -262,7 +262,7 @@ ibr::StatusOr<ParsedCorrection> ParseCorrectionPayload(std::span<const uint8_t> 
   uint32_t vl = p.U32();
   ok = ok && p.Take(vl, &data);
   if (ok) c.values.assign(data, data + vl);
-  if (!ok || !p.ok() || p.remaining() != 0 || coding < 1 || coding > 2 ||
+  if (!ok || !p.ok() || p.remaining() != 0 || coding < 1 || coding > 3 ||
       c.maxError > kMaxCorrectionError || c.pixels > pixels)
     return ibr::Status(ibr::StatusCode::kCorrupt, "CORR fields out of range");
   return out;

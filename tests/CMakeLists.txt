@@ -143,6 +143,9 @@ archive_mutation_test(correction_archive_mutations v1_error_bound.ibrac 150 corr
 # The error-bounded video coding: CORR chunks after short VFRM chunks, and those frames.
 archive_mutation_test(video_correction_archive_mutations video_v2_error_bound.ibrac 150
   video_correction_mutations CORR,VFRM)
+# The exact video coding (--max-error 0): CORR chunks holding intra images (JPEG XL).
+archive_mutation_test(video_exact_archive_mutations video_v2_exact.ibrac 100
+  video_exact_mutations CORR)
 
 add_test(NAME decoder_links_no_heavy_libraries
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/decoder_deps.sh $<TARGET_FILE:ibrac-decode>)

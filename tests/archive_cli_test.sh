@@ -192,6 +192,15 @@ check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 6 --degrees 120 --s
   "$ibrac" info "$dir/pbound.ibrac" | awk 'NR == 3 {print $2}' | grep -qx I &&
   echo "ok   --max-error 6 alone is the video coding, with --coding paper the paper's" ||
   { echo "FAIL the coding --max-error chooses"; fail=1; }
+# --max-error 0 alone is the video coding too (AV1 at level 63 under the layer's intra images):
+# every decoded frame equals the full render.
+check "$ibrac" encode "$dir/head.nrrd" --tf ct-skin --frames 6 --degrees 120 --size 64x48 \
+  --max-error 0 -o "$dir/vexact.ibrac" --quiet
+check "$decode" "$dir/vexact.ibrac" --out "$dir/vexact" --quiet
+"$ibrac" info "$dir/vexact.ibrac" | awk 'NR == 3 {print $2}' | grep -qx K &&
+  "$ibrac" verify "$dir/vexact.ibrac" "$dir/head.nrrd" | grep -q "max error 0\b" &&
+  echo "ok   --max-error 0 alone is the video coding, every frame exact" ||
+  { echo "FAIL --max-error 0: $("$ibrac" verify "$dir/vexact.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
 for extra in "--bitrate 40" "--source final-image"; do
   "$ibrac" encode "$dir/head.nrrd" --coding video --max-error 6 $extra -o "$dir/bad.ibrac" 2>"$dir/err"
   rc=$?

@@ -47,6 +47,12 @@ TEST(Correction, BoundHoldsOnNoiseForEveryE) {
     if (!damaged.values.empty()) damaged.values[damaged.values.size() / 2] ^= 0x55;
     ibr::Frame junk = approx;
     EXPECT_FALSE(codec::ApplyCorrection(damaged, &junk).ok());
+    ibr::Frame intraSide = approx;  // the intra image keeps the bound on noise too
+    codec::Correction intra = codec::MakeCorrection(&intraSide, truth, e, 3);
+    EXPECT_LE(WorstError(intraSide, truth), e);
+    ibr::Frame intraDecoded = approx;
+    ASSERT_TRUE(codec::ApplyCorrection(intra, &intraDecoded).ok());
+    EXPECT_EQ(intraDecoded.color, intraSide.color);
   }
 }
 
@@ -132,7 +138,7 @@ TEST(Correction, ArchiveDecodesWithinTheBoundOfTheFullRender) {
 }  // namespace
 
 namespace {
-TEST(Correction, KeepsTheSmallerCodingAndBothDecode) {
+TEST(Correction, KeepsTheSmallestCodingAndEachDecodes) {
   std::mt19937 rng(9);
   ibr::Frame truth(LookAt({0, -100, 0}, {0, 0, 0}, 64, 48));
   for (auto& c : truth.color) c = {120, 130, 140, 255};
@@ -141,7 +147,7 @@ TEST(Correction, KeepsTheSmallerCodingAndBothDecode) {
     ibr::Frame approx = truth;
     for (auto& c : approx.color)
       if ((rng() % 1000) < density * 1000) c.r = static_cast<uint8_t>(rng());
-    for (int force : {0, 1, 2}) {
+    for (int force : {0, 1, 2, 3}) {
       ibr::Frame enc = approx;
       codec::Correction corr = codec::MakeCorrection(&enc, truth, 2, force);
       if (force == 0) {
@@ -154,6 +160,38 @@ TEST(Correction, KeepsTheSmallerCodingAndBothDecode) {
       EXPECT_LE(WorstError(dec, truth), 2);
     }
   }
-  EXPECT_EQ(seen.size(), 2u);  // both codings decode
+  EXPECT_EQ(seen.size(), 3u);  // every coding decodes
+}
+
+// A prediction that is wrong nearly everywhere on a smooth picture (a fast turn's frame under a
+// lossless bound): the intra image is the smallest coding and is kept, for every bound; it meets
+// the bound, decodes to the encoder's pixels, and a damaged one is refused.
+TEST(Correction, KeepsTheIntraImageWhenThePredictionFailsEverywhere) {
+  std::mt19937 rng(11);
+  ibr::Frame truth(LookAt({0, -100, 0}, {0, 0, 0}, 96, 64));
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 96; ++x)
+      truth.color[y * 96 + x] = {static_cast<uint8_t>(2 * x), static_cast<uint8_t>(3 * y),
+                                 static_cast<uint8_t>(x + y), 255};
+  ibr::Frame approx = truth;
+  for (auto& c : approx.color)
+    c = {static_cast<uint8_t>(rng()), c.g, static_cast<uint8_t>(rng()), 255};
+  for (int e : {0, 2, 7, 64}) {
+    ibr::Frame enc = approx;
+    codec::Correction corr = codec::MakeCorrection(&enc, truth, e);
+    EXPECT_EQ(corr.coding, codec::CorrectionCoding::kIntraImage) << e;
+    EXPECT_LT(corr.values.size(), corr.alternativeBytes) << e;
+    EXPECT_LE(WorstError(enc, truth), e) << e;
+    ibr::Frame dec = approx;
+    ASSERT_TRUE(codec::ApplyCorrection(corr, &dec).ok()) << e;
+    EXPECT_EQ(dec.color, enc.color) << e;
+    if (e == 0) {
+      EXPECT_EQ(dec.color, truth.color);
+    }
+    auto damaged = corr;
+    damaged.values.resize(damaged.values.size() / 2);
+    ibr::Frame junk = approx;
+    EXPECT_FALSE(codec::ApplyCorrection(damaged, &junk).ok()) << e;
+  }
 }
 }  // namespace

@@ -137,12 +137,11 @@ void AddScene(CLI::App* cmd, SceneOptions* o, bool volumeRequired) {
 void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
   cmd->add_option("--coding", *coding,
                   "paper (lossless I-frames and residual, format v1; the default) or video (AV1 "
-                  "with R_I's warp as a reference, format v2; encode's default with --max-error "
-                  "above 0)")
+                  "with R_I's warp as a reference, format v2; encode's default with --max-error)")
       ->check(CLI::IsMember({"paper", "video"}));
   cmd->add_option("--quality", video->quality,
                   "video: AV1 constant-quality level, 0 best .. 63 (default 32; with --max-error "
-                  "E: 2E + 2 up to 4, then 10 log2(E) - 10)")
+                  "E: 2E + 2 up to 4, then 10 log2(E) - 10; 63 at E 0)")
       ->check(CLI::Range(0, 63));
   cmd->add_option("--bitrate", video->bitrateKbps,
                   "video: hold the colour near this many kbit/s at --fps frames a second (rate "

@@ -51,9 +51,9 @@ int RunVideoEncode(const SceneOptions& o, const VideoOptions& video, const std::
 }  // namespace
 
 int RunEncode(const EncodeOptions& o) {
-  const std::string coding = !o.coding.empty()      ? o.coding
-                             : o.scene.maxError > 0 ? "video"
-                                                    : "paper";
+  const std::string coding = !o.coding.empty()       ? o.coding
+                             : o.scene.maxError >= 0 ? "video"
+                                                     : "paper";
   if (coding == "video") return RunVideoEncode(o.scene, o.video, o.out, o.quiet);
   if (coding != "paper") return Fail("--coding must be paper or video");
   const std::optional<codec::ResidualCoder> coder = codec::ResidualCoderFromName(o.residualCoder);

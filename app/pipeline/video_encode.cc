@@ -16,7 +16,9 @@
 namespace app {
 
 int ErrorBoundQuality(int maxError) {
-  if (maxError <= 0) return 0;  // lossless AV1 (10-bit YCoCg-R), nothing left to correct
+  // Exact: the layer's intra image carries nearly every frame (lossless AV1 cost 1.7x its bits,
+  // docs/evaluation.md), so AV1 spends as little as it can on the frames beneath it.
+  if (maxError <= 0) return 63;
   if (maxError <= 4) return 2 * maxError + 2;
   return std::clamp(static_cast<int>(std::lround(10.0 * std::log2(maxError))) - 10, 0, 63);
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "app/pipeline/scene_setup.h"
@@ -46,8 +47,9 @@ struct VideoOptions {
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 inline constexpr int kDefaultQuality = 32;
 // The AV1 level of the error-bounded video coding for a bound E: 2E + 2 up to E 4, then
-// 10 log2(E) - 10 (E 1: 4, 2: 6, 4: 10, 8: 20, 16: 30; 0: 0, lossless), the cheapest AV1 +
-// correction measured on ch2 and inia19 or within 2 % of it (docs/evaluation.md).
+// 10 log2(E) - 10 (E 1: 4, 2: 6, 4: 10, 8: 20, 16: 30), the cheapest AV1 + correction measured
+// on ch2 and inia19 or within 2 % of it; E 0: 63, the coarsest, under the layer's intra images
+// (docs/evaluation.md).
 int ErrorBoundQuality(int maxError);
 // The defaults of anchorEvery and depthQuality (as quality + delta), likely and exact rules.
 inline constexpr int kLikelyAnchorEvery = 60, kLikelyDepthDelta = 8;
@@ -58,7 +60,8 @@ void SetVideoCoding(const VideoOptions& video, codec::ArchiveHeader* header);
 struct VideoSummary {
   size_t frames = 0, warped = 0, anchors = 0;
   uint64_t bytes = 0, depthBytes = 0, possibleHits = 0;
-  double psnrSum = 0, psnrMin = 1e300, renderMs = 0, warpMs = 0, codeMs = 0;
+  double psnrSum = 0, psnrMin = std::numeric_limits<double>::infinity(), renderMs = 0, warpMs = 0,
+         codeMs = 0;
   bool cancelled = false;
 };
 // Sees each frame after it is written (index, count, frame, PSNR vs R_M); false stops.
