@@ -234,6 +234,12 @@ kill $stream_pid 2>/dev/null
 "$ibrac" verify "$dir/bounded.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "max error [0-6]$" &&
   echo "ok   bounded: within 6" ||
   { echo "FAIL bounded: $("$ibrac" verify "$dir/bounded.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
+# Exact (E 0): the layer's intra images (CORR coding 3) streamed, every frame the render's.
+streamed_equals_archive exact --max-error 0
+kill $stream_pid 2>/dev/null
+"$ibrac" verify "$dir/exact.ibrac" "$dir/head.nrrd" | tail -1 | grep -q "max error 0$" &&
+  echo "ok   exact: every frame equal to the render" ||
+  { echo "FAIL exact: $("$ibrac" verify "$dir/exact.ibrac" "$dir/head.nrrd" | tail -1)"; fail=1; }
 # A server coding the paper's final image (--source final-image): not the render source's frames.
 streamed_equals_archive final-image --source final-image
 kill $stream_pid 2>/dev/null
