@@ -149,7 +149,8 @@ void AddVideo(CLI::App* cmd, std::string* coding, VideoOptions* video) {
       ->check(CLI::Range(1.0, 1e7));
   cmd->add_option("--fps", video->fps, "video: the frame rate --bitrate assumes (default 30)")
       ->check(CLI::Range(0.1, 1000.0));
-  cmd->add_option("--speed", video->speed, "video: libaom cpu-used 0..8 (default 4)")
+  cmd->add_option("--speed", video->speed,
+                  "video: libaom cpu-used 0..8 (default 4; 8 with --max-error 0)")
       ->check(CLI::Range(0, 8));
   cmd->add_option("--anchor-every", video->anchorEvery,
                   "video: send a frame's depth every N frames (default 60, 6 with --warp-rules "

@@ -29,7 +29,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the colour layout must be gbr444, ycocg444, ycocg420 or ycocg-r10");
   if (v.quality < -1 || v.quality > 63 || v.depthQuality > 63 || v.depthQuality < -1 ||
-      v.speed < 0 || v.speed > 8 || (v.anchorEvery < 1 && v.anchorEvery != -1))
+      v.speed < -1 || v.speed > 8 || (v.anchorEvery < 1 && v.anchorEvery != -1))
     return ibr::Status(ibr::StatusCode::kInvalidArgument,
                        "the quality and the depth quality must be 0..63, the speed 0..8, anchors "
                        "at least 1 frame apart");
@@ -59,7 +59,7 @@ ibr::StatusOr<codec::VideoSettings> VideoSettingsFrom(const VideoOptions& v,
                                       : kDefaultQuality;
   s.av1.quantizer = quality;
   s.maxError = maxError;
-  s.av1.cpuUsed = v.speed;
+  s.av1.cpuUsed = v.speed >= 0 ? v.speed : maxError == 0 ? kExactSpeed : kDefaultSpeed;
   s.av1.layout = *layout;
   const bool likely = v.warpRules != "exact";
   s.anchorEvery = v.anchorEvery > 0 ? v.anchorEvery

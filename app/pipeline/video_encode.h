@@ -16,7 +16,7 @@ struct VideoOptions {
   // AV1 constant-quality level, 0 (best) .. 63; -1: kDefaultQuality, or with an error bound E
   // ErrorBoundQuality(E).
   int quality = -1;
-  int speed = 4;     // libaom cpu-used
+  int speed = -1;  // libaom cpu-used; -1: kDefaultSpeed, or kExactSpeed with --max-error 0
   // A frame's depth every this many frames; -1: 60 with the likely warp rules, 6 with the exact
   // ones (each measured best with its rules: docs/benchmarks.md, warp_structure).
   int anchorEvery = -1;
@@ -46,6 +46,10 @@ struct VideoOptions {
 };
 inline constexpr int kLookahead = 35;  // libaom's default in good-quality mode
 inline constexpr int kDefaultQuality = 32;
+// libaom's cpu-used by default, and under an exact bound, where AV1 carries a thousandth of the
+// bytes beneath the layer's intra images: 1.5x faster encoding for 0.03 % more bytes
+// (docs/evaluation.md).
+inline constexpr int kDefaultSpeed = 4, kExactSpeed = 8;
 // The AV1 level of the error-bounded video coding for a bound E: 2E + 2 up to E 4, then
 // 10 log2(E) - 10 (E 1: 4, 2: 6, 4: 10, 8: 20, 16: 30), the cheapest AV1 + correction measured
 // on ch2 and inia19 or within 2 % of it; E 0: 63, the coarsest, under the layer's intra images
