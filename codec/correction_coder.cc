@@ -23,8 +23,8 @@ inline uint8_t FromIntraLevel(uint8_t level, int unit) {
   return static_cast<uint8_t>(std::min(255, level * unit));
 }
 
-// Coding 3: the truth's levels as an interleaved RGB image in lossless JPEG XL.
-std::vector<uint8_t> EncodeIntraImage(const ibr::Frame& truth, int maxError) {
+// Coding 3's levels: the truth's, interleaved RGB.
+std::vector<uint8_t> IntraLevels(const ibr::Frame& truth, int maxError) {
   const int unit = 2 * maxError + 1;
   const size_t n = truth.PixelCount();
   std::vector<uint8_t> levels(3 * n);
@@ -33,15 +33,12 @@ std::vector<uint8_t> EncodeIntraImage(const ibr::Frame& truth, int maxError) {
     levels[3 * i + 1] = IntraLevel(truth.color[i].g, maxError, unit);
     levels[3 * i + 2] = IntraLevel(truth.color[i].b, maxError, unit);
   }
-  return EncodeJxlLossless(levels, {truth.width(), truth.height(), 3, 8});
+  return levels;
 }
 
-// Replaces the frame's RGB by the intra image's; returns how many pixels changed.
-Status ApplyIntraImage(const Correction& c, ibr::Frame* frame, uint32_t* changed) {
-  std::vector<uint8_t> levels;
-  IBR_RETURN_IF_ERROR(
-      DecodeJxlLossless(c.values, {frame->width(), frame->height(), 3, 8}, &levels));
-  const int unit = 2 * c.maxError + 1;
+// Replaces the frame's RGB by the levels' values; returns how many pixels changed.
+uint32_t ApplyIntraLevels(std::span<const uint8_t> levels, int maxError, ibr::Frame* frame) {
+  const int unit = 2 * maxError + 1;
   uint32_t count = 0;
   for (size_t i = 0; i < frame->PixelCount(); ++i) {
     ibr::Rgba8& f = frame->color[i];
@@ -51,7 +48,14 @@ Status ApplyIntraImage(const Correction& c, ibr::Frame* frame, uint32_t* changed
     f.b = FromIntraLevel(levels[3 * i + 2], unit);
     count += f.r != was.r || f.g != was.g || f.b != was.b;
   }
-  *changed = count;
+  return count;
+}
+
+Status ApplyIntraImage(const Correction& c, ibr::Frame* frame) {
+  std::vector<uint8_t> levels;
+  IBR_RETURN_IF_ERROR(
+      DecodeJxlLossless(c.values, {frame->width(), frame->height(), 3, 8}, &levels));
+  ApplyIntraLevels(levels, c.maxError, frame);
   return Status::Ok();
 }
 
@@ -105,16 +109,18 @@ SparseCodings MakeSparseCodings(ibr::Frame* final, const ibr::Frame& truth, int 
 
 Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxError, int force) {
   maxError = std::clamp(maxError, 0, kMaxCorrectionError);
-  const ibr::Frame predicted = *final;
+  const std::vector<ibr::Rgba8> predicted = final->color;
   SparseCodings s = MakeSparseCodings(final, truth, maxError);
   const size_t maskAndValues = s.mask.size() + s.values.size();
   // The intra image is tried only where the sparse codings spend more than a bit a pixel (an
   // encoder-side rule for speed: tried on every frame, it never won at a bound above 0 on ch2's
   // orbit, zoom and fast turn; docs/evaluation.md).
-  std::vector<uint8_t> intra;
+  std::vector<uint8_t> levels, intra;
   if (force == 3 ||
-      (force == 0 && std::min(maskAndValues, s.difference.size()) * 8 > final->PixelCount()))
-    intra = EncodeIntraImage(truth, maxError);
+      (force == 0 && std::min(maskAndValues, s.difference.size()) * 8 > final->PixelCount())) {
+    levels = IntraLevels(truth, maxError);
+    intra = EncodeJxlLossless(levels, {truth.width(), truth.height(), 3, 8});
+  }
   const size_t sizes[3] = {maskAndValues, s.difference.size(),
                            intra.empty() ? SIZE_MAX : intra.size()};
   int pick = force;
@@ -132,10 +138,9 @@ Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxErr
   } else if (pick == 2) {
     c.values = std::move(s.difference);
   } else {
-    c.values = std::move(intra);
-    *final = predicted;
-    const Status applied = ApplyIntraImage(c, final, &c.pixels);
-    (void)applied;  // our own stream: it decodes
+    c.values = std::move(intra);  // lossless: a decoder gets these levels back
+    final->color = predicted;
+    c.pixels = ApplyIntraLevels(levels, maxError, final);
   }
   c.checksum = ibr::FrameChecksum(*final);
   return c;
@@ -154,8 +159,7 @@ Status ApplyCorrection(const Correction& c, ibr::Frame* frame) {
   if (c.coding == CorrectionCoding::kDifferenceImage) {
     IBR_RETURN_IF_ERROR(ApplyDifferenceImage(c, frame));
   } else if (c.coding == CorrectionCoding::kIntraImage) {
-    uint32_t changed = 0;
-    IBR_RETURN_IF_ERROR(ApplyIntraImage(c, frame, &changed));
+    IBR_RETURN_IF_ERROR(ApplyIntraImage(c, frame));
   } else {
     if (c.coding != CorrectionCoding::kMaskAndValues)
       return Status(StatusCode::kCorrupt, "unknown correction coding");
