@@ -18,6 +18,8 @@ struct CameraPose {
 };
 
 inline constexpr int kMaxImageSide = 16384;
+// The smallest tangent of half a field of view a camera takes (about 1.1e-7 degrees).
+inline constexpr double kMinTanHalfFov = 1e-9;
 
 // A validated camera with its derived basis. Pixel (i, j) has its centre at continuous
 // coordinates (i + 0.5, j + 0.5); row 0 is the top of the image.

@@ -571,6 +571,9 @@ ImageBasedRenderer::Skip ImageBasedRenderer::SkipFreeBlock(Dda* d) const {
 // z >= D for positive depths; background has 1/D = 0).
 ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t* steps) const {
   const int W = iframe_.width();
+  // A projection that overflowed (coordinates near the largest doubles) says nothing.
+  if (!std::isfinite(seg.xa + seg.s0 * seg.lx) || !std::isfinite(seg.ya + seg.s0 * seg.ly))
+    return Possible(0.0, PossibleHitRule::kUnseenStart);
   Dda d(seg, W, iframe_.height());
   const double xa = seg.xa, ya = seg.ya, lx = seg.lx, ly = seg.ly, s1 = seg.s1;
   const int64_t maxSteps = static_cast<int64_t>(W) + iframe_.height() + 4;

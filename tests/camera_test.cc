@@ -63,7 +63,7 @@ TEST(Camera, RejectsBadPoses) {
   p = Pose();
   p.up = p.target - p.eye;
   EXPECT_FALSE(Camera::FromPose(p).ok());
-  for (double fov : {0.0, 180.0, -5.0, std::nan("")}) {
+  for (double fov : {0.0, 180.0, -5.0, std::nan(""), 1e-300}) {
     p = Pose();
     p.fovYDegrees = fov;
     EXPECT_FALSE(Camera::FromPose(p).ok()) << fov;
@@ -79,13 +79,24 @@ TEST(Camera, RejectsBadPoses) {
 }
 
 TEST(Camera, TinyAndHugeFieldsOfViewStayFinite) {
-  for (double fov : {0.01, 179.9}) {
+  for (double fov : {1e-6, 0.01, 179.9}) {
     CameraPose p = Pose();
     p.fovYDegrees = fov;
     Camera c = Camera::FromPose(p).value();
     Vec3 d = c.RayDirection(0.5, 0.5);
     EXPECT_TRUE(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z));
+    double x = 0, y = 0;  // a point off the axis projects to a finite pixel
+    ASSERT_TRUE(c.Project(p.target + 1e3 * c.right(), &x, &y));
+    EXPECT_TRUE(std::isfinite(x) && std::isfinite(y)) << fov;
   }
+  // A field of view whose tangent is denormal (archive_fuzz: its projections were infinite) is
+  // refused, from a pose and as an exact camera from a stream.
+  CameraPose p = Pose();
+  p.fovYDegrees = 1e-300;
+  EXPECT_FALSE(Camera::FromPose(p).ok());
+  const Camera c = Camera::FromPose(Pose()).value();
+  EXPECT_FALSE(Camera::FromExact(c.pose(), c.forward(), c.right(), c.up(), 1e-300, 1e-300).ok());
+  EXPECT_TRUE(Camera::FromExact(c.pose(), c.forward(), c.right(), c.up(), 0.1, 0.1).ok());
 }
 
 }  // namespace
