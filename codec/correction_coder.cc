@@ -36,19 +36,15 @@ std::vector<uint8_t> IntraLevels(const ibr::Frame& truth, int maxError) {
   return levels;
 }
 
-// Replaces the frame's RGB by the levels' values; returns how many pixels changed.
-uint32_t ApplyIntraLevels(std::span<const uint8_t> levels, int maxError, ibr::Frame* frame) {
+// Replaces the frame's RGB by the levels' values.
+void ApplyIntraLevels(std::span<const uint8_t> levels, int maxError, ibr::Frame* frame) {
   const int unit = 2 * maxError + 1;
-  uint32_t count = 0;
   for (size_t i = 0; i < frame->PixelCount(); ++i) {
     ibr::Rgba8& f = frame->color[i];
-    const ibr::Rgba8 was = f;
     f.r = FromIntraLevel(levels[3 * i], unit);
     f.g = FromIntraLevel(levels[3 * i + 1], unit);
     f.b = FromIntraLevel(levels[3 * i + 2], unit);
-    count += f.r != was.r || f.g != was.g || f.b != was.b;
   }
-  return count;
 }
 
 Status ApplyIntraImage(const Correction& c, ibr::Frame* frame) {
@@ -109,7 +105,6 @@ SparseCodings MakeSparseCodings(ibr::Frame* final, const ibr::Frame& truth, int 
 
 Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxError, int force) {
   maxError = std::clamp(maxError, 0, kMaxCorrectionError);
-  const std::vector<ibr::Rgba8> predicted = final->color;
   SparseCodings s = MakeSparseCodings(final, truth, maxError);
   const size_t maskAndValues = s.mask.size() + s.values.size();
   // The intra image is tried only where the sparse codings spend more than a bit a pixel (an
@@ -139,8 +134,7 @@ Correction MakeCorrection(ibr::Frame* final, const ibr::Frame& truth, int maxErr
     c.values = std::move(s.difference);
   } else {
     c.values = std::move(intra);  // lossless: a decoder gets these levels back
-    final->color = predicted;
-    c.pixels = ApplyIntraLevels(levels, maxError, final);
+    ApplyIntraLevels(levels, maxError, final);
   }
   c.checksum = ibr::FrameChecksum(*final);
   return c;

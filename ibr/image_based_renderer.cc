@@ -256,6 +256,9 @@ bool ClipToBox(Vec3 eye, Vec3 dir, const Box3& box, double* t0, double* t1) {
 // Liang-Barsky clip of the 2D segment p0 + s (p1 - p0), s in [s0, s1], to [0, w] x [0, h].
 bool ClipToImage(double x0, double y0, double x1, double y1, double w, double h, double* s0,
                  double* s1) {
+  // A projection that overflowed says nothing about the image (an unseen part).
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1))
+    return false;
   double dx = x1 - x0, dy = y1 - y0;
   double p[4] = {-dx, dx, -dy, dy};
   double q[4] = {x0, w - x0, y0, h - y0};
@@ -571,9 +574,6 @@ ImageBasedRenderer::Skip ImageBasedRenderer::SkipFreeBlock(Dda* d) const {
 // z >= D for positive depths; background has 1/D = 0).
 ImageBasedRenderer::Result ImageBasedRenderer::Walk(const Segment& seg, uint64_t* steps) const {
   const int W = iframe_.width();
-  // A projection that overflowed (coordinates near the largest doubles) says nothing.
-  if (!std::isfinite(seg.xa + seg.s0 * seg.lx) || !std::isfinite(seg.ya + seg.s0 * seg.ly))
-    return Possible(0.0, PossibleHitRule::kUnseenStart);
   Dda d(seg, W, iframe_.height());
   const double xa = seg.xa, ya = seg.ya, lx = seg.lx, ly = seg.ly, s1 = seg.s1;
   const int64_t maxSteps = static_cast<int64_t>(W) + iframe_.height() + 4;

@@ -63,7 +63,9 @@ M ClipToImage(const RayProjection& p, V xa, V ya, V xb, V yb, V* s0, V* s1) {
   const V qk[4] = {xa, hn::Sub(hn::Set(d, p.refWidth), xa), ya,
                    hn::Sub(hn::Set(d, p.refHeight), ya)};
   *s0 = zero, *s1 = hn::Set(d, 1.0);
-  M ok = hn::Eq(zero, zero);
+  // As the one-ray form: a non-finite end (an overflowed projection) is no segment.
+  M ok = hn::And(hn::And(hn::IsFinite(xa), hn::IsFinite(ya)),
+                 hn::And(hn::IsFinite(xb), hn::IsFinite(yb)));
   for (int i = 0; i < 4; ++i) {
     const M flat = hn::Eq(pk[i], zero), entering = hn::Lt(pk[i], zero);
     const M leaving = hn::Not(hn::Or(flat, entering));
