@@ -13,15 +13,17 @@
 //   chain-truth-at        a chain of rebuilt depths (--chain: 0 none, 1 the possible hits,
 //                         2 the definite pixels, 3 all take R_M's exact depth; 4 possible hits
 //                         made background; 5..99: possible hits from the next N-th frame's
-//                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth;
-//                         110: the definite pixels' depth from R_I with the scene's one-voxel
-//                         threshold where it finds a definite hit)
+//                         depth; 100..108, 109, 111, 112: the possible hits' depth guessed,
+//                         FillPossibleDepth; 110: the definite pixels' depth from R_I with the
+//                         scene's one-voxel threshold where it finds a definite hit; 121..124:
+//                         the possible hits moved per block by an offset, OffsetPossibleDepth)
 //   in-order-nowarp       plain AV1 in the same slot structure
 //   pairs(-nowarp)        every second frame coded first, the one between from both sides
 //                         (LAST, BWDREF, the two references' merged warp), its quantizer raised
 //                         by --b-delta
 // Usage: warp_structure VOLUME [--frames N] [--degrees D] [--size WxH] [--q 16 24 32 40] ...
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -173,8 +175,11 @@ Point Pairs(const Run& r, int q, int bDelta, bool warp) {
 // A guess at the possible hits' depth in place of the walk's hint: from their definite
 // neighbours within 3 pixels (mode 0 the farthest, 1 the nearest, 2 the one whose decoded
 // colour is closest, 3 the median), or the hint moved along the ray by 1, 2, 4, -1 or 8 mm
-// (modes 4..8). Measured worse than or within noise of the hint (docs/benchmarks.md).
+// (modes 4..8), or extrapolated (9, 11, 12: ExtrapolatePossibleDepth). Measured worse than or
+// within noise of the hint (docs/benchmarks.md).
+void ExtrapolatePossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode);
 void FillPossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode) {
+  if (mode == 9 || mode == 11 || mode == 12) return ExtrapolatePossibleDepth(f, possible, mode);
   if (mode >= 4) {
     const float off[] = {1.f, 2.f, 4.f, -1.f, 8.f};
     for (size_t k = 0; k < possible.size(); ++k)
@@ -215,6 +220,86 @@ void FillPossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int 
   f->depth = std::move(out);
 }
 
+// The possible hits' depth moved, per block of 2^(mode - 118) pixels (mode 121: 8x8 ... 124:
+// 64x64), by one offset in whole mm (the median of R_M's depth minus the hint over the block's
+// possible hits, clamped to -16..31) or made background where most of them are background in
+// R_M's depth: what a per-block side channel could buy. Returns the symbols' entropy in bits
+// (the bytes such a channel would cost, coded with this run's histogram of this frame).
+double OffsetPossibleDepth(ibr::Frame* f, const ibr::Frame& truth,
+                           const std::vector<uint8_t>& possible, int mode) {
+  const int w = f->camera.width(), h = f->camera.height(), b = 1 << (mode - 118);
+  std::vector<int> histogram(49, 0);
+  int blocks = 0;
+  for (int by = 0; by < h; by += b)
+    for (int bx = 0; bx < w; bx += b) {
+      std::vector<float> errors;
+      int background = 0;
+      std::vector<size_t> at;
+      for (int y = by; y < std::min(h, by + b); ++y)
+        for (int x = bx; x < std::min(w, bx + b); ++x) {
+          const size_t k = static_cast<size_t>(y) * w + x;
+          if (!possible[k] || f->depth[k] == ibr::kBackgroundDepth) continue;
+          at.push_back(k);
+          if (truth.depth[k] == ibr::kBackgroundDepth)
+            ++background;
+          else
+            errors.push_back(truth.depth[k] - f->depth[k]);
+        }
+      if (at.empty()) continue;
+      ++blocks;
+      if (background * 2 > static_cast<int>(at.size())) {
+        ++histogram[48];
+        for (size_t k : at) f->depth[k] = ibr::kBackgroundDepth;
+        continue;
+      }
+      std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+      const int off = std::clamp(static_cast<int>(std::lround(errors[errors.size() / 2])), -16, 31);
+      ++histogram[off + 16];
+      for (size_t k : at) f->depth[k] += static_cast<float>(off);
+    }
+  double bits = 0;
+  for (int n : histogram)
+    if (n) bits -= n * std::log2(double(n) / blocks);
+  return bits;
+}
+
+// The possible hits' depth extrapolated linearly from the definite hits beside them: along each
+// of the 8 directions the first two definite hits within 6 pixels continue the surface to the
+// pixel; mode 9 takes the nearest direction's, 11 the one closest to the hint, 12 the mean of
+// the hint and the nearest direction's.
+void ExtrapolatePossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode) {
+  const int w = f->camera.width(), h = f->camera.height();
+  std::vector<float> out = f->depth;
+  auto definite = [&](int X, int Y) {
+    if (X < 0 || Y < 0 || X >= w || Y >= h) return -1.f;
+    const size_t j = static_cast<size_t>(Y) * w + X;
+    return possible[j] || f->depth[j] == ibr::kBackgroundDepth ? -1.f : f->depth[j];
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t k = static_cast<size_t>(y) * w + x;
+      const float hint = f->depth[k];
+      if (!possible[k] || hint == ibr::kBackgroundDepth) continue;
+      float best = -1, bestScore = 1e30f;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy) continue;
+          for (int a = 1; a <= 6; ++a) {
+            const float d1 = definite(x + a * dx, y + a * dy);
+            if (d1 < 0) continue;
+            const float d2 = definite(x + (a + 1) * dx, y + (a + 1) * dy);
+            if (d2 < 0) break;
+            const float e = d1 + (d1 - d2) * static_cast<float>(a);
+            const float score = mode == 11 ? std::fabs(e - hint) : static_cast<float>(a);
+            if (e > 0 && score < bestScore) bestScore = score, best = e;
+            break;
+          }
+        }
+      if (best > 0) out[k] = mode == 12 ? 0.5f * (best + hint) : best;
+    }
+  f->depth = std::move(out);
+}
+
 // In order, the warp from a chain of rebuilt references (frame 0's exact depth, then each
 // frame's warp depth) where `truthAt` says which pixels take R_M's exact depth instead:
 // 0 none, 1 the possible hits, 2 the definite pixels, 3 all (the oracle: the warp of the decoded
@@ -251,7 +336,10 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
         if (!keepTruth) next.depth[k] = w.depth[k];
         if (truthAt == 4 && possible[k]) next.depth[k] = ibr::kBackgroundDepth;
       }
-      if (truthAt >= 100 && truthAt < 110) FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt >= 100 && truthAt < 113 && truthAt != 110)
+        FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt >= 121 && truthAt <= 124)
+        p.depthBytes += OffsetPossibleDepth(&next, truth, possible, truthAt) / 8;
       if (truthAt == 110) {  // the definite pixels' depth from R_I with the one-voxel links
         ibr::PredictionSettings strict = r.info.prediction;
         strict.concavityThreshold /= codec::kLikelyThresholdScale;
@@ -278,6 +366,7 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
     ibr::NormalizeIFrame(&next, r.info.depthQuantum);
     ref = std::move(next);
   }
+  p.bytes += p.depthBytes;  // a side channel (modes 121..124), counted
   return p;
 }
 
