@@ -61,6 +61,8 @@ def main():
             name += "-gbr"
         if "4:4:4" in m["method"]:
             name += "-444"
+        if "screen content" in m["method"]:
+            name += "-screen"
         if m["psnrMean"] == "inf":
             continue  # a lossless point lies on no rate-distortion curve
         p = float(m["psnrMean"])

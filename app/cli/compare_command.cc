@@ -25,6 +25,7 @@ void AddCompareCommand(CLI::App* cli, Runner* chosen) {
                              "x265-rgb",
                              "av1",
                              "av1-444",
+                             "av1-444-screen",
                              "av1-lowdelay",
                              "av1-realtime",
                              "svt-av1",

@@ -302,6 +302,14 @@ std::vector<CodecRun> CodecRuns(const CompareOptions& o) {
   // 4:4:4, as ibrac's video coding codes it (YUV 4:2:0 alone caps RGB PSNR near 45.6 dB).
   add("av1-444", o.av1Crf, "libaom-av1", "AV1 libaom 4:4:4 good cpu-used 4 crf {}",
       {{"cpu-used", "4"}, {"b", "0"}, {"pix_fmt", "yuv444p"}});
+  // The same with libaom's screen-content tools (palette, intra block copy, integer motion),
+  // which rendered frames gain from (docs/evaluation.md: measured, not adopted).
+  add("av1-444-screen", o.av1Crf, "libaom-av1",
+      "AV1 libaom 4:4:4 good cpu-used 4 screen content crf {}",
+      {{"cpu-used", "4"},
+       {"b", "0"},
+       {"pix_fmt", "yuv444p"},
+       {"aom-params", "tune-content=screen"}});
   add("svt-av1", o.svtCrf, "libsvtav1", "AV1 SVT-AV1 preset 8 crf {}", {{"preset", "8"}});
   // The low-delay streaming baselines (a server's frames as they come): libaom's real-time
   // usage at its fastest speed through FFmpeg, 4:4:4; SVT-AV1's low-delay prediction structure.
