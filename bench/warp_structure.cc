@@ -13,10 +13,11 @@
 //   chain-truth-at        a chain of rebuilt depths (--chain: 0 none, 1 the possible hits,
 //                         2 the definite pixels, 3 all take R_M's exact depth; 4 possible hits
 //                         made background; 5..99: possible hits from the next N-th frame's
-//                         depth; 100..108, 109, 111, 112: the possible hits' depth guessed,
-//                         FillPossibleDepth; 110: the definite pixels' depth from R_I with the
-//                         scene's one-voxel threshold where it finds a definite hit; 121..124:
-//                         the possible hits moved per block by an offset, OffsetPossibleDepth)
+//                         depth; 100..108: the possible hits' depth guessed, FillPossibleDepth;
+//                         109, 111, 112: extrapolated, ExtrapolatePossibleDepth; 110: the definite
+//                         pixels' depth from R_I with the scene's one-voxel threshold where it
+//                         finds a definite hit; 121..124: the possible hits moved per block by an
+//                         offset, OffsetPossibleDepth)
 //   in-order-nowarp       plain AV1 in the same slot structure
 //   pairs(-nowarp)        every second frame coded first, the one between from both sides
 //                         (LAST, BWDREF, the two references' merged warp), its quantizer raised
@@ -175,11 +176,8 @@ Point Pairs(const Run& r, int q, int bDelta, bool warp) {
 // A guess at the possible hits' depth in place of the walk's hint: from their definite
 // neighbours within 3 pixels (mode 0 the farthest, 1 the nearest, 2 the one whose decoded
 // colour is closest, 3 the median), or the hint moved along the ray by 1, 2, 4, -1 or 8 mm
-// (modes 4..8), or extrapolated (9, 11, 12: ExtrapolatePossibleDepth). Measured worse than or
-// within noise of the hint (docs/benchmarks.md).
-void ExtrapolatePossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode);
+// (modes 4..8). Measured worse than or within noise of the hint (docs/benchmarks.md).
 void FillPossibleDepth(ibr::Frame* f, const std::vector<uint8_t>& possible, int mode) {
-  if (mode == 9 || mode == 11 || mode == 12) return ExtrapolatePossibleDepth(f, possible, mode);
   if (mode >= 4) {
     const float off[] = {1.f, 2.f, 4.f, -1.f, 8.f};
     for (size_t k = 0; k < possible.size(); ++k)
@@ -336,8 +334,9 @@ Point InOrderChain(const Run& r, int q, int truthAt) {
         if (!keepTruth) next.depth[k] = w.depth[k];
         if (truthAt == 4 && possible[k]) next.depth[k] = ibr::kBackgroundDepth;
       }
-      if (truthAt >= 100 && truthAt < 113 && truthAt != 110)
-        FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt >= 100 && truthAt < 109) FillPossibleDepth(&next, possible, truthAt - 100);
+      if (truthAt == 109 || truthAt == 111 || truthAt == 112)
+        ExtrapolatePossibleDepth(&next, possible, truthAt - 100);
       if (truthAt >= 121 && truthAt <= 124)
         p.depthBytes += OffsetPossibleDepth(&next, truth, possible, truthAt) / 8;
       if (truthAt == 110) {  // the definite pixels' depth from R_I with the one-voxel links

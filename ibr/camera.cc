@@ -14,8 +14,10 @@ StatusOr<Camera> Camera::FromPose(const CameraPose& pose) {
 }
 
 StatusOr<Camera> Camera::FromPoseAndTangent(const CameraPose& pose, double tanHalfFovY) {
-  if (!std::isfinite(tanHalfFovY) || !(tanHalfFovY > 0))
-    return Status(StatusCode::kInvalidArgument, "camera field of view tangent is not positive");
+  // Below kMinTanHalfFov a projection's division can overflow to infinity (found by
+  // archive_fuzz: a denormal tangent made R_I's walk start at an infinite pixel).
+  if (!std::isfinite(tanHalfFovY) || !(tanHalfFovY >= kMinTanHalfFov))
+    return Status(StatusCode::kInvalidArgument, "camera field of view is not finite or too small");
   if (!Finite(pose.eye) || !Finite(pose.target) || !Finite(pose.up) ||
       !std::isfinite(pose.fovYDegrees))
     return Status(StatusCode::kInvalidArgument, "camera has a non-finite value");
@@ -28,10 +30,7 @@ StatusOr<Camera> Camera::FromPoseAndTangent(const CameraPose& pose, double tanHa
     return Status(StatusCode::kInvalidArgument,
                   "image size " + std::to_string(pose.width) + "x" + std::to_string(pose.height) +
                       " is outside 1.." + std::to_string(kMaxImageSide));
-  // Below this a projection's division can overflow to infinity (found by archive_fuzz: a
-  // denormal tangent made R_I's walk start at an infinite pixel).
-  if (!(tanHalfFovY >= kMinTanHalfFov) ||
-      !(tanHalfFovY * static_cast<double>(pose.width) / pose.height >= kMinTanHalfFov))
+  if (!(tanHalfFovY * static_cast<double>(pose.width) / pose.height >= kMinTanHalfFov))
     return Status(StatusCode::kInvalidArgument, "camera field of view is too small");
   Vec3 view = pose.target - pose.eye;
   double viewLength = Length(view);
@@ -60,9 +59,8 @@ StatusOr<Camera> Camera::FromExact(const CameraPose& pose, Vec3 forward, Vec3 ri
   if (pose.width < 1 || pose.height < 1 || pose.width > kMaxImageSide ||
       pose.height > kMaxImageSide)
     return bad("camera image size out of range");
-  if (!(tanHalfFovY > 0) || !(tanHalfFovX > 0)) return bad("camera field of view is not positive");
   if (!(tanHalfFovY >= kMinTanHalfFov) || !(tanHalfFovX >= kMinTanHalfFov))
-    return bad("camera field of view is too small");
+    return bad("camera field of view is not positive or too small");
   for (Vec3 v : {forward, right, up})
     if (std::fabs(Dot(v, v) - 1.0) > 1e-9) return bad("camera basis is not unit length");
   if (std::fabs(Dot(forward, right)) > 1e-9 || std::fabs(Dot(forward, up)) > 1e-9 ||
