@@ -142,6 +142,11 @@ int main(int argc, char** argv) {
 
   auto caster = vol::RayCaster::Create(v, tfLoaded.value(), settings);
   if (!caster.ok()) return Fail(caster.status().message());
+  // R_M's reference sample path, one sample at a time (the same bits), timed in the same loop.
+  vol::RenderSettings oneAtATime = settings;
+  oneAtATime.sampleBatches = false;
+  auto single = vol::RayCaster::Create(v, tfLoaded.value(), oneAtATime);
+  if (!single.ok()) return Fail(single.status().message());
   ibr::OrbitParams orbit;
   orbit.frames = frames;
   auto path = ibr::GenerateOrbit(orbit, bounds, size, size);
@@ -150,8 +155,8 @@ int main(int argc, char** argv) {
   fmt::print("volume {} {}x{}x{} {}, {}x{} pixels, sample distance {} mm, {} threads, tf {}\n",
              volumePath, g.dims[0], g.dims[1], g.dims[2], vol::ScalarTypeName(v.type()), size, size,
              step, threads, tfName);
-  fmt::print("frame   vtk_ms    rm_ms   ratio(vtk/rm)\n");
-  double vtkTotal = 0, rmTotal = 0, vtkFirst = 0;
+  fmt::print("frame   vtk_ms    rm_ms   ratio(vtk/rm)   rm_one_at_a_time_ms\n");
+  double vtkTotal = 0, rmTotal = 0, vtkFirst = 0, singleTotal = 0;
   std::vector<unsigned char> vtkPixels;
   ibr::Frame lastOurs(ibr::Camera::FromPose(path->poses[0]).value());
   for (int i = 0; i <= frames; ++i) {
@@ -174,10 +179,17 @@ int main(int argc, char** argv) {
     auto e = Clock::now();
     (*caster)->RenderFrame(&ours);
     auto f = Clock::now();
-    double vt = Ms(a, b), rt = Ms(e, f);
+    ibr::Frame reference(ours.camera);
+    auto g = Clock::now();
+    (*single)->RenderFrame(&reference);
+    auto h = Clock::now();
+    if (reference.color != ours.color || reference.depth != ours.depth)
+      return Fail(fmt::format("frame {}: batched samples differ from one at a time", i - 1));
+    double vt = Ms(a, b), rt = Ms(e, f), st = Ms(g, h);
     vtkTotal += vt;
     rmTotal += rt;
-    fmt::print("{:5d} {:8.1f} {:8.1f} {:8.2f}\n", i - 1, vt, rt, vt / rt);
+    singleTotal += st;
+    fmt::print("{:5d} {:8.1f} {:8.1f} {:8.2f} {:12.1f}\n", i - 1, vt, rt, vt / rt, st);
     if (i == 1) {
       vtkPixels.resize(static_cast<size_t>(size) * size * 3);
       unsigned char* pixels = window->GetPixelData(0, 0, size - 1, size - 1, /*front=*/0);
@@ -190,6 +202,9 @@ int main(int argc, char** argv) {
   fmt::print("VTK first frame (builds its tables) {:.1f} ms\n", vtkFirst);
   fmt::print("mean: VTK {:.1f} ms, R_M {:.1f} ms per frame; R_M is {:.2f}x VTK's speed\n", vtkMean,
              rmMean, vtkMean / rmMean);
+  fmt::print(
+      "R_M one sample at a time {:.1f} ms per frame (same pixels); batches are {:.2f}x faster\n",
+      singleTotal / frames, singleTotal / rmTotal);
   fmt::print("R_M {:.2f} Mrays/s; acceleration structures {:.2f} MiB = {:.2f}% of the volume\n",
              size * size / (rmMean * 1e3), (*caster)->AccelerationBytes() / 1048576.0,
              100.0 * (*caster)->AccelerationBytes() / v.ByteSize());

@@ -27,7 +27,8 @@ gtest_discover_tests(pacs_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(volume_tests transfer_function_test.cc volume_io_test.cc ray_caster_test.cc
   phantom_test.cc surface_test.cc)
-target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb ${ITK_LIBRARIES})
+target_link_libraries(volume_tests PRIVATE volume codec GTest::gtest_main TBB::tbb PkgConfig::HWY
+  ${ITK_LIBRARIES})
 target_include_directories(volume_tests PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_definitions(volume_tests PRIVATE IBRAC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   IBRAC_BIN="$<TARGET_FILE:ibrac>")

@@ -1,9 +1,11 @@
 #include "volume/ray_caster.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 #include <tbb/global_control.h>
 
 #include "test_util.h"
@@ -363,6 +365,72 @@ TEST(RayCaster, SpaceLeapingChangesNoBitFromAnyView) {
     EXPECT_GT(hits, 20);
     // A ray crosses 20 to 45 cells here; leaping leaves the empty ones in a few jumps.
     EXPECT_LT(a->stats().emptySkips, 6 * a->stats().rays);
+  }
+}
+
+// A volume of `type` with fine detail everywhere, its faces included (so some samples sit on
+// the grid's outer layers and are shaded alone), on an oblique, anisotropic grid.
+Volume Speckled(ScalarType type) {
+  VolumeGeometry g;
+  g.dims = {37, 29, 23};
+  g.spacing = {0.9, 1.3, 1.7};
+  g.direction = ObliqueDirection();
+  Volume v = Volume::Allocate(g, type).value();
+  uint32_t state = 2463534242u;
+  for (int z = 0; z < g.dims[2]; ++z)
+    for (int y = 0; y < g.dims[1]; ++y)
+      for (int x = 0; x < g.dims[0]; ++x) {
+        state ^= state << 13, state ^= state >> 17, state ^= state << 5;
+        const double blob = 200 - 9 * std::hypot(x - 18, y - 14, 1.4 * (z - 11));
+        const double value = std::clamp(blob, 0.0, 250.0) * (0.75 + 0.25 * (state % 1000) / 1e3);
+        if (type == ScalarType::kUInt8) v.Set(x, y, z, static_cast<uint8_t>(value));
+        if (type == ScalarType::kInt16) v.Set(x, y, z, static_cast<int16_t>(40 * value - 3000));
+        if (type == ScalarType::kUInt16) v.Set(x, y, z, static_cast<uint16_t>(200 * value));
+        if (type == ScalarType::kFloat32) v.Set(x, y, z, static_cast<float>(value / 7.0));
+      }
+  v.UpdateRange();
+  return v;
+}
+
+// R_M's SIMD batches of samples give the one-at-a-time path's frames and counts bit for bit,
+// for every scalar type, with and without shading, on every SIMD target this CPU runs.
+TEST(RayCaster, SampleBatchesChangeNoBitAtAnySimdWidth) {
+  for (ScalarType type :
+       {ScalarType::kUInt8, ScalarType::kInt16, ScalarType::kUInt16, ScalarType::kFloat32}) {
+    const Volume v = Speckled(type);
+    const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+    const ibr::Vec3 c = v.geometry().WorldBounds().Center();
+    const std::vector<Camera> views = {
+        LookAt(c + ibr::Vec3(0, -120, 10), c, 48, 40),
+        LookAt(c + ibr::Vec3(90, 60, -70), c, 48, 40),
+        LookAt(c + ibr::Vec3(3, 2, 1), c + ibr::Vec3(0, 40, 0), 48, 40, 100)};  // inside
+    for (bool shade : {true, false}) {
+      TransferFunction tf;
+      tf.opacity = {{lo + 0.3 * span, 0.0}, {lo + 0.6 * span, 0.4}, {lo + span, 0.9}};
+      tf.color = {{lo, 1, 0.2, 0.1}, {lo + span, 0.3, 0.9, 1}};
+      tf.shading.enabled = shade;
+      RenderSettings one;
+      one.sampleBatches = false;
+      auto reference = RayCaster::Create(v, tf, one).value();
+      for (int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        auto batched = RayCaster::Create(v, tf, {}).value();
+        for (const Camera& cam : views) {
+          Frame fa(cam), fb(cam);
+          reference->stats().Reset();
+          batched->stats().Reset();
+          reference->RenderFrame(&fa);
+          batched->RenderFrame(&fb);
+          EXPECT_TRUE(SameFrame(fa, fb)) << ScalarTypeName(type) << " " << hwy::TargetName(target);
+          EXPECT_EQ(reference->stats().samples, batched->stats().samples);
+          EXPECT_EQ(reference->stats().shadedSamples, batched->stats().shadedSamples);
+          int hits = 0;
+          for (float d : fb.depth) hits += d != ibr::kBackgroundDepth;
+          EXPECT_GT(hits, 100);
+        }
+      }
+      hwy::SetSupportedTargetsForTest(0);
+    }
   }
 }
 

@@ -1,11 +1,14 @@
 #include "volume/ray_caster.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
+
+#include "volume/sample_batch.h"
 
 namespace vol {
 
@@ -88,6 +91,10 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   for (size_t c = 0; c < grid_.CellCount(); ++c)
     emptyCell[c] = !bins.CanBeVisible(grid_.Min(c), grid_.Max(c));
   if (s.emptySpaceSkipping) occupancy_ = VoxelOccupancy(volume, grid_, emptyCell, bins);
+  // Batches take a non-empty macro cell's samples when the sample path allows: no gradient
+  // opacity, no specular term.
+  batched_ = s.sampleBatches && s.emptySpaceSkipping && tf_.gradientOpacity.empty() &&
+             !(tf_.shading.enabled && tf_.shading.specular > 0);
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
@@ -317,6 +324,44 @@ template <typename T>
   return true;
 }
 
+// Whether the shaded sample at `at` reads its 32 voxels inside the grid (Gradient()'s interior);
+// a sample on the grid's outer layers is shaded one at a time.
+inline bool InteriorSample(const Sampler& s, const Located& at) {
+  return at.i >= 1 && at.j >= 1 && at.k >= 1 && at.i + 2 <= s.n[0] - 1 && at.j + 2 <= s.n[1] - 1 &&
+         at.k + 2 <= s.n[2] - 1;
+}
+
+// Lane `l` of a batch: the interior sample's voxels (the corners alone without
+// a gradient), in SampleBatch's order.
+template <typename T>
+inline void LoadSample(const T* data, const Sampler& s, const Located& at, bool gradient, int l,
+                       SampleBatch* b) {
+  const ptrdiff_t sy = static_cast<ptrdiff_t>(s.sy), sz = static_cast<ptrdiff_t>(s.sz);
+  const T* p = data + at.k * sz + at.j * sy + at.i;
+  auto V = [&](int x, int y, int z) { return static_cast<float>(p[z * sz + y * sy + x]); };
+  for (int c = 0; c < 8; ++c) b->voxel[c][l] = V(c & 1, (c >> 1) & 1, c >> 2);
+  if (!gradient) return;
+  for (int u = 0; u < 2; ++u)
+    for (int w = 0; w < 2; ++w) {
+      const int slot = 2 * (2 * u + w);
+      b->voxel[8 + slot][l] = V(-1, w, u), b->voxel[9 + slot][l] = V(2, w, u);
+      b->voxel[16 + slot][l] = V(w, -1, u), b->voxel[17 + slot][l] = V(w, 2, u);
+      b->voxel[24 + slot][l] = V(w, u, -1), b->voxel[25 + slot][l] = V(w, u, 2);
+    }
+}
+
+BatchShading MakeBatchShading(const RayShading& r, const RayCaster::Lut& lut, bool gradient) {
+  BatchShading b;
+  b.lut = lut.rgba.data();
+  b.lutSize = RayCaster::Lut::kSize;
+  b.lutLo = lut.lo, b.lutScale = lut.scale;
+  b.gradient = gradient;
+  b.ambient = r.ambient, b.diffuse = r.diffuse, b.Lx = r.Lx, b.Ly = r.Ly, b.Lz = r.Lz;
+  const float G[9] = {r.G00, r.G01, r.G02, r.G10, r.G11, r.G12, r.G20, r.G21, r.G22};
+  std::copy(G, G + 9, b.G);
+  return b;
+}
+
 // Front-to-back compositing along one ray, and where it became visible and opaque.
 struct RayComposite {
   float R = 0, G = 0, B = 0, A = 0;
@@ -341,8 +386,10 @@ struct RayComposite {
     return A >= terminationOpacity;
   }
   // Over the background; depth at the depth opacity, else where it first became visible.
-  void Write(float bgR, float bgG, float bgB, Rgba8* color, float* outDepth, float* front,
+  void Write(const Vec3& bg, Rgba8* color, float* outDepth, float* front,
              uint16_t* objectId) const {
+    const float bgR = static_cast<float>(bg.x), bgG = static_cast<float>(bg.y),
+                bgB = static_cast<float>(bg.z);
     const float rest = 1.0f - A;
     *color = {ToByte(R + rest * bgR), ToByte(G + rest * bgG), ToByte(B + rest * bgB), ToByte(A)};
     if (depth >= 0)
@@ -355,6 +402,60 @@ struct RayComposite {
     if (objectId) *objectId = depth >= 0 ? object : firstObject;
   }
 };
+
+// The lattice points of the ray o + t d (voxel space, point k at t = k dt) as batches locate them.
+BatchRay BatchLattice(const Vec3& o, const Vec3& d, double dt, const Sampler& s) {
+  return {{o.x, o.y, o.z}, {d.x, d.y, d.z}, {s.n[0] - 1.0, s.n[1] - 1.0, s.n[2] - 1.0}, dt};
+}
+
+// What a ray's batches share: its lattice, shading, the occupancy bits and opacity thresholds.
+struct BatchedRay {
+  BatchRay lattice;
+  BatchShading shading;
+  const VoxelOccupancy* occupancy;
+  float depthOpacity, terminationOpacity;
+};
+
+// The lattice points from..to of one non-empty macro cell, SampleBatch::kSize at a time: the
+// occupied interior ones located, interpolated and shaded in SIMD lanes, the others by
+// `sampleAt`, all composited in order (the same bits and counts as sampleAt alone). True when
+// the ray became opaque.
+template <typename T, typename SampleFn>
+bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64_t from, int64_t to,
+                     SampleFn& sampleAt, RayComposite* ray, uint64_t* samples, uint64_t* shaded) {
+  // One batch per thread, cleared once: a lane without a sample of its own holds finite values.
+  static thread_local SampleBatch batch{};
+  const double dt = r.lattice.dt;
+  for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
+    const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
+    unsigned occupied = 0, loaded = 0;
+    LocateSampleBatch(r.lattice, base, n, &batch);
+    for (int l = 0; l < n; ++l) {
+      const Located at{batch.i[l], batch.j[l], batch.k[l], batch.fx[l], batch.fy[l], batch.fz[l]};
+      if (!r.occupancy->Test(at.i, at.j, at.k)) continue;
+      occupied |= 1u << l;
+      if (!InteriorSample(s, at)) continue;  // on the grid's outer layers: taken alone below
+      loaded |= 1u << l;
+      LoadSample(data, s, at, r.shading.gradient, l, &batch);
+    }
+    if (loaded) ShadeSampleBatch(r.shading, 32 - std::countl_zero(loaded), &batch);
+    for (int l = 0; l < n; ++l) {
+      if (!((occupied >> l) & 1)) continue;
+      const int64_t kk = base + l;
+      if (!((loaded >> l) & 1)) {
+        if (sampleAt(kk)) return true;
+        continue;
+      }
+      ++*samples;
+      if (!(batch.alpha[l] > 0.0f)) continue;
+      if (r.shading.gradient) ++*shaded;
+      if (ray->Add(kk * dt, dt, batch.alpha[l], batch.r[l], batch.g[l], batch.b[l], r.depthOpacity,
+                   r.terminationOpacity))
+        return true;
+    }
+  }
+  return false;
+}
 
 // A surface hit composited into the ray: shaded two-sided diffuse under the scene light with
 // the transfer function's ambient and diffuse terms (no specular: view-independent, as DESIGN.md
@@ -381,9 +482,9 @@ bool AddSurfaceHit(const SurfaceTracer& surfaces, const SurfaceHit& h, const Vec
 // -0.5 and n - 0.5. An empty cell whose neighbours are empty too (cellLeap_ = D > 1) is left
 // in one jump to where the ray leaves the cube of cells within D - 1 of it, computed by the same
 // face formula, and the walk restarts at the next lattice point as a hinted ray starts.
-template <typename SampleFn>
+template <typename SpanFn>
 inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k,
-                                       int64_t kEnd, SampleFn& sampleAt, uint64_t* skips) const {
+                                       int64_t kEnd, SpanFn& sampleSpan, uint64_t* skips) const {
   const auto& dims = volume_.dims();
   const std::array<int, 3>& cells = grid_.cells();
   constexpr int kS = MacroCellGrid::kSize;
@@ -445,9 +546,9 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
         ++*skips;
         k = kLast + 1;
       }
-    } else {
-      for (; k <= kLast; ++k)
-        if (sampleAt(k)) return;
+    } else if (kLast >= k) {
+      if (sampleSpan(k, kLast)) return;
+      k = kLast + 1;
     }
     c[a] += step[a];
     if (c[a] < 0 || c[a] >= cells[a]) return;
@@ -485,13 +586,11 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const Vec3 o = voxelFromWorld_(camera.eye());
   const Vec3 d = voxelFromWorld_.ApplyToVector(dirWorld);
   const Vec3& bg = settings_.background;
-  const float bgR = static_cast<float>(bg.x), bgG = static_cast<float>(bg.y),
-              bgB = static_cast<float>(bg.z);
   double t0, t1;
   const bool inGrid = ClipToGrid(o, d, dims, &t0, &t1);
   RayComposite ray;
   if (!inGrid && !surfaces_) {
-    ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront, outObject);
+    ray.Write(bg, outColor, outDepth, outFront, outObject);
     return;
   }
   const double dirLength = ibr::Length(dirWorld);
@@ -525,14 +624,21 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     }
     return ray.Add(t, dt, alpha, cr, cg, cb, depthOpacity, terminationOpacity);
   };
+  // The lattice points from..to (of a non-empty macro cell when skipping), in SIMD batches when
+  // batched_; true when the ray became opaque.
+  const BatchedRay batched{BatchLattice(o, d, dt, s), MakeBatchShading(shading, lut_, needGradient),
+                           &occupancy_, depthOpacity, terminationOpacity};
+  auto sampleSpan = [&](int64_t from, int64_t to) -> bool {
+    if (batched_)
+      return SampleInBatches(data, s, batched, from, to, sampleAt, &ray, &samples, &shaded);
+    for (int64_t kk = from; kk <= to; ++kk)
+      if (sampleAt(kk)) return true;
+    return false;
+  };
   // The samples from..to; true when the ray became opaque.
   auto march = [&](int64_t from, int64_t to) -> bool {
-    if (!settings_.emptySpaceSkipping) {
-      for (int64_t kk = from; kk <= to; ++kk)
-        if (sampleAt(kk)) return true;
-      return false;
-    }
-    MarchMacroCells(o, d, dt, from, to, sampleAt, &skipped);
+    if (!skipping) return sampleSpan(from, to);
+    MarchMacroCells(o, d, dt, from, to, sampleSpan, &skipped);
     return ray.A >= terminationOpacity;
   };
   auto addSurface = [&](const SurfaceHit& h) {
@@ -545,7 +651,7 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   counters[0] += samples;
   counters[1] += shaded;
   counters[2] += skipped;
-  ray.Write(bgR, bgG, bgB, outColor, outDepth, outFront, outObject);
+  ray.Write(bg, outColor, outDepth, outFront, outObject);
 }
 
 template <typename T>

@@ -26,6 +26,8 @@ struct RenderSettings {
   double depthOpacity = 0.5;         // depth is where accumulated opacity first reaches this
   double terminationOpacity = 0.99;  // early ray termination
   bool emptySpaceSkipping = true;
+  // Shade a ray's samples in SIMD batches (the same bits as one at a time; off: the reference).
+  bool sampleBatches = true;
 };
 
 struct RenderStats {
@@ -77,9 +79,9 @@ class RayCaster final : public ibr::ModelRenderer {
   template <typename MarchFn, typename SurfaceFn>
   void MarchWithSurfaces(const Vec3& eye, const Vec3& dirWorld, double dt, double startDepth,
                          int64_t k, int64_t kEnd, MarchFn& march, SurfaceFn& addSurface) const;
-  template <typename SampleFn>
+  template <typename SpanFn>
   [[gnu::always_inline]] inline void MarchMacroCells(const Vec3& o, const Vec3& d, double dt,
-                                                     int64_t k, int64_t kEnd, SampleFn& sampleAt,
+                                                     int64_t k, int64_t kEnd, SpanFn& sampleSpan,
                                                      uint64_t* skips) const;
 
   const Volume& volume_;
@@ -90,6 +92,7 @@ class RayCaster final : public ibr::ModelRenderer {
   Mat3 worldGradientFromVoxelGradient_;
   MacroCellGrid grid_;
   VoxelOccupancy occupancy_;       // empty when skipping is off
+  bool batched_ = false;           // samples in SIMD batches (volume/sample_batch.h)
   std::vector<uint8_t> cellLeap_;  // per macro cell: 0 non-empty, else EmptyCellDistances()
   Lut lut_;
   Box3 visibleBounds_;

@@ -1,0 +1,45 @@
+// R_M's samples in batches: the transfer function and the gradient's shading of up to
+// SampleBatch::kSize lattice points of one ray at once, in SIMD lanes (Highway, chosen at run
+// time). Every lane does the scalar sample's float operations in its order (no contraction), so
+// a batch gives the scalar path's values bit for bit at any SIMD width (docs/renderer.md).
+#pragma once
+
+#include <cstdint>
+
+namespace vol {
+
+struct SampleBatch {
+  static constexpr int kSize = 8;
+  // In: the 32 voxels a shaded sample reads (Gradient()'s interior), lane-minor: the cell's
+  // corners (4 z + 2 y + x), then the ends of the x lines through them (8 + 2 (2 z + y) + e,
+  // e = 0 at x = -1, 1 at x = 2), of the y lines (16 + 2 (2 z + x) + e) and of the z lines
+  // (24 + 2 (2 y + x) + e); the corners alone when there is no gradient. And the fractions.
+  alignas(64) float voxel[32][kSize];
+  alignas(64) int32_t i[kSize], j[kSize], k[kSize];   // the cell (LocateSampleBatch's out)
+  alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
+  // Out: step-corrected opacity (not > 0: transparent, the colour undefined) and colour.
+  alignas(64) float alpha[kSize], r[kSize], g[kSize], b[kSize];
+};
+
+// What a batch's samples share: the lookup table (RayCaster::Lut) and the ray's shading.
+struct BatchShading {
+  const float* lut = nullptr;  // lutSize entries of r, g, b, alpha
+  int lutSize = 0;
+  float lutLo = 0, lutScale = 0;
+  bool gradient = false;  // shade from the gradient (else the colour is the table's)
+  float ambient = 0, diffuse = 0, Lx = 0, Ly = 0, Lz = 0;
+  float G[9] = {};  // world gradient from voxel gradient, row-major
+};
+
+// Where the lattice points first, first + 1, ... of the ray o + t d (voxel space, t = k dt)
+// fall, as Locate() in ray_caster.cc finds them: the cell and fractions of the position clamped
+// to [0, top].
+struct BatchRay {
+  double o[3], d[3], top[3], dt;
+};
+void LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch);
+
+// Fills alpha, r, g, b of the lanes below `count` (and perhaps of some above).
+void ShadeSampleBatch(const BatchShading& shading, int count, SampleBatch* batch);
+
+}  // namespace vol
