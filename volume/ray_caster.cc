@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
@@ -338,6 +340,26 @@ inline void LoadSample(const T* data, const Sampler& s, const Located& at, bool 
                        SampleBatch* b) {
   const ptrdiff_t sy = static_cast<ptrdiff_t>(s.sy), sz = static_cast<ptrdiff_t>(s.sz);
   const T* p = data + at.k * sz + at.j * sy + at.i;
+  if constexpr (sizeof(T) <= 2) {  // as words (SampleBatch::packed)
+    constexpr int n = sizeof(T);   // words an x line takes
+    auto word = [&](ptrdiff_t at) {
+      int32_t w;
+      std::memcpy(&w, p + at, 4);
+      return w;
+    };
+    const ptrdiff_t from = n == 1 ? -1 : 0;  // where the lines' ends' words start
+    for (int w = 0; w < 4; ++w)
+      for (int h = 0; h < n; ++h)
+        b->packed[n * w + h][l] = word((w >> 1) * sz + (w & 1) * sy - 1 + 2 * h);
+    if (!gradient) return;
+    for (int u = 0; u < 2; ++u) {
+      b->packed[4 * n + 2 * u][l] = word(u * sz - sy + from);
+      b->packed[4 * n + 1 + 2 * u][l] = word(u * sz + 2 * sy + from);
+      b->packed[4 * n + 4 + 2 * u][l] = word(u * sy - sz + from);
+      b->packed[4 * n + 5 + 2 * u][l] = word(u * sy + 2 * sz + from);
+    }
+    return;
+  }
   auto V = [&](int x, int y, int z) { return static_cast<float>(p[z * sz + y * sy + x]); };
   for (int c = 0; c < 8; ++c) b->voxel[c][l] = V(c & 1, (c >> 1) & 1, c >> 2);
   if (!gradient) return;
@@ -350,12 +372,23 @@ inline void LoadSample(const T* data, const Sampler& s, const Located& at, bool 
     }
 }
 
-BatchShading MakeBatchShading(const RayShading& r, const RayCaster::Lut& lut, bool gradient) {
+template <typename T>
+constexpr BatchShading::Packing PackingOf() {
+  using P = BatchShading::Packing;
+  if constexpr (std::is_same_v<T, uint8_t>) return P::kUInt8;
+  if constexpr (std::is_same_v<T, int16_t>) return P::kInt16;
+  if constexpr (std::is_same_v<T, uint16_t>) return P::kUInt16;
+  return P::kNone;
+}
+
+BatchShading MakeBatchShading(const RayShading& r, const RayCaster::Lut& lut, bool gradient,
+                              BatchShading::Packing packing) {
   BatchShading b;
   b.lut = lut.rgba.data();
   b.lutSize = RayCaster::Lut::kSize;
   b.lutLo = lut.lo, b.lutScale = lut.scale;
   b.gradient = gradient;
+  b.packing = packing;
   b.ambient = r.ambient, b.diffuse = r.diffuse, b.Lx = r.Lx, b.Ly = r.Ly, b.Lz = r.Lz;
   const float G[9] = {r.G00, r.G01, r.G02, r.G10, r.G11, r.G12, r.G20, r.G21, r.G22};
   std::copy(G, G + 9, b.G);
@@ -626,7 +659,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   };
   // The lattice points from..to (of a non-empty macro cell when skipping), in SIMD batches when
   // batched_; true when the ray became opaque.
-  const BatchedRay batched{BatchLattice(o, d, dt, s), MakeBatchShading(shading, lut_, needGradient),
+  const BatchedRay batched{BatchLattice(o, d, dt, s),
+                           MakeBatchShading(shading, lut_, needGradient, PackingOf<T>()),
                            &occupancy_, depthOpacity, terminationOpacity};
   auto sampleSpan = [&](int64_t from, int64_t to) -> bool {
     if (batched_)

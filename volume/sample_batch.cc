@@ -71,6 +71,43 @@ HWY_INLINE V TrilinearLanes(const V c[8], V fx, V fy, V fz) {
   return Lerp(Lerp(c00, c10, fy), Lerp(c01, c11, fy), fz);
 }
 
+// e[c] = lut[4 bins[l] + c] in lane l, c = 0..7.
+HWY_INLINE void EntriesAcrossLanes(const float* lut, const int32_t* bins, V e[8]) {
+  const D d;
+#if HWY_TARGET != HWY_SCALAR
+  if constexpr (hn::MaxLanes(D()) == 8 && sizeof(hn::Vec<D>) == 32) {
+    // An 8x8 transpose: pairs of rows interleaved by 32 bits, then by 64, then the halves.
+    const hn::Repartition<double, D> dd;
+    V r[8], t[8];
+    for (int l = 0; l < 8; ++l) r[l] = hn::LoadU(d, lut + 4 * bins[l]);
+    for (int p = 0; p < 4; ++p) {
+      t[2 * p] = hn::InterleaveLower(d, r[2 * p], r[2 * p + 1]);
+      t[2 * p + 1] = hn::InterleaveUpper(d, r[2 * p], r[2 * p + 1]);
+    }
+    auto lower = [&](V a, V b) {
+      return hn::BitCast(d, hn::InterleaveLower(dd, hn::BitCast(dd, a), hn::BitCast(dd, b)));
+    };
+    auto upper = [&](V a, V b) {
+      return hn::BitCast(d, hn::InterleaveUpper(dd, hn::BitCast(dd, a), hn::BitCast(dd, b)));
+    };
+    // u[c] holds entry c of rows 0-3 (lower 128 bits) and entry c + 4 (upper), v[c] rows 4-7.
+    const V u[4] = {lower(t[0], t[2]), upper(t[0], t[2]), lower(t[1], t[3]), upper(t[1], t[3])};
+    const V v[4] = {lower(t[4], t[6]), upper(t[4], t[6]), lower(t[5], t[7]), upper(t[5], t[7])};
+    for (int c = 0; c < 4; ++c) {
+      e[c] = hn::ConcatLowerLower(d, v[c], u[c]);
+      e[c + 4] = hn::ConcatUpperUpper(d, v[c], u[c]);
+    }
+    return;
+  }
+#endif
+  {
+    alignas(64) float a[8][SampleBatch::kSize];
+    for (size_t l = 0; l < hn::Lanes(d); ++l)
+      for (int c = 0; c < 8; ++c) a[c][l] = lut[4 * bins[l] + c];
+    for (int c = 0; c < 8; ++c) e[c] = hn::Load(d, a[c]);
+  }
+}
+
 // LookUp(): std::clamp's selections, the bin truncated, then the table's two entries blended.
 HWY_INLINE void LookUpLanes(const BatchShading& s, V v, V* alpha, V rgb[3]) {
   const D d;
@@ -81,30 +118,31 @@ HWY_INLINE void LookUpLanes(const BatchShading& s, V v, V* alpha, V rgb[3]) {
   auto bin = hn::Min(hn::ConvertTo(di, f), hn::Set(di, s.lutSize - 2));
   bin = hn::Max(bin, hn::Zero(di));  // (no NaN reaches here: loading replaces NaN voxels)
   const V fr = hn::Sub(f, hn::ConvertTo(d, bin));
-  // Each lane's two entries are 8 neighbouring floats: copied lane by lane (faster than eight
-  // gathers), then blended across lanes.
+  // Each lane's two entries are 8 neighbouring floats (r, g, b, a of the bin and the next):
+  // one load per lane, turned into 8 vectors across the lanes (faster than eight gathers).
   alignas(64) int32_t bins[SampleBatch::kSize];
-  alignas(64) float e[8][SampleBatch::kSize];
   hn::Store(bin, di, bins);
-  for (size_t l = 0; l < hn::Lanes(d); ++l) {
-    const float* src = s.lut + 4 * bins[l];
-    for (int c = 0; c < 8; ++c) e[c][l] = src[c];
-  }
-  auto entry = [&](int c) { return Lerp(hn::Load(d, e[c]), hn::Load(d, e[4 + c]), fr); };
+  V e[8];
+  EntriesAcrossLanes(s.lut, bins, e);
+  auto entry = [&](int c) { return Lerp(e[c], e[4 + c], fr); };
   *alpha = entry(3);
   for (int c = 0; c < 3; ++c) rgb[c] = entry(c);
 }
 
+alignas(64) constexpr double kLaneIndex[SampleBatch::kSize] = {0, 1, 2, 3, 4, 5, 6, 7};
+
 void LocateLanes(const BatchRay& r, int64_t first, int count, SampleBatch* b) {
   const hn::CappedTag<double, SampleBatch::kSize> dd;
-  const hn::Rebind<int64_t, decltype(dd)> dl;
   const hn::Rebind<float, decltype(dd)> df;
   const hn::Rebind<int32_t, decltype(dd)> di;
   int32_t* cell[3] = {b->i, b->j, b->k};
   float* fraction[3] = {b->fx, b->fy, b->fz};
   for (size_t l = 0; l < static_cast<size_t>(count); l += hn::Lanes(dd)) {
-    const auto t = hn::Mul(hn::ConvertTo(dd, hn::Iota(dl, first + static_cast<int64_t>(l))),
-                           hn::Set(dd, r.dt));
+    // first + l + lane, exactly (integers below 2^53), from a table: Iota builds its lanes
+    // through the stack, which stalls the load that follows.
+    const auto k = hn::Add(hn::Set(dd, static_cast<double>(first + static_cast<int64_t>(l))),
+                           hn::Load(dd, kLaneIndex));
+    const auto t = hn::Mul(k, hn::Set(dd, r.dt));
     for (int a = 0; a < 3; ++a) {
       auto p = hn::Add(hn::Set(dd, r.o[a]), hn::Mul(t, hn::Set(dd, r.d[a])));
       const auto top = hn::Set(dd, r.top[a]);
@@ -118,9 +156,45 @@ void LocateLanes(const BatchRay& r, int64_t first, int count, SampleBatch* b) {
   }
 }
 
+// SampleBatch::packed's voxels of one lane group as floats in SampleBatch::voxel.
+void UnpackLanes(BatchShading::Packing packing, bool gradient, size_t l, SampleBatch* b) {
+  using Packing = BatchShading::Packing;
+  const D d;
+  const hn::RebindToSigned<D> di;
+  // The voxel at `place` (a byte, or a 16-bit half) of a word.
+  auto part = [&](int word, int place) {
+    const auto w = hn::Load(di, b->packed[word] + l);
+    if (packing == Packing::kUInt8)
+      return hn::ConvertTo(d, hn::And(hn::ShiftRightSame(w, 8 * place), hn::Set(di, 0xFF)));
+    if (packing == Packing::kUInt16)
+      return hn::ConvertTo(d, hn::And(hn::ShiftRightSame(w, 16 * place), hn::Set(di, 0xFFFF)));
+    return hn::ConvertTo(d,
+                         place ? hn::ShiftRight<16>(w) : hn::ShiftRight<16>(hn::ShiftLeft<16>(w)));
+  };
+  const bool bytes = packing == Packing::kUInt8;
+  // x = -1..2 on the x line at (y, z) = w; x = 0, 1 on the line end `word`.
+  auto line = [&](int w, int x) {
+    return bytes ? part(w, x + 1) : part(2 * w + (x + 1) / 2, (x + 1) % 2);
+  };
+  auto end = [&](int word, int x) { return bytes ? part(word, x + 1) : part(word + 4, x); };
+  for (int c = 0; c < 8; ++c) hn::Store(line(c >> 1, c & 1), d, b->voxel[c] + l);
+  if (!gradient) return;
+  for (int u = 0; u < 2; ++u)
+    for (int w = 0; w < 2; ++w) {
+      const int slot = 2 * (2 * u + w);
+      hn::Store(line(2 * u + w, -1), d, b->voxel[8 + slot] + l);
+      hn::Store(line(2 * u + w, 2), d, b->voxel[9 + slot] + l);
+      hn::Store(end(4 + 2 * u, w), d, b->voxel[16 + slot] + l);
+      hn::Store(end(5 + 2 * u, w), d, b->voxel[17 + slot] + l);
+      hn::Store(end(8 + 2 * u, w), d, b->voxel[24 + slot] + l);
+      hn::Store(end(9 + 2 * u, w), d, b->voxel[25 + slot] + l);
+    }
+}
+
 void ShadeLanes(const BatchShading& s, int count, SampleBatch* b) {
   const D d;
   for (size_t l = 0; l < static_cast<size_t>(count); l += hn::Lanes(d)) {
+    if (s.packing != BatchShading::Packing::kNone) UnpackLanes(s.packing, s.gradient, l, b);
     const V fx = hn::Load(d, b->fx + l), fy = hn::Load(d, b->fy + l), fz = hn::Load(d, b->fz + l);
     V corner[8], alpha, rgb[3];
     for (int c = 0; c < 8; ++c) corner[c] = hn::Load(d, b->voxel[c] + l);

@@ -15,6 +15,12 @@ struct SampleBatch {
   // e = 0 at x = -1, 1 at x = 2), of the y lines (16 + 2 (2 z + x) + e) and of the z lines
   // (24 + 2 (2 y + x) + e); the corners alone when there is no gradient. And the fractions.
   alignas(64) float voxel[32][kSize];
+  // Or (BatchShading::packing) the same voxels as they lie in memory, in little-endian words.
+  // 8-bit: 12 words of x = -1..2: the x lines at (y, z) (2 z + y), the y lines' ends at z = u
+  // (4 + 2 u + e, e = 0 at y = -1, 1 at y = 2), the z lines' ends at y = u (8 + 2 u + e).
+  // 16-bit: the x lines as two words each (x = -1, 0 at 2 (2 z + y), x = 1, 2 after it), the
+  // y and z lines' ends as one word of x = 0, 1 (8 + 2 u + e and 12 + 2 u + e).
+  alignas(64) int32_t packed[16][kSize];
   alignas(64) int32_t i[kSize], j[kSize], k[kSize];   // the cell (LocateSampleBatch's out)
   alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
   // Out: step-corrected opacity (not > 0: transparent, the colour undefined) and colour.
@@ -27,6 +33,8 @@ struct BatchShading {
   int lutSize = 0;
   float lutLo = 0, lutScale = 0;
   bool gradient = false;  // shade from the gradient (else the colour is the table's)
+  enum class Packing { kNone, kUInt8, kInt16, kUInt16 };
+  Packing packing = Packing::kNone;  // kNone: SampleBatch::voxel, else SampleBatch::packed
   float ambient = 0, diffuse = 0, Lx = 0, Ly = 0, Lz = 0;
   float G[9] = {};  // world gradient from voxel gradient, row-major
 };
