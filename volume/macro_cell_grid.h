@@ -65,6 +65,9 @@ class VoxelOccupancy {
     return (bits_[word] >> (i & 63)) & 1;
   }
   size_t ByteSize() const { return bits_.size() * sizeof(uint64_t); }
+  // The bits as Test() reads them: bit i & 63 of word (k ny + j) rowWords() + (i >> 6).
+  const uint64_t* words() const { return bits_.data(); }
+  size_t rowWords() const { return rowWords_; }
 
  private:
   size_t ny_ = 0, rowWords_ = 0;

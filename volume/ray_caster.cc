@@ -96,7 +96,8 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   // Batches take a non-empty macro cell's samples when the sample path allows: no gradient
   // opacity, no specular term.
   batched_ = s.sampleBatches && s.emptySpaceSkipping && tf_.gradientOpacity.empty() &&
-             !(tf_.shading.enabled && tf_.shading.specular > 0);
+             !(tf_.shading.enabled && tf_.shading.specular > 0) &&
+             occupancy_.ByteSize() / sizeof(uint64_t) < (size_t{1} << 31);  // 32-bit word indices
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
@@ -326,13 +327,6 @@ template <typename T>
   return true;
 }
 
-// Whether the shaded sample at `at` reads its 32 voxels inside the grid (Gradient()'s interior);
-// a sample on the grid's outer layers is shaded one at a time.
-inline bool InteriorSample(const Sampler& s, const Located& at) {
-  return at.i >= 1 && at.j >= 1 && at.k >= 1 && at.i + 2 <= s.n[0] - 1 && at.j + 2 <= s.n[1] - 1 &&
-         at.k + 2 <= s.n[2] - 1;
-}
-
 // Lane `l` of a batch: the interior sample's voxels (the corners alone without
 // a gradient), in SampleBatch's order.
 template <typename T>
@@ -437,8 +431,14 @@ struct RayComposite {
 };
 
 // The lattice points of the ray o + t d (voxel space, point k at t = k dt) as batches locate them.
-BatchRay BatchLattice(const Vec3& o, const Vec3& d, double dt, const Sampler& s) {
-  return {{o.x, o.y, o.z}, {d.x, d.y, d.z}, {s.n[0] - 1.0, s.n[1] - 1.0, s.n[2] - 1.0}, dt};
+BatchRay BatchLattice(const Vec3& o, const Vec3& d, double dt, const Sampler& s,
+                      const VoxelOccupancy& occupancy) {
+  return {{o.x, o.y, o.z},
+          {d.x, d.y, d.z},
+          {s.n[0] - 1.0, s.n[1] - 1.0, s.n[2] - 1.0},
+          dt,
+          {s.n[0], s.n[1], s.n[2]},
+          static_cast<int32_t>(occupancy.rowWords())};
 }
 
 // What a ray's batches share: its lattice, shading, the occupancy bits and opacity thresholds.
@@ -462,13 +462,14 @@ bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64
   for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
     const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
     unsigned occupied = 0, loaded = 0;
-    LocateSampleBatch(r.lattice, base, n, &batch);
+    const uint32_t interior = LocateSampleBatch(r.lattice, base, n, &batch);
+    const uint64_t* words = r.occupancy->words();
     for (int l = 0; l < n; ++l) {
-      const Located at{batch.i[l], batch.j[l], batch.k[l], batch.fx[l], batch.fy[l], batch.fz[l]};
-      if (!r.occupancy->Test(at.i, at.j, at.k)) continue;
+      if (!((words[batch.word[l]] >> batch.bit[l]) & 1)) continue;
       occupied |= 1u << l;
-      if (!InteriorSample(s, at)) continue;  // on the grid's outer layers: taken alone below
+      if (!((interior >> l) & 1)) continue;  // on the grid's outer layers: taken alone below
       loaded |= 1u << l;
+      const Located at{batch.i[l], batch.j[l], batch.k[l], batch.fx[l], batch.fy[l], batch.fz[l]};
       LoadSample(data, s, at, r.shading.gradient, l, &batch);
     }
     if (loaded) ShadeSampleBatch(r.shading, 32 - std::countl_zero(loaded), &batch);
@@ -659,7 +660,7 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   };
   // The lattice points from..to (of a non-empty macro cell when skipping), in SIMD batches when
   // batched_; true when the ray became opaque.
-  const BatchedRay batched{BatchLattice(o, d, dt, s),
+  const BatchedRay batched{BatchLattice(o, d, dt, s, occupancy_),
                            MakeBatchShading(shading, lut_, needGradient, PackingOf<T>()),
                            &occupancy_, depthOpacity, terminationOpacity};
   auto sampleSpan = [&](int64_t from, int64_t to) -> bool {

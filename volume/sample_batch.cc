@@ -131,29 +131,42 @@ HWY_INLINE void LookUpLanes(const BatchShading& s, V v, V* alpha, V rgb[3]) {
 
 alignas(64) constexpr double kLaneIndex[SampleBatch::kSize] = {0, 1, 2, 3, 4, 5, 6, 7};
 
-void LocateLanes(const BatchRay& r, int64_t first, int count, SampleBatch* b) {
+uint32_t LocateLanes(const BatchRay& r, int64_t first, int count, SampleBatch* b) {
   const hn::CappedTag<double, SampleBatch::kSize> dd;
   const hn::Rebind<float, decltype(dd)> df;
   const hn::Rebind<int32_t, decltype(dd)> di;
   int32_t* cell[3] = {b->i, b->j, b->k};
   float* fraction[3] = {b->fx, b->fy, b->fz};
+  uint32_t interior = 0;
   for (size_t l = 0; l < static_cast<size_t>(count); l += hn::Lanes(dd)) {
     // first + l + lane, exactly (integers below 2^53), from a table: Iota builds its lanes
     // through the stack, which stalls the load that follows.
     const auto k = hn::Add(hn::Set(dd, static_cast<double>(first + static_cast<int64_t>(l))),
                            hn::Load(dd, kLaneIndex));
     const auto t = hn::Mul(k, hn::Set(dd, r.dt));
+    hn::Vec<decltype(di)> c[3];
+    auto inside = hn::Eq(hn::Zero(di), hn::Zero(di));
     for (int a = 0; a < 3; ++a) {
       auto p = hn::Add(hn::Set(dd, r.o[a]), hn::Mul(t, hn::Set(dd, r.d[a])));
       const auto top = hn::Set(dd, r.top[a]);
       p = hn::IfThenElse(hn::Lt(p, hn::Zero(dd)), hn::Zero(dd),
                          hn::IfThenElse(hn::Lt(top, p), top, p));
       const auto x = hn::DemoteTo(df, p);
-      const auto c = hn::ConvertTo(di, x);
-      hn::Store(c, di, cell[a] + l);
-      hn::Store(hn::Sub(x, hn::ConvertTo(df, c)), df, fraction[a] + l);
+      c[a] = hn::ConvertTo(di, x);
+      hn::Store(c[a], di, cell[a] + l);
+      hn::Store(hn::Sub(x, hn::ConvertTo(df, c[a])), df, fraction[a] + l);
+      inside = hn::And(inside,
+                       hn::And(hn::Gt(c[a], hn::Zero(di)), hn::Lt(c[a], hn::Set(di, r.n[a] - 2))));
     }
+    const auto row = hn::Add(hn::Mul(c[2], hn::Set(di, r.n[1])), c[1]);
+    hn::Store(hn::Add(hn::Mul(row, hn::Set(di, r.rowWords)), hn::ShiftRight<6>(c[0])), di,
+              b->word + l);
+    hn::Store(hn::And(c[0], hn::Set(di, 63)), di, b->bit + l);
+    uint8_t bits[8] = {};
+    hn::StoreMaskBits(di, inside, bits);
+    interior |= static_cast<uint32_t>(bits[0]) << l;
   }
+  return interior;
 }
 
 // SampleBatch::packed's voxels of one lane group as floats in SampleBatch::voxel.
@@ -222,8 +235,8 @@ namespace vol {
 HWY_EXPORT(ShadeLanes);
 HWY_EXPORT(LocateLanes);
 
-void LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch) {
-  HWY_DYNAMIC_DISPATCH(LocateLanes)(ray, first, count, batch);
+uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch) {
+  return HWY_DYNAMIC_DISPATCH(LocateLanes)(ray, first, count, batch);
 }
 
 void ShadeSampleBatch(const BatchShading& s, int count, SampleBatch* b) {

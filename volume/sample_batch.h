@@ -22,6 +22,7 @@ struct SampleBatch {
   // y and z lines' ends as one word of x = 0, 1 (8 + 2 u + e and 12 + 2 u + e).
   alignas(64) int32_t packed[16][kSize];
   alignas(64) int32_t i[kSize], j[kSize], k[kSize];   // the cell (LocateSampleBatch's out)
+  alignas(64) int32_t word[kSize], bit[kSize];        // its occupancy bit (VoxelOccupancy)
   alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
   // Out: step-corrected opacity (not > 0: transparent, the colour undefined) and colour.
   alignas(64) float alpha[kSize], r[kSize], g[kSize], b[kSize];
@@ -41,11 +42,15 @@ struct BatchShading {
 
 // Where the lattice points first, first + 1, ... of the ray o + t d (voxel space, t = k dt)
 // fall, as Locate() in ray_caster.cc finds them: the cell and fractions of the position clamped
-// to [0, top].
+// to [0, top], the cell's occupancy bit (bit `bit` of word `word`, VoxelOccupancy's layout of
+// `rowWords` words a row); returns the lanes whose shaded sample is interior as bits: its 32
+// voxels inside the grid of n voxels, one voxel in from the lower faces and two from the upper
+// (Gradient()'s interior in ray_caster.cc; the others are sampled one at a time).
 struct BatchRay {
   double o[3], d[3], top[3], dt;
+  int32_t n[3], rowWords;
 };
-void LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch);
+uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch);
 
 // Fills alpha, r, g, b of the lanes below `count` (and perhaps of some above).
 void ShadeSampleBatch(const BatchShading& shading, int count, SampleBatch* batch);
