@@ -80,7 +80,8 @@ double SphereDepth(const Camera& cam, int x, int y, Vec3 c, double r) {
 TEST(Surfaces, SphereMeshDepthIsTheAnalyticDistance) {
   const Vec3 c(5, -3, 2);
   const double r = 20;
-  auto caster = Caster(Empty(), Flat(), {Sphere(c, r, 256, 128)});
+  const Volume empty = Empty();  // a renderer holds its volume by reference
+  auto caster = Caster(empty, Flat(), {Sphere(c, r, 256, 128)});
   const Camera cam = LookAt({120, -200, 60}, c, 96, 80, 20);
   Frame f(cam);
   caster->RenderFrame(&f);
@@ -198,9 +199,10 @@ TEST(Surfaces, PixelListMatchesWholeFrameAtAnyThreadCount) {
 
 TEST(Surfaces, ExtremesRenderFinite) {
   const Vec3 c(0, 0, 0);
+  const Volume empty = Empty();  // a renderer holds its volume by reference
   // The camera inside a sphere (the mesh crosses the near plane): every ray meets it from inside.
   {
-    auto caster = Caster(Empty(), Flat(), {Sphere(c, 50, 64, 32)});
+    auto caster = Caster(empty, Flat(), {Sphere(c, 50, 64, 32)});
     Frame f(LookAt({5, -10, 3}, {0, 40, 0}, 48, 40, 90));
     caster->RenderFrame(&f);
     for (size_t i = 0; i < f.PixelCount(); ++i) {
@@ -216,7 +218,7 @@ TEST(Surfaces, ExtremesRenderFinite) {
                   {0, 0, 10}, {1, 0, 1}, {2, 0, 2}, {3, 0, 3}};
     m.triangles = {{0, 1, 2}, {6, 7, 8}, {3, 4, 5}};
     ComputeVertexNormals(&m);
-    auto caster = Caster(Empty(), Flat(), {m});
+    auto caster = Caster(empty, Flat(), {m});
     Frame f(LookAt({0, -100, 0}, c, 32, 32, 20));
     caster->RenderFrame(&f);
     EXPECT_NEAR(f.depth[16 * 32 + 16], 100.0, 0.01);
@@ -225,7 +227,7 @@ TEST(Surfaces, ExtremesRenderFinite) {
   {
     SurfaceMesh big = Sphere(c, 30, 1000, 501);
     ASSERT_GE(big.triangles.size(), 1000000u);
-    auto caster = Caster(Empty(), Flat(), {big});
+    auto caster = Caster(empty, Flat(), {big});
     const Camera cam = LookAt({0, -200, 0}, c, 64, 64, 20);
     Frame f(cam);
     caster->RenderFrame(&f);
