@@ -335,6 +335,7 @@ inline void LoadSample(const T* data, const Sampler& s, const Located& at, bool 
   const ptrdiff_t sy = static_cast<ptrdiff_t>(s.sy), sz = static_cast<ptrdiff_t>(s.sz);
   const T* p = data + at.k * sz + at.j * sy + at.i;
   if constexpr (sizeof(T) <= 2) {  // as words (SampleBatch::packed)
+    static_assert(std::endian::native == std::endian::little, "SampleBatch::packed's order");
     constexpr int n = sizeof(T);   // words an x line takes
     auto word = [&](ptrdiff_t at) {
       int32_t w;

@@ -1,7 +1,8 @@
-// R_M's samples in batches: the transfer function and the gradient's shading of up to
-// SampleBatch::kSize lattice points of one ray at once, in SIMD lanes (Highway, chosen at run
-// time). Every lane does the scalar sample's float operations in its order (no contraction), so
-// a batch gives the scalar path's values bit for bit at any SIMD width (docs/renderer.md).
+// R_M's samples in batches: where up to SampleBatch::kSize lattice points of one ray fall, and
+// their interpolation, transfer function and gradient shading, in SIMD lanes (Highway, the
+// target chosen at run time). Every lane does the scalar sample's float operations in its order
+// (no contraction), so a batch gives the one-at-a-time path's values bit for bit at any SIMD
+// width (docs/renderer.md, "Samples in SIMD batches").
 #pragma once
 
 #include <cstdint>
