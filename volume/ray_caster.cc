@@ -511,6 +511,34 @@ bool AddSurfaceHit(const SurfaceTracer& surfaces, const SurfaceHit& h, const Vec
 
 }  // namespace
 
+namespace {
+
+// The lattice points of non-empty cells not yet sampled, consecutive: sampled together (in
+// order, so the same as cell by cell) when SampleBatch::kSize are pending, before a gap and at
+// the end, so that a batch spans cells.
+template <typename SpanFn>
+struct PendingSpan {
+  SpanFn& sample;
+  int64_t from, to;  // empty when to < from
+  // Samples what is pending; true when the ray became opaque.
+  bool Flush() {
+    const bool opaque = to >= from && sample(from, to);
+    from = to + 1;
+    return opaque;
+  }
+  // Adds the points k..kLast; true when the ray became opaque.
+  bool Add(int64_t k, int64_t kLast) {
+    if (k != to + 1) {  // a gap: what is pending first
+      if (Flush()) return true;
+      from = k;
+    }
+    to = kLast;
+    return to - from + 1 >= SampleBatch::kSize && Flush();
+  }
+};
+
+}  // namespace
+
 // Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every lattice
 // point before the exit, skip an empty cell's points. Cell boundaries are computed afresh for
 // each cell (no accumulated error): interior faces at multiples of kSize, the outer faces at
@@ -553,6 +581,7 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
     int64_t kk = static_cast<int64_t>(q);
     return kk + (static_cast<double>(kk) < q);  // ceil without a libm call
   };
+  PendingSpan<SpanFn> pending{sampleSpan, k, k - 1};
   enter(k);
   while (k <= kEnd) {
     const size_t cell = (static_cast<size_t>(c[2]) * cells[1] + c[1]) * cells[0] + c[0];
@@ -567,7 +596,7 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
       if (kJump > k) {  // else the cube ends before the next lattice point: step one cell
         ++*skips;
         k = kJump;
-        if (k > kEnd) return;
+        if (k > kEnd) break;
         enter(k);
         continue;
       }
@@ -582,13 +611,14 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
         k = kLast + 1;
       }
     } else if (kLast >= k) {
-      if (sampleSpan(k, kLast)) return;
+      if (pending.Add(k, kLast)) return;
       k = kLast + 1;
     }
     c[a] += step[a];
-    if (c[a] < 0 || c[a] >= cells[a]) return;
+    if (c[a] < 0 || c[a] >= cells[a]) break;
     tNext[a] = face(a, c[a]);
   }
+  pending.Flush();
 }
 
 // The surfaces along one ray, nearest first, with the volume's samples between them: the
