@@ -46,6 +46,39 @@ ibr::StatusOr<std::unique_ptr<RayCaster>> RayCaster::Create(
   return caster;
 }
 
+namespace {
+
+// Whether batches take a non-empty macro cell's samples: skipping on, and a sample path they
+// cover (no gradient opacity, no specular term), and 32-bit occupancy word indices.
+bool BatchesApply(const RenderSettings& s, const TransferFunction& tf,
+                  const VoxelOccupancy& occupancy) {
+  return s.sampleBatches && s.emptySpaceSkipping && tf.gradientOpacity.empty() &&
+         !(tf.shading.enabled && tf.shading.specular > 0) &&
+         occupancy.ByteSize() / sizeof(uint64_t) < (size_t{1} << 31);
+}
+
+// What every batch shares, as the one-at-a-time sample has it (RayShading's floats).
+BatchShading MakeBatchShading(const TransferFunction& tf, const RayCaster::Lut& lut, const Mat3& G,
+                              ScalarType type) {
+  using P = BatchShading::Packing;
+  BatchShading b;
+  b.lut = lut.rgba.data();
+  b.lutSize = RayCaster::Lut::kSize;
+  b.lutLo = lut.lo, b.lutScale = lut.scale;
+  b.gradient = tf.shading.enabled || !tf.gradientOpacity.empty();
+  b.packing = type == ScalarType::kUInt8    ? P::kUInt8
+              : type == ScalarType::kInt16  ? P::kInt16
+              : type == ScalarType::kUInt16 ? P::kUInt16
+                                            : P::kNone;
+  b.ambient = static_cast<float>(tf.shading.ambient);
+  b.diffuse = static_cast<float>(tf.shading.diffuse);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) b.G[3 * r + c] = static_cast<float>(G.m[r][c]);
+  return b;
+}
+
+}  // namespace
+
 RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& s)
     : volume_(volume),
       tf_(tf.Resolved(volume.minValue(), volume.maxValue())),
@@ -93,11 +126,8 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   for (size_t c = 0; c < grid_.CellCount(); ++c)
     emptyCell[c] = !bins.CanBeVisible(grid_.Min(c), grid_.Max(c));
   if (s.emptySpaceSkipping) occupancy_ = VoxelOccupancy(volume, grid_, emptyCell, bins);
-  // Batches take a non-empty macro cell's samples when the sample path allows: no gradient
-  // opacity, no specular term.
-  batched_ = s.sampleBatches && s.emptySpaceSkipping && tf_.gradientOpacity.empty() &&
-             !(tf_.shading.enabled && tf_.shading.specular > 0) &&
-             occupancy_.ByteSize() / sizeof(uint64_t) < (size_t{1} << 31);  // 32-bit word indices
+  batched_ = BatchesApply(s, tf_, occupancy_);
+  batchShading_ = MakeBatchShading(tf_, lut_, worldGradientFromVoxelGradient_, volume.type());
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
@@ -255,7 +285,7 @@ bool ClipToGrid(const Vec3& o, const Vec3& d, const std::array<int, 3>& dims, do
 // What a ray's samples share for shading (floats, as the samples use them): the light and
 // half-way vectors, the Phong terms, the world-from-voxel gradient matrix.
 struct RayShading {
-  float Lx, Ly, Lz, Hx, Hy, Hz;
+  float L[3], Hx, Hy, Hz;
   float ambient, diffuse, specular, specularPower;
   float G00, G01, G02, G10, G11, G12, G20, G21, G22;
   bool shade;
@@ -299,7 +329,7 @@ template <typename T>
     float inv = 1.0f / gmag;
     float nx = wx * inv, ny = wy * inv, nz = wz * inv;
     // Two-sided: the gradient's sign depends on which side is brighter, not on the view.
-    float ndl = std::fabs(nx * r.Lx + ny * r.Ly + nz * r.Lz);
+    float ndl = std::fabs(nx * r.L[0] + ny * r.L[1] + nz * r.L[2]);
     intensity = r.ambient + r.diffuse * ndl;
     if (r.specular > 0.0f)
       spec = r.specular * std::pow(std::fabs(nx * r.Hx + ny * r.Hy + nz * r.Hz), r.specularPower);
@@ -367,29 +397,6 @@ inline void LoadSample(const T* data, const Sampler& s, const Located& at, bool 
     }
 }
 
-template <typename T>
-constexpr BatchShading::Packing PackingOf() {
-  using P = BatchShading::Packing;
-  if constexpr (std::is_same_v<T, uint8_t>) return P::kUInt8;
-  if constexpr (std::is_same_v<T, int16_t>) return P::kInt16;
-  if constexpr (std::is_same_v<T, uint16_t>) return P::kUInt16;
-  return P::kNone;
-}
-
-BatchShading MakeBatchShading(const RayShading& r, const RayCaster::Lut& lut, bool gradient,
-                              BatchShading::Packing packing) {
-  BatchShading b;
-  b.lut = lut.rgba.data();
-  b.lutSize = RayCaster::Lut::kSize;
-  b.lutLo = lut.lo, b.lutScale = lut.scale;
-  b.gradient = gradient;
-  b.packing = packing;
-  b.ambient = r.ambient, b.diffuse = r.diffuse, b.Lx = r.Lx, b.Ly = r.Ly, b.Lz = r.Lz;
-  const float G[9] = {r.G00, r.G01, r.G02, r.G10, r.G11, r.G12, r.G20, r.G21, r.G22};
-  std::copy(G, G + 9, b.G);
-  return b;
-}
-
 // Front-to-back compositing along one ray, and where it became visible and opaque.
 struct RayComposite {
   float R = 0, G = 0, B = 0, A = 0;
@@ -445,7 +452,8 @@ BatchRay BatchLattice(const Vec3& o, const Vec3& d, double dt, const Sampler& s,
 // What a ray's batches share: its lattice, shading, the occupancy bits and opacity thresholds.
 struct BatchedRay {
   BatchRay lattice;
-  BatchShading shading;
+  const BatchShading* shading;
+  const float* light;  // the ray's light (RayShading::L)
   const VoxelOccupancy* occupancy;
   float depthOpacity, terminationOpacity;
 };
@@ -471,9 +479,9 @@ bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64
       if (!((interior >> l) & 1)) continue;  // on the grid's outer layers: taken alone below
       loaded |= 1u << l;
       const Located at{batch.i[l], batch.j[l], batch.k[l], batch.fx[l], batch.fy[l], batch.fz[l]};
-      LoadSample(data, s, at, r.shading.gradient, l, &batch);
+      LoadSample(data, s, at, r.shading->gradient, l, &batch);
     }
-    if (loaded) ShadeSampleBatch(r.shading, 32 - std::countl_zero(loaded), &batch);
+    if (loaded) ShadeSampleBatch(*r.shading, r.light, 32 - std::countl_zero(loaded), &batch);
     for (int l = 0; l < n; ++l) {
       if (!((occupied >> l) & 1)) continue;
       const int64_t kk = base + l;
@@ -483,7 +491,7 @@ bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64
       }
       ++*samples;
       if (!(batch.alpha[l] > 0.0f)) continue;
-      if (r.shading.gradient) ++*shaded;
+      if (r.shading->gradient) ++*shaded;
       if (ray->Add(kk * dt, dt, batch.alpha[l], batch.r[l], batch.g[l], batch.b[l], r.depthOpacity,
                    r.terminationOpacity))
         return true;
@@ -691,9 +699,9 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   };
   // The lattice points from..to (of a non-empty macro cell when skipping), in SIMD batches when
   // batched_; true when the ray became opaque.
-  const BatchedRay batched{BatchLattice(o, d, dt, s, occupancy_),
-                           MakeBatchShading(shading, lut_, needGradient, PackingOf<T>()),
-                           &occupancy_, depthOpacity, terminationOpacity};
+  const BatchRay lattice = BatchLattice(o, d, dt, s, occupancy_);
+  const BatchedRay batched{lattice,     &batchShading_, shading.L,
+                           &occupancy_, depthOpacity,   terminationOpacity};
   auto sampleSpan = [&](int64_t from, int64_t to) -> bool {
     if (batched_)
       return SampleInBatches(data, s, batched, from, to, sampleAt, &ray, &samples, &shaded);

@@ -7,6 +7,7 @@
 
 #include "ibr/model_renderer.h"
 #include "volume/macro_cell_grid.h"
+#include "volume/sample_batch.h"
 #include "volume/surface_tracer.h"
 #include "volume/transfer_function.h"
 #include "volume/volume.h"
@@ -93,6 +94,7 @@ class RayCaster final : public ibr::ModelRenderer {
   MacroCellGrid grid_;
   VoxelOccupancy occupancy_;       // empty when skipping is off
   bool batched_ = false;           // samples in SIMD batches (volume/sample_batch.h)
+  BatchShading batchShading_;      // what every batch shares
   std::vector<uint8_t> cellLeap_;  // per macro cell: 0 non-empty, else EmptyCellDistances()
   Lut lut_;
   Box3 visibleBounds_;

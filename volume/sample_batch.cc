@@ -46,7 +46,7 @@ HWY_INLINE void GradientLanes(const SampleBatch& b, size_t l, const V c[8], V fx
 }
 
 // The Phong intensity (no specular) of the world gradient G g, as ShadeSample() computes it.
-HWY_INLINE V IntensityLanes(const BatchShading& s, const V g[3]) {
+HWY_INLINE V IntensityLanes(const BatchShading& s, const float light[3], const V g[3]) {
   const D d;
   V w[3];
   for (int r = 0; r < 3; ++r)
@@ -56,9 +56,9 @@ HWY_INLINE V IntensityLanes(const BatchShading& s, const V g[3]) {
   const V gmag =
       hn::Sqrt(hn::Add(hn::Add(hn::Mul(w[0], w[0]), hn::Mul(w[1], w[1])), hn::Mul(w[2], w[2])));
   const V inv = hn::Div(hn::Set(d, 1.0f), gmag);
-  const V ndl = hn::Abs(hn::Add(hn::Add(hn::Mul(hn::Mul(w[0], inv), hn::Set(d, s.Lx)),
-                                        hn::Mul(hn::Mul(w[1], inv), hn::Set(d, s.Ly))),
-                                hn::Mul(hn::Mul(w[2], inv), hn::Set(d, s.Lz))));
+  const V ndl = hn::Abs(hn::Add(hn::Add(hn::Mul(hn::Mul(w[0], inv), hn::Set(d, light[0])),
+                                        hn::Mul(hn::Mul(w[1], inv), hn::Set(d, light[1]))),
+                                hn::Mul(hn::Mul(w[2], inv), hn::Set(d, light[2]))));
   const V lit = hn::Add(hn::Set(d, s.ambient), hn::Mul(hn::Set(d, s.diffuse), ndl));
   const V flat = hn::Add(hn::Set(d, s.ambient), hn::Set(d, s.diffuse));
   return hn::IfThenElse(hn::Gt(gmag, hn::Zero(d)), lit, flat);
@@ -204,7 +204,7 @@ void UnpackLanes(BatchShading::Packing packing, bool gradient, size_t l, SampleB
     }
 }
 
-void ShadeLanes(const BatchShading& s, int count, SampleBatch* b) {
+void ShadeLanes(const BatchShading& s, const float* light, int count, SampleBatch* b) {
   const D d;
   for (size_t l = 0; l < static_cast<size_t>(count); l += hn::Lanes(d)) {
     if (s.packing != BatchShading::Packing::kNone) UnpackLanes(s.packing, s.gradient, l, b);
@@ -216,7 +216,7 @@ void ShadeLanes(const BatchShading& s, int count, SampleBatch* b) {
     if (s.gradient) {
       V g[3];
       GradientLanes(*b, l, corner, fx, fy, fz, g);
-      const V intensity = IntensityLanes(s, g);
+      const V intensity = IntensityLanes(s, light, g);
       for (V& c : rgb) c = hn::Add(hn::Mul(c, intensity), hn::Zero(d));
     }
     hn::Store(rgb[0], d, b->r + l);
@@ -239,8 +239,8 @@ uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, Sample
   return HWY_DYNAMIC_DISPATCH(LocateLanes)(ray, first, count, batch);
 }
 
-void ShadeSampleBatch(const BatchShading& s, int count, SampleBatch* b) {
-  HWY_DYNAMIC_DISPATCH(ShadeLanes)(s, count, b);
+void ShadeSampleBatch(const BatchShading& s, const float light[3], int count, SampleBatch* b) {
+  HWY_DYNAMIC_DISPATCH(ShadeLanes)(s, light, count, b);
 }
 
 }  // namespace vol

@@ -29,7 +29,8 @@ struct SampleBatch {
   alignas(64) float alpha[kSize], r[kSize], g[kSize], b[kSize];
 };
 
-// What a batch's samples share: the lookup table (RayCaster::Lut) and the ray's shading.
+// What every batch of a renderer shares: the lookup table (RayCaster::Lut) and the shading
+// terms but the light.
 struct BatchShading {
   const float* lut = nullptr;  // lutSize entries of r, g, b, alpha
   int lutSize = 0;
@@ -37,7 +38,7 @@ struct BatchShading {
   bool gradient = false;  // shade from the gradient (else the colour is the table's)
   enum class Packing { kNone, kUInt8, kInt16, kUInt16 };
   Packing packing = Packing::kNone;  // kNone: SampleBatch::voxel, else SampleBatch::packed
-  float ambient = 0, diffuse = 0, Lx = 0, Ly = 0, Lz = 0;
+  float ambient = 0, diffuse = 0;
   float G[9] = {};  // world gradient from voxel gradient, row-major
 };
 
@@ -53,7 +54,9 @@ struct BatchRay {
 };
 uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch);
 
-// Fills alpha, r, g, b of the lanes below `count` (and perhaps of some above).
-void ShadeSampleBatch(const BatchShading& shading, int count, SampleBatch* batch);
+// Fills alpha, r, g, b of the lanes below `count` (and perhaps of some above), lit from the
+// world direction `light` (unit; the ray's, as RayShading has it).
+void ShadeSampleBatch(const BatchShading& shading, const float light[3], int count,
+                      SampleBatch* batch);
 
 }  // namespace vol
