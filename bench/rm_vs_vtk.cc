@@ -147,6 +147,11 @@ int main(int argc, char** argv) {
   oneAtATime.sampleBatches = false;
   auto single = vol::RayCaster::Create(v, tfLoaded.value(), oneAtATime);
   if (!single.ok()) return Fail(single.status().message());
+  // And with every ray started where it enters the grid (no entry depths; the same bits).
+  vol::RenderSettings fromGrid = settings;
+  fromGrid.entryDepths = false;
+  auto gridStart = vol::RayCaster::Create(v, tfLoaded.value(), fromGrid);
+  if (!gridStart.ok()) return Fail(gridStart.status().message());
   ibr::OrbitParams orbit;
   orbit.frames = frames;
   auto path = ibr::GenerateOrbit(orbit, bounds, size, size);
@@ -155,8 +160,8 @@ int main(int argc, char** argv) {
   fmt::print("volume {} {}x{}x{} {}, {}x{} pixels, sample distance {} mm, {} threads, tf {}\n",
              volumePath, g.dims[0], g.dims[1], g.dims[2], vol::ScalarTypeName(v.type()), size, size,
              step, threads, tfName);
-  fmt::print("frame   vtk_ms    rm_ms   ratio(vtk/rm)   rm_one_at_a_time_ms\n");
-  double vtkTotal = 0, rmTotal = 0, vtkFirst = 0, singleTotal = 0;
+  fmt::print("frame   vtk_ms    rm_ms   ratio(vtk/rm)   rm_one_at_a_time_ms   rm_from_grid_ms\n");
+  double vtkTotal = 0, rmTotal = 0, vtkFirst = 0, singleTotal = 0, gridTotal = 0;
   std::vector<unsigned char> vtkPixels;
   ibr::Frame lastOurs(ibr::Camera::FromPose(path->poses[0]).value());
   for (int i = 0; i <= frames; ++i) {
@@ -185,11 +190,18 @@ int main(int argc, char** argv) {
     auto h = Clock::now();
     if (reference.color != ours.color || reference.depth != ours.depth)
       return Fail(fmt::format("frame {}: batched samples differ from one at a time", i - 1));
-    double vt = Ms(a, b), rt = Ms(e, f), st = Ms(g, h);
+    ibr::Frame fromGridFrame(ours.camera);
+    auto j = Clock::now();
+    (*gridStart)->RenderFrame(&fromGridFrame);
+    auto k = Clock::now();
+    if (fromGridFrame.color != ours.color || fromGridFrame.depth != ours.depth)
+      return Fail(fmt::format("frame {}: entry depths change the frame", i - 1));
+    double vt = Ms(a, b), rt = Ms(e, f), st = Ms(g, h), gt = Ms(j, k);
     vtkTotal += vt;
     rmTotal += rt;
     singleTotal += st;
-    fmt::print("{:5d} {:8.1f} {:8.1f} {:8.2f} {:12.1f}\n", i - 1, vt, rt, vt / rt, st);
+    gridTotal += gt;
+    fmt::print("{:5d} {:8.1f} {:8.1f} {:8.2f} {:12.1f} {:12.1f}\n", i - 1, vt, rt, vt / rt, st, gt);
     if (i == 1) {
       vtkPixels.resize(static_cast<size_t>(size) * size * 3);
       unsigned char* pixels = window->GetPixelData(0, 0, size - 1, size - 1, /*front=*/0);
@@ -205,6 +217,10 @@ int main(int argc, char** argv) {
   fmt::print(
       "R_M one sample at a time {:.1f} ms per frame (same pixels); batches are {:.2f}x faster\n",
       singleTotal / frames, singleTotal / rmTotal);
+  fmt::print(
+      "R_M with rays from the grid {:.1f} ms per frame (same pixels); entry depths are {:.2f}x "
+      "faster\n",
+      gridTotal / frames, gridTotal / rmTotal);
   fmt::print("R_M {:.2f} Mrays/s; acceleration structures {:.2f} MiB = {:.2f}% of the volume\n",
              size * size / (rmMean * 1e3), (*caster)->AccelerationBytes() / 1048576.0,
              100.0 * (*caster)->AccelerationBytes() / v.ByteSize());

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <hwy/targets.h>
@@ -431,6 +434,99 @@ TEST(RayCaster, SampleBatchesChangeNoBitAtAnySimdWidth) {
       }
       hwy::SetSupportedTargetsForTest(0);
     }
+  }
+}
+
+// The same frame, front plane included; samples and shaded samples counted alike.
+void ExpectEntryDepthsExact(const Volume& v, const TransferFunction& tf, const Camera& cam,
+                            const std::string& what, uint64_t* emptyRays) {
+  RenderSettings off;
+  off.entryDepths = false;
+  auto reference = RayCaster::Create(v, tf, off).value();
+  auto entries = RayCaster::Create(v, tf, {}).value();
+  Frame fa(cam), fb(cam);
+  fa.front.assign(fa.PixelCount(), 0.0f);
+  fb.front.assign(fb.PixelCount(), 0.0f);
+  reference->RenderFrame(&fa);
+  entries->RenderFrame(&fb);
+  EXPECT_TRUE(SameFrame(fa, fb)) << what;
+  EXPECT_EQ(std::memcmp(fa.front.data(), fb.front.data(), fa.front.size() * sizeof(float)), 0)
+      << what;
+  EXPECT_EQ(reference->stats().samples, entries->stats().samples) << what;
+  EXPECT_EQ(reference->stats().shadedSamples, entries->stats().shadedSamples) << what;
+  EXPECT_EQ(reference->stats().emptyRays, 0u) << what;
+  *emptyRays += entries->stats().emptyRays;
+}
+
+// Rays started at the entry depths of the non-empty macro cells' boxes, and rays no box covers
+// left as background, give every bit the reference gives: oblique, anisotropic and sheared
+// grids, sparse and dense volumes, views from outside along and off the axes, grazing a face,
+// from inside (empty and non-empty space), turned away, tiny and huge fields of view, pixels
+// larger than voxels, a one-voxel volume, NaN in float data. From outside they start later.
+TEST(RayCaster, EntryDepthsChangeNoBit) {
+  const Volume head = Head(40);
+  PhantomSpec shearedSpec;
+  shearedSpec.kind = PhantomKind::kHead;
+  shearedSpec.dims = {36, 30, 24};
+  shearedSpec.spacing = {6.0, 7.0, 9.0};
+  shearedSpec.direction = ShearedDirection();
+  const Volume sheared = MakePhantom(shearedSpec).value();
+  VolumeGeometry one;
+  one.dims = {1, 1, 1};
+  one.spacing = {2, 2, 2};
+  Volume voxel = Volume::Allocate(one, ScalarType::kUInt8).value();
+  voxel.Set(0, 0, 0, 200);
+  voxel.UpdateRange();
+  VolumeGeometry nanGrid;
+  nanGrid.dims = {16, 16, 16};
+  Volume nan = Volume::Allocate(nanGrid, ScalarType::kFloat32).value();
+  for (size_t i = 0; i < nan.VoxelCount(); ++i)
+    nan.data<float>()[i] = (i % 5 == 0) ? std::nanf("") : static_cast<float>(i % 100);
+  nan.UpdateRange();
+  const Volume speckled8 = Speckled(ScalarType::kUInt8), speckledF = Speckled(ScalarType::kFloat32);
+  struct Scene {
+    const Volume* v;
+    TransferFunction tf;
+    std::string name;
+  };
+  auto relative = [](double from, double opacity) {
+    TransferFunction tf;
+    tf.relative = true;
+    tf.opacity = {{from, 0.0}, {from + 0.1, opacity}, {1.0, opacity}};
+    tf.color = {{0, 1, 0.5, 0.2}, {1, 0.2, 0.6, 1}};
+    return tf;
+  };
+  const std::vector<Scene> scenes = {
+      {&head, PresetTransferFunction("ct-bone").value(), "head ct-bone"},
+      {&head, PresetTransferFunction("ct-skin").value(), "head ct-skin"},
+      {&sheared, PresetTransferFunction("ct-bone").value(), "sheared ct-bone"},
+      {&speckled8, relative(0.5, 0.3), "speckled uint8"},
+      {&speckledF, relative(0.7, 0.9), "speckled float"},
+      {&voxel, Opaque(100, true), "one voxel"},
+      {&nan, relative(0.3, 0.3), "nan"}};
+  for (const Scene& scene : scenes) {
+    uint64_t emptyRays = 0;
+    const ibr::Box3 b = scene.v->geometry().WorldBounds();
+    const ibr::Vec3 c = b.Center();
+    const double r = std::max(b.Radius(), 1.0);
+    const std::vector<std::pair<Camera, std::string>> views = {
+        {LookAt(c + ibr::Vec3(0, -3 * r, 0), c, 40, 32), "axis"},
+        {LookAt(c + ibr::Vec3(2 * r, 1.5 * r, -1.2 * r), c, 40, 32), "oblique"},
+        {LookAt(c + ibr::Vec3(0, 0, 4 * r), c, 32, 32, 30, {0, 1, 0}), "from above"},
+        {LookAt(ibr::Vec3(b.lo.x - 0.01, c.y, c.z) + ibr::Vec3(0, -3 * r, 0),
+                ibr::Vec3(b.lo.x - 0.01, c.y, c.z), 32, 32),
+         "grazing a face"},
+        {LookAt(c + ibr::Vec3(0, -3 * r, 0), c + ibr::Vec3(0, -6 * r, 0), 24, 24), "turned away"},
+        {LookAt(c + ibr::Vec3(0.1 * r, -0.05 * r, 0.02 * r), c + ibr::Vec3(0, r, 0), 32, 32, 100),
+         "inside"},
+        {LookAt(c + ibr::Vec3(0, -1.2 * r, 0), c, 32, 32, 170), "huge field of view"},
+        {LookAt(c + ibr::Vec3(0, -20 * r, 0), c, 32, 32, 0.5), "tiny field of view"},
+        {LookAt(c + ibr::Vec3(r, -3 * r, r), c, 6, 5), "pixels larger than voxels"}};
+    for (const auto& [cam, view] : views)
+      ExpectEntryDepthsExact(*scene.v, scene.tf, cam, scene.name + ", " + view, &emptyRays);
+    // Rays no box covers took no step: at least the turned-away view's 24 x 24 (the one voxel
+    // fills the other views), and a quarter of the rays (measured: 2528-5292 of 8512).
+    EXPECT_GT(emptyRays, scene.v == &voxel ? 575u : 2000u) << scene.name;
   }
 }
 

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include <tbb/blocked_range.h>
@@ -129,6 +130,9 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   batched_ = BatchesApply(s, tf_, occupancy_);
   batchShading_ = MakeBatchShading(tf_, lut_, worldGradientFromVoxelGradient_, volume.type());
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
+  if (s.emptySpaceSkipping && s.entryDepths)
+    entryDepths_ =
+        std::make_unique<EntryDepths>(grid_, cellLeap_, volume.dims(), g.WorldFromVoxel());
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
   const auto& cells = grid_.cells();
@@ -160,7 +164,7 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
 
 size_t RayCaster::AccelerationBytes() const {
   return grid_.ByteSize() + cellLeap_.size() + occupancy_.ByteSize() +
-         lut_.rgba.size() * sizeof(float);
+         lut_.rgba.size() * sizeof(float) + (entryDepths_ ? entryDepths_->ByteSize() : 0);
 }
 
 namespace {
@@ -729,30 +733,44 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
 }
 
 template <typename T>
-void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, Frame* frame) const {
-  uint64_t counters[3] = {0, 0, 0};
+void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, const float* entry,
+                           Frame* frame) const {
+  uint64_t counters[3] = {0, 0, 0}, emptyRays = 0;
   const int w = frame->width();
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       size_t i = static_cast<size_t>(y) * w + x;
-      CastRay(data, frame->camera, x, y, 0.0f, &frame->color[i], &frame->depth[i],
-              frame->front.empty() ? nullptr : &frame->front[i],
-              frame->objectId.empty() ? nullptr : &frame->objectId[i], counters);
+      float* front = frame->front.empty() ? nullptr : &frame->front[i];
+      uint16_t* object = frame->objectId.empty() ? nullptr : &frame->objectId[i];
+      if (entry && !(entry[i] < std::numeric_limits<float>::infinity())) {
+        // No non-empty cell on the ray: what a ray that adds no sample writes.
+        RayComposite().Write(settings_.background, &frame->color[i], &frame->depth[i], front,
+                             object);
+        ++emptyRays;
+        continue;
+      }
+      CastRay(data, frame->camera, x, y, entry ? entry[i] : 0.0f, &frame->color[i],
+              &frame->depth[i], front, object, counters);
     }
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
   stats_.shadedSamples += counters[1];
   stats_.emptySkips += counters[2];
+  stats_.emptyRays += emptyRays;
 }
 
 void RayCaster::RenderFrame(Frame* frame) const {
   if (surfaces_) frame->objectId.assign(frame->PixelCount(), 0);
+  std::vector<float> entryDepths;
+  const bool entries =
+      entryDepths_ && !surfaces_ && entryDepths_->Raster(frame->camera, &entryDepths);
+  const float* entry = entries ? entryDepths.data() : nullptr;
   DispatchScalar(volume_.type(), const_cast<void*>(volume_.raw()), [&](const auto* data) {
     // Square tiles: neighbouring rays share cache lines of the volume.
     tbb::parallel_for(tbb::blocked_range2d<int>(0, frame->height(), 16, 0, frame->width(), 16),
                       [&](const tbb::blocked_range2d<int>& r) {
                         RenderTile(data, r.cols().begin(), r.cols().end(), r.rows().begin(),
-                                   r.rows().end(), frame);
+                                   r.rows().end(), entry, frame);
                       });
   });
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ibr/model_renderer.h"
+#include "volume/entry_depths.h"
 #include "volume/macro_cell_grid.h"
 #include "volume/sample_batch.h"
 #include "volume/surface_tracer.h"
@@ -29,12 +30,18 @@ struct RenderSettings {
   bool emptySpaceSkipping = true;
   // Shade a ray's samples in SIMD batches (the same bits as one at a time; off: the reference).
   bool sampleBatches = true;
+  // Start each ray of a full frame where the boxes of the non-empty macro cells put its first
+  // possible sample, and leave a ray they do not cover as background (volume/entry_depths.h;
+  // the same bits; off: the reference). Not with surfaces.
+  bool entryDepths = true;
 };
 
 struct RenderStats {
-  // emptySkips: how often a ray left empty space, one macro cell or a leap over many.
-  std::atomic<uint64_t> rays{0}, samples{0}, shadedSamples{0}, emptySkips{0};
-  void Reset() { rays = samples = shadedSamples = emptySkips = 0; }
+  // emptySkips: how often a ray left empty space, one macro cell or a leap over many;
+  // emptyRays: rays of full frames no non-empty cell's box covers (RenderSettings::entryDepths),
+  // background without a step.
+  std::atomic<uint64_t> rays{0}, samples{0}, shadedSamples{0}, emptySkips{0}, emptyRays{0};
+  void Reset() { rays = samples = shadedSamples = emptySkips = emptyRays = 0; }
 };
 
 class RayCaster final : public ibr::ModelRenderer {
@@ -71,7 +78,8 @@ class RayCaster final : public ibr::ModelRenderer {
  private:
   RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& settings);
   template <typename T>
-  void RenderTile(const T* data, int x0, int x1, int y0, int y1, ibr::Frame* frame) const;
+  void RenderTile(const T* data, int x0, int x1, int y0, int y1, const float* entry,
+                  ibr::Frame* frame) const;
   template <typename T>
   void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
                ibr::Rgba8* color, float* depth, float* front, uint16_t* objectId,
@@ -96,6 +104,7 @@ class RayCaster final : public ibr::ModelRenderer {
   bool batched_ = false;           // samples in SIMD batches (volume/sample_batch.h)
   BatchShading batchShading_;      // what every batch shares
   std::vector<uint8_t> cellLeap_;  // per macro cell: 0 non-empty, else EmptyCellDistances()
+  std::unique_ptr<EntryDepths> entryDepths_;  // null: rays start where they enter the grid
   Lut lut_;
   Box3 visibleBounds_;
   std::shared_ptr<const SurfaceTracer> surfaces_;  // null: the volume alone

@@ -98,9 +98,11 @@ ibr::Status RunRender(const RenderOptions& o) {
                ibr::FrameChecksum(frame));
     if (o.stats) {
       auto& s = caster->stats();
-      fmt::print("  samples/ray {:.1f}  shaded/ray {:.1f}  empty-space skips/ray {:.1f}",
-                 double(s.samples) / s.rays, double(s.shadedSamples) / s.rays,
-                 double(s.emptySkips) / s.rays);
+      fmt::print(
+          "  samples/ray {:.1f}  shaded/ray {:.1f}  empty-space skips/ray {:.1f}  empty rays "
+          "{:.1f}%",
+          double(s.samples) / s.rays, double(s.shadedSamples) / s.rays,
+          double(s.emptySkips) / s.rays, 100.0 * double(s.emptyRays) / s.rays);
     }
     fmt::print("\n");
     std::fflush(stdout);
