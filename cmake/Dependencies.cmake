@@ -35,6 +35,7 @@ target_compile_definitions(asio_standalone INTERFACE ASIO_STANDALONE)
 target_link_libraries(asio_standalone INTERFACE Threads::Threads)
 # libaom: the video coding's AV1 encoder and decoder (codec/av1_coder.cc, the decoder side too).
 pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
+pkg_check_modules(DAV1D REQUIRED IMPORTED_TARGET dav1d)  # the fast AV1 decoder (codec/dav1d_decoder.h)
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)  # Highway: SIMD with runtime dispatch
 # JPEG XL 0.7 (lossless I-frame planes of the paper coding); its threads come from TBB.
 pkg_check_modules(JXL REQUIRED IMPORTED_TARGET libjxl)

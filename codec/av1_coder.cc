@@ -11,6 +11,8 @@
 #include <aom/aomcx.h>
 #include <aom/aomdx.h>
 
+#include "codec/dav1d_decoder.h"
+
 namespace codec {
 
 using ibr::Status;
@@ -124,10 +126,32 @@ int Sample(const aom_image_t* img, int plane, int x, int y) {
   return row[x];
 }
 
+// The 10-bit YCoCg-R image back to RGB, row by row on 16-bit planes (ImageToRgb's arithmetic).
+void YcocgRToRgb(const aom_image_t* img, std::vector<uint8_t>* rgb) {
+  const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
+  tbb::parallel_for(0, h, [&](int y) {
+    const uint16_t* row[3];
+    for (int c = 0; c < 3; ++c)
+      row[c] = reinterpret_cast<const uint16_t*>(img->planes[c] +
+                                                 static_cast<ptrdiff_t>(y) * img->stride[c]);
+    uint8_t* p = rgb->data() + static_cast<size_t>(y) * w * 3;
+    for (int x = 0; x < w; ++x, p += 3) {
+      const int yy = Unscale(row[0][x], 0, 4), co = Unscale(row[1][x], 512, 2),
+                cg = Unscale(row[2][x], 512, 2);
+      const int t = yy - (cg >> 1), g = cg + t, b = t - (co >> 1);
+      p[0] = Clamp255(b + co), p[1] = Clamp255(g), p[2] = Clamp255(b);
+    }
+  });
+}
+
 std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
   const int s = Subsampled(layout) ? 1 : 0;
   std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
+  if (TenBit(layout) && (img->fmt & AOM_IMG_FMT_HIGHBITDEPTH)) {
+    YcocgRToRgb(img, &rgb);
+    return rgb;
+  }
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const int a = Sample(img, 0, x, y), u = Sample(img, 1, x >> s, y >> s),
@@ -504,6 +528,10 @@ struct Av1Decoder::Impl {
   uint32_t sinceKey = 0;
   Av1Layout layout = Av1Layout::kYcocg444;
   int width = 0, height = 0;
+  std::unique_ptr<Dav1dDecoder> dav1d;              // null: libaom alone
+  bool dav1dShows = false;                          // dav1d decoded every unit since the key frame
+  std::vector<std::vector<uint8_t>> sinceKeyUnits;  // those units, for libaom to catch up
+  uint64_t byDav1d = 0;
   ~Impl() {
     if (open) aom_codec_destroy(&ctx);
   }
@@ -513,11 +541,17 @@ Av1Decoder::Av1Decoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Av1Decoder::~Av1Decoder() = default;
 
 ibr::StatusOr<std::unique_ptr<Av1Decoder>> Av1Decoder::Create(int width, int height,
-                                                              Av1Layout layout) {
+                                                              Av1Layout layout,
+                                                              Av1DecoderBackend backend) {
   auto impl = std::make_unique<Impl>();
   impl->layout = layout, impl->width = width, impl->height = height;
   IBR_RETURN_IF_ERROR(OpenDecoder(&impl->ctx, width, height));
   impl->open = true;
+  if (backend == Av1DecoderBackend::kDav1dUntilWarp) {
+    auto dav1d = Dav1dDecoder::Create();
+    if (!dav1d.ok()) return dav1d.status();
+    impl->dav1d = std::move(dav1d).value();
+  }
   return std::unique_ptr<Av1Decoder>(new Av1Decoder(std::move(impl)));
 }
 
@@ -543,6 +577,8 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::DecodeUnit(std::span<const uint8
                                                            std::span<const uint8_t> warp,
                                                            int warpSlot) {
   Impl& m = *impl_;
+  if (m.dav1d && warp.empty() && (m.dav1dShows || key)) return DecodeByDav1d(unit, key);
+  if (m.dav1dShows) IBR_RETURN_IF_ERROR(CatchUp());
   const size_t bytes = static_cast<size_t>(m.width) * m.height * 3;
   if (!warp.empty()) {
     if (warp.size() != bytes || warpSlot < 0 || warpSlot > 7)
@@ -563,6 +599,58 @@ ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::DecodeUnit(std::span<const uint8
     return Status(StatusCode::kCorrupt, "AV1: the frame's size or format differs from the header's");
   m.sinceKey = key ? 0 : m.sinceKey + 1;
   return ImageToRgb(img, m.layout);
+}
+
+ibr::StatusOr<std::vector<uint8_t>> Av1Decoder::DecodeByDav1d(std::span<const uint8_t> unit,
+                                                              bool key) {
+  Impl& m = *impl_;
+  if (key) {
+    if (!m.dav1dShows) m.dav1d->Flush();
+    m.sinceKeyUnits.clear();
+  }
+  auto picture = m.dav1d->Decode(unit);
+  if (!picture.ok()) return picture.status();
+  const Dav1dDecoder::Picture& p = *picture;
+  if (p.width != m.width || p.height != m.height ||
+      p.bitDepth != static_cast<int>(BitDepth(m.layout)) ||
+      !(Subsampled(m.layout) ? p.i420 : p.i444))
+    return Status(StatusCode::kCorrupt,
+                  "AV1: the frame's size or format differs from the header's");
+  m.sinceKeyUnits.emplace_back(unit.begin(), unit.end());
+  m.dav1dShows = true;
+  ++m.byDav1d;
+  m.sinceKey = key ? 0 : m.sinceKey + 1;
+  // libaom's image of the same planes, for the one conversion both decoders share.
+  aom_image_t img{};
+  img.fmt = p.bitDepth > 8 ? AOM_IMG_FMT_I44416 : Format(m.layout);
+  img.bit_depth = static_cast<unsigned>(p.bitDepth);
+  img.d_w = static_cast<unsigned>(p.width), img.d_h = static_cast<unsigned>(p.height);
+  for (int c = 0; c < 3; ++c) {
+    img.planes[c] = const_cast<uint8_t*>(p.planes[c]);
+    img.stride[c] = static_cast<int>(p.stride[c]);
+  }
+  return ImageToRgb(&img, m.layout);
+}
+
+uint64_t Av1Decoder::FramesByDav1d() const { return impl_->byDav1d; }
+
+Status Av1Decoder::CatchUp() {
+  Impl& m = *impl_;
+  aom_codec_destroy(&m.ctx);
+  m.open = false;
+  IBR_RETURN_IF_ERROR(OpenDecoder(&m.ctx, m.width, m.height));
+  m.open = true;
+  for (const std::vector<uint8_t>& u : m.sinceKeyUnits) {
+    if (aom_codec_decode(&m.ctx, u.data(), u.size(), nullptr) != AOM_CODEC_OK)
+      return Status(StatusCode::kCorrupt,
+                    std::string("AV1: a frame does not decode: ") + aom_codec_error(&m.ctx));
+    aom_codec_iter_t it = nullptr;
+    while (aom_codec_get_frame(&m.ctx, &it)) {
+    }
+  }
+  m.sinceKeyUnits.clear();
+  m.dav1dShows = false;
+  return Status::Ok();
 }
 
 namespace {

@@ -113,10 +113,17 @@ class Av1LookaheadEncoder {
   std::unique_ptr<Impl> impl_;
 };
 
+// Which decoder shows the units: dav1d (faster) for every unit that takes no warp, until a unit
+// needs an injected reference, which dav1d's API cannot take; then libaom decodes again the
+// units since the last key frame and goes on until the next key frame. Or libaom alone (what
+// tests compare with). AV1 decoding is exact: the same pixels either way.
+enum class Av1DecoderBackend : uint8_t { kDav1dUntilWarp, kLibaom };
+
 class Av1Decoder {
  public:
-  static ibr::StatusOr<std::unique_ptr<Av1Decoder>> Create(int width, int height,
-                                                           Av1Layout layout);
+  static ibr::StatusOr<std::unique_ptr<Av1Decoder>> Create(
+      int width, int height, Av1Layout layout,
+      Av1DecoderBackend backend = Av1DecoderBackend::kDav1dUntilWarp);
   ~Av1Decoder();
   Av1Decoder(const Av1Decoder&) = delete;
   Av1Decoder& operator=(const Av1Decoder&) = delete;
@@ -127,6 +134,8 @@ class Av1Decoder {
   // A unit coded by an explicit plan: the warp (if any) goes into `warpSlot`.
   ibr::StatusOr<std::vector<uint8_t>> Decode(std::span<const uint8_t> unit,
                                              std::span<const uint8_t> warp, int warpSlot);
+  // How many units dav1d showed so far (the others libaom).
+  uint64_t FramesByDav1d() const;
 
  private:
   struct Impl;
@@ -134,6 +143,8 @@ class Av1Decoder {
   // A unit already peeked (`key`: it starts with a key frame).
   ibr::StatusOr<std::vector<uint8_t>> DecodeUnit(std::span<const uint8_t> unit, bool key,
                                                  std::span<const uint8_t> warp, int warpSlot);
+  ibr::StatusOr<std::vector<uint8_t>> DecodeByDav1d(std::span<const uint8_t> unit, bool key);
+  ibr::Status CatchUp();  // libaom decodes the units dav1d decoded since the key frame
   std::unique_ptr<Impl> impl_;
 };
 

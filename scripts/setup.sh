@@ -11,7 +11,7 @@ PKGS=(
   libembree-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libasio-dev libssl-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0
-  libaom-dev libhwy-dev libjxl-dev libcharls-dev libcurl4-openssl-dev orthanc orthanc-dicomweb socat
+  libaom-dev libdav1d-dev libhwy-dev libjxl-dev libcharls-dev libcurl4-openssl-dev orthanc orthanc-dicomweb socat
   mricron-data python3-matplotlib openssl
 )
 missing=()

@@ -84,7 +84,7 @@ foreach(variant O0 native)
   add_executable(decode_check_${variant} decode_check.cc ${IBR_CC} ${CODEC_CC})
   target_include_directories(decode_check_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(decode_check_${variant} PRIVATE TBB::tbb nlohmann_json::nlohmann_json
-    zstd::libzstd_shared PkgConfig::AOM PkgConfig::JXL PkgConfig::HWY
+    zstd::libzstd_shared PkgConfig::AOM PkgConfig::DAV1D PkgConfig::JXL PkgConfig::HWY
     ZLIB::ZLIB)
 endforeach()
 target_compile_options(decode_check_O0 PRIVATE -O0)

@@ -109,6 +109,54 @@ std::vector<std::vector<uint8_t>> DiscUnits() {
 // The encoder runs libaom on a fixed number of threads: its bytes must not depend on how they
 // are scheduled. Encoded again with the process pinned to one core (libaom's threads inherit the
 // affinity of the thread that opens the encoder), every unit is the same.
+// dav1d shows the units that take no warp, libaom takes over at a warp (decoding again the
+// units since the key frame) and dav1d again from the next key frame: every frame the same as
+// libaom alone and as the encoder's reconstruction, at every layout; a look-ahead stream (no
+// warp) entirely by dav1d.
+TEST(Av1Coder, Dav1dShowsWhatLibaomShowsAndHandsOverAtAWarp) {
+  const int w = 96, h = 64;
+  for (auto layout : {codec::Av1Layout::kGbr444, codec::Av1Layout::kYcocg444,
+                      codec::Av1Layout::kYcocg420, codec::Av1Layout::kYcocgR444x10}) {
+    codec::Av1Settings s;
+    s.layout = layout, s.cpuUsed = 8;
+    auto enc = codec::Av1Encoder::Create(w, h, s).value();
+    auto both = codec::Av1Decoder::Create(w, h, layout).value();
+    auto aom = codec::Av1Decoder::Create(w, h, layout, codec::Av1DecoderBackend::kLibaom).value();
+    int mismatches = 0;
+    for (int t = 0; t < 14; ++t) {
+      const bool key = t == 0 || t == 7;
+      const bool warped = (t >= 4 && t <= 5) || t >= 11;  // from 2 frames after each key frame
+      const std::vector<uint8_t> warp = warped ? MovingDisc(w, h, t - 1) : std::vector<uint8_t>();
+      // A second key frame from a new encoder (libaom 3.6 codes the frame after a forced key
+      // frame as another); the decoders go on.
+      if (t == 7) enc = codec::Av1Encoder::Create(w, h, s).value();
+      std::vector<uint8_t> recon;
+      auto unit = enc->Encode(MovingDisc(w, h, t), warp, key, &recon);
+      ASSERT_TRUE(unit.ok()) << t << ": " << unit.status().ToString();
+      auto a = both->Decode(*unit, warp), b = aom->Decode(*unit, warp);
+      ASSERT_TRUE(a.ok() && b.ok()) << t << ": " << a.status().ToString();
+      mismatches += (*a != *b) + (*a != recon);
+    }
+    EXPECT_EQ(mismatches, 0) << codec::Av1LayoutName(layout);
+    EXPECT_EQ(both->FramesByDav1d(), 4u + 4u) << codec::Av1LayoutName(layout);  // 0-3, 7-10
+    EXPECT_EQ(aom->FramesByDav1d(), 0u);
+  }
+  auto lookahead = codec::Av1LookaheadEncoder::Create(w, h, {}, 8).value();
+  std::vector<std::vector<uint8_t>> units;
+  for (int t = 0; t <= 12; ++t) {
+    auto out = t < 12 ? lookahead->Push(MovingDisc(w, h, t)) : lookahead->Flush();
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    for (auto& u : *out) units.push_back(std::move(u));
+  }
+  ASSERT_EQ(units.size(), 12u);
+  const codec::Av1Layout layout = codec::Av1Settings{}.layout;
+  auto both = codec::Av1Decoder::Create(w, h, layout).value();
+  auto aom = codec::Av1Decoder::Create(w, h, layout, codec::Av1DecoderBackend::kLibaom).value();
+  for (size_t t = 0; t < units.size(); ++t)
+    EXPECT_EQ(*both->Decode(units[t], {}), *aom->Decode(units[t], {})) << t;
+  EXPECT_EQ(both->FramesByDav1d(), 12u);
+}
+
 TEST(Av1Coder, TheEncodersBytesDoNotDependOnTheScheduling) {
   const std::vector<std::vector<uint8_t>> free = DiscUnits();
   cpu_set_t was, one;
