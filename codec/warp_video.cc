@@ -461,9 +461,10 @@ ibr::StatusOr<ibr::Frame> VideoDecoder::Decode(const VideoFrame& f) {
   auto rgb = av1_->Decode(f.unit, f.warped ? std::span<const uint8_t>(warp.rgb)
                                            : std::span<const uint8_t>());
   if (!rgb.ok()) return Status(rgb.status().code(), at + rgb.status().message());
-  ibr::Frame final = FrameFromRgb(f.camera, *rgb);
-  if (ibr::FrameChecksum(final) != f.checksum)
+  // The final image's RGB is the decoded RGB: its checksum without a copy of it.
+  if (ibr::Crc32(rgb->data(), rgb->size()) != f.checksum)
     return Status(StatusCode::kCorrupt, at + "the final image's checksum differs (diverged)");
+  ibr::Frame final = FrameFromRgb(f.camera, *rgb);
   IBR_RETURN_IF_ERROR(state_.Advance(f, std::move(rgb).value(), std::move(warp)));
   started_ = true;
   next_ = f.frameIndex + 1;
