@@ -462,34 +462,30 @@ struct BatchedRay {
   float depthOpacity, terminationOpacity;
 };
 
-// The lattice points from..to of one non-empty macro cell, SampleBatch::kSize at a time: the
-// occupied interior ones located, interpolated and shaded in SIMD lanes, the others by
-// `sampleAt`, all composited in order (the same bits and counts as sampleAt alone). True when
-// the ray became opaque.
+// The lattice points from..to of non-empty macro cells, located SampleBatch::kSize at a time;
+// the occupied interior ones gathered into a batch until it is full (the points between them
+// with a clear occupancy bit take no lane) and interpolated and shaded in SIMD lanes, the other
+// occupied ones taken by `sampleAt`, all composited in order and counted as they are composited
+// (the same bits and counts as sampleAt alone). True when the ray became opaque.
 template <typename T, typename SampleFn>
 bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64_t from, int64_t to,
                      SampleFn& sampleAt, RayComposite* ray, uint64_t* samples, uint64_t* shaded) {
-  // One batch per thread, cleared once: a lane without a sample of its own holds finite values.
-  static thread_local SampleBatch batch{};
+  // Where the lattice points fall (located 8 at a time), and the occupied interior ones
+  // gathered in order into the shading batch: one batch per thread each, cleared once (a lane
+  // without a sample of its own holds finite values).
+  static thread_local SampleBatch located{}, batch{};
+  // The occupied points pending in lattice order: a shading lane (>= 0) or -1 (taken alone).
+  int64_t pendingK[2 * SampleBatch::kSize];
+  int pendingLane[2 * SampleBatch::kSize];
+  int pending = 0, lanes = 0;
   const double dt = r.lattice.dt;
-  for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
-    const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
-    unsigned occupied = 0, loaded = 0;
-    const uint32_t interior = LocateSampleBatch(r.lattice, base, n, &batch);
-    const uint64_t* words = r.occupancy->words();
-    for (int l = 0; l < n; ++l) {
-      if (!((words[batch.word[l]] >> batch.bit[l]) & 1)) continue;
-      occupied |= 1u << l;
-      if (!((interior >> l) & 1)) continue;  // on the grid's outer layers: taken alone below
-      loaded |= 1u << l;
-      const Located at{batch.i[l], batch.j[l], batch.k[l], batch.fx[l], batch.fy[l], batch.fz[l]};
-      LoadSample(data, s, at, r.shading->gradient, l, &batch);
-    }
-    if (loaded) ShadeSampleBatch(*r.shading, r.light, 32 - std::countl_zero(loaded), &batch);
-    for (int l = 0; l < n; ++l) {
-      if (!((occupied >> l) & 1)) continue;
-      const int64_t kk = base + l;
-      if (!((loaded >> l) & 1)) {
+  // Shades the gathered lanes and composites the pending points in order; true when opaque.
+  auto flush = [&]() {
+    if (lanes) ShadeSampleBatch(*r.shading, r.light, lanes, &batch);
+    for (int q = 0; q < pending; ++q) {
+      const int64_t kk = pendingK[q];
+      const int l = pendingLane[q];
+      if (l < 0) {
         if (sampleAt(kk)) return true;
         continue;
       }
@@ -500,8 +496,31 @@ bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64
                    r.terminationOpacity))
         return true;
     }
+    pending = lanes = 0;
+    return false;
+  };
+  const uint64_t* words = r.occupancy->words();
+  for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
+    const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
+    if ((lanes + n > SampleBatch::kSize || pending + n > 2 * SampleBatch::kSize) && flush())
+      return true;
+    const uint32_t interior = LocateSampleBatch(r.lattice, base, n, &located);
+    for (int l = 0; l < n; ++l) {
+      if (!((words[located.word[l]] >> located.bit[l]) & 1)) continue;
+      pendingK[pending] = base + l;
+      if (!((interior >> l) & 1)) {  // on the grid's outer layers: taken alone
+        pendingLane[pending++] = -1;
+        continue;
+      }
+      const Located at{located.i[l],  located.j[l],  located.k[l],
+                       located.fx[l], located.fy[l], located.fz[l]};
+      batch.fx[lanes] = at.fx, batch.fy[lanes] = at.fy, batch.fz[lanes] = at.fz;
+      LoadSample(data, s, at, r.shading->gradient, lanes, &batch);
+      pendingLane[pending++] = lanes++;
+    }
+    if (lanes == SampleBatch::kSize && flush()) return true;
   }
-  return false;
+  return flush();
 }
 
 // A surface hit composited into the ray: shaded two-sided diffuse under the scene light with
