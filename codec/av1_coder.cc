@@ -148,7 +148,7 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
   const int s = Subsampled(layout) ? 1 : 0;
   std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
-  if (TenBit(layout) && (img->fmt & AOM_IMG_FMT_HIGHBITDEPTH)) {
+  if (TenBit(layout)) {  // a 10-bit picture: 16-bit samples, whichever decoder made it
     YcocgRToRgb(img, &rgb);
     return rgb;
   }
@@ -160,12 +160,6 @@ std::vector<uint8_t> ImageToRgb(const aom_image_t* img, Av1Layout layout) {
       if (layout == Av1Layout::kGbr444) {
         p[0] = static_cast<uint8_t>(v), p[1] = static_cast<uint8_t>(a);
         p[2] = static_cast<uint8_t>(u);
-        continue;
-      }
-      if (TenBit(layout)) {
-        const int yy = Unscale(a, 0, 4), co = Unscale(u, 512, 2), cg = Unscale(v, 512, 2);
-        const int t = yy - (cg >> 1), g = cg + t, b = t - (co >> 1);
-        p[0] = Clamp255(b + co), p[1] = Clamp255(g), p[2] = Clamp255(b);
         continue;
       }
       const int co = u - 128, cg = v - 128;

@@ -437,6 +437,27 @@ TEST(RayCaster, SampleBatchesChangeNoBitAtAnySimdWidth) {
   }
 }
 
+// One 2 mm voxel of value 200 at the origin.
+Volume OneVoxel() {
+  VolumeGeometry g;
+  g.dims = {1, 1, 1};
+  g.spacing = {2, 2, 2};
+  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
+  v.Set(0, 0, 0, 200);
+  v.UpdateRange();
+  return v;
+}
+
+// 16^3 floats, every fifth NaN.
+Volume WithNans() {
+  VolumeGeometry g;
+  g.dims = {16, 16, 16};
+  Volume v = Volume::Allocate(g, ScalarType::kFloat32).value();
+  for (size_t i = 0; i < v.VoxelCount(); ++i)
+    v.data<float>()[i] = (i % 5 == 0) ? std::nanf("") : static_cast<float>(i % 100);
+  return v;
+}
+
 // The same frame, front plane included; samples and shaded samples counted alike.
 void ExpectEntryDepthsExact(const Volume& v, const TransferFunction& tf, const Camera& cam,
                             const std::string& what, uint64_t* emptyRays) {
@@ -471,17 +492,8 @@ TEST(RayCaster, EntryDepthsChangeNoBit) {
   shearedSpec.spacing = {6.0, 7.0, 9.0};
   shearedSpec.direction = ShearedDirection();
   const Volume sheared = MakePhantom(shearedSpec).value();
-  VolumeGeometry one;
-  one.dims = {1, 1, 1};
-  one.spacing = {2, 2, 2};
-  Volume voxel = Volume::Allocate(one, ScalarType::kUInt8).value();
-  voxel.Set(0, 0, 0, 200);
-  voxel.UpdateRange();
-  VolumeGeometry nanGrid;
-  nanGrid.dims = {16, 16, 16};
-  Volume nan = Volume::Allocate(nanGrid, ScalarType::kFloat32).value();
-  for (size_t i = 0; i < nan.VoxelCount(); ++i)
-    nan.data<float>()[i] = (i % 5 == 0) ? std::nanf("") : static_cast<float>(i % 100);
+  const Volume voxel = OneVoxel();
+  Volume nan = WithNans();
   nan.UpdateRange();
   const Volume speckled8 = Speckled(ScalarType::kUInt8), speckledF = Speckled(ScalarType::kFloat32);
   struct Scene {
@@ -544,12 +556,7 @@ TEST(RayCaster, CameraInsideTheVolumeIsFinite) {
 }
 
 TEST(RayCaster, OneVoxelVolumeIsACube) {
-  VolumeGeometry g;
-  g.dims = {1, 1, 1};
-  g.spacing = {2, 2, 2};
-  Volume v = Volume::Allocate(g, ScalarType::kUInt8).value();
-  v.Set(0, 0, 0, 200);
-  v.UpdateRange();
+  const Volume v = OneVoxel();
   TransferFunction tf;
   tf.opacity = {{0, 1}, {255, 1}};
   RenderSettings s;
@@ -561,11 +568,7 @@ TEST(RayCaster, OneVoxelVolumeIsACube) {
 }
 
 TEST(RayCaster, NanInFloatDataRendersFinite) {
-  VolumeGeometry g;
-  g.dims = {16, 16, 16};
-  Volume v = Volume::Allocate(g, ScalarType::kFloat32).value();
-  for (size_t i = 0; i < v.VoxelCount(); ++i)
-    v.data<float>()[i] = (i % 5 == 0) ? std::nanf("") : static_cast<float>(i % 100);
+  Volume v = WithNans();
   EXPECT_GT(v.UpdateRange(), 0u);
   TransferFunction tf;
   tf.relative = true;

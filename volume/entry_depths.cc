@@ -11,20 +11,16 @@
 namespace vol {
 
 EntryDepths::EntryDepths(const MacroCellGrid& grid, const std::vector<uint8_t>& cellLeap,
-                         const std::array<int, 3>& dims, const Affine3& worldFromVoxel)
+                         const Affine3& worldFromVoxel)
     : worldFromVoxel_(worldFromVoxel) {
   const auto& n = grid.cells();
-  constexpr int kS = MacroCellGrid::kSize;
   auto empty = [&](int cx, int cy, int cz) {
     if (cx < 0 || cy < 0 || cz < 0 || cx >= n[0] || cy >= n[1] || cz >= n[2]) return true;
     return cellLeap[(static_cast<size_t>(cz) * n[1] + cy) * n[0] + cx] != 0;
   };
-  // A cell's extent as the macro-cell walk assigns samples to it: interior faces at multiples
-  // of kSize, the outer faces at -0.5 and n - 0.5; grown by half a voxel.
-  auto lo = [&](int c) { return static_cast<float>(c == 0 ? -1.0 : c * kS - 0.5); };
-  auto hi = [&](int a, int c) {
-    return static_cast<float>(c == n[a] - 1 ? dims[a] : (c + 1) * kS + 0.5);
-  };
+  // A cell's extent as the walk assigns samples to it, grown by half a voxel.
+  auto lo = [&](int c) { return static_cast<float>(grid.CellLo(c) - 0.5); };
+  auto hi = [&](int a, int c) { return static_cast<float>(grid.CellHi(a, c) + 0.5); };
   for (int cz = 0; cz < n[2]; ++cz)
     for (int cy = 0; cy < n[1]; ++cy)
       for (int cx = 0; cx < n[0]; ++cx) {

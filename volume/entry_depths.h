@@ -18,7 +18,7 @@ class EntryDepths {
   // beside an empty cell or the grid's faces: from a camera outside every non-empty cell a ray
   // crosses such a cell's face before any other non-empty cell.
   EntryDepths(const MacroCellGrid& grid, const std::vector<uint8_t>& cellLeap,
-              const std::array<int, 3>& dims, const Affine3& worldFromVoxel);
+              const Affine3& worldFromVoxel);
 
   // For each pixel of `camera`'s image (row-major), a camera depth at or before every point
   // where the ray through the pixel's centre is inside a kept box, +infinity where it meets

@@ -8,6 +8,7 @@ namespace vol {
 
 MacroCellGrid::MacroCellGrid(const Volume& volume) {
   const auto& d = volume.dims();
+  dims_ = {d[0], d[1], d[2]};
   for (int i = 0; i < 3; ++i) cells_[i] = (d[i] + kSize - 1) / kSize;
   const size_t n = static_cast<size_t>(cells_[0]) * cells_[1] * cells_[2];
   min_.resize(n);

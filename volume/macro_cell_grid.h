@@ -18,13 +18,19 @@ class MacroCellGrid {
   static constexpr int kSize = 4;
   explicit MacroCellGrid(const Volume& volume);
   const std::array<int, 3>& cells() const { return cells_; }
+  // Cell c's extent along axis a (voxel coordinates) as the macro-cell walk assigns samples to
+  // it: interior faces at multiples of kSize, the outer faces at -0.5 and n - 0.5.
+  double CellLo(int c) const { return c == 0 ? -0.5 : static_cast<double>(c) * kSize; }
+  double CellHi(int a, int c) const {
+    return c == cells_[a] - 1 ? dims_[a] - 0.5 : (c + 1.0) * kSize;
+  }
   size_t CellCount() const { return min_.size(); }
   float Min(size_t cell) const { return min_[cell]; }
   float Max(size_t cell) const { return max_[cell]; }
   size_t ByteSize() const { return (min_.size() + max_.size()) * sizeof(float); }
 
  private:
-  std::array<int, 3> cells_{};
+  std::array<int, 3> cells_{}, dims_{};
   std::vector<float> min_, max_;
 };
 

@@ -78,6 +78,31 @@ BatchShading MakeBatchShading(const TransferFunction& tf, const RayCaster::Lut& 
   return b;
 }
 
+// The world box around the sample extents of the non-empty cells (cellLeap 0); empty if none.
+Box3 VisibleBounds(const MacroCellGrid& grid, const std::vector<uint8_t>& cellLeap,
+                   const Affine3& worldFromVoxel) {
+  const auto& cells = grid.cells();
+  int lo[3] = {cells[0], cells[1], cells[2]}, hi[3] = {-1, -1, -1};
+  for (int cz = 0; cz < cells[2]; ++cz)
+    for (int cy = 0; cy < cells[1]; ++cy)
+      for (int cx = 0; cx < cells[0]; ++cx)
+        if (cellLeap[(static_cast<size_t>(cz) * cells[1] + cy) * cells[0] + cx] == 0) {
+          const int c[3] = {cx, cy, cz};
+          for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], c[a]);
+            hi[a] = std::max(hi[a], c[a]);
+          }
+        }
+  Box3 bounds;
+  if (hi[0] < 0) return bounds;
+  Vec3 vlo, vhi;
+  for (int a = 0; a < 3; ++a) vlo[a] = grid.CellLo(lo[a]), vhi[a] = grid.CellHi(a, hi[a]);
+  for (int corner = 0; corner < 8; ++corner)
+    bounds.Extend(worldFromVoxel(
+        Vec3(corner & 1 ? vhi.x : vlo.x, corner & 2 ? vhi.y : vlo.y, corner & 4 ? vhi.z : vlo.z)));
+  return bounds;
+}
+
 }  // namespace
 
 RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const RenderSettings& s)
@@ -131,35 +156,10 @@ RayCaster::RayCaster(const Volume& volume, const TransferFunction& tf, const Ren
   batchShading_ = MakeBatchShading(tf_, lut_, worldGradientFromVoxelGradient_, volume.type());
   cellLeap_ = EmptyCellDistances(grid_.cells(), emptyCell);
   if (s.emptySpaceSkipping && s.entryDepths)
-    entryDepths_ =
-        std::make_unique<EntryDepths>(grid_, cellLeap_, volume.dims(), g.WorldFromVoxel());
+    entryDepths_ = std::make_unique<EntryDepths>(grid_, cellLeap_, g.WorldFromVoxel());
   // The visible bounds: the world box around every non-empty cell's sample extent. Outside it
   // R_M shows nothing, so R_I may treat it as the scene's bounding volume.
-  const auto& cells = grid_.cells();
-  const auto& dims = volume.dims();
-  constexpr int kS = MacroCellGrid::kSize;
-  int lo[3] = {cells[0], cells[1], cells[2]}, hi[3] = {-1, -1, -1};
-  for (int cz = 0; cz < cells[2]; ++cz)
-    for (int cy = 0; cy < cells[1]; ++cy)
-      for (int cx = 0; cx < cells[0]; ++cx)
-        if (cellLeap_[(static_cast<size_t>(cz) * cells[1] + cy) * cells[0] + cx] == 0) {
-          const int c[3] = {cx, cy, cz};
-          for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], c[a]);
-            hi[a] = std::max(hi[a], c[a]);
-          }
-        }
-  if (hi[0] >= 0) {
-    Vec3 vlo, vhi;
-    for (int a = 0; a < 3; ++a) {
-      vlo[a] = lo[a] == 0 ? -0.5 : lo[a] * kS;
-      vhi[a] = hi[a] == cells[a] - 1 ? dims[a] - 0.5 : (hi[a] + 1) * kS;
-    }
-    const Affine3 worldFromVoxel = g.WorldFromVoxel();
-    for (int corner = 0; corner < 8; ++corner)
-      visibleBounds_.Extend(worldFromVoxel(Vec3(
-          corner & 1 ? vhi.x : vlo.x, corner & 2 ? vhi.y : vlo.y, corner & 4 ? vhi.z : vlo.z)));
-  }
+  visibleBounds_ = VisibleBounds(grid_, cellLeap_, g.WorldFromVoxel());
 }
 
 size_t RayCaster::AccelerationBytes() const {
