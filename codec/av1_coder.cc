@@ -12,6 +12,7 @@
 #include <aom/aomdx.h>
 
 #include "codec/dav1d_decoder.h"
+#include "codec/ycocg_r.h"
 
 namespace codec {
 
@@ -58,12 +59,6 @@ void RgbToYcocgR(std::span<const uint8_t> rgb, aom_image_t* img) {
       pu[x] = static_cast<uint16_t>(2 * co + 512), pv[x] = static_cast<uint16_t>(2 * cg + 512);
     }
   });
-}
-
-// A decoded 10-bit sample pair back to YCoCg-R's integers (nearest, halves away from 512).
-int Unscale(int v, int offset, int scale) {
-  const int d = v - offset;
-  return d >= 0 ? (d + scale / 2) / scale : -((-d + scale / 2) / scale);
 }
 
 uint8_t Clamp255(int v) { return static_cast<uint8_t>(std::clamp(v, 0, 255)); }
@@ -126,7 +121,7 @@ int Sample(const aom_image_t* img, int plane, int x, int y) {
   return row[x];
 }
 
-// The 10-bit YCoCg-R image back to RGB, row by row on 16-bit planes (ImageToRgb's arithmetic).
+// The 10-bit YCoCg-R image back to RGB, row by row on 16-bit planes (SIMD, codec/ycocg_r.h).
 void YcocgRToRgb(const aom_image_t* img, std::vector<uint8_t>* rgb) {
   const int w = static_cast<int>(img->d_w), h = static_cast<int>(img->d_h);
   tbb::parallel_for(0, h, [&](int y) {
@@ -134,13 +129,7 @@ void YcocgRToRgb(const aom_image_t* img, std::vector<uint8_t>* rgb) {
     for (int c = 0; c < 3; ++c)
       row[c] = reinterpret_cast<const uint16_t*>(img->planes[c] +
                                                  static_cast<ptrdiff_t>(y) * img->stride[c]);
-    uint8_t* p = rgb->data() + static_cast<size_t>(y) * w * 3;
-    for (int x = 0; x < w; ++x, p += 3) {
-      const int yy = Unscale(row[0][x], 0, 4), co = Unscale(row[1][x], 512, 2),
-                cg = Unscale(row[2][x], 512, 2);
-      const int t = yy - (cg >> 1), g = cg + t, b = t - (co >> 1);
-      p[0] = Clamp255(b + co), p[1] = Clamp255(g), p[2] = Clamp255(b);
-    }
+    YcocgRRowToRgb(row[0], row[1], row[2], w, rgb->data() + static_cast<size_t>(y) * w * 3);
   });
 }
 

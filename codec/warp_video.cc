@@ -185,10 +185,22 @@ ibr::StatusOr<VideoFrame> ParseVideoPayload(std::span<const uint8_t> payload, in
   return f;
 }
 
+namespace {
+void FillColour(std::span<const uint8_t> rgb, ibr::Frame* f) {
+  for (size_t i = 0; i < f->PixelCount(); ++i)
+    f->color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+}
+}  // namespace
+
 ibr::Frame FrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb) {
   ibr::Frame f(camera);
-  for (size_t i = 0; i < f.PixelCount(); ++i)
-    f.color[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+  FillColour(rgb, &f);
+  return f;
+}
+
+ibr::Frame ColourFrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb) {
+  ibr::Frame f(camera, ibr::Frame::ColourOnly{});
+  FillColour(rgb, &f);
   return f;
 }
 
@@ -464,7 +476,7 @@ ibr::StatusOr<ibr::Frame> VideoDecoder::Decode(const VideoFrame& f) {
   // The final image's RGB is the decoded RGB: its checksum without a copy of it.
   if (ibr::Crc32(rgb->data(), rgb->size()) != f.checksum)
     return Status(StatusCode::kCorrupt, at + "the final image's checksum differs (diverged)");
-  ibr::Frame final = FrameFromRgb(f.camera, *rgb);
+  ibr::Frame final = ColourFrameFromRgb(f.camera, *rgb);
   IBR_RETURN_IF_ERROR(state_.Advance(f, std::move(rgb).value(), std::move(warp)));
   started_ = true;
   next_ = f.frameIndex + 1;

@@ -232,5 +232,7 @@ class VideoDecoder {
 
 // The final image from RGB bytes (alpha 255), as both sides build it.
 ibr::Frame FrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb);
+// The same colour without depth (ibr::Frame::ColourOnly): the frame VideoDecoder shows.
+ibr::Frame ColourFrameFromRgb(const ibr::Camera& camera, std::span<const uint8_t> rgb);
 
 }  // namespace codec

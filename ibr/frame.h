@@ -19,7 +19,8 @@ inline constexpr float kBackgroundDepth = std::numeric_limits<float>::infinity()
 
 // One rendered image. color is already composited over the background colour (alpha is the
 // accumulated opacity, kept for inspection); depth is the camera depth defined by the renderer
-// that made the frame (docs/renderer.md for R_M), +inf for background. Row-major, row 0 at top.
+// that made the frame (docs/renderer.md for R_M), +inf for background; a final image that a video
+// decoder shows carries no depth (depth empty). Row-major, row 0 at top.
 struct Frame {
   Camera camera;
   std::vector<Rgba8> color;
@@ -34,6 +35,10 @@ struct Frame {
       : camera(cam),
         color(static_cast<size_t>(cam.width()) * cam.height()),
         depth(static_cast<size_t>(cam.width()) * cam.height(), kBackgroundDepth) {}
+  // A colour-only frame (depth empty): what a decoder that holds no depth shows.
+  struct ColourOnly {};
+  Frame(const Camera& cam, ColourOnly)
+      : camera(cam), color(static_cast<size_t>(cam.width()) * cam.height()) {}
   int width() const { return camera.width(); }
   int height() const { return camera.height(); }
   size_t PixelCount() const { return color.size(); }

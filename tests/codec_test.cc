@@ -4,11 +4,13 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
 #include "codec/entropy.h"
 #include "codec/frame_payload.h"
 #include "codec/plane_coder.h"
 #include "codec/residual_coder.h"
+#include "codec/ycocg_r.h"
 #include "ibr/checksum.h"
 #include "ibr/decoder.h"
 #include "ibr/encoder.h"
@@ -292,4 +294,60 @@ TEST(PlaneCoder, DepthBeyondSixteenBitsFallsBackToZstdInsideAJpegXlIFrame) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("unknown plane coder"), std::string::npos);
 }
+
+// The 10-bit layout's RGB -> YCoCg-R, as codec/av1_coder.cc writes it (docs/format.md).
+void ToYcocgR(int r, int g, int b, uint16_t* y, uint16_t* co, uint16_t* cg) {
+  const int o = r - b, t = b + (o >> 1), q = g - t;
+  *y = static_cast<uint16_t>(4 * (t + (q >> 1)));
+  *co = static_cast<uint16_t>(2 * o + 512), *cg = static_cast<uint16_t>(2 * q + 512);
+}
+
+// Every RGB colour comes back exactly through the SIMD rows, at every SIMD width.
+TEST(YcocgR, EveryColourComesBackAtEverySimdWidth) {
+  constexpr int kWidth = 4096;
+  std::vector<uint16_t> y(kWidth), co(kWidth), cg(kWidth);
+  std::vector<uint8_t> rgb(3 * kWidth);
+  for (int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    int wrong = 0;
+    for (int row = 0; row < 4096; ++row) {
+      for (int x = 0; x < kWidth; ++x) {
+        const int c = row * kWidth + x;
+        ToYcocgR(c >> 16, (c >> 8) & 255, c & 255, &y[x], &co[x], &cg[x]);
+      }
+      codec::YcocgRRowToRgb(y.data(), co.data(), cg.data(), kWidth, rgb.data());
+      for (int x = 0; x < kWidth; ++x) {
+        const int c = row * kWidth + x;
+        wrong += rgb[3 * x] != (c >> 16) || rgb[3 * x + 1] != ((c >> 8) & 255) ||
+                 rgb[3 * x + 2] != (c & 255);
+      }
+    }
+    EXPECT_EQ(wrong, 0) << hwy::TargetName(target);
+  }
+  hwy::SetSupportedTargetsForTest(0);
+}
+
+// A lossy decoder's samples are any 10-bit values: the rows give what the pixel reference gives
+// (rounding halves away from the offset, clamping), at every width's tail and SIMD width.
+TEST(YcocgR, AnyTenBitSampleMatchesThePixelReference) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> any(0, 1023);
+  const int edges[] = {0, 1, 2, 3, 510, 511, 512, 513, 514, 1021, 1022, 1023};
+  for (int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    for (int width = 1; width <= 200; ++width) {
+      std::vector<uint16_t> p[3];
+      for (auto& plane : p)
+        for (int x = 0; x < width; ++x)
+          plane.push_back(static_cast<uint16_t>(x % 3 == 0 ? edges[any(rng) % 12] : any(rng)));
+      std::vector<uint8_t> rgb(3 * width), want(3 * width);
+      codec::YcocgRRowToRgb(p[0].data(), p[1].data(), p[2].data(), width, rgb.data());
+      for (int x = 0; x < width; ++x)
+        codec::YcocgRPixelToRgb(p[0][x], p[1][x], p[2][x], &want[3 * x]);
+      EXPECT_EQ(rgb, want) << hwy::TargetName(target) << " width " << width;
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);
+}
+
 }  // namespace

@@ -8,6 +8,4 @@
 namespace ui {
 // The frame's final image, RGB888, row 0 at the top: a deep copy.
 QImage FrameToImage(const ibr::Frame& frame);
-// The depth plane as grey levels: near white, far dark, background black.
-QImage DepthToImage(const ibr::Frame& frame);
 }  // namespace ui
