@@ -462,66 +462,96 @@ struct BatchedRay {
   float depthOpacity, terminationOpacity;
 };
 
-// The lattice points from..to of non-empty macro cells, located SampleBatch::kSize at a time;
-// the occupied interior ones gathered into a batch until it is full (the points between them
-// with a clear occupancy bit take no lane) and interpolated and shaded in SIMD lanes, the other
-// occupied ones taken by `sampleAt`, all composited in order and counted as they are composited
-// (the same bits and counts as sampleAt alone). True when the ray became opaque.
+// A ray's lattice points in SIMD batches: the points of non-empty macro cells, located
+// SampleBatch::kSize at a time; the occupied interior ones gathered into a batch until it is full,
+// across the spans of one march (the points between them with a clear occupancy bit, and the
+// empty cells, take no lane), interpolated and shaded in SIMD lanes; the other occupied ones taken
+// by `sampleAt`; all composited in order and counted as they are composited (the same bits and
+// counts as sampleAt alone, since nothing past the point where the ray became opaque is).
 template <typename T, typename SampleFn>
-bool SampleInBatches(const T* data, const Sampler& s, const BatchedRay& r, int64_t from, int64_t to,
-                     SampleFn& sampleAt, RayComposite* ray, uint64_t* samples, uint64_t* shaded) {
+class SampleGatherer {
+ public:
+  SampleGatherer(const T* data, const Sampler& s, const BatchedRay& r, SampleFn& sampleAt,
+                 RayComposite* ray, uint64_t* samples, uint64_t* shaded)
+      : data_(data),
+        s_(s),
+        r_(r),
+        sampleAt_(sampleAt),
+        ray_(ray),
+        samples_(samples),
+        shaded_(shaded) {}
+
+  // Gathers the lattice points from..to; true when the ray became opaque.
+  bool Add(int64_t from, int64_t to) {
+    const uint64_t* words = r_.occupancy->words();
+    for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
+      const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
+      const uint32_t interior = LocateSampleBatch(r_.lattice, base, n, &located_);
+      for (int l = 0; l < n; ++l) {
+        if (!((words[located_.word[l]] >> located_.bit[l]) & 1)) continue;
+        pendingK_[pending_] = base + l;
+        if (!((interior >> l) & 1)) {  // on the grid's outer layers: taken alone
+          pendingLane_[pending_++] = -1;
+        } else {
+          const Located at{located_.i[l],  located_.j[l],  located_.k[l],
+                           located_.fx[l], located_.fy[l], located_.fz[l]};
+          batch_.fx[lanes_] = at.fx, batch_.fy[lanes_] = at.fy, batch_.fz[lanes_] = at.fz;
+          LoadSample(data_, s_, at, r_.shading->gradient, lanes_, &batch_);
+          pendingLane_[pending_++] = lanes_++;
+        }
+        // A full batch is shaded at once, the rest of the located points gathered after it.
+        if ((lanes_ == SampleBatch::kSize || pending_ == kPending) && Flush()) return true;
+      }
+    }
+    return false;
+  }
+
+  // Shades the gathered lanes and composites the pending points in order (what follows the point
+  // where the ray became opaque is dropped); true when opaque.
+  bool Flush() {
+    if (lanes_) ShadeSampleBatch(*r_.shading, r_.light, lanes_, &batch_);
+    const double dt = r_.lattice.dt;
+    const int pending = pending_;
+    pending_ = lanes_ = 0;
+    for (int q = 0; q < pending; ++q) {
+      const int64_t kk = pendingK_[q];
+      const int l = pendingLane_[q];
+      if (l < 0) {
+        if (sampleAt_(kk)) return true;
+        continue;
+      }
+      ++*samples_;
+      if (!(batch_.alpha[l] > 0.0f)) continue;
+      if (r_.shading->gradient) ++*shaded_;
+      if (ray_->Add(kk * dt, dt, batch_.alpha[l], batch_.r[l], batch_.g[l], batch_.b[l],
+                    r_.depthOpacity, r_.terminationOpacity))
+        return true;
+    }
+    return false;
+  }
+
+ private:
   // Where the lattice points fall (located 8 at a time), and the occupied interior ones
   // gathered in order into the shading batch: one batch per thread each, cleared once (a lane
   // without a sample of its own holds finite values).
-  static thread_local SampleBatch located{}, batch{};
+  static thread_local SampleBatch located_, batch_;
+  const T* data_;
+  const Sampler& s_;
+  const BatchedRay& r_;
+  SampleFn& sampleAt_;
+  RayComposite* ray_;
+  uint64_t *samples_, *shaded_;
   // The occupied points pending in lattice order: a shading lane (>= 0) or -1 (taken alone).
-  int64_t pendingK[2 * SampleBatch::kSize];
-  int pendingLane[2 * SampleBatch::kSize];
-  int pending = 0, lanes = 0;
-  const double dt = r.lattice.dt;
-  // Shades the gathered lanes and composites the pending points in order; true when opaque.
-  auto flush = [&]() {
-    if (lanes) ShadeSampleBatch(*r.shading, r.light, lanes, &batch);
-    for (int q = 0; q < pending; ++q) {
-      const int64_t kk = pendingK[q];
-      const int l = pendingLane[q];
-      if (l < 0) {
-        if (sampleAt(kk)) return true;
-        continue;
-      }
-      ++*samples;
-      if (!(batch.alpha[l] > 0.0f)) continue;
-      if (r.shading->gradient) ++*shaded;
-      if (ray->Add(kk * dt, dt, batch.alpha[l], batch.r[l], batch.g[l], batch.b[l], r.depthOpacity,
-                   r.terminationOpacity))
-        return true;
-    }
-    pending = lanes = 0;
-    return false;
-  };
-  const uint64_t* words = r.occupancy->words();
-  for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
-    const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
-    if ((lanes + n > SampleBatch::kSize || pending + n > 2 * SampleBatch::kSize) && flush())
-      return true;
-    const uint32_t interior = LocateSampleBatch(r.lattice, base, n, &located);
-    for (int l = 0; l < n; ++l) {
-      if (!((words[located.word[l]] >> located.bit[l]) & 1)) continue;
-      pendingK[pending] = base + l;
-      if (!((interior >> l) & 1)) {  // on the grid's outer layers: taken alone
-        pendingLane[pending++] = -1;
-        continue;
-      }
-      const Located at{located.i[l],  located.j[l],  located.k[l],
-                       located.fx[l], located.fy[l], located.fz[l]};
-      batch.fx[lanes] = at.fx, batch.fy[lanes] = at.fy, batch.fz[lanes] = at.fz;
-      LoadSample(data, s, at, r.shading->gradient, lanes, &batch);
-      pendingLane[pending++] = lanes++;
-    }
-    if (lanes == SampleBatch::kSize && flush()) return true;
-  }
-  return flush();
-}
+  static constexpr int kPending = 2 * SampleBatch::kSize;
+  int64_t pendingK_[kPending];
+  int pendingLane_[kPending];
+  int pending_ = 0, lanes_ = 0;
+};
+
+template <typename T, typename SampleFn>
+thread_local SampleBatch SampleGatherer<T, SampleFn>::located_{};
+template <typename T, typename SampleFn>
+thread_local SampleBatch SampleGatherer<T, SampleFn>::batch_{};
 
 // A surface hit composited into the ray: shaded two-sided diffuse under the scene light with
 // the transfer function's ambient and diffuse terms (no specular: view-independent, as DESIGN.md
@@ -681,12 +711,11 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const Vec3 dirWorld = camera.RayDirection(x + 0.5, y + 0.5);
   const Vec3 o = voxelFromWorld_(camera.eye());
   const Vec3 d = voxelFromWorld_.ApplyToVector(dirWorld);
-  const Vec3& bg = settings_.background;
   double t0, t1;
   const bool inGrid = ClipToGrid(o, d, dims, &t0, &t1);
   RayComposite ray;
   if (!inGrid && !surfaces_) {
-    ray.Write(bg, outColor, outDepth, outFront, outObject);
+    ray.Write(settings_.background, outColor, outDepth, outFront, outObject);
     return;
   }
   const double dirLength = ibr::Length(dirWorld);
@@ -696,7 +725,6 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
       inGrid ? static_cast<int64_t>(std::ceil(std::max(t0, static_cast<double>(startDepth)) / dt))
              : 1;
   const int64_t kEnd = inGrid ? static_cast<int64_t>(std::floor(t1 / dt)) : 0;
-
   const Vec3 toEye = (-1.0 / dirLength) * dirWorld;
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
   const bool needGradient = tf_.shading.enabled || !tf_.gradientOpacity.empty();
@@ -725,17 +753,21 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
   const BatchRay lattice = BatchLattice(o, d, dt, s, occupancy_);
   const BatchedRay batched{lattice,     &batchShading_, shading.L,
                            &occupancy_, depthOpacity,   terminationOpacity};
+  SampleGatherer<T, decltype(sampleAt)> gatherer(data, s, batched, sampleAt, &ray, &samples,
+                                                 &shaded);
   auto sampleSpan = [&](int64_t from, int64_t to) -> bool {
-    if (batched_)
-      return SampleInBatches(data, s, batched, from, to, sampleAt, &ray, &samples, &shaded);
+    if (batched_) return gatherer.Add(from, to);
     for (int64_t kk = from; kk <= to; ++kk)
       if (sampleAt(kk)) return true;
     return false;
   };
-  // The samples from..to; true when the ray became opaque.
+  // The samples from..to, all composited before it returns; true when the ray became opaque.
   auto march = [&](int64_t from, int64_t to) -> bool {
-    if (!skipping) return sampleSpan(from, to);
-    MarchMacroCells(o, d, dt, from, to, sampleSpan, &skipped);
+    if (skipping)
+      MarchMacroCells(o, d, dt, from, to, sampleSpan, &skipped);
+    else
+      sampleSpan(from, to);
+    gatherer.Flush();  // nothing pending once opaque, nor without batches
     return ray.A >= terminationOpacity;
   };
   auto addSurface = [&](const SurfaceHit& h) {
@@ -745,10 +777,8 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
     MarchWithSurfaces(camera.eye(), dirWorld, dt, startDepth, k, kEnd, march, addSurface);
   else
     march(k, kEnd);
-  counters[0] += samples;
-  counters[1] += shaded;
-  counters[2] += skipped;
-  ray.Write(bg, outColor, outDepth, outFront, outObject);
+  counters[0] += samples, counters[1] += shaded, counters[2] += skipped;
+  ray.Write(settings_.background, outColor, outDepth, outFront, outObject);
 }
 
 template <typename T>
