@@ -464,8 +464,9 @@ struct BatchedRay {
 
 // A ray's lattice points in SIMD batches: the points of non-empty macro cells, located
 // SampleBatch::kSize at a time; the occupied interior ones gathered into a batch until it is full,
-// across the spans of one march (the points between them with a clear occupancy bit, and the
-// empty cells, take no lane), interpolated and shaded in SIMD lanes; the other occupied ones taken
+// across the spans of one march while fewer than half a batch are pending at a span's end (the
+// points between them with a clear occupancy bit, and the empty cells, take no lane),
+// interpolated and shaded in SIMD lanes; the other occupied ones taken
 // by `sampleAt`; all composited in order and counted as they are composited (the same bits and
 // counts as sampleAt alone, since nothing past the point where the ray became opaque is).
 template <typename T, typename SampleFn>
@@ -503,7 +504,9 @@ class SampleGatherer {
         if ((lanes_ == SampleBatch::kSize || pending_ == kPending) && Flush()) return true;
       }
     }
-    return false;
+    // At a span's end, half a batch pending is composited: a ray that turns opaque there (a bone
+    // surface) stops sooner; one that stays thin fills its batch across spans.
+    return pending_ >= SampleBatch::kSize / 2 && Flush();
   }
 
   // Shades the gathered lanes and composites the pending points in order (what follows the point
