@@ -121,11 +121,18 @@ struct SampleLinks {
     return x >= 0 && x < W && y >= 0 && y < H ? static_cast<double>(depth[y * W + x])
                                               : static_cast<double>(kBackgroundDepth);
   }
+  // At, or (kInside: every sample read lies in the image) the sample without the bounds test.
+  template <bool kInside>
+  double Read(int x, int y) const {
+    if constexpr (kInside) return static_cast<double>(depth[y * W + x]);
+    return At(x, y);
+  }
   // Connected when the gap is under the threshold or (kSurface) continues the slope on either
   // side: a second difference under the threshold (infinite depths never pass). Symmetric:
   // (x, y) to (x + dx, y + dy) is the same test as back, operand for operand.
+  template <bool kInside>
   bool Connected(int x, int y, int dx, int dy) const {
-    const double p = At(x, y), q = At(x + dx, y + dy);
+    const double p = Read<kInside>(x, y), q = Read<kInside>(x + dx, y + dy);
     if (!std::isfinite(p) || !std::isfinite(q)) return false;
     if (ids && ids[y * W + x] != ids[(y + dy) * W + x + dx]) return false;
     if (std::fabs(q - p) < threshold) return true;
@@ -137,7 +144,8 @@ struct SampleLinks {
       const double inv = 2.0 / b - 1.0 / a;
       return inv > 0 ? 1.0 / inv : static_cast<double>(kBackgroundDepth);
     };
-    const double before = At(x - dx, y - dy), after = At(x + 2 * dx, y + 2 * dy);
+    const double before = Read<kInside>(x - dx, y - dy),
+                 after = Read<kInside>(x + 2 * dx, y + 2 * dy);
     return std::isfinite(before) && std::isfinite(after) &&
            std::fabs(q - extrapolated(before, p)) < threshold &&
            std::fabs(p - extrapolated(after, q)) < threshold;
@@ -147,10 +155,15 @@ struct SampleLinks {
   std::vector<uint8_t> All() const {
     std::vector<uint8_t> forward(static_cast<size_t>(W) * H), links(forward.size());
     tbb::parallel_for(0, H, [&](int y) {
+      const bool innerRow = y >= 2 && y < H - 2;  // the tests read up to 2 samples away
       for (int x = 0; x < W; ++x) {
+        const bool inside = innerRow && x >= 2 && x < W - 2;
         uint8_t bits = 0;
-        for (int k = 0; k < 4; ++k)
-          if (Connected(x, y, kNeighbourX[k], kNeighbourY[k])) bits |= 1u << k;
+        for (int k = 0; k < 4; ++k) {
+          const int dx = kNeighbourX[k], dy = kNeighbourY[k];
+          if (inside ? Connected<true>(x, y, dx, dy) : Connected<false>(x, y, dx, dy))
+            bits |= 1u << k;
+        }
         forward[static_cast<size_t>(y) * W + x] = bits;
       }
     });
