@@ -466,9 +466,9 @@ struct BatchedRay {
 // SampleBatch::kSize at a time; the occupied interior ones gathered into a batch until it is full,
 // across the spans of one march while fewer than half a batch are pending at a span's end (the
 // points between them with a clear occupancy bit, and the empty cells, take no lane),
-// interpolated and shaded in SIMD lanes; the other occupied ones taken
-// by `sampleAt`; all composited in order and counted as they are composited (the same bits and
-// counts as sampleAt alone, since nothing past the point where the ray became opaque is).
+// interpolated and shaded in SIMD lanes; the other occupied ones taken by `sampleAt`; all
+// composited in order and counted as they are composited (the same bits and counts as sampleAt
+// alone, since nothing past the point where the ray became opaque is).
 template <typename T, typename SampleFn>
 class SampleGatherer {
  public:
@@ -605,10 +605,10 @@ struct PendingSpan {
 
 // Walk the macro cells the ray crosses (a 3D DDA); within a non-empty cell sample every lattice
 // point before the exit, skip an empty cell's points. Cell boundaries are computed afresh for
-// each cell (no accumulated error): interior faces at multiples of kSize, the outer faces at
-// -0.5 and n - 0.5. An empty cell whose neighbours are empty too (cellLeap_ = D > 1) is left
-// in one jump to where the ray leaves the cube of cells within D - 1 of it, computed by the same
-// face formula, and the walk restarts at the next lattice point as a hinted ray starts.
+// each cell (no accumulated error, MacroCellGrid::CellLo/CellHi). An empty cell whose neighbours
+// are empty too (cellLeap_ = D > 1) is left in one jump to where the ray leaves the cube of cells
+// within D - 1 of it, computed by the same face formula, and the walk restarts at the next lattice
+// point as a hinted ray starts.
 template <typename SpanFn>
 inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, int64_t k,
                                        int64_t kEnd, SpanFn& sampleSpan, uint64_t* skips) const {
@@ -625,9 +625,7 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
   // The parameter where the ray leaves cell index ca along axis a.
   auto face = [&](int a, int ca) -> double {
     if (step[a] == 0) return 1e300;
-    double plane = step[a] > 0 ? (ca == cells[a] - 1 ? dims[a] - 0.5 : (ca + 1.0) * kS)
-                               : (ca == 0 ? -0.5 : ca * static_cast<double>(kS));
-    return (plane - o[a]) * invD[a];
+    return ((step[a] > 0 ? grid_.CellHi(a, ca) : grid_.CellLo(ca)) - o[a]) * invD[a];
   };
   // The cell of lattice point kk and its exits.
   auto enter = [&](int64_t kk) {
