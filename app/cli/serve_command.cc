@@ -25,6 +25,10 @@ void AddServeCommand(CLI::App* cli, Runner* chosen) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--timeout", o->timeoutSeconds, "seconds a client may stay silent")
       ->check(CLI::Range(1, 3600));
+  cmd->add_option("--nice", o->nice,
+                  "lower the server's priority by this much (0-19; its renders yield to a viewer "
+                  "or GUI on the same machine)")
+      ->check(CLI::Range(0, 19));
   cmd->add_option("--tls-cert", o->tls.certFile, "TLS: the server's certificate chain (PEM)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--tls-key", o->tls.keyFile, "TLS: its private key (PEM)")

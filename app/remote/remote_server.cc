@@ -1,7 +1,13 @@
 // `ibrac serve`: the server side. Each session has its own encoder (and so its own I-frames);
 // R_M and the volume are shared, read-only.
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <thread>
 
@@ -182,9 +188,25 @@ void Session(MessageSocket& sock, uint32_t id, Catalog& catalog, const std::stri
   }
 }
 
+// Lowers the priority of every thread of the process by n. Linux keeps one per thread and a new
+// thread inherits its creator's, so later sessions and TBB workers follow; the threads that
+// libraries started while loading (OpenVDB's log4cplus, by way of OpenImageIO) are set here.
+bool LowerPriority(int n) {
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const int tid = std::atoi(task.path().filename().c_str());
+    errno = 0;
+    const int now = getpriority(PRIO_PROCESS, tid);
+    if (now == -1 && errno != 0) continue;  // the thread has ended
+    if (setpriority(PRIO_PROCESS, tid, std::min(19, now + n)) != 0 && errno != ESRCH) return false;
+  }
+  return !ec;
+}
+
 }  // namespace
 
 int RunServe(const ServeOptions& o) {
+  if (o.nice > 0 && !LowerPriority(o.nice)) return Fail("--nice: cannot lower the priority");
   std::string host;
   int port = 0;
   if (!SplitAddress(o.listen, &host, &port)) return Fail("--listen must be HOST:PORT");
