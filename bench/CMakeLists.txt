@@ -35,7 +35,7 @@ add_executable(warp_quality warp_quality.cc)
 target_link_libraries(warp_quality PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)
 
 add_executable(preview_speed preview_speed.cc)
-target_link_libraries(preview_speed PRIVATE codec CLI11::CLI11 fmt::fmt)
+target_link_libraries(preview_speed PRIVATE codec app_output CLI11::CLI11 fmt::fmt)
 
 add_executable(warp_structure warp_structure.cc)
 target_link_libraries(warp_structure PRIVATE app_pipeline CLI11::CLI11 fmt::fmt)

@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
+#include "app/output/heap.h"
 #include "app/pipeline/live_session.h"
 #include "codec/archive_decoder.h"
 #include "codec/frame_payload.h"
@@ -115,6 +116,7 @@ void Print(const char* name, const Run& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  app::KeepFrameBuffersInTheHeap();  // as the GUI's main does
   app::SceneOptions o;
   o.degrees = 180;
   CLI::App cli{"live mode in both codings: pose to exact frame and to preview"};

@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
+#include "app/output/heap.h"
 #include "codec/archive.h"
 #include "codec/archive_decoder.h"
 #include "ibr/image_metrics.h"
@@ -50,6 +51,7 @@ double TimePreview(const codec::StreamDecoder& d, const ibr::Camera& c, int step
 }  // namespace
 
 int main(int argc, char** argv) {
+  app::KeepFrameBuffersInTheHeap();  // as a client's main does
   std::string path;
   int step = 2, repeat = 3;
   CLI::App cli{"the client's preview, full against coarse"};

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "app/output/file_output.h"
+#include "app/output/heap.h"
 #include "app/pipeline/archive_encode.h"
 #include "app/pipeline/scene_setup.h"
 #include "codec/archive.h"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   // A volume is read in a child process of this program (before Qt starts in that child).
   if (auto child = vol::RunVolumeReaderChild(argc, argv)) return *child;
   app::ReportFileSizeLimitAsError();
+  app::KeepFrameBuffersInTheHeap();
   app::ReadVolumesInChildProcess(vol::ReaderProgram());
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication application(argc, argv);
