@@ -8,6 +8,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Image files: depth as EXR (OpenEXR), Fig. 6's JPEG and GIF (libjpeg-turbo, giflib). OpenImageIO
+# only in bench/ (its 260 libraries took 0.3 s to load in every ibrac process).
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(GIF REQUIRED)
 find_package(OpenImageIO REQUIRED)
 # Debian's OIIO config lists a missing /usr/include/opencv4 (ENVIRONMENT.md pitfall 9).
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)

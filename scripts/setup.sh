@@ -5,7 +5,7 @@ PKGS=(
   build-essential cmake pkg-config ninja-build
   libvtk9-dev libvtk9-qt-dev
   libinsighttoolkit5-dev libgdcm-dev libgdcm-tools libfftw3-dev
-  libopenimageio-dev openimageio-tools
+  libopenimageio-dev openimageio-tools libopenexr-dev libjpeg-dev libgif-dev
   qtbase5-dev libqt5opengl5-dev libqt5charts5-dev
   zlib1g-dev libzstd-dev libpng-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev ffmpeg
   libembree-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev

@@ -235,5 +235,21 @@ one_line_failure decode-out-of-space
 rc=$?
 one_line_failure render-out-of-space
 [ -z "$(ls -A "$dir/full")" ] || { echo "FAIL half-written files: $(ls "$dir/full")"; fail=1; }
+# Room for the colour but not the depth: OpenEXR's write fails (by exception or at close, which
+# only the stream's state reports) and leaves no depth file, whole or partial.
+"$ibrac" render "$dir/head.nrrd" --tf ct-skin --frames 1 --size 200x200 --out "$dir/sizes" >/dev/null
+png=$(stat -c %s "$dir/sizes/frame_0000.png")
+exr=$(stat -c %s "$dir/sizes/frame_0000_depth.exr")
+limit=$((png / 1024 + 1))
+if [ "$exr" -gt $((limit * 1024)) ]; then
+  (ulimit -f $limit; exec "$ibrac" render "$dir/head.nrrd" --tf ct-skin --frames 1 --size 200x200 \
+    --out "$dir/full_depth") >/dev/null 2>"$dir/err"
+  rc=$?
+  one_line_failure render-depth-out-of-space
+  [ -f "$dir/full_depth/frame_0000.png" ] && [ "$(ls "$dir/full_depth")" = "frame_0000.png" ] ||
+    { echo "FAIL depth out of space left: $(ls "$dir/full_depth")"; fail=1; }
+else
+  echo "FAIL set-up: the depth file ($exr bytes) fits where the colour ($png) does"; fail=1
+fi
 
 exit $fail

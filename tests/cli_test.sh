@@ -92,6 +92,10 @@ expect_ok path path orbit --volume "$dir/head.nrrd" --frames 3 --size 32x24 -o "
 expect_ok render render "$dir/head.nrrd" --tf ct-bone --path "$dir/p.json" --out "$dir/r"
 [ -f "$dir/r/frame_0002.png" ] && [ -f "$dir/r/frame_0002_depth.exr" ] ||
   { echo "FAIL render wrote no frames"; fail=1; }
+# The depth file as another reader (OpenImageIO's iinfo) sees it: one float channel Z.
+iinfo -v "$dir/r/frame_0002_depth.exr" | grep -qE "32 x +24, 1 channel, float openexr" &&
+  iinfo -v "$dir/r/frame_0002_depth.exr" | grep -q "channel list: Z" ||
+  { echo "FAIL the depth EXR: $(iinfo -v "$dir/r/frame_0002_depth.exr" | head -2)"; fail=1; }
 expect_error bad-light render "$dir/head.nrrd" --light sideways --out "$dir/r"
 printf '{"frames": [{"eye": [0,0,0], "target": [0,0,0]}]}' >"$dir/bad.json"
 expect_error degenerate-path render "$dir/head.nrrd" --path "$dir/bad.json" --out "$dir/r"

@@ -79,12 +79,13 @@ for f in "$dir"/arc/*.png; do
   n=$((n + 1))
 done
 [ "$n" -eq 12 ] && echo "ok   12 frames over the network equal the archive's" || { echo "FAIL $n frames"; fail=1; }
-# Every thread of the server (sessions, TBB workers) runs 10 below this shell's priority (--nice's
-# default), so that its renders yield the cores to a viewer on the same machine.
+# Every thread of the server (main, the silent client's session, any TBB worker) runs 10 below
+# this shell's priority (--nice's default), so that its renders yield the cores to a viewer on the
+# same machine.
 want=$(( $(nice) + 10 > 19 ? 19 : $(nice) + 10 ))
 niceness=$(for t in /proc/$server/task/*/stat; do sed 's/.*) //' "$t" | awk '{print $17}'; done | sort -u | tr '\n' ' ')
 threads=$(ls /proc/$server/task | wc -l)
-[ "$niceness" = "$want " ] && [ "$threads" -gt 2 ] && echo "ok   the server's $threads threads at niceness $want" ||
+[ "$niceness" = "$want " ] && [ "$threads" -ge 2 ] && echo "ok   the server's $threads threads at niceness $want" ||
   { echo "FAIL the server's $threads threads at niceness $niceness, not $want"; fail=1; }
 kill -0 $server 2>/dev/null && echo "ok   the server survived every bad client" || { echo "FAIL the server died"; fail=1; }
 

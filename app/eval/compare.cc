@@ -7,11 +7,11 @@
 #include <fstream>
 #include <limits>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
 #include "app/eval/compare_video.h"
+#include "app/eval/image_baselines.h"
 #include "app/eval/jpegls_baseline.h"
 #include "app/eval/video_baseline.h"
 #include "app/output/error_line.h"
@@ -61,17 +61,6 @@ Summary Summarize(const std::vector<double>& psnr) {
 }
 json Num(double v) { return std::isfinite(v) ? json(v) : json("inf"); }
 
-size_t ImageFileBytes(const ibr::Frame& f, const std::string& file, const char* compression) {
-  std::vector<uint8_t> rgb = ibr::RgbBytes(f);
-  auto out = OIIO::ImageOutput::create(file);
-  OIIO::ImageSpec spec(f.width(), f.height(), 3, OIIO::TypeDesc::UINT8);
-  if (compression) spec.attribute("Compression", compression);
-  if (!out || !out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
-    return 0;
-  out->close();
-  return fs::file_size(file);
-}
-
 struct IbracSetting {
   std::string label;
   int iframeStep = 1;
@@ -120,9 +109,9 @@ json Fig6(const Scene& scene, const ibr::PathFrame& f, uint64_t bytes, const std
   return {{"frame", f.index},
           {"residualPixels", f.frame.residualPixels},
           {"ibracBytes", bytes},
-          {"pngBytes", ImageFileBytes(residualImage, base + ".png", nullptr)},
-          {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg:75")},
-          {"gifBytes", ImageFileBytes(residualImage, base + ".gif", nullptr)}};
+          {"pngBytes", ImageFileBytes(residualImage, base + ".png", "png")},
+          {"jpeg75Bytes", ImageFileBytes(residualImage, base + ".jpg", "jpeg75")},
+          {"gifBytes", ImageFileBytes(residualImage, base + ".gif", "gif")}};
 }
 
 // Encodes the truth frames' cameras into `file` (ibr::PathEncoder, as `ibrac encode`).

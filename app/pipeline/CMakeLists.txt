@@ -5,4 +5,4 @@ add_library(app_pipeline STATIC scene_setup.cc archive_encode.cc archive_export.
   video_encode.cc video_export.cc plate_images.cc frame_io.cc live_session.cc
   live_worker.cc)
 target_link_libraries(app_pipeline PUBLIC volume ibr codec app_output
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb PkgConfig::FFMPEG)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json OpenEXR::OpenEXR TBB::tbb PkgConfig::FFMPEG)

@@ -1,4 +1,5 @@
-// Writing depth as an image file: EXR float depth (OpenImageIO). Colour: app/output/png_writer.h.
+// Writing depth as an image file: EXR float depth, one channel Z (OpenEXR). Colour:
+// app/output/png_writer.h.
 #pragma once
 
 #include <string>

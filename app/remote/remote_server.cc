@@ -189,8 +189,9 @@ void Session(MessageSocket& sock, uint32_t id, Catalog& catalog, const std::stri
 }
 
 // Lowers the priority of every thread of the process by n. Linux keeps one per thread and a new
-// thread inherits its creator's, so later sessions and TBB workers follow; the threads that
-// libraries started while loading (OpenVDB's log4cplus, by way of OpenImageIO) are set here.
+// thread inherits its creator's, so later sessions and TBB workers follow; any thread a library
+// started while loading is set here (OpenVDB's log4cplus started four when ibrac linked
+// OpenImageIO).
 bool LowerPriority(int n) {
   std::error_code ec;
   for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
