@@ -4,10 +4,13 @@
 // the client's decoding included) and to its preview shown meanwhile (the GUI's: the paper's
 // codec::StreamDecoder from the newest I-frame and the frame shown, the video coding's
 // codec::VideoPreviewer; the coarse pass above 200,000 pixels, codec::PreviewStep). Mean and
-// p99 of each, the frames' bytes, and each coding's PSNR of the sequence against full renders.
+// p99 of each, the frames' bytes, and each coding's PSNR of the sequence against full renders;
+// then the previews again as a drag in the GUI has them: while app::LiveWorker renders the pose.
 // Usage: live_speed VOLUME [--frames 60] [--degrees 180] [--size 512x512]
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -16,6 +19,7 @@
 
 #include "app/output/heap.h"
 #include "app/pipeline/live_session.h"
+#include "app/pipeline/live_worker.h"
 #include "codec/archive_decoder.h"
 #include "codec/frame_payload.h"
 #include "ibr/image_metrics.h"
@@ -105,6 +109,51 @@ ibr::StatusOr<Run> Video(app::Scene& scene, const std::vector<ibr::Frame>& truth
   return run;
 }
 
+// As the GUI's drag: each pose handed to app::LiveWorker and its preview computed at once on this
+// thread (the GUI's), while the worker renders that pose's exact frame on the same cores.
+Times Busy(app::Scene& scene, const std::vector<ibr::Frame>& truth, bool video) {
+  app::VideoOptions v;
+  v.warpMinDegrees = 0, v.lookahead = 0, v.speed = 8;
+  std::optional<app::LiveSession> live;
+  if (video)
+    live.emplace(scene, v);
+  else
+    live.emplace(scene);
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  app::LiveWorker worker(*live, scene.caster->background(), [&] {
+    std::lock_guard lock(m);
+    done = true;
+    cv.notify_one();
+  });
+  codec::StreamDecoder paper(scene.Header());
+  std::optional<codec::VideoPreviewer> previewer;
+  Times t;
+  for (const ibr::Frame& f : truth) {
+    const ibr::Camera& c = f.camera;
+    done = false;  // the worker is idle: nothing else writes it now
+    worker.Request(c.pose());
+    const auto t0 = ibr::Clock::now();
+    const int step = codec::PreviewStep(c.width(), c.height());
+    const bool shown =
+        video ? previewer && previewer->Preview(c, step).ok() : paper.Preview(c, step).ok();
+    if (shown) t.ms.push_back(ibr::MsSince(t0));
+    std::unique_lock lock(m);
+    cv.wait(lock, [&] { return done; });
+    lock.unlock();
+    std::optional<app::LiveWorker::Shown> frame = worker.Take();
+    if (!frame) continue;
+    if (video) {
+      previewer = frame->previewer;
+    } else {
+      if (frame->iframe) paper.AddIFrame(frame->iframeId, *frame->iframe);
+      paper.SetShown(frame->final);
+    }
+  }
+  return t;
+}
+
 void Print(const char* name, const Run& r) {
   fmt::print(
       "{:8s} exact frame mean {:7.1f} ms p99 {:7.1f} | preview mean {:5.1f} ms p99 {:5.1f} "
@@ -143,6 +192,13 @@ int main(int argc, char** argv) {
   }
   Print("exact", paper);
   Print("compact", *video);
+  for (const bool v : {false, true}) {
+    const Times busy = Busy(*scene, truth, v);
+    fmt::print(
+        "{:8s} preview while the live worker renders the pose: mean {:5.1f} ms p99 {:5.1f} ({} "
+        "previews)\n",
+        v ? "compact" : "exact", busy.Mean(), busy.P99(), busy.ms.size());
+  }
   fmt::print("compact against exact: {:.1f}x fewer bytes, exact frame {:.2f}x the time\n",
              static_cast<double>(paper.bytes) / video->bytes,
              video->exact.Mean() / paper.exact.Mean());

@@ -203,16 +203,8 @@ struct Image {
   }
 };
 
-// libaom's encoder threads, by speed: two at cpu-used 8 (the interactive speed), else one; the
-// same on any machine. Its bytes depend on the count (one thread and two differ by a few bytes)
-// but not on the scheduling (identical over runs and with the process pinned to one core), so
-// an archive never depends on the machine. Measured on 2 cores (docs/benchmarks.md): at speed 8
-// two threads code 1.6x faster for 0.01-0.9 % more bytes at the same PSNR (a streamed frame
-// 1.2x sooner); at speed 4 only 1.07x faster for 1.0 % more, so the archive's speed keeps one.
-unsigned EncoderThreads(int cpuUsed) { return cpuUsed >= 8 ? 2 : 1; }
-
 // A libaom encoder in good-quality mode, frames in order (no look-ahead: the warp injected is
-// the coded frame's), EncoderThreads threads, one quantizer for every frame (with the
+// the coded frame's), one thread, one quantizer for every frame (with the
 // reference configuration below libaom's constant-quality mode treats frames as golden-frame
 // updates and boosts them: measured 55 dB at 10x the bytes), key frames only where asked.
 // `monochrome10`: the 10-bit monochrome stream of a plane.
@@ -230,7 +222,11 @@ Status OpenEncoder(aom_codec_ctx_t* ctx, int width, int height, int quantizer, i
   cfg.g_w = static_cast<unsigned>(width), cfg.g_h = static_cast<unsigned>(height);
   cfg.g_timebase = {1, 30};
   cfg.g_lag_in_frames = 0;
-  cfg.g_threads = EncoderThreads(cpuUsed);
+  // One thread: with two (libaom 3.6's row multi-threading, at cpu-used 8), the encoder's
+  // reconstruction of a frame predicted from the injected warp was not what its stream decodes
+  // to at 12 degrees a frame (LiveSession.TheCompactCodingStaysExactWhenTheCameraTurnsFast);
+  // without row multi-threading the second thread bought nothing (docs/benchmarks.md).
+  cfg.g_threads = 1;
   cfg.g_profile = profile;
   cfg.rc_end_usage = AOM_Q;
   cfg.rc_min_quantizer = cfg.rc_max_quantizer = static_cast<unsigned>(quantizer);

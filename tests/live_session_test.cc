@@ -2,6 +2,7 @@
 // redraws that encode nothing, the recording, and a restart that begins with an I-frame; and
 // app::LiveWorker, which encodes it on its own thread: the newest pose wins.
 #include <condition_variable>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 
@@ -206,3 +207,25 @@ TEST(LiveSession, TheVideoCodingShowsWhatAClientDecodes) {
 }
 
 }  // namespace
+
+// The compact coding at 12 degrees a frame on the sample head at 512x512, libaom at the
+// interactive speed: every frame the session's client decodes equals the encoder's (ShowVideo
+// fails with "diverged" otherwise). With libaom's encoder on two threads at cpu-used 8 (libaom
+// 3.6) its reconstruction of frame 2 was not what the stream decodes to.
+TEST(LiveSession, TheCompactCodingStaysExactWhenTheCameraTurnsFast) {
+  const char* ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+  if (!std::filesystem::exists(ch2)) GTEST_SKIP() << "mricron-data not installed";
+  app::SceneOptions o;
+  o.volume = ch2;
+  o.frames = 3, o.degrees = 36;
+  auto scene = app::PrepareScene(o);
+  ASSERT_TRUE(scene.ok()) << scene.status().message();
+  app::VideoOptions video;
+  video.speed = 8, video.warpMinDegrees = 0, video.lookahead = 0;
+  app::LiveSession live(*scene, video);
+  for (size_t i = 0; i < scene->path.poses.size(); ++i) {
+    auto shown = live.ShowVideo(scene->path.poses[i]);
+    ASSERT_TRUE(shown.ok()) << "frame " << i << ": " << shown.status().message();
+    ASSERT_NE(*shown, nullptr) << i;
+  }
+}

@@ -95,7 +95,7 @@ TEST(Av1Coder, DecoderEqualsTheEncodersReconstructionForEveryLayout) {
 // The AV1 units of a moving disc at 256x192 (three superblock rows for the encoder's threads).
 std::vector<std::vector<uint8_t>> DiscUnits() {
   codec::Av1Settings s;
-  s.cpuUsed = 8;  // the interactive speed, which codes on two threads
+  s.cpuUsed = 8;  // the interactive speed (which once coded on two threads)
   auto enc = codec::Av1Encoder::Create(256, 192, s).value();
   std::vector<std::vector<uint8_t>> units;
   for (int t = 0; t < 4; ++t) {
@@ -106,9 +106,10 @@ std::vector<std::vector<uint8_t>> DiscUnits() {
   return units;
 }
 
-// The encoder runs libaom on a fixed number of threads: its bytes must not depend on how they
-// are scheduled. Encoded again with the process pinned to one core (libaom's threads inherit the
-// affinity of the thread that opens the encoder), every unit is the same.
+// The encoder runs libaom on a fixed number of threads (one since 2026-12-25: two broke the closed
+// loop, LiveSession.TheCompactCodingStaysExactWhenTheCameraTurnsFast): its bytes must not depend
+// on how they are scheduled. Encoded again with the process pinned to one core (libaom's threads
+// inherit the affinity of the thread that opens the encoder), every unit is the same.
 // dav1d shows the units that take no warp, libaom takes over at a warp (decoding again the
 // units since the key frame) and dav1d again from the next key frame: every frame the same as
 // libaom alone and as the encoder's reconstruction, at every layout; a look-ahead stream (no
