@@ -1,5 +1,6 @@
 // `ibrac serve`: the server side. Each session has its own encoder (and so its own I-frames);
 // R_M and the volume are shared, read-only.
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -258,6 +259,9 @@ int RunServe(const ServeOptions& o) {
     ++active;
     std::thread([sock, id = next++, c = catalog->get(), t = *token, &active, &video] {
       Session(*sock, id, *c, t, video ? &*video : nullptr);
+      // The frames' buffers stay in the heap while a session runs (app::KeepFrameBuffersInTheHeap);
+      // what the ended one freed goes back to the kernel.
+      malloc_trim(0);
       --active;
     }).detach();
   }
