@@ -132,7 +132,10 @@ Times Busy(app::Scene& scene, const std::vector<ibr::Frame>& truth, bool video) 
   Times t;
   for (const ibr::Frame& f : truth) {
     const ibr::Camera& c = f.camera;
-    done = false;  // the worker is idle: nothing else writes it now
+    {
+      std::lock_guard lock(m);
+      done = false;
+    }
     worker.Request(c.pose());
     const auto t0 = ibr::Clock::now();
     const int step = codec::PreviewStep(c.width(), c.height());

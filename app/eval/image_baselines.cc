@@ -85,15 +85,14 @@ bool WriteGif(const std::vector<uint8_t>& rgb, int w, int h, const std::string& 
 }  // namespace
 
 size_t ImageFileBytes(const ibr::Frame& frame, const std::string& file, const std::string& format) {
-  const std::vector<uint8_t> rgb = ibr::RgbBytes(frame);
   const int w = frame.width(), h = frame.height();
   bool ok = false;
   if (format == "png")
     ok = WritePng(frame, file).ok();
   else if (format == "jpeg75")
-    ok = WriteJpeg(rgb, w, h, 75, file);
+    ok = WriteJpeg(ibr::RgbBytes(frame), w, h, 75, file);
   else if (format == "gif")
-    ok = WriteGif(rgb, w, h, file);
+    ok = WriteGif(ibr::RgbBytes(frame), w, h, file);
   std::error_code ec;
   const auto bytes = ok ? std::filesystem::file_size(file, ec) : 0;
   return ec ? 0 : static_cast<size_t>(bytes);

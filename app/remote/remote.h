@@ -27,8 +27,8 @@ struct ServeOptions {
   std::string pacsCache;   // default: $XDG_CACHE_HOME/ibrac/pacs or ~/.cache/ibrac/pacs
   uint64_t pacsCacheMb = 4096;
   int pacsLoaded = 4;  // series kept loaded in memory (the least recently used go)
-  // Added to the server's niceness before it starts any thread: its renders yield the cores to
-  // interactive programs on the same machine (a viewer's preview, the GUI); 0 keeps it.
+  // Added to the niceness of every thread the server has and starts: its renders yield the cores
+  // to interactive programs on the same machine (a viewer's preview, the GUI); 0 keeps it.
   int nice = 10;
 };
 int RunServe(const ServeOptions& options);
