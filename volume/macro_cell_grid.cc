@@ -10,6 +10,11 @@ MacroCellGrid::MacroCellGrid(const Volume& volume) {
   const auto& d = volume.dims();
   dims_ = {d[0], d[1], d[2]};
   for (int i = 0; i < 3; ++i) cells_[i] = (d[i] + kSize - 1) / kSize;
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < cells_[a]; ++c) {
+      hiFaces_[a].push_back(CellHi(a, c));
+      loFaces_[a].push_back(CellLo(c));
+    }
   const size_t n = static_cast<size_t>(cells_[0]) * cells_[1] * cells_[2];
   min_.resize(n);
   max_.resize(n);

@@ -24,6 +24,11 @@ class MacroCellGrid {
   double CellHi(int a, int c) const {
     return c == cells_[a] - 1 ? dims_[a] - 0.5 : (c + 1.0) * kSize;
   }
+  // CellHi(a, c) (step > 0) or CellLo(c) (step < 0) for c = 0..cells()[a] - 1, as a table: the
+  // face through which a ray with that step along axis a leaves cell c.
+  const double* ExitFaces(int a, int step) const {
+    return step > 0 ? hiFaces_[a].data() : loFaces_[a].data();
+  }
   size_t CellCount() const { return min_.size(); }
   float Min(size_t cell) const { return min_[cell]; }
   float Max(size_t cell) const { return max_[cell]; }
@@ -32,6 +37,7 @@ class MacroCellGrid {
  private:
   std::array<int, 3> cells_{}, dims_{};
   std::vector<float> min_, max_;
+  std::array<std::vector<double>, 3> hiFaces_, loFaces_;
 };
 
 // Space leaping over empty cells: for each cell of a `cells` grid, 0 when !empty[cell], else

@@ -300,7 +300,8 @@ struct RayShading {
 RayShading MakeRayShading(const Vec3& light, const Vec3& toEye, const TransferFunction& tf,
                           const Mat3& G) {
   const Shading& sh = tf.shading;
-  const Vec3 half = ibr::Normalize(light + toEye);
+  // The half-way vector serves the specular term alone (and costs a square root a ray).
+  const Vec3 half = sh.specular > 0 ? ibr::Normalize(light + toEye) : Vec3{};
   auto f = [](double v) { return static_cast<float>(v); };
   return {f(light.x),         f(light.y),    f(light.z),    f(half.x),      f(half.y),
           f(half.z),          f(sh.ambient), f(sh.diffuse), f(sh.specular), f(sh.specularPower),
@@ -463,10 +464,10 @@ struct BatchedRay {
 };
 
 // A ray's lattice points in SIMD batches: the points of non-empty macro cells, located
-// SampleBatch::kSize at a time; the occupied interior ones gathered into a batch until it is full,
-// across the spans of one march while fewer than half a batch are pending at a span's end (the
-// points between them with a clear occupancy bit, and the empty cells, take no lane),
-// interpolated and shaded in SIMD lanes; the other occupied ones taken by `sampleAt`; all
+// a span (up to LatticeBatch::kSize points) at a time; the occupied interior ones gathered into a
+// batch until it is full, across the spans of one march while fewer than half a batch are pending
+// at a span's end (the points between them with a clear occupancy bit, and the empty cells, take no
+// lane), interpolated and shaded in SIMD lanes; the other occupied ones taken by `sampleAt`; all
 // composited in order and counted as they are composited (the same bits and counts as sampleAt
 // alone, since nothing past the point where the ray became opaque is).
 template <typename T, typename SampleFn>
@@ -485,25 +486,33 @@ class SampleGatherer {
   // Gathers the lattice points from..to; true when the ray became opaque.
   bool Add(int64_t from, int64_t to) {
     const uint64_t* words = r_.occupancy->words();
-    for (int64_t base = from; base <= to; base += SampleBatch::kSize) {
-      const int n = static_cast<int>(std::min<int64_t>(SampleBatch::kSize, to - base + 1));
+    const bool gradient = r_.shading->gradient;
+    // The counts in registers across the loop, back in the members before each Flush().
+    int pending = pending_, lanes = lanes_;
+    for (int64_t base = from; base <= to; base += LatticeBatch::kSize) {
+      const int n = static_cast<int>(std::min<int64_t>(LatticeBatch::kSize, to - base + 1));
       const uint32_t interior = LocateSampleBatch(r_.lattice, base, n, &located_);
       for (int l = 0; l < n; ++l) {
         if (!((words[located_.word[l]] >> located_.bit[l]) & 1)) continue;
-        pendingK_[pending_] = base + l;
+        pendingK_[pending] = base + l;
         if (!((interior >> l) & 1)) {  // on the grid's outer layers: taken alone
-          pendingLane_[pending_++] = -1;
+          pendingLane_[pending++] = -1;
         } else {
           const Located at{located_.i[l],  located_.j[l],  located_.k[l],
                            located_.fx[l], located_.fy[l], located_.fz[l]};
-          batch_.fx[lanes_] = at.fx, batch_.fy[lanes_] = at.fy, batch_.fz[lanes_] = at.fz;
-          LoadSample(data_, s_, at, r_.shading->gradient, lanes_, &batch_);
-          pendingLane_[pending_++] = lanes_++;
+          batch_.fx[lanes] = at.fx, batch_.fy[lanes] = at.fy, batch_.fz[lanes] = at.fz;
+          LoadSample(data_, s_, at, gradient, lanes, &batch_);
+          pendingLane_[pending++] = lanes++;
         }
         // A full batch is shaded at once, the rest of the located points gathered after it.
-        if ((lanes_ == SampleBatch::kSize || pending_ == kPending) && Flush()) return true;
+        if (lanes == SampleBatch::kSize || pending == kPending) {
+          pending_ = pending, lanes_ = lanes;
+          if (Flush()) return true;
+          pending = lanes = 0;
+        }
       }
     }
+    pending_ = pending, lanes_ = lanes;
     // At a span's end, half a batch pending is composited: a ray that turns opaque there (a bone
     // surface) stops sooner; one that stays thin fills its batch across spans.
     return pending_ >= SampleBatch::kSize / 2 && Flush();
@@ -514,30 +523,45 @@ class SampleGatherer {
   bool Flush() {
     if (lanes_) ShadeSampleBatch(*r_.shading, r_.light, lanes_, &batch_);
     const double dt = r_.lattice.dt;
+    const bool gradient = r_.shading->gradient;
     const int pending = pending_;
     pending_ = lanes_ = 0;
+    // The ray and the counts in registers, back in place around a point taken alone and at
+    // the end.
+    RayComposite ray = *ray_;
+    uint64_t samples = 0, shaded = 0;
+    auto store = [&] {
+      *ray_ = ray, *samples_ += samples, *shaded_ += shaded;
+      samples = shaded = 0;
+    };
     for (int q = 0; q < pending; ++q) {
       const int64_t kk = pendingK_[q];
       const int l = pendingLane_[q];
       if (l < 0) {
+        store();
         if (sampleAt_(kk)) return true;
+        ray = *ray_;
         continue;
       }
-      ++*samples_;
+      ++samples;
       if (!(batch_.alpha[l] > 0.0f)) continue;
-      if (r_.shading->gradient) ++*shaded_;
-      if (ray_->Add(kk * dt, dt, batch_.alpha[l], batch_.r[l], batch_.g[l], batch_.b[l],
-                    r_.depthOpacity, r_.terminationOpacity))
+      shaded += gradient;
+      if (ray.Add(kk * dt, dt, batch_.alpha[l], batch_.r[l], batch_.g[l], batch_.b[l],
+                  r_.depthOpacity, r_.terminationOpacity)) {
+        store();
         return true;
+      }
     }
+    store();
     return false;
   }
 
  private:
-  // Where the lattice points fall (located 8 at a time), and the occupied interior ones
-  // gathered in order into the shading batch: one batch per thread each, cleared once (a lane
+  // Where the lattice points fall (up to LatticeBatch::kSize at a time), and the occupied interior
+  // ones gathered in order into the shading batch: one batch per thread each, cleared once (a lane
   // without a sample of its own holds finite values).
-  static thread_local SampleBatch located_, batch_;
+  static thread_local LatticeBatch located_;
+  static thread_local SampleBatch batch_;
   const T* data_;
   const Sampler& s_;
   const BatchedRay& r_;
@@ -552,7 +576,7 @@ class SampleGatherer {
 };
 
 template <typename T, typename SampleFn>
-thread_local SampleBatch SampleGatherer<T, SampleFn>::located_{};
+thread_local LatticeBatch SampleGatherer<T, SampleFn>::located_{};
 template <typename T, typename SampleFn>
 thread_local SampleBatch SampleGatherer<T, SampleFn>::batch_{};
 
@@ -578,10 +602,12 @@ bool AddSurfaceHit(const SurfaceTracer& surfaces, const SurfaceHit& h, const Vec
 namespace {
 
 // The lattice points of non-empty cells not yet sampled, consecutive: sampled together (in
-// order, so the same as cell by cell) when SampleBatch::kSize are pending, before a gap and at
-// the end, so that a batch spans cells.
+// order, so the same as cell by cell) when kSpan are pending, before a gap and at the end, so
+// that a batch spans cells. Two batches' worth: the fastest on ch2, ch2better and the CT head
+// (docs/benchmarks.md, "Longer spans").
 template <typename SpanFn>
 struct PendingSpan {
+  static constexpr int kSpan = 2 * SampleBatch::kSize;
   SpanFn& sample;
   int64_t from, to;  // empty when to < from
   // Samples what is pending; true when the ray became opaque.
@@ -597,7 +623,7 @@ struct PendingSpan {
       from = k;
     }
     to = kLast;
-    return to - from + 1 >= SampleBatch::kSize && Flush();
+    return to - from + 1 >= kSpan && Flush();
   }
 };
 
@@ -618,14 +644,16 @@ inline void RayCaster::MarchMacroCells(const Vec3& o, const Vec3& d, double dt, 
   int c[3];
   double invD[3], tNext[3];
   int step[3];
+  const double* exits[3];
   for (int a = 0; a < 3; ++a) {
     step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
     invD[a] = d[a] != 0 ? 1.0 / d[a] : 0.0;
+    exits[a] = grid_.ExitFaces(a, step[a]);
   }
   // The parameter where the ray leaves cell index ca along axis a.
   auto face = [&](int a, int ca) -> double {
     if (step[a] == 0) return 1e300;
-    return ((step[a] > 0 ? grid_.CellHi(a, ca) : grid_.CellLo(ca)) - o[a]) * invD[a];
+    return (exits[a][ca] - o[a]) * invD[a];
   };
   // The cell of lattice point kk and its exits.
   auto enter = [&](int64_t kk) {

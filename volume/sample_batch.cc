@@ -131,7 +131,7 @@ HWY_INLINE void LookUpLanes(const BatchShading& s, V v, V* alpha, V rgb[3]) {
 
 alignas(64) constexpr double kLaneIndex[SampleBatch::kSize] = {0, 1, 2, 3, 4, 5, 6, 7};
 
-uint32_t LocateLanes(const BatchRay& r, int64_t first, int count, SampleBatch* b) {
+uint32_t LocateLanes(const BatchRay& r, int64_t first, int count, LatticeBatch* b) {
   const hn::CappedTag<double, SampleBatch::kSize> dd;
   const hn::Rebind<float, decltype(dd)> df;
   const hn::Rebind<int32_t, decltype(dd)> di;
@@ -235,7 +235,7 @@ namespace vol {
 HWY_EXPORT(ShadeLanes);
 HWY_EXPORT(LocateLanes);
 
-uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch) {
+uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, LatticeBatch* batch) {
   return HWY_DYNAMIC_DISPATCH(LocateLanes)(ray, first, count, batch);
 }
 

@@ -22,9 +22,7 @@ struct SampleBatch {
   // 16-bit: the x lines as two words each (x = -1, 0 at 2 (2 z + y), x = 1, 2 after it), the
   // y and z lines' ends as one word of x = 0, 1 (8 + 2 u + e and 12 + 2 u + e).
   alignas(64) int32_t packed[16][kSize];
-  alignas(64) int32_t i[kSize], j[kSize], k[kSize];   // the cell (LocateSampleBatch's out)
-  alignas(64) int32_t word[kSize], bit[kSize];        // its occupancy bit (VoxelOccupancy)
-  alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
+  alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the sample's fractions in its cell
   // Out: step-corrected opacity (not > 0: transparent, the colour undefined) and colour.
   alignas(64) float alpha[kSize], r[kSize], g[kSize], b[kSize];
 };
@@ -48,11 +46,18 @@ struct BatchShading {
 // `rowWords` words a row); returns the lanes whose shaded sample is interior as bits: its 32
 // voxels inside the grid of n voxels, one voxel in from the lower faces and two from the upper
 // (Gradient()'s interior in ray_caster.cc; the others are sampled one at a time).
+// Where up to LatticeBatch::kSize lattice points of a ray fall (LocateSampleBatch's out).
+struct LatticeBatch {
+  static constexpr int kSize = 32;
+  alignas(64) int32_t i[kSize], j[kSize], k[kSize];   // the cell
+  alignas(64) int32_t word[kSize], bit[kSize];        // its occupancy bit (VoxelOccupancy)
+  alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
+};
 struct BatchRay {
   double o[3], d[3], top[3], dt;
   int32_t n[3], rowWords;
 };
-uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, SampleBatch* batch);
+uint32_t LocateSampleBatch(const BatchRay& ray, int64_t first, int count, LatticeBatch* batch);
 
 // Fills alpha, r, g, b of the lanes below `count` (and perhaps of some above), lit from the
 // world direction `light` (unit; the ray's, as RayShading has it).
