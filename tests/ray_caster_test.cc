@@ -437,6 +437,35 @@ TEST(RayCaster, SampleBatchesChangeNoBitAtAnySimdWidth) {
   }
 }
 
+// With a sample distance of a twentieth of a voxel, one macro cell holds up to about 80 lattice
+// points, so a span outgrows what one call locates (LatticeBatch::kSize): the batches still give
+// the one-at-a-time path's frames and counts.
+TEST(RayCaster, SampleBatchesChangeNoBitWhenASpanOutgrowsOneLocatedBatch) {
+  for (ScalarType type : {ScalarType::kUInt8, ScalarType::kInt16}) {
+    const Volume v = Speckled(type);
+    const double lo = v.minValue(), span = v.maxValue() - v.minValue();
+    const ibr::Vec3 c = v.geometry().WorldBounds().Center();
+    TransferFunction tf;  // thin: rays cross many cells before they are opaque
+    tf.opacity = {{lo + 0.3 * span, 0.0}, {lo + span, 0.05}};
+    tf.color = {{lo, 1, 0.2, 0.1}, {lo + span, 0.3, 0.9, 1}};
+    tf.shading.enabled = true;
+    RenderSettings one, batches;
+    one.sampleDistance = batches.sampleDistance = 0.045;
+    one.sampleBatches = false;
+    auto reference = RayCaster::Create(v, tf, one).value();
+    auto batched = RayCaster::Create(v, tf, batches).value();
+    const Camera cam = LookAt(c + ibr::Vec3(0, -120, 10), c, 40, 32);
+    Frame fa(cam), fb(cam);
+    reference->RenderFrame(&fa);
+    batched->RenderFrame(&fb);
+    EXPECT_TRUE(SameFrame(fa, fb)) << ScalarTypeName(type);
+    EXPECT_EQ(reference->stats().samples, batched->stats().samples);
+    EXPECT_EQ(reference->stats().shadedSamples, batched->stats().shadedSamples);
+    // Long spans really happen: more than 32 samples a ray on average.
+    EXPECT_GT(batched->stats().samples, 32 * batched->stats().rays / 2);
+  }
+}
+
 // One 2 mm voxel of value 200 at the origin.
 Volume OneVoxel() {
   VolumeGeometry g;
