@@ -73,7 +73,7 @@ ibr::StatusOr<std::vector<EncodedVideoFrame>> LookaheadVideoEncoder::Emit(
     auto rgb = decoder_->Decode(unit, {});
     if (!rgb.ok()) return rgb.status();
     f.unit = std::move(unit);
-    EncodedVideoFrame e{std::move(f), FrameFromRgb(p.camera, *rgb), std::move(p.render)};
+    EncodedVideoFrame e{std::move(f), FrameFromRgb(p.camera, *rgb), std::move(p.render), {}};
     e.frame.checksum = ibr::FrameChecksum(e.finalImage);
     e.renderMs = p.renderMs;
     e.codeMs = codeMs / static_cast<double>(units.size());

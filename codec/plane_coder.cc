@@ -276,9 +276,10 @@ std::vector<uint8_t> EncodeDepthPlaneJxl(const ibr::Frame& f, double quantum, in
   const std::vector<uint8_t> packed = Compress(mask, Entropy::kZstd, 15);
   const std::vector<uint8_t> grey = EncodeJxlLossless(
       std::span(reinterpret_cast<const uint8_t*>(q.data()), 2 * n), {w, h, 1, 16}, effort);
-  std::vector<uint8_t> out(4);
   const uint32_t len = static_cast<uint32_t>(packed.size());
-  for (int b = 0; b < 4; ++b) out[b] = static_cast<uint8_t>(len >> (8 * b));
+  std::vector<uint8_t> out;
+  out.reserve(4 + packed.size() + grey.size());
+  for (int b = 0; b < 4; ++b) out.push_back(static_cast<uint8_t>(len >> (8 * b)));
   out.insert(out.end(), packed.begin(), packed.end());
   out.insert(out.end(), grey.begin(), grey.end());
   return out;

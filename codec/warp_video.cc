@@ -421,7 +421,7 @@ ibr::StatusOr<EncodedVideoFrame> VideoEncoder::Encode(const ibr::Camera& camera)
       f.depth = EncodeDepthPlane(depth, info.depthQuantum, Entropy::kZstd);
     }
   }
-  EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render)};
+  EncodedVideoFrame out{f, FrameFromRgb(camera, recon), std::move(render), {}};
   out.frame.checksum = ibr::FrameChecksum(out.finalImage);
   if (settings_.maxError >= 0)
     out.correction = MakeCorrection(&out.finalImage, out.render, settings_.maxError);

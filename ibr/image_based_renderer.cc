@@ -444,10 +444,10 @@ ImageBasedRenderer::Result ImageBasedRenderer::PredictPixel(const TargetRays& ra
 
 ImageBasedRenderer::Result ImageBasedRenderer::PredictProjected(const ProjectedRow& row, size_t x,
                                                                 double zE, uint64_t* steps) const {
-  const double decision = row.decision[x];
-  if (decision == ProjectedRow::kMiss)
+  const double decision = row.decision[x];  // a ProjectedRow::Decision, as a double
+  if (decision == static_cast<double>(ProjectedRow::kMiss))
     return {PixelClass::kDefiniteMiss, settings_.background, kBackgroundDepth, 0.0f};
-  if (decision == ProjectedRow::kUnseenStart)
+  if (decision == static_cast<double>(ProjectedRow::kUnseenStart))
     return Possible(row.tA[x], PossibleHitRule::kUnseenStart);
   const double xa = row.xa[x], ya = row.ya[x], s1 = row.s1[x], invZa = row.invZa[x];
   const Segment seg{xa,        ya,        row.xb[x] - xa, row.yb[x] - ya,

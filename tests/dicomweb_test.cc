@@ -31,8 +31,11 @@ TEST(Multipart, TruncatedOrForeignBodiesAreRefused) {
 }
 
 TEST(DicomWebClient, OnlyHttpUrlsAndReadablePasswords) {
-  EXPECT_FALSE(pacs::DicomWebClient::Create({"ftp://pacs/dicom-web"}).ok());
-  pacs::PacsOptions o{"http://127.0.0.1:9/dicom-web", "user", "/nonexistent/password"};
+  pacs::PacsOptions ftp;
+  ftp.url = "ftp://pacs/dicom-web";
+  EXPECT_FALSE(pacs::DicomWebClient::Create(ftp).ok());
+  pacs::PacsOptions o;
+  o.url = "http://127.0.0.1:9/dicom-web", o.user = "user", o.passwordFile = "/nonexistent/password";
   EXPECT_FALSE(pacs::DicomWebClient::Create(o).ok());
   // Nothing listens on port 9: one line naming the server, no hang.
   o.passwordFile.clear();
