@@ -68,6 +68,9 @@ check(min(f6["pngBytes"], f6["jpeg75Bytes"], f6["gifBytes"], f6["ibracBytes"]) >
 check(len(r["fullRenderMs"]) == n and len(pf["decodeMs"]) == n, "Fig. 9 times for every frame")
 sys.exit(1 if fail else 0)
 PY
+# Fig. 6's three still images share one file mode (giflib's own open made the GIF 0600).
+modes=$(stat -c %a "$dir"/cmp/fig6_residual.png "$dir"/cmp/fig6_residual.jpg "$dir"/cmp/fig6_residual.gif | sort -u)
+[ "$(echo "$modes" | wc -l)" -eq 1 ] || { echo "FAIL Fig. 6 file modes differ: $modes"; exit 1; }
 /usr/bin/python3 "$src/scripts/plot_results.py" "$dir/plots" small:"$dir/cmp"
 for p in rd fig9 sparsity fig6; do
   [ -s "$dir/plots/small_$p.png" ] || { echo "FAIL no plot $p"; exit 1; }

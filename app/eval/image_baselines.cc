@@ -1,5 +1,8 @@
 #include "app/eval/image_baselines.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <csetjmp>
 #include <cstdio>
 #include <filesystem>
@@ -70,9 +73,16 @@ bool WriteGif(const std::vector<uint8_t>& rgb, int w, int h, const std::string& 
   if (GifQuantizeBuffer(w, h, &colours, r.data(), g.data(), b.data(), index.data(),
                         palette.data()) != GIF_OK)
     return false;
+  // Opened here, not by EGifOpenFileName, which creates the file readable by its owner alone
+  // (mode 0600): the GIF gets the umask's mode as the PNG and the JPEG beside it do.
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+  if (fd < 0) return false;
   int error = 0;
-  GifFileType* gif = EGifOpenFileName(file.c_str(), false, &error);
-  if (!gif) return false;
+  GifFileType* gif = EGifOpenFileHandle(fd, &error);  // closed with it by EGifCloseFile
+  if (!gif) {
+    ::close(fd);
+    return false;
+  }
   ColorMapObject* map = GifMakeMapObject(256, palette.data());
   bool ok = map && EGifPutScreenDesc(gif, w, h, 8, 0, map) == GIF_OK &&
             EGifPutImageDesc(gif, 0, 0, w, h, false, nullptr) == GIF_OK;
