@@ -730,14 +730,13 @@ void RayCaster::MarchWithSurfaces(const Vec3& eye, const Vec3& dirWorld, double 
 }
 
 template <typename T>
-void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-                        Rgba8* outColor, float* outDepth, float* outFront, uint16_t* outObject,
-                        uint64_t counters[3]) const {
+void RayCaster::CastRay(const T* data, const ibr::Camera& camera, const Vec3& dirWorld,
+                        float startDepth, Rgba8* outColor, float* outDepth, float* outFront,
+                        uint16_t* outObject, uint64_t counters[3]) const {
   const auto& dims = volume_.dims();
   const Sampler s{{dims[0], dims[1], dims[2]},
                   static_cast<size_t>(dims[0]),
                   static_cast<size_t>(dims[0]) * dims[1]};
-  const Vec3 dirWorld = camera.RayDirection(x + 0.5, y + 0.5);
   const Vec3 o = voxelFromWorld_(camera.eye());
   const Vec3 d = voxelFromWorld_.ApplyToVector(dirWorld);
   double t0, t1;
@@ -754,7 +753,9 @@ void RayCaster::CastRay(const T* data, const ibr::Camera& camera, int x, int y, 
       inGrid ? static_cast<int64_t>(std::ceil(std::max(t0, static_cast<double>(startDepth)) / dt))
              : 1;
   const int64_t kEnd = inGrid ? static_cast<int64_t>(std::floor(t1 / dt)) : 0;
-  const Vec3 toEye = (-1.0 / dirLength) * dirWorld;
+  // The direction to the eye serves a camera light and the specular term alone.
+  const bool towardsEye = settings_.light != LightMode::kScene || tf_.shading.specular > 0;
+  const Vec3 toEye = towardsEye ? (-1.0 / dirLength) * dirWorld : Vec3{};
   const Vec3 light = settings_.light == LightMode::kScene ? settings_.sceneLight : toEye;
   const bool needGradient = tf_.shading.enabled || !tf_.gradientOpacity.empty();
   const RayShading shading = MakeRayShading(light, toEye, tf_, worldGradientFromVoxelGradient_);
@@ -815,7 +816,16 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, const 
                            Frame* frame) const {
   uint64_t counters[3] = {0, 0, 0}, emptyRays = 0;
   const int w = frame->width();
-  for (int y = y0; y < y1; ++y)
+  const ibr::Camera& camera = frame->camera;
+  // Camera::RayDirection, forward() + RayOffsetX + RayOffsetY in that order, from its sums per
+  // column (a tile is at most kTile wide) and terms per row.
+  constexpr int kTile = 64;
+  Vec3 column[kTile];
+  const bool narrow = x1 - x0 <= kTile;
+  for (int x = x0; narrow && x < x1; ++x)
+    column[x - x0] = camera.forward() + camera.RayOffsetX(x + 0.5);
+  for (int y = y0; y < y1; ++y) {
+    const Vec3 row = camera.RayOffsetY(y + 0.5);
     for (int x = x0; x < x1; ++x) {
       size_t i = static_cast<size_t>(y) * w + x;
       float* front = frame->front.empty() ? nullptr : &frame->front[i];
@@ -827,9 +837,11 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, const 
         ++emptyRays;
         continue;
       }
-      CastRay(data, frame->camera, x, y, entry ? entry[i] : 0.0f, &frame->color[i],
-              &frame->depth[i], front, object, counters);
+      const Vec3 dir = narrow ? column[x - x0] + row : camera.RayDirection(x + 0.5, y + 0.5);
+      CastRay(data, camera, dir, entry ? entry[i] : 0.0f, &frame->color[i], &frame->depth[i], front,
+              object, counters);
     }
+  }
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);
   stats_.samples += counters[0];
   stats_.shadedSamples += counters[1];
@@ -865,10 +877,11 @@ void RayCaster::RenderPixels(std::span<const ibr::PixelRequest> pixels, Frame* f
                         for (size_t n = r.begin(); n != r.end(); ++n) {
                           const ibr::PixelRequest& p = pixels[n];
                           if (p.index >= count) continue;  // out of frame: ignored
-                          CastRay(data, frame->camera, static_cast<int>(p.index % w),
-                                  static_cast<int>(p.index / w), p.depthHint,
-                                  &frame->color[p.index], &frame->depth[p.index], nullptr,
-                                  objects ? &frame->objectId[p.index] : nullptr, counters);
+                          const double px = static_cast<double>(p.index % w) + 0.5;
+                          const double py = static_cast<double>(p.index / w) + 0.5;
+                          CastRay(data, frame->camera, frame->camera.RayDirection(px, py),
+                                  p.depthHint, &frame->color[p.index], &frame->depth[p.index],
+                                  nullptr, objects ? &frame->objectId[p.index] : nullptr, counters);
                         }
                         stats_.rays += r.size();
                         stats_.samples += counters[0];

@@ -81,8 +81,9 @@ class RayCaster final : public ibr::ModelRenderer {
   void RenderTile(const T* data, int x0, int x1, int y0, int y1, const float* entry,
                   ibr::Frame* frame) const;
   template <typename T>
-  void CastRay(const T* data, const ibr::Camera& camera, int x, int y, float startDepth,
-               ibr::Rgba8* color, float* depth, float* front, uint16_t* objectId,
+  // One ray from the camera's eye along dirWorld (Camera::RayDirection of its pixel's centre).
+  void CastRay(const T* data, const ibr::Camera& camera, const ibr::Vec3& dirWorld,
+               float startDepth, ibr::Rgba8* color, float* depth, float* front, uint16_t* objectId,
                uint64_t counters[3]) const;
   // The samples k..kEnd of a ray and, with surfaces, every surface between them in depth order.
   template <typename MarchFn, typename SurfaceFn>
