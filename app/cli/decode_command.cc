@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 #include <tbb/global_control.h>
+#include <tbb/task_group.h>
 #include <CLI/CLI.hpp>
 
 #include "app/output/png_writer.h"
@@ -33,6 +34,21 @@ int RunDecode(const DecodeOptions& o) {
     return 1;
   }
   codec::ArchiveDecoder decoder(**reader);
+  // Each frame's PNG is written while the next one decodes (one write in flight; what it
+  // reads is declared first, so that every return waits for it before they go).
+  std::optional<ibr::Frame> writing;
+  ibr::Status written = ibr::Status::Ok();
+  tbb::task_group writer;
+  struct WaitForWriter {
+    tbb::task_group& g;
+    ~WaitForWriter() { g.wait(); }
+  } waitOnReturn{writer};
+  auto writeFailed = [&] {
+    writer.wait();
+    if (written.ok()) return false;
+    std::fprintf(stderr, "ibrac-decode: %s\n", written.message().c_str());
+    return true;
+  };
   double totalMs = 0;
   for (size_t k = 0; k < (*reader)->frameCount(); ++k) {
     const codec::StoredFrame& s = (*reader)->frame(k);
@@ -45,17 +61,17 @@ int RunDecode(const DecodeOptions& o) {
       return 1;
     }
     totalMs += ms;
+    if (writeFailed()) return 1;
+    writing = std::move(*frame);
     std::string file = (fs::path(o.out) / fmt::format("frame_{:04d}.png", s.frameIndex)).string();
-    if (auto st = WritePng(*frame, file); !st.ok()) {
-      std::fprintf(stderr, "ibrac-decode: %s\n", st.message().c_str());
-      return 1;
-    }
+    writer.run([&written, &writing, file] { written = WritePng(*writing, file); });
     if (!o.quiet)
       fmt::print(
           "frame {:4d}  {}  ref {:3d}  {:7d} residual px  {:8d} bytes  {:6.1f} ms  crc {:08x} ok\n",
           s.frameIndex, s.type == codec::ChunkFrameType::kIFrame ? 'I' : 'P', s.id,
           s.residualPixels, s.chunkBytes, ms, s.checksum);
   }
+  if (writeFailed()) return 1;
   fmt::print("decoded {} frames in {:.0f} ms, every checksum matches; wrote {}\n",
              (*reader)->frameCount(), totalMs, o.out);
   if (!(*reader)->complete()) {
