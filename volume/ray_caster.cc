@@ -818,12 +818,9 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, const 
   const int w = frame->width();
   const ibr::Camera& camera = frame->camera;
   // Camera::RayDirection, forward() + RayOffsetX + RayOffsetY in that order, from its sums per
-  // column (a tile is at most kTile wide) and terms per row.
-  constexpr int kTile = 64;
-  Vec3 column[kTile];
-  const bool narrow = x1 - x0 <= kTile;
-  for (int x = x0; narrow && x < x1; ++x)
-    column[x - x0] = camera.forward() + camera.RayOffsetX(x + 0.5);
+  // column and terms per row.
+  std::vector<Vec3> column(static_cast<size_t>(x1 - x0));
+  for (int x = x0; x < x1; ++x) column[x - x0] = camera.forward() + camera.RayOffsetX(x + 0.5);
   for (int y = y0; y < y1; ++y) {
     const Vec3 row = camera.RayOffsetY(y + 0.5);
     for (int x = x0; x < x1; ++x) {
@@ -837,9 +834,8 @@ void RayCaster::RenderTile(const T* data, int x0, int x1, int y0, int y1, const 
         ++emptyRays;
         continue;
       }
-      const Vec3 dir = narrow ? column[x - x0] + row : camera.RayDirection(x + 0.5, y + 0.5);
-      CastRay(data, camera, dir, entry ? entry[i] : 0.0f, &frame->color[i], &frame->depth[i], front,
-              object, counters);
+      CastRay(data, camera, column[x - x0] + row, entry ? entry[i] : 0.0f, &frame->color[i],
+              &frame->depth[i], front, object, counters);
     }
   }
   stats_.rays += static_cast<uint64_t>(y1 - y0) * (x1 - x0);

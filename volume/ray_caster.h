@@ -80,8 +80,8 @@ class RayCaster final : public ibr::ModelRenderer {
   template <typename T>
   void RenderTile(const T* data, int x0, int x1, int y0, int y1, const float* entry,
                   ibr::Frame* frame) const;
-  template <typename T>
   // One ray from the camera's eye along dirWorld (Camera::RayDirection of its pixel's centre).
+  template <typename T>
   void CastRay(const T* data, const ibr::Camera& camera, const ibr::Vec3& dirWorld,
                float startDepth, ibr::Rgba8* color, float* depth, float* front, uint16_t* objectId,
                uint64_t counters[3]) const;

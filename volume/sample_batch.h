@@ -40,12 +40,6 @@ struct BatchShading {
   float G[9] = {};  // world gradient from voxel gradient, row-major
 };
 
-// Where the lattice points first, first + 1, ... of the ray o + t d (voxel space, t = k dt)
-// fall, as Locate() in ray_caster.cc finds them: the cell and fractions of the position clamped
-// to [0, top], the cell's occupancy bit (bit `bit` of word `word`, VoxelOccupancy's layout of
-// `rowWords` words a row); returns the lanes whose shaded sample is interior as bits: its 32
-// voxels inside the grid of n voxels, one voxel in from the lower faces and two from the upper
-// (Gradient()'s interior in ray_caster.cc; the others are sampled one at a time).
 // Where up to LatticeBatch::kSize lattice points of a ray fall (LocateSampleBatch's out).
 struct LatticeBatch {
   static constexpr int kSize = 32;
@@ -53,6 +47,14 @@ struct LatticeBatch {
   alignas(64) int32_t word[kSize], bit[kSize];        // its occupancy bit (VoxelOccupancy)
   alignas(64) float fx[kSize], fy[kSize], fz[kSize];  // the fractions in it
 };
+
+// Where the lattice points first, first + 1, ... (count <= LatticeBatch::kSize) of the ray
+// o + t d (voxel space, t = k dt) fall, as Locate() in ray_caster.cc finds them: the cell and
+// fractions of the position clamped to [0, top], the cell's occupancy bit (bit `bit` of word
+// `word`, VoxelOccupancy's layout of `rowWords` words a row); returns the lanes whose shaded
+// sample is interior as bits: its 32 voxels inside the grid of n voxels, one voxel in from the
+// lower faces and two from the upper (Gradient()'s interior in ray_caster.cc; the others are
+// sampled one at a time).
 struct BatchRay {
   double o[3], d[3], top[3], dt;
   int32_t n[3], rowWords;
